@@ -1,0 +1,104 @@
+//! Benchmarks measured side by side in one run on this machine; each writes its own
+//! section of `results/performance.md` (between `<!-- bench:NAME -->` markers), so
+//! the sections of different benchmarks coexist.
+//!
+//! `granlat bench eigen`: the finite-lattice normal-mode path (mirror blocks + faer)
+//! against LAPACK's symmetric eigensolver through numpy on the same dense matrix, and
+//! the periodic Bloch path per wavevector.
+
+mod eigen;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `granlat bench`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Which benchmark.
+    #[command(subcommand)]
+    pub which: Which,
+}
+
+/// The benchmarks.
+#[derive(Debug, clap::Subcommand)]
+pub enum Which {
+    /// Normal modes of an n x n lattice: granlat versus numpy (LAPACK dsyevd), and the
+    /// Bloch path per wavevector. Needs python3 with numpy (`pip install numpy`).
+    Eigen(eigen::Args),
+}
+
+/// Run a benchmark.
+pub fn run(args: &Args) -> Result<(), String> {
+    match &args.which {
+        Which::Eigen(a) => eigen::run(a),
+    }
+}
+
+/// Median wall time of `repeats` calls of `f`, in seconds.
+pub fn median_seconds<T>(repeats: usize, mut f: impl FnMut() -> T) -> f64 {
+    let mut t: Vec<f64> = (0..repeats.max(1))
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(f());
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+/// One line describing this machine: CPU model and logical cores.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!(
+        "{cpu}, {cores} logical cores, {} {}",
+        std::env::consts::OS,
+        std::env::consts::ARCH
+    )
+}
+
+/// Replace (or append) the section `name` of the Markdown file `path`, atomically.
+pub fn update_section(path: &Path, name: &str, body: &str) -> Result<(), String> {
+    let begin = format!("<!-- bench:{name} -->");
+    let end = format!("<!-- /bench:{name} -->");
+    let old = std::fs::read_to_string(path).unwrap_or_else(|_| {
+        "# Performance\n\nSide-by-side measurements on this machine; every section names the command that reproduces it.\n".into()
+    });
+    let block = format!("{begin}\n{}\n{end}", body.trim_end());
+    let new = match (old.find(&begin), old.find(&end)) {
+        (Some(b), Some(e)) if e > b => format!("{}{block}{}", &old[..b], &old[e + end.len()..]),
+        _ => format!("{}\n{block}\n", old.trim_end()),
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        crate::io::ensure_dir(dir).map_err(|e| e.to_string())?;
+    }
+    crate::io::write_atomic(path, new.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// A scratch directory under the system temp dir, removed on drop.
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    /// Create a fresh scratch directory.
+    pub fn new(tag: &str) -> Result<Scratch, String> {
+        let dir = std::env::temp_dir().join(format!("granlat-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        Ok(Scratch(dir))
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}

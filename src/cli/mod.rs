@@ -1,0 +1,57 @@
+//! The command-line interface: argument parsing and the thin layer that turns library
+//! results into files. Every command validates all of its input before it creates a
+//! directory or writes a file, and writes every file atomically.
+
+mod dispersion;
+mod reproduce;
+
+use crate::scene::Scene;
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+
+/// granlat — the square pattern of a vibrated granular layer as a crystal of harmonically
+/// coupled peaks (Goldman et al., PRL 90, 104302, 2003).
+#[derive(Debug, Parser)]
+#[command(name = "granlat", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Normal modes and dispersion of a scene's lattice: modes.csv, branch_11T.csv,
+    /// dispersion.csv, dispersion.json, dispersion.png and dispersion.svg.
+    Dispersion(dispersion::Args),
+    /// Run every fast scene in models/ into results/<name>/ and write results/reproduce.md.
+    Reproduce(reproduce::Args),
+    /// Benchmarks measured side by side on this machine, written to results/performance.md.
+    Bench(crate::bench::Args),
+}
+
+/// Run a parsed command line; the error is one line for the user.
+pub fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Dispersion(a) => dispersion::run(&a).map(|_| ()),
+        Command::Reproduce(a) => reproduce::run(&a),
+        Command::Bench(a) => crate::bench::run(&a),
+    }
+}
+
+/// Load a scene, mapping its error to the one-line message.
+pub(crate) fn load_scene(path: &Path) -> Result<Scene, String> {
+    Scene::load(path).map_err(|e| e.to_string())
+}
+
+/// The output directory: `--out` if given, else `results/<name>/`.
+pub(crate) fn out_dir(out: &Option<PathBuf>, scene: &Scene) -> PathBuf {
+    out.clone()
+        .unwrap_or_else(|| Path::new("results").join(&scene.name))
+}
+
+/// Print a warning line on stderr.
+pub(crate) fn warn(message: &str) {
+    eprintln!("granlat: warning: {message}");
+}

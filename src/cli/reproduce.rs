@@ -1,0 +1,98 @@
+//! `granlat reproduce`: every fast scene in models/ into results/<name>/.
+
+use crate::io;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `granlat reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Folder of scene files.
+    #[arg(long, default_value = "models")]
+    pub models: PathBuf,
+    /// Folder the results go to (one sub-folder per scene name).
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+}
+
+/// One scene's outcome.
+struct Outcome {
+    file: String,
+    name: String,
+    ran: String,
+    seconds: f64,
+    error: Option<String>,
+}
+
+/// Run every scene; a failing scene is reported and the others still run.
+pub fn run(args: &Args) -> Result<(), String> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&args.models)
+        .map_err(|e| format!("cannot list scenes in {}: {e}", args.models.display()))?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(format!(
+            "no scene files (*.toml) in {}: give --models DIR",
+            args.models.display()
+        ));
+    }
+    let mut outcomes = Vec::new();
+    for file in &files {
+        let start = Instant::now();
+        let mut o = Outcome {
+            file: file.display().to_string(),
+            name: String::new(),
+            ran: "dispersion".into(),
+            seconds: 0.0,
+            error: None,
+        };
+        match super::load_scene(file) {
+            Ok(scene) => {
+                o.name = scene.name.clone();
+                let out = args.results.join(&scene.name);
+                o.error = super::dispersion::write(&scene, &out, 120).err();
+            }
+            Err(e) => o.error = Some(e),
+        }
+        o.seconds = start.elapsed().as_secs_f64();
+        if let Some(e) = &o.error {
+            eprintln!("granlat: error: {e}");
+        }
+        outcomes.push(o);
+    }
+    let mut md = String::from(
+        "# Results written by `granlat reproduce`\n\n\
+         Regenerate with `cargo run --release -- reproduce` (wall times are from the last run).\n\n\
+         | scene file | results | ran | wall time (s) | status |\n|---|---|---|---|---|\n",
+    );
+    for o in &outcomes {
+        md += &format!(
+            "| `{}` | `{}/` | {} | {:.2} | {} |\n",
+            o.file,
+            o.name,
+            o.ran,
+            o.seconds,
+            o.error
+                .as_deref()
+                .map_or("ok".to_string(), |e| format!("FAILED: {e}"))
+        );
+    }
+    io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
+    io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
+        .map_err(|e| e.to_string())?;
+    let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
+    if failed > 0 {
+        return Err(format!(
+            "{failed} of {} scenes failed (see above)",
+            outcomes.len()
+        ));
+    }
+    println!(
+        "reproduced {} scenes into {}",
+        outcomes.len(),
+        args.results.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,136 @@
+//! File output: atomic writes, CSV tables, JSON summaries.
+//!
+//! Every file is written atomically: the bytes go to a hidden temporary file in the
+//! same directory, which is flushed to disk and then renamed over the target, so a
+//! killed run leaves either the old file or the new one, never half of one.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// An I/O failure, naming the path.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {source}")]
+pub struct WriteError {
+    /// The file or directory.
+    pub path: PathBuf,
+    /// The operating system's error.
+    #[source]
+    pub source: std::io::Error,
+}
+
+fn err(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
+    move |source| WriteError {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Create `dir` and its parents.
+pub fn ensure_dir(dir: &Path) -> Result<(), WriteError> {
+    std::fs::create_dir_all(dir).map_err(err(dir))
+}
+
+/// Write `bytes` to `path` atomically (temporary file in the same directory + rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(err(path))
+}
+
+/// A CSV table built in memory: a header line and rows of already formatted cells.
+#[derive(Debug, Clone)]
+pub struct Csv {
+    text: String,
+    columns: usize,
+}
+
+impl Csv {
+    /// A table with these column names.
+    pub fn new(columns: &[&str]) -> Csv {
+        Csv {
+            text: format!("{}\n", columns.join(",")),
+            columns: columns.len(),
+        }
+    }
+
+    /// Append one row; panics (a programmer error) if the cell count is wrong.
+    pub fn row(&mut self, cells: &[&dyn std::fmt::Display]) {
+        assert_eq!(cells.len(), self.columns, "CSV row width");
+        for (i, c) in cells.iter().enumerate() {
+            let sep = if i + 1 == cells.len() { "\n" } else { "," };
+            // Writing to a String cannot fail.
+            let _ = write!(self.text, "{c}{sep}");
+        }
+    }
+
+    /// The table as text.
+    pub fn as_str(&self) -> &str {
+        &self.text
+    }
+
+    /// Write the table atomically to `path`.
+    pub fn write(&self, path: &Path) -> Result<(), WriteError> {
+        write_atomic(path, self.text.as_bytes())
+    }
+}
+
+/// Format a float with the shortest digits that read back to the same f64
+/// (plain notation in 1e-4 ≤ |x| < 1e15, scientific outside).
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e15).contains(&a) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Write a JSON value atomically, pretty-printed.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), WriteError> {
+    // Serializing a serde_json::Value to a String cannot fail.
+    let text = serde_json::to_string_pretty(value).unwrap_or_default() + "\n";
+    write_atomic(path, text.as_bytes())
+}
+
+/// Encode a little-endian float64 array as an NPY (format 1.0) file, C order.
+/// Panics (a programmer error) if `data.len()` is not the product of `shape`.
+pub fn npy_f64(shape: &[usize], data: &[f64]) -> Vec<u8> {
+    assert_eq!(shape.iter().product::<usize>(), data.len(), "NPY shape");
+    let dims = match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    let mut header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {dims}, }}");
+    // magic (6) + version (2) + length (2) + header + '\n' is a multiple of 64.
+    let pad = (64 - (10 + header.len() + 1) % 64) % 64;
+    header.push_str(&" ".repeat(pad));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + 8 * data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for x in data {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    out
+}

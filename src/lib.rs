@@ -1,0 +1,37 @@
+//! # granlat
+//!
+//! The square pattern of a vertically vibrated granular layer, strobed at f_d/2, as a
+//! crystal of harmonically coupled peaks — after Goldman, Shattuck, Moon, Swift and
+//! Swinney, *Lattice Dynamics and Melting of a Nonequilibrium Pattern*, PRL 90, 104302
+//! (2003).
+//!
+//! The module map follows the physics:
+//!
+//! | module | concept |
+//! |---|---|
+//! | [`scene`] | a scene file (TOML): lattice, coupling, damping, forcing, bath, run |
+//! | [`lattice`] | sites, nearest/next-nearest bonds, boundaries, displacement fields |
+//! | [`modes`] | normal modes: analytic Bloch, dense faer, mirror blocks, the 1D row chain |
+//! | [`dispersion`] | the dispersion relation a scene's lattice has (Fig. 2(a)) |
+//! | [`plot`] | figures (PNG + SVG, shipped font) |
+//! | [`io`] | atomic file output, CSV, JSON, NPY |
+//! | [`bench`] | side-by-side performance measurements |
+//! | [`cli`] | the `granlat` command line, a thin layer over the above |
+//!
+//! Time integration (`dynamics`), Floquet analysis (`floquet`), trajectories,
+//! observables, spectra, fitting, imaging and the granular DEM arrive in later modules.
+//!
+//! Conventions: lengths in units of the lattice constant a, time in s, frequencies in
+//! Hz, angular frequencies ω = 2π f in s⁻¹. Site index `i = ix * n + iy`; degrees of
+//! freedom interleaved `[ux0, uy0, ux1, uy1, ...]`.
+
+#![warn(missing_docs)]
+
+pub mod bench;
+pub mod cli;
+pub mod dispersion;
+pub mod io;
+pub mod lattice;
+pub mod modes;
+pub mod plot;
+pub mod scene;

@@ -1,0 +1,108 @@
+//! Figures, rendered by plotters with the DejaVu Sans font shipped in this crate (no
+//! system fontconfig), to PNG (encoded in memory) and SVG.
+//!
+//! Each figure is one function generic over the plotters backend, so PNG and SVG are
+//! drawn by the same code; [`render`] runs it for both and returns the bytes, which the
+//! caller writes atomically.
+
+pub mod dispersion;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::sync::Once;
+
+/// The font file drawn into every figure (Bitstream Vera license, see fonts/).
+static FONT: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// Font family name used by the figures.
+pub const FAMILY: &str = "sans-serif";
+
+/// Register the shipped font with plotters (idempotent).
+pub fn register_font() {
+    REGISTER.call_once(|| {
+        // The font is compiled in and known to parse; a failure would leave text
+        // undrawn, not crash, so the result is ignored.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+/// A figure could not be drawn.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("cannot draw {figure}: {reason}")]
+pub struct PlotError {
+    /// Which figure.
+    pub figure: String,
+    /// What went wrong.
+    pub reason: String,
+}
+
+/// A rendered figure: PNG bytes and SVG text.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// PNG file contents.
+    pub png: Vec<u8>,
+    /// SVG file contents.
+    pub svg: String,
+}
+
+/// Draw `draw` into a `size` pixel PNG and SVG.
+pub fn render<F, G>(
+    figure: &str,
+    size: (u32, u32),
+    draw_png: F,
+    draw_svg: G,
+) -> Result<Rendered, PlotError>
+where
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+{
+    register_font();
+    let fail = |reason: String| PlotError {
+        figure: figure.into(),
+        reason,
+    };
+    let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw_png(root).map_err(fail)?;
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        draw_svg(root).map_err(fail)?;
+    }
+    let png = encode_png(&rgb, size).map_err(fail)?;
+    Ok(Rendered { png, svg })
+}
+
+/// Encode 8-bit RGB pixels as PNG.
+pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_filter(png::FilterType::Paeth);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Convert any plotters error to text.
+pub fn text<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// Colours used for branches and data, chosen to be distinguishable in grey scale too.
+pub mod palette {
+    use plotters::style::RGBColor;
+    /// Longitudinal branch / fitted curves.
+    pub const BLUE: RGBColor = RGBColor(31, 90, 180);
+    /// Transverse branch / data.
+    pub const RED: RGBColor = RGBColor(200, 50, 40);
+    /// Guides (zone edges).
+    pub const GREY: RGBColor = RGBColor(120, 120, 120);
+}

@@ -1,0 +1,537 @@
+//! Scene files: the TOML description of one lattice experiment (INTERFACE.md).
+//!
+//! A scene is parsed with serde (unknown keys are errors), then validated: every value
+//! is checked against its allowed range, and the first violation is reported as one line
+//! naming the key path (`coupling.f_bz_hz`), the value and the allowed range. Nothing in
+//! this module panics on any input, text or binary.
+//!
+//! Units follow INTERFACE.md: lengths in units of the lattice constant `a` (the
+//! `lattice.spacing` key sets its value), time in seconds, frequencies in Hz.
+//!
+//! ```
+//! let scene = granlat::scene::Scene::from_toml_str(r#"
+//!     name = "demo"
+//!     [lattice]
+//!     size = 8
+//!     boundary = "periodic"
+//!     [coupling]
+//!     f_bz_hz = 2.0
+//!     next_nearest_ratio = 0.37
+//! "#, "demo.toml").unwrap();
+//! assert_eq!(scene.lattice.size, 8);
+//! assert_eq!(scene.lattice.mass, 1.0); // default
+//! ```
+
+use serde::Deserialize;
+use std::fmt;
+use std::path::Path;
+
+/// Largest accepted `lattice.size` (n). An n x n lattice has 2 n² degrees of freedom;
+/// beyond this even the periodic (Bloch) path writes files of tens of megabytes.
+pub const MAX_SIZE: usize = 1024;
+
+/// A validated scene. Construct with [`Scene::load`] or [`Scene::from_toml_str`].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name; results go to `results/<name>/`. Letters, digits, `_`, `-`, `.`.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// `[lattice]`: geometry, mass and boundary.
+    pub lattice: LatticeSection,
+    /// `[coupling]`: spring constants, given through f_BZ.
+    pub coupling: CouplingSection,
+    /// `[damping]`: plate friction as a linear drag (optional, default none).
+    #[serde(default)]
+    pub damping: DampingSection,
+    /// `[forcing]`: parametric modulation of every spring (optional).
+    pub forcing: Option<ForcingSection>,
+    /// `[bath]`: Langevin bath (optional).
+    pub bath: Option<BathSection>,
+    /// `[initial]`: the initial state (optional; default every site at rest on its site).
+    pub initial: Option<InitialSection>,
+    /// `[run]`: duration, sampling and integrator for time-dependent commands.
+    pub run: Option<RunSection>,
+    /// `[experiment]`: the experimental conditions this scene stands for (optional,
+    /// provenance only: printed in outputs, not used by the lattice model).
+    pub experiment: Option<ExperimentSection>,
+}
+
+/// Boundary of the n x n block of sites (INTERFACE.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Boundary {
+    /// Sites wrap around: site (n, iy) is site (0, iy).
+    Periodic,
+    /// One extra ring of sites around the block is held at rest; every nearest and
+    /// next-nearest bond to it is kept.
+    Fixed,
+    /// Bonds leaving the block are dropped.
+    Free,
+}
+
+impl fmt::Display for Boundary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Boundary::Periodic => "periodic",
+            Boundary::Fixed => "fixed",
+            Boundary::Free => "free",
+        })
+    }
+}
+
+/// `[lattice]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSection {
+    /// n: the lattice has n x n sites, 2 ≤ n ≤ [`MAX_SIZE`].
+    pub size: usize,
+    /// Lattice constant a (default 1). Lengths elsewhere are in units of a.
+    #[serde(default = "one")]
+    pub spacing: f64,
+    /// Mass m of one site (default 1).
+    #[serde(default = "one")]
+    pub mass: f64,
+    /// Boundary condition.
+    pub boundary: Boundary,
+}
+
+/// `[coupling]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSection {
+    /// Zone-edge frequency of the (1,1)_T branch in Hz; sets k1 = m (π f_BZ)².
+    pub f_bz_hz: f64,
+    /// k2 / k1, the next-nearest-neighbour spring relative to the nearest one (≥ 0).
+    pub next_nearest_ratio: f64,
+    /// Quartic anharmonicity β ≥ 0: bond energy k/2 s² + β k/(4 a²) s⁴ (default 0).
+    #[serde(default)]
+    pub quartic: f64,
+}
+
+/// `[damping]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSection {
+    /// γ in 1/s: force −m γ u̇ on every site (≥ 0, default 0).
+    #[serde(default)]
+    pub rate: f64,
+}
+
+/// `[forcing]`: every spring scales by 1 + h cos(2π f_mr t + φ).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForcingSection {
+    /// f_mr in Hz (> 0).
+    pub rate_hz: f64,
+    /// h, 0 ≤ h ≤ 1.
+    pub depth: f64,
+    /// φ in radians (default 0).
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// `[bath]`: Langevin force √(2 m γ k_B T) ξ(t).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BathSection {
+    /// k_B T in m a² s⁻² (≥ 0).
+    pub temperature: f64,
+    /// Seed of the noise (default 0).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// `[initial]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    /// Draw an equilibrium state at the bath temperature.
+    #[serde(default)]
+    pub thermal: bool,
+    /// Excite the (1,1)_T standing wave k_j = j 4π/(√2 a n), 0 ≤ j ≤ n/2.
+    pub mode_k_index: Option<usize>,
+    /// Its amplitude A in units of a (required with `mode_k_index`).
+    pub mode_amplitude: Option<f64>,
+    /// Seed of the thermal draw (default 0).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Time integrator named by `run.integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorChoice {
+    /// Let the planner choose one that meets `run.tolerance`.
+    Auto,
+    /// Strang splitting (velocity Verlet with exact damping; BAOAB with a bath).
+    Verlet,
+    /// Fourth-order Yoshida composition of the Verlet step.
+    Yoshida4,
+    /// Classical fixed-step Runge–Kutta.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) (ode_solvers).
+    Dopri5,
+    /// Adaptive Dormand–Prince 8(5,3) (ode_solvers).
+    Dop853,
+    /// Exact mode-by-mode propagation of a linear lattice.
+    Modal,
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Duration in s (> 0).
+    pub duration: f64,
+    /// Sampling rate of the recorded trajectory in Hz (> 0), typically f_d/2.
+    pub sample_hz: f64,
+    /// Integrator (default `auto`).
+    #[serde(default = "auto")]
+    pub integrator: IntegratorChoice,
+    /// Accuracy target for adaptive methods and for `auto`, 0 < tol < 1 (default 1e-8).
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+}
+
+/// `[experiment]`: the conditions of the granular experiment a scene stands for.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSection {
+    /// Drive frequency f_d in Hz.
+    pub drive_hz: Option<f64>,
+    /// Dimensionless peak plate acceleration Γ = A (2π f_d)² / g.
+    pub acceleration: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn auto() -> IntegratorChoice {
+    IntegratorChoice::Auto
+}
+fn default_tolerance() -> f64 {
+    1e-8
+}
+
+/// Why a scene could not be used. Every variant displays as one line naming the file,
+/// the key and what to change.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read (missing, a directory, no permission).
+    #[error("cannot read scene {file}: {reason}")]
+    Read {
+        /// The scene file as given.
+        file: String,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// The file holds nothing but white space.
+    #[error("scene {file} is empty: a scene needs at least `name`, [lattice] and [coupling] (see INTERFACE.md)")]
+    Empty {
+        /// The scene file as given.
+        file: String,
+    },
+    /// The file is not UTF-8 text or contains NUL bytes.
+    #[error("scene {file} is not a text file ({reason}): give a TOML scene such as models/dispersion_fd25.toml")]
+    NotText {
+        /// The scene file as given.
+        file: String,
+        /// What gave it away.
+        reason: String,
+    },
+    /// TOML syntax error.
+    #[error("scene {file}, line {line}: {message}")]
+    Syntax {
+        /// The scene file as given.
+        file: String,
+        /// 1-based line of the error.
+        line: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A key is unknown, missing or of the wrong type.
+    #[error("scene {file}: {key}: {message}")]
+    Key {
+        /// The scene file as given.
+        file: String,
+        /// Dotted key path, e.g. `coupling.f_bz_hz`.
+        key: String,
+        /// What is wrong and, where possible, what is allowed.
+        message: String,
+    },
+    /// A value is outside its allowed range.
+    #[error("scene {file}: {key} = {value} is out of range: {allowed}")]
+    Range {
+        /// The scene file as given.
+        file: String,
+        /// Dotted key path.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+}
+
+impl Scene {
+    /// Read and validate a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| SceneError::Read {
+            file: file.clone(),
+            reason: io_reason(&e, path),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| SceneError::NotText {
+            file: file.clone(),
+            reason: format!("invalid UTF-8 at byte {}", e.utf8_error().valid_up_to()),
+        })?;
+        Scene::from_toml_str(&text, &file)
+    }
+
+    /// Parse and validate scene text; `file` names the source in error messages.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Scene, SceneError> {
+        if let Some(pos) = text.find('\0') {
+            return Err(SceneError::NotText {
+                file: file.into(),
+                reason: format!("NUL byte at byte {pos}"),
+            });
+        }
+        if text.trim().is_empty() {
+            return Err(SceneError::Empty { file: file.into() });
+        }
+        let de = toml::Deserializer::parse(text).map_err(|e| SceneError::Syntax {
+            file: file.into(),
+            line: line_of(text, e.span()),
+            message: one_line(e.message()),
+        })?;
+        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            let message = one_line(e.inner().message());
+            key_error(file, &key, &message, line_of(text, e.inner().span()))
+        })?;
+        scene.validate(file)?;
+        Ok(scene)
+    }
+
+    /// Spring constants implied by the scene: k1 = m (π f_BZ)², k2 = ratio · k1.
+    pub fn spring_constants(&self) -> (f64, f64) {
+        let k1 = self.lattice.mass * (std::f64::consts::PI * self.coupling.f_bz_hz).powi(2);
+        (k1, self.coupling.next_nearest_ratio * k1)
+    }
+
+    /// Check every value against its range; the first violation is the error.
+    fn validate(&self, file: &str) -> Result<(), SceneError> {
+        let mut v = Validator { file, first: None };
+        let name_ok = !self.name.is_empty()
+            && !self.name.starts_with('.')
+            && self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        v.check(
+            "name",
+            &format!("{:?}", self.name),
+            name_ok,
+            "a non-empty directory name of letters, digits, '_', '-', '.' (not starting with '.')",
+        );
+        let l = &self.lattice;
+        v.check(
+            "lattice.size",
+            &l.size.to_string(),
+            (2..=MAX_SIZE).contains(&l.size),
+            &format!("an integer 2 <= n <= {MAX_SIZE}"),
+        );
+        v.positive("lattice.spacing", l.spacing);
+        v.positive("lattice.mass", l.mass);
+        let c = &self.coupling;
+        v.positive("coupling.f_bz_hz", c.f_bz_hz);
+        v.non_negative("coupling.next_nearest_ratio", c.next_nearest_ratio);
+        v.non_negative("coupling.quartic", c.quartic);
+        v.non_negative("damping.rate", self.damping.rate);
+        if let Some(f) = &self.forcing {
+            v.positive("forcing.rate_hz", f.rate_hz);
+            v.range("forcing.depth", f.depth, 0.0, 1.0);
+            v.finite("forcing.phase", f.phase);
+        }
+        if let Some(b) = &self.bath {
+            v.non_negative("bath.temperature", b.temperature);
+        }
+        if let Some(i) = &self.initial {
+            if let Some(j) = i.mode_k_index {
+                v.check(
+                    "initial.mode_k_index",
+                    &j.to_string(),
+                    j <= l.size / 2,
+                    &format!("an integer 0 <= j <= n/2 = {}", l.size / 2),
+                );
+                match i.mode_amplitude {
+                    Some(a) => v.finite("initial.mode_amplitude", a),
+                    None => v.missing(
+                        "initial.mode_amplitude",
+                        "required with initial.mode_k_index: add mode_amplitude = 0.05 (units of a)",
+                    ),
+                }
+            }
+            if i.thermal && self.bath.is_none() {
+                v.missing(
+                    "bath.temperature",
+                    "initial.thermal = true needs a [bath] section to give the temperature",
+                );
+            }
+        }
+        if let Some(r) = &self.run {
+            v.positive("run.duration", r.duration);
+            v.positive("run.sample_hz", r.sample_hz);
+            v.check(
+                "run.tolerance",
+                &r.tolerance.to_string(),
+                r.tolerance > 0.0 && r.tolerance < 1.0,
+                "a number 0 < tol < 1",
+            );
+        }
+        if let Some(e) = &self.experiment {
+            if let Some(fd) = e.drive_hz {
+                v.positive("experiment.drive_hz", fd);
+            }
+            if let Some(g) = e.acceleration {
+                v.positive("experiment.acceleration", g);
+            }
+        }
+        v.first.map_or(Ok(()), Err)
+    }
+}
+
+/// Collects the first range violation.
+struct Validator<'a> {
+    file: &'a str,
+    first: Option<SceneError>,
+}
+
+impl Validator<'_> {
+    fn check(&mut self, key: &str, value: &str, ok: bool, allowed: &str) {
+        if !ok && self.first.is_none() {
+            self.first = Some(SceneError::Range {
+                file: self.file.into(),
+                key: key.into(),
+                value: value.into(),
+                allowed: allowed.into(),
+            });
+        }
+    }
+    fn missing(&mut self, key: &str, message: &str) {
+        if self.first.is_none() {
+            self.first = Some(SceneError::Key {
+                file: self.file.into(),
+                key: key.into(),
+                message: message.into(),
+            });
+        }
+    }
+    fn finite(&mut self, key: &str, x: f64) {
+        self.check(key, &x.to_string(), x.is_finite(), "a finite number");
+    }
+    fn positive(&mut self, key: &str, x: f64) {
+        self.check(
+            key,
+            &x.to_string(),
+            x.is_finite() && x > 0.0,
+            "a finite number > 0",
+        );
+    }
+    fn non_negative(&mut self, key: &str, x: f64) {
+        self.check(
+            key,
+            &x.to_string(),
+            x.is_finite() && x >= 0.0,
+            "a finite number >= 0",
+        );
+    }
+    fn range(&mut self, key: &str, x: f64, lo: f64, hi: f64) {
+        self.check(
+            key,
+            &x.to_string(),
+            x.is_finite() && (lo..=hi).contains(&x),
+            &format!("a number {lo} <= x <= {hi}"),
+        );
+    }
+}
+
+/// Turn a serde error at `key` into a one-line [`SceneError::Key`] with a full key path.
+fn key_error(file: &str, key: &str, message: &str, line: usize) -> SceneError {
+    let join = |field: &str| {
+        if key.is_empty() || key == "." {
+            field.to_string()
+        } else {
+            format!("{key}.{field}")
+        }
+    };
+    if let Some(field) = backticked(message, "missing field `") {
+        let full = join(field);
+        let what = if is_section(&full) {
+            format!("missing section [{full}]: add it (see INTERFACE.md)")
+        } else {
+            "missing required key: add it (see INTERFACE.md)".to_string()
+        };
+        return SceneError::Key {
+            file: file.into(),
+            key: full,
+            message: what,
+        };
+    }
+    if let Some(field) = backticked(message, "unknown field `") {
+        let allowed = message
+            .split_once(", expected")
+            .map(|(_, rest)| format!("; allowed here:{rest}"))
+            .unwrap_or_default();
+        return SceneError::Key {
+            file: file.into(),
+            key: join(field),
+            message: format!("unknown key (line {line}){allowed}"),
+        };
+    }
+    SceneError::Key {
+        file: file.into(),
+        key: if key.is_empty() || key == "." {
+            "(top level)".into()
+        } else {
+            key.into()
+        },
+        message: format!("{message} (line {line})"),
+    }
+}
+
+fn is_section(key: &str) -> bool {
+    matches!(
+        key,
+        "lattice" | "coupling" | "damping" | "forcing" | "bath" | "initial" | "run" | "experiment"
+    )
+}
+
+/// The text between `prefix` and the next backtick, if `message` starts with `prefix`.
+fn backticked<'m>(message: &'m str, prefix: &str) -> Option<&'m str> {
+    message.strip_prefix(prefix)?.split('`').next()
+}
+
+fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> usize {
+    let at = span.map_or(0, |s| s.start.min(text.len()));
+    text.as_bytes()[..at]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn io_reason(e: &std::io::Error, path: &Path) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file: check the path".into(),
+        _ if path.is_dir() => "it is a directory: give a .toml scene file".into(),
+        _ => e.to_string(),
+    }
+}
