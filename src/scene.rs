@@ -30,6 +30,10 @@ use std::path::Path;
 /// beyond this even the periodic (Bloch) path writes files of tens of megabytes.
 pub const MAX_SIZE: usize = 1024;
 
+/// A complete, annotated scene with every key (printed by `granlat template`). It
+/// parses: the tests hold it to that.
+pub const TEMPLATE: &str = include_str!("scene_template.toml");
+
 /// A validated scene. Construct with [`Scene::load`] or [`Scene::from_toml_str`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -229,7 +233,7 @@ pub enum SceneError {
         reason: String,
     },
     /// The file holds nothing but white space.
-    #[error("scene {file} is empty: a scene needs at least `name`, [lattice] and [coupling] (see INTERFACE.md)")]
+    #[error("scene {file} is empty: a scene needs at least `name`, [lattice] and [coupling] (`granlat template` prints every key)")]
     Empty {
         /// The scene file as given.
         file: String,
@@ -263,7 +267,7 @@ pub enum SceneError {
         message: String,
     },
     /// A value is outside its allowed range.
-    #[error("scene {file}: {key} = {value} is out of range: {allowed}")]
+    #[error("scene {file}: {key} = {value} is not allowed: it must be {allowed}")]
     Range {
         /// The scene file as given.
         file: String,
@@ -302,10 +306,18 @@ impl Scene {
         if text.trim().is_empty() {
             return Err(SceneError::Empty { file: file.into() });
         }
-        let de = toml::Deserializer::parse(text).map_err(|e| SceneError::Syntax {
-            file: file.into(),
-            line: line_of(text, e.span()),
-            message: one_line(e.message()),
+        let de = toml::Deserializer::parse(text).map_err(|e| {
+            let at = e
+                .span()
+                .and_then(|s| text.get(s))
+                .map(one_line)
+                .filter(|s| !s.is_empty())
+                .map_or(String::new(), |s| format!(" at `{s}`"));
+            SceneError::Syntax {
+                file: file.into(),
+                line: line_of(text, e.span()),
+                message: format!("{}{at}", one_line(e.message())),
+            }
         })?;
         let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
             let key = e.path().to_string();
@@ -471,9 +483,9 @@ fn key_error(file: &str, key: &str, message: &str, line: usize) -> SceneError {
     if let Some(field) = backticked(message, "missing field `") {
         let full = join(field);
         let what = if is_section(&full) {
-            format!("missing section [{full}]: add it (see INTERFACE.md)")
+            format!("missing section: add [{full}] (`granlat template` prints every key)")
         } else {
-            "missing required key: add it (see INTERFACE.md)".to_string()
+            "missing required key: add it (`granlat template` prints every key)".to_string()
         };
         return SceneError::Key {
             file: file.into(),
@@ -486,9 +498,15 @@ fn key_error(file: &str, key: &str, message: &str, line: usize) -> SceneError {
             .split_once(", expected")
             .map(|(_, rest)| format!("; allowed here:{rest}"))
             .unwrap_or_default();
+        // serde_path_to_error's path already ends with the unknown key.
+        let full = if key == field || key.ends_with(&format!(".{field}")) {
+            key.to_string()
+        } else {
+            join(field)
+        };
         return SceneError::Key {
             file: file.into(),
-            key: join(field),
+            key: full,
             message: format!("unknown key (line {line}){allowed}"),
         };
     }

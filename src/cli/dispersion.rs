@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `granlat dispersion`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file (TOML, see INTERFACE.md), e.g. models/dispersion_fd25.toml.
+    /// Scene file (TOML; `granlat template` prints every key), e.g. models/dispersion_fd25.toml.
     pub scene: PathBuf,
     /// Output directory [default: results/<scene name>/].
     #[arg(long)]
@@ -24,14 +24,15 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<PathBuf, String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
-    write(&scene, &out, args.points as usize)?;
+    write(&scene, &out, args.points as usize)
+        .map_err(|e| format!("scene {}: {e}", args.scene.display()))?;
     Ok(out)
 }
 
 /// Compute the dispersion of `scene` and write every file into `out`.
 pub fn write(scene: &Scene, out: &Path, points: usize) -> Result<(), String> {
     let lattice = Lattice::from_scene(scene);
-    let d = Dispersion::compute(&lattice, points).map_err(|e| format!("{}: {e}", scene.name))?;
+    let d = Dispersion::compute(&lattice, points).map_err(|e| e.to_string())?;
     let title = title(scene, &lattice);
     let figure = crate::plot::render(
         "dispersion.png",

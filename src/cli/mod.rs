@@ -25,6 +25,8 @@ pub enum Command {
     /// Normal modes and dispersion of a scene's lattice: modes.csv, branch_11T.csv,
     /// dispersion.csv, dispersion.json, dispersion.png and dispersion.svg.
     Dispersion(dispersion::Args),
+    /// Print an annotated scene file with every key, its unit and its range.
+    Template,
     /// Run every fast scene in models/ into results/<name>/ and write results/reproduce.md.
     Reproduce(reproduce::Args),
     /// Benchmarks measured side by side on this machine, written to results/performance.md.
@@ -35,6 +37,10 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Dispersion(a) => dispersion::run(&a).map(|_| ()),
+        Command::Template => {
+            print!("{}", crate::scene::TEMPLATE);
+            Ok(())
+        }
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Bench(a) => crate::bench::run(&a),
     }

@@ -52,7 +52,9 @@ pub fn run(args: &Args) -> Result<(), String> {
             Ok(scene) => {
                 o.name = scene.name.clone();
                 let out = args.results.join(&scene.name);
-                o.error = super::dispersion::write(&scene, &out, 120).err();
+                o.error = super::dispersion::write(&scene, &out, 120)
+                    .err()
+                    .map(|e| format!("scene {}: {e}", file.display()));
             }
             Err(e) => o.error = Some(e),
         }

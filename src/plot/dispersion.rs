@@ -217,6 +217,7 @@ fn spectrum<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("frequency f (Hz)")
         .y_desc(format!("modes per {:.3} Hz bin", width))
+        .y_label_formatter(&|c| format!("{c:.0}"))
         .label_style((FAMILY, 20))
         .axis_desc_style((FAMILY, 20))
         .draw()
@@ -230,5 +231,33 @@ fn spectrum<DB: DrawingBackend>(
             )
         }))
         .map_err(text)?;
-    Ok(())
+    // Zone-boundary frequencies: the van Hove features of the spectrum.
+    let c = d.corner_frequencies_hz();
+    for (i, f) in [c.x_lower, c.m, c.x_upper].into_iter().enumerate() {
+        let series = chart
+            .draw_series(DashedLineSeries::new(
+                [(f, 0.0), (f, c_max)],
+                8,
+                6,
+                palette::RED.stroke_width(2),
+            ))
+            .map_err(text)?;
+        if i == 0 {
+            series
+                .label("zone-boundary frequencies: X (T), M, X (L)")
+                .legend(|(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new([(0, 0), (9, 0)], palette::RED.stroke_width(2))
+                        + PathElement::new([(15, 0), (24, 0)], palette::RED.stroke_width(2))
+                });
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 18))
+        .draw()
+        .map_err(text)
 }

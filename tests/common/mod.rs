@@ -1,0 +1,63 @@
+//! Shared helpers for the integration tests: lattices and running the binary.
+#![allow(dead_code)]
+
+use granlat::lattice::{Lattice, Springs};
+use granlat::scene::Boundary;
+use std::path::Path;
+use std::process::Command;
+
+/// A lattice with f_BZ = `f_bz` Hz (k1 = m (π f_BZ)²) and k2 = ratio · k1.
+pub fn lattice(n: usize, boundary: Boundary, f_bz: f64, ratio: f64, mass: f64) -> Lattice {
+    let k1 = mass * (std::f64::consts::PI * f_bz).powi(2);
+    Lattice {
+        size: n,
+        spacing: 1.0,
+        mass,
+        boundary,
+        springs: Springs {
+            k1,
+            k2: ratio * k1,
+            quartic: 0.0,
+        },
+    }
+}
+
+/// Output of one run of the `granlat` binary.
+pub struct Run {
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Run `granlat` with `args` in directory `cwd`.
+pub fn granlat(cwd: &Path, args: &[&str]) -> Run {
+    granlat_env(cwd, args, &[])
+}
+
+/// Run `granlat` with extra environment variables.
+pub fn granlat_env(cwd: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_granlat"))
+        .args(args)
+        .current_dir(cwd)
+        .envs(env.iter().copied())
+        .output()
+        .expect("the granlat binary runs");
+    Run {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// A valid scene text to mutate.
+pub const GOOD_SCENE: &str = r#"
+name = "t"
+[lattice]
+size = 6
+spacing = 1.0
+mass = 1.0
+boundary = "periodic"
+[coupling]
+f_bz_hz = 2.0
+next_nearest_ratio = 0.37
+"#;
