@@ -15,7 +15,7 @@
 //! | [`dispersion`] | the dispersion relation a scene's lattice has (Fig. 2(a)) |
 //! | [`plot`] | figures (PNG + SVG, shipped font) |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
-//! | [`bench`] | side-by-side performance measurements |
+//! | [`bench`](mod@bench) | side-by-side performance measurements |
 //! | [`cli`] | the `granlat` command line, a thin layer over the above |
 //!
 //! Time integration (`dynamics`), Floquet analysis (`floquet`), trajectories,

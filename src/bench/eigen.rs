@@ -189,6 +189,15 @@ pub fn run(args: &Args) -> Result<(), String> {
             r.faer_full_vals
         );
     }
+    if let Some(r) = rows.last() {
+        body += &format!(
+            "\nOn the unreduced matrix faer alone takes {:.2}x numpy's time ({} threads): the \
+             speed-up comes from the symmetry reduction (four blocks of a quarter of the dimension, 1/16 of the \
+             work), not from a faster dense solver.\n",
+            r.faer_full_vals / r.numpy_vals,
+            r.threads
+        );
+    }
     body += &format!(
         "\nPeriodic lattices need no eigensolver: both Bloch branches (closed-form 2x2) at all \
          10^6 wavevectors of a 1000x1000 lattice take {t_bloch:.3} s, **{per_q_ns:.0} ns per wavevector** \

@@ -27,7 +27,7 @@ pub enum Command {
     Dispersion(dispersion::Args),
     /// Print an annotated scene file with every key, its unit and its range.
     Template,
-    /// Run every fast scene in models/ into results/<name>/ and write results/reproduce.md.
+    /// Run every fast scene in models/ into results/NAME/ and write results/reproduce.md.
     Reproduce(reproduce::Args),
     /// Benchmarks measured side by side on this machine, written to results/performance.md.
     Bench(crate::bench::Args),
@@ -51,7 +51,7 @@ pub(crate) fn load_scene(path: &Path) -> Result<Scene, String> {
     Scene::load(path).map_err(|e| e.to_string())
 }
 
-/// The output directory: `--out` if given, else `results/<name>/`.
+/// The output directory: `--out` if given, else `results/NAME/`.
 pub(crate) fn out_dir(out: &Option<PathBuf>, scene: &Scene) -> PathBuf {
     out.clone()
         .unwrap_or_else(|| Path::new("results").join(&scene.name))

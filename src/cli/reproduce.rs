@@ -1,4 +1,4 @@
-//! `granlat reproduce`: every fast scene in models/ into results/<name>/.
+//! `granlat reproduce`: every fast scene in models/ into results/NAME/.
 
 use crate::io;
 use std::path::PathBuf;

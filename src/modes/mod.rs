@@ -6,7 +6,7 @@
 //! - [`chain`]: the paper's 1D (1,1)-row chain;
 //! - [`path`]: Brillouin-zone paths and the paper's (1,1)_T wavenumbers.
 //!
-//! [`lattice_modes`] chooses: Bloch for periodic lattices (no eigensolver), mirror
+//! [`lattice_omega_sq`] chooses: Bloch for periodic lattices (no eigensolver), mirror
 //! blocks otherwise. Frequencies are f = √ω² / (2π) in Hz, ascending.
 
 pub mod bloch;
