@@ -119,6 +119,22 @@ impl Lattice {
         }
     }
 
+    /// The geometry of an n x n lattice without springs (k1 = k2 = 0, unit mass), for
+    /// analyses that need only sites and bonds.
+    pub fn geometry(size: usize, spacing: f64, boundary: Boundary) -> Lattice {
+        Lattice {
+            size,
+            spacing,
+            mass: 1.0,
+            boundary,
+            springs: Springs {
+                k1: 0.0,
+                k2: 0.0,
+                quartic: 0.0,
+            },
+        }
+    }
+
     /// Number of sites N = n².
     pub fn sites_count(&self) -> usize {
         self.size * self.size

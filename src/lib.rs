@@ -30,8 +30,13 @@
 pub mod bench;
 pub mod cli;
 pub mod dispersion;
+pub mod dynamics;
 pub mod io;
 pub mod lattice;
 pub mod modes;
+pub mod observe;
 pub mod plot;
 pub mod scene;
+pub mod simulation;
+pub mod spectral;
+pub mod trajectory;

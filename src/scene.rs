@@ -125,16 +125,47 @@ pub struct DampingSection {
 }
 
 /// `[forcing]`: every spring scales by 1 + h cos(2π f_mr t + φ).
+///
+/// The depth h is given either directly (`depth`) or in the experiment's terms: the
+/// drive `y = A sin(2π f_d t + (f_ms/f_mr) sin 2π f_mr t)` has instantaneous frequency
+/// f_d + f_ms cos(2π f_mr t); the pattern's stiffness follows f_BZ², so with the
+/// logarithmic sensitivity S = d ln f_BZ / d ln f_d (`sensitivity`),
+/// `h = 2 S f_ms / f_d` (DESIGN.md: h ≈ 2 (d ln f_BZ/d f_d) f_ms). A negative S means
+/// the springs soften as f_d rises; it is folded into the phase (h → |h|, φ → φ + π).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ForcingSection {
     /// f_mr in Hz (> 0).
     pub rate_hz: f64,
-    /// h, 0 ≤ h ≤ 1.
-    pub depth: f64,
+    /// h, 0 ≤ h ≤ 1 (or give drive_hz, span_hz and sensitivity instead).
+    pub depth: Option<f64>,
     /// φ in radians (default 0).
     #[serde(default)]
     pub phase: f64,
+    /// f_d, the drive frequency in Hz.
+    pub drive_hz: Option<f64>,
+    /// f_ms, the modulation span in Hz.
+    pub span_hz: Option<f64>,
+    /// S = d ln f_BZ / d ln f_d, dimensionless (from a measured f_BZ(f_d) curve).
+    pub sensitivity: Option<f64>,
+}
+
+impl ForcingSection {
+    /// The modulation depth h ≥ 0 and phase φ this section describes.
+    pub fn depth_and_phase(&self) -> (f64, f64) {
+        match (self.depth, self.drive_hz, self.span_hz, self.sensitivity) {
+            (Some(h), ..) => (h, self.phase),
+            (None, Some(fd), Some(fms), Some(s)) => {
+                let h = 2.0 * s * fms / fd;
+                if h < 0.0 {
+                    (-h, self.phase + std::f64::consts::PI)
+                } else {
+                    (h, self.phase)
+                }
+            }
+            _ => (0.0, self.phase),
+        }
+    }
 }
 
 /// `[bath]`: Langevin force √(2 m γ k_B T) ξ(t).
@@ -198,6 +229,9 @@ pub struct RunSection {
     /// Accuracy target for adaptive methods and for `auto`, 0 < tol < 1 (default 1e-8).
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// Fixed step in s for verlet, yoshida4 and rk4 (default: chosen from `tolerance`).
+    /// Must not exceed the sampling interval 1/sample_hz.
+    pub step: Option<f64>,
 }
 
 /// `[experiment]`: the conditions of the granular experiment a scene stands for.
@@ -365,8 +399,35 @@ impl Scene {
         v.non_negative("damping.rate", self.damping.rate);
         if let Some(f) = &self.forcing {
             v.positive("forcing.rate_hz", f.rate_hz);
-            v.range("forcing.depth", f.depth, 0.0, 1.0);
             v.finite("forcing.phase", f.phase);
+            let experiment = [f.drive_hz, f.span_hz, f.sensitivity];
+            match f.depth {
+                Some(h) => {
+                    v.range("forcing.depth", h, 0.0, 1.0);
+                    if experiment.iter().any(Option::is_some) {
+                        v.missing(
+                            "forcing.depth",
+                            "give either depth or drive_hz + span_hz + sensitivity, not both",
+                        );
+                    }
+                }
+                None if experiment.iter().all(Option::is_some) => {
+                    v.positive("forcing.drive_hz", f.drive_hz.unwrap_or(0.0));
+                    v.non_negative("forcing.span_hz", f.span_hz.unwrap_or(-1.0));
+                    v.finite("forcing.sensitivity", f.sensitivity.unwrap_or(f64::NAN));
+                    let (h, _) = f.depth_and_phase();
+                    v.check(
+                        "forcing.span_hz",
+                        &format!("{} (h = 2 S f_ms/f_d = {h})", f.span_hz.unwrap_or(0.0)),
+                        h <= 1.0,
+                        "small enough that the depth h = 2 |S| f_ms / f_d <= 1",
+                    );
+                }
+                None => v.missing(
+                    "forcing.depth",
+                    "missing: give depth = h (0..1), or drive_hz, span_hz and sensitivity (h = 2 S f_ms/f_d)",
+                ),
+            }
         }
         if let Some(b) = &self.bath {
             v.non_negative("bath.temperature", b.temperature);
@@ -403,6 +464,20 @@ impl Scene {
                 r.tolerance > 0.0 && r.tolerance < 1.0,
                 "a number 0 < tol < 1",
             );
+            if let Some(h) = r.step {
+                v.positive("run.step", h);
+                if r.sample_hz.is_finite() && r.sample_hz > 0.0 {
+                    v.check(
+                        "run.step",
+                        &format!("{h} s (step rate {} Hz)", 1.0 / h),
+                        h <= 1.0 / r.sample_hz * (1.0 + 1e-12),
+                        &format!(
+                            "at most the sampling interval 1/run.sample_hz = {} s: the sample rate cannot exceed the step rate",
+                            1.0 / r.sample_hz
+                        ),
+                    );
+                }
+            }
         }
         if let Some(e) = &self.experiment {
             if let Some(fd) = e.drive_hz {

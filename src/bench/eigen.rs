@@ -138,7 +138,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             json["numpy"].as_str().unwrap_or("?"),
             json["blas"].as_str().unwrap_or("?")
         );
-        let reference = read_npy_vector(&out_w)?;
+        let (_, reference) = crate::io::read_npy_f64(&out_w)?;
         let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for (a, b) in w.iter().zip(&reference) {
             max_dev = max_dev.max((a - b).abs() / scale);
@@ -207,29 +207,4 @@ pub fn run(args: &Args) -> Result<(), String> {
     println!("{body}");
     println!("wrote {}", args.out.display());
     Ok(())
-}
-
-/// Read a 1-D little-endian float64 NPY file (as numpy.save writes it).
-fn read_npy_vector(path: &std::path::Path) -> Result<Vec<f64>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let bad = || format!("{} is not a float64 NPY vector", path.display());
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err(bad());
-    }
-    let (len, start) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        _ => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
-    };
-    let header =
-        std::str::from_utf8(bytes.get(start..start + len).ok_or_else(bad)?).map_err(|_| bad())?;
-    if !header.contains("'<f8'") {
-        return Err(bad());
-    }
-    Ok(bytes[start + len..]
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
-        .collect())
 }

@@ -1,0 +1,145 @@
+//! Adaptive Dormand–Prince integrators from ode_solvers: `dopri5` (order 5(4)) and
+//! `dop853` (order 8(5,3)), with their dense output giving the samples.
+//!
+//! ode_solvers stores every dense-output sample and allocates per step, so the run is
+//! cut into chunks of samples (each chunk a fresh solve starting from the last sample,
+//! which costs a few extra evaluations to pick its first step) to bound memory. Each
+//! chunk starts from the dense-output sample that ended the previous one.
+
+use super::{Model, RunStats};
+use crate::dynamics::initial::State;
+use ode_solvers::OutputType;
+use ode_solvers::{DVector, Dop853, Dopri5};
+
+/// Which Dormand–Prince pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pair {
+    /// 5(4).
+    Dopri5,
+    /// 8(5,3).
+    Dop853,
+}
+
+/// The first-order system y = (u, v), ẏ = (v, a(u, t) − γ v) for ode_solvers.
+struct Rhs<'a, M: Model> {
+    model: &'a M,
+    n: usize,
+}
+
+impl<M: Model> ode_solvers::System<f64, DVector<f64>> for Rhs<'_, M> {
+    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let (y, dy) = (y.as_slice(), dy.as_mut_slice());
+        let (dy_u, dy_v) = dy.split_at_mut(self.n);
+        self.model.accelerations(&y[..self.n], t, dy_v);
+        let gamma = self.model.damping();
+        for i in 0..self.n {
+            dy_u[i] = y[self.n + i];
+            dy_v[i] -= gamma * y[self.n + i];
+        }
+    }
+}
+
+/// Bytes of dense output one chunk may hold.
+const CHUNK_BYTES: usize = 64 << 20;
+
+/// Integrate from `state` through `samples` further sample intervals of `dt`, calling
+/// `sample(k, state)` for k = 1..=samples. Returns the statistics, or a message.
+pub fn run<M: Model>(
+    model: &M,
+    pair: Pair,
+    tolerance: f64,
+    state: &mut State,
+    dt: f64,
+    samples: usize,
+    mut sample: impl FnMut(usize, &State) -> Result<(), String>,
+) -> Result<RunStats, String> {
+    let n = state.u.len();
+    let per_chunk = (CHUNK_BYTES / (16 * n.max(1))).clamp(1, 4096);
+    let t0 = state.t;
+    let mut stats = RunStats::default();
+    let mut done = 0;
+    while done < samples {
+        let m = per_chunk.min(samples - done);
+        let ta = t0 + done as f64 * dt;
+        // ode_solvers 0.6.2 fills the dense-output point at exactly x_end from a stale
+        // interpolant; ending a hair (1e-6 of a sample interval) later keeps every sample
+        // we use strictly inside a step.
+        let tb = t0 + (done + m) as f64 * dt + 1e-6 * dt;
+        let y0 = DVector::from_iterator(2 * n, state.u.iter().chain(&state.v).copied());
+        let rhs = Rhs { model, n };
+        let mut emit = |xs: &[f64], ys: &[DVector<f64>]| -> Result<(), String> {
+            // Dense output holds ta, ta + dt, ..., tb in order.
+            for k in 1..=m {
+                let want = ta + k as f64 * dt;
+                let y = xs
+                    .get(k)
+                    .filter(|&&x| (x - want).abs() <= 1e-6 * dt)
+                    .map(|_| ys[k].as_slice())
+                    .ok_or_else(|| {
+                        format!("internal: ode_solvers gave no dense output at t = {want} s")
+                    })?;
+                state.u.copy_from_slice(&y[..n]);
+                state.v.copy_from_slice(&y[n..]);
+                state.t = want;
+                sample(done + k, state)?;
+            }
+            Ok(())
+        };
+        // Hairer's defaults for safety, β, fac_min, fac_max; n_max effectively unbounded.
+        let st = match pair {
+            Pair::Dopri5 => {
+                let mut s = Dopri5::from_param(
+                    rhs,
+                    ta,
+                    tb,
+                    dt,
+                    y0,
+                    tolerance,
+                    tolerance,
+                    0.9,
+                    0.04,
+                    0.2,
+                    10.0,
+                    tb - ta,
+                    0.0,
+                    u32::MAX,
+                    1000,
+                    OutputType::Dense,
+                );
+                let st = s.integrate().map_err(|e| format!("{e}"))?;
+                let (xs, ys) = s.results().get();
+                emit(xs, ys)?;
+                st
+            }
+            Pair::Dop853 => {
+                let mut s = Dop853::from_param(
+                    rhs,
+                    ta,
+                    tb,
+                    dt,
+                    y0,
+                    tolerance,
+                    tolerance,
+                    0.9,
+                    0.0,
+                    0.333,
+                    6.0,
+                    tb - ta,
+                    0.0,
+                    u32::MAX,
+                    1000,
+                    OutputType::Dense,
+                );
+                let st = s.integrate().map_err(|e| format!("{e}"))?;
+                let (xs, ys) = s.results().get();
+                emit(xs, ys)?;
+                st
+            }
+        };
+        stats.rhs_evaluations += u64::from(st.num_eval);
+        stats.steps += u64::from(st.accepted_steps);
+        stats.rejected_steps += u64::from(st.rejected_steps);
+        done += m;
+    }
+    Ok(stats)
+}

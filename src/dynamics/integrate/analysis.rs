@@ -1,0 +1,160 @@
+//! Step-size analysis of the fixed-step methods, exact for the harmonic lattice.
+//!
+//! Every normal mode of the linear lattice is an oscillator ẍ = −ω² x − γ ẋ, and a
+//! fixed-step method maps (x, ẋ) linearly: one step is a 2 x 2 matrix M(ωh, γh),
+//! obtained here by running the method itself on a one-site model. From M:
+//! - stability: spectral radius ρ(M) ≤ 1. The limit h* is the first h (scanning up in
+//!   steps of 2%, then bisecting) where ρ > 1 + 1e-12; the fastest mode decides it;
+//! - accuracy: for γ = 0 the eigenvalues are ρ e^{±iθ}, so over a run of duration T the
+//!   fastest mode accumulates a phase error (T/h)|θ − ωh| and an amplitude error
+//!   (T/h)|ln ρ| — their sum, relative to the amplitude, is the error estimate `auto`
+//!   holds to `run.tolerance`.
+
+use super::splitting::{Verlet, Yoshida4};
+use super::{rk4::Rk4, Method, Model, Stepper};
+use crate::dynamics::initial::State;
+
+/// One oscillator ẍ = −ω² x − γ ẋ, unit mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oscillator {
+    /// ω in s⁻¹.
+    pub omega: f64,
+    /// γ in s⁻¹.
+    pub gamma: f64,
+}
+
+impl Model for Oscillator {
+    fn accelerations(&self, u: &[f64], _t: f64, out: &mut [f64]) {
+        for (o, x) in out.iter_mut().zip(u) {
+            *o = -self.omega * self.omega * x;
+        }
+    }
+    fn damping(&self) -> f64 {
+        self.gamma
+    }
+    fn temperature(&self) -> f64 {
+        0.0
+    }
+    fn mass(&self) -> f64 {
+        1.0
+    }
+}
+
+/// The one-step matrix of a fixed-step `method` on the oscillator; columns are the
+/// images of (x, ẋ) = (1, 0) and (0, 1). `thermal` selects the BAOAB form of
+/// `verlet` (its noise is additive and does not enter M). Panics for adaptive methods
+/// (programmer error).
+pub fn one_step_matrix(
+    method: Method,
+    omega: f64,
+    gamma: f64,
+    h: f64,
+    thermal: bool,
+) -> [[f64; 2]; 2] {
+    let osc = Oscillator { omega, gamma };
+    let mut m = [[0.0; 2]; 2];
+    for (col, (x, v)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
+        let mut s = State {
+            t: 0.0,
+            u: vec![x],
+            v: vec![v],
+        };
+        let mut stepper: Box<dyn Stepper<Oscillator>> = match method {
+            Method::Verlet => {
+                let mut v = Verlet::new(1, 0);
+                v.force_baoab = thermal;
+                Box::new(v)
+            }
+            Method::Yoshida4 => Box::new(Yoshida4::new(1)),
+            Method::Rk4 => Box::new(Rk4::new(1)),
+            _ => panic!("one_step_matrix needs a fixed-step method"),
+        };
+        stepper.init(&osc, &s);
+        stepper.step(&osc, &mut s, h);
+        m[0][col] = s.u[0];
+        m[1][col] = s.v[0];
+    }
+    m
+}
+
+/// Spectral radius of a real 2 x 2 matrix.
+pub fn spectral_radius(m: [[f64; 2]; 2]) -> f64 {
+    let tr = m[0][0] + m[1][1];
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let disc = 0.25 * tr * tr - det;
+    if disc < 0.0 {
+        det.abs().sqrt()
+    } else {
+        let r = disc.sqrt();
+        (0.5 * tr + r).abs().max((0.5 * tr - r).abs())
+    }
+}
+
+fn stable(method: Method, omega: f64, gamma: f64, h: f64, thermal: bool) -> bool {
+    let rho = spectral_radius(one_step_matrix(method, omega, gamma, h, thermal));
+    rho.is_finite() && rho <= 1.0 + 1e-12
+}
+
+/// Largest stable step for the fastest mode ω (s), or infinity if no limit below
+/// 10⁴/ω exists (adaptive methods: always infinity — their controller keeps them stable).
+pub fn stability_limit(method: Method, omega: f64, gamma: f64, thermal: bool) -> f64 {
+    if !method.is_fixed_step() || omega <= 0.0 {
+        return f64::INFINITY;
+    }
+    let mut h = 1e-3 / omega;
+    while h < 1e4 / omega {
+        let next = h * 1.02;
+        if !stable(method, omega, gamma, next, thermal) {
+            let (mut lo, mut hi) = (h, next);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if stable(method, omega, gamma, mid, thermal) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return lo;
+        }
+        h = next;
+    }
+    f64::INFINITY
+}
+
+/// Predicted relative error of the fastest mode after `duration` with step h (γ = 0).
+pub fn predicted_error(method: Method, omega: f64, h: f64, duration: f64, thermal: bool) -> f64 {
+    let m = one_step_matrix(method, omega, 0.0, h, thermal);
+    let tr = m[0][0] + m[1][1];
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let disc = det - 0.25 * tr * tr;
+    if disc <= 0.0 {
+        return f64::INFINITY;
+    }
+    let theta = disc.sqrt().atan2(0.5 * tr);
+    let per_step = (theta - omega * h).abs() + 0.5 * det.ln().abs();
+    duration / h * per_step
+}
+
+/// The largest step h ≤ `h_max` (and below the stability limit) whose predicted error
+/// over `duration` is within `tolerance`; None if it would be below 10⁻⁸/ω.
+pub fn step_for_tolerance(
+    method: Method,
+    omega: f64,
+    gamma: f64,
+    thermal: bool,
+    duration: f64,
+    tolerance: f64,
+    h_max: f64,
+) -> Option<f64> {
+    if omega <= 0.0 {
+        return Some(h_max);
+    }
+    let mut h = h_max.min(0.9 * stability_limit(method, omega, gamma, thermal));
+    while h > 1e-8 / omega {
+        if predicted_error(method, omega, h, duration, thermal) <= tolerance {
+            return Some(h);
+        }
+        h /= 1.05;
+    }
+    None
+}

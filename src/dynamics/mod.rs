@@ -1,0 +1,184 @@
+//! The pattern as a finite set of ODEs: every peak a site of mass m,
+//!
+//! ```text
+//! m ü_i = φ(t) F_i(u) − m γ u̇_i + √(2 m γ k_B T) ξ_i(t),   φ(t) = 1 + h cos(Ω t + ϕ),
+//! ```
+//!
+//! with F the spring forces of [`forces`] (linearized harmonic, or full geometric with
+//! the quartic term), γ the plate-friction damping rate (s⁻¹), φ(t) the parametric
+//! modulation standing in for frequency modulation of the drive (Ω = 2π f_mr) and ξ
+//! unit white noise (the Langevin bath, ⟨ξ_i(t) ξ_j(t')⟩ = δ_ij δ(t − t')).
+//!
+//! [`System`] holds all of it; [`integrate`] advances it; [`initial`] builds the
+//! initial state. Time in s; displacements in the length unit of the lattice constant.
+
+pub mod forces;
+pub mod initial;
+pub mod integrate;
+
+use crate::lattice::Lattice;
+use crate::modes::bloch;
+use crate::scene::Scene;
+use forces::ForceModel;
+
+/// Parametric modulation of every spring: φ(t) = 1 + h cos(Ω t + ϕ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Forcing {
+    /// Depth h (0 ≤ h ≤ 1).
+    pub depth: f64,
+    /// Ω = 2π f_mr in s⁻¹.
+    pub omega: f64,
+    /// Phase ϕ in radians.
+    pub phase: f64,
+}
+
+impl Forcing {
+    /// φ(t).
+    pub fn factor(&self, t: f64) -> f64 {
+        1.0 + self.depth * (self.omega * t + self.phase).cos()
+    }
+    /// f_mr in Hz.
+    pub fn rate_hz(&self) -> f64 {
+        self.omega / (2.0 * std::f64::consts::PI)
+    }
+}
+
+/// Langevin bath.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bath {
+    /// k_B T in m a² s⁻².
+    pub temperature: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+}
+
+/// Everything the equations of motion need.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// The lattice (geometry, mass, springs, boundary).
+    pub lattice: Lattice,
+    /// Its spring forces.
+    pub forces: ForceModel,
+    /// Damping rate γ in s⁻¹.
+    pub damping: f64,
+    /// Parametric forcing, if any.
+    pub forcing: Option<Forcing>,
+    /// Langevin bath, if any (temperature > 0).
+    pub bath: Option<Bath>,
+}
+
+impl System {
+    /// The system a validated scene describes.
+    pub fn from_scene(scene: &Scene) -> System {
+        let lattice = Lattice::from_scene(scene);
+        let forcing = scene.forcing.as_ref().map(|f| {
+            let (depth, phase) = f.depth_and_phase();
+            Forcing {
+                depth,
+                omega: 2.0 * std::f64::consts::PI * f.rate_hz,
+                phase,
+            }
+        });
+        let bath = scene.bath.as_ref().map(|b| Bath {
+            temperature: b.temperature,
+            seed: b.seed,
+        });
+        System::new(lattice, scene.damping.rate, forcing, bath)
+    }
+
+    /// Assemble a system.
+    pub fn new(
+        lattice: Lattice,
+        damping: f64,
+        forcing: Option<Forcing>,
+        bath: Option<Bath>,
+    ) -> System {
+        System {
+            forces: ForceModel::new(&lattice),
+            lattice,
+            damping,
+            forcing: forcing.filter(|f| f.depth != 0.0),
+            bath: bath.filter(|b| b.temperature > 0.0),
+        }
+    }
+
+    /// Number of degrees of freedom 2N.
+    pub fn dof(&self) -> usize {
+        self.lattice.dof()
+    }
+
+    /// φ(t): the factor every spring carries at time t (1 without forcing).
+    pub fn stiffness_factor(&self, t: f64) -> f64 {
+        self.forcing.map_or(1.0, |f| f.factor(t))
+    }
+
+    /// Spring accelerations `out = φ(t) F(u)/m` (damping and noise excluded).
+    pub fn accelerations(&self, u: &[f64], t: f64, out: &mut [f64]) {
+        self.forces
+            .forces(u, self.stiffness_factor(t) / self.lattice.mass, out);
+    }
+
+    /// Kinetic ½ m Σ v² and potential φ(t) V(u) energy at time t.
+    pub fn energies(&self, u: &[f64], v: &[f64], t: f64) -> (f64, f64) {
+        let kinetic = 0.5 * self.lattice.mass * v.iter().map(|x| x * x).sum::<f64>();
+        (
+            kinetic,
+            self.forces.potential_energy(u, self.stiffness_factor(t)),
+        )
+    }
+
+    /// Largest angular frequency of the unmodulated harmonic lattice, ω_max (s⁻¹):
+    /// the maximum of the upper Bloch branch over the zone. It bounds every boundary's
+    /// spectrum (fixed: Cauchy interlacing with a larger periodic lattice; free: fewer
+    /// springs than fixed).
+    pub fn omega_max(&self) -> f64 {
+        max_bloch_omega(&self.lattice)
+    }
+
+    /// ω_max including the modulation's peak stiffness, √(1 + h) ω_max.
+    pub fn omega_max_forced(&self) -> f64 {
+        self.omega_max() * (1.0 + self.forcing.map_or(0.0, |f| f.depth)).sqrt()
+    }
+}
+
+/// Maximum of the upper Bloch branch: a grid over the irreducible wedge (spacing
+/// π/(128 a)) plus the corners X and M, then a 16x finer grid around the best point.
+pub fn max_bloch_omega(lattice: &Lattice) -> f64 {
+    let e = std::f64::consts::PI / lattice.spacing;
+    let omega = |qx: f64, qy: f64| {
+        bloch::modes_at(lattice, [qx, qy]).omega_sq[1]
+            .max(0.0)
+            .sqrt()
+    };
+    let mut best = (omega(e, 0.0), e, 0.0).max_of((omega(e, e), e, e));
+    let m = 128;
+    for i in 0..=m {
+        for j in 0..=i {
+            let (qx, qy) = (e * i as f64 / m as f64, e * j as f64 / m as f64);
+            best = best.max_of((omega(qx, qy), qx, qy));
+        }
+    }
+    // Polish: a fine grid of ±1 coarse cell around the best point.
+    let cell = e / m as f64;
+    let (_, cx, cy) = best;
+    for i in -16..=16 {
+        for j in -16..=16 {
+            let (qx, qy) = (cx + cell * i as f64 / 16.0, cy + cell * j as f64 / 16.0);
+            best = best.max_of((omega(qx, qy), qx, qy));
+        }
+    }
+    best.0
+}
+
+trait MaxOf {
+    fn max_of(self, other: Self) -> Self;
+}
+impl MaxOf for (f64, f64, f64) {
+    fn max_of(self, other: Self) -> Self {
+        if other.0 > self.0 {
+            other
+        } else {
+            self
+        }
+    }
+}

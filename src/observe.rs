@@ -1,0 +1,155 @@
+//! Observables of a lattice state or of a whole [`Trajectory`], whatever made it.
+//!
+//! **Lindemann ratio** (2D form, the paper's definition; finite in 2D unlike ⟨u²⟩):
+//! `γ_M = ⟨|u_m − u_n|²⟩ / a²`, the average over all nearest-neighbour pairs (m, n) of
+//! sites of the block (for a fixed boundary, pairs with the resting ring are not
+//! counted). Melting when γ_M passes ≈ 0.1. Other papers use ⟨|u_m − u_n|²⟩/(2a²) and
+//! a threshold of 0.033 — divide this γ_M by 2 to compare. [`LINDEMANN_DEFINITION`]
+//! is printed in every output that reports γ_M.
+//!
+//! **(1,1)_T mode power**: for wavenumber k_j = j 4π/(√2 a n) along (1,1),
+//! `A_j = (1/N) Σ_i (p·u_i) e^{−i q_j·R_i}` with q_j = k_j (1,1)/√2, p = (1,−1)/√2;
+//! the power is the mean-square transverse displacement carried by ±k_j,
+//! `P_j = 2|A_j|²` (0 < j < n/2) and `|A_j|²` (j = 0, n/2), in a² — a standing wave
+//! u_i = A p cos(q_j·R_i) has P_j = A²/2 (A²: j = 0, n/2).
+
+use crate::dynamics::System;
+use crate::lattice::{BondKind, Lattice, Partner};
+use crate::modes::{self, bloch, path, ModesError};
+use crate::scene::Boundary;
+use crate::trajectory::Trajectory;
+
+/// The definition printed with every γ_M.
+pub const LINDEMANN_DEFINITION: &str = "gamma_M = <|u_m - u_n|^2> / a^2 over all nearest-neighbour pairs (Goldman et al. 2003; melting near 0.1). Papers using <|u_m - u_n|^2>/(2 a^2) quote a threshold of 0.033: divide by 2 to compare.";
+
+/// Nearest-neighbour pairs of sites of the block.
+pub fn nearest_pairs(lattice: &Lattice) -> Vec<(usize, usize)> {
+    lattice
+        .bonds()
+        .into_iter()
+        .filter(|b| b.kind == BondKind::Nearest)
+        .filter_map(|b| match b.partner {
+            Partner::Site(j) => Some((b.i, j)),
+            Partner::Anchor => None,
+        })
+        .collect()
+}
+
+/// γ_M of one displacement field u (interleaved, 2N) for the given pairs.
+pub fn lindemann(u: &[f64], pairs: &[(usize, usize)], spacing: f64) -> f64 {
+    if pairs.is_empty() {
+        return 0.0;
+    }
+    let sum: f64 = pairs
+        .iter()
+        .map(|&(m, n)| {
+            let dx = u[2 * m] - u[2 * n];
+            let dy = u[2 * m + 1] - u[2 * n + 1];
+            dx * dx + dy * dy
+        })
+        .sum();
+    sum / (pairs.len() as f64 * spacing * spacing)
+}
+
+/// γ_M(t_k) for every sample of a trajectory.
+pub fn lindemann_series(traj: &Trajectory) -> Vec<f64> {
+    let pairs = nearest_pairs(&traj.lattice());
+    (0..traj.samples())
+        .map(|k| lindemann(traj.frame(k), &pairs, traj.spacing))
+        .collect()
+}
+
+/// Total, kinetic and potential energy (m a² s⁻²) of every sample, when the trajectory
+/// carries velocities; the springs (and forcing factor) come from `system`.
+pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>> {
+    traj.velocities.as_ref()?;
+    Some(
+        (0..traj.samples())
+            .map(|k| {
+                let v = traj.velocity_frame(k).unwrap_or(&[]);
+                let (kin, pot) = system.energies(traj.frame(k), v, traj.time(k));
+                [kin + pot, kin, pot]
+            })
+            .collect(),
+    )
+}
+
+/// (1,1)_T mode powers P_j, j = 0..=n/2, of one displacement field (units a²).
+pub fn mode_power_11t(u: &[f64], lattice: &Lattice) -> Vec<f64> {
+    let n = lattice.size;
+    let sites = lattice.sites();
+    let p = std::f64::consts::FRAC_1_SQRT_2;
+    let inv_n = 1.0 / sites.len() as f64;
+    (0..=n / 2)
+        .map(|j| {
+            let q = path::k_11t(j, n, lattice.spacing) / std::f64::consts::SQRT_2;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (i, r) in sites.iter().enumerate() {
+                let t = p * (u[2 * i] - u[2 * i + 1]);
+                let phase = q * (r[0] + r[1]);
+                re += t * phase.cos();
+                im -= t * phase.sin();
+            }
+            let a2 = (re * re + im * im) * inv_n * inv_n;
+            if j == 0 || 2 * j == n {
+                a2
+            } else {
+                2.0 * a2
+            }
+        })
+        .collect()
+}
+
+/// Exact equilibrium γ_M of the harmonic lattice at k_B T = `temperature`.
+///
+/// Periodic (Bloch sum, DESIGN.md): `⟨|u_m − u_n|²⟩ = (k_B T/(m N)) Σ_{q≠0} Σ_s
+/// 2(1 − cos q·δ)/ω_s²(q)`, averaged over δ = (a,0) and (0,a). Fixed and free: the
+/// same sum over the dense normal modes φ_k, `(k_B T/m) Σ_k (φ_k(m) − φ_k(n))²/ω_k²`,
+/// averaged over the nearest-neighbour pairs; zero modes carry no restoring force and
+/// are left out (they do not change |u_m − u_n| anyway).
+pub fn lindemann_thermal_exact(lattice: &Lattice, temperature: f64) -> Result<f64, ModesError> {
+    let a = lattice.spacing;
+    let m = lattice.mass;
+    if lattice.boundary == Boundary::Periodic {
+        let n = lattice.size;
+        let dq = 2.0 * std::f64::consts::PI / (n as f64 * a);
+        let max = crate::dynamics::max_bloch_omega(lattice).powi(2);
+        let mut sum = 0.0;
+        for jx in 0..n {
+            for jy in 0..n {
+                if jx == 0 && jy == 0 {
+                    continue;
+                }
+                let q = [jx as f64 * dq, jy as f64 * dq];
+                let g = 0.5 * ((1.0 - (q[0] * a).cos()) + (1.0 - (q[1] * a).cos())) * 2.0;
+                for w2 in bloch::modes_at(lattice, q).omega_sq {
+                    if w2 > modes::ZERO_TOL * max {
+                        sum += g / w2;
+                    }
+                }
+            }
+        }
+        return Ok(temperature / (m * (n * n) as f64) * sum / (a * a));
+    }
+    let nm = modes::finite_modes(lattice, true)?;
+    // `finite_modes` was asked for vectors, so they are present.
+    let v = nm.vectors.as_ref().expect("eigenvectors were requested");
+    let pairs = nearest_pairs(lattice);
+    let max = nm.omega_sq.last().copied().unwrap_or(0.0);
+    let mut sum = 0.0;
+    for (k, &w2) in nm.omega_sq.iter().enumerate() {
+        if w2 <= modes::ZERO_TOL * max {
+            continue;
+        }
+        let d: f64 = pairs
+            .iter()
+            .map(|&(p, q)| {
+                let dx = v[(2 * p, k)] - v[(2 * q, k)];
+                let dy = v[(2 * p + 1, k)] - v[(2 * q + 1, k)];
+                dx * dx + dy * dy
+            })
+            .sum();
+        sum += d / w2;
+    }
+    Ok(temperature / m * sum / (pairs.len().max(1) as f64 * a * a))
+}

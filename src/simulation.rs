@@ -1,0 +1,230 @@
+//! A scene's time evolution end to end: the [`System`], its initial state, the choice
+//! of method and step, the run, and the resulting [`Trajectory`].
+//!
+//! `auto` (run.integrator) chooses:
+//! - with a bath: `verlet` (BAOAB — the only method here that integrates the noise);
+//! - otherwise: of `verlet`, `yoshida4` and `rk4`, the one needing the fewest force
+//!   evaluations for the step [`analysis::step_for_tolerance`] predicts keeps the
+//!   fastest mode's error within run.tolerance.
+//! A fixed step without `run.step` comes from the same prediction for the chosen method.
+
+use crate::dynamics::initial::{self, InitialError, State};
+use crate::dynamics::integrate::{
+    self, analysis, DynamicsError, Method, Observer, Recorder, RunStats, Settings,
+};
+use crate::dynamics::System;
+use crate::scene::{IntegratorChoice, RunSection, Scene};
+use crate::trajectory::Trajectory;
+
+/// Why a scene cannot be simulated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// The scene has no `[run]`.
+    #[error("the scene has no [run] section: add run.duration (s) and run.sample_hz (Hz) — `granlat template` shows them")]
+    NoRun,
+    /// `modal` is not available for this scene yet.
+    #[error("run.integrator = \"modal\" is not available yet: use \"auto\" or a named integrator")]
+    ModalUnavailable,
+    /// Fewer than one sample interval.
+    #[error(
+        "run.duration = {duration} s is shorter than one sample interval 1/run.sample_hz = {dt} s"
+    )]
+    TooShort {
+        /// Duration.
+        duration: f64,
+        /// Sample interval.
+        dt: f64,
+    },
+    /// No step meets the tolerance within reason.
+    #[error("no step of {method} meets run.tolerance = {tolerance} over {duration} s: loosen run.tolerance or use integrator = \"dop853\"")]
+    NoStep {
+        /// Method name.
+        method: &'static str,
+        /// Tolerance.
+        tolerance: f64,
+        /// Duration.
+        duration: f64,
+    },
+    /// The trajectory would not fit in memory.
+    #[error("the trajectory would hold {samples} samples of {dof} values ({gib:.1} GiB): lower run.sample_hz or run.duration")]
+    TooBig {
+        /// Samples.
+        samples: usize,
+        /// Degrees of freedom.
+        dof: usize,
+        /// Size in GiB (displacements + velocities).
+        gib: f64,
+    },
+    /// The initial state.
+    #[error(transparent)]
+    Initial(#[from] InitialError),
+    /// The run itself.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+}
+
+/// Largest trajectory (displacements + velocities) kept in memory, in bytes.
+pub const MAX_TRAJECTORY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+
+/// A scene ready to run.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The equations of motion.
+    pub system: System,
+    /// The initial state.
+    pub initial: State,
+    /// Method, step, sampling.
+    pub settings: Settings,
+    /// ω_max including the modulation peak (s⁻¹), the fastest mode.
+    pub omega_max: f64,
+    /// The scene's name.
+    pub name: String,
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The recorded trajectory.
+    pub trajectory: Trajectory,
+    /// Work done.
+    pub stats: RunStats,
+}
+
+impl Simulation {
+    /// Build everything a scene's `[run]` asks for, checking it before any work.
+    pub fn from_scene(scene: &Scene) -> Result<Simulation, SimulationError> {
+        let run = scene.run.as_ref().ok_or(SimulationError::NoRun)?;
+        let system = System::from_scene(scene);
+        let omega_max = system.omega_max_forced();
+        let settings = choose_settings(&system, run, omega_max)?;
+        let dof = system.dof();
+        let bytes = 16.0 * dof as f64 * (settings.samples + 1) as f64;
+        if bytes > MAX_TRAJECTORY_BYTES {
+            return Err(SimulationError::TooBig {
+                samples: settings.samples + 1,
+                dof,
+                gib: bytes / (1u64 << 30) as f64,
+            });
+        }
+        let initial = initial::from_scene(scene, &system)?;
+        Ok(Simulation {
+            system,
+            initial,
+            settings,
+            omega_max,
+            name: scene.name.clone(),
+        })
+    }
+
+    /// Run, feeding every sample to `observer` as well as to the recorded trajectory.
+    pub fn run(&self, observer: &mut dyn Observer) -> Result<Outcome, SimulationError> {
+        struct Both<'a> {
+            recorder: Recorder,
+            other: &'a mut dyn Observer,
+        }
+        impl Observer for Both<'_> {
+            fn observe_sample(&mut self, k: usize, s: &State) -> Result<(), String> {
+                self.recorder.observe_sample(k, s)?;
+                self.other.observe_sample(k, s)
+            }
+        }
+        let mut both = Both {
+            recorder: Recorder::default(),
+            other: observer,
+        };
+        let mut state = self.initial.clone();
+        let stats = integrate::run(
+            &self.system,
+            self.omega_max,
+            &self.settings,
+            &mut state,
+            &mut both,
+        )?;
+        let l = &self.system.lattice;
+        let mut extra = serde_json::Map::new();
+        extra.insert("scene".into(), self.name.clone().into());
+        extra.insert("mass".into(), l.mass.into());
+        extra.insert("f_bz_hz".into(), l.f_bz_hz().into());
+        extra.insert("k1".into(), l.springs.k1.into());
+        extra.insert("k2".into(), l.springs.k2.into());
+        extra.insert("quartic".into(), l.springs.quartic.into());
+        extra.insert("damping_rate".into(), self.system.damping.into());
+        Ok(Outcome {
+            trajectory: Trajectory {
+                size: l.size,
+                spacing: l.spacing,
+                boundary: l.boundary,
+                sample_hz: self.settings.sample_hz,
+                source: format!("lattice:{}", self.settings.method.name()),
+                sites: l.sites(),
+                displacements: both.recorder.displacements,
+                velocities: Some(both.recorder.velocities),
+                extra,
+            },
+            stats,
+        })
+    }
+}
+
+/// Method and step for a run section (see the module docs for `auto`).
+pub fn choose_settings(
+    system: &System,
+    run: &RunSection,
+    omega_max: f64,
+) -> Result<Settings, SimulationError> {
+    let dt = 1.0 / run.sample_hz;
+    let samples = (run.duration * run.sample_hz * (1.0 + 1e-12)).floor() as usize;
+    if samples == 0 {
+        return Err(SimulationError::TooShort {
+            duration: run.duration,
+            dt,
+        });
+    }
+    let thermal = system.bath.is_some();
+    let gamma = system.damping;
+    let step_for = |m: Method| {
+        analysis::step_for_tolerance(
+            m,
+            omega_max,
+            gamma,
+            thermal,
+            run.duration,
+            run.tolerance,
+            dt,
+        )
+        .ok_or(SimulationError::NoStep {
+            method: m.name(),
+            tolerance: run.tolerance,
+            duration: run.duration,
+        })
+    };
+    let method = match run.integrator {
+        IntegratorChoice::Modal => return Err(SimulationError::ModalUnavailable),
+        IntegratorChoice::Auto if thermal => Method::Verlet,
+        IntegratorChoice::Auto => {
+            let mut best: Option<(f64, Method)> = None;
+            for m in [Method::Verlet, Method::Yoshida4, Method::Rk4] {
+                if let Ok(h) = step_for(m) {
+                    let evals = m.evals_per_step().unwrap_or(1) as f64 * run.duration / h;
+                    if best.is_none_or(|(c, _)| evals < c) {
+                        best = Some((evals, m));
+                    }
+                }
+            }
+            best.map(|b| b.1).unwrap_or(Method::Dop853)
+        }
+        c => Method::from_choice(c).unwrap_or(Method::Dop853),
+    };
+    let step = match (method.is_fixed_step(), run.step) {
+        (true, Some(h)) => h,
+        (true, None) => step_for(method)?,
+        (false, _) => dt,
+    };
+    Ok(Settings {
+        method,
+        step,
+        tolerance: run.tolerance,
+        sample_hz: run.sample_hz,
+        samples,
+    })
+}

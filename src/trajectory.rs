@@ -1,0 +1,200 @@
+//! The hub type: strobed site displacements of a square lattice, whatever made them
+//! (the lattice ODEs, the DEM, a camera). Every source produces a [`Trajectory`],
+//! every analysis consumes one.
+//!
+//! Directory format (INTERFACE.md), readable from Python with numpy alone:
+//! - `meta.json`: `{"size", "spacing", "boundary", "sample_hz", "source", ...}`;
+//! - `sites.npy`: float64 (N, 2), equilibrium sites, site index `ix * n + iy`;
+//! - `displacements.npy`: float64 (T, N, 2), u(t_k) in units of a, t_k = k / sample_hz;
+//! - `velocities.npy` (optional, model sources): float64 (T, N, 2), u̇ in a s⁻¹.
+
+use crate::io::{self, npy_f64, read_npy_f64};
+use crate::lattice::Lattice;
+use crate::scene::Boundary;
+use std::path::Path;
+
+/// Strobed displacements of every site.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// n (the lattice is n x n).
+    pub size: usize,
+    /// Lattice constant a.
+    pub spacing: f64,
+    /// Boundary of the lattice.
+    pub boundary: Boundary,
+    /// Sampling rate in Hz.
+    pub sample_hz: f64,
+    /// What made it ("lattice:verlet", "dem", "camera", ...).
+    pub source: String,
+    /// Equilibrium sites (N).
+    pub sites: Vec<[f64; 2]>,
+    /// Displacements, T x N x 2, sample-major.
+    pub displacements: Vec<f64>,
+    /// Velocities, same layout, when the source knows them.
+    pub velocities: Option<Vec<f64>>,
+    /// Further meta.json keys (model parameters, scene name, ...).
+    pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+/// A trajectory directory could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("trajectory {dir}: {reason}")]
+pub struct TrajectoryError {
+    /// The directory.
+    pub dir: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl Trajectory {
+    /// Number of sites N.
+    pub fn sites_count(&self) -> usize {
+        self.sites.len()
+    }
+
+    /// Number of samples T.
+    pub fn samples(&self) -> usize {
+        self.displacements.len() / (2 * self.sites_count()).max(1)
+    }
+
+    /// Time of sample k, k / sample_hz.
+    pub fn time(&self, k: usize) -> f64 {
+        k as f64 / self.sample_hz
+    }
+
+    /// Displacements of sample k (2N, interleaved).
+    pub fn frame(&self, k: usize) -> &[f64] {
+        let w = 2 * self.sites_count();
+        &self.displacements[k * w..(k + 1) * w]
+    }
+
+    /// Velocities of sample k, if known.
+    pub fn velocity_frame(&self, k: usize) -> Option<&[f64]> {
+        let w = 2 * self.sites_count();
+        self.velocities.as_ref().map(|v| &v[k * w..(k + 1) * w])
+    }
+
+    /// The lattice geometry (no springs) the sites belong to.
+    pub fn lattice(&self) -> Lattice {
+        Lattice::geometry(self.size, self.spacing, self.boundary)
+    }
+
+    /// Write the directory (created if needed; every file atomically).
+    pub fn write(&self, dir: &Path) -> Result<(), io::WriteError> {
+        io::ensure_dir(dir)?;
+        let n = self.sites_count();
+        let t = self.samples();
+        let mut meta = serde_json::Map::new();
+        meta.insert("size".into(), self.size.into());
+        meta.insert("spacing".into(), self.spacing.into());
+        meta.insert("boundary".into(), self.boundary.to_string().into());
+        meta.insert("sample_hz".into(), self.sample_hz.into());
+        meta.insert("source".into(), self.source.clone().into());
+        meta.insert("samples".into(), t.into());
+        meta.insert(
+            "units".into(),
+            "lengths in lattice constants a, time in s".into(),
+        );
+        for (k, v) in &self.extra {
+            meta.entry(k.clone()).or_insert(v.clone());
+        }
+        let flat_sites: Vec<f64> = self.sites.iter().flat_map(|s| [s[0], s[1]]).collect();
+        io::write_atomic(&dir.join("sites.npy"), &npy_f64(&[n, 2], &flat_sites))?;
+        io::write_atomic(
+            &dir.join("displacements.npy"),
+            &npy_f64(&[t, n, 2], &self.displacements),
+        )?;
+        if let Some(v) = &self.velocities {
+            io::write_atomic(&dir.join("velocities.npy"), &npy_f64(&[t, n, 2], v))?;
+        }
+        io::write_json(&dir.join("meta.json"), &serde_json::Value::Object(meta))
+    }
+
+    /// Read a trajectory directory, checking that the files agree with each other.
+    pub fn read(dir: &Path) -> Result<Trajectory, TrajectoryError> {
+        let fail = |reason: String| TrajectoryError {
+            dir: dir.display().to_string(),
+            reason,
+        };
+        let meta_text = std::fs::read_to_string(dir.join("meta.json"))
+            .map_err(|e| fail(format!("cannot read meta.json: {e}")))?;
+        let meta: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&meta_text)
+            .map_err(|e| fail(format!("meta.json is not a JSON object: {e}")))?;
+        let num = |k: &str| {
+            meta.get(k)
+                .and_then(|v| v.as_f64())
+                .ok_or_else(|| fail(format!("meta.json has no number `{k}`")))
+        };
+        let size = num("size")? as usize;
+        let spacing = num("spacing")?;
+        let sample_hz = num("sample_hz")?;
+        if !(spacing > 0.0 && sample_hz > 0.0 && size >= 1) {
+            return Err(fail(
+                "meta.json: size, spacing and sample_hz must be positive".into(),
+            ));
+        }
+        let boundary = match meta.get("boundary").and_then(|v| v.as_str()) {
+            Some("periodic") => Boundary::Periodic,
+            Some("fixed") => Boundary::Fixed,
+            Some("free") => Boundary::Free,
+            other => {
+                return Err(fail(format!(
+                    "meta.json: boundary {other:?} is not periodic, fixed or free"
+                )))
+            }
+        };
+        let source = meta
+            .get("source")
+            .and_then(|v| v.as_str())
+            .unwrap_or("unknown")
+            .to_string();
+        let (ss, sites) = read_npy_f64(&dir.join("sites.npy")).map_err(fail)?;
+        let n = size * size;
+        if ss != [n, 2] {
+            return Err(fail(format!(
+                "sites.npy has shape {ss:?}, expected [{n}, 2] for size {size}"
+            )));
+        }
+        let (ds, displacements) = read_npy_f64(&dir.join("displacements.npy")).map_err(fail)?;
+        if ds.len() != 3 || ds[1] != n || ds[2] != 2 {
+            return Err(fail(format!(
+                "displacements.npy has shape {ds:?}, expected [T, {n}, 2]"
+            )));
+        }
+        let velocities = match dir.join("velocities.npy") {
+            p if p.exists() => {
+                let (vs, v) = read_npy_f64(&p).map_err(fail)?;
+                if vs != ds {
+                    return Err(fail(format!(
+                        "velocities.npy has shape {vs:?}, displacements {ds:?}"
+                    )));
+                }
+                Some(v)
+            }
+            _ => None,
+        };
+        let mut extra = meta.clone();
+        for k in [
+            "size",
+            "spacing",
+            "boundary",
+            "sample_hz",
+            "source",
+            "samples",
+            "units",
+        ] {
+            extra.remove(k);
+        }
+        Ok(Trajectory {
+            size,
+            spacing,
+            boundary,
+            sample_hz,
+            source,
+            sites: sites.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            displacements,
+            velocities,
+            extra,
+        })
+    }
+}

@@ -1,0 +1,125 @@
+//! Law: an undamped periodic harmonic lattice with one (1,1)_T standing wave excited
+//! evolves exactly as u_i(t) = A p cos(q·R_i) cos(ω_j t), ω_j = 2π f_BZ |sin(π j/n)|.
+//! Every integrator must reproduce it, and the observed order of convergence (slope
+//! of log error against log step) must match the method's order: 2 for verlet, 4 for
+//! yoshida4 and rk4. Adaptive methods: the error must fall with the tolerance, and the
+//! error against force evaluations must fall at least as fast as order 5 (dopri5) and
+//! order 7 (dop853) predicts, within a margin of one order for the step controller.
+
+mod common;
+use common::lattice;
+use granlat::dynamics::initial::State;
+use granlat::dynamics::integrate::{self, analysis, Method, Recorder, Settings};
+use granlat::dynamics::System;
+use granlat::lattice::DisplacementField;
+use granlat::scene::Boundary;
+
+const N: usize = 8;
+const J: usize = 3;
+const A: f64 = 0.05;
+
+fn setup() -> (System, State, f64) {
+    let l = lattice(N, Boundary::Periodic, 2.0, 0.37, 1.0);
+    let sys = System::new(l.clone(), 0.0, None, None);
+    let u = DisplacementField::mode_11t(&l, J, A).u;
+    let omega =
+        2.0 * std::f64::consts::PI * 2.0 * (std::f64::consts::PI * J as f64 / N as f64).sin();
+    let mut s = State::rest(l.dof());
+    s.u = u;
+    (sys, s, omega)
+}
+
+/// Max-norm error over all samples (8 per second) against the exact standing wave,
+/// relative to A. (The maximum over many phases, not one final sample, so the error is
+/// not hidden where cos(ωt) is near an extremum.)
+fn error(method: Method, step: f64, tol: f64, duration: f64) -> (f64, u64) {
+    let (sys, s0, omega) = setup();
+    let fs = 8.0;
+    let settings = Settings {
+        method,
+        step,
+        tolerance: tol,
+        sample_hz: fs,
+        samples: (duration * fs) as usize,
+    };
+    let mut s = s0.clone();
+    let mut rec = Recorder::default();
+    let stats = integrate::run(&sys, sys.omega_max(), &settings, &mut s, &mut rec).unwrap();
+    let dof = s0.u.len();
+    let mut err: f64 = 0.0;
+    for (k, t) in rec.times.iter().enumerate() {
+        let c = (omega * t).cos();
+        let frame = &rec.displacements[k * dof..(k + 1) * dof];
+        for (u, u0) in frame.iter().zip(&s0.u) {
+            err = err.max((u - u0 * c).abs() / A);
+        }
+    }
+    (err, stats.rhs_evaluations)
+}
+
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    let (mx, my) = (
+        lx.iter().sum::<f64>() / lx.len() as f64,
+        ly.iter().sum::<f64>() / ly.len() as f64,
+    );
+    let num: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let den: f64 = lx.iter().map(|a| (a - mx).powi(2)).sum();
+    num / den
+}
+
+#[test]
+fn fixed_step_methods_converge_at_their_order() {
+    for (method, order, steps) in [
+        (Method::Verlet, 2.0, [0.0125, 0.00625, 0.003125, 0.0015625]),
+        (Method::Yoshida4, 4.0, [0.025, 0.0125, 0.00625, 0.003125]),
+        (Method::Rk4, 4.0, [0.025, 0.0125, 0.00625, 0.003125]),
+    ] {
+        let errs: Vec<f64> = steps
+            .iter()
+            .map(|&h| error(method, h, 0.0, 10.0).0)
+            .collect();
+        let p = slope(&steps, &errs);
+        println!("{}: errors {errs:?}, observed order {p:.3}", method.name());
+        assert!(
+            (p - order).abs() < 0.15,
+            "{}: observed order {p} vs {order}",
+            method.name()
+        );
+        // The error of one excited mode is fixed by the method's one-step matrix: the
+        // accumulated phase + amplitude error (T/h)(|θ − ωh| + |ln ρ|). The sampled max
+        // error must match it within a factor 1.5 (the max of |sin| over the samples ≤ 1).
+        let (_, _, omega) = setup();
+        for (&h, &e) in steps.iter().zip(&errs) {
+            let predicted = analysis::predicted_error(method, omega, h, 10.0, false);
+            println!("  h = {h}: error {e:.3e}, predicted {predicted:.3e}");
+            assert!(
+                e <= 1.5 * predicted && e >= 0.5 * predicted,
+                "{}: h={h}: {e} vs {predicted}",
+                method.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn adaptive_methods_agree_and_converge() {
+    for (method, order) in [(Method::Dopri5, 5.0), (Method::Dop853, 8.0)] {
+        let tols = [1e-6, 1e-8, 1e-10];
+        let runs: Vec<(f64, u64)> = tols.iter().map(|&t| error(method, 0.0, t, 10.0)).collect();
+        println!("{}: {runs:?}", method.name());
+        for ((err, _), tol) in runs.iter().zip(tols) {
+            assert!(
+                *err < 1e3 * tol,
+                "{} at tol {tol}: error {err}",
+                method.name()
+            );
+        }
+        let evals: Vec<f64> = runs.iter().map(|r| r.1 as f64).collect();
+        let errs: Vec<f64> = runs.iter().map(|r| r.0).collect();
+        let p = -slope(&evals, &errs);
+        println!("{}: observed order vs evaluations {p:.2}", method.name());
+        assert!(p > order - 1.0 && p < order + 2.0, "{}: {p}", method.name());
+    }
+}
