@@ -61,6 +61,35 @@ pub struct Scene {
     /// `[experiment]`: the experimental conditions this scene stands for (optional,
     /// provenance only: printed in outputs, not used by the lattice model).
     pub experiment: Option<ExperimentSection>,
+    /// `[sweep]`: run the scene once per value of one numeric key (optional).
+    pub sweep: Option<SweepSection>,
+    /// The scenes of the sweep, each validated, with its label (empty without a sweep).
+    #[serde(skip)]
+    pub variants: Vec<Variant>,
+}
+
+/// `[sweep]`: the same scene at several values of one numeric key, e.g. three damping
+/// rates standing in for three friction coefficients (the paper's Fig. 5).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Dotted key path of a number, e.g. `damping.rate`.
+    pub key: String,
+    /// The values it takes.
+    pub values: Vec<f64>,
+    /// A label per value (default `key = value`).
+    pub labels: Option<Vec<String>>,
+}
+
+/// One scene of a sweep.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    /// Its label, e.g. "mu = 0.5".
+    pub label: String,
+    /// A directory-safe form of the label.
+    pub slug: String,
+    /// The scene with the swept key set (and no `[sweep]`).
+    pub scene: Scene,
 }
 
 /// Boundary of the n x n block of sites (INTERFACE.md).
@@ -358,7 +387,11 @@ impl Scene {
             let message = one_line(e.inner().message());
             key_error(file, &key, &message, line_of(text, e.inner().span()))
         })?;
+        let mut scene = scene;
         scene.validate(file)?;
+        if let Some(sweep) = scene.sweep.clone() {
+            scene.variants = variants(text, file, &sweep)?;
+        }
         Ok(scene)
     }
 
@@ -491,6 +524,83 @@ impl Scene {
     }
 }
 
+/// Build and validate the scenes of a sweep.
+fn variants(text: &str, file: &str, sweep: &SweepSection) -> Result<Vec<Variant>, SceneError> {
+    let key_err = |key: &str, message: String| SceneError::Key {
+        file: file.into(),
+        key: key.into(),
+        message,
+    };
+    if sweep.values.is_empty() {
+        return Err(key_err("sweep.values", "give at least one value".into()));
+    }
+    if let Some(l) = &sweep.labels {
+        if l.len() != sweep.values.len() {
+            return Err(key_err(
+                "sweep.labels",
+                format!(
+                    "{} labels for {} values: give one label per value",
+                    l.len(),
+                    sweep.values.len()
+                ),
+            ));
+        }
+    }
+    let path: Vec<&str> = sweep.key.split('.').collect();
+    if path.len() != 2 || path.iter().any(|p| p.is_empty()) {
+        return Err(key_err(
+            "sweep.key",
+            format!(
+                "{:?} is not a `section.key` path such as \"damping.rate\"",
+                sweep.key
+            ),
+        ));
+    }
+    // Parsing succeeded once already, so the text is a valid TOML table.
+    let base: toml::Table =
+        toml::from_str(text).map_err(|e| key_err("sweep", e.message().to_string()))?;
+    let mut out = Vec::new();
+    let mut slugs = std::collections::BTreeSet::new();
+    for (i, &value) in sweep.values.iter().enumerate() {
+        let mut table = base.clone();
+        table.remove("sweep");
+        let section = table
+            .entry(path[0].to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let Some(section) = section.as_table_mut() else {
+            return Err(key_err(
+                "sweep.key",
+                format!("{} is not a section", path[0]),
+            ));
+        };
+        section.insert(path[1].to_string(), toml::Value::Float(value));
+        let label = sweep
+            .labels
+            .as_ref()
+            .map_or_else(|| format!("{} = {value}", sweep.key), |l| l[i].clone());
+        let slug: String = label
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "_-.".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        if !slugs.insert(slug.clone()) {
+            return Err(key_err(
+                "sweep.labels",
+                format!("two variants would share the folder {slug:?}: make the labels distinct"),
+            ));
+        }
+        let at = format!("{file} [sweep value {i}: {} = {value}]", sweep.key);
+        let scene = Scene::from_toml_str(&toml::to_string(&table).unwrap_or_default(), &at)?;
+        out.push(Variant { label, slug, scene });
+    }
+    Ok(out)
+}
+
 /// Collects the first range violation.
 struct Validator<'a> {
     file: &'a str,
@@ -599,7 +709,15 @@ fn key_error(file: &str, key: &str, message: &str, line: usize) -> SceneError {
 fn is_section(key: &str) -> bool {
     matches!(
         key,
-        "lattice" | "coupling" | "damping" | "forcing" | "bath" | "initial" | "run" | "experiment"
+        "lattice"
+            | "coupling"
+            | "damping"
+            | "forcing"
+            | "bath"
+            | "initial"
+            | "run"
+            | "experiment"
+            | "sweep"
     )
 }
 

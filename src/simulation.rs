@@ -6,6 +6,7 @@
 //! - otherwise: of `verlet`, `yoshida4` and `rk4`, the one needing the fewest force
 //!   evaluations for the step [`analysis::step_for_tolerance`] predicts keeps the
 //!   fastest mode's error within run.tolerance.
+//!
 //! A fixed step without `run.step` comes from the same prediction for the chosen method.
 
 use crate::dynamics::initial::{self, InitialError, State};
@@ -204,7 +205,13 @@ pub fn choose_settings(
         IntegratorChoice::Auto => {
             let mut best: Option<(f64, Method)> = None;
             for m in [Method::Verlet, Method::Yoshida4, Method::Rk4] {
-                if let Ok(h) = step_for(m) {
+                if let Ok(h) = step_for(m).map(|h| {
+                    if m == Method::Yoshida4 && gamma > 0.0 {
+                        h.min(1.0 / gamma)
+                    } else {
+                        h
+                    }
+                }) {
                     let evals = m.evals_per_step().unwrap_or(1) as f64 * run.duration / h;
                     if best.is_none_or(|(c, _)| evals < c) {
                         best = Some((evals, m));

@@ -4,6 +4,7 @@
 
 mod dispersion;
 mod reproduce;
+pub mod simulate;
 
 use crate::scene::Scene;
 use clap::{Parser, Subcommand};
@@ -25,6 +26,9 @@ pub enum Command {
     /// Normal modes and dispersion of a scene's lattice: modes.csv, branch_11T.csv,
     /// dispersion.csv, dispersion.json, dispersion.png and dispersion.svg.
     Dispersion(dispersion::Args),
+    /// Integrate the lattice ODEs of a scene's [run]: trajectory/, observables.csv,
+    /// summary.json and the Lindemann plot lindemann.png/svg.
+    Simulate(simulate::Args),
     /// Print an annotated scene file with every key, its unit and its range.
     Template,
     /// Run every fast scene in models/ into results/NAME/ and write results/reproduce.md.
@@ -37,6 +41,7 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Dispersion(a) => dispersion::run(&a).map(|_| ()),
+        Command::Simulate(a) => simulate::run(&a),
         Command::Template => {
             print!("{}", crate::scene::TEMPLATE);
             Ok(())

@@ -142,7 +142,7 @@ impl ForceModel {
                     fy += t * nb.unit[1];
                 } else {
                     let (dx, dy) = (nb.rest[0] + dux, nb.rest[1] + duy);
-                    let len = dx.hypot(dy);
+                    let len = (dx * dx + dy * dy).sqrt();
                     let stretch = len - nb.rest_len;
                     let g = nb.k * stretch * (1.0 + beta_a2 * stretch * stretch) / len;
                     fx += g * dx;
@@ -169,7 +169,7 @@ impl ForceModel {
             let s = if beta_a2 == 0.0 {
                 nb.unit[0] * dux + nb.unit[1] * duy
             } else {
-                (nb.rest[0] + dux).hypot(nb.rest[1] + duy) - nb.rest_len
+                ((nb.rest[0] + dux).powi(2) + (nb.rest[1] + duy).powi(2)).sqrt() - nb.rest_len
             };
             v += nb.k * s * s * (0.5 + 0.25 * beta_a2 * s * s);
         }

@@ -97,9 +97,10 @@ pub fn thermal(system: &System, temperature: f64, seed: u64) -> Result<State, In
                     vec![Complex64::new(0.0, 0.0); n * n],
                     vec![Complex64::new(0.0, 0.0); n * n],
                 ];
-                for i in 0..n * n {
-                    xi[0][i].re = normal();
-                    xi[1][i].re = normal();
+                let [xi_x, xi_y] = &mut xi;
+                for (x, y) in xi_x.iter_mut().zip(xi_y.iter_mut()) {
+                    x.re = normal();
+                    y.re = normal();
                 }
                 for f in &mut xi {
                     crate::spectral::fft2(f, n, n, FftDirection::Forward);

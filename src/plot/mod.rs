@@ -6,6 +6,7 @@
 //! caller writes atomically.
 
 pub mod dispersion;
+pub mod lindemann;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -69,12 +69,10 @@ pub fn run<M: Model>(
         let rhs = Rhs { model, n };
         let mut emit = |xs: &[f64], ys: &[DVector<f64>]| -> Result<(), String> {
             // Dense output holds ta, ta + dt, ..., tb in order.
-            for k in 1..=m {
+            for (k, (x, y)) in xs.iter().zip(ys).enumerate().skip(1).take(m) {
                 let want = ta + k as f64 * dt;
-                let y = xs
-                    .get(k)
-                    .filter(|&&x| (x - want).abs() <= 1e-6 * dt)
-                    .map(|_| ys[k].as_slice())
+                let y = Some(y.as_slice())
+                    .filter(|_| (x - want).abs() <= 1e-6 * dt)
                     .ok_or_else(|| {
                         format!("internal: ode_solvers gave no dense output at t = {want} s")
                     })?;
@@ -82,6 +80,13 @@ pub fn run<M: Model>(
                 state.v.copy_from_slice(&y[n..]);
                 state.t = want;
                 sample(done + k, state)?;
+            }
+            if xs.len() <= m {
+                return Err(format!(
+                    "internal: ode_solvers gave {} dense outputs, expected {}",
+                    xs.len(),
+                    m + 1
+                ));
             }
             Ok(())
         };

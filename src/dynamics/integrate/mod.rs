@@ -224,6 +224,18 @@ pub enum DynamicsError {
         /// A step that would likely work.
         suggest: f64,
     },
+    /// The 4th-order composition cannot follow damping faster than its step.
+    #[error("yoshida4 with step {step:.3e} s and damping γ = {gamma} s⁻¹ (γh = {gh:.2}) is not accurate: its middle substep (weight w₀ = −1.70) runs the exact damping backwards, so for γh > 1 the 4th-order error terms grow like e^(1.7 γh); use integrator = \"verlet\" (exact damping, correct at any γh) or run.step <= {suggest:.3e}")]
+    StiffDamping {
+        /// Step.
+        step: f64,
+        /// γ.
+        gamma: f64,
+        /// γh.
+        gh: f64,
+        /// 1/γ.
+        suggest: f64,
+    },
     /// This method cannot integrate a Langevin bath.
     #[error("integrator = \"{0}\" cannot integrate the Langevin bath of [bath]: use integrator = \"verlet\" (BAOAB) or \"auto\"")]
     NoBath(&'static str),
@@ -360,6 +372,14 @@ pub fn run<M: Model>(
             gamma: model.damping(),
             limit,
             suggest: 0.9 * limit,
+        });
+    }
+    if method == Method::Yoshida4 && model.damping() * h > 1.0 {
+        return Err(DynamicsError::StiffDamping {
+            step: h,
+            gamma: model.damping(),
+            gh: model.damping() * h,
+            suggest: 1.0 / model.damping(),
         });
     }
     let mut stepper: Box<dyn Stepper<M>> = match method {
