@@ -84,7 +84,7 @@ pub struct SweepSection {
 /// One scene of a sweep.
 #[derive(Debug, Clone)]
 pub struct Variant {
-    /// Its label, e.g. "mu = 0.5".
+    /// Its label, e.g. "mu = 0.5 (damping.rate = 3)".
     pub label: String,
     /// A directory-safe form of the label.
     pub slug: String,
@@ -574,20 +574,13 @@ fn variants(text: &str, file: &str, sweep: &SweepSection) -> Result<Vec<Variant>
             ));
         };
         section.insert(path[1].to_string(), toml::Value::Float(value));
-        let label = sweep
-            .labels
-            .as_ref()
-            .map_or_else(|| format!("{} = {value}", sweep.key), |l| l[i].clone());
-        let slug: String = label
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || "_-.".contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
+        let (label, slug) = match &sweep.labels {
+            Some(l) => (format!("{} ({} = {value})", l[i], sweep.key), slug(&l[i])),
+            None => (
+                format!("{} = {value}", sweep.key),
+                slug(&format!("{}_{value}", sweep.key)),
+            ),
+        };
         if !slugs.insert(slug.clone()) {
             return Err(key_err(
                 "sweep.labels",
@@ -599,6 +592,23 @@ fn variants(text: &str, file: &str, sweep: &SweepSection) -> Result<Vec<Variant>
         out.push(Variant { label, slug, scene });
     }
     Ok(out)
+}
+
+/// A directory name from a label: runs of characters other than letters, digits, `-`
+/// and `.` become one `_` ("mu = 0.5" → "mu_0.5").
+fn slug(label: &str) -> String {
+    let mut out = String::new();
+    for c in label.chars() {
+        if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+            out.push(c);
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    match out.trim_matches('_') {
+        "" => "variant".into(),
+        s => s.to_string(),
+    }
 }
 
 /// Collects the first range violation.

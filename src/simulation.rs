@@ -117,6 +117,19 @@ impl Simulation {
         })
     }
 
+    /// Rough wall-time estimate in seconds: force evaluations × degrees of freedom ×
+    /// 20 ns (measured: a 34 x 34 lattice with the geometric quartic law takes ~40 µs
+    /// per evaluation on one core). Adaptive methods are counted as 12 evaluations per
+    /// sample interval, a lower bound.
+    pub fn estimated_seconds(&self) -> f64 {
+        let s = &self.settings;
+        let evals = match s.method.evals_per_step() {
+            Some(e) => e as f64 * s.steps_per_sample() as f64 * s.samples as f64,
+            None => 12.0 * s.samples as f64,
+        };
+        2e-8 * evals * self.system.dof() as f64
+    }
+
     /// Run, feeding every sample to `observer` as well as to the recorded trajectory.
     pub fn run(&self, observer: &mut dyn Observer) -> Result<Outcome, SimulationError> {
         struct Both<'a> {

@@ -13,6 +13,12 @@ pub struct Args {
     /// Folder the results go to (one sub-folder per scene name).
     #[arg(long, default_value = "results")]
     pub results: PathBuf,
+    /// Also run scenes estimated to take longer than --budget seconds.
+    #[arg(long)]
+    pub all: bool,
+    /// Seconds a scene may be estimated to take and still count as fast.
+    #[arg(long, default_value_t = 120.0)]
+    pub budget: f64,
 }
 
 /// One scene's outcome.
@@ -22,6 +28,20 @@ struct Outcome {
     ran: String,
     seconds: f64,
     error: Option<String>,
+}
+
+/// Estimated seconds of a scene's simulation (all sweep variants).
+fn estimate(scene: &crate::scene::Scene) -> Result<f64, String> {
+    let one = |s: &crate::scene::Scene| {
+        crate::simulation::Simulation::from_scene(s)
+            .map(|sim| sim.estimated_seconds())
+            .map_err(|e| e.to_string())
+    };
+    if scene.variants.is_empty() {
+        one(scene)
+    } else {
+        scene.variants.iter().map(|v| one(&v.scene)).sum()
+    }
 }
 
 /// Run every scene; a failing scene is reported and the others still run.
@@ -52,9 +72,21 @@ pub fn run(args: &Args) -> Result<(), String> {
             Ok(scene) => {
                 o.name = scene.name.clone();
                 let out = args.results.join(&scene.name);
-                o.error = super::dispersion::write(&scene, &out, 120)
-                    .err()
-                    .map(|e| format!("scene {}: {e}", file.display()));
+                let tagged = |e: String| format!("scene {}: {e}", file.display());
+                let mut result = super::dispersion::write(&scene, &out, 120);
+                if result.is_ok() && scene.run.is_some() {
+                    match estimate(&scene) {
+                        Ok(t) if t > args.budget && !args.all => {
+                            o.ran = format!("dispersion; simulate skipped (estimated {t:.0} s > --budget; use --all)");
+                        }
+                        Ok(_) => {
+                            o.ran = "dispersion, simulate".into();
+                            result = super::simulate::simulate_scene(&scene, &out, false, false);
+                        }
+                        Err(e) => result = Err(e),
+                    }
+                }
+                o.error = result.err().map(tagged);
             }
             Err(e) => o.error = Some(e),
         }
@@ -66,7 +98,9 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     let mut md = String::from(
         "# Results written by `granlat reproduce`\n\n\
-         Regenerate with `cargo run --release -- reproduce` (wall times are from the last run).\n\n\
+         Regenerate with `cargo run --release -- reproduce` (wall times are from the last run). \
+         Trajectories are not kept here (they are megabytes); `granlat simulate models/NAME.toml` \
+         writes one with the rest.\n\n\
          | scene file | results | ran | wall time (s) | status |\n|---|---|---|---|---|\n",
     );
     for o in &outcomes {

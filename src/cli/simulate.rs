@@ -23,6 +23,9 @@ pub struct Args {
     /// Do not draw a progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Do not write trajectory/ (observables, summary and plot only).
+    #[arg(long)]
+    pub no_trajectory: bool,
 }
 
 /// What one run reports.
@@ -40,12 +43,17 @@ pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
     let fail = |e: String| format!("scene {}: {e}", args.scene.display());
-    simulate_scene(&scene, &out, !args.quiet).map_err(fail)
+    simulate_scene(&scene, &out, !args.quiet, !args.no_trajectory).map_err(fail)
 }
 
 /// Simulate `scene` into `out`; every simulation is built (and so checked) before the
-/// first one runs.
-pub fn simulate_scene(scene: &Scene, out: &Path, progress: bool) -> Result<(), String> {
+/// first one runs. `trajectory` = false skips writing trajectory/.
+pub fn simulate_scene(
+    scene: &Scene,
+    out: &Path,
+    progress: bool,
+    trajectory: bool,
+) -> Result<(), String> {
     let runs: Vec<(String, PathBuf, Simulation)> = if scene.variants.is_empty() {
         vec![(scene.name.clone(), out.to_path_buf(), build(scene)?)]
     } else {
@@ -57,7 +65,7 @@ pub fn simulate_scene(scene: &Scene, out: &Path, progress: bool) -> Result<(), S
     };
     let mut curves = Vec::new();
     for (label, dir, sim) in &runs {
-        let report = run_one(sim, label, dir, progress)?;
+        let report = run_one(sim, label, dir, progress, trajectory)?;
         curves.push(report.curve);
     }
     let drive = scene.experiment.as_ref().and_then(|e| e.drive_hz);
@@ -100,7 +108,13 @@ impl Observer for Progress {
     }
 }
 
-fn run_one(sim: &Simulation, label: &str, dir: &Path, progress: bool) -> Result<Report, String> {
+fn run_one(
+    sim: &Simulation,
+    label: &str,
+    dir: &Path,
+    progress: bool,
+    trajectory: bool,
+) -> Result<Report, String> {
     let bar = indicatif::ProgressBar::with_draw_target(
         Some(sim.settings.samples as u64),
         indicatif::ProgressDrawTarget::hidden(),
@@ -121,7 +135,7 @@ fn run_one(sim: &Simulation, label: &str, dir: &Path, progress: bool) -> Result<
     let outcome = sim.run(&mut p).map_err(|e| e.to_string())?;
     let wall = start.elapsed().as_secs_f64();
     p.bar.finish_and_clear();
-    write_run(sim, &outcome, label, dir, wall)
+    write_run(sim, &outcome, label, dir, wall, trajectory)
 }
 
 fn write_run(
@@ -130,6 +144,7 @@ fn write_run(
     label: &str,
     dir: &Path,
     wall: f64,
+    trajectory: bool,
 ) -> Result<Report, String> {
     let traj = &o.trajectory;
     let lindemann = observe::lindemann_series(traj);
@@ -201,7 +216,10 @@ fn write_run(
         "units": "time s, lengths a, energies m a^2 s^-2, power_11T_j in a^2",
     });
     let e = |e: io::WriteError| e.to_string();
-    traj.write(&dir.join("trajectory")).map_err(e)?;
+    io::ensure_dir(dir).map_err(e)?;
+    if trajectory {
+        traj.write(&dir.join("trajectory")).map_err(e)?;
+    }
     csv.write(&dir.join("observables.csv")).map_err(e)?;
     io::write_json(&dir.join("summary.json"), &summary).map_err(e)?;
     println!(
