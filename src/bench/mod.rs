@@ -7,6 +7,7 @@
 //! the periodic Bloch path per wavevector.
 
 mod eigen;
+pub mod tradeoff;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -25,12 +26,17 @@ pub enum Which {
     /// Normal modes of an n x n lattice: granlat versus numpy (LAPACK dsyevd), and the
     /// Bloch path per wavevector. Needs python3 with numpy (`pip install numpy`).
     Eigen(eigen::Args),
+    /// Every integrator at a ladder of steps/tolerances on a forced 34 x 34 lattice:
+    /// results/tradeoff.csv and .png, and SciPy's solve_ivp (DOP853) on the same problem.
+    /// Needs python3 with numpy and scipy (or --python none).
+    Tradeoff(tradeoff::Args),
 }
 
 /// Run a benchmark.
 pub fn run(args: &Args) -> Result<(), String> {
     match &args.which {
         Which::Eigen(a) => eigen::run(a),
+        Which::Tradeoff(a) => tradeoff::run(a),
     }
 }
 

@@ -1,6 +1,12 @@
 //! Adaptive Dormand–Prince integrators from ode_solvers: `dopri5` (order 5(4)) and
 //! `dop853` (order 8(5,3)), with their dense output giving the samples.
 //!
+//! The system is made autonomous before it is handed over: time rides along as an extra
+//! state component τ with τ' = 1, and the forces are evaluated at τ. ode_solvers 0.6.2
+//! evaluates DOP853's 12th stage at t instead of t + h (its c₁₂ is 0, not 1), which for
+//! time-dependent forcing silently degrades the method to low order and trips its
+//! stiffness detector; with τ in the state the stage times are exact (Σ_j a_sj = c_s).
+//!
 //! ode_solvers stores every dense-output sample and allocates per step, so the run is
 //! cut into chunks of samples (each chunk a fresh solve starting from the last sample,
 //! which costs a few extra evaluations to pick its first step) to bound memory. Each
@@ -20,17 +26,20 @@ pub enum Pair {
     Dop853,
 }
 
-/// The first-order system y = (u, v), ẏ = (v, a(u, t) − γ v) for ode_solvers.
+/// The autonomous first-order system y = (u, v, τ), ẏ = (v, a(u, τ) − γ v, 1).
 struct Rhs<'a, M: Model> {
     model: &'a M,
     n: usize,
 }
 
 impl<M: Model> ode_solvers::System<f64, DVector<f64>> for Rhs<'_, M> {
-    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+    fn system(&self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
         let (y, dy) = (y.as_slice(), dy.as_mut_slice());
-        let (dy_u, dy_v) = dy.split_at_mut(self.n);
-        self.model.accelerations(&y[..self.n], t, dy_v);
+        let tau = y[2 * self.n];
+        dy[2 * self.n] = 1.0;
+        let (dy_u, rest) = dy.split_at_mut(self.n);
+        let dy_v = &mut rest[..self.n];
+        self.model.accelerations(&y[..self.n], tau, dy_v);
         let gamma = self.model.damping();
         for i in 0..self.n {
             dy_u[i] = y[self.n + i];
@@ -65,7 +74,10 @@ pub fn run<M: Model>(
         // interpolant; ending a hair (1e-6 of a sample interval) later keeps every sample
         // we use strictly inside a step.
         let tb = t0 + (done + m) as f64 * dt + 1e-6 * dt;
-        let y0 = DVector::from_iterator(2 * n, state.u.iter().chain(&state.v).copied());
+        let y0 = DVector::from_iterator(
+            2 * n + 1,
+            state.u.iter().chain(&state.v).copied().chain([ta]),
+        );
         let rhs = Rhs { model, n };
         let mut emit = |xs: &[f64], ys: &[DVector<f64>]| -> Result<(), String> {
             // Dense output holds ta, ta + dt, ..., tb in order.
@@ -77,7 +89,7 @@ pub fn run<M: Model>(
                         format!("internal: ode_solvers gave no dense output at t = {want} s")
                     })?;
                 state.u.copy_from_slice(&y[..n]);
-                state.v.copy_from_slice(&y[n..]);
+                state.v.copy_from_slice(&y[n..2 * n]);
                 state.t = want;
                 sample(done + k, state)?;
             }
