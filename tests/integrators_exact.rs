@@ -131,21 +131,54 @@ fn adaptive_methods_handle_time_dependent_forcing() {
     // ≈ (T/h)(ωh)⁵/120 ≈ 1e-12 here) and need no more steps than without forcing × 2.
     use granlat::dynamics::Forcing;
     let (plain, s0, _) = setup();
-    let forcing = Forcing { depth: 0.3, omega: 2.0 * std::f64::consts::PI * 3.1, phase: 0.4 };
+    let forcing = Forcing {
+        depth: 0.3,
+        omega: 2.0 * std::f64::consts::PI * 3.1,
+        phase: 0.4,
+    };
     let forced = System::new(plain.lattice.clone(), 0.1, Some(forcing), None);
     let run = |sys: &System, method: Method, step: f64, tol: f64| {
-        let settings = Settings { method, step, tolerance: tol, sample_hz: 0.5, samples: 1 };
+        let settings = Settings {
+            method,
+            step,
+            tolerance: tol,
+            sample_hz: 0.5,
+            samples: 1,
+        };
         let mut s = s0.clone();
-        let stats = integrate::run(sys, sys.omega_max_forced(), &settings, &mut s, &mut Recorder::default()).unwrap();
+        let stats = integrate::run(
+            sys,
+            sys.omega_max_forced(),
+            &settings,
+            &mut s,
+            &mut Recorder::default(),
+        )
+        .unwrap();
         (s, stats)
     };
     let (reference, _) = run(&forced, Method::Rk4, 2e-4, 0.0);
     for method in [Method::Dopri5, Method::Dop853] {
         let (s, stats) = run(&forced, method, 0.0, 1e-10);
         let (_, unforced) = run(&plain, method, 0.0, 1e-10);
-        let err = s.u.iter().zip(&reference.u).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / A;
-        println!("{}: error {err:.2e}, steps {} (unforced {})", method.name(), stats.steps, unforced.steps);
+        let err =
+            s.u.iter()
+                .zip(&reference.u)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                / A;
+        println!(
+            "{}: error {err:.2e}, steps {} (unforced {})",
+            method.name(),
+            stats.steps,
+            unforced.steps
+        );
         assert!(err < 1e-7, "{}: {err}", method.name());
-        assert!(stats.steps <= 2 * unforced.steps + 10, "{}: {} vs {}", method.name(), stats.steps, unforced.steps);
+        assert!(
+            stats.steps <= 2 * unforced.steps + 10,
+            "{}: {} vs {}",
+            method.name(),
+            stats.steps,
+            unforced.steps
+        );
     }
 }

@@ -61,27 +61,55 @@ pub fn problem(duration: f64) -> (System, State, Settings) {
         spacing: 1.0,
         mass: 1.0,
         boundary: Boundary::Periodic,
-        springs: Springs { k1, k2: 0.37 * k1, quartic: 0.0 },
+        springs: Springs {
+            k1,
+            k2: 0.37 * k1,
+            quartic: 0.0,
+        },
     };
-    let forcing = Forcing { depth: 0.1, omega: 2.0 * std::f64::consts::PI * 2.0, phase: 0.0 };
+    let forcing = Forcing {
+        depth: 0.1,
+        omega: 2.0 * std::f64::consts::PI * 2.0,
+        phase: 0.0,
+    };
     let system = System::new(lattice, 0.3, Some(forcing), None);
     // A thermal draw needs no bath in the dynamics: it is only the initial state.
     let state = initial::thermal(&system, 0.1, 1).unwrap_or_else(|_| State::rest(system.dof()));
-    let settings = Settings { method: Method::Dop853, step: 1.0, tolerance: 1e-13, sample_hz: 1.0 / duration, samples: 1 };
+    let settings = Settings {
+        method: Method::Dop853,
+        step: 1.0,
+        tolerance: 1e-13,
+        sample_hz: 1.0 / duration,
+        samples: 1,
+    };
     (system, state, settings)
 }
 
-fn final_state(system: &System, s0: &State, settings: &Settings) -> Result<(State, RunStats), String> {
+fn final_state(
+    system: &System,
+    s0: &State,
+    settings: &Settings,
+) -> Result<(State, RunStats), String> {
     let mut s = s0.clone();
     let mut rec = Recorder::default();
-    let stats = integrate::run(system, system.omega_max_forced(), settings, &mut s, &mut rec).map_err(|e| e.to_string())?;
+    let stats = integrate::run(
+        system,
+        system.omega_max_forced(),
+        settings,
+        &mut s,
+        &mut rec,
+    )
+    .map_err(|e| e.to_string())?;
     Ok((s, stats))
 }
 
 /// Relative error of (u, v/ω) against the reference.
 fn rel_error(s: &State, r: &State, omega: f64) -> f64 {
     let sq = |a: &[f64], b: Option<&[f64]>, w: f64| -> f64 {
-        a.iter().enumerate().map(|(i, x)| ((x - b.map_or(0.0, |b| b[i])) * w).powi(2)).sum()
+        a.iter()
+            .enumerate()
+            .map(|(i, x)| ((x - b.map_or(0.0, |b| b[i])) * w).powi(2))
+            .sum()
     };
     let num = sq(&s.u, Some(&r.u), 1.0) + sq(&s.v, Some(&r.v), 1.0 / omega);
     let den = sq(&r.u, None, 1.0) + sq(&r.v, None, 1.0 / omega);
@@ -96,7 +124,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     let (reference, _) = final_state(&system, &s0, &base)?;
     let repeats = args.repeats as usize;
     let ladders: [(Method, &[f64]); 5] = [
-        (Method::Verlet, &[0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625]),
+        (
+            Method::Verlet,
+            &[0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625],
+        ),
         (Method::Yoshida4, &[0.04, 0.02, 0.01, 0.005, 0.0025]),
         (Method::Rk4, &[0.04, 0.02, 0.01, 0.005, 0.0025]),
         (Method::Dopri5, &[1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]),
@@ -123,16 +154,37 @@ pub fn run(args: &Args) -> Result<(), String> {
             });
         }
     }
-    let scipy = if args.python == "none" { Vec::new() } else { scipy_side(args, &system, &s0, &reference, omega)? };
+    let scipy = if args.python == "none" {
+        Vec::new()
+    } else {
+        scipy_side(args, &system, &s0, &reference, omega)?
+    };
     points.extend(scipy.iter().cloned());
 
-    let mut csv = Csv::new(&["integrator", "setting", "error", "seconds", "rhs_evaluations"]);
+    let mut csv = Csv::new(&[
+        "integrator",
+        "setting",
+        "error",
+        "seconds",
+        "rhs_evaluations",
+    ]);
     for p in &points {
-        csv.row(&[&p.integrator, &num(p.setting), &num(p.error), &num(p.seconds), &p.rhs_evaluations]);
+        csv.row(&[
+            &p.integrator,
+            &num(p.setting),
+            &num(p.error),
+            &num(p.seconds),
+            &p.rhs_evaluations,
+        ]);
     }
     io::ensure_dir(&args.out).map_err(|e| e.to_string())?;
-    csv.write(&args.out.join("tradeoff.csv")).map_err(|e| e.to_string())?;
-    let title = format!("Work-precision: 34×34 FM-forced damped lattice, {} s ({} forcing periods)", args.duration, args.duration * 2.0);
+    csv.write(&args.out.join("tradeoff.csv"))
+        .map_err(|e| e.to_string())?;
+    let title = format!(
+        "Work-precision: 34×34 FM-forced damped lattice, {} s ({} forcing periods)",
+        args.duration,
+        args.duration * 2.0
+    );
     let fig = crate::plot::render(
         "tradeoff.png",
         crate::plot::tradeoff::SIZE,
@@ -141,7 +193,8 @@ pub fn run(args: &Args) -> Result<(), String> {
     )
     .map_err(|e| e.to_string())?;
     io::write_atomic(&args.out.join("tradeoff.png"), &fig.png).map_err(|e| e.to_string())?;
-    io::write_atomic(&args.out.join("tradeoff.svg"), fig.svg.as_bytes()).map_err(|e| e.to_string())?;
+    io::write_atomic(&args.out.join("tradeoff.svg"), fig.svg.as_bytes())
+        .map_err(|e| e.to_string())?;
     let body = report(args, &points, &scipy);
     update_section(&args.out.join("performance.md"), "tradeoff", &body)?;
     println!("{body}");
@@ -149,12 +202,24 @@ pub fn run(args: &Args) -> Result<(), String> {
 }
 
 /// Export the problem, run the SciPy script, collect its points.
-fn scipy_side(args: &Args, system: &System, s0: &State, reference: &State, omega: f64) -> Result<Vec<Point>, String> {
+fn scipy_side(
+    args: &Args,
+    system: &System,
+    s0: &State,
+    reference: &State,
+    omega: f64,
+) -> Result<Vec<Point>, String> {
     let scratch = Scratch::new("bench-tradeoff")?;
     let d = &scratch.0;
     let entries = stiffness_entries(&system.lattice);
     let col = |f: &dyn Fn(&(usize, usize, f64)) -> f64| entries.iter().map(f).collect::<Vec<f64>>();
-    let w = |name: &str, data: &[f64]| io::write_atomic(&d.join(format!("{name}.npy")), &io::npy_f64(&[data.len()], data)).map_err(|e| e.to_string());
+    let w = |name: &str, data: &[f64]| {
+        io::write_atomic(
+            &d.join(format!("{name}.npy")),
+            &io::npy_f64(&[data.len()], data),
+        )
+        .map_err(|e| e.to_string())
+    };
     w("k_row", &col(&|e| e.0 as f64))?;
     w("k_col", &col(&|e| e.1 as f64))?;
     w("k_val", &col(&|e| e.2))?;
@@ -162,7 +227,11 @@ fn scipy_side(args: &Args, system: &System, s0: &State, reference: &State, omega
     let yr: Vec<f64> = reference.u.iter().chain(&reference.v).copied().collect();
     w("y0", &y0)?;
     w("reference", &yr)?;
-    let f = system.forcing.unwrap_or(Forcing { depth: 0.0, omega: 0.0, phase: 0.0 });
+    let f = system.forcing.unwrap_or(Forcing {
+        depth: 0.0,
+        omega: 0.0,
+        phase: 0.0,
+    });
     let params = serde_json::json!({
         "dof": system.dof(), "inv_m": 1.0 / system.lattice.mass, "gamma": system.damping,
         "depth": f.depth, "omega": f.omega, "phase": f.phase, "t_end": args.duration, "omega_max": omega,
@@ -180,12 +249,16 @@ fn scipy_side(args: &Args, system: &System, s0: &State, reference: &State, omega
         .map_err(|e| format!("cannot run {}: {e} (install Python 3, `pip install numpy scipy`, or pass --python none)", args.python))?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
-        return Err(format!("the SciPy side failed: {} — `pip install numpy scipy`, or pass --python none", err.lines().last().unwrap_or("")));
+        return Err(format!(
+            "the SciPy side failed: {} — `pip install numpy scipy`, or pass --python none",
+            err.lines().last().unwrap_or("")
+        ));
     }
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|line| {
-            let v: serde_json::Value = serde_json::from_str(line).map_err(|e| format!("SciPy side output: {e}"))?;
+            let v: serde_json::Value =
+                serde_json::from_str(line).map_err(|e| format!("SciPy side output: {e}"))?;
             Ok(Point {
                 integrator: format!("scipy-dop853 ({})", v["scipy"].as_str().unwrap_or("?")),
                 setting: v["tolerance"].as_f64().unwrap_or(0.0),
@@ -202,12 +275,19 @@ fn scipy_side(args: &Args, system: &System, s0: &State, reference: &State, omega
 fn best_time_at(points: &[Point], err: f64) -> Option<(f64, String)> {
     let mut best: Option<(f64, String)> = None;
     let names: Vec<&str> = {
-        let mut v: Vec<&str> = points.iter().filter(|p| !p.integrator.starts_with("scipy")).map(|p| p.integrator.as_str()).collect();
+        let mut v: Vec<&str> = points
+            .iter()
+            .filter(|p| !p.integrator.starts_with("scipy"))
+            .map(|p| p.integrator.as_str())
+            .collect();
         v.dedup();
         v
     };
     for name in names {
-        let mut curve: Vec<&Point> = points.iter().filter(|p| p.integrator == name && p.error > 0.0).collect();
+        let mut curve: Vec<&Point> = points
+            .iter()
+            .filter(|p| p.integrator == name && p.error > 0.0)
+            .collect();
         curve.sort_by(|a, b| b.error.total_cmp(&a.error));
         for w in curve.windows(2) {
             let (a, b) = (w[0], w[1]);
@@ -243,14 +323,21 @@ fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
     s += "| SciPy DOP853 tol | SciPy error | SciPy (s) | granlat dop853 same tol: error, s | ratio (same method) | granlat fastest at SciPy's error | ratio (equal error) |\n|---|---|---|---|---|---|---|\n";
     let mut ratios = Vec::new();
     for p in scipy {
-        let same = points.iter().find(|q| q.integrator == "dop853" && (q.setting - p.setting).abs() < 1e-3 * p.setting);
+        let same = points
+            .iter()
+            .find(|q| q.integrator == "dop853" && (q.setting - p.setting).abs() < 1e-3 * p.setting);
         let best = best_time_at(points, p.error);
-        let same_txt = same.map_or("—".into(), |q| format!("{:.1e}, {:.3}", q.error, q.seconds));
+        let same_txt = same.map_or("—".into(), |q| {
+            format!("{:.1e}, {:.3}", q.error, q.seconds)
+        });
         let same_ratio = same.map_or("—".into(), |q| format!("{:.0}x", p.seconds / q.seconds));
         let (best_txt, best_ratio) = match &best {
             Some((t, name)) => {
                 ratios.push(p.seconds / t);
-                (format!("{name}, {t:.4} s"), format!("**{:.0}x**", p.seconds / t))
+                (
+                    format!("{name}, {t:.4} s"),
+                    format!("**{:.0}x**", p.seconds / t),
+                )
             }
             None => ("outside granlat's measured range".into(), "—".into()),
         };

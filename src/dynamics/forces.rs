@@ -1,7 +1,6 @@
-//! Spring forces of the lattice, in the form the integrators need: a gather over the
-//! (at most 8) neighbours of every site, so each site's force is summed in a fixed
-//! order and the result is bit-identical whether sites are processed on one thread or
-//! many.
+//! Spring forces of the lattice, in the form the integrators need: a gather over the 8
+//! neighbour directions of every site, so each site's force is summed in a fixed order
+//! and the result is bit-identical whether sites are processed on one thread or many.
 //!
 //! Two force laws:
 //! - linearized harmonic (`quartic = 0`): the force on i from the bond to j is
@@ -11,40 +10,48 @@
 //!   `k/2 s² + β k/(4 a²) s⁴` and the force on i is `k s (1 + β s²/a²) d/L` — exact for
 //!   large displacements, rotations and shear.
 //!
+//! The lattice is uniform, so a bond is fully described by its direction (one of 8) and
+//! its partner: the tables are 8 partner indices per site plus 8 direction constants
+//! (for the linear law the 2 x 2 matrix k e eᵀ). The slow, obviously-correct twins are
+//! the stiffness entries of [`crate::modes::dense`] (linear) and a plain loop over
+//! [`Lattice::bonds`] (geometric), held equal in the tests.
+//!
 //! Forces are in units of m a s⁻²; energies in m a² s⁻² (with the lattice's own m, a).
 
 use crate::lattice::{Lattice, Partner, HALF_BONDS};
-use crate::scene::Boundary;
 use rayon::prelude::*;
 
 /// Sites per parallel work item; below 4 chunks' worth everything runs on one thread.
 const CHUNK: usize = 1024;
 
-/// One neighbour of a site.
+/// Partner value: no bond in this direction (free boundary).
+pub const NONE: u32 = u32::MAX;
+/// Partner value: the bond goes to a fixed-ring site held at rest.
+pub const ANCHOR: u32 = u32::MAX - 1;
+
+/// One of the 8 bond directions.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Neighbor {
-    /// Index of the neighbouring site, or [`ANCHOR`] for a site of the fixed ring.
-    pub partner: usize,
+pub struct Direction {
     /// Rest vector R_j − R_i (length units).
     pub rest: [f64; 2],
-    /// Rest unit vector e.
-    pub unit: [f64; 2],
     /// Rest length L₀.
     pub rest_len: f64,
     /// Spring constant k.
     pub k: f64,
+    /// k e eᵀ as [xx, xy, yy].
+    pub stiffness: [f64; 3],
+    /// Whether this is one of the 4 half-bond directions (each bond between two block
+    /// sites is counted once, from its half-bond end).
+    pub half: bool,
 }
 
-/// Partner value of a neighbour that is a fixed-ring anchor (held at rest).
-pub const ANCHOR: usize = usize::MAX;
-
-/// The force model of one lattice: neighbour tables and the force law.
+/// The force model of one lattice.
 #[derive(Debug, Clone)]
 pub struct ForceModel {
-    /// Neighbours of every site (up to 8: 4 nearest, 4 next-nearest).
-    pub neighbors: Vec<Vec<Neighbor>>,
-    /// Every spring once (for energies): (site, neighbour).
-    pub bonds: Vec<(usize, Neighbor)>,
+    /// The 8 directions: the 4 half-bonds of [`HALF_BONDS`], then their reverses.
+    pub directions: [Direction; 8],
+    /// Partner of every site in every direction (site index, [`ANCHOR`] or [`NONE`]).
+    pub partners: Vec<[u32; 8]>,
     /// β of the quartic term; 0 selects the linearized harmonic law.
     pub quartic: f64,
     /// Lattice constant a (the quartic term's length scale).
@@ -52,53 +59,52 @@ pub struct ForceModel {
 }
 
 impl ForceModel {
-    /// Build the force model of `lattice`.
+    /// Build the force model of `lattice` (at most 2³² − 2 sites).
     pub fn new(lattice: &Lattice) -> ForceModel {
-        let n_sites = lattice.sites_count();
-        let mut neighbors = vec![Vec::with_capacity(8); n_sites];
-        let mut bonds = Vec::with_capacity(4 * n_sites);
-        let make = |partner: usize, rest: [f64; 2], k: f64| {
-            let len = rest[0].hypot(rest[1]);
-            Neighbor {
-                partner,
+        let a = lattice.spacing;
+        let directions: [Direction; 8] = std::array::from_fn(|d| {
+            let (v, kind) = HALF_BONDS[d % 4];
+            let s = if d < 4 { 1.0 } else { -1.0 };
+            let rest = [s * v[0] as f64 * a, s * v[1] as f64 * a];
+            let rest_len = rest[0].hypot(rest[1]);
+            let e = [rest[0] / rest_len, rest[1] / rest_len];
+            let k = lattice.springs.of(kind);
+            Direction {
                 rest,
-                unit: [rest[0] / len, rest[1] / len],
-                rest_len: len,
+                rest_len,
                 k,
+                stiffness: [k * e[0] * e[0], k * e[0] * e[1], k * e[1] * e[1]],
+                half: d < 4,
             }
+        });
+        let mut partners = vec![[NONE; 8]; lattice.sites_count()];
+        let dir_of = |rest: [f64; 2]| {
+            directions
+                .iter()
+                .position(|d| (d.rest[0] - rest[0]).abs() + (d.rest[1] - rest[1]).abs() < 1e-9 * a)
         };
         for b in lattice.bonds() {
-            let k = lattice.springs.of(b.kind);
-            let (partner, reverse) = match b.partner {
-                Partner::Site(j) => (j, Some(j)),
-                Partner::Anchor => (ANCHOR, None),
-            };
-            let nb = make(partner, b.rest, k);
-            neighbors[b.i].push(nb);
-            bonds.push((b.i, nb));
-            if let Some(j) = reverse {
-                neighbors[j].push(make(b.i, [-b.rest[0], -b.rest[1]], k));
+            // Every bond's rest vector is one of the 8 directions by construction.
+            let d = dir_of(b.rest).expect("bond along a lattice direction");
+            match b.partner {
+                Partner::Site(j) => {
+                    partners[b.i][d] = j as u32;
+                    partners[j][(d + 4) % 8] = b.i as u32;
+                }
+                Partner::Anchor => partners[b.i][d] = ANCHOR,
             }
         }
-        // A fixed order per site (by direction), independent of bond enumeration.
-        for list in &mut neighbors {
-            list.sort_by(|a, b| direction_key(a.rest).total_cmp(&direction_key(b.rest)));
-        }
-        debug_assert!(
-            lattice.boundary != Boundary::Periodic
-                || neighbors.iter().all(|l| l.len() == 2 * HALF_BONDS.len())
-        );
         ForceModel {
-            neighbors,
-            bonds,
+            directions,
+            partners,
             quartic: lattice.springs.quartic,
-            spacing: lattice.spacing,
+            spacing: a,
         }
     }
 
     /// Number of sites.
     pub fn sites(&self) -> usize {
-        self.neighbors.len()
+        self.partners.len()
     }
 
     /// Whether the force law is the linearized harmonic one.
@@ -107,77 +113,95 @@ impl ForceModel {
     }
 
     /// Spring forces `out = scale · F(u)` for displacements `u` (both interleaved,
-    /// length 2N). `scale` is the parametric factor 1 + h cos(Ωt + φ) divided by m when
+    /// length 2N). `scale` is the parametric factor 1 + h cos(Ωt + φ), divided by m when
     /// the caller wants accelerations.
     pub fn forces(&self, u: &[f64], scale: f64, out: &mut [f64]) {
         assert_eq!(u.len(), 2 * self.sites(), "displacement length");
         assert_eq!(out.len(), u.len(), "force length");
-        let chunks = out.len() / (2 * CHUNK);
-        if chunks >= 4 {
+        let run = |first: usize, block: &mut [f64]| {
+            if self.is_linear() {
+                self.linear_range(u, scale, first, block)
+            } else {
+                self.geometric_range(u, scale, first, block)
+            }
+        };
+        if out.len() / (2 * CHUNK) >= 4 {
             out.par_chunks_mut(2 * CHUNK)
                 .enumerate()
-                .for_each(|(c, block)| self.forces_range(u, scale, c * CHUNK, block));
+                .for_each(|(c, block)| run(c * CHUNK, block));
         } else {
-            self.forces_range(u, scale, 0, out);
+            run(0, out);
         }
     }
 
-    /// Forces on sites `first..first + out.len()/2`.
-    fn forces_range(&self, u: &[f64], scale: f64, first: usize, out: &mut [f64]) {
-        let beta_a2 = self.quartic / (self.spacing * self.spacing);
+    /// Linear forces on sites `first..first + out.len()/2`.
+    fn linear_range(&self, u: &[f64], scale: f64, first: usize, out: &mut [f64]) {
         for (s, f) in out.chunks_exact_mut(2).enumerate() {
             let i = first + s;
             let (ux, uy) = (u[2 * i], u[2 * i + 1]);
             let (mut fx, mut fy) = (0.0, 0.0);
-            for nb in &self.neighbors[i] {
-                let (vx, vy) = if nb.partner == ANCHOR {
-                    (0.0, 0.0)
-                } else {
-                    (u[2 * nb.partner], u[2 * nb.partner + 1])
+            for (d, &j) in self.directions.iter().zip(&self.partners[i]) {
+                let (dux, duy) = match j {
+                    NONE => continue,
+                    ANCHOR => (-ux, -uy),
+                    j => (u[2 * j as usize] - ux, u[2 * j as usize + 1] - uy),
                 };
-                let (dux, duy) = (vx - ux, vy - uy);
-                if beta_a2 == 0.0 {
-                    let t = nb.k * (nb.unit[0] * dux + nb.unit[1] * duy);
-                    fx += t * nb.unit[0];
-                    fy += t * nb.unit[1];
-                } else {
-                    let (dx, dy) = (nb.rest[0] + dux, nb.rest[1] + duy);
-                    let len = (dx * dx + dy * dy).sqrt();
-                    let stretch = len - nb.rest_len;
-                    let g = nb.k * stretch * (1.0 + beta_a2 * stretch * stretch) / len;
-                    fx += g * dx;
-                    fy += g * dy;
-                }
+                let [xx, xy, yy] = d.stiffness;
+                fx += xx * dux + xy * duy;
+                fy += xy * dux + yy * duy;
             }
             f[0] = scale * fx;
             f[1] = scale * fy;
         }
     }
 
-    /// Potential energy `scale · V(u)` summed over every spring once, in m a² s⁻² units
-    /// of the lattice (V = k/2 s² + β k/(4 a²) s⁴, s the stretch; linearized s = e·Δu).
+    /// Geometric (quartic) forces on sites `first..first + out.len()/2`.
+    fn geometric_range(&self, u: &[f64], scale: f64, first: usize, out: &mut [f64]) {
+        let beta_a2 = self.quartic / (self.spacing * self.spacing);
+        for (s, f) in out.chunks_exact_mut(2).enumerate() {
+            let i = first + s;
+            let (ux, uy) = (u[2 * i], u[2 * i + 1]);
+            let (mut fx, mut fy) = (0.0, 0.0);
+            for (d, &j) in self.directions.iter().zip(&self.partners[i]) {
+                let (vx, vy) = match j {
+                    NONE => continue,
+                    ANCHOR => (0.0, 0.0),
+                    j => (u[2 * j as usize], u[2 * j as usize + 1]),
+                };
+                let (dx, dy) = (d.rest[0] + vx - ux, d.rest[1] + vy - uy);
+                let len = (dx * dx + dy * dy).sqrt();
+                let stretch = len - d.rest_len;
+                let g = d.k * stretch * (1.0 + beta_a2 * stretch * stretch) / len;
+                fx += g * dx;
+                fy += g * dy;
+            }
+            f[0] = scale * fx;
+            f[1] = scale * fy;
+        }
+    }
+
+    /// Potential energy `scale · V(u)`, every spring once, in m a² s⁻² units of the
+    /// lattice (V = k/2 s² + β k/(4 a²) s⁴, s the stretch; linearized s = e·Δu).
     pub fn potential_energy(&self, u: &[f64], scale: f64) -> f64 {
         let beta_a2 = self.quartic / (self.spacing * self.spacing);
         let mut v = 0.0;
-        for (i, nb) in &self.bonds {
-            let (vx, vy) = if nb.partner == ANCHOR {
-                (0.0, 0.0)
-            } else {
-                (u[2 * nb.partner], u[2 * nb.partner + 1])
-            };
-            let (dux, duy) = (vx - u[2 * i], vy - u[2 * i + 1]);
-            let s = if beta_a2 == 0.0 {
-                nb.unit[0] * dux + nb.unit[1] * duy
-            } else {
-                ((nb.rest[0] + dux).powi(2) + (nb.rest[1] + duy).powi(2)).sqrt() - nb.rest_len
-            };
-            v += nb.k * s * s * (0.5 + 0.25 * beta_a2 * s * s);
+        for (i, ps) in self.partners.iter().enumerate() {
+            for (d, &j) in self.directions.iter().zip(ps) {
+                let (vx, vy) = match j {
+                    NONE => continue,
+                    ANCHOR => (0.0, 0.0),
+                    _ if !d.half => continue,
+                    j => (u[2 * j as usize], u[2 * j as usize + 1]),
+                };
+                let (dux, duy) = (vx - u[2 * i], vy - u[2 * i + 1]);
+                let s = if beta_a2 == 0.0 {
+                    (d.rest[0] * dux + d.rest[1] * duy) / d.rest_len
+                } else {
+                    ((d.rest[0] + dux).powi(2) + (d.rest[1] + duy).powi(2)).sqrt() - d.rest_len
+                };
+                v += d.k * s * s * (0.5 + 0.25 * beta_a2 * s * s);
+            }
         }
         scale * v
     }
-}
-
-/// Sort key of a rest vector: its angle.
-fn direction_key(r: [f64; 2]) -> f64 {
-    r[1].atan2(r[0])
 }

@@ -20,9 +20,16 @@ const COLOURS: [RGBColor; 7] = [
 ];
 
 /// Draw the work-precision diagram.
-pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, points: &[Point], title: &str) -> Result<(), String> {
+pub fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    points: &[Point],
+    title: &str,
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
-    let ok: Vec<&Point> = points.iter().filter(|p| p.error > 0.0 && p.seconds > 0.0 && p.error.is_finite()).collect();
+    let ok: Vec<&Point> = points
+        .iter()
+        .filter(|p| p.error > 0.0 && p.seconds > 0.0 && p.error.is_finite())
+        .collect();
     let (mut e0, mut e1, mut t0, mut t1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
     for p in &ok {
         e0 = e0.min(p.error);
@@ -38,7 +45,10 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, points: &[Point], 
         .margin(20)
         .x_label_area_size(60)
         .y_label_area_size(90)
-        .build_cartesian_2d((e0 / 3.0..e1 * 3.0).log_scale(), (t0 / 2.0..t1 * 2.0).log_scale())
+        .build_cartesian_2d(
+            (e0 / 3.0..e1 * 3.0).log_scale(),
+            (t0 / 2.0..t1 * 2.0).log_scale(),
+        )
         .map_err(text)?;
     chart
         .configure_mesh()
@@ -54,7 +64,11 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, points: &[Point], 
     names.dedup();
     for (i, name) in names.iter().enumerate() {
         let colour = COLOURS[i % COLOURS.len()];
-        let mut pts: Vec<(f64, f64)> = ok.iter().filter(|p| p.integrator == *name).map(|p| (p.error, p.seconds)).collect();
+        let mut pts: Vec<(f64, f64)> = ok
+            .iter()
+            .filter(|p| p.integrator == *name)
+            .map(|p| (p.error, p.seconds))
+            .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
             .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(3)))

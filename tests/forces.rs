@@ -1,0 +1,156 @@
+//! The force kernel (8-direction gather tables) against its slow, obviously-correct
+//! twins, and against the energy it derives from:
+//! - linear law: F = −K u with K assembled entry by entry from the bonds (modes::dense);
+//! - geometric law: a plain scatter loop over Lattice::bonds() with the textbook central
+//!   force k s (1 + β s²/a²) d/L;
+//! - both: F = −∇V, checked by central differences (error O(ε²) ≈ 1e-10 relative at
+//!   ε = 1e-5 a, plus rounding ≈ 1e-16 V/ε; tolerance 1e-7);
+//! - the geometric law tends to the linear one as u → 0 (difference O(|u|²)).
+
+mod common;
+use common::lattice;
+use granlat::dynamics::forces::ForceModel;
+use granlat::lattice::{Lattice, Partner};
+use granlat::modes::dense::stiffness_entries;
+use granlat::scene::Boundary;
+
+fn random_field(len: usize, amp: f64, seed: u64) -> Vec<f64> {
+    let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
+    (0..len)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            amp * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+        })
+        .collect()
+}
+
+fn lattices() -> Vec<Lattice> {
+    let mut out = Vec::new();
+    for boundary in [Boundary::Periodic, Boundary::Fixed, Boundary::Free] {
+        for n in [2, 3, 5] {
+            let mut l = lattice(n, boundary, 1.7, 0.37, 1.0);
+            l.spacing = 1.3;
+            out.push(l);
+        }
+    }
+    out
+}
+
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+#[test]
+fn linear_forces_equal_minus_k_u() {
+    for l in lattices() {
+        let f = ForceModel::new(&l);
+        let u = random_field(l.dof(), 0.1, l.size as u64);
+        let mut got = vec![0.0; u.len()];
+        f.forces(&u, 1.0, &mut got);
+        let mut want = vec![0.0; u.len()];
+        for (r, c, w) in stiffness_entries(&l) {
+            want[r] -= w * u[c];
+        }
+        assert!(max_rel(&got, &want) < 1e-13, "{} n={}", l.boundary, l.size);
+    }
+}
+
+/// The twin: scatter over every bond with the textbook geometric force.
+fn geometric_twin(l: &Lattice, u: &[f64]) -> Vec<f64> {
+    let beta = l.springs.quartic / (l.spacing * l.spacing);
+    let mut out = vec![0.0; u.len()];
+    for b in l.bonds() {
+        let k = l.springs.of(b.kind);
+        let uj = match b.partner {
+            Partner::Site(j) => [u[2 * j], u[2 * j + 1]],
+            Partner::Anchor => [0.0, 0.0],
+        };
+        let d = [
+            b.rest[0] + uj[0] - u[2 * b.i],
+            b.rest[1] + uj[1] - u[2 * b.i + 1],
+        ];
+        let len = d[0].hypot(d[1]);
+        let s = len - b.rest[0].hypot(b.rest[1]);
+        let g = k * s * (1.0 + beta * s * s) / len;
+        out[2 * b.i] += g * d[0];
+        out[2 * b.i + 1] += g * d[1];
+        if let Partner::Site(j) = b.partner {
+            out[2 * j] -= g * d[0];
+            out[2 * j + 1] -= g * d[1];
+        }
+    }
+    out
+}
+
+#[test]
+fn geometric_forces_equal_the_bond_loop() {
+    for mut l in lattices() {
+        l.springs.quartic = 3.0;
+        let f = ForceModel::new(&l);
+        let u = random_field(l.dof(), 0.4, 7 + l.size as u64);
+        let mut got = vec![0.0; u.len()];
+        f.forces(&u, 1.0, &mut got);
+        assert!(
+            max_rel(&got, &geometric_twin(&l, &u)) < 1e-13,
+            "{} n={}",
+            l.boundary,
+            l.size
+        );
+    }
+}
+
+#[test]
+fn forces_are_minus_the_energy_gradient() {
+    for quartic in [0.0, 3.0] {
+        for mut l in lattices() {
+            l.springs.quartic = quartic;
+            let f = ForceModel::new(&l);
+            let u = random_field(l.dof(), 0.3, 11 + l.size as u64);
+            let mut got = vec![0.0; u.len()];
+            f.forces(&u, 1.0, &mut got);
+            let eps = 1e-5;
+            let grad: Vec<f64> = (0..u.len())
+                .map(|p| {
+                    let (mut a, mut b) = (u.clone(), u.clone());
+                    a[p] += eps;
+                    b[p] -= eps;
+                    -(f.potential_energy(&a, 1.0) - f.potential_energy(&b, 1.0)) / (2.0 * eps)
+                })
+                .collect();
+            assert!(
+                max_rel(&got, &grad) < 1e-7,
+                "β={quartic} {} n={}: {}",
+                l.boundary,
+                l.size,
+                max_rel(&got, &grad)
+            );
+        }
+    }
+}
+
+#[test]
+fn geometric_law_tends_to_the_linear_one() {
+    let l = lattice(5, Boundary::Free, 2.0, 0.37, 1.0);
+    let mut g = l.clone();
+    g.springs.quartic = 1e-12; // geometric law, negligible quartic term
+    let (fl, fg) = (ForceModel::new(&l), ForceModel::new(&g));
+    let mut prev = f64::INFINITY;
+    for amp in [1e-2, 1e-3, 1e-4] {
+        let u = random_field(l.dof(), amp, 5);
+        let (mut a, mut b) = (vec![0.0; u.len()], vec![0.0; u.len()]);
+        fl.forces(&u, 1.0, &mut a);
+        fg.forces(&u, 1.0, &mut b);
+        let rel = max_rel(&b, &a);
+        // Second-order geometric terms: relative difference ∝ |u|/a.
+        assert!(rel < 5.0 * amp, "amp {amp}: {rel}");
+        assert!(rel < prev / 5.0, "shrinks with the amplitude");
+        prev = rel;
+    }
+}
