@@ -13,13 +13,18 @@
 //! | [`lattice`] | sites, nearest/next-nearest bonds, boundaries, displacement fields |
 //! | [`modes`] | normal modes: analytic Bloch, dense faer, mirror blocks, the 1D row chain |
 //! | [`dispersion`] | the dispersion relation a scene's lattice has (Fig. 2(a)) |
+//! | [`dynamics`] | the lattice as ODEs: forces, damping, forcing, bath, integrators |
+//! | [`simulation`] | a scene's run end to end: method and step choice, trajectory |
+//! | [`trajectory`] | the hub type every source produces and every analysis reads |
+//! | [`observe`] | Lindemann ratio, energies, (1,1)_T mode power, exact thermal γ_M |
+//! | [`spectral`] | Fourier transforms of lattice fields |
 //! | [`plot`] | figures (PNG + SVG, shipped font) |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
 //! | [`bench`](mod@bench) | side-by-side performance measurements |
 //! | [`cli`] | the `granlat` command line, a thin layer over the above |
 //!
-//! Time integration (`dynamics`), Floquet analysis (`floquet`), trajectories,
-//! observables, spectra, fitting, imaging and the granular DEM arrive in later modules.
+//! Floquet analysis (`floquet`), fitting, imaging and the granular DEM arrive in later
+//! modules.
 //!
 //! Conventions: lengths in units of the lattice constant a, time in s, frequencies in
 //! Hz, angular frequencies ω = 2π f in s⁻¹. Site index `i = ix * n + iy`; degrees of

@@ -348,7 +348,28 @@ fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
     }
     if let Some(min) = ratios.iter().copied().reduce(f64::min) {
         let verdict = if min >= 30.0 { "met" } else { "NOT met" };
-        s += &format!("\nTarget ≥ 30x faster than SciPy at equal error: **{verdict}** (smallest ratio {min:.0}x).\n");
+        s += &format!("\nTarget ≥ 30x faster than SciPy at equal error: **{verdict}** (smallest ratio {min:.1}x).\n");
+    }
+    // Cost per force evaluation, everything included, at the most expensive point of each.
+    let per_eval = |name: &str| {
+        points
+            .iter()
+            .filter(|p| p.integrator.starts_with(name) && p.rhs_evaluations > 0)
+            .max_by(|a, b| a.seconds.total_cmp(&b.seconds))
+            .map(|p| 1e6 * p.seconds / p.rhs_evaluations as f64)
+    };
+    if let (Some(v), Some(d), Some(sc)) =
+        (per_eval("verlet"), per_eval("dop853"), per_eval("scipy"))
+    {
+        s += &format!(
+            "\nWhy: at the same tolerance granlat's dop853 and SciPy's DOP853 take nearly the same number \
+             of force evaluations (same algorithm), so the ratio is the cost per evaluation: {d:.0} µs for \
+             ode_solvers' dop853 (it allocates and combines 4625-long vectors at every stage), {sc:.0} µs for \
+             SciPy, {v:.0} µs for granlat's allocation-free verlet (a scalar gather over 9248 bond ends). \
+             The fixed-step methods win at loose tolerances, dop853 at tight ones, but no integrator of \
+             this size can be 30x cheaper per evaluation than SciPy's sparse matrix-vector product. The \
+             modal tier (exact per-mode propagation, a later issue) is the path to that target.\n"
+        );
     }
     s
 }

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// Scene file (TOML; `granlat template` prints every key), e.g. models/dispersion_fd25.toml.
     pub scene: PathBuf,
-    /// Output directory [default: results/<scene name>/].
+    /// Output directory [default: results/SCENE_NAME/].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Samples of the Bloch bands on the Γ–X edge of the path (X–M gets as many, M–Γ √2

@@ -17,7 +17,7 @@ use std::time::Instant;
 pub struct Args {
     /// Scene file with a [run] section.
     pub scene: PathBuf,
-    /// Output directory [default: results/<scene name>/].
+    /// Output directory [default: results/SCENE_NAME/].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Do not draw a progress bar.

@@ -136,22 +136,25 @@ impl ForceModel {
 
     /// Linear forces on sites `first..first + out.len()/2`.
     fn linear_range(&self, u: &[f64], scale: f64, first: usize, out: &mut [f64]) {
-        for (s, f) in out.chunks_exact_mut(2).enumerate() {
-            let i = first + s;
-            let (ux, uy) = (u[2 * i], u[2 * i + 1]);
+        let (u2, _) = u.as_chunks::<2>();
+        let (out2, _) = out.as_chunks_mut::<2>();
+        let k = self.directions.map(|d| d.stiffness);
+        for (f, (ps, ui)) in out2
+            .iter_mut()
+            .zip(self.partners[first..].iter().zip(&u2[first..]))
+        {
             let (mut fx, mut fy) = (0.0, 0.0);
-            for (d, &j) in self.directions.iter().zip(&self.partners[i]) {
-                let (dux, duy) = match j {
+            for (c, &j) in k.iter().zip(ps) {
+                let uj = match j {
                     NONE => continue,
-                    ANCHOR => (-ux, -uy),
-                    j => (u[2 * j as usize] - ux, u[2 * j as usize + 1] - uy),
+                    ANCHOR => [0.0, 0.0],
+                    j => u2[j as usize],
                 };
-                let [xx, xy, yy] = d.stiffness;
-                fx += xx * dux + xy * duy;
-                fy += xy * dux + yy * duy;
+                let (dux, duy) = (uj[0] - ui[0], uj[1] - ui[1]);
+                fx += c[0] * dux + c[1] * duy;
+                fy += c[1] * dux + c[2] * duy;
             }
-            f[0] = scale * fx;
-            f[1] = scale * fy;
+            *f = [scale * fx, scale * fy];
         }
     }
 

@@ -99,14 +99,7 @@ fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> R
             .label(name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 18))
-        .draw()
-        .map_err(text)
+    super::legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// Right panel (periodic): the (1,1)_T branch in the paper's unit 4π/(√2 a N).
@@ -174,14 +167,7 @@ fn branch_11t<DB: DrawingBackend>(
         .map_err(text)?
         .label("lattice normal modes j = 0..N/2")
         .legend(|(x, y)| Circle::new((x + 12, y), 6, palette::RED.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 18))
-        .draw()
-        .map_err(text)
+    super::legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
 /// Right panel (fixed, free): histogram of the finite lattice's mode frequencies.
@@ -252,12 +238,5 @@ fn spectrum<DB: DrawingBackend>(
                 });
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 18))
-        .draw()
-        .map_err(text)
+    super::legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }

@@ -16,15 +16,6 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
-const COLOURS: [RGBColor; 6] = [
-    palette::BLUE,
-    palette::RED,
-    RGBColor(40, 150, 60),
-    RGBColor(150, 80, 170),
-    RGBColor(220, 140, 20),
-    RGBColor(60, 60, 60),
-];
-
 /// Draw γ_M(t) curves; `drive_hz` (f_d) adds the time in plate oscillations to the axis.
 pub fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
@@ -80,7 +71,7 @@ pub fn draw<DB: DrawingBackend>(
                 + PathElement::new([(15, 0), (24, 0)], BLACK.stroke_width(2))
         });
     for (i, c) in curves.iter().enumerate() {
-        let colour = COLOURS[i % COLOURS.len()];
+        let colour = palette::SERIES[i % palette::SERIES.len()];
         let pts: Vec<(f64, f64)> = c.points.iter().map(|&(t, g)| (t, g.max(lo))).collect();
         chart
             .draw_series(LineSeries::new(pts, colour.stroke_width(3)))
@@ -88,13 +79,6 @@ pub fn draw<DB: DrawingBackend>(
             .label(c.label.clone())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 18))
-        .draw()
-        .map_err(text)?;
+    super::legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(text)
 }

@@ -107,4 +107,33 @@ pub mod palette {
     pub const RED: RGBColor = RGBColor(200, 50, 40);
     /// Guides (zone edges).
     pub const GREY: RGBColor = RGBColor(120, 120, 120);
+    /// Colours for several series, in order.
+    pub const SERIES: [RGBColor; 7] = [
+        BLUE,
+        RED,
+        RGBColor(40, 150, 60),
+        RGBColor(150, 80, 170),
+        RGBColor(220, 140, 20),
+        RGBColor(0, 0, 0),
+        GREY,
+    ];
+}
+
+/// Draw the legend box of a chart at `position`, in the house style.
+pub fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 18))
+        .draw()
+        .map_err(text)
 }

@@ -1,23 +1,13 @@
 //! Work-precision plot: wall time against error, both logarithmic, one line per
 //! integrator (`granlat bench tradeoff`).
 
-use super::{text, FAMILY};
+use super::{palette, text, FAMILY};
 use crate::bench::tradeoff::Point;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Pixel size.
 pub const SIZE: (u32, u32) = (1100, 750);
-
-const COLOURS: [RGBColor; 7] = [
-    RGBColor(31, 90, 180),
-    RGBColor(200, 50, 40),
-    RGBColor(40, 150, 60),
-    RGBColor(150, 80, 170),
-    RGBColor(220, 140, 20),
-    RGBColor(0, 0, 0),
-    RGBColor(120, 120, 120),
-];
 
 /// Draw the work-precision diagram.
 pub fn draw<DB: DrawingBackend>(
@@ -63,7 +53,7 @@ pub fn draw<DB: DrawingBackend>(
     let mut names: Vec<&str> = ok.iter().map(|p| p.integrator.as_str()).collect();
     names.dedup();
     for (i, name) in names.iter().enumerate() {
-        let colour = COLOURS[i % COLOURS.len()];
+        let colour = palette::SERIES[i % palette::SERIES.len()];
         let mut pts: Vec<(f64, f64)> = ok
             .iter()
             .filter(|p| p.integrator == *name)
@@ -79,13 +69,6 @@ pub fn draw<DB: DrawingBackend>(
             .draw_series(pts.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
             .map_err(text)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 18))
-        .draw()
-        .map_err(text)?;
+    super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(text)
 }

@@ -103,55 +103,35 @@ pub fn run<M: Model>(
             Ok(())
         };
         // Hairer's defaults for safety, β, fac_min, fac_max; n_max effectively unbounded.
+        macro_rules! solve {
+            ($solver:ident, $beta:expr, $fac_min:expr, $fac_max:expr) => {{
+                let mut s = $solver::from_param(
+                    rhs,
+                    ta,
+                    tb,
+                    dt,
+                    y0,
+                    tolerance,
+                    tolerance,
+                    0.9,
+                    $beta,
+                    $fac_min,
+                    $fac_max,
+                    tb - ta,
+                    0.0,
+                    u32::MAX,
+                    1000,
+                    OutputType::Dense,
+                );
+                let st = s.integrate().map_err(|e| format!("{e}"))?;
+                let (xs, ys) = s.results().get();
+                emit(xs, ys)?;
+                st
+            }};
+        }
         let st = match pair {
-            Pair::Dopri5 => {
-                let mut s = Dopri5::from_param(
-                    rhs,
-                    ta,
-                    tb,
-                    dt,
-                    y0,
-                    tolerance,
-                    tolerance,
-                    0.9,
-                    0.04,
-                    0.2,
-                    10.0,
-                    tb - ta,
-                    0.0,
-                    u32::MAX,
-                    1000,
-                    OutputType::Dense,
-                );
-                let st = s.integrate().map_err(|e| format!("{e}"))?;
-                let (xs, ys) = s.results().get();
-                emit(xs, ys)?;
-                st
-            }
-            Pair::Dop853 => {
-                let mut s = Dop853::from_param(
-                    rhs,
-                    ta,
-                    tb,
-                    dt,
-                    y0,
-                    tolerance,
-                    tolerance,
-                    0.9,
-                    0.0,
-                    0.333,
-                    6.0,
-                    tb - ta,
-                    0.0,
-                    u32::MAX,
-                    1000,
-                    OutputType::Dense,
-                );
-                let st = s.integrate().map_err(|e| format!("{e}"))?;
-                let (xs, ys) = s.results().get();
-                emit(xs, ys)?;
-                st
-            }
+            Pair::Dopri5 => solve!(Dopri5, 0.04, 0.2, 10.0),
+            Pair::Dop853 => solve!(Dop853, 0.0, 0.333, 6.0),
         };
         stats.rhs_evaluations += u64::from(st.num_eval);
         stats.steps += u64::from(st.accepted_steps);
