@@ -182,3 +182,45 @@ fn adaptive_methods_handle_time_dependent_forcing() {
         );
     }
 }
+
+#[test]
+fn auto_meets_the_tolerance_it_is_given() {
+    // `auto` sizes the step from the fastest mode's predicted error, an upper bound for
+    // every slower mode: the single-mode run must land within the tolerance.
+    use granlat::scene::{IntegratorChoice, RunSection};
+    use granlat::simulation::choose_settings;
+    let (sys, s0, omega) = setup();
+    for tol in [1e-3, 1e-5, 1e-7] {
+        let run = RunSection {
+            duration: 10.0,
+            sample_hz: 8.0,
+            integrator: IntegratorChoice::Auto,
+            tolerance: tol,
+            step: None,
+        };
+        let settings = choose_settings(&sys, &run, sys.omega_max()).unwrap();
+        let mut s = s0.clone();
+        let mut rec = Recorder::default();
+        integrate::run(&sys, sys.omega_max(), &settings, &mut s, &mut rec).unwrap();
+        let dof = s0.u.len();
+        let err = rec
+            .times
+            .iter()
+            .enumerate()
+            .flat_map(|(k, t)| {
+                let c = (omega * t).cos();
+                rec.displacements[k * dof..(k + 1) * dof]
+                    .iter()
+                    .zip(&s0.u)
+                    .map(move |(u, u0)| (u - u0 * c).abs() / A)
+                    .collect::<Vec<_>>()
+            })
+            .fold(0.0, f64::max);
+        println!(
+            "tol {tol:e}: {} step {:.2e}, error {err:.2e}",
+            settings.method.name(),
+            settings.effective_step()
+        );
+        assert!(err <= tol, "tol {tol}: error {err}");
+    }
+}
