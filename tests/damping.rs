@@ -23,21 +23,7 @@ const A: f64 = 0.05;
 type ModeRun = (Vec<f64>, Vec<f64>, f64);
 
 #[allow(clippy::too_many_arguments)]
-fn mode_run(
-    l: &Lattice,
-    gamma: f64,
-    j: usize,
-    method: Method,
-    step: f64,
-    tol: f64,
-    fs: f64,
-    samples: usize,
-) -> ModeRun {
-    try_mode_run(l, gamma, j, method, step, tol, fs, samples).unwrap()
-}
-
-#[allow(clippy::too_many_arguments)]
-fn try_mode_run(
+fn run_mode(
     l: &Lattice,
     gamma: f64,
     j: usize,
@@ -99,7 +85,7 @@ fn every_integrator_follows_the_damped_mode_and_the_amplitude_decays_at_half_gam
         (Method::Dopri5, 0.0, 1e-10, 1e-7),
         (Method::Dop853, 0.0, 1e-12, 1e-9),
     ] {
-        let (t, x, omega) = mode_run(&l, gamma, 2, method, step, tol, 16.0, 160);
+        let (t, x, omega) = run_mode(&l, gamma, 2, method, step, tol, 16.0, 160).unwrap();
         let err = t
             .iter()
             .zip(&x)
@@ -148,10 +134,10 @@ fn splitting_integrators_are_stable_and_correct_when_heavily_overdamped() {
     let disc = (0.25 * gamma * gamma - omega * omega).sqrt();
     let (rp, rm) = (-0.5 * gamma + disc, -0.5 * gamma - disc);
     let exact = |t: f64| A * (rp * (rm * t).exp() - rm * (rp * t).exp()) / (rp - rm);
-    let e = try_mode_run(&l, gamma, j, Method::Yoshida4, h, 0.0, fs, samples).unwrap_err();
+    let e = run_mode(&l, gamma, j, Method::Yoshida4, h, 0.0, fs, samples).unwrap_err();
     assert!(e.contains("not accurate") && e.contains("verlet"), "{e}");
     for (method, h) in [(Method::Verlet, h), (Method::Yoshida4, 0.5 / gamma)] {
-        let (t, x, _) = mode_run(&l, gamma, j, method, h, 0.0, fs, samples);
+        let (t, x, _) = run_mode(&l, gamma, j, method, h, 0.0, fs, samples).unwrap();
         assert!(x.iter().all(|v| v.is_finite()), "{}: finite", method.name());
         assert!(
             x.windows(2).all(|w| w[1] <= w[0]),
