@@ -46,8 +46,8 @@ pub struct Hill {
 /// is why the step count follows it.
 pub const ACCURATE_STEPS: usize = 64;
 
-/// The same for stability charts: 4x fewer steps, tr M to ≲ 1e-6 relative.
-pub const CHART_STEPS: usize = 16;
+/// The same for stability charts: 6.4x fewer steps, tr M to ≲ 1e-5 relative.
+pub const CHART_STEPS: usize = 10;
 
 /// Steps the monodromy of the unit tests and references uses, independent of ω.
 pub const DEFAULT_STEPS: usize = 256;

@@ -36,6 +36,7 @@ pub mod bench;
 pub mod cli;
 pub mod dispersion;
 pub mod dynamics;
+pub mod excite;
 pub mod floquet;
 pub mod io;
 pub mod lattice;

@@ -3,6 +3,7 @@
 //! directory or writes a file, and writes every file atomically.
 
 mod dispersion;
+pub mod excite;
 mod reproduce;
 pub mod simulate;
 
@@ -26,6 +27,10 @@ pub enum Command {
     /// Normal modes and dispersion of a scene's lattice: modes.csv, branch_11T.csv,
     /// dispersion.csv, dispersion.json, dispersion.png and dispersion.svg.
     Dispersion(dispersion::Args),
+    /// Floquet analysis of every mode under the scene's [forcing]: growth.csv and
+    /// summary.json (dominant mode, response, threshold depth, predicted melting time);
+    /// with --chart the stability chart tongues.csv/png.
+    Excite(excite::Args),
     /// Integrate the lattice ODEs of a scene's [run]: trajectory/, observables.csv,
     /// summary.json and the Lindemann plot lindemann.png/svg.
     Simulate(simulate::Args),
@@ -42,6 +47,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Dispersion(a) => dispersion::run(&a).map(|_| ()),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Excite(a) => excite::run(&a),
         Command::Template => {
             print!("{}", crate::scene::TEMPLATE);
             Ok(())

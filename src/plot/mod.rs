@@ -7,6 +7,7 @@
 
 pub mod dispersion;
 pub mod lindemann;
+pub mod tongues;
 pub mod tradeoff;
 
 use plotters::coord::Shift;

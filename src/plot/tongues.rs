@@ -1,0 +1,124 @@
+//! The stability chart (Arnold tongues): growth rate of the fastest mode over f_mr and
+//! depth as a heat map, the γ = 0 tongue boundaries in black, the scene's operating
+//! point as a cross — the analytic counterpart of the paper's Fig. 3.
+
+use super::{text, FAMILY};
+use crate::excite::{ChartGrid, ChartPoint};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// Pixel size.
+pub const SIZE: (u32, u32) = (1200, 850);
+
+/// Colour of a growth rate: grey when decaying, then a heat scale up to `max`.
+fn colour(rate: f64, max: f64) -> RGBColor {
+    if rate <= 0.0 {
+        return RGBColor(235, 235, 235);
+    }
+    let x = (rate / max).clamp(0.0, 1.0);
+    let c = plotters::style::colors::colormaps::ViridisRGB::get_color(x);
+    RGBColor(c.0, c.1, c.2)
+}
+
+/// Draw the chart; `here` is the scene's (f_mr, h).
+pub fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    points: &[ChartPoint],
+    grid: &ChartGrid,
+    title: &str,
+    here: (f64, f64),
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(text)?;
+    let (main, bar) = root.split_horizontally(SIZE.0 - 150);
+    let (r0, r1, nr) = grid.rate;
+    let (d0, d1, nd) = grid.depth;
+    let dr = (r1 - r0) / (nr.max(2) - 1) as f64;
+    let dd = (d1 - d0) / (nd.max(2) - 1) as f64;
+    let max = points
+        .iter()
+        .map(|p| p.max_growth_rate)
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(title, (FAMILY, 22))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(80)
+        .build_cartesian_2d(r0 - dr / 2.0..r1 + dr / 2.0, d0 - dd / 2.0..d1 + dd / 2.0)
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("modulation rate f_mr (Hz)")
+        .y_desc("modulation depth h (springs × (1 + h cos 2π f_mr t))")
+        .label_style((FAMILY, 18))
+        .axis_desc_style((FAMILY, 20))
+        .draw()
+        .map_err(text)?;
+    chart
+        .draw_series(points.iter().map(|p| {
+            Rectangle::new(
+                [
+                    (p.rate_hz - dr / 2.0, p.depth - dd / 2.0),
+                    (p.rate_hz + dr / 2.0, p.depth + dd / 2.0),
+                ],
+                colour(p.max_growth_rate, max).filled(),
+            )
+        }))
+        .map_err(text)?;
+    // γ = 0 tongue boundaries: cells whose undamped stability differs from a neighbour's.
+    let idx = |row: usize, col: usize| row * nr + col;
+    let mut edge = Vec::new();
+    for row in 0..nd {
+        for col in 0..nr {
+            let s = points[idx(row, col)].unstable_undamped;
+            let right = col + 1 < nr && points[idx(row, col + 1)].unstable_undamped != s;
+            let up = row + 1 < nd && points[idx(row + 1, col)].unstable_undamped != s;
+            if s && (right || up) || !s && (right || up) {
+                edge.push((points[idx(row, col)].rate_hz, points[idx(row, col)].depth));
+            }
+        }
+    }
+    chart
+        .draw_series(edge.into_iter().map(|p| Circle::new(p, 1, BLACK.filled())))
+        .map_err(text)?
+        .label("γ = 0 tongue boundaries")
+        .legend(|(x, y)| Circle::new((x + 12, y), 3, BLACK.filled()));
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            here,
+            9,
+            RGBColor(220, 30, 30).stroke_width(3),
+        )))
+        .map_err(text)?
+        .label("this scene")
+        .legend(|(x, y)| Cross::new((x + 12, y), 7, RGBColor(220, 30, 30).stroke_width(3)));
+    super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    // Colour bar.
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(80)
+        .margin_bottom(80)
+        .margin_right(70)
+        .y_label_area_size(0)
+        .right_y_label_area_size(60)
+        .caption("σ (1/s)", (FAMILY, 18))
+        .build_cartesian_2d(0.0..1.0, 0.0..max)
+        .map_err(text)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&|y| format!("{y:.2}"))
+        .label_style((FAMILY, 16))
+        .draw()
+        .map_err(text)?;
+    let steps = 100;
+    cb.draw_series((0..steps).map(|i| {
+        let (a, b) = (
+            max * i as f64 / steps as f64,
+            max * (i + 1) as f64 / steps as f64,
+        );
+        Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b), max).filled())
+    }))
+    .map_err(text)?;
+    root.present().map_err(text)
+}

@@ -1,0 +1,183 @@
+//! `excite` against brute force and the interface.
+//!
+//! Law: a forced, damped lattice above threshold grows at the largest Floquet rate σ of
+//! its modes. A verlet run (small step, so its own error ≪ 0.1%) of the same linear
+//! lattice from a weak thermal state must show: the (1,1)_T power of the dominant k
+//! growing at 2σ within 2% (fit over whole forcing periods after the transient), that
+//! k being the one excite names, and the oscillation at f_mr/2.
+
+mod common;
+use common::granlat;
+use granlat::excite::{self, Drive};
+use granlat::lattice::{DisplacementField, Lattice};
+use granlat::observe;
+use granlat::scene::Scene;
+use granlat::simulation::Simulation;
+
+const SCENE: &str = r#"
+name = "pump"
+[lattice]
+size = 8
+boundary = "periodic"
+[coupling]
+f_bz_hz = 2.0
+next_nearest_ratio = 0.37
+[damping]
+rate = 0.2
+[forcing]
+rate_hz = 2.8284271247461903   # 2 f_q of j = 2: f_q = 2 sin(pi/4)
+depth = 0.25
+[bath]
+temperature = 1e-8
+seed = 1
+[initial]
+thermal = true
+seed = 2
+[run]
+duration = 16.0
+sample_hz = 45.254833995939045   # 16 samples per forcing period
+integrator = "verlet"
+step = 0.001
+"#;
+
+#[test]
+fn excite_predicts_the_simulated_growth_mode_and_response() {
+    let mut scene = Scene::from_toml_str(SCENE, "pump.toml").unwrap();
+    // The bath only seeds the initial state; the growth is measured without noise.
+    let lattice = Lattice::from_scene(&scene);
+    let modes = excite::mode_set(&lattice, None).unwrap();
+    let drive = Drive {
+        depth: 0.25,
+        omega: 2.0 * std::f64::consts::PI * 2.8284271247461903,
+        gamma: 0.2,
+    };
+    let results = excite::growth(&modes, &drive);
+    let dominant = (0..modes.len())
+        .max_by(|&a, &b| results[a].growth_rate.total_cmp(&results[b].growth_rate))
+        .unwrap();
+    let sigma = results[dominant].growth_rate;
+    let j = excite::nearest_11t_index(&lattice, modes[dominant].omega);
+    assert_eq!(j, 2);
+    assert!((results[dominant].response_hz - 2.8284271247461903 / 2.0).abs() < 1e-12);
+
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    sim.system.bath = None;
+    scene.bath = None;
+    let out = sim
+        .run(&mut granlat::dynamics::integrate::Recorder::default())
+        .unwrap();
+    let traj = out.trajectory;
+    let per_period = 16;
+    let periods = traj.samples() / per_period;
+    // Period-averaged power of every (1,1)_T index.
+    let avg = |p: usize, j: usize| {
+        (p * per_period..(p + 1) * per_period)
+            .map(|k| observe::mode_power_11t(traj.frame(k), &lattice)[j])
+            .sum::<f64>()
+            / per_period as f64
+    };
+    let (first, last) = (periods / 3, periods - 1);
+    let fitted = (avg(last, j) / avg(first, j)).ln()
+        / ((last - first) as f64 * per_period as f64 / traj.sample_hz)
+        / 2.0;
+    println!("excite σ = {sigma:.5} 1/s, simulated {fitted:.5} 1/s");
+    assert!((fitted - sigma).abs() < 0.02 * sigma, "{fitted} vs {sigma}");
+    let final_power: Vec<f64> = (0..=4).map(|jj| avg(last, jj)).collect();
+    let sim_dominant = (1..=4)
+        .max_by(|&a, &b| final_power[a].total_cmp(&final_power[b]))
+        .unwrap();
+    assert_eq!(sim_dominant, j, "{final_power:?}");
+    // Oscillation of the mode's standing wave at f_mr/2 (zero crossings, last half).
+    let shape = DisplacementField::mode_11t(&lattice, j, 1.0).u;
+    let x: Vec<f64> = (0..traj.samples())
+        .map(|k| traj.frame(k).iter().zip(&shape).map(|(a, b)| a * b).sum())
+        .collect();
+    let t0 = traj.samples() / 2;
+    let crossings: Vec<f64> = (t0..traj.samples() - 1)
+        .filter(|&k| x[k] * x[k + 1] < 0.0)
+        .map(|k| traj.time(k) + (x[k] / (x[k] - x[k + 1])) / traj.sample_hz)
+        .collect();
+    let f = (crossings.len() - 1) as f64 / (2.0 * (crossings.last().unwrap() - crossings[0]));
+    println!(
+        "simulated oscillation {f:.5} Hz, f_mr/2 = {:.5} Hz",
+        2.8284271247461903 / 2.0
+    );
+    assert!((f - 2.8284271247461903 / 2.0).abs() < 0.005 * 1.414, "{f}");
+}
+
+#[test]
+fn excite_writes_the_interface_files() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("p.toml"), SCENE).unwrap();
+    let r = granlat(dir.path(), &["excite", "p.toml", "--out", "o"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let growth = std::fs::read_to_string(dir.path().join("o/growth.csv")).unwrap();
+    assert!(
+        growth.starts_with("mode,frequency_hz,multiplier,growth_rate"),
+        "{}",
+        &growth[..80]
+    );
+    assert_eq!(growth.lines().count(), 1 + 128);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap())
+            .unwrap();
+    for key in [
+        "dominant_frequency_hz",
+        "response_frequency_hz",
+        "growth_rate",
+        "threshold_depth",
+        "predicted_melting_time",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert!(s["threshold_depth"].as_f64().unwrap() < 0.25);
+    // Far above 2 f_max nothing resonates at h ≤ 1 with this damping: threshold null,
+    // melting never (the bath level stays far below 0.1).
+    let quiet = SCENE.replace("rate_hz = 2.8284271247461903", "rate_hz = 40.0");
+    std::fs::write(dir.path().join("q.toml"), quiet).unwrap();
+    let r = granlat(dir.path(), &["excite", "q.toml", "--out", "q"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("q/summary.json")).unwrap())
+            .unwrap();
+    assert!(
+        s["threshold_depth"].is_null() && s["predicted_melting_time"].is_null(),
+        "{s}"
+    );
+}
+
+#[test]
+fn free_lattice_with_zero_modes_and_extremes_do_not_panic() {
+    for (boundary, rate, depth, damping) in [
+        ("free", "2.0", "1.0", "0.0"),
+        ("fixed", "0.01", "0.5", "5.0"),
+        ("free", "1000.0", "0.9", "0.1"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let text = SCENE
+            .replace("\"periodic\"", &format!("\"{boundary}\""))
+            .replace("rate_hz = 2.8284271247461903", &format!("rate_hz = {rate}"))
+            .replace("depth = 0.25", &format!("depth = {depth}"))
+            .replace("rate = 0.2", &format!("rate = {damping}"));
+        std::fs::write(dir.path().join("s.toml"), text).unwrap();
+        let r = granlat(dir.path(), &["excite", "s.toml", "--out", "o"]);
+        assert_eq!(r.code, Some(0), "{boundary} {rate} {depth}: {}", r.stderr);
+        let g = std::fs::read_to_string(dir.path().join("o/growth.csv")).unwrap();
+        assert!(
+            !g.contains("NaN") && !g.contains("inf"),
+            "finite growth.csv"
+        );
+    }
+}
+
+#[test]
+fn excite_without_forcing_is_a_one_line_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = SCENE.replace("[forcing]\nrate_hz = 2.8284271247461903   # 2 f_q of j = 2: f_q = 2 sin(pi/4)\ndepth = 0.25\n", "");
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let r = granlat(dir.path(), &["excite", "s.toml", "--out", "o"]);
+    assert_eq!(r.code, Some(1));
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(r.stderr.contains("[forcing]"));
+    assert!(!dir.path().join("o").exists());
+}
