@@ -74,7 +74,7 @@ pub fn draw<DB: DrawingBackend>(
             let s = points[idx(row, col)].unstable_undamped;
             let right = col + 1 < nr && points[idx(row, col + 1)].unstable_undamped != s;
             let up = row + 1 < nd && points[idx(row + 1, col)].unstable_undamped != s;
-            if s && (right || up) || !s && (right || up) {
+            if right || up {
                 edge.push((points[idx(row, col)].rate_hz, points[idx(row, col)].depth));
             }
         }
