@@ -49,8 +49,6 @@ pub const ACCURATE_STEPS: usize = 64;
 /// The same for stability charts: 6.4x fewer steps, tr M to ≲ 1e-5 relative.
 pub const CHART_STEPS: usize = 10;
 
-/// Steps the monodromy of the unit tests and references uses, independent of ω.
-pub const DEFAULT_STEPS: usize = 256;
 
 /// A real 2 x 2 matrix, row-major.
 pub type Mat2 = [[f64; 2]; 2];

@@ -13,7 +13,7 @@
 //! - det M = e^{−γT} (Liouville) to 1e-12.
 //! - Extremes: h = 1, Ω far above and below 2ω, γ = 0, ω = 0: finite results.
 
-use granlat::floquet::{mathieu_aq, Hill, ACCURATE_STEPS, CHART_STEPS, DEFAULT_STEPS};
+use granlat::floquet::{mathieu_aq, Hill, ACCURATE_STEPS, CHART_STEPS};
 use nalgebra::DMatrix;
 
 /// Mathieu characteristic values from the recurrence matrices (A&S 20.2.10–20.2.13).
