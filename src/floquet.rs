@@ -49,7 +49,6 @@ pub const ACCURATE_STEPS: usize = 64;
 /// The same for stability charts: 6.4x fewer steps, tr M to ≲ 1e-5 relative.
 pub const CHART_STEPS: usize = 10;
 
-
 /// A real 2 x 2 matrix, row-major.
 pub type Mat2 = [[f64; 2]; 2];
 
@@ -169,10 +168,15 @@ impl Hill {
     /// Propagator of (x, ẋ) from t = 0 to t = `until` (0 ≤ until ≤ T typically) with
     /// `steps` Magnus steps.
     pub fn propagator(&self, until: f64, steps: usize) -> Mat2 {
-        let dt = until / steps.max(1) as f64;
+        self.propagator_from(0.0, until, steps)
+    }
+
+    /// Propagator from t = `from` over `length` with `steps` Magnus steps.
+    pub fn propagator_from(&self, from: f64, length: f64, steps: usize) -> Mat2 {
+        let dt = length / steps.max(1) as f64;
         let mut p = IDENTITY;
         for k in 0..steps.max(1) {
-            p = mul(&self.step(k as f64 * dt, dt), &p);
+            p = mul(&self.step(from + k as f64 * dt, dt), &p);
         }
         p
     }

@@ -40,6 +40,7 @@ pub mod excite;
 pub mod floquet;
 pub mod io;
 pub mod lattice;
+pub mod modal;
 pub mod modes;
 pub mod observe;
 pub mod plot;

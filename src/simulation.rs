@@ -2,6 +2,8 @@
 //! of method and step, the run, and the resulting [`Trajectory`].
 //!
 //! `auto` (run.integrator) chooses:
+//! - the exact `modal` tier whenever it applies (linear springs, no bath under forcing,
+//!   periodic or n ≤ 64) — see [`crate::modal`];
 //! - with a bath: `verlet` (BAOAB — the only method here that integrates the noise);
 //! - otherwise: of `verlet`, `yoshida4` and `rk4`, the one needing the fewest force
 //!   evaluations for the step [`analysis::step_for_tolerance`] predicts keeps the
@@ -23,9 +25,9 @@ pub enum SimulationError {
     /// The scene has no `[run]`.
     #[error("the scene has no [run] section: add run.duration (s) and run.sample_hz (Hz) — `granlat template` shows them")]
     NoRun,
-    /// `modal` is not available for this scene yet.
-    #[error("run.integrator = \"modal\" is not available yet: use \"auto\" or a named integrator")]
-    ModalUnavailable,
+    /// The modal tier was asked for but cannot run this scene.
+    #[error("run.integrator = \"modal\": {0}")]
+    Modal(#[from] crate::modal::ModalError),
     /// Fewer than one sample interval.
     #[error(
         "run.duration = {duration} s is shorter than one sample interval 1/run.sample_hz = {dt} s"
@@ -74,8 +76,10 @@ pub struct Simulation {
     pub system: System,
     /// The initial state.
     pub initial: State,
-    /// Method, step, sampling.
+    /// Method, step, sampling (the method is unused by the modal tier).
     pub settings: Settings,
+    /// Exact modal propagation instead of an integrator.
+    pub modal: bool,
     /// ω_max including the modulation peak (s⁻¹), the fastest mode.
     pub omega_max: f64,
     /// The scene's name.
@@ -97,7 +101,20 @@ impl Simulation {
         let run = scene.run.as_ref().ok_or(SimulationError::NoRun)?;
         let system = System::from_scene(scene);
         let omega_max = system.omega_max_forced();
-        let settings = choose_settings(&system, run, omega_max)?;
+        let modal = match run.integrator {
+            IntegratorChoice::Modal => {
+                crate::modal::applicable(&system)?;
+                true
+            }
+            IntegratorChoice::Auto => crate::modal::applicable(&system).is_ok(),
+            _ => false,
+        };
+        let mut run = run.clone();
+        if modal {
+            // The step choice below is only a fallback description; modal takes no steps.
+            run.integrator = IntegratorChoice::Dop853;
+        }
+        let settings = choose_settings(&system, &run, omega_max)?;
         let dof = system.dof();
         let bytes = 16.0 * dof as f64 * (settings.samples + 1) as f64;
         if bytes > MAX_TRAJECTORY_BYTES {
@@ -112,9 +129,19 @@ impl Simulation {
             system,
             initial,
             settings,
+            modal,
             omega_max,
             name: scene.name.clone(),
         })
+    }
+
+    /// Name of the method that runs: "modal" or the integrator's.
+    pub fn method_name(&self) -> &'static str {
+        if self.modal {
+            "modal"
+        } else {
+            self.settings.method.name()
+        }
     }
 
     /// Rough wall-time estimate in seconds: force evaluations × degrees of freedom ×
@@ -123,6 +150,11 @@ impl Simulation {
     /// sample interval, a lower bound.
     pub fn estimated_seconds(&self) -> f64 {
         let s = &self.settings;
+        if self.modal {
+            // Two transforms per sample (FFT or dense) and a 2 x 2 map per mode.
+            let dof = self.system.dof() as f64;
+            return 1e-8 * s.samples as f64 * dof * dof.log2().max(1.0) * 4.0;
+        }
         let evals = match s.method.evals_per_step() {
             Some(e) => e as f64 * s.steps_per_sample() as f64 * s.samples as f64,
             None => 12.0 * s.samples as f64,
@@ -147,13 +179,25 @@ impl Simulation {
             other: observer,
         };
         let mut state = self.initial.clone();
-        let stats = integrate::run(
-            &self.system,
-            self.omega_max,
-            &self.settings,
-            &mut state,
-            &mut both,
-        )?;
+        let stats = if self.modal {
+            let m = crate::modal::Modal::new(&self.system)?;
+            m.run(
+                &state,
+                self.settings.sample_dt(),
+                self.settings.samples,
+                |k, s| both.observe_sample(k, s),
+            )
+            .map_err(|e| SimulationError::Dynamics(DynamicsError::Observer(e)))?;
+            RunStats::default()
+        } else {
+            integrate::run(
+                &self.system,
+                self.omega_max,
+                &self.settings,
+                &mut state,
+                &mut both,
+            )?
+        };
         let l = &self.system.lattice;
         let mut extra = serde_json::Map::new();
         extra.insert("scene".into(), self.name.clone().into());
@@ -169,7 +213,7 @@ impl Simulation {
                 spacing: l.spacing,
                 boundary: l.boundary,
                 sample_hz: self.settings.sample_hz,
-                source: format!("lattice:{}", self.settings.method.name()),
+                source: format!("lattice:{}", self.method_name()),
                 sites: l.sites(),
                 displacements: both.recorder.displacements,
                 velocities: Some(both.recorder.velocities),
@@ -213,7 +257,7 @@ pub fn choose_settings(
         })
     };
     let method = match run.integrator {
-        IntegratorChoice::Modal => return Err(SimulationError::ModalUnavailable),
+        IntegratorChoice::Modal => Method::Dop853,
         IntegratorChoice::Auto if thermal => Method::Verlet,
         IntegratorChoice::Auto => {
             let mut best: Option<(f64, Method)> = None;

@@ -162,8 +162,12 @@ fn bad_run_sections() {
         "cannot integrate the Langevin bath",
     );
     rejected(
-        &scene_with_run("[run]\nduration = 1.0\nsample_hz = 4.0\nintegrator = \"modal\"\n"),
-        "modal",
+        &scene_with_run("[run]\nduration = 1.0\nsample_hz = 4.0\nintegrator = \"modal\"\n")
+            .replace(
+                "next_nearest_ratio = 0.37",
+                "next_nearest_ratio = 0.37\nquartic = 1.0",
+            ),
+        "the modal tier needs a linear lattice",
     );
     rejected(
         &scene_with_run("[forcing]\nrate_hz = 2.0\n[run]\nduration = 1.0\nsample_hz = 4.0\n"),

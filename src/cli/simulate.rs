@@ -193,8 +193,8 @@ fn write_run(
     let summary = serde_json::json!({
         "scene": sim.name,
         "label": label,
-        "integrator": s.method.name(),
-        "step_s": if fixed { Some(s.effective_step()) } else { None },
+        "integrator": sim.method_name(),
+        "step_s": if fixed && !sim.modal { Some(s.effective_step()) } else { None },
         "tolerance": s.tolerance,
         "steps": o.stats.steps,
         "rejected_steps": o.stats.rejected_steps,
@@ -204,7 +204,7 @@ fn write_run(
         "sample_hz": s.sample_hz,
         "duration_s": traj.time(traj.samples().saturating_sub(1)),
         "omega_max": sim.omega_max,
-        "stability_limit_s": if fixed { Some(analysis::stability_limit(s.method, sim.omega_max, sim.system.damping, sim.system.bath.is_some())) } else { None },
+        "stability_limit_s": if fixed && !sim.modal { Some(analysis::stability_limit(s.method, sim.omega_max, sim.system.damping, sim.system.bath.is_some())) } else { None },
         "lindemann_definition": observe::LINDEMANN_DEFINITION,
         "lindemann_initial": lindemann.first(),
         "lindemann_max": lindemann.iter().copied().fold(0.0, f64::max),
@@ -224,7 +224,7 @@ fn write_run(
     io::write_json(&dir.join("summary.json"), &summary).map_err(e)?;
     println!(
         "{label}: {} with {} steps, {} force evaluations in {wall:.2} s; gamma_M {:.3e} -> {:.3e}{} -> {}",
-        s.method.name(),
+        sim.method_name(),
         o.stats.steps,
         o.stats.rhs_evaluations,
         lindemann.first().unwrap_or(&0.0),

@@ -1,0 +1,401 @@
+//! The `modal` tier: exact propagation of a linear lattice mode by mode.
+//!
+//! Every normal mode (x, ẋ) of the harmonic lattice obeys ẍ + γẋ + ω²φ(t)x = 0 (plus
+//! noise), independently of the others, so the lattice is propagated by 2 x 2 maps:
+//! - unforced: Φ(Δ) = exp(AΔ), A = [[0, 1], [−ω², −γ]], in closed form;
+//! - forced: the Magnus propagators of [`crate::floquet`]; a final time t = K T + τ is
+//!   reached as Φ(τ) M^K with M^K by binary powering — cost independent of K;
+//! - bath (unforced only): the exact Ornstein–Uhlenbeck update, mean Φ(Δ)X and
+//!   covariance Σ_Δ = ∫₀^Δ Φ(s) diag(0, 2γk_BT/m) Φ(s)ᵀ ds (32-point Gauss–Legendre
+//!   on subintervals of at most 1/(4 max(ω, γ)), exact to rounding for this integrand).
+//!
+//! Bases: Fourier modes for periodic lattices (2D FFT of u and u̇, then the two
+//! polarizations of D(q); any n), dense eigenmodes of [`crate::modes`] otherwise (n ≤ 64).
+
+use crate::dynamics::initial::{rng, State};
+use crate::dynamics::System;
+use crate::floquet::{expm, mul, Hill, Mat2, ACCURATE_STEPS, IDENTITY};
+use crate::modes::{self, bloch, ModesError};
+use crate::scene::Boundary;
+use rand_distr::{Distribution, StandardNormal};
+use rustfft::num_complex::Complex64;
+use rustfft::FftDirection;
+use std::collections::HashMap;
+
+/// Why the modal tier cannot run a system.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModalError {
+    /// Anharmonic springs couple the modes.
+    #[error("the modal tier needs a linear lattice, but coupling.quartic = {0}: anharmonic springs couple the modes; use an integrator")]
+    Nonlinear(f64),
+    /// Forcing and bath together.
+    #[error("the modal tier does not propagate a bath under parametric forcing (the noise covariance is then time-dependent); use integrator = \"verlet\"")]
+    ForcedBath,
+    /// Dense modes out of reach.
+    #[error(transparent)]
+    Modes(#[from] ModesError),
+}
+
+/// The modal coordinates of a lattice: ω per coordinate and the transforms.
+enum Basis {
+    /// Periodic: per q (site-index order) two polarizations (columns).
+    Fourier {
+        n: usize,
+        polarization: Vec<[[f64; 2]; 2]>,
+    },
+    /// Dense eigenvectors (columns).
+    Dense(faer::Mat<f64>),
+}
+
+/// A linear system ready to be propagated mode by mode.
+pub struct Modal {
+    basis: Basis,
+    /// ω of every modal coordinate.
+    pub omegas: Vec<f64>,
+    gamma: f64,
+    forcing: Option<crate::dynamics::Forcing>,
+    temperature: f64,
+    mass: f64,
+    seed: u64,
+}
+
+/// Whether the modal tier can propagate `system` (cheap checks, no eigensolver).
+pub fn applicable(system: &System) -> Result<(), ModalError> {
+    let l = &system.lattice;
+    if l.springs.quartic != 0.0 {
+        return Err(ModalError::Nonlinear(l.springs.quartic));
+    }
+    if system.forcing.is_some() && system.bath.is_some() {
+        return Err(ModalError::ForcedBath);
+    }
+    if l.boundary != Boundary::Periodic {
+        modes::check_dense_size(l)?;
+    }
+    Ok(())
+}
+
+impl Modal {
+    /// Prepare the modal propagation of `system`.
+    pub fn new(system: &System) -> Result<Modal, ModalError> {
+        let l = &system.lattice;
+        applicable(system)?;
+        let (basis, omegas) = if l.boundary == Boundary::Periodic {
+            let n = l.size;
+            let dq = 2.0 * std::f64::consts::PI / (n as f64 * l.spacing);
+            let mut pol = Vec::with_capacity(n * n);
+            let mut om = Vec::with_capacity(2 * n * n);
+            for jx in 0..n {
+                for jy in 0..n {
+                    let m = bloch::modes_at(l, [jx as f64 * dq, jy as f64 * dq]);
+                    pol.push(m.polarization);
+                    om.extend(m.omega_sq.iter().map(|w| w.max(0.0).sqrt()));
+                }
+            }
+            (
+                Basis::Fourier {
+                    n,
+                    polarization: pol,
+                },
+                om,
+            )
+        } else {
+            let nm = modes::finite_modes(l, true)?;
+            let om = nm.omega_sq.iter().map(|w| w.max(0.0).sqrt()).collect();
+            // `finite_modes` was asked for vectors, so they are present.
+            (
+                Basis::Dense(nm.vectors.expect("eigenvectors were requested")),
+                om,
+            )
+        };
+        Ok(Modal {
+            basis,
+            omegas,
+            gamma: system.damping,
+            forcing: system.forcing,
+            temperature: system.bath.map_or(0.0, |b| b.temperature),
+            mass: l.mass,
+            seed: system.bath.map_or(0, |b| b.seed),
+        })
+    }
+
+    /// Modal amplitudes of a field (2N components).
+    fn to_modal(&self, u: &[f64]) -> Vec<Complex64> {
+        match &self.basis {
+            Basis::Fourier { n, polarization } => {
+                let mut f = fourier(u, *n, FftDirection::Forward);
+                let mut out = Vec::with_capacity(u.len());
+                for (i, p) in polarization.iter().enumerate() {
+                    let (x, y) = (f[0][i], f[1][i]);
+                    out.push(x * p[0][0] + y * p[0][1]);
+                    out.push(x * p[1][0] + y * p[1][1]);
+                }
+                f[0].clear();
+                out
+            }
+            Basis::Dense(v) => {
+                let dof = u.len();
+                (0..dof)
+                    .map(|k| Complex64::new((0..dof).map(|p| v[(p, k)] * u[p]).sum(), 0.0))
+                    .collect()
+            }
+        }
+    }
+
+    /// The field (2N components) of modal amplitudes.
+    fn from_modal(&self, c: &[Complex64]) -> Vec<f64> {
+        match &self.basis {
+            Basis::Fourier { n, polarization } => {
+                let nn = n * n;
+                let mut f = [
+                    vec![Complex64::new(0.0, 0.0); nn],
+                    vec![Complex64::new(0.0, 0.0); nn],
+                ];
+                for (i, p) in polarization.iter().enumerate() {
+                    let (a, b) = (c[2 * i], c[2 * i + 1]);
+                    f[0][i] = a * p[0][0] + b * p[1][0];
+                    f[1][i] = a * p[0][1] + b * p[1][1];
+                }
+                let mut u = vec![0.0; 2 * nn];
+                for (comp, field) in f.iter_mut().enumerate() {
+                    crate::spectral::fft2(field, *n, *n, FftDirection::Inverse);
+                    for (i, z) in field.iter().enumerate() {
+                        u[2 * i + comp] = z.re / nn as f64;
+                    }
+                }
+                u
+            }
+            Basis::Dense(v) => {
+                let dof = c.len();
+                (0..dof)
+                    .map(|p| (0..dof).map(|k| v[(p, k)] * c[k].re).sum())
+                    .collect()
+            }
+        }
+    }
+
+    /// The unforced propagator exp(AΔ) of a mode.
+    fn free(&self, omega: f64, dt: f64) -> Mat2 {
+        expm(&[[0.0, dt], [-omega * omega * dt, -self.gamma * dt]])
+    }
+
+    /// Propagator of a mode from t0 to t0 + dt (forced: Magnus from the phase of t0).
+    fn interval(&self, omega: f64, t0: f64, dt: f64) -> Mat2 {
+        match self.forcing {
+            None => self.free(omega, dt),
+            Some(f) => {
+                let hill = Hill {
+                    omega,
+                    gamma: self.gamma,
+                    depth: f.depth,
+                    drive: f.omega,
+                };
+                let steps = ((4 * hill.steps(ACCURATE_STEPS)) as f64 * dt / hill.period())
+                    .ceil()
+                    .max(4.0) as usize;
+                // Shift time so the modulation's phase is included: cos(Ω(t0 + s) + φ).
+                let shift = t0 + f.phase / f.omega;
+                hill.propagator_from(shift, dt, steps)
+            }
+        }
+    }
+
+    /// Propagator of a mode from t0 over `length`, with cost independent of the length.
+    fn to_time(&self, omega: f64, t0: f64, length: f64) -> Mat2 {
+        match self.forcing {
+            None => self.free(omega, length),
+            Some(f) => {
+                let hill = Hill {
+                    omega,
+                    gamma: self.gamma,
+                    depth: f.depth,
+                    drive: f.omega,
+                };
+                let period = hill.period();
+                let k = (length / period).floor();
+                let tau = length - k * period;
+                let shift = t0 + f.phase / f.omega;
+                let m = hill.propagator_from(shift, period, 4 * hill.steps(ACCURATE_STEPS));
+                let mut pow = IDENTITY;
+                let (mut base, mut e) = (m, k as u64);
+                while e > 0 {
+                    if e & 1 == 1 {
+                        pow = mul(&base, &pow);
+                    }
+                    base = mul(&base, &base);
+                    e >>= 1;
+                }
+                let steps = ((4 * hill.steps(ACCURATE_STEPS)) as f64 * tau / period)
+                    .ceil()
+                    .max(1.0) as usize;
+                mul(&hill.propagator_from(shift + k * period, tau, steps), &pow)
+            }
+        }
+    }
+
+    /// Exact OU covariance of an unforced mode over dt (see the module docs).
+    fn noise(&self, omega: f64, dt: f64) -> Mat2 {
+        let d = 2.0 * self.gamma * self.temperature / self.mass;
+        if d == 0.0 {
+            return [[0.0; 2]; 2];
+        }
+        let (x, w) = gauss_legendre_32();
+        let pieces = (dt * 4.0 * omega.max(self.gamma)).ceil().max(1.0) as usize;
+        let h = dt / pieces as f64;
+        let mut s = [[0.0; 2]; 2];
+        for p in 0..pieces {
+            for (xi, wi) in x.iter().zip(&w) {
+                let t = h * (p as f64 + 0.5 * (xi + 1.0));
+                let phi = self.free(omega, t);
+                let (a, b) = (phi[0][1], phi[1][1]);
+                let f = 0.5 * h * wi * d;
+                s[0][0] += f * a * a;
+                s[0][1] += f * a * b;
+                s[1][1] += f * b * b;
+            }
+        }
+        s[1][0] = s[0][1];
+        s
+    }
+
+    /// The state at time `t` from `start`, without noise (exact at any t, with cost
+    /// independent of t).
+    pub fn state_at(&self, start: &State, t: f64) -> State {
+        let (x, v) = (self.to_modal(&start.u), self.to_modal(&start.v));
+        let mut cache: HashMap<u64, Mat2> = HashMap::new();
+        let mut xo = x.clone();
+        let mut vo = v.clone();
+        for (k, &w) in self.omegas.iter().enumerate() {
+            let p = *cache
+                .entry(w.to_bits())
+                .or_insert_with(|| self.to_time(w, start.t, t - start.t));
+            xo[k] = x[k] * p[0][0] + v[k] * p[0][1];
+            vo[k] = x[k] * p[1][0] + v[k] * p[1][1];
+        }
+        State {
+            t,
+            u: self.from_modal(&xo),
+            v: self.from_modal(&vo),
+        }
+    }
+
+    /// Samples at t_k = start.t + k dt, k = 0..=samples, calling `sample` for each.
+    pub fn run(
+        &self,
+        start: &State,
+        dt: f64,
+        samples: usize,
+        mut sample: impl FnMut(usize, &State) -> Result<(), String>,
+    ) -> Result<(), String> {
+        sample(0, start)?;
+        let mut x = self.to_modal(&start.u);
+        let mut v = self.to_modal(&start.v);
+        let mut rng = rng(self.seed ^ 0x0d0d_a1a1_5eed_0002);
+        let mut normal = move || -> f64 { StandardNormal.sample(&mut rng) };
+        let noisy = self.temperature > 0.0 && self.gamma > 0.0;
+        let mut free: HashMap<u64, (Mat2, [f64; 3])> = HashMap::new();
+        for s in 1..=samples {
+            let t0 = start.t + (s - 1) as f64 * dt;
+            let mut forced: HashMap<u64, Mat2> = HashMap::new();
+            let (xi1, xi2) = if noisy {
+                self.white_pair(&mut normal)
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            for (k, &w) in self.omegas.iter().enumerate() {
+                let (p, chol) = match self.forcing {
+                    None => *free
+                        .entry(w.to_bits())
+                        .or_insert_with(|| (self.free(w, dt), cholesky(&self.noise(w, dt)))),
+                    Some(_) => (
+                        *forced
+                            .entry(w.to_bits())
+                            .or_insert_with(|| self.interval(w, t0, dt)),
+                        [0.0; 3],
+                    ),
+                };
+                let (nx, nv) = (x[k], v[k]);
+                x[k] = nx * p[0][0] + nv * p[0][1];
+                v[k] = nx * p[1][0] + nv * p[1][1];
+                if noisy {
+                    x[k] += xi1[k] * chol[0];
+                    v[k] += xi1[k] * chol[1] + xi2[k] * chol[2];
+                }
+            }
+            let state = State {
+                t: start.t + s as f64 * dt,
+                u: self.from_modal(&x),
+                v: self.from_modal(&v),
+            };
+            if !state.is_finite() {
+                return Err(format!("non-finite modal state at t = {}", state.t));
+            }
+            sample(s, &state)?;
+        }
+        Ok(())
+    }
+
+    /// Two independent white-noise vectors in modal coordinates, drawn as real white
+    /// fields (unit variance per component) and transformed, so they carry the Hermitian
+    /// structure of real fields and the basis' own normalization (Fourier: E|c|² = N,
+    /// the same as the FFT amplitudes the propagation acts on; dense: 1).
+    fn white_pair(&self, normal: &mut impl FnMut() -> f64) -> (Vec<Complex64>, Vec<Complex64>) {
+        let dof = self.omegas.len();
+        let mut draw = || -> Vec<Complex64> {
+            let field: Vec<f64> = (0..dof).map(|_| normal()).collect();
+            self.to_modal(&field)
+        };
+        let a = draw();
+        (a, draw())
+    }
+}
+
+/// Lower Cholesky factor [l11, l21, l22] of a 2 x 2 covariance (semi-definite safe).
+fn cholesky(s: &Mat2) -> [f64; 3] {
+    let l11 = s[0][0].max(0.0).sqrt();
+    let l21 = if l11 > 0.0 { s[1][0] / l11 } else { 0.0 };
+    let l22 = (s[1][1] - l21 * l21).max(0.0).sqrt();
+    [l11, l21, l22]
+}
+
+/// Both components' 2D FFTs of an interleaved field.
+fn fourier(u: &[f64], n: usize, dir: FftDirection) -> [Vec<Complex64>; 2] {
+    let mut f = [
+        vec![Complex64::new(0.0, 0.0); n * n],
+        vec![Complex64::new(0.0, 0.0); n * n],
+    ];
+    for i in 0..n * n {
+        f[0][i].re = u[2 * i];
+        f[1][i].re = u[2 * i + 1];
+    }
+    for c in &mut f {
+        crate::spectral::fft2(c, n, n, dir);
+    }
+    f
+}
+
+/// 32-point Gauss–Legendre nodes and weights on [−1, 1] (Newton on P₃₂).
+fn gauss_legendre_32() -> ([f64; 32], [f64; 32]) {
+    let n = 32;
+    let (mut x, mut w) = ([0.0; 32], [0.0; 32]);
+    for i in 0..n {
+        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
+            let dz = p1 / dp;
+            z -= dz;
+            if dz.abs() < 1e-16 {
+                break;
+            }
+        }
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+    (x, w)
+}
