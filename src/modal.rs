@@ -142,7 +142,7 @@ impl Modal {
     }
 
     /// The field (2N components) of modal amplitudes.
-    fn from_modal(&self, c: &[Complex64]) -> Vec<f64> {
+    fn field_of(&self, c: &[Complex64]) -> Vec<f64> {
         match &self.basis {
             Basis::Fourier { n, polarization } => {
                 let nn = n * n;
@@ -273,8 +273,8 @@ impl Modal {
         }
         State {
             t,
-            u: self.from_modal(&xo),
-            v: self.from_modal(&vo),
+            u: self.field_of(&xo),
+            v: self.field_of(&vo),
         }
     }
 
@@ -323,8 +323,8 @@ impl Modal {
             }
             let state = State {
                 t: start.t + s as f64 * dt,
-                u: self.from_modal(&x),
-                v: self.from_modal(&v),
+                u: self.field_of(&x),
+                v: self.field_of(&v),
             };
             if !state.is_finite() {
                 return Err(format!("non-finite modal state at t = {}", state.t));
