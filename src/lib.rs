@@ -43,6 +43,7 @@ pub mod lattice;
 pub mod modal;
 pub mod modes;
 pub mod observe;
+pub mod plan;
 pub mod plot;
 pub mod scene;
 pub mod simulation;

@@ -63,9 +63,69 @@ pub struct Scene {
     pub experiment: Option<ExperimentSection>,
     /// `[sweep]`: run the scene once per value of one numeric key (optional).
     pub sweep: Option<SweepSection>,
+    /// `[ask]`: what `granlat run` and `granlat reproduce` compute for this scene.
+    pub ask: Option<AskSection>,
     /// The scenes of the sweep, each validated, with its label (empty without a sweep).
     #[serde(skip)]
     pub variants: Vec<Variant>,
+}
+
+/// `[ask]`: the jobs a scene asks for. Without the section: the dispersion always,
+/// `excite` when there is a `[forcing]`, `simulate` when there is a `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AskSection {
+    /// Normal modes and dispersion (`granlat dispersion`).
+    pub dispersion: Option<bool>,
+    /// Floquet analysis of the forcing (`granlat excite`; needs `[forcing]`).
+    pub excite: Option<bool>,
+    /// The stability chart (`granlat excite --chart`; needs `[forcing]`).
+    pub chart: Option<bool>,
+    /// Time evolution (`granlat simulate`; needs `[run]`).
+    pub simulate: Option<bool>,
+}
+
+/// The jobs a scene asks for, defaults applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Jobs {
+    /// `granlat dispersion`.
+    pub dispersion: bool,
+    /// `granlat excite`.
+    pub excite: bool,
+    /// `granlat excite --chart`.
+    pub chart: bool,
+    /// `granlat simulate`.
+    pub simulate: bool,
+}
+
+impl Scene {
+    /// k_B T of the initial thermal draw: initial.temperature, else the bath's; 0 when
+    /// the initial state is not thermal.
+    pub fn initial_temperature(&self) -> f64 {
+        match &self.initial {
+            Some(i) if i.thermal => i
+                .temperature
+                .or(self.bath.as_ref().map(|b| b.temperature))
+                .unwrap_or(0.0),
+            _ => 0.0,
+        }
+    }
+
+    /// The jobs of `[ask]`, with the defaults of [`AskSection`].
+    pub fn jobs(&self) -> Jobs {
+        let a = self.ask.clone().unwrap_or(AskSection {
+            dispersion: None,
+            excite: None,
+            chart: None,
+            simulate: None,
+        });
+        Jobs {
+            dispersion: a.dispersion.unwrap_or(true),
+            excite: a.excite.unwrap_or(self.forcing.is_some()),
+            chart: a.chart.unwrap_or(false),
+            simulate: a.simulate.unwrap_or(self.run.is_some()),
+        }
+    }
 }
 
 /// `[sweep]`: the same scene at several values of one numeric key, e.g. three damping
@@ -212,9 +272,12 @@ pub struct BathSection {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSection {
-    /// Draw an equilibrium state at the bath temperature.
+    /// Draw an equilibrium state at the bath temperature (or `temperature`).
     #[serde(default)]
     pub thermal: bool,
+    /// k_B T of the thermal draw (default: bath.temperature); lets a scene start thermal
+    /// without a bath acting during the run.
+    pub temperature: Option<f64>,
     /// Excite the (1,1)_T standing wave k_j = j 4π/(√2 a n), 0 ≤ j ≤ n/2.
     pub mode_k_index: Option<usize>,
     /// Its amplitude A in units of a (required with `mode_k_index`).
@@ -481,10 +544,13 @@ impl Scene {
                     ),
                 }
             }
-            if i.thermal && self.bath.is_none() {
+            if let Some(t) = i.temperature {
+                v.non_negative("initial.temperature", t);
+            }
+            if i.thermal && self.bath.is_none() && i.temperature.is_none() {
                 v.missing(
-                    "bath.temperature",
-                    "initial.thermal = true needs a [bath] section to give the temperature",
+                    "initial.temperature",
+                    "initial.thermal = true needs a temperature: initial.temperature or a [bath]",
                 );
             }
         }
@@ -511,6 +577,19 @@ impl Scene {
                     );
                 }
             }
+        }
+        let jobs = self.jobs();
+        if (jobs.excite || jobs.chart) && self.forcing.is_none() {
+            v.missing(
+                "ask.excite",
+                "excite and chart need a [forcing] section (rate_hz, depth)",
+            );
+        }
+        if jobs.simulate && self.run.is_none() {
+            v.missing(
+                "ask.simulate",
+                "simulate needs a [run] section (duration, sample_hz)",
+            );
         }
         if let Some(e) = &self.experiment {
             if let Some(fd) = e.drive_hz {
@@ -728,6 +807,7 @@ fn is_section(key: &str) -> bool {
             | "run"
             | "experiment"
             | "sweep"
+            | "ask"
     )
 }
 

@@ -109,10 +109,11 @@ impl Simulation {
             IntegratorChoice::Auto => crate::modal::applicable(&system).is_ok(),
             _ => false,
         };
+        // Integrator settings as `auto` would choose them without the modal tier, so a
+        // forced higher tier (granlat run --tier lattice) has them ready.
         let mut run = run.clone();
-        if modal {
-            // The step choice below is only a fallback description; modal takes no steps.
-            run.integrator = IntegratorChoice::Dop853;
+        if run.integrator == IntegratorChoice::Modal {
+            run.integrator = IntegratorChoice::Auto;
         }
         let settings = choose_settings(&system, &run, omega_max)?;
         let dof = system.dof();
@@ -257,7 +258,7 @@ pub fn choose_settings(
         })
     };
     let method = match run.integrator {
-        IntegratorChoice::Modal => Method::Dop853,
+        IntegratorChoice::Modal => Method::Dop853, // not reached: from_scene maps it to auto
         IntegratorChoice::Auto if thermal => Method::Verlet,
         IntegratorChoice::Auto => {
             let mut best: Option<(f64, Method)> = None;

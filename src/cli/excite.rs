@@ -36,6 +36,22 @@ pub struct Args {
     pub depth_steps: u32,
 }
 
+impl Args {
+    /// The defaults of the command line for `scene`, with or without the chart.
+    pub fn defaults(scene: PathBuf, chart: bool) -> Args {
+        Args {
+            scene,
+            out: None,
+            chart,
+            rate_min: None,
+            rate_max: None,
+            rate_steps: 200,
+            depth_max: 1.0,
+            depth_steps: 200,
+        }
+    }
+}
+
 /// Run the analysis and write its files.
 pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
@@ -57,7 +73,9 @@ pub fn drive_of(scene: &Scene) -> Result<Drive, String> {
     })
 }
 
-fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
+/// Analyse `scene` into `out` with the chart options of `args` (its scene and out are
+/// not used).
+pub(crate) fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
     let drive = drive_of(scene)?;
     let lattice = Lattice::from_scene(scene);
     if scene.coupling.quartic != 0.0 {
@@ -73,7 +91,11 @@ fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
     let modes = excite::mode_set(&lattice, u0.as_deref()).map_err(|e| e.to_string())?;
     let results = excite::growth(&modes, &drive);
     let threshold = excite::threshold_depth(&modes, &drive);
-    let temperature = scene.bath.as_ref().map_or(0.0, |b| b.temperature);
+    // The thermal level the growth starts from: the initial draw's, else the bath's.
+    let temperature = match scene.initial_temperature() {
+        t if t > 0.0 => t,
+        _ => scene.bath.as_ref().map_or(0.0, |b| b.temperature),
+    };
     let melting = excite::melting_time(
         &modes,
         &results,
@@ -82,14 +104,17 @@ fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
         scene.bath.is_some(),
         lattice.mass,
     );
+    // Rigid motions (zero modes) neither oscillate nor grow: they are not candidates.
+    let max_omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
     let dominant = (0..modes.len())
+        .filter(|&k| modes[k].omega > 1e-6 * max_omega)
         .max_by(|&a, &b| {
             results[a]
                 .growth_rate
                 .total_cmp(&results[b].growth_rate)
                 .then(b.cmp(&a))
         })
-        .ok_or("the lattice has no modes")?;
+        .ok_or("the lattice has no oscillating modes")?;
     let chart = if args.chart {
         let f_max =
             modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
@@ -189,13 +214,14 @@ fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
             } else {
                 String::new()
             };
-            t.row(&[
-                &num(p.rate_hz),
-                &num(p.depth),
-                &num(p.max_growth_rate),
-                &j,
-                &p.unstable_undamped,
-            ]);
+            // Six significant digits: the chart's own accuracy (tr M to ~1e-5), and a
+            // table a third the size of full precision.
+            let (r, d, g) = (
+                format!("{:.6}", p.rate_hz),
+                format!("{:.5}", p.depth),
+                format!("{:.5e}", p.max_growth_rate),
+            );
+            t.row(&[&r, &d, &g, &j, &p.unstable_undamped]);
         }
         t.write(&out.join("tongues.csv")).map_err(e)?;
         let title = format!(
@@ -210,8 +236,8 @@ fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
             |r| crate::plot::tongues::draw(r, points, grid, &title, here),
         )
         .map_err(|e| e.to_string())?;
+        // PNG only: as SVG the 40 000 cells of the heat map would be megabytes.
         io::write_atomic(&out.join("tongues.png"), &fig.png).map_err(e)?;
-        io::write_atomic(&out.join("tongues.svg"), fig.svg.as_bytes()).map_err(e)?;
     }
     println!(
         "{}: dominant mode {:.4} Hz grows at {:.4} 1/s, responds at {:.4} Hz; threshold depth {}; predicted melting time {} -> {}",

@@ -5,6 +5,7 @@
 mod dispersion;
 pub mod excite;
 mod reproduce;
+pub mod run;
 pub mod simulate;
 
 use crate::scene::Scene;
@@ -34,6 +35,10 @@ pub enum Command {
     /// Integrate the lattice ODEs of a scene's [run]: trajectory/, observables.csv,
     /// summary.json and the Lindemann plot lindemann.png/svg.
     Simulate(simulate::Args),
+    /// Every job of the scene's [ask] section through the tier planner.
+    Run(run::Args),
+    /// Which tier answers each job of a scene, why, and the estimated cost.
+    Plan(run::PlanArgs),
     /// Print an annotated scene file with every key, its unit and its range.
     Template,
     /// Run every fast scene in models/ into results/NAME/ and write results/reproduce.md.
@@ -48,6 +53,8 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Dispersion(a) => dispersion::run(&a).map(|_| ()),
         Command::Simulate(a) => simulate::run(&a),
         Command::Excite(a) => excite::run(&a),
+        Command::Run(a) => run::run(&a),
+        Command::Plan(a) => run::plan_command(&a),
         Command::Template => {
             print!("{}", crate::scene::TEMPLATE);
             Ok(())

@@ -30,20 +30,6 @@ struct Outcome {
     error: Option<String>,
 }
 
-/// Estimated seconds of a scene's simulation (all sweep variants).
-fn estimate(scene: &crate::scene::Scene) -> Result<f64, String> {
-    let one = |s: &crate::scene::Scene| {
-        crate::simulation::Simulation::from_scene(s)
-            .map(|sim| sim.estimated_seconds())
-            .map_err(|e| e.to_string())
-    };
-    if scene.variants.is_empty() {
-        one(scene)
-    } else {
-        scene.variants.iter().map(|v| one(&v.scene)).sum()
-    }
-}
-
 /// Run every scene; a failing scene is reported and the others still run.
 pub fn run(args: &Args) -> Result<(), String> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(&args.models)
@@ -64,7 +50,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         let mut o = Outcome {
             file: file.display().to_string(),
             name: String::new(),
-            ran: "dispersion".into(),
+            ran: String::new(),
             seconds: 0.0,
             error: None,
         };
@@ -72,21 +58,16 @@ pub fn run(args: &Args) -> Result<(), String> {
             Ok(scene) => {
                 o.name = scene.name.clone();
                 let out = args.results.join(&scene.name);
-                let tagged = |e: String| format!("scene {}: {e}", file.display());
-                let mut result = super::dispersion::write(&scene, &out, 120);
-                if result.is_ok() && scene.run.is_some() {
-                    match estimate(&scene) {
-                        Ok(t) if t > args.budget && !args.all => {
-                            o.ran = format!("dispersion; simulate skipped (estimated {t:.0} s > --budget; use --all)");
-                        }
-                        Ok(_) => {
-                            o.ran = "dispersion, simulate".into();
-                            result = super::simulate::simulate_scene(&scene, &out, false, false);
-                        }
-                        Err(e) => result = Err(e),
-                    }
+                let opts = super::run::Options {
+                    tier: None,
+                    progress: false,
+                    trajectory: false,
+                    budget: (!args.all).then_some(args.budget),
+                };
+                match super::run::run_scene(&scene, file, &out, opts) {
+                    Ok(done) => o.ran = done.join("; "),
+                    Err(e) => o.error = Some(e),
                 }
-                o.error = result.err().map(tagged);
             }
             Err(e) => o.error = Some(e),
         }

@@ -26,6 +26,9 @@ pub struct Args {
     /// Do not write trajectory/ (observables, summary and plot only).
     #[arg(long)]
     pub no_trajectory: bool,
+    /// Force a tier: modal (exact, linear scenes) or lattice (an integrator).
+    #[arg(long, value_enum)]
+    pub tier: Option<crate::plan::Tier>,
 }
 
 /// What one run reports.
@@ -43,17 +46,25 @@ pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
     let fail = |e: String| format!("scene {}: {e}", args.scene.display());
-    simulate_scene(&scene, &out, !args.quiet, !args.no_trajectory).map_err(fail)
+    simulate_scene(&scene, &out, !args.quiet, !args.no_trajectory, args.tier).map_err(fail)
 }
 
 /// Simulate `scene` into `out`; every simulation is built (and so checked) before the
-/// first one runs. `trajectory` = false skips writing trajectory/.
+/// first one runs. `trajectory` = false skips writing trajectory/; `tier` forces the
+/// planner's choice (see [`crate::plan`]).
 pub fn simulate_scene(
     scene: &Scene,
     out: &Path,
     progress: bool,
     trajectory: bool,
+    tier: Option<crate::plan::Tier>,
 ) -> Result<(), String> {
+    let build = |s: &Scene| -> Result<Simulation, String> {
+        let plan = crate::plan::plan(s, crate::plan::Job::Simulate, tier)?;
+        let mut sim = Simulation::from_scene(s).map_err(|e| e.to_string())?;
+        sim.modal = plan.tier == crate::plan::Tier::Modal;
+        Ok(sim)
+    };
     let runs: Vec<(String, PathBuf, Simulation)> = if scene.variants.is_empty() {
         vec![(scene.name.clone(), out.to_path_buf(), build(scene)?)]
     } else {
@@ -82,10 +93,6 @@ pub fn simulate_scene(
     io::write_atomic(&out.join("lindemann.png"), &figure.png).map_err(e)?;
     io::write_atomic(&out.join("lindemann.svg"), figure.svg.as_bytes()).map_err(e)?;
     Ok(())
-}
-
-fn build(scene: &Scene) -> Result<Simulation, String> {
-    Simulation::from_scene(scene).map_err(|e| e.to_string())
 }
 
 /// Progress on stderr, drawn only once a run has taken more than a second.

@@ -68,8 +68,7 @@ pub fn from_scene(scene: &Scene, system: &System) -> Result<State, InitialError>
         return Ok(state);
     };
     if init.thermal {
-        let temperature = scene.bath.as_ref().map_or(0.0, |b| b.temperature);
-        state = thermal(system, temperature, init.seed)?;
+        state = thermal(system, scene.initial_temperature(), init.seed)?;
     }
     if let (Some(j), Some(a)) = (init.mode_k_index, init.mode_amplitude) {
         let wave = DisplacementField::mode_11t(&system.lattice, j, a);

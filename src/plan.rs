@@ -1,0 +1,238 @@
+//! The tier planner: "model only what a scene requires" (DESIGN.md).
+//!
+//! Tiers, cheapest first:
+//! 0. analytic — periodic uniform linear lattice: Bloch modes, closed-form dispersion,
+//!    per-mode Floquet analysis, exact thermal γ_M. No eigensolver, no time stepping.
+//! 1. modal — linear lattice, any boundary: eigenmodes (Fourier or dense faer), each
+//!    propagated exactly ([`crate::modal`]); cost independent of the run's length.
+//! 2. chain — the 1D (1,1)-row model ([`crate::modes::chain`]): used for its closed-form
+//!    modes; not a source of trajectories (the modal tier already propagates pure (1,1)_T
+//!    motion exactly), so the planner never picks it for a run.
+//! 3. lattice ODE — the full equations of motion with an integrator (anharmonic springs,
+//!    a bath under forcing, large lattices with fixed or free walls).
+//! 4. DEM — particles (not in this version).
+//!
+//! [`plan`] says which tier answers one job of a scene, why each cheaper tier cannot,
+//! and the estimated cost; a forced tier is honoured when it can answer, else refused.
+
+use crate::modes;
+use crate::scene::{Boundary, Scene};
+use crate::simulation::Simulation;
+use std::fmt;
+
+/// A modelling tier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum Tier {
+    /// 0: closed forms on the periodic lattice.
+    Analytic,
+    /// 1: exact mode-by-mode propagation.
+    Modal,
+    /// 2: the 1D (1,1)-row chain.
+    Chain,
+    /// 3: the lattice ODEs with an integrator.
+    Lattice,
+    /// 4: the granular DEM.
+    Dem,
+}
+
+impl fmt::Display for Tier {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (n, name) = match self {
+            Tier::Analytic => (0, "analytic"),
+            Tier::Modal => (1, "modal"),
+            Tier::Chain => (2, "chain"),
+            Tier::Lattice => (3, "lattice ODE"),
+            Tier::Dem => (4, "DEM"),
+        };
+        write!(f, "tier {n} ({name})")
+    }
+}
+
+/// A job a scene can ask for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Job {
+    /// Normal modes and dispersion.
+    Dispersion,
+    /// Floquet analysis of the forcing.
+    Excite,
+    /// Stability chart.
+    Chart,
+    /// Time evolution.
+    Simulate,
+}
+
+impl fmt::Display for Job {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Job::Dispersion => "dispersion",
+            Job::Excite => "excite",
+            Job::Chart => "chart",
+            Job::Simulate => "simulate",
+        })
+    }
+}
+
+/// The planner's answer for one job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The job.
+    pub job: Job,
+    /// The tier that answers it.
+    pub tier: Tier,
+    /// Why each cheaper tier cannot (tier, reason).
+    pub ruled_out: Vec<(Tier, String)>,
+    /// What the chosen tier does.
+    pub how: String,
+    /// Estimated wall time in s.
+    pub estimated_seconds: f64,
+}
+
+impl fmt::Display for Plan {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{}: {} — {} (estimated {})",
+            self.job,
+            self.tier,
+            self.how,
+            seconds(self.estimated_seconds)
+        )?;
+        for (t, why) in &self.ruled_out {
+            writeln!(f, "    not {t}: {why}")?;
+        }
+        Ok(())
+    }
+}
+
+fn seconds(s: f64) -> String {
+    if s < 1e-3 {
+        "< 1 ms".into()
+    } else if s < 1.0 {
+        format!("{:.0} ms", 1e3 * s)
+    } else {
+        format!("{s:.1} s")
+    }
+}
+
+/// Cost of dense modes of n x n (mirror blocks, measured 0.05 s at n = 34).
+fn dense_seconds(n: usize) -> f64 {
+    0.05 * ((n * n) as f64 / 1156.0).powi(3)
+}
+
+/// Plan `job` for `scene`; `force` picks a tier (refused when it cannot answer).
+pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String> {
+    let n = scene.lattice.size;
+    let periodic = scene.lattice.boundary == Boundary::Periodic;
+    let mut ruled_out = Vec::new();
+    let (tier, how, cost) = match job {
+        Job::Dispersion | Job::Excite | Job::Chart => {
+            let per_mode = match job {
+                Job::Dispersion => 1e-7,
+                Job::Excite => 2e-4,
+                _ => 2e-4 * 40_000.0 / 8.0,
+            };
+            if periodic {
+                (
+                    Tier::Analytic,
+                    "Bloch modes (2 x 2 per wavevector)".to_string(),
+                    per_mode * (2 * n * n) as f64,
+                )
+            } else {
+                ruled_out.push((
+                    Tier::Analytic,
+                    format!(
+                        "boundary = \"{}\": the modes are not Bloch waves",
+                        scene.lattice.boundary
+                    ),
+                ));
+                if n > modes::MAX_DENSE_SIZE {
+                    return Err(format!("lattice.size = {n} with boundary = {}: the dense modes are limited to n <= {}", scene.lattice.boundary, modes::MAX_DENSE_SIZE));
+                }
+                (
+                    Tier::Modal,
+                    "dense eigenmodes (four mirror blocks, faer)".to_string(),
+                    dense_seconds(n) + per_mode * (2 * n * n) as f64,
+                )
+            }
+        }
+        Job::Simulate => {
+            ruled_out.push((Tier::Analytic, "a trajectory is asked for: closed forms give spectra and averages, not a time series".into()));
+            let mut sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
+            let modal_ok = crate::modal::applicable(&sim.system).map_err(|e| e.to_string());
+            let use_modal = match force {
+                Some(Tier::Modal) => modal_ok.clone().map(|_| true)?,
+                Some(_) => false,
+                None => sim.modal,
+            };
+            if use_modal {
+                let setup = if periodic { 1e-3 } else { dense_seconds(n) };
+                let basis = if periodic { "Fourier" } else { "dense" };
+                (
+                    Tier::Modal,
+                    format!("exact per-mode propagation ({basis} basis)"),
+                    setup + sim.estimated_seconds(),
+                )
+            } else {
+                let why = match (modal_ok, force) {
+                    (Err(e), _) => e,
+                    (Ok(()), Some(f)) => format!("--tier forces {f}"),
+                    (Ok(()), None) => format!(
+                        "run.integrator = \"{}\" names an integrator",
+                        sim.settings.method.name()
+                    ),
+                };
+                ruled_out.push((Tier::Modal, why));
+                ruled_out.push((Tier::Chain, "the chain is not a trajectory source: the modal tier propagates pure (1,1)_T row motion exactly".into()));
+                sim.modal = false;
+                let m = sim.settings.method;
+                let how = if m.is_fixed_step() {
+                    format!(
+                        "{} with step {:.3e} s",
+                        m.name(),
+                        sim.settings.effective_step()
+                    )
+                } else {
+                    format!("{} at tolerance {:e}", m.name(), sim.settings.tolerance)
+                };
+                (Tier::Lattice, how, sim.estimated_seconds())
+            }
+        }
+    };
+    if let Some(f) = force {
+        if f != tier {
+            return Err(format!(
+                "--tier {f:?} cannot answer {job} for this scene: it is answered by {tier}{}",
+                ruled_out
+                    .iter()
+                    .find(|(t, _)| *t == f)
+                    .map_or(String::new(), |(_, w)| format!(" ({w})"))
+            ));
+        }
+    }
+    let runs = if job == Job::Simulate {
+        scene.variants.len().max(1)
+    } else {
+        1
+    };
+    Ok(Plan {
+        job,
+        tier,
+        ruled_out,
+        how,
+        estimated_seconds: cost * runs as f64,
+    })
+}
+
+/// The jobs a scene asks for, in the order `run` does them.
+pub fn jobs(scene: &Scene) -> Vec<Job> {
+    let j = scene.jobs();
+    [
+        (j.dispersion, Job::Dispersion),
+        (j.excite, Job::Excite),
+        (j.chart, Job::Chart),
+        (j.simulate, Job::Simulate),
+    ]
+    .into_iter()
+    .filter_map(|(on, job)| on.then_some(job))
+    .collect()
+}
