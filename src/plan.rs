@@ -129,7 +129,8 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             let per_mode = match job {
                 Job::Dispersion => 1e-7,
                 Job::Excite => 2e-4,
-                _ => 2e-4 * 40_000.0 / 8.0,
+                // 200 x 200 points, ~1/8 of the modes distinct, ~0.7 µs per trace, 2 cores.
+                _ => 40_000.0 * 0.7e-6 / 8.0 / 2.0,
             };
             if periodic {
                 (
