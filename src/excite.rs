@@ -397,6 +397,15 @@ pub fn nearest_11t_index(lattice: &Lattice, omega: f64) -> usize {
         .unwrap_or(0)
 }
 
+/// The distinct non-zero ω of the modes, ascending; values within 1e-12 relative (the
+/// rounding of symmetry-equivalent Bloch vectors) count once.
+pub fn distinct_frequencies(modes: &[ModeInfo]) -> Vec<f64> {
+    let mut omegas: Vec<f64> = modes.iter().map(|m| m.omega).filter(|&w| w > 0.0).collect();
+    omegas.sort_by(f64::total_cmp);
+    omegas.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    omegas
+}
+
 /// One point of the stability chart.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChartPoint {
@@ -426,10 +435,7 @@ pub struct ChartGrid {
 /// [`crate::floquet::CHART_STEPS`] (tr M to ≲ 1e-6). Rows in parallel; points in row-major
 /// order (depth outer, rate inner), independent of the thread count.
 pub fn chart(modes: &[ModeInfo], gamma: f64, grid: &ChartGrid) -> Vec<ChartPoint> {
-    let mut omegas: Vec<f64> = modes.iter().map(|m| m.omega).filter(|&w| w > 0.0).collect();
-    omegas.sort_by(f64::total_cmp);
-    omegas.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
-    eprintln!("chart: {} distinct mode frequencies", omegas.len());
+    let omegas = distinct_frequencies(modes);
     let (r0, r1, nr) = grid.rate;
     let (d0, d1, nd) = grid.depth;
     let at = |lo: f64, hi: f64, n: usize, i: usize| {

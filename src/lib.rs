@@ -15,6 +15,10 @@
 //! | [`dispersion`] | the dispersion relation a scene's lattice has (Fig. 2(a)) |
 //! | [`dynamics`] | the lattice as ODEs: forces, damping, forcing, bath, integrators |
 //! | [`simulation`] | a scene's run end to end: method and step choice, trajectory |
+//! | [`floquet`] | one mode's damped Mathieu equation: monodromy, multipliers, threshold |
+//! | [`excite`] | which mode a forcing pumps, how fast, the stability chart, melting time |
+//! | [`modal`] | tier 1: exact mode-by-mode propagation of a linear lattice |
+//! | [`plan`] | the tier planner: the cheapest model that answers a job |
 //! | [`trajectory`] | the hub type every source produces and every analysis reads |
 //! | [`observe`] | Lindemann ratio, energies, (1,1)_T mode power, exact thermal γ_M |
 //! | [`spectral`] | Fourier transforms of lattice fields |
@@ -23,8 +27,7 @@
 //! | [`bench`](mod@bench) | side-by-side performance measurements |
 //! | [`cli`] | the `granlat` command line, a thin layer over the above |
 //!
-//! Floquet analysis (`floquet`), fitting, imaging and the granular DEM arrive in later
-//! modules.
+//! Spectra and fitting, imaging and the granular DEM arrive in later modules.
 //!
 //! Conventions: lengths in units of the lattice constant a, time in s, frequencies in
 //! Hz, angular frequencies ω = 2π f in s⁻¹. Site index `i = ix * n + iy`; degrees of

@@ -122,21 +122,18 @@ impl Modal {
     fn to_modal(&self, u: &[f64]) -> Vec<Complex64> {
         match &self.basis {
             Basis::Fourier { n, polarization } => {
-                let mut f = fourier(u, *n, FftDirection::Forward);
+                let f = fourier(u, *n, FftDirection::Forward);
                 let mut out = Vec::with_capacity(u.len());
                 for (i, p) in polarization.iter().enumerate() {
                     let (x, y) = (f[0][i], f[1][i]);
                     out.push(x * p[0][0] + y * p[0][1]);
                     out.push(x * p[1][0] + y * p[1][1]);
                 }
-                f[0].clear();
                 out
             }
             Basis::Dense(v) => {
-                let dof = u.len();
-                (0..dof)
-                    .map(|k| Complex64::new((0..dof).map(|p| v[(p, k)] * u[p]).sum(), 0.0))
-                    .collect()
+                let x = v.transpose() * faer::Col::<f64>::from_fn(u.len(), |i| u[i]);
+                x.iter().map(|&r| Complex64::new(r, 0.0)).collect()
             }
         }
     }
@@ -165,10 +162,8 @@ impl Modal {
                 u
             }
             Basis::Dense(v) => {
-                let dof = c.len();
-                (0..dof)
-                    .map(|p| (0..dof).map(|k| v[(p, k)] * c[k].re).sum())
-                    .collect()
+                let u = v * faer::Col::<f64>::from_fn(c.len(), |k| c[k].re);
+                u.iter().copied().collect()
             }
         }
     }

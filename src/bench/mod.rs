@@ -6,7 +6,9 @@
 //! against LAPACK's symmetric eigensolver through numpy on the same dense matrix, and
 //! the periodic Bloch path per wavevector.
 
+mod chart;
 mod eigen;
+pub mod tiers;
 pub mod tradeoff;
 
 use std::path::{Path, PathBuf};
@@ -30,6 +32,10 @@ pub enum Which {
     /// results/tradeoff.csv and .png, and SciPy's solve_ivp (DOP853) on the same problem.
     /// Needs python3 with numpy and scipy (or --python none).
     Tradeoff(tradeoff::Args),
+    /// The modal tier against the integrators on the final state of 10^4 forcing periods.
+    Tiers(tiers::Args),
+    /// Time a 200 x 200 stability chart of the 34 x 34 lattice.
+    Chart(chart::Args),
 }
 
 /// Run a benchmark.
@@ -37,6 +43,8 @@ pub fn run(args: &Args) -> Result<(), String> {
     match &args.which {
         Which::Eigen(a) => eigen::run(a),
         Which::Tradeoff(a) => tradeoff::run(a),
+        Which::Tiers(a) => tiers::run(a),
+        Which::Chart(a) => chart::run(a),
     }
 }
 

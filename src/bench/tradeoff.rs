@@ -154,6 +154,20 @@ pub fn run(args: &Args) -> Result<(), String> {
             });
         }
     }
+    // The modal tier (final state only: cost independent of the run's length).
+    eprintln!("bench tradeoff: modal tier ...");
+    let modal = crate::modal::Modal::new(&system).map_err(|e| e.to_string())?;
+    let m_state = modal.state_at(&s0, args.duration);
+    let m_seconds = median_seconds(repeats, || {
+        crate::modal::Modal::new(&system).map(|m| m.state_at(&s0, args.duration))
+    });
+    points.push(Point {
+        integrator: "modal (tier 1)".into(),
+        setting: 0.0,
+        error: rel_error(&m_state, &reference, omega),
+        seconds: m_seconds,
+        rhs_evaluations: 0,
+    });
     let scipy = if args.python == "none" {
         Vec::new()
     } else {
@@ -277,7 +291,7 @@ fn best_time_at(points: &[Point], err: f64) -> Option<(f64, String)> {
     let names: Vec<&str> = {
         let mut v: Vec<&str> = points
             .iter()
-            .filter(|p| !p.integrator.starts_with("scipy"))
+            .filter(|p| !p.integrator.starts_with("scipy") && !p.integrator.starts_with("modal"))
             .map(|p| p.integrator.as_str())
             .collect();
         v.dedup();
@@ -303,6 +317,43 @@ fn best_time_at(points: &[Point], err: f64) -> Option<(f64, String)> {
     best
 }
 
+/// The fastest integrator point whose error is at most `err`, or else the most accurate
+/// one (then the comparison is a lower bound on the other's advantage).
+pub fn fastest_at_or_below(points: &[Point], err: f64) -> Option<(&Point, bool)> {
+    let integrators = || {
+        points
+            .iter()
+            .filter(|p| !p.integrator.starts_with("scipy") && !p.integrator.starts_with("modal"))
+    };
+    integrators()
+        .filter(|p| p.error <= err)
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
+        .map(|p| (p, true))
+        .or_else(|| {
+            integrators()
+                .min_by(|a, b| a.error.total_cmp(&b.error))
+                .map(|p| (p, false))
+        })
+}
+
+/// One line comparing the modal point with the integrators.
+pub fn modal_line(points: &[Point]) -> String {
+    let Some(m) = points.iter().find(|p| p.integrator.starts_with("modal")) else {
+        return String::new();
+    };
+    match fastest_at_or_below(points, m.error) {
+        Some((p, true)) => format!(
+            "Modal tier: error {:.1e} in {:.4} s; the fastest integrator at that error or better is {} at {:e} ({:.1e}, {:.3} s): **{:.0}x** faster.\n",
+            m.error, m.seconds, p.integrator, p.setting, p.error, p.seconds, p.seconds / m.seconds
+        ),
+        Some((p, false)) => format!(
+            "Modal tier: error {:.1e} in {:.4} s; no integrator reached that error — the most accurate, {} at {:e}, has error {:.1e} in {:.3} s: the modal tier is **{:.0}x** faster *and* more accurate (a lower bound at equal error).\n",
+            m.error, m.seconds, p.integrator, p.setting, p.error, p.seconds, p.seconds / m.seconds
+        ),
+        None => String::new(),
+    }
+}
+
 fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
     let mut s = format!(
         "## Integrators: speed/accuracy trade and SciPy at equal error\n\n\
@@ -316,6 +367,8 @@ fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
         args.duration,
         args.repeats
     );
+    s += &modal_line(points);
+    s += "\n";
     if scipy.is_empty() {
         s += "SciPy side skipped (--python none).\n";
         return s;
@@ -346,6 +399,22 @@ fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
             p.setting, p.error, p.seconds
         );
     }
+    if let Some(m) = points.iter().find(|p| p.integrator.starts_with("modal")) {
+        let r: Vec<f64> = scipy
+            .iter()
+            .filter(|p| p.error >= m.error)
+            .map(|p| p.seconds / m.seconds)
+            .collect();
+        if let (Some(lo), Some(hi)) = (
+            r.iter().copied().reduce(f64::min),
+            r.iter().copied().reduce(f64::max),
+        ) {
+            s += &format!(
+                "\nNot an integrator, but the same problem: the modal tier (error {:.1e}, better than every SciPy point) takes {:.4} s, {lo:.0}x to {hi:.0}x less than SciPy.\n",
+                m.error, m.seconds
+            );
+        }
+    }
     if let Some(min) = ratios.iter().copied().reduce(f64::min) {
         let verdict = if min >= 30.0 { "met" } else { "NOT met" };
         s += &format!("\nTarget ≥ 30x faster than SciPy at equal error: **{verdict}** (smallest ratio {min:.1}x).\n");
@@ -367,8 +436,7 @@ fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
              ode_solvers' dop853 (it allocates and combines 4625-long vectors at every stage), {sc:.0} µs for \
              SciPy, {v:.0} µs for granlat's allocation-free verlet (a scalar gather over 9248 bond ends). \
              The fixed-step methods win at loose tolerances, dop853 at tight ones, but no integrator of \
-             this size can be 30x cheaper per evaluation than SciPy's sparse matrix-vector product. The \
-             modal tier (exact per-mode propagation, a later issue) is the path to that target.\n"
+             this size can be 30x cheaper per evaluation than SciPy's sparse matrix-vector product.\n"
         );
     }
     s
