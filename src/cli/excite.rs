@@ -57,7 +57,14 @@ pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
     let fail = |e: String| format!("scene {}: {e}", args.scene.display());
-    write(&scene, &out, args).map_err(fail)
+    if scene.variants.is_empty() {
+        return write(&scene, &out, args).map_err(fail);
+    }
+    // A sweep: every variant into its own folder.
+    for v in &scene.variants {
+        write(&v.scene, &out.join(&v.slug), args).map_err(fail)?;
+    }
+    Ok(())
 }
 
 /// The drive of a scene's [forcing] and [damping].
