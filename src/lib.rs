@@ -40,6 +40,7 @@ pub mod cli;
 pub mod dispersion;
 pub mod dynamics;
 pub mod excite;
+pub mod fit;
 pub mod floquet;
 pub mod io;
 pub mod lattice;

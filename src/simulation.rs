@@ -115,7 +115,19 @@ impl Simulation {
         if run.integrator == IntegratorChoice::Modal {
             run.integrator = IntegratorChoice::Auto;
         }
-        let settings = choose_settings(&system, &run, omega_max)?;
+        let settings = match choose_settings(&system, &run, omega_max) {
+            Ok(s) => s,
+            // The modal tier takes no steps: an integrator that cannot meet the tolerance
+            // only matters if a higher tier is forced later (then it is reported there).
+            Err(SimulationError::NoStep { .. }) if modal => Settings {
+                method: Method::Dop853,
+                step: 1.0 / run.sample_hz,
+                tolerance: run.tolerance,
+                sample_hz: run.sample_hz,
+                samples: (run.duration * run.sample_hz * (1.0 + 1e-12)).floor() as usize,
+            },
+            Err(e) => return Err(e),
+        };
         let dof = system.dof();
         let bytes = 16.0 * dof as f64 * (settings.samples + 1) as f64;
         if bytes > MAX_TRAJECTORY_BYTES {

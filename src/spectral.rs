@@ -1,30 +1,133 @@
-//! Discrete Fourier transforms of lattice fields, built from rustfft's 1D transforms.
+//! Discrete Fourier transforms of lattice fields and image stacks, built from rustfft's
+//! 1D transforms, and the (1,1)_T / (1,−1)_T mode amplitudes of a trajectory.
 //!
 //! Convention (rustfft's): forward `X(k) = Σ_j x(j) e^{−2πi jk/n}`, inverse
-//! `x(j) = Σ_k X(k) e^{+2πi jk/n}` without the 1/n, which callers apply.
+//! `x(j) = Σ_k X(k) e^{+2πi jk/n}` without the 1/n, which callers apply. Multi-
+//! dimensional arrays are row-major: element (i0, i1, i2) at `(i0 n1 + i1) n2 + i2`.
+//! For an image stack the axes are (time, row y, column x), so the 3D transform is
+//! Ĩ(f, k_y, k_x) with f in cycles per sample interval, k in cycles per pixel.
 
+use crate::lattice::Lattice;
+use crate::modes::path;
+use crate::trajectory::Trajectory;
+use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
-use rustfft::{FftDirection, FftPlanner};
+use rustfft::{Fft, FftDirection, FftPlanner};
+use std::sync::Arc;
 
-/// In-place 2D DFT of an `n0 x n1` row-major array (element (i0, i1) at `i0 * n1 + i1`):
-/// 1D transforms along rows, then along columns (through a transpose).
+/// In-place 2D DFT of an `n0 x n1` row-major array.
 pub fn fft2(data: &mut [Complex64], n0: usize, n1: usize, direction: FftDirection) {
-    assert_eq!(data.len(), n0 * n1, "fft2 shape");
-    let mut planner = FftPlanner::<f64>::new();
-    let rows = planner.plan_fft(n1, direction);
-    rows.process(data);
-    let mut t = vec![Complex64::new(0.0, 0.0); n0 * n1];
-    transpose(data, &mut t, n0, n1);
-    let cols = planner.plan_fft(n0, direction);
-    cols.process(&mut t);
-    transpose(&t, data, n1, n0);
+    fft_nd(data, &[n0, n1], direction);
 }
 
-/// `dst[c * rows + r] = src[r * cols + c]`.
-fn transpose(src: &[Complex64], dst: &mut [Complex64], rows: usize, cols: usize) {
-    for r in 0..rows {
-        for c in 0..cols {
-            dst[c * rows + r] = src[r * cols + c];
+/// In-place 3D DFT of an `n0 x n1 x n2` row-major array (lines in parallel; the
+/// result does not depend on the thread count).
+pub fn fft3(data: &mut [Complex64], n0: usize, n1: usize, n2: usize, direction: FftDirection) {
+    fft_nd(data, &[n0, n1, n2], direction);
+}
+
+/// Lines gathered per work item along a strided axis: adjacent lines are read together
+/// so every memory access touches `BLOCK` consecutive elements.
+const BLOCK: usize = 16;
+
+/// In-place n-dimensional DFT over every axis of a row-major array of `shape`.
+pub fn fft_nd(data: &mut [Complex64], shape: &[usize], direction: FftDirection) {
+    let total: usize = shape.iter().product();
+    assert_eq!(data.len(), total, "fft shape");
+    if total == 0 {
+        return;
+    }
+    let mut planner = FftPlanner::<f64>::new();
+    for axis in 0..shape.len() {
+        let len = shape[axis];
+        if len <= 1 {
+            continue;
+        }
+        let fft = planner.plan_fft(len, direction);
+        let stride: usize = shape[axis + 1..].iter().product();
+        if stride == 1 {
+            data.par_chunks_mut(len * 64).for_each(|rows| {
+                let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+                for row in rows.chunks_exact_mut(len) {
+                    fft.process_with_scratch(row, &mut scratch);
+                }
+            });
+        } else {
+            strided(data, len, stride, &fft);
         }
     }
+}
+
+/// Transform every line of length `len` and element stride `stride`: the array is a
+/// sequence of slabs `len x stride`; within a slab, blocks of BLOCK adjacent lines are
+/// gathered into a buffer (line-major), transformed and scattered back.
+fn strided(data: &mut [Complex64], len: usize, stride: usize, fft: &Arc<dyn Fft<f64>>) {
+    data.par_chunks_mut(len * stride).for_each(|slab| {
+        let mut buf = vec![Complex64::new(0.0, 0.0); len * BLOCK];
+        let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        let mut start = 0;
+        while start < stride {
+            let width = BLOCK.min(stride - start);
+            for i in 0..len {
+                let src = &slab[i * stride + start..i * stride + start + width];
+                for (b, &v) in src.iter().enumerate() {
+                    buf[b * len + i] = v;
+                }
+            }
+            for line in buf[..width * len].chunks_exact_mut(len) {
+                fft.process_with_scratch(line, &mut scratch);
+            }
+            for i in 0..len {
+                let dst = &mut slab[i * stride + start..i * stride + start + width];
+                for (b, d) in dst.iter_mut().enumerate() {
+                    *d = buf[b * len + i];
+                }
+            }
+            start += width;
+        }
+    });
+}
+
+/// The two degenerate transverse families along the diagonals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Diagonal {
+    /// q ∥ (1,1), polarization (1,−1)/√2: the paper's (1,1)_T.
+    Plus,
+    /// q ∥ (1,−1), polarization (1,1)/√2: the degenerate (1,−1)_T.
+    Minus,
+}
+
+/// Complex transverse mode amplitudes A_j(t_k) = (1/N) Σ_i (p·u_i) e^{−i q_j·R_i} of
+/// every sample, for j = 0..=n/2 and the chosen diagonal; returned as `[j][k]`.
+/// A standing wave u_i = A p cos(q_j·R_i) has |A_j| = A/2 (0 < j < n/2).
+pub fn diagonal_amplitudes(traj: &Trajectory, diagonal: Diagonal) -> Vec<Vec<Complex64>> {
+    let lattice: Lattice = traj.lattice();
+    let n = lattice.size;
+    let sites = &traj.sites;
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let (p, dir) = match diagonal {
+        Diagonal::Plus => ([s, -s], [1.0, 1.0]),
+        Diagonal::Minus => ([s, s], [1.0, -1.0]),
+    };
+    let inv_n = 1.0 / sites.len() as f64;
+    (0..=n / 2)
+        .into_par_iter()
+        .map(|j| {
+            let q = path::k_11t(j, n, lattice.spacing) / std::f64::consts::SQRT_2;
+            let phases: Vec<Complex64> = sites
+                .iter()
+                .map(|r| Complex64::from_polar(inv_n, -q * (dir[0] * r[0] + dir[1] * r[1])))
+                .collect();
+            (0..traj.samples())
+                .map(|k| {
+                    let u = traj.frame(k);
+                    phases
+                        .iter()
+                        .enumerate()
+                        .map(|(i, ph)| ph * (p[0] * u[2 * i] + p[1] * u[2 * i + 1]))
+                        .sum()
+                })
+                .collect()
+        })
+        .collect()
 }

@@ -4,6 +4,7 @@
 
 mod dispersion;
 pub mod excite;
+pub mod fit;
 mod reproduce;
 pub mod run;
 pub mod simulate;
@@ -35,6 +36,8 @@ pub enum Command {
     /// Integrate the lattice ODEs of a scene's [run]: trajectory/, observables.csv,
     /// summary.json and the Lindemann plot lindemann.png/svg.
     Simulate(simulate::Args),
+    /// Fit f_BZ and the damping to a trajectory: fit.json, dispersion_points.csv, fit.png.
+    Fit(fit::Args),
     /// Every job of the scene's [ask] section through the tier planner.
     Run(run::Args),
     /// Which tier answers each job of a scene, why, and the estimated cost.
@@ -54,6 +57,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Excite(a) => excite::run(&a),
         Command::Run(a) => run::run(&a),
+        Command::Fit(a) => fit::run(&a),
         Command::Plan(a) => run::plan_command(&a),
         Command::Template => {
             print!("{}", crate::scene::TEMPLATE);

@@ -6,6 +6,7 @@
 //! caller writes atomically.
 
 pub mod dispersion;
+pub mod fit;
 pub mod lindemann;
 pub mod tongues;
 pub mod tradeoff;

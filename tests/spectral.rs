@@ -1,0 +1,116 @@
+//! The multi-dimensional FFT against a naive DFT (the slow, obviously-correct twin) on
+//! small random inputs of awkward sizes: agreement to 1e-12 relative (rounding of the
+//! O(n log n) algorithm against an O(n²) sum, both in double precision). And the
+//! diagonal mode amplitudes of a standing wave: |A_j| = A/2 exactly, zero elsewhere.
+
+mod common;
+use common::lattice;
+use granlat::lattice::DisplacementField;
+use granlat::scene::Boundary;
+use granlat::spectral::{diagonal_amplitudes, fft3, fft_nd, Diagonal};
+use granlat::trajectory::Trajectory;
+use rustfft::num_complex::Complex64;
+use rustfft::FftDirection;
+use std::f64::consts::PI;
+
+fn random(len: usize, seed: u64) -> Vec<Complex64> {
+    let mut s = seed | 1;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    (0..len).map(|_| Complex64::new(next(), next())).collect()
+}
+
+fn naive(x: &[Complex64], shape: &[usize], sign: f64) -> Vec<Complex64> {
+    let total: usize = shape.iter().product();
+    let idx = |mut i: usize| -> Vec<usize> {
+        let mut v = vec![0; shape.len()];
+        for d in (0..shape.len()).rev() {
+            v[d] = i % shape[d];
+            i /= shape[d];
+        }
+        v
+    };
+    (0..total)
+        .map(|k| {
+            let kk = idx(k);
+            (0..total)
+                .map(|j| {
+                    let jj = idx(j);
+                    let phase: f64 = (0..shape.len())
+                        .map(|d| (kk[d] * jj[d]) as f64 / shape[d] as f64)
+                        .sum();
+                    x[j] * Complex64::from_polar(1.0, sign * 2.0 * PI * phase)
+                })
+                .sum()
+        })
+        .collect()
+}
+
+#[test]
+fn fft_equals_naive_dft() {
+    for (shape, seed) in [
+        (vec![5, 6, 7], 1u64),
+        (vec![8, 3, 20], 2),
+        (vec![2, 17, 4], 3),
+        (vec![9, 10], 4),
+        (vec![33], 5),
+    ] {
+        let total: usize = shape.iter().product();
+        let x = random(total, seed);
+        for (dir, sign) in [(FftDirection::Forward, -1.0), (FftDirection::Inverse, 1.0)] {
+            let mut y = x.clone();
+            if shape.len() == 3 {
+                fft3(&mut y, shape[0], shape[1], shape[2], dir);
+            } else {
+                fft_nd(&mut y, &shape, dir);
+            }
+            let z = naive(&x, &shape, sign);
+            let scale = z.iter().map(|c| c.norm()).fold(0.0, f64::max);
+            let err = y
+                .iter()
+                .zip(&z)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max)
+                / scale;
+            assert!(err < 1e-12, "{shape:?} {dir:?}: {err:e}");
+        }
+    }
+}
+
+#[test]
+fn diagonal_amplitudes_of_a_standing_wave() {
+    let n = 12;
+    let l = lattice(n, Boundary::Periodic, 2.0, 0.37, 1.0);
+    let amp = 0.03;
+    let u = DisplacementField::mode_11t(&l, 4, amp).u;
+    let traj = Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: Boundary::Periodic,
+        sample_hz: 1.0,
+        source: "test".into(),
+        sites: l.sites(),
+        displacements: u,
+        velocities: None,
+        extra: Default::default(),
+    };
+    let plus = diagonal_amplitudes(&traj, Diagonal::Plus);
+    let minus = diagonal_amplitudes(&traj, Diagonal::Minus);
+    for j in 0..=n / 2 {
+        let want = if j == 4 { amp / 2.0 } else { 0.0 };
+        assert!(
+            (plus[j][0].norm() - want).abs() < 1e-15,
+            "j={j}: {}",
+            plus[j][0]
+        );
+        assert!(
+            minus[j][0].norm() < 1e-15,
+            "the (1,-1) family is empty: {}",
+            minus[j][0]
+        );
+    }
+}
