@@ -19,8 +19,9 @@
 //!
 //! **Equipartition (independent, no temperature).** ω_j² = ⟨|Ȧ_j|²⟩/⟨|A_j|²⟩ with the
 //! trajectory's velocities; without them, the exact sampled form: the autocovariance at
-//! lags 0..3 of the thermal oscillator fixes e^{−γΔ} and cos ω_dΔ linearly (see
-//! `equipartition_differences`), so no narrow-band or small-Δ approximation enters.
+//! lags 1..4 of the thermal oscillator fixes e^{−γΔ} and cos ω_dΔ linearly (see
+//! `equipartition_differences`), so no narrow-band or small-Δ approximation enters and
+//! white measurement noise (lag 0 only) does not bias it.
 //! Errors by a 10-block jackknife. The two f_BZ are flagged when they differ by more than 3
 //! combined standard errors — a sign the fluctuations are not thermal.
 //!
@@ -102,8 +103,8 @@ pub struct FitReport {
     pub equipartition: Vec<EquipartitionPoint>,
     /// f_BZ from them.
     pub f_bz_equipartition: Estimate,
-    /// The two f_BZ differ by more than 3 combined standard errors, or the
-    /// equipartition one cannot be formed.
+    /// The two f_BZ differ by more than 3 combined standard errors, the equipartition one
+    /// cannot be formed, or the spectral points misfit the sine law (χ²/dof > 3).
     pub disagree: bool,
 }
 
@@ -169,8 +170,9 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
                 frequency_hz: w / (2.0 * PI),
                 frequency_stderr_hz: se / (2.0 * PI),
             });
-            // The equipartition frequency decides the estimator.
-            let guess = eq.map(|e| e.0).unwrap_or(0.0);
+            // The periodogram's peak decides the estimator (robust to measurement noise,
+            // unlike the equipartition value).
+            let guess = peak_omega(&series, dt);
             let short = guess > 0.0 && record * guess / (2.0 * PI) < SHORT_PERIODS;
             let est = if short {
                 pencil_mode(&series, dt, j == n / 2)
@@ -212,9 +214,12 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
     );
     // Flagged when the two differ beyond 3 combined errors, or when the second cannot be
     // formed at all (no damped oscillator fits the lags: not thermal fluctuations).
+    // Also when the thermal-oscillator model itself fails: the spectral frequencies
+    // scatter about the sine law by more than χ²/dof = 3 (p < 1e-4 for 16 points).
     let disagree = !(f_bz_equipartition.value.is_finite() && f_bz.value.is_finite())
         || (f_bz.value - f_bz_equipartition.value).abs()
-            > 3.0 * f_bz.stderr.hypot(f_bz_equipartition.stderr);
+            > 3.0 * f_bz.stderr.hypot(f_bz_equipartition.stderr)
+        || f_bz.chi2_dof > 3.0;
     Ok(FitReport {
         points,
         f_bz,
@@ -223,6 +228,16 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
         f_bz_equipartition,
         disagree,
     })
+}
+
+/// ω at the peak of the folded periodogram of both families (0 if flat).
+fn peak_omega(series: &[&Vec<Complex64>; 2], dt: f64) -> f64 {
+    let t = series[0].len();
+    let pg: Vec<Vec<f64>> = series.iter().map(|s| periodogram(s, dt)).collect();
+    let folded = |m: usize| pg.iter().map(|p| p[m] + p[(t - m) % t]).sum::<f64>();
+    (1..=t / 2)
+        .max_by(|&a, &b| folded(a).total_cmp(&folded(b)))
+        .map_or(0.0, |m| 2.0 * PI * m as f64 / (t as f64 * dt))
 }
 
 /// Weighted least squares y = b x through the origin; (x, y, σ_y).
@@ -454,7 +469,8 @@ fn nelder_mead(
         if (simplex[4].1 - simplex[0].1).abs() <= 1e-12 * simplex[0].1.abs().max(1e-300) {
             break;
         }
-        let c: [f64; 4] = std::array::from_fn(|d| simplex[..4].iter().map(|p| p.0[d]).sum::<f64>() / 4.0);
+        let c: [f64; 4] =
+            std::array::from_fn(|d| simplex[..4].iter().map(|p| p.0[d]).sum::<f64>() / 4.0);
         let worst = simplex[4].0;
         let at = |t: f64| -> [f64; 4] { std::array::from_fn(|d| c[d] + t * (worst[d] - c[d])) };
         let xr = at(-1.0);
@@ -546,18 +562,20 @@ fn equipartition_velocity(
 
 /// Without velocities: the sampled thermal oscillator's autocovariance obeys, for lags
 /// k ≥ 1, c(k+1) = a₁ c(k) + a₂ c(k−1) with a₁ = 2e^{−γΔ/2} cos ω_dΔ, a₂ = −e^{−γΔ}
-/// (every c(τ ≥ 0) is a combination of e^{(−γ/2 ± iω_d)τ}). Two equations from lags 0..3
-/// give a₁, a₂ linearly, then ω₀² = ω_d² + γ²/4 — the finite-sampling-exact form of
-/// ω² = ⟨|u̇|²⟩/⟨|u|²⟩, still needing no temperature. Errors by the jackknife.
+/// (every c(τ ≥ 0) is a combination of e^{(−γ/2 ± iω_d)τ}). The two equations of lags
+/// 1..4 give a₁, a₂ linearly, then ω₀² = ω_d² + γ²/4 — the finite-sampling-exact form of
+/// ω² = ⟨|u̇|²⟩/⟨|u|²⟩, needing no temperature, and blind to white measurement noise
+/// (which only adds to c(0)). Errors by the jackknife.
 fn equipartition_differences(a: &[&Vec<Complex64>; 2], dt: f64) -> Option<(f64, f64)> {
     let t = a[0].len();
     let lag_sums = |range: std::ops::Range<usize>| -> [f64; 4] {
+        // c[i] = autocovariance at lag i + 1.
         let mut c = [0.0; 4];
         for s in a {
             for k in range.clone() {
-                for (lag, ck) in c.iter_mut().enumerate() {
-                    if k + lag < t {
-                        *ck += (s[k + lag] * s[k].conj()).re;
+                for (i, ck) in c.iter_mut().enumerate() {
+                    if k + i + 1 < t {
+                        *ck += (s[k + i + 1] * s[k].conj()).re;
                     }
                 }
             }
@@ -565,13 +583,14 @@ fn equipartition_differences(a: &[&Vec<Complex64>; 2], dt: f64) -> Option<(f64, 
         c
     };
     let estimate = |c: [f64; 4]| -> Option<f64> {
-        // [c1 c0; c2 c1] [a1; a2] = [c2; c3]
-        let det = c[1] * c[1] - c[0] * c[2];
+        // Lags 1..4: [c2 c1; c3 c2] [a1; a2] = [c3; c4].
+        let (c1, c2, c3, c4) = (c[0], c[1], c[2], c[3]);
+        let det = c2 * c2 - c1 * c3;
         if det.abs() < 1e-300 {
             return None;
         }
-        let a1 = (c[2] * c[1] - c[0] * c[3]) / det;
-        let a2 = (c[1] * c[3] - c[2] * c[2]) / det;
+        let a1 = (c3 * c2 - c1 * c4) / det;
+        let a2 = (c2 * c4 - c3 * c3) / det;
         if a2 >= 0.0 {
             return None;
         }

@@ -42,6 +42,7 @@ pub mod dynamics;
 pub mod excite;
 pub mod fit;
 pub mod floquet;
+pub mod imaging;
 pub mod io;
 pub mod lattice;
 pub mod modal;

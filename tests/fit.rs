@@ -83,10 +83,9 @@ fn recovers_f_bz_and_damping_within_errors() {
 }
 
 #[test]
-fn white_measurement_noise_makes_the_estimators_disagree() {
+fn white_measurement_noise_is_absorbed_by_both_estimators() {
     // Position noise (a camera's localization error) adds a white floor: the Whittle fit
-    // absorbs it (floor parameter); the lag relation of a thermal oscillator no longer
-    // holds, and that is flagged.
+    // absorbs it (floor parameter), the lag-1..4 relation never sees it (lag 0 only).
     let mut traj = thermal(125.0, 5);
     traj.velocities = None;
     let rms = {
@@ -102,14 +101,104 @@ fn white_measurement_noise_makes_the_estimators_disagree() {
     }
     let r = fit(&traj).unwrap();
     println!(
-        "noisy: whittle {:.4} ± {:.4}, equipartition {:.4} ± {:.4}",
-        r.f_bz.value, r.f_bz.stderr, r.f_bz_equipartition.value, r.f_bz_equipartition.stderr
+        "noisy: whittle {:.4} ± {:.4}, lags {:.4} ± {:.4}, γ {:.3} ± {:.3}",
+        r.f_bz.value,
+        r.f_bz.stderr,
+        r.f_bz_equipartition.value,
+        r.f_bz_equipartition.stderr,
+        r.damping.value,
+        r.damping.stderr
     );
     assert!(
-        (r.f_bz.value - 2.0).abs() < 0.02 * 2.0,
-        "the spectral fit survives the noise"
+        (r.f_bz.value - 2.0).abs() < 3.0 * r.f_bz.stderr && (r.f_bz.value - 2.0).abs() < 0.01 * 2.0
     );
-    assert!(r.disagree, "the disagreement is flagged");
+    assert!((r.damping.value - 0.3).abs() < 3.0 * r.damping.stderr);
+    assert!(!r.disagree);
+}
+
+/// A periodic lattice whose (1,1)_T mode amplitudes are given processes: u = Σ_j 2 Re(A_j e^{iq_j·R}) p
+/// (0 < j < n/2) on the (1,1) family, so `diagonal_amplitudes` returns A_j exactly.
+fn from_modes(
+    n: usize,
+    samples: usize,
+    sample_hz: f64,
+    amp: impl Fn(usize, usize) -> (f64, f64),
+) -> Trajectory {
+    let l = granlat::lattice::Lattice::geometry(n, 1.0, granlat::scene::Boundary::Periodic);
+    let sites = l.sites();
+    let p = std::f64::consts::FRAC_1_SQRT_2;
+    let mut d = vec![0.0; samples * 2 * n * n];
+    for j in 1..n / 2 {
+        let q = granlat::modes::path::k_11t(j, n, 1.0) / std::f64::consts::SQRT_2;
+        for k in 0..samples {
+            let (re, im) = amp(j, k);
+            for (i, r) in sites.iter().enumerate() {
+                let ph = q * (r[0] + r[1]);
+                let v = 2.0 * (re * ph.cos() - im * ph.sin());
+                d[k * 2 * n * n + 2 * i] += v * p;
+                d[k * 2 * n * n + 2 * i + 1] -= v * p;
+            }
+        }
+    }
+    Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: granlat::scene::Boundary::Periodic,
+        sample_hz,
+        source: "synthetic".into(),
+        sites,
+        displacements: d,
+        velocities: None,
+        extra: Default::default(),
+    }
+}
+
+#[test]
+fn a_coloured_bath_is_flagged_as_not_thermal() {
+    // Oscillators driven by strongly coloured noise (an OU force with correlation time
+    // 1/ω₀): the spectrum is no longer a thermal oscillator's and the lag relation fails
+    // to match the spectral peaks.
+    let (n, samples, fs) = (12, 4000, 16.0);
+    let dt = 1.0 / fs;
+    let mut s: u64 = 3;
+    let mut normal = move || {
+        let mut u = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (-2.0 * u().max(1e-300).ln()).sqrt() * (2.0 * std::f64::consts::PI * u()).cos()
+    };
+    let mut series = vec![vec![(0.0, 0.0); samples]; n / 2];
+    for (j, out) in series.iter_mut().enumerate().skip(1) {
+        let w =
+            2.0 * std::f64::consts::PI * 2.0 * (std::f64::consts::PI * j as f64 / n as f64).sin();
+        let (gamma, lam) = (0.3, w);
+        let h = dt / 20.0;
+        let (mut x, mut v, mut f) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
+        for k in 0..samples * 20 {
+            for c in 0..2 {
+                f[c] += -lam * f[c] * h + (2.0 * lam * h).sqrt() * normal();
+                v[c] += (-w * w * x[c] - gamma * v[c] + f[c]) * h;
+                x[c] += v[c] * h;
+            }
+            if k % 20 == 0 {
+                out[k / 20] = (x[0], x[1]);
+            }
+        }
+    }
+    let traj = from_modes(n, samples, fs, |j, k| series[j][k]);
+    let r = fit(&traj).unwrap();
+    println!(
+        "coloured: whittle {:.4} ± {:.4} (χ²/dof {:.1}), lags {:.4} ± {:.4}",
+        r.f_bz.value,
+        r.f_bz.stderr,
+        r.f_bz.chi2_dof,
+        r.f_bz_equipartition.value,
+        r.f_bz_equipartition.stderr
+    );
+    assert!(r.disagree, "flagged");
 }
 
 #[test]

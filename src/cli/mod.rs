@@ -2,6 +2,7 @@
 //! results into files. Every command validates all of its input before it creates a
 //! directory or writes a file, and writes every file atomically.
 
+pub mod camera;
 mod dispersion;
 pub mod excite;
 pub mod fit;
@@ -38,6 +39,10 @@ pub enum Command {
     Simulate(simulate::Args),
     /// Fit f_BZ and the damping to a trajectory: fit.json, dispersion_points.csv, fit.png.
     Fit(fit::Args),
+    /// Draw a trajectory as camera frames (blobs with noise): frames/frame_00000.png, ...
+    Render(camera::RenderArgs),
+    /// Frames to a trajectory: find and localize peaks, identify the lattice, link.
+    Track(camera::TrackArgs),
     /// Every job of the scene's [ask] section through the tier planner.
     Run(run::Args),
     /// Which tier answers each job of a scene, why, and the estimated cost.
@@ -58,6 +63,8 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Excite(a) => excite::run(&a),
         Command::Run(a) => run::run(&a),
         Command::Fit(a) => fit::run(&a),
+        Command::Render(a) => camera::render(&a),
+        Command::Track(a) => camera::track(&a),
         Command::Plan(a) => run::plan_command(&a),
         Command::Template => {
             print!("{}", crate::scene::TEMPLATE);

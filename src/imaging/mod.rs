@@ -1,0 +1,223 @@
+//! Camera frames: reading stacks of 8- and 16-bit grayscale PNG/TIFF images, finding and
+//! localizing the pattern's peaks ([`peaks`]), identifying the lattice and linking
+//! peaks to sites across frames ([`track`]), and the reverse — a synthetic camera that
+//! draws a trajectory as blobs with noise ([`render`]).
+//!
+//! Pixel convention (INTERFACE.md): the centre of the pixel in row r, column c is at
+//! (x_px, y_px) = (c, r). Intensities are scaled to [0, 1] (value / (2^bits − 1)).
+
+pub mod peaks;
+pub mod render;
+pub mod track;
+
+use std::path::{Path, PathBuf};
+
+/// One grayscale frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Width (columns).
+    pub width: usize,
+    /// Height (rows).
+    pub height: usize,
+    /// Row-major intensities in [0, 1].
+    pub pixels: Vec<f64>,
+}
+
+impl Frame {
+    /// Intensity at (row, column).
+    pub fn at(&self, row: usize, col: usize) -> f64 {
+        self.pixels[row * self.width + col]
+    }
+}
+
+/// Why frames could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ImageError {
+    /// The folder is missing or unreadable.
+    #[error("cannot read the frame folder {0}: {1}")]
+    Folder(String, String),
+    /// No frames.
+    #[error("{0} holds no PNG or TIFF frames: give a folder of frame_0000.png, ... (8- or 16-bit grayscale)")]
+    Empty(String),
+    /// A file that is not a frame.
+    #[error("{0} is not a PNG or TIFF frame: move it out of the frame folder")]
+    NotImage(String),
+    /// A frame that cannot be decoded.
+    #[error("frame {0} cannot be decoded ({1}): replace or remove it")]
+    Corrupt(String, String),
+    /// Not grayscale 8/16 bit.
+    #[error("frame {0} is {1}: frames must be 8- or 16-bit grayscale")]
+    Format(String, String),
+    /// Frames of different sizes.
+    #[error("frame {0} is {1} x {2} px but the first frame is {3} x {4} px: all frames must have one size")]
+    Size(String, usize, usize, usize, usize),
+}
+
+/// The frame files of a folder, sorted by name (hidden files are skipped; any other
+/// non-PNG/TIFF file is an error, so nothing is silently left out).
+pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, ImageError> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| ImageError::Folder(dir.display().to_string(), e.to_string()))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let path = entry
+            .map_err(|e| ImageError::Folder(dir.display().to_string(), e.to_string()))?
+            .path();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if name.starts_with('.') || path.is_dir() {
+            continue;
+        }
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        if !matches!(ext.as_str(), "png" | "tif" | "tiff") {
+            return Err(ImageError::NotImage(path.display().to_string()));
+        }
+        files.push(path);
+    }
+    files.sort();
+    if files.is_empty() {
+        return Err(ImageError::Empty(dir.display().to_string()));
+    }
+    Ok(files)
+}
+
+/// Read one frame (PNG or TIFF by extension).
+pub fn read_frame(path: &Path) -> Result<Frame, ImageError> {
+    let name = path.display().to_string();
+    let bytes =
+        std::fs::read(path).map_err(|e| ImageError::Corrupt(name.clone(), e.to_string()))?;
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext == "png" {
+        read_png(&bytes, &name)
+    } else {
+        read_tiff(&bytes, &name)
+    }
+}
+
+fn read_png(bytes: &[u8], name: &str) -> Result<Frame, ImageError> {
+    let corrupt = |e: png::DecodingError| ImageError::Corrupt(name.into(), e.to_string());
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .map_err(corrupt)?;
+    let info = reader.info();
+    let (w, h, color, depth) = (
+        info.width as usize,
+        info.height as usize,
+        info.color_type,
+        info.bit_depth,
+    );
+    if color != png::ColorType::Grayscale
+        || !matches!(depth, png::BitDepth::Eight | png::BitDepth::Sixteen)
+    {
+        return Err(ImageError::Format(
+            name.into(),
+            format!("{color:?} at {depth:?} bits"),
+        ));
+    }
+    let mut buf = vec![0u8; reader.output_buffer_size()];
+    reader.next_frame(&mut buf).map_err(corrupt)?;
+    let pixels = if depth == png::BitDepth::Eight {
+        buf[..w * h].iter().map(|&v| v as f64 / 255.0).collect()
+    } else {
+        buf[..2 * w * h]
+            .chunks_exact(2)
+            .map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / 65535.0)
+            .collect()
+    };
+    Ok(Frame {
+        width: w,
+        height: h,
+        pixels,
+    })
+}
+
+fn read_tiff(bytes: &[u8], name: &str) -> Result<Frame, ImageError> {
+    use tiff::decoder::{Decoder, DecodingResult};
+    let corrupt = |e: tiff::TiffError| ImageError::Corrupt(name.into(), e.to_string());
+    let mut dec = Decoder::new(std::io::Cursor::new(bytes)).map_err(corrupt)?;
+    let (w, h) = dec.dimensions().map_err(corrupt)?;
+    let color = dec.colortype().map_err(corrupt)?;
+    if !matches!(color, tiff::ColorType::Gray(8) | tiff::ColorType::Gray(16)) {
+        return Err(ImageError::Format(name.into(), format!("{color:?}")));
+    }
+    let (w, h) = (w as usize, h as usize);
+    let pixels: Vec<f64> = match dec.read_image().map_err(corrupt)? {
+        DecodingResult::U8(v) => v.iter().map(|&x| x as f64 / 255.0).collect(),
+        DecodingResult::U16(v) => v.iter().map(|&x| x as f64 / 65535.0).collect(),
+        _ => {
+            return Err(ImageError::Format(
+                name.into(),
+                "an unsupported sample type".into(),
+            ))
+        }
+    };
+    if pixels.len() < w * h {
+        return Err(ImageError::Corrupt(name.into(), "too few pixels".into()));
+    }
+    Ok(Frame {
+        width: w,
+        height: h,
+        pixels: pixels[..w * h].to_vec(),
+    })
+}
+
+/// Read every frame of a folder, checking they share one size.
+pub fn read_stack(dir: &Path) -> Result<Vec<Frame>, ImageError> {
+    let files = frame_files(dir)?;
+    let mut frames: Vec<Frame> = Vec::with_capacity(files.len());
+    for f in &files {
+        let frame = read_frame(f)?;
+        if let Some(first) = frames.first() {
+            if (frame.width, frame.height) != (first.width, first.height) {
+                return Err(ImageError::Size(
+                    f.display().to_string(),
+                    frame.width,
+                    frame.height,
+                    first.width,
+                    first.height,
+                ));
+            }
+        }
+        frames.push(frame);
+    }
+    Ok(frames)
+}
+
+/// Encode a frame as a 16-bit (or 8-bit) grayscale PNG; intensities are clamped to [0, 1].
+pub fn encode_png(frame: &Frame, bits16: bool) -> Vec<u8> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, frame.width as u32, frame.height as u32);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(if bits16 {
+            png::BitDepth::Sixteen
+        } else {
+            png::BitDepth::Eight
+        });
+        // Writing to a Vec cannot fail, and the header matches the data by construction.
+        let mut w = enc.write_header().expect("PNG header into memory");
+        let data: Vec<u8> = if bits16 {
+            frame
+                .pixels
+                .iter()
+                .flat_map(|&v| ((v.clamp(0.0, 1.0) * 65535.0).round() as u16).to_be_bytes())
+                .collect()
+        } else {
+            frame
+                .pixels
+                .iter()
+                .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+                .collect()
+        };
+        w.write_image_data(&data).expect("PNG data into memory");
+    }
+    out
+}

@@ -1,0 +1,132 @@
+//! A synthetic camera: every site of a trajectory drawn as a Gaussian blob, integrated
+//! over the pixel area, on a background, with Gaussian read noise — for round trips with
+//! known truth (render → track → fit).
+//!
+//! Geometry: an n x n lattice fills `pixels` x `pixels` with a_px = pixels/n; site
+//! (ix, iy) displaced by u (units of a) is at x_px = (ix + ½ + u_x) a_px − ½,
+//! y_px = (iy + ½ + u_y) a_px − ½ (pixel centres at integers). Periodic lattices wrap.
+
+use super::Frame;
+use crate::scene::Boundary;
+use crate::trajectory::Trajectory;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Camera settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Frame width and height in px.
+    pub pixels: usize,
+    /// Blob width σ in units of a.
+    pub blob: f64,
+    /// Blob peak intensity (0..1).
+    pub amplitude: f64,
+    /// Background level (0..1).
+    pub background: f64,
+    /// Read noise, rms in intensity units.
+    pub noise: f64,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+impl Default for Camera {
+    fn default() -> Camera {
+        Camera {
+            pixels: 256,
+            blob: 0.2,
+            amplitude: 0.7,
+            background: 0.1,
+            noise: 0.01,
+            seed: 0,
+        }
+    }
+}
+
+/// erf(x) to 1.2e-7 (Numerical Recipes' erfc Chebyshev fit).
+pub fn erf(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.26551223
+        + t * (1.00002368
+            + t * (0.37409196
+                + t * (0.09678418
+                    + t * (-0.18628806
+                        + t * (0.27886807
+                            + t * (-1.13520398
+                                + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
+    let erfc = t * poly.exp();
+    if x >= 0.0 {
+        1.0 - erfc
+    } else {
+        erfc - 1.0
+    }
+}
+
+/// Pixel position (x, y) of every site in sample k.
+pub fn positions(traj: &Trajectory, k: usize, pixels: usize) -> Vec<(f64, f64)> {
+    let a_px = pixels as f64 / traj.size as f64;
+    let u = traj.frame(k);
+    traj.sites
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let (x, y) = (
+                r[0] / traj.spacing + 0.5 + u[2 * i],
+                r[1] / traj.spacing + 0.5 + u[2 * i + 1],
+            );
+            (x * a_px - 0.5, y * a_px - 0.5)
+        })
+        .collect()
+}
+
+/// Draw sample k of `traj`.
+pub fn render_frame(traj: &Trajectory, k: usize, cam: &Camera) -> Frame {
+    let n = cam.pixels;
+    let a_px = n as f64 / traj.size as f64;
+    let sigma = cam.blob * a_px;
+    let reach = (4.0 * sigma).ceil() as isize + 1;
+    let mut img = vec![cam.background; n * n];
+    let wrap = traj.boundary == Boundary::Periodic;
+    let norm = 2.0 * std::f64::consts::PI * sigma * sigma; // so a centred blob peaks near `amplitude`
+    let edge = |p: f64, c: f64| {
+        0.5 * (erf((c + 0.5 - p) / (std::f64::consts::SQRT_2 * sigma))
+            - erf((c - 0.5 - p) / (std::f64::consts::SQRT_2 * sigma)))
+    };
+    for (x, y) in positions(traj, k, n) {
+        let shifts: &[f64] = if wrap {
+            &[-(n as f64), 0.0, n as f64]
+        } else {
+            &[0.0]
+        };
+        for &sx in shifts {
+            for &sy in shifts {
+                let (px, py) = (x + sx, y + sy);
+                let (cx, cy) = (px.round() as isize, py.round() as isize);
+                if cx + reach < 0
+                    || cy + reach < 0
+                    || cx - reach >= n as isize
+                    || cy - reach >= n as isize
+                {
+                    continue;
+                }
+                for r in (cy - reach).max(0)..=(cy + reach).min(n as isize - 1) {
+                    let wy = edge(py, r as f64);
+                    for c in (cx - reach).max(0)..=(cx + reach).min(n as isize - 1) {
+                        img[r as usize * n + c as usize] +=
+                            cam.amplitude * norm * wy * edge(px, c as f64);
+                    }
+                }
+            }
+        }
+    }
+    let mut rng =
+        crate::dynamics::initial::rng(cam.seed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    for v in &mut img {
+        let z: f64 = StandardNormal.sample(&mut rng);
+        *v = (*v + cam.noise * z).clamp(0.0, 1.0);
+    }
+    Frame {
+        width: n,
+        height: n,
+        pixels: img,
+    }
+}

@@ -1,0 +1,314 @@
+//! From frames to a Trajectory: identify the lattice, link peaks to sites, measure
+//! displacements.
+//!
+//! 1. Lattice vectors: the two strongest, roughly perpendicular Fourier peaks of the
+//!    first frame give reciprocal vectors k₁, k₂ (cycles/px); [a₁ a₂] = [k₁ k₂]⁻ᵀ.
+//!    a₁ is taken nearest +x (columns), a₂ nearest +y (rows).
+//! 2. Peaks of the first frame are given integer lattice coordinates (i, j) =
+//!    round(M⁻¹(p − o)), M = [a₁ a₂]; o, a₁, a₂ are then refined by linear least squares
+//!    on all of them (three rounds). The sites are the largest square block of (i, j)
+//!    the first frame covers.
+//! 3. Linking: in every frame each site takes the nearest peak to its previous position
+//!    within 0.4 a (greedy by distance, one peak per site); peaks farther than that from
+//!    every site are spurious and ignored; a site without a peak keeps its previous
+//!    displacement and counts as missing.
+//! 4. Displacements u = M⁻¹(p − o) − (i, j), in units of a in the lattice frame.
+
+use super::peaks::{find_peaks, Peak, PeakParams};
+use super::Frame;
+use crate::scene::Boundary;
+use crate::trajectory::Trajectory;
+use rustfft::num_complex::Complex64;
+
+/// The lattice found in the images: p = origin + i a₁ + j a₂ (px).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImageLattice {
+    /// Origin (x, y) in px.
+    pub origin: [f64; 2],
+    /// First lattice vector (px).
+    pub a1: [f64; 2],
+    /// Second lattice vector (px).
+    pub a2: [f64; 2],
+}
+
+impl ImageLattice {
+    /// Lattice constant in px (mean of |a₁|, |a₂|).
+    pub fn spacing_px(&self) -> f64 {
+        0.5 * (self.a1[0].hypot(self.a1[1]) + self.a2[0].hypot(self.a2[1]))
+    }
+    /// Fractional lattice coordinates of a pixel position.
+    pub fn fractional(&self, p: [f64; 2]) -> [f64; 2] {
+        let (a, b, c, d) = (self.a1[0], self.a2[0], self.a1[1], self.a2[1]);
+        let det = a * d - b * c;
+        let (x, y) = (p[0] - self.origin[0], p[1] - self.origin[1]);
+        [(d * x - b * y) / det, (-c * x + a * y) / det]
+    }
+    /// Pixel position of fractional coordinates.
+    pub fn position(&self, f: [f64; 2]) -> [f64; 2] {
+        [
+            self.origin[0] + f[0] * self.a1[0] + f[1] * self.a2[0],
+            self.origin[1] + f[0] * self.a1[1] + f[1] * self.a2[1],
+        ]
+    }
+}
+
+/// What tracking found.
+#[derive(Debug, Clone)]
+pub struct Tracked {
+    /// The trajectory (units of a).
+    pub trajectory: Trajectory,
+    /// Every localized peak: (frame, peak, site it was linked to).
+    pub peaks: Vec<(usize, Peak, Option<usize>)>,
+    /// The lattice.
+    pub lattice: ImageLattice,
+    /// Site-frames without a peak.
+    pub missing: usize,
+    /// Peaks linked to no site.
+    pub spurious: usize,
+}
+
+/// Why tracking failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrackError {
+    /// No lattice in the first frame.
+    #[error("no square lattice found in the first frame: {0}")]
+    NoLattice(String),
+    /// Too few sites.
+    #[error(
+        "the first frame covers only a {0} x {0} block of lattice sites: at least 2 x 2 are needed"
+    )]
+    TooSmall(usize),
+}
+
+/// Reciprocal vectors (cycles/px) of the two strongest perpendicular Fourier peaks.
+fn reciprocal(frame: &Frame) -> Result<([f64; 2], [f64; 2]), TrackError> {
+    let (w, h) = (frame.width, frame.height);
+    let mean = frame.pixels.iter().sum::<f64>() / frame.pixels.len() as f64;
+    let mut data: Vec<Complex64> = frame
+        .pixels
+        .iter()
+        .map(|&v| Complex64::new(v - mean, 0.0))
+        .collect();
+    crate::spectral::fft2(&mut data, h, w, rustfft::FftDirection::Forward);
+    let freq = |i: usize, n: usize| {
+        if i <= n / 2 {
+            i as f64 / n as f64
+        } else {
+            i as f64 / n as f64 - 1.0
+        }
+    };
+    let mut cands: Vec<(f64, [f64; 2])> = Vec::new();
+    for r in 0..h {
+        for c in 0..w {
+            let k = [freq(c, w), freq(r, h)];
+            let kk = k[0].hypot(k[1]);
+            if kk < 2.5 / w.min(h) as f64 || kk > 0.45 {
+                continue;
+            }
+            cands.push((data[r * w + c].norm_sqr(), k));
+        }
+    }
+    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let first = cands
+        .first()
+        .ok_or_else(|| TrackError::NoLattice("the frame is blank".into()))?
+        .1;
+    let second = cands
+        .iter()
+        .map(|c| c.1)
+        .find(|k| {
+            let cos =
+                (k[0] * first[0] + k[1] * first[1]) / (k[0].hypot(k[1]) * first[0].hypot(first[1]));
+            let ratio = k[0].hypot(k[1]) / first[0].hypot(first[1]);
+            cos.abs() < 0.2 && (0.8..1.25).contains(&ratio)
+        })
+        .ok_or_else(|| {
+            TrackError::NoLattice("no second Bragg peak perpendicular to the first".into())
+        })?;
+    Ok((first, second))
+}
+
+/// Real-space vectors from reciprocal ones, a₁ nearest +x and a₂ nearest +y.
+fn real_space(k1: [f64; 2], k2: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    // [a1 a2]ᵀ [k1 k2] = I  ⇒  [a1 a2] = [k1 k2]⁻ᵀ.
+    let det = k1[0] * k2[1] - k2[0] * k1[1];
+    let mut a = [[k2[1] / det, -k2[0] / det], [-k1[1] / det, k1[0] / det]];
+    // Order and orient: a1 along ±x, a2 along ±y, both pointing to increasing x, y.
+    if a[0][0].abs() < a[1][0].abs() {
+        a.swap(0, 1);
+    }
+    if a[0][0] < 0.0 {
+        a[0] = [-a[0][0], -a[0][1]];
+    }
+    if a[1][1] < 0.0 {
+        a[1] = [-a[1][0], -a[1][1]];
+    }
+    (a[0], a[1])
+}
+
+/// Least-squares (o, a₁, a₂) from peaks with integer coordinates.
+fn refine(lat: &ImageLattice, peaks: &[Peak]) -> ImageLattice {
+    let mut l = *lat;
+    for _ in 0..3 {
+        let mut ata = nalgebra::Matrix3::<f64>::zeros();
+        let mut atx = nalgebra::Vector3::<f64>::zeros();
+        let mut aty = nalgebra::Vector3::<f64>::zeros();
+        for p in peaks {
+            let f = l.fractional([p.x, p.y]);
+            let (i, j) = (f[0].round(), f[1].round());
+            if (f[0] - i).abs() > 0.3 || (f[1] - j).abs() > 0.3 {
+                continue;
+            }
+            let row = nalgebra::Vector3::new(1.0, i, j);
+            ata += row * row.transpose();
+            atx += row * p.x;
+            aty += row * p.y;
+        }
+        let Some(inv) = ata.try_inverse() else { break };
+        let (bx, by) = (inv * atx, inv * aty);
+        l = ImageLattice {
+            origin: [bx[0], by[0]],
+            a1: [bx[1], by[1]],
+            a2: [bx[2], by[2]],
+        };
+    }
+    l
+}
+
+/// Track a stack of frames.
+pub fn track(
+    frames: &[Frame],
+    params: Option<PeakParams>,
+    boundary: Boundary,
+    sample_hz: f64,
+) -> Result<Tracked, TrackError> {
+    let first = frames
+        .first()
+        .ok_or_else(|| TrackError::NoLattice("no frames".into()))?;
+    let (k1, k2) = reciprocal(first)?;
+    let (a1, a2) = real_space(k1, k2);
+    let params = params.unwrap_or_else(|| {
+        PeakParams::for_spacing(0.5 * (a1[0].hypot(a1[1]) + a2[0].hypot(a2[1])))
+    });
+    let all: Vec<Vec<Peak>> = {
+        use rayon::prelude::*;
+        frames.par_iter().map(|f| find_peaks(f, &params)).collect()
+    };
+    let p0 = &all[0];
+    let seed = p0
+        .iter()
+        .min_by(|a, b| (a.x + a.y).total_cmp(&(b.x + b.y)))
+        .ok_or_else(|| TrackError::NoLattice("no peaks in the first frame".into()))?;
+    let lattice = refine(
+        &ImageLattice {
+            origin: [seed.x, seed.y],
+            a1,
+            a2,
+        },
+        p0,
+    );
+    // The block of integer coordinates the first frame covers.
+    let coords: Vec<(i64, i64)> = p0
+        .iter()
+        .map(|p| lattice.fractional([p.x, p.y]))
+        .filter(|f| (f[0] - f[0].round()).abs() < 0.4 && (f[1] - f[1].round()).abs() < 0.4)
+        .map(|f| (f[0].round() as i64, f[1].round() as i64))
+        .collect();
+    let (imin, imax) = (
+        coords.iter().map(|c| c.0).min().unwrap_or(0),
+        coords.iter().map(|c| c.0).max().unwrap_or(0),
+    );
+    let (jmin, jmax) = (
+        coords.iter().map(|c| c.1).min().unwrap_or(0),
+        coords.iter().map(|c| c.1).max().unwrap_or(0),
+    );
+    let n = ((imax - imin + 1).min(jmax - jmin + 1)).max(0) as usize;
+    if n < 2 {
+        return Err(TrackError::TooSmall(n));
+    }
+    let (i0, j0) = (
+        imin + ((imax - imin + 1) as usize - n) as i64 / 2,
+        jmin + ((jmax - jmin + 1) as usize - n) as i64 / 2,
+    );
+    let site_frac = |s: usize| [(i0 + (s / n) as i64) as f64, (j0 + (s % n) as i64) as f64];
+    let nsites = n * n;
+    let mut u = vec![0.0; 2 * nsites];
+    let mut displacements = Vec::with_capacity(frames.len() * 2 * nsites);
+    let mut peaks_out = Vec::new();
+    let (mut missing, mut spurious) = (0, 0);
+    for (k, peaks) in all.iter().enumerate() {
+        // Candidate (distance, site, peak) pairs within 0.4 a of the previous positions.
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        let fr: Vec<[f64; 2]> = peaks
+            .iter()
+            .map(|p| lattice.fractional([p.x, p.y]))
+            .collect();
+        let mut by_cell: std::collections::HashMap<(i64, i64), Vec<usize>> =
+            std::collections::HashMap::new();
+        for (pi, f) in fr.iter().enumerate() {
+            by_cell
+                .entry((f[0].floor() as i64, f[1].floor() as i64))
+                .or_default()
+                .push(pi);
+        }
+        for s in 0..nsites {
+            let base = site_frac(s);
+            let prev = [base[0] + u[2 * s], base[1] + u[2 * s + 1]];
+            let (ci, cj) = (prev[0].floor() as i64, prev[1].floor() as i64);
+            for di in -1..=1 {
+                for dj in -1..=1 {
+                    if let Some(list) = by_cell.get(&(ci + di, cj + dj)) {
+                        for &pi in list {
+                            let d = (fr[pi][0] - prev[0]).hypot(fr[pi][1] - prev[1]);
+                            if d < 0.4 {
+                                pairs.push((d, s, pi));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut site_taken = vec![false; nsites];
+        let mut peak_site: Vec<Option<usize>> = vec![None; peaks.len()];
+        for (_, s, pi) in pairs {
+            if !site_taken[s] && peak_site[pi].is_none() {
+                site_taken[s] = true;
+                peak_site[pi] = Some(s);
+                let base = site_frac(s);
+                u[2 * s] = fr[pi][0] - base[0];
+                u[2 * s + 1] = fr[pi][1] - base[1];
+            }
+        }
+        missing += site_taken.iter().filter(|t| !**t).count();
+        spurious += peak_site.iter().filter(|p| p.is_none()).count();
+        for (pi, p) in peaks.iter().enumerate() {
+            peaks_out.push((k, *p, peak_site[pi]));
+        }
+        displacements.extend_from_slice(&u);
+    }
+    let sites: Vec<[f64; 2]> = (0..nsites)
+        .map(|s| [(s / n) as f64, (s % n) as f64])
+        .collect();
+    let mut extra = serde_json::Map::new();
+    extra.insert("lattice_px".into(), serde_json::json!({"origin": lattice.origin, "a1": lattice.a1, "a2": lattice.a2, "spacing_px": lattice.spacing_px()}));
+    extra.insert("missing_site_frames".into(), missing.into());
+    extra.insert("spurious_peaks".into(), spurious.into());
+    Ok(Tracked {
+        trajectory: Trajectory {
+            size: n,
+            spacing: 1.0,
+            boundary,
+            sample_hz,
+            source: "camera".into(),
+            sites,
+            displacements,
+            velocities: None,
+            extra,
+        },
+        peaks: peaks_out,
+        lattice,
+        missing,
+        spurious,
+    })
+}
