@@ -53,4 +53,5 @@ pub mod plot;
 pub mod scene;
 pub mod simulation;
 pub mod spectral;
+pub mod structure;
 pub mod trajectory;

@@ -37,6 +37,8 @@ pub struct Report {
     pub label: String,
     /// γ_M curve.
     pub curve: Curve,
+    /// ξ(t), Ψ₄(t).
+    pub structure: Vec<crate::structure::StructurePoint>,
     /// summary.json contents.
     pub summary: serde_json::Value,
 }
@@ -75,9 +77,11 @@ pub fn simulate_scene(
             .collect::<Result<_, String>>()?
     };
     let mut curves = Vec::new();
+    let mut structures = Vec::new();
     for (label, dir, sim) in &runs {
         let report = run_one(sim, label, dir, progress, trajectory)?;
         curves.push(report.curve);
+        structures.push((report.label, report.structure));
     }
     let drive = scene.experiment.as_ref().and_then(|e| e.drive_hz);
     let title = format!("{}: Lindemann ratio γ_M(t)", scene.name);
@@ -92,6 +96,16 @@ pub fn simulate_scene(
     io::ensure_dir(out).map_err(e)?;
     io::write_atomic(&out.join("lindemann.png"), &figure.png).map_err(e)?;
     io::write_atomic(&out.join("lindemann.svg"), figure.svg.as_bytes()).map_err(e)?;
+    let title = format!("{}: correlation length and square order", scene.name);
+    let fig = crate::plot::render(
+        "structure.png",
+        crate::plot::structure::SIZE,
+        |r| crate::plot::structure::draw(r, &structures, &title),
+        |r| crate::plot::structure::draw(r, &structures, &title),
+    )
+    .map_err(|e| e.to_string())?;
+    io::write_atomic(&out.join("structure.png"), &fig.png).map_err(e)?;
+    io::write_atomic(&out.join("structure.svg"), fig.svg.as_bytes()).map_err(e)?;
     Ok(())
 }
 
@@ -222,8 +236,14 @@ fn write_run(
         "dominant_11T_k_index": dominant,
         "units": "time s, lengths a, energies m a^2 s^-2, power_11T_j in a^2",
     });
+    let structure = crate::structure::trajectory_series(traj, 200);
+    let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
+    for p in &structure {
+        sc.row(&[&num(p.time), &num(p.xi), &p.box_limited, &num(p.psi4)]);
+    }
     let e = |e: io::WriteError| e.to_string();
     io::ensure_dir(dir).map_err(e)?;
+    sc.write(&dir.join("structure.csv")).map_err(e)?;
     if trajectory {
         traj.write(&dir.join("trajectory")).map_err(e)?;
     }
@@ -240,6 +260,7 @@ fn write_run(
         dir.display()
     );
     Ok(Report {
+        structure,
         label: label.to_string(),
         curve: Curve {
             label: label.to_string(),
