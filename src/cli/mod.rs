@@ -7,6 +7,7 @@ mod dispersion;
 pub mod excite;
 pub mod fit;
 mod reproduce;
+pub mod spectrum;
 pub mod run;
 pub mod simulate;
 
@@ -43,6 +44,9 @@ pub enum Command {
     Render(camera::RenderArgs),
     /// Frames to a trajectory: find and localize peaks, identify the lattice, link.
     Track(camera::TrackArgs),
+    /// Spatio-temporal spectra of a trajectory or frames: power maps at chosen
+    /// frequencies (Bragg peaks, sidebands) and the (k, f) power with the fitted curve.
+    Spectrum(spectrum::Args),
     /// Every job of the scene's [ask] section through the tier planner.
     Run(run::Args),
     /// Which tier answers each job of a scene, why, and the estimated cost.
@@ -64,6 +68,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Run(a) => run::run(&a),
         Command::Fit(a) => fit::run(&a),
         Command::Render(a) => camera::render(&a),
+        Command::Spectrum(a) => spectrum::run(&a),
         Command::Track(a) => camera::track(&a),
         Command::Plan(a) => run::plan_command(&a),
         Command::Template => {
