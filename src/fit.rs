@@ -15,7 +15,7 @@
 //!
 //! **f_BZ.** Weighted least squares of ω₀_j/2π = f_BZ |sin(k_j a/(2√2))| (linear in
 //! f_BZ) with weights 1/σ_j²; its error is scaled by √(χ²/dof) when χ²/dof > 1.
-//! The damping is the weighted mean of the γ_j (the model damps every mode alike).
+//! The damping is the weighted mean of the ln γ_j (the model damps every mode alike).
 //!
 //! **Equipartition (independent, no temperature).** ω_j² = ⟨|Ȧ_j|²⟩/⟨|A_j|²⟩ with the
 //! trajectory's velocities; without them, the exact sampled form: the autocovariance at
@@ -206,7 +206,20 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
             .iter()
             .map(|p| (sines(p.k_index), p.frequency_hz, p.frequency_stderr_hz)),
     );
-    let damping = weighted_mean(points.iter().map(|p| (p.damping_rate, p.damping_stderr)));
+    // γ is combined in ln γ, the fit's own parameter: a line narrower than the record
+    // resolves (γ ≲ 2π/T) has a flat likelihood in ln γ and so almost no weight, where a
+    // weight 1/σ_γ² = 1/(γ σ_lnγ)² would let it dominate and drag the mean to zero.
+    let log_mean = weighted_mean(
+        points
+            .iter()
+            .filter(|p| p.damping_rate > 0.0)
+            .map(|p| (p.damping_rate.ln(), p.damping_stderr / p.damping_rate)),
+    );
+    let damping = Estimate {
+        value: log_mean.value.exp(),
+        stderr: log_mean.value.exp() * log_mean.stderr,
+        chi2_dof: log_mean.chi2_dof,
+    };
     let f_bz_equipartition = weighted_slope(
         equipartition
             .iter()

@@ -59,6 +59,8 @@ pub enum Job {
     Chart,
     /// Time evolution.
     Simulate,
+    /// The camera round trip (simulate, render, track, fit).
+    Camera,
 }
 
 impl fmt::Display for Job {
@@ -68,6 +70,7 @@ impl fmt::Display for Job {
             Job::Excite => "excite",
             Job::Chart => "chart",
             Job::Simulate => "simulate",
+            Job::Camera => "camera round trip",
         })
     }
 }
@@ -156,6 +159,23 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                 )
             }
         }
+        Job::Camera => {
+            let sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
+            let frames = sim.settings.samples as f64 + 1.0;
+            let pixels = scene.camera.as_ref().map_or(256, |c| c.pixels) as f64;
+            // Render + track ≈ 25 ns per pixel per frame on 2 cores, plus the fits.
+            let cost = sim.estimated_seconds() + 25e-9 * pixels * pixels * frames + 10.0;
+            let tier = if sim.modal {
+                Tier::Modal
+            } else {
+                Tier::Lattice
+            };
+            (
+                tier,
+                "simulate, draw every sample (synthetic camera), track, fit".into(),
+                cost,
+            )
+        }
         Job::Simulate => {
             ruled_out.push((Tier::Analytic, "a trajectory is asked for: closed forms give spectra and averages, not a time series".into()));
             let mut sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
@@ -232,6 +252,7 @@ pub fn jobs(scene: &Scene) -> Vec<Job> {
         (j.excite, Job::Excite),
         (j.chart, Job::Chart),
         (j.simulate, Job::Simulate),
+        (j.camera, Job::Camera),
     ]
     .into_iter()
     .filter_map(|(on, job)| on.then_some(job))

@@ -65,6 +65,8 @@ pub struct Scene {
     pub sweep: Option<SweepSection>,
     /// `[ask]`: what `granlat run` and `granlat reproduce` compute for this scene.
     pub ask: Option<AskSection>,
+    /// `[camera]`: the synthetic camera of the round-trip job (render → track → fit).
+    pub camera: Option<CameraSection>,
     /// The scenes of the sweep, each validated, with its label (empty without a sweep).
     #[serde(skip)]
     pub variants: Vec<Variant>,
@@ -83,6 +85,36 @@ pub struct AskSection {
     pub chart: Option<bool>,
     /// Time evolution (`granlat simulate`; needs `[run]`).
     pub simulate: Option<bool>,
+    /// The camera round trip: simulate, render frames, track, fit (needs `[run]`).
+    pub camera: Option<bool>,
+}
+
+/// `[camera]`: the synthetic camera and the record lengths of the round trip.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSection {
+    /// Frame size in px (default 256, the paper's CCD).
+    #[serde(default = "default_pixels")]
+    pub pixels: usize,
+    /// Blob width σ in lattice constants (default 0.2).
+    #[serde(default = "default_blob")]
+    pub blob: f64,
+    /// Read noise rms, fraction of full scale (default 0.01).
+    #[serde(default = "default_noise")]
+    pub noise: f64,
+    /// Record lengths (frames) to fit (default 125, 250, 500, 1000 and all).
+    #[serde(default)]
+    pub records: Vec<usize>,
+}
+
+fn default_pixels() -> usize {
+    256
+}
+fn default_blob() -> f64 {
+    0.2
+}
+fn default_noise() -> f64 {
+    0.01
 }
 
 /// The jobs a scene asks for, defaults applied.
@@ -96,6 +128,8 @@ pub struct Jobs {
     pub chart: bool,
     /// `granlat simulate`.
     pub simulate: bool,
+    /// The camera round trip.
+    pub camera: bool,
 }
 
 impl Scene {
@@ -118,12 +152,14 @@ impl Scene {
             excite: None,
             chart: None,
             simulate: None,
+            camera: None,
         });
         Jobs {
             dispersion: a.dispersion.unwrap_or(true),
             excite: a.excite.unwrap_or(self.forcing.is_some()),
             chart: a.chart.unwrap_or(false),
             simulate: a.simulate.unwrap_or(self.run.is_some()),
+            camera: a.camera.unwrap_or(false),
         }
     }
 }
@@ -585,6 +621,37 @@ impl Scene {
                 "excite and chart need a [forcing] section (rate_hz, depth)",
             );
         }
+        if let Some(c) = &self.camera {
+            v.check(
+                "camera.pixels",
+                &c.pixels.to_string(),
+                (16..=4096).contains(&c.pixels),
+                "an integer 16 <= px <= 4096",
+            );
+            v.check(
+                "camera.blob",
+                &c.blob.to_string(),
+                c.blob > 0.0 && c.blob < 1.0,
+                "a number 0 < blob < 1 (lattice constants)",
+            );
+            v.check(
+                "camera.noise",
+                &c.noise.to_string(),
+                (0.0..0.5).contains(&c.noise),
+                "a number 0 <= noise < 0.5",
+            );
+            if let Some(&r) = c.records.iter().find(|&&r| r < 16) {
+                v.check(
+                    "camera.records",
+                    &r.to_string(),
+                    false,
+                    "record lengths of at least 16 frames",
+                );
+            }
+        }
+        if jobs.camera && (self.run.is_none() || self.lattice.boundary != Boundary::Periodic) {
+            v.missing("ask.camera", "the camera round trip needs a [run] and a periodic lattice (the fit uses its Fourier modes)");
+        }
         if jobs.simulate && self.run.is_none() {
             v.missing(
                 "ask.simulate",
@@ -808,6 +875,7 @@ fn is_section(key: &str) -> bool {
             | "experiment"
             | "sweep"
             | "ask"
+            | "camera"
     )
 }
 

@@ -55,14 +55,25 @@ pub fn correlation_length(frame: &Frame, a_px: f64) -> CorrelationLength {
             if r > rmax {
                 continue;
             }
-            let (ix, iy) = (dx.rem_euclid(pw as isize) as usize, dy.rem_euclid(ph as isize) as usize);
+            let (ix, iy) = (
+                dx.rem_euclid(pw as isize) as usize,
+                dy.rem_euclid(ph as isize) as usize,
+            );
             sum[r] += data[iy * pw + ix].re / c0.max(f64::MIN_POSITIVE);
             count[r] += 1;
         }
     }
-    let profile: Vec<f64> = sum.iter().zip(&count).map(|(s, &n)| if n > 0 { s / n as f64 } else { 0.0 }).collect();
+    let profile: Vec<f64> = sum
+        .iter()
+        .zip(&count)
+        .map(|(s, &n)| if n > 0 { s / n as f64 } else { 0.0 })
+        .collect();
     let envelope: Vec<(f64, f64)> = (1..profile.len().saturating_sub(1))
-        .filter(|&r| profile[r].abs() >= profile[r - 1].abs() && profile[r].abs() >= profile[r + 1].abs() && profile[r].abs() > 0.02)
+        .filter(|&r| {
+            profile[r].abs() >= profile[r - 1].abs()
+                && profile[r].abs() >= profile[r + 1].abs()
+                && profile[r].abs() > 0.02
+        })
         .filter(|&r| r as f64 >= 0.5 * a_px)
         .map(|r| (r as f64, profile[r].abs().ln()))
         .collect();
@@ -70,16 +81,42 @@ pub fn correlation_length(frame: &Frame, a_px: f64) -> CorrelationLength {
     if envelope.len() < 3 {
         // Fewer than three shells above the floor: the correlation dies within a shell or
         // two, and ξ is where C(r) first falls below 1/e.
-        let first = profile.iter().position(|c| c.abs() < (-1.0f64).exp()).unwrap_or(rmax);
-        return CorrelationLength { xi: first as f64 / a_px, box_limited: false, profile };
+        let first = profile
+            .iter()
+            .position(|c| c.abs() < (-1.0f64).exp())
+            .unwrap_or(rmax);
+        return CorrelationLength {
+            xi: first as f64 / a_px,
+            box_limited: false,
+            profile,
+        };
     }
     let n = envelope.len() as f64;
-    let (mx, my) = (envelope.iter().map(|p| p.0).sum::<f64>() / n, envelope.iter().map(|p| p.1).sum::<f64>() / n);
-    let slope = envelope.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / envelope.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>().max(f64::MIN_POSITIVE);
+    let (mx, my) = (
+        envelope.iter().map(|p| p.0).sum::<f64>() / n,
+        envelope.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let slope = envelope
+        .iter()
+        .map(|p| (p.0 - mx) * (p.1 - my))
+        .sum::<f64>()
+        / envelope
+            .iter()
+            .map(|p| (p.0 - mx).powi(2))
+            .sum::<f64>()
+            .max(f64::MIN_POSITIVE);
     if slope >= 0.0 || -1.0 / slope / a_px > box_a {
-        return CorrelationLength { xi: box_a, box_limited: true, profile };
+        return CorrelationLength {
+            xi: box_a,
+            box_limited: true,
+            profile,
+        };
     }
-    CorrelationLength { xi: -1.0 / slope / a_px, box_limited: false, profile }
+    CorrelationLength {
+        xi: -1.0 / slope / a_px,
+        box_limited: false,
+        profile,
+    }
 }
 
 /// Ψ₄ = |⟨ψ₄⟩| of a set of points (any length unit); `period` wraps distances for a
@@ -89,7 +126,8 @@ pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
         return 0.0;
     }
     let cell = spacing.max(f64::MIN_POSITIVE);
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
     let cells = period.map(|l| ((l / cell).round() as i64).max(1));
     let key = |p: [f64; 2]| {
         let k = ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
@@ -127,7 +165,10 @@ pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
         near.sort_by(|a, b| a.0.total_cmp(&b.0));
         near.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
         if near.len() >= 4 {
-            let s: Complex64 = near[..4].iter().map(|(_, t)| Complex64::from_polar(0.25, 4.0 * t)).sum();
+            let s: Complex64 = near[..4]
+                .iter()
+                .map(|(_, t)| Complex64::from_polar(0.25, 4.0 * t))
+                .sum();
             total += s;
         }
     }
@@ -153,17 +194,26 @@ pub fn stride(samples: usize, max: usize) -> Vec<usize> {
         return Vec::new();
     }
     let m = max.clamp(2, samples.max(2));
-    let mut v: Vec<usize> = (0..m).map(|i| (i * (samples - 1)) / (m - 1).max(1)).collect();
+    let mut v: Vec<usize> = (0..m)
+        .map(|i| (i * (samples - 1)) / (m - 1).max(1))
+        .collect();
     v.dedup();
     v
 }
 
 /// ξ(t) and Ψ₄(t) of a trajectory at up to `max_points` samples: ξ from a rendered image
 /// (8 px per lattice constant, noise-free), Ψ₄ from the site positions.
-pub fn trajectory_series(traj: &crate::trajectory::Trajectory, max_points: usize) -> Vec<StructurePoint> {
+pub fn trajectory_series(
+    traj: &crate::trajectory::Trajectory,
+    max_points: usize,
+) -> Vec<StructurePoint> {
     use rayon::prelude::*;
     let px_per_a = (512 / traj.size.max(1)).clamp(4, 8);
-    let cam = crate::imaging::render::Camera { pixels: px_per_a * traj.size, noise: 0.0, ..Default::default() };
+    let cam = crate::imaging::render::Camera {
+        pixels: px_per_a * traj.size,
+        noise: 0.0,
+        ..Default::default()
+    };
     let period = (traj.boundary == crate::scene::Boundary::Periodic).then_some(traj.size as f64);
     stride(traj.samples(), max_points)
         .into_par_iter()
@@ -175,9 +225,19 @@ pub fn trajectory_series(traj: &crate::trajectory::Trajectory, max_points: usize
                 .sites
                 .iter()
                 .enumerate()
-                .map(|(i, r)| [r[0] / traj.spacing + u[2 * i], r[1] / traj.spacing + u[2 * i + 1]])
+                .map(|(i, r)| {
+                    [
+                        r[0] / traj.spacing + u[2 * i],
+                        r[1] / traj.spacing + u[2 * i + 1],
+                    ]
+                })
                 .collect();
-            StructurePoint { time: traj.time(k), xi: xi.xi, box_limited: xi.box_limited, psi4: psi4(&pts, 1.0, period) }
+            StructurePoint {
+                time: traj.time(k),
+                xi: xi.xi,
+                box_limited: xi.box_limited,
+                psi4: psi4(&pts, 1.0, period),
+            }
         })
         .collect()
 }

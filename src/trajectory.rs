@@ -74,6 +74,17 @@ impl Trajectory {
         self.velocities.as_ref().map(|v| &v[k * w..(k + 1) * w])
     }
 
+    /// The first `samples` samples (all if fewer).
+    pub fn head(&self, samples: usize) -> Trajectory {
+        let w = 2 * self.sites_count();
+        let k = samples.min(self.samples());
+        Trajectory {
+            displacements: self.displacements[..k * w].to_vec(),
+            velocities: self.velocities.as_ref().map(|v| v[..k * w].to_vec()),
+            ..self.clone()
+        }
+    }
+
     /// The lattice geometry (no springs) the sites belong to.
     pub fn lattice(&self) -> Lattice {
         Lattice::geometry(self.size, self.spacing, self.boundary)

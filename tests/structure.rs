@@ -13,7 +13,17 @@ use granlat::trajectory::Trajectory;
 
 fn traj(n: usize, disp: Vec<f64>, boundary: Boundary) -> Trajectory {
     let l = Lattice::geometry(n, 1.0, boundary);
-    Trajectory { size: n, spacing: 1.0, boundary, sample_hz: 1.0, source: "t".into(), sites: l.sites(), displacements: disp, velocities: None, extra: Default::default() }
+    Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary,
+        sample_hz: 1.0,
+        source: "t".into(),
+        sites: l.sites(),
+        displacements: disp,
+        velocities: None,
+        extra: Default::default(),
+    }
 }
 
 fn uniform(len: usize, seed: u64) -> Vec<f64> {
@@ -34,7 +44,11 @@ fn correlation_length_of_ordered_and_random_patterns() {
     // the correlation), within 20%.
     let mut xis = Vec::new();
     for n in [16, 32] {
-        let cam = Camera { pixels: 8 * n, noise: 0.0, ..Camera::default() };
+        let cam = Camera {
+            pixels: 8 * n,
+            noise: 0.0,
+            ..Camera::default()
+        };
         let perfect = render_frame(&traj(n, vec![0.0; 2 * n * n], Boundary::Free), 0, &cam);
         let xi = correlation_length(&perfect, 8.0);
         println!("perfect {n} x {n}: ξ = {:.2} a", xi.xi);
@@ -43,26 +57,55 @@ fn correlation_length_of_ordered_and_random_patterns() {
     assert!((xis[1] / xis[0] - 2.0).abs() < 0.4, "ξ ∝ box: {xis:?}");
     // Random positions anywhere in the box (a liquid-like arrangement of the same blobs).
     let n = 24;
-    let cam = Camera { pixels: 8 * n, noise: 0.0, ..Camera::default() };
+    let cam = Camera {
+        pixels: 8 * n,
+        noise: 0.0,
+        ..Camera::default()
+    };
     let r = uniform(2 * n * n, 7);
     let sites = Lattice::geometry(n, 1.0, Boundary::Free).sites();
-    let liquid: Vec<f64> = (0..n * n).flat_map(|i| [r[2 * i] * n as f64 - sites[i][0], r[2 * i + 1] * n as f64 - sites[i][1]]).collect();
+    let liquid: Vec<f64> = (0..n * n)
+        .flat_map(|i| {
+            [
+                r[2 * i] * n as f64 - sites[i][0],
+                r[2 * i + 1] * n as f64 - sites[i][1],
+            ]
+        })
+        .collect();
     let random = render_frame(&traj(n, liquid, Boundary::Free), 0, &cam);
     let xl = correlation_length(&random, 8.0);
     println!("random: ξ = {:.2} a", xl.xi);
-    assert!(xl.xi < 1.5 && xl.xi > 0.05, "liquid: ξ of order a, {}", xl.xi);
+    assert!(
+        xl.xi < 1.5 && xl.xi > 0.05,
+        "liquid: ξ of order a, {}",
+        xl.xi
+    );
 }
 
 #[test]
 fn psi4_of_square_thermal_and_random_points() {
     let n = 20;
     let sites = Lattice::geometry(n, 1.0, Boundary::Periodic).sites();
-    assert!((psi4(&sites, 1.0, Some(n as f64)) - 1.0).abs() < 1e-12, "square lattice");
+    assert!(
+        (psi4(&sites, 1.0, Some(n as f64)) - 1.0).abs() < 1e-12,
+        "square lattice"
+    );
     let r = uniform(2 * n * n, 3);
-    let shaken: Vec<[f64; 2]> = sites.iter().enumerate().map(|(i, s)| [s[0] + 0.1 * (r[2 * i] - 0.5), s[1] + 0.1 * (r[2 * i + 1] - 0.5)]).collect();
+    let shaken: Vec<[f64; 2]> = sites
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            [
+                s[0] + 0.1 * (r[2 * i] - 0.5),
+                s[1] + 0.1 * (r[2 * i + 1] - 0.5),
+            ]
+        })
+        .collect();
     let p = psi4(&shaken, 1.0, Some(n as f64));
     assert!(p > 0.9, "small displacements keep the order: {p}");
-    let random: Vec<[f64; 2]> = (0..n * n).map(|i| [r[2 * i] * n as f64, r[2 * i + 1] * n as f64]).collect();
+    let random: Vec<[f64; 2]> = (0..n * n)
+        .map(|i| [r[2 * i] * n as f64, r[2 * i + 1] * n as f64])
+        .collect();
     let q = psi4(&random, 1.0, Some(n as f64));
     // |⟨ψ₄⟩| of N random points ~ 1/√N ≈ 0.05 (each ψ₄ has |ψ₄| ≤ 1): below 0.2.
     assert!(q < 0.2, "random points: {q}");

@@ -7,9 +7,9 @@ mod dispersion;
 pub mod excite;
 pub mod fit;
 mod reproduce;
-pub mod spectrum;
 pub mod run;
 pub mod simulate;
+pub mod spectrum;
 
 use crate::scene::Scene;
 use clap::{Parser, Subcommand};

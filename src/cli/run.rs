@@ -113,6 +113,19 @@ pub fn run_scene(
                     }
                 }
             }
+            Job::Camera => {
+                if let Some(budget) = opts.budget {
+                    if p.estimated_seconds > budget {
+                        done.push(format!(
+                            "camera skipped (estimated {:.0} s > budget {budget:.0} s; use --all)",
+                            p.estimated_seconds
+                        ));
+                        continue;
+                    }
+                }
+                let line = super::camera::roundtrip(scene, &out.join("camera")).map_err(tag)?;
+                eprintln!("{line}");
+            }
             Job::Simulate => {
                 if let Some(budget) = opts.budget {
                     if p.estimated_seconds > budget {

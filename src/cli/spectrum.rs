@@ -36,37 +36,64 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), String> {
     let (traj, frames, a_px) = if args.path.join("meta.json").exists() {
         let traj = Trajectory::read(&args.path).map_err(|e| e.to_string())?;
-        let cam = Camera { pixels: args.pixels as usize, noise: 0.0, ..Camera::default() };
+        let cam = Camera {
+            pixels: args.pixels as usize,
+            noise: 0.0,
+            ..Camera::default()
+        };
         let count = (args.max_frames as usize).min(traj.samples());
         let frames: Vec<Frame> = {
             use rayon::prelude::*;
-            (0..count).into_par_iter().map(|k| imaging::render::render_frame(&traj, k, &cam)).collect()
+            (0..count)
+                .into_par_iter()
+                .map(|k| imaging::render::render_frame(&traj, k, &cam))
+                .collect()
         };
         let a_px = cam.pixels as f64 / traj.size as f64;
         (traj, frames, a_px)
     } else {
-        let camera: Option<serde_json::Value> = std::fs::read_to_string(args.path.join(super::camera::CAMERA_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
+        let camera: Option<serde_json::Value> =
+            std::fs::read_to_string(args.path.join(super::camera::CAMERA_FILE))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
         let sample_hz = args
             .sample_hz
             .or(camera.as_ref().and_then(|c| c["sample_hz"].as_f64()))
-            .ok_or_else(|| format!("{}: give the strobe rate with --sample-hz", args.path.display()))?;
+            .ok_or_else(|| {
+                format!(
+                    "{}: give the strobe rate with --sample-hz",
+                    args.path.display()
+                )
+            })?;
         let mut frames = imaging::read_stack(&args.path).map_err(|e| e.to_string())?;
         let boundary = match camera.as_ref().and_then(|c| c["boundary"].as_str()) {
             Some("periodic") => crate::scene::Boundary::Periodic,
             _ => crate::scene::Boundary::Free,
         };
-        let tracked = imaging::track::track(&frames, None, boundary, sample_hz).map_err(|e| e.to_string())?;
+        let tracked =
+            imaging::track::track(&frames, None, boundary, sample_hz).map_err(|e| e.to_string())?;
         let a_px = tracked.lattice.spacing_px();
         frames.truncate(args.max_frames as usize);
         (tracked.trajectory, frames, a_px)
     };
     let out = args.out.clone().unwrap_or_else(|| {
-        args.path.parent().filter(|p| !p.as_os_str().is_empty()).map_or(PathBuf::from("."), Path::to_path_buf).join("spectrum")
+        args.path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or(PathBuf::from("."), Path::to_path_buf)
+            .join("spectrum")
     });
-    write(&traj, &frames, a_px, &args.frequencies, &out).map_err(|e| format!("{}: {e}", args.path.display()))
+    write(&traj, &frames, a_px, &args.frequencies, &out)
+        .map_err(|e| format!("{}: {e}", args.path.display()))
 }
 
-fn write(traj: &Trajectory, frames: &[Frame], a_px: f64, freqs: &[f64], out: &Path) -> Result<(), String> {
+fn write(
+    traj: &Trajectory,
+    frames: &[Frame],
+    a_px: f64,
+    freqs: &[f64],
+    out: &Path,
+) -> Result<(), String> {
     let fs = traj.sample_hz;
     let n = traj.size;
     // (k, f) power of the (1,1)_T modes: both diagonal families, ±f folded.
@@ -75,15 +102,27 @@ fn write(traj: &Trajectory, frames: &[Frame], a_px: f64, freqs: &[f64], out: &Pa
         return Err(format!("{t} samples: a spectrum needs at least 8"));
     }
     let fit = crate::fit::fit(traj).ok();
-    let f_bz = fit.as_ref().map(|r| r.f_bz.value).or_else(|| traj.extra.get("f_bz_hz").and_then(|v| v.as_f64()));
+    let f_bz = fit
+        .as_ref()
+        .map(|r| r.f_bz.value)
+        .or_else(|| traj.extra.get("f_bz_hz").and_then(|v| v.as_f64()));
     let plus = diagonal_amplitudes(traj, Diagonal::Plus);
     let minus = diagonal_amplitudes(traj, Diagonal::Minus);
     let half = t / 2;
     let fgrid: Vec<f64> = (0..=half).map(|m| m as f64 * fs / t as f64).collect();
     let power: Vec<Vec<f64>> = (0..=n / 2)
         .map(|j| {
-            let p: Vec<Vec<f64>> = [&plus[j], &minus[j]].iter().map(|s| crate::fit::periodogram(s, 1.0 / fs)).collect();
-            (0..=half).map(|m| p.iter().map(|q| q[m] + if m == 0 || 2 * m == t { 0.0 } else { q[t - m] }).sum()).collect()
+            let p: Vec<Vec<f64>> = [&plus[j], &minus[j]]
+                .iter()
+                .map(|s| crate::fit::periodogram(s, 1.0 / fs))
+                .collect();
+            (0..=half)
+                .map(|m| {
+                    p.iter()
+                        .map(|q| q[m] + if m == 0 || 2 * m == t { 0.0 } else { q[t - m] })
+                        .sum()
+                })
+                .collect()
         })
         .collect();
     let e = |e: io::WriteError| e.to_string();
@@ -97,15 +136,28 @@ fn write(traj: &Trajectory, frames: &[Frame], a_px: f64, freqs: &[f64], out: &Pa
     }
     csv.write(&out.join("kf_power.csv")).map_err(e)?;
     let title = format!("(1,1)_T power, {t} samples at {fs} Hz");
-    let fig = crate::plot::render("kf_power.png", crate::plot::spectrum::KF_SIZE, |r| crate::plot::spectrum::draw_kf(r, n, &fgrid, &power, f_bz, &title), |r| crate::plot::spectrum::draw_kf(r, n, &fgrid, &power, f_bz, &title)).map_err(|e| e.to_string())?;
+    let fig = crate::plot::render(
+        "kf_power.png",
+        crate::plot::spectrum::KF_SIZE,
+        |r| crate::plot::spectrum::draw_kf(r, n, &fgrid, &power, f_bz, &title),
+        |r| crate::plot::spectrum::draw_kf(r, n, &fgrid, &power, f_bz, &title),
+    )
+    .map_err(|e| e.to_string())?;
     io::write_atomic(&out.join("kf_power.png"), &fig.png).map_err(e)?;
 
     // Image power maps |Ĩ(k_x, k_y, f)| from the 3D transform of the frames.
     let (tt, h, w) = (frames.len(), frames[0].height, frames[0].width);
     let mean = frames.iter().flat_map(|f| f.pixels.iter()).sum::<f64>() / (tt * h * w) as f64;
-    let mut cube: Vec<Complex64> = frames.iter().flat_map(|f| f.pixels.iter().map(|&v| Complex64::new(v - mean, 0.0))).collect();
+    let mut cube: Vec<Complex64> = frames
+        .iter()
+        .flat_map(|f| f.pixels.iter().map(|&v| Complex64::new(v - mean, 0.0)))
+        .collect();
     fft3(&mut cube, tt, h, w, FftDirection::Forward);
-    let targets: Vec<f64> = if freqs.is_empty() { f_bz.map_or(vec![0.25 * fs], |f| vec![0.5 * f, 0.95 * f]) } else { freqs.to_vec() };
+    let targets: Vec<f64> = if freqs.is_empty() {
+        f_bz.map_or(vec![0.25 * fs], |f| vec![0.5 * f, 0.95 * f])
+    } else {
+        freqs.to_vec()
+    };
     let kmax = 1.6 / a_px; // cycles/px shown
     let cols: Vec<usize> = (0..w).filter(|&c| freq(c, w).abs() <= kmax).collect();
     let rows: Vec<usize> = (0..h).filter(|&r| freq(r, h).abs() <= kmax).collect();
@@ -126,7 +178,11 @@ fn write(traj: &Trajectory, frames: &[Frame], a_px: f64, freqs: &[f64], out: &Pa
                     .iter()
                     .map(|&c| {
                         let a = cube[(m * h + r) * w + c].norm();
-                        let b = if m == 0 { 0.0 } else { cube[(((tt - m) % tt) * h + r) * w + c].norm() };
+                        let b = if m == 0 {
+                            0.0
+                        } else {
+                            cube[(((tt - m) % tt) * h + r) * w + c].norm()
+                        };
                         a + b
                     })
                     .collect()
@@ -134,16 +190,30 @@ fn write(traj: &Trajectory, frames: &[Frame], a_px: f64, freqs: &[f64], out: &Pa
             .collect();
         let f_bin = m as f64 * fs / tt as f64;
         let title = format!("|Ĩ(k_x, k_y, f_L)| at f_L = {f_bin:.3} Hz ({tt} frames)");
-        let fig = crate::plot::render("power map", crate::plot::spectrum::MAP_SIZE, |r| crate::plot::spectrum::draw_map(r, &kx, &ky, &values, &bragg, &title), |r| crate::plot::spectrum::draw_map(r, &kx, &ky, &values, &bragg, &title)).map_err(|e| e.to_string())?;
+        let fig = crate::plot::render(
+            "power map",
+            crate::plot::spectrum::MAP_SIZE,
+            |r| crate::plot::spectrum::draw_map(r, &kx, &ky, &values, &bragg, &title),
+            |r| crate::plot::spectrum::draw_map(r, &kx, &ky, &values, &bragg, &title),
+        )
+        .map_err(|e| e.to_string())?;
         let name = format!("power_map_{f_bin:.3}Hz.png");
         io::write_atomic(&out.join(&name), &fig.png).map_err(e)?;
         written.push(name);
     }
-    println!("spectrum: kf_power.csv, kf_power.png, {} -> {}", written.join(", "), out.display());
+    println!(
+        "spectrum: kf_power.csv, kf_power.png, {} -> {}",
+        written.join(", "),
+        out.display()
+    );
     Ok(())
 }
 
 /// Frequency of FFT bin i of n in cycles per sample (−½..½).
 fn freq(i: usize, n: usize) -> f64 {
-    if i <= n / 2 { i as f64 / n as f64 } else { i as f64 / n as f64 - 1.0 }
+    if i <= n / 2 {
+        i as f64 / n as f64
+    } else {
+        i as f64 / n as f64 - 1.0
+    }
 }

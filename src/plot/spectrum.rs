@@ -27,11 +27,21 @@ pub fn draw_map<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
-    let (x0, x1) = (kx.first().copied().unwrap_or(-1.0), kx.last().copied().unwrap_or(1.0));
-    let (y0, y1) = (ky.first().copied().unwrap_or(-1.0), ky.last().copied().unwrap_or(1.0));
+    let (x0, x1) = (
+        kx.first().copied().unwrap_or(-1.0),
+        kx.last().copied().unwrap_or(1.0),
+    );
+    let (y0, y1) = (
+        ky.first().copied().unwrap_or(-1.0),
+        ky.last().copied().unwrap_or(1.0),
+    );
     let dx = (x1 - x0) / (kx.len().max(2) - 1) as f64;
     let dy = (y1 - y0) / (ky.len().max(2) - 1) as f64;
-    let max = values.iter().flatten().copied().fold(f64::MIN_POSITIVE, f64::max);
+    let max = values
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::MIN_POSITIVE, f64::max);
     let decades = 3.0;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 20))
@@ -53,12 +63,22 @@ pub fn draw_map<DB: DrawingBackend>(
         .draw_series(values.iter().enumerate().flat_map(|(i, row)| {
             row.iter().enumerate().map(move |(j, &v)| {
                 let l = ((v.max(max * 1e-30) / max).log10() / decades + 1.0).clamp(0.0, 1.0);
-                Rectangle::new([(kx[j] - dx / 2.0, ky[i] - dy / 2.0), (kx[j] + dx / 2.0, ky[i] + dy / 2.0)], heat(l).filled())
+                Rectangle::new(
+                    [
+                        (kx[j] - dx / 2.0, ky[i] - dy / 2.0),
+                        (kx[j] + dx / 2.0, ky[i] + dy / 2.0),
+                    ],
+                    heat(l).filled(),
+                )
             })
         }))
         .map_err(text)?;
     chart
-        .draw_series(bragg.iter().map(|&p| Circle::new(p, 7, WHITE.stroke_width(2))))
+        .draw_series(
+            bragg
+                .iter()
+                .map(|&p| Circle::new(p, 7, WHITE.stroke_width(2))),
+        )
         .map_err(text)?
         .label("Bragg peaks of the square lattice")
         .legend(|(x, y)| Circle::new((x + 12, y), 6, BLACK.stroke_width(2)));
@@ -77,12 +97,19 @@ pub fn draw_kf<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
-    let df = if freqs.len() > 1 { freqs[1] - freqs[0] } else { 1.0 };
+    let df = if freqs.len() > 1 {
+        freqs[1] - freqs[0]
+    } else {
+        1.0
+    };
     let nyquist = freqs.last().copied().unwrap_or(1.0);
     let fmax = f_bz.map_or(nyquist, |f| (1.5 * f).min(nyquist));
     // Each k column is scaled to its own maximum (thermal power falls as 1/ω², which
     // would hide the high-k modes); j = 0 (uniform translation) is left out.
-    let col_max: Vec<f64> = power.iter().map(|row| row.iter().copied().fold(f64::MIN_POSITIVE, f64::max)).collect();
+    let col_max: Vec<f64> = power
+        .iter()
+        .map(|row| row.iter().copied().fold(f64::MIN_POSITIVE, f64::max))
+        .collect();
     let edge = n as f64 / 2.0;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 20))
@@ -103,17 +130,28 @@ pub fn draw_kf<DB: DrawingBackend>(
     chart
         .draw_series(power.iter().enumerate().skip(1).flat_map(|(j, row)| {
             let max = col_max[j];
-            row.iter().enumerate().filter(move |(m, _)| freqs[*m] <= fmax).map(move |(m, &v)| {
-                let l = ((v.max(max * 1e-30) / max).log10() / 3.0 + 1.0).clamp(0.0, 1.0);
-                Rectangle::new([(j as f64 - 0.5, freqs[m] - df / 2.0), (j as f64 + 0.5, freqs[m] + df / 2.0)], heat(l).filled())
-            })
+            row.iter()
+                .enumerate()
+                .filter(move |(m, _)| freqs[*m] <= fmax)
+                .map(move |(m, &v)| {
+                    let l = ((v.max(max * 1e-30) / max).log10() / 3.0 + 1.0).clamp(0.0, 1.0);
+                    Rectangle::new(
+                        [
+                            (j as f64 - 0.5, freqs[m] - df / 2.0),
+                            (j as f64 + 0.5, freqs[m] + df / 2.0),
+                        ],
+                        heat(l).filled(),
+                    )
+                })
         }))
         .map_err(text)?;
     if let Some(f_bz) = f_bz {
-        let curve: Vec<(f64, f64)> = (0..=200).map(|i| {
-            let j = edge * i as f64 / 200.0;
-            (j, f_bz * (std::f64::consts::PI * j / n as f64).sin())
-        }).collect();
+        let curve: Vec<(f64, f64)> = (0..=200)
+            .map(|i| {
+                let j = edge * i as f64 / 200.0;
+                (j, f_bz * (std::f64::consts::PI * j / n as f64).sin())
+            })
+            .collect();
         chart
             .draw_series(LineSeries::new(curve, palette::RED.stroke_width(2)))
             .map_err(text)?

@@ -9,13 +9,31 @@ use plotters::prelude::*;
 pub const SIZE: (u32, u32) = (1200, 560);
 
 /// Draw both panels; `runs` are (label, series).
-pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, runs: &[(String, Vec<StructurePoint>)], title: &str) -> Result<(), String> {
+pub fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    runs: &[(String, Vec<StructurePoint>)],
+    title: &str,
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
     let root = root.titled(title, (FAMILY, 22)).map_err(text)?;
     let (left, right) = root.split_horizontally(SIZE.0 / 2);
-    let t_end = runs.iter().flat_map(|r| r.1.last().map(|p| p.time)).fold(0.0, f64::max).max(1e-9);
-    let xi_max = runs.iter().flat_map(|r| r.1.iter().map(|p| p.xi)).fold(1.0, f64::max) * 1.1;
-    for (panel, (area, ylabel, top)) in [(&left, "correlation length ξ (lattice constants a)", xi_max), (&right, "bond-orientational order Ψ₄", 1.05)].into_iter().enumerate() {
+    let t_end = runs
+        .iter()
+        .flat_map(|r| r.1.last().map(|p| p.time))
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    let xi_max = runs
+        .iter()
+        .flat_map(|r| r.1.iter().map(|p| p.xi))
+        .fold(1.0, f64::max)
+        * 1.1;
+    for (panel, (area, ylabel, top)) in [
+        (&left, "correlation length ξ (lattice constants a)", xi_max),
+        (&right, "bond-orientational order Ψ₄", 1.05),
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let mut chart = ChartBuilder::on(area)
             .margin(15)
             .x_label_area_size(50)
@@ -32,12 +50,17 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, runs: &[(String, V
             .map_err(text)?;
         for (i, (label, pts)) in runs.iter().enumerate() {
             let colour = palette::SERIES[i % palette::SERIES.len()];
-            let series: Vec<(f64, f64)> = pts.iter().map(|p| (p.time, if panel == 0 { p.xi } else { p.psi4 })).collect();
+            let series: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|p| (p.time, if panel == 0 { p.xi } else { p.psi4 }))
+                .collect();
             chart
                 .draw_series(LineSeries::new(series, colour.stroke_width(3)))
                 .map_err(text)?
                 .label(label.clone())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
         }
         super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
