@@ -8,6 +8,7 @@
 
 mod chart;
 mod eigen;
+mod imaging;
 pub mod tiers;
 pub mod tradeoff;
 
@@ -36,6 +37,10 @@ pub enum Which {
     Tiers(tiers::Args),
     /// Time a 200 x 200 stability chart of the 34 x 34 lattice.
     Chart(chart::Args),
+    /// 3D FFT of a 512 x 256 x 256 stack against numpy.fft.fftn (pip install numpy).
+    Fft3(imaging::Args),
+    /// Peak finding + localization against trackpy.locate (pip install trackpy).
+    Peaks(imaging::Args),
 }
 
 /// Run a benchmark.
@@ -45,6 +50,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         Which::Tradeoff(a) => tradeoff::run(a),
         Which::Tiers(a) => tiers::run(a),
         Which::Chart(a) => chart::run(a),
+        Which::Fft3(a) => imaging::fft3(a),
+        Which::Peaks(a) => imaging::peaks(a),
     }
 }
 
