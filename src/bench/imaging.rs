@@ -24,7 +24,12 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-fn python(args: &Args, script: &str, argv: &[String], install: &str) -> Result<serde_json::Value, String> {
+fn python(
+    args: &Args,
+    script: &str,
+    argv: &[String],
+    install: &str,
+) -> Result<serde_json::Value, String> {
     let out = Command::new(&args.python)
         .arg("-c")
         .arg(script)
@@ -33,9 +38,13 @@ fn python(args: &Args, script: &str, argv: &[String], install: &str) -> Result<s
         .map_err(|e| format!("cannot run {}: {e} ({install})", args.python))?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
-        return Err(format!("the Python side failed: {} ({install})", err.lines().last().unwrap_or("")));
+        return Err(format!(
+            "the Python side failed: {} ({install})",
+            err.lines().last().unwrap_or("")
+        ));
     }
-    serde_json::from_slice(&out.stdout).map_err(|e| format!("unreadable output from the Python side: {e}"))
+    serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("unreadable output from the Python side: {e}"))
 }
 
 /// 3D FFT of a 512 x 256 x 256 stack against numpy.
@@ -52,10 +61,14 @@ pub fn fft3(args: &Args) -> Result<(), String> {
         .collect();
     let scratch = Scratch::new("bench-fft3")?;
     let npy = scratch.0.join("stack.npy");
-    crate::io::write_atomic(&npy, &crate::io::npy_f64(&[t, h, w], &data)).map_err(|e| e.to_string())?;
-    let probe: Vec<f64> = vec![0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 100.0, 17.0, 250.0, 511.0, 255.0, 1.0];
+    crate::io::write_atomic(&npy, &crate::io::npy_f64(&[t, h, w], &data))
+        .map_err(|e| e.to_string())?;
+    let probe: Vec<f64> = vec![
+        0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 100.0, 17.0, 250.0, 511.0, 255.0, 1.0,
+    ];
     let probe_path = scratch.0.join("probe.npy");
-    crate::io::write_atomic(&probe_path, &crate::io::npy_f64(&[4, 3], &probe)).map_err(|e| e.to_string())?;
+    crate::io::write_atomic(&probe_path, &crate::io::npy_f64(&[4, 3], &probe))
+        .map_err(|e| e.to_string())?;
     let repeats = args.repeats as usize;
     eprintln!("bench fft3: granlat ...");
     let mut result = Vec::new();
@@ -65,13 +78,25 @@ pub fn fft3(args: &Args) -> Result<(), String> {
         result = c;
     });
     eprintln!("bench fft3: numpy ...");
-    let py = python(args, include_str!("numpy_fftn.py"), &[npy.display().to_string(), repeats.to_string(), probe_path.display().to_string()], "pip install numpy")?;
+    let py = python(
+        args,
+        include_str!("numpy_fftn.py"),
+        &[
+            npy.display().to_string(),
+            repeats.to_string(),
+            probe_path.display().to_string(),
+        ],
+        "pip install numpy",
+    )?;
     let theirs = py["seconds"].as_f64().ok_or("numpy side gave no time")?;
     let mut dev = 0.0f64;
     for (i, p) in probe.chunks(3).enumerate() {
         let idx = ((p[0] as usize) * h + p[1] as usize) * w + p[2] as usize;
         let v = &py["values"][i];
-        let z = Complex64::new(v[0].as_f64().unwrap_or(f64::NAN), v[1].as_f64().unwrap_or(f64::NAN));
+        let z = Complex64::new(
+            v[0].as_f64().unwrap_or(f64::NAN),
+            v[1].as_f64().unwrap_or(f64::NAN),
+        );
         dev = dev.max((z - result[idx]).norm() / result[0].norm());
     }
     let body = format!(
@@ -105,17 +130,48 @@ pub fn peaks(args: &Args) -> Result<(), String> {
             0.3 * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
         })
         .collect();
-    let traj = Trajectory { size: n, spacing: 1.0, boundary: Boundary::Free, sample_hz: 1.0, source: "bench".into(), sites: l.sites(), displacements: disp, velocities: None, extra: Default::default() };
-    let cam = render::Camera { pixels: 256, noise: 0.01, ..render::Camera::default() };
+    let traj = Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: Boundary::Free,
+        sample_hz: 1.0,
+        source: "bench".into(),
+        sites: l.sites(),
+        displacements: disp,
+        velocities: None,
+        extra: Default::default(),
+    };
+    let cam = render::Camera {
+        pixels: 256,
+        noise: 0.01,
+        ..render::Camera::default()
+    };
     let scratch = Scratch::new("bench-peaks")?;
-    let rendered: Vec<imaging::Frame> = (0..frames).map(|k| render::render_frame(&traj, k, &cam)).collect();
+    let rendered: Vec<imaging::Frame> = (0..frames)
+        .map(|k| render::render_frame(&traj, k, &cam))
+        .collect();
     let mut truth = Vec::new();
     for (k, f) in rendered.iter().enumerate() {
-        crate::io::write_atomic(&scratch.0.join(format!("frame_{k:03}.png")), &imaging::encode_png(f, true)).map_err(|e| e.to_string())?;
-        truth.extend(render::positions(&traj, k, 256).into_iter().flat_map(|p| [p.0, p.1]));
+        crate::io::write_atomic(
+            &scratch.0.join(format!("frame_{k:03}.png")),
+            &imaging::encode_png(f, true),
+        )
+        .map_err(|e| e.to_string())?;
+        truth.extend(
+            render::positions(&traj, k, 256)
+                .into_iter()
+                .flat_map(|p| [p.0, p.1]),
+        );
     }
-    let truth_path = scratch.0.join("..").join(format!("granlat-bench-peaks-truth-{}.npy", std::process::id()));
-    crate::io::write_atomic(&truth_path, &crate::io::npy_f64(&[frames, n * n, 2], &truth)).map_err(|e| e.to_string())?;
+    let truth_path = scratch.0.join("..").join(format!(
+        "granlat-bench-peaks-truth-{}.npy",
+        std::process::id()
+    ));
+    crate::io::write_atomic(
+        &truth_path,
+        &crate::io::npy_f64(&[frames, n * n, 2], &truth),
+    )
+    .map_err(|e| e.to_string())?;
     // granlat: every frame read back from its PNG (the same quantized pixels trackpy sees).
     let frames_png = imaging::read_stack(&scratch.0).map_err(|e| e.to_string())?;
     let params = peaks::PeakParams::for_spacing(256.0 / n as f64);
@@ -127,7 +183,10 @@ pub fn peaks(args: &Args) -> Result<(), String> {
         times.push(start.elapsed().as_secs_f64());
         let tr = &truth[k * 2 * n * n..(k + 1) * 2 * n * n];
         for p in &pk {
-            let (d2, _) = tr.chunks(2).map(|t| ((t[0] - p.x).powi(2) + (t[1] - p.y).powi(2), 0)).fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+            let (d2, _) = tr
+                .chunks(2)
+                .map(|t| ((t[0] - p.x).powi(2) + (t[1] - p.y).powi(2), 0))
+                .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
             if d2 < 4.0 {
                 sq += d2 / 2.0;
                 found += 1;
@@ -138,10 +197,22 @@ pub fn peaks(args: &Args) -> Result<(), String> {
     let ours = times[times.len() / 2];
     let rms = (sq / found.max(1) as f64).sqrt();
     eprintln!("bench peaks: trackpy ...");
-    let py = python(args, include_str!("trackpy_locate.py"), &[scratch.0.display().to_string(), truth_path.display().to_string(), "7".into(), "4".into()], "pip install trackpy");
+    let py = python(
+        args,
+        include_str!("trackpy_locate.py"),
+        &[
+            scratch.0.display().to_string(),
+            truth_path.display().to_string(),
+            "7".into(),
+            "4".into(),
+        ],
+        "pip install trackpy",
+    );
     let _ = std::fs::remove_file(&truth_path);
     let py = py?;
-    let theirs = py["seconds_per_frame"].as_f64().ok_or("trackpy side gave no time")?;
+    let theirs = py["seconds_per_frame"]
+        .as_f64()
+        .ok_or("trackpy side gave no time")?;
     let trms = py["rms_px"].as_f64().unwrap_or(f64::NAN);
     let body = format!(
         "## Peak finding and sub-pixel localization\n\nCommand: `cargo run --release -- bench peaks`  \nMachine: {}  \nReference: trackpy {} `trackpy.locate` (diameter 7, separation 4, preprocess)\n\n\

@@ -146,29 +146,48 @@ pub fn find_peaks(frame: &Frame, p: &PeakParams) -> Vec<Peak> {
         return Vec::new();
     }
     let thr = p.threshold * max;
-    let s = p.separation;
-    let dilated = max_filter(&max_filter(&f, w, h, s, true), w, h, s, false);
-    let mut peaks: Vec<Peak> = Vec::new();
+    // Local maxima of a small square window, then a Euclidean separation: the strongest
+    // candidate wins within `separation` px (a square window alone would also suppress
+    // diagonal neighbours at separation·√2).
+    let h_win = (p.separation / 2).max(1);
+    let dilated = max_filter(&max_filter(&f, w, h, h_win, true), w, h, h_win, false);
+    let mut cands: Vec<(f64, usize, usize)> = Vec::new();
     for r in 0..h {
         for c in 0..w {
             let v = f[r * w + c];
-            if v < thr || v < dilated[r * w + c] {
-                continue;
-            }
-            if let Some(pk) = localize(frame, c, r, p.radius) {
-                // A plateau can give two equal maxima: keep the first of a close pair.
-                let close = peaks
-                    .iter()
-                    .rev()
-                    .take(64)
-                    .any(|q| (q.x - pk.x).hypot(q.y - pk.y) < 0.5 * s as f64);
-                if !close {
-                    peaks.push(pk);
-                }
+            if v >= thr && v >= dilated[r * w + c] {
+                cands.push((v, r, c));
             }
         }
     }
-    peaks
+    cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let cell = p.separation.max(1);
+    let mut grid: std::collections::HashMap<(usize, usize), Vec<(usize, usize)>> =
+        std::collections::HashMap::new();
+    let sep2 = (p.separation * p.separation) as isize;
+    let mut accepted: Vec<(usize, usize)> = Vec::new();
+    for &(_, r, c) in &cands {
+        let (gr, gc) = (r / cell, c / cell);
+        let near = (gr.saturating_sub(1)..=gr + 1).any(|a| {
+            (gc.saturating_sub(1)..=gc + 1).any(|b| {
+                grid.get(&(a, b)).is_some_and(|list| {
+                    list.iter().any(|&(rr, cc)| {
+                        let (dr, dc) = (rr as isize - r as isize, cc as isize - c as isize);
+                        dr * dr + dc * dc < sep2
+                    })
+                })
+            })
+        });
+        if !near {
+            grid.entry((gr, gc)).or_default().push((r, c));
+            accepted.push((r, c));
+        }
+    }
+    accepted.sort_unstable();
+    accepted
+        .into_iter()
+        .filter_map(|(r, c)| localize(frame, c, r, p.radius))
+        .collect()
 }
 
 /// Gaussian fit around pixel (c, r) over a window of half-width `radius` (damped

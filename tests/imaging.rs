@@ -1,0 +1,320 @@
+//! Camera frames: localization accuracy and bias, linking robustness, file formats and
+//! bad input.
+//!
+//! - Localization: blobs drawn at known sub-pixel positions (pixel-integrated Gaussians,
+//!   σ = 1.5 px, 1156 per 256 x 256 frame) must be found with rms error ≤ 0.05 px per
+//!   coordinate at high SNR, and without pixel locking: the mean error in each tenth of
+//!   the true fractional pixel position is below 0.01 px (and below 4 standard errors).
+//! - Linking: blobs erased from a frame count as missing (their sites keep the previous
+//!   displacement) and extra spots between sites are ignored; every other site is still
+//!   linked to its own blob.
+
+mod common;
+use common::granlat;
+use granlat::imaging::{self, peaks, render, Frame};
+use granlat::lattice::Lattice;
+use granlat::scene::Boundary;
+use granlat::trajectory::Trajectory;
+
+fn random_traj(n: usize, frames: usize, amp: f64, seed: u64) -> Trajectory {
+    let l = Lattice::geometry(n, 1.0, Boundary::Periodic);
+    let mut s = seed | 1;
+    let d = (0..frames * 2 * n * n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            amp * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+        })
+        .collect();
+    Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: Boundary::Periodic,
+        sample_hz: 16.0,
+        source: "t".into(),
+        sites: l.sites(),
+        displacements: d,
+        velocities: None,
+        extra: Default::default(),
+    }
+}
+
+#[test]
+fn localization_is_accurate_and_free_of_pixel_locking() {
+    let n = 34;
+    let traj = random_traj(n, 10, 0.3, 5);
+    let cam = render::Camera {
+        noise: 0.002,
+        ..render::Camera::default()
+    };
+    let params = peaks::PeakParams::for_spacing(256.0 / n as f64);
+    let mut errs: Vec<(f64, f64)> = Vec::new(); // (true fractional x, error x)
+    let mut sq = 0.0;
+    for k in 0..10 {
+        let frame = render::render_frame(&traj, k, &cam);
+        let truth = render::positions(&traj, k, 256);
+        for p in peaks::find_peaks(&frame, &params) {
+            let t = truth
+                .iter()
+                .min_by(|a, b| {
+                    ((a.0 - p.x).hypot(a.1 - p.y)).total_cmp(&(b.0 - p.x).hypot(b.1 - p.y))
+                })
+                .unwrap();
+            let (ex, ey) = (p.x - t.0, p.y - t.1);
+            assert!(ex.hypot(ey) < 1.0, "matched peak far from its blob");
+            sq += 0.5 * (ex * ex + ey * ey);
+            errs.push((t.0 - t.0.floor(), ex));
+        }
+    }
+    assert_eq!(errs.len(), 10 * n * n, "every blob found");
+    let rms = (sq / errs.len() as f64).sqrt();
+    println!("rms error {rms:.4} px");
+    assert!(rms <= 0.05, "{rms}");
+    for b in 0..10 {
+        let bin: Vec<f64> = errs
+            .iter()
+            .filter(|(f, _)| (f * 10.0) as usize == b)
+            .map(|e| e.1)
+            .collect();
+        let m = bin.iter().sum::<f64>() / bin.len() as f64;
+        let se = (bin.iter().map(|e| (e - m).powi(2)).sum::<f64>()
+            / (bin.len() - 1) as f64
+            / bin.len() as f64)
+            .sqrt();
+        println!(
+            "fraction {:.1}-{:.1}: mean error {m:+.4} ± {se:.4} px",
+            b as f64 / 10.0,
+            (b + 1) as f64 / 10.0
+        );
+        assert!(
+            m.abs() < 0.01 && m.abs() < 4.0 * se.max(1e-4),
+            "pixel locking in bin {b}: {m}"
+        );
+    }
+}
+
+/// Paint a disk of radius r px around (x, y) with the background level.
+fn erase(frame: &mut Frame, x: f64, y: f64, r: f64, level: f64) {
+    for row in 0..frame.height {
+        for col in 0..frame.width {
+            if (col as f64 - x).hypot(row as f64 - y) <= r {
+                frame.pixels[row * frame.width + col] = level;
+            }
+        }
+    }
+}
+
+/// Add a Gaussian spot.
+fn spot(frame: &mut Frame, x: f64, y: f64, sigma: f64, amp: f64) {
+    for row in 0..frame.height {
+        for col in 0..frame.width {
+            let d2 = (col as f64 - x).powi(2) + (row as f64 - y).powi(2);
+            frame.pixels[row * frame.width + col] += amp * (-d2 / (2.0 * sigma * sigma)).exp();
+        }
+    }
+}
+
+#[test]
+fn missing_and_spurious_peaks_do_not_corrupt_the_linking() {
+    let n = 16;
+    let frames_n = 6;
+    let traj = random_traj(n, frames_n, 0.1, 9);
+    let cam = render::Camera {
+        pixels: 128,
+        noise: 0.005,
+        ..render::Camera::default()
+    };
+    let a_px = 128.0 / n as f64;
+    let mut frames: Vec<Frame> = (0..frames_n)
+        .map(|k| render::render_frame(&traj, k, &cam))
+        .collect();
+    // Frame 3: erase the blobs of sites 40 and 41, add two spots halfway between sites.
+    let pos = render::positions(&traj, 3, 128);
+    for s in [40usize, 41] {
+        erase(
+            &mut frames[3],
+            pos[s].0,
+            pos[s].1,
+            0.45 * a_px,
+            cam.background,
+        );
+    }
+    spot(
+        &mut frames[3],
+        pos[100].0 + 0.5 * a_px,
+        pos[100].1 + 0.5 * a_px,
+        1.6,
+        0.7,
+    );
+    spot(
+        &mut frames[4],
+        pos[150].0 + 0.5 * a_px,
+        pos[150].1 + 0.5 * a_px,
+        1.6,
+        0.7,
+    );
+    let tracked = imaging::track::track(&frames, None, Boundary::Periodic, 16.0).unwrap();
+    assert_eq!(tracked.trajectory.size, n);
+    assert_eq!(tracked.missing, 2, "two site-frames without a blob");
+    assert!(
+        tracked.spurious >= 2,
+        "the two extra spots are left unlinked ({})",
+        tracked.spurious
+    );
+    let t = &tracked.trajectory;
+    for k in 0..frames_n {
+        for s in 0..n * n {
+            let (got, want) = (
+                &t.frame(k)[2 * s..2 * s + 2],
+                &traj.frame(k)[2 * s..2 * s + 2],
+            );
+            let held = k == 3 && (s == 40 || s == 41);
+            let reference = if held {
+                &traj.frame(2)[2 * s..2 * s + 2]
+            } else {
+                want
+            };
+            let err = (got[0] - reference[0]).hypot(got[1] - reference[1]);
+            // A wrong link would be off by ≥ 0.5 a. A spot's tail next to a blob biases
+            // that blob's fit a little (real overlap, not linking); elsewhere 0.02 a.
+            let near = |centre: usize| {
+                let (cx, cy) = (centre / n, centre % n);
+                let (sx, sy) = (s / n, s % n);
+                (sx == cx || sx == cx + 1) && (sy == cy || sy == cy + 1)
+            };
+            let next_to_spot = (k == 3 && near(100)) || (k == 4 && near(150));
+            let tol = if next_to_spot { 0.1 } else { 0.02 };
+            assert!(
+                err < tol,
+                "frame {k} site {s}: {got:?} vs {reference:?} (held {held})"
+            );
+        }
+    }
+}
+
+#[test]
+fn png_and_tiff_frames_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let frame = Frame {
+        width: 5,
+        height: 3,
+        pixels: (0..15).map(|i| i as f64 / 14.0).collect(),
+    };
+    std::fs::write(dir.path().join("a.png"), imaging::encode_png(&frame, true)).unwrap();
+    std::fs::write(dir.path().join("b.png"), imaging::encode_png(&frame, false)).unwrap();
+    let mut tif = Vec::new();
+    {
+        let mut enc = tiff::encoder::TiffEncoder::new(std::io::Cursor::new(&mut tif)).unwrap();
+        let data: Vec<u16> = frame
+            .pixels
+            .iter()
+            .map(|v| (v * 65535.0).round() as u16)
+            .collect();
+        enc.write_image::<tiff::encoder::colortype::Gray16>(5, 3, &data)
+            .unwrap();
+    }
+    std::fs::write(dir.path().join("c.tif"), tif).unwrap();
+    let stack = imaging::read_stack(dir.path()).unwrap();
+    assert_eq!(stack.len(), 3);
+    for (f, tol) in stack
+        .iter()
+        .zip([1.0 / 65535.0, 1.0 / 255.0, 1.0 / 65535.0])
+    {
+        assert_eq!((f.width, f.height), (5, 3));
+        for (a, b) in f.pixels.iter().zip(&frame.pixels) {
+            assert!((a - b).abs() <= tol, "{a} vs {b}");
+        }
+    }
+}
+
+fn track_fails(setup: impl FnOnce(&std::path::Path), expect: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = dir.path().join("frames");
+    std::fs::create_dir(&frames).unwrap();
+    setup(&frames);
+    let r = granlat(
+        dir.path(),
+        &["track", "frames", "--sample-hz", "16", "--out", "o"],
+    );
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains(expect),
+        "expected {expect:?}: {}",
+        r.stderr
+    );
+    assert!(!r.stderr.contains("panicked"));
+    assert!(!dir.path().join("o").exists(), "nothing written");
+}
+
+#[test]
+fn bad_frame_folders_are_refused() {
+    let good = |w: usize| {
+        imaging::encode_png(
+            &Frame {
+                width: w,
+                height: 8,
+                pixels: vec![0.5; w * 8],
+            },
+            false,
+        )
+    };
+    track_fails(|_| {}, "holds no PNG or TIFF frames");
+    track_fails(
+        |d| {
+            std::fs::write(d.join("f0.png"), good(8)).unwrap();
+            std::fs::write(d.join("f1.png"), good(9)).unwrap();
+        },
+        "all frames must have one size",
+    );
+    track_fails(
+        |d| {
+            std::fs::write(d.join("f0.png"), good(8)).unwrap();
+            std::fs::write(d.join("notes.txt"), "hello").unwrap();
+        },
+        "notes.txt is not a PNG or TIFF frame",
+    );
+    track_fails(
+        |d| {
+            let mut b = good(8);
+            b.truncate(b.len() / 2);
+            std::fs::write(d.join("f0.png"), b).unwrap();
+        },
+        "cannot be decoded",
+    );
+    track_fails(
+        |d| std::fs::write(d.join("f0.png"), b"not a png at all").unwrap(),
+        "cannot be decoded",
+    );
+    // A frame without a lattice in it.
+    track_fails(
+        |d| std::fs::write(d.join("f0.png"), good(8)).unwrap(),
+        "no square lattice",
+    );
+}
+
+#[test]
+fn render_then_track_on_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let traj = random_traj(12, 5, 0.1, 3);
+    traj.write(&dir.path().join("trajectory")).unwrap();
+    let r = granlat(dir.path(), &["render", "trajectory", "--pixels", "96"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let r = granlat(
+        dir.path(),
+        &["track", "frames", "--boundary", "periodic", "--out", "t"],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let back = Trajectory::read(&dir.path().join("t/trajectory")).unwrap();
+    assert_eq!((back.size, back.samples(), back.sample_hz), (12, 5, 16.0));
+    let err = back
+        .displacements
+        .iter()
+        .zip(&traj.displacements)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(err < 0.02, "tracked displacements within 0.02 a: {err}");
+    let peaks_csv = std::fs::read_to_string(dir.path().join("t/peaks.csv")).unwrap();
+    assert!(peaks_csv.starts_with("frame,x_px,y_px"));
+}
