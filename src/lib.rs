@@ -21,13 +21,16 @@
 //! | [`plan`] | the tier planner: the cheapest model that answers a job |
 //! | [`trajectory`] | the hub type every source produces and every analysis reads |
 //! | [`observe`] | Lindemann ratio, energies, (1,1)_T mode power, exact thermal γ_M |
-//! | [`spectral`] | Fourier transforms of lattice fields |
+//! | [`spectral`] | n-D FFTs of fields and image stacks; (1,1)_T mode amplitudes |
+//! | [`fit`] | f_BZ and damping from a trajectory (Whittle, equipartition, pencil) |
+//! | [`structure`] | correlation length ξ and bond-orientational order Ψ₄ |
+//! | [`imaging`] | camera frames: reading, peak localization, tracking, rendering |
 //! | [`plot`] | figures (PNG + SVG, shipped font) |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
 //! | [`bench`](mod@bench) | side-by-side performance measurements |
 //! | [`cli`] | the `granlat` command line, a thin layer over the above |
 //!
-//! Spectra and fitting, imaging and the granular DEM arrive in later modules.
+//! The granular DEM arrives in a later module.
 //!
 //! Conventions: lengths in units of the lattice constant a, time in s, frequencies in
 //! Hz, angular frequencies ω = 2π f in s⁻¹. Site index `i = ix * n + iy`; degrees of

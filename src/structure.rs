@@ -241,3 +241,28 @@ pub fn trajectory_series(
         })
         .collect()
 }
+
+/// ξ(t) (units of a) and Ψ₄(t) of an image stack at up to `max_points` frames: ξ from
+/// the frames, Ψ₄ from each frame's peak positions (px, open box); frame k is at
+/// time k / sample_hz.
+pub fn frames_series(
+    frames: &[Frame],
+    peaks: &[Vec<[f64; 2]>],
+    a_px: f64,
+    sample_hz: f64,
+    max_points: usize,
+) -> Vec<StructurePoint> {
+    use rayon::prelude::*;
+    stride(frames.len(), max_points)
+        .into_par_iter()
+        .map(|k| {
+            let xi = correlation_length(&frames[k], a_px);
+            StructurePoint {
+                time: k as f64 / sample_hz,
+                xi: xi.xi,
+                box_limited: xi.box_limited,
+                psi4: peaks.get(k).map_or(0.0, |p| psi4(p, a_px, None)),
+            }
+        })
+        .collect()
+}

@@ -164,6 +164,23 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         ]);
     }
     csv.write(&out.join("peaks.csv")).map_err(e)?;
+    // ξ(t) and Ψ₄(t) straight from the images.
+    let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
+    for (k, p, _) in &tracked.peaks {
+        per_frame[*k].push([p.x, p.y]);
+    }
+    let series = crate::structure::frames_series(
+        &frames,
+        &per_frame,
+        tracked.lattice.spacing_px(),
+        sample_hz,
+        200,
+    );
+    let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
+    for p in &series {
+        sc.row(&[&num(p.time), &num(p.xi), &p.box_limited, &num(p.psi4)]);
+    }
+    sc.write(&out.join("structure.csv")).map_err(e)?;
     let l = tracked.lattice;
     println!(
         "tracked {} frames: {n} x {n} sites, a = {:.3} px, {} peaks ({} missing site-frames, {} spurious peaks) -> {}",
