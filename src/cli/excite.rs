@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `granlat excite`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file with a \[forcing\] section.
+    /// Scene file with a `[forcing]` section.
     pub scene: PathBuf,
     /// Output directory [default: results/SCENE_NAME/].
     #[arg(long)]
@@ -67,7 +67,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// The drive of a scene's \[forcing\] and \[damping\].
+/// The drive of a scene's `[forcing]` and `[damping]`.
 pub fn drive_of(scene: &Scene) -> Result<Drive, String> {
     let f = scene.forcing.as_ref().ok_or(
         "excite needs a [forcing] section (rate_hz and depth): `granlat template` shows it",

@@ -31,11 +31,11 @@ pub enum Command {
     /// Normal modes and dispersion of a scene's lattice: modes.csv, branch_11T.csv,
     /// dispersion.csv, dispersion.json, dispersion.png and dispersion.svg.
     Dispersion(dispersion::Args),
-    /// Floquet analysis of every mode under the scene's \[forcing\]: growth.csv and
+    /// Floquet analysis of every mode under the scene's `[forcing]`: growth.csv and
     /// summary.json (dominant mode, response, threshold depth, predicted melting time);
     /// with --chart the stability chart tongues.csv/png.
     Excite(excite::Args),
-    /// Integrate the lattice ODEs of a scene's \[run\]: trajectory/, observables.csv,
+    /// Integrate the lattice ODEs of a scene's `[run]`: trajectory/, observables.csv,
     /// summary.json and the Lindemann plot lindemann.png/svg.
     Simulate(simulate::Args),
     /// Fit f_BZ and the damping to a trajectory: fit.json, dispersion_points.csv, fit.png.
@@ -47,7 +47,7 @@ pub enum Command {
     /// Spatio-temporal spectra of a trajectory or frames: power maps at chosen
     /// frequencies (Bragg peaks, sidebands) and the (k, f) power with the fitted curve.
     Spectrum(spectrum::Args),
-    /// Every job of the scene's \[ask\] section through the tier planner.
+    /// Every job of the scene's `[ask]` section through the tier planner.
     Run(run::Args),
     /// Which tier answers each job of a scene, why, and the estimated cost.
     Plan(run::PlanArgs),

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 /// Arguments of `granlat run`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file; its \[ask\] section lists the jobs (default: dispersion, excite with a
-    /// \[forcing\], simulate with a \[run\]).
+    /// Scene file; its `[ask]` section lists the jobs (default: dispersion, excite with a
+    /// `[forcing]`, simulate with a `[run]`).
     pub scene: PathBuf,
     /// Output directory [default: results/SCENE_NAME/]; excite goes to its excite/.
     #[arg(long)]
