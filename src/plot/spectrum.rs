@@ -16,7 +16,7 @@ fn heat(x: f64) -> RGBColor {
     RGBColor(c.0, c.1, c.2)
 }
 
-/// A power map: `values`[i]`[j]` at k = (kx`[j]`, ky`[i]`) in units of 2π/a, log colour scale
+/// A power map: `values[i][j]` at k = (`kx[j]`, `ky[i]`) in units of 2π/a, log colour scale
 /// over `decades`; `bragg` marks the Bragg peaks.
 pub fn draw_map<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
@@ -86,7 +86,7 @@ pub fn draw_map<DB: DrawingBackend>(
     root.present().map_err(text)
 }
 
-/// The (k, f) power: `power`[j]`[m]` for k index j = 0..=n/2 and frequency f`[m]` (Hz), log
+/// The (k, f) power: `power[j][m]` for k index j = 0..=n/2 and frequency `f[m]` (Hz), log
 /// colours over three decades per k column; `f_bz` overlays f_BZ |sin(π j/n)|.
 pub fn draw_kf<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
