@@ -114,3 +114,40 @@ fn diagonal_amplitudes_of_a_standing_wave() {
         );
     }
 }
+
+/// Tapers: unit-power normalization keeps the expected level of white noise,
+/// E[P_m] = σ²Δ for every taper (Parseval with Σw²/T = 1); the tolerance is 5
+/// standard errors of the frequency-averaged estimate (1/√T relative for a
+/// single taper). And sidelobe decay: a tone half way between bins leaks as
+/// 1/Δm² with no taper but as 1/Δm⁶ under Hann, so 100 bins away the tapered
+/// leakage is below 1e-3 of the rectangular one.
+#[test]
+fn tapers_keep_noise_level_and_cut_leakage() {
+    use granlat::fit::{tapered_periodogram, Taper};
+    let t = 4096;
+    let dt = 0.05;
+    // random() is uniform on (-0.5, 0.5) per component: σ² = 2/12 per complex sample.
+    let x = random(t, 7);
+    let sigma2 = 2.0 / 12.0;
+    for taper in [Taper::Rect, Taper::Hann, Taper::Multitaper] {
+        let p = tapered_periodogram(&x, dt, taper);
+        let mean = p.iter().sum::<f64>() / t as f64;
+        let rel = (mean / (sigma2 * dt) - 1.0).abs();
+        assert!(
+            rel < 5.0 / (t as f64).sqrt(),
+            "{taper:?}: level off by {rel}"
+        );
+    }
+    let tone: Vec<Complex64> = (0..t)
+        .map(|k| Complex64::from_polar(1.0, 2.0 * PI * 10.5 * k as f64 / t as f64))
+        .collect();
+    let leak = |taper| {
+        let p = tapered_periodogram(&tone, dt, taper);
+        p[110] / p.iter().cloned().fold(0.0, f64::max)
+    };
+    let rect = leak(Taper::Rect);
+    for taper in [Taper::Hann, Taper::Multitaper] {
+        let l = leak(taper);
+        assert!(l < 1e-3 * rect, "{taper:?}: leakage {l:e} vs rect {rect:e}");
+    }
+}

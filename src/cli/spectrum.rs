@@ -30,6 +30,9 @@ pub struct Args {
     /// Strobe rate of the frames in Hz (frame folders without a render camera file).
     #[arg(long)]
     pub sample_hz: Option<f64>,
+    /// Data taper of the (k, f) spectra.
+    #[arg(long, value_enum, default_value = "multitaper")]
+    pub taper: crate::fit::Taper,
 }
 
 /// Run.
@@ -83,7 +86,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             .map_or(PathBuf::from("."), Path::to_path_buf)
             .join("spectrum")
     });
-    write(&traj, &frames, a_px, &args.frequencies, &out)
+    write(&traj, &frames, a_px, &args.frequencies, args.taper, &out)
         .map_err(|e| format!("{}: {e}", args.path.display()))
 }
 
@@ -92,6 +95,7 @@ fn write(
     frames: &[Frame],
     a_px: f64,
     freqs: &[f64],
+    taper: crate::fit::Taper,
     out: &Path,
 ) -> Result<(), String> {
     let fs = traj.sample_hz;
@@ -114,7 +118,7 @@ fn write(
         .map(|j| {
             let p: Vec<Vec<f64>> = [&plus[j], &minus[j]]
                 .iter()
-                .map(|s| crate::fit::periodogram(s, 1.0 / fs))
+                .map(|s| crate::fit::tapered_periodogram(s, 1.0 / fs, taper))
                 .collect();
             (0..=half)
                 .map(|m| {
@@ -135,7 +139,7 @@ fn write(
         }
     }
     csv.write(&out.join("kf_power.csv")).map_err(e)?;
-    let title = format!("(1,1)_T power, {t} samples at {fs} Hz");
+    let title = format!("(1,1)_T power ({taper:?} taper), {t} samples at {fs} Hz");
     let fig = crate::plot::render(
         "kf_power.png",
         crate::plot::spectrum::KF_SIZE,
