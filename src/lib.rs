@@ -40,6 +40,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod dem;
 pub mod dispersion;
 pub mod dynamics;
 pub mod excite;

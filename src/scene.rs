@@ -445,48 +445,13 @@ pub enum SceneError {
 impl Scene {
     /// Read and validate a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| SceneError::Read {
-            file: file.clone(),
-            reason: io_reason(&e, path),
-        })?;
-        let text = String::from_utf8(bytes).map_err(|e| SceneError::NotText {
-            file: file.clone(),
-            reason: format!("invalid UTF-8 at byte {}", e.utf8_error().valid_up_to()),
-        })?;
+        let (text, file) = read_text(path)?;
         Scene::from_toml_str(&text, &file)
     }
 
     /// Parse and validate scene text; `file` names the source in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Scene, SceneError> {
-        if let Some(pos) = text.find('\0') {
-            return Err(SceneError::NotText {
-                file: file.into(),
-                reason: format!("NUL byte at byte {pos}"),
-            });
-        }
-        if text.trim().is_empty() {
-            return Err(SceneError::Empty { file: file.into() });
-        }
-        let de = toml::Deserializer::parse(text).map_err(|e| {
-            let at = e
-                .span()
-                .and_then(|s| text.get(s))
-                .map(one_line)
-                .filter(|s| !s.is_empty())
-                .map_or(String::new(), |s| format!(" at `{s}`"));
-            SceneError::Syntax {
-                file: file.into(),
-                line: line_of(text, e.span()),
-                message: format!("{}{at}", one_line(e.message())),
-            }
-        })?;
-        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
-            let key = e.path().to_string();
-            let message = one_line(e.inner().message());
-            key_error(file, &key, &message, line_of(text, e.inner().span()))
-        })?;
-        let mut scene = scene;
+        let mut scene: Scene = parse_toml(text, file)?;
         scene.validate(file)?;
         if let Some(sweep) = scene.sweep.clone() {
             scene.variants = variants(text, file, &sweep)?;
@@ -757,14 +722,63 @@ fn slug(label: &str) -> String {
     }
 }
 
+/// Parse TOML text into any scene type with one-line errors (NUL bytes, empty text,
+/// syntax, unknown/missing/mistyped keys with their full key path).
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+) -> Result<T, SceneError> {
+    if let Some(pos) = text.find('\0') {
+        return Err(SceneError::NotText {
+            file: file.into(),
+            reason: format!("NUL byte at byte {pos}"),
+        });
+    }
+    if text.trim().is_empty() {
+        return Err(SceneError::Empty { file: file.into() });
+    }
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let at = e
+            .span()
+            .and_then(|s| text.get(s))
+            .map(one_line)
+            .filter(|s| !s.is_empty())
+            .map_or(String::new(), |s| format!(" at `{s}`"));
+        SceneError::Syntax {
+            file: file.into(),
+            line: line_of(text, e.span()),
+            message: format!("{}{at}", one_line(e.message())),
+        }
+    })?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let key = e.path().to_string();
+        let message = one_line(e.inner().message());
+        key_error(file, &key, &message, line_of(text, e.inner().span()))
+    })
+}
+
+/// Read a scene file as UTF-8 text, with one-line errors.
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), SceneError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| SceneError::Read {
+        file: file.clone(),
+        reason: io_reason(&e, path),
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| SceneError::NotText {
+        file: file.clone(),
+        reason: format!("invalid UTF-8 at byte {}", e.utf8_error().valid_up_to()),
+    })?;
+    Ok((text, file))
+}
+
 /// Collects the first range violation.
-struct Validator<'a> {
-    file: &'a str,
-    first: Option<SceneError>,
+pub(crate) struct Validator<'a> {
+    pub(crate) file: &'a str,
+    pub(crate) first: Option<SceneError>,
 }
 
 impl Validator<'_> {
-    fn check(&mut self, key: &str, value: &str, ok: bool, allowed: &str) {
+    pub(crate) fn check(&mut self, key: &str, value: &str, ok: bool, allowed: &str) {
         if !ok && self.first.is_none() {
             self.first = Some(SceneError::Range {
                 file: self.file.into(),
@@ -774,7 +788,7 @@ impl Validator<'_> {
             });
         }
     }
-    fn missing(&mut self, key: &str, message: &str) {
+    pub(crate) fn missing(&mut self, key: &str, message: &str) {
         if self.first.is_none() {
             self.first = Some(SceneError::Key {
                 file: self.file.into(),
@@ -783,10 +797,10 @@ impl Validator<'_> {
             });
         }
     }
-    fn finite(&mut self, key: &str, x: f64) {
+    pub(crate) fn finite(&mut self, key: &str, x: f64) {
         self.check(key, &x.to_string(), x.is_finite(), "a finite number");
     }
-    fn positive(&mut self, key: &str, x: f64) {
+    pub(crate) fn positive(&mut self, key: &str, x: f64) {
         self.check(
             key,
             &x.to_string(),
@@ -794,7 +808,7 @@ impl Validator<'_> {
             "a finite number > 0",
         );
     }
-    fn non_negative(&mut self, key: &str, x: f64) {
+    pub(crate) fn non_negative(&mut self, key: &str, x: f64) {
         self.check(
             key,
             &x.to_string(),
@@ -802,7 +816,7 @@ impl Validator<'_> {
             "a finite number >= 0",
         );
     }
-    fn range(&mut self, key: &str, x: f64, lo: f64, hi: f64) {
+    pub(crate) fn range(&mut self, key: &str, x: f64, lo: f64, hi: f64) {
         self.check(
             key,
             &x.to_string(),

@@ -42,7 +42,19 @@ pub struct RenderArgs {
 #[derive(Debug, clap::Args)]
 pub struct TrackArgs {
     /// Folder of 8/16-bit grayscale PNG or TIFF frames, sorted by name.
-    pub frames: PathBuf,
+    #[arg(required_unless_present = "lammps_dump")]
+    pub frames: Option<PathBuf>,
+    /// Read a LAMMPS text dump (columns id type x y z radius, lengths in grain diameters)
+    /// instead: each dump frame becomes a top-surface height map in FRAMES (default:
+    /// frames/ next to the dump), then the frames are tracked as usual.
+    #[arg(long, value_name = "FILE")]
+    pub lammps_dump: Option<PathBuf>,
+    /// Height-map pixels per grain diameter (with --lammps-dump).
+    #[arg(long, default_value_t = 2.0)]
+    pub pixels_per_diameter: f64,
+    /// Height of full scale above the lowest grain, in diameters (with --lammps-dump).
+    #[arg(long, default_value_t = 12.0)]
+    pub full_scale: f64,
     /// Output directory [default: the frame folder's parent].
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -109,7 +121,26 @@ fn parent(p: &Path) -> PathBuf {
 
 /// `granlat track`.
 pub fn track(args: &TrackArgs) -> Result<(), String> {
-    let camera: Option<serde_json::Value> = std::fs::read_to_string(args.frames.join(CAMERA_FILE))
+    let frames_dir = match (&args.lammps_dump, &args.frames) {
+        (Some(dump), dir) => {
+            let dir = dir.clone().unwrap_or_else(|| parent(dump).join("frames"));
+            frames_from_lammps(dump, &dir, args)?;
+            dir
+        }
+        (None, Some(dir)) => dir.clone(),
+        (None, None) => return Err("give a frame folder or --lammps-dump FILE".into()),
+    };
+    let args = &TrackArgs {
+        frames: Some(frames_dir.clone()),
+        lammps_dump: None,
+        out: args.out.clone(),
+        sample_hz: args.sample_hz,
+        boundary: args.boundary.clone(),
+        pixels_per_diameter: args.pixels_per_diameter,
+        full_scale: args.full_scale,
+    };
+    let frames_path = frames_dir;
+    let camera: Option<serde_json::Value> = std::fs::read_to_string(frames_path.join(CAMERA_FILE))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
     let sample_hz = match (
@@ -120,7 +151,7 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         (None, None) => {
             return Err(format!(
                 "{}: give the strobe rate with --sample-hz (e.g. f_d/2)",
-                args.frames.display()
+                frames_path.display()
             ))
         }
     };
@@ -132,10 +163,10 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         "fixed" => Boundary::Fixed,
         _ => Boundary::Free,
     };
-    let frames = imaging::read_stack(&args.frames).map_err(|e| e.to_string())?;
+    let frames = imaging::read_stack(&frames_path).map_err(|e| e.to_string())?;
     let tracked = imaging::track::track(&frames, None::<PeakParams>, boundary, sample_hz)
-        .map_err(|e| format!("{}: {e}", args.frames.display()))?;
-    let out = args.out.clone().unwrap_or_else(|| parent(&args.frames));
+        .map_err(|e| format!("{}: {e}", frames_path.display()))?;
+    let out = args.out.clone().unwrap_or_else(|| parent(&frames_path));
     let e = |e: io::WriteError| e.to_string();
     io::ensure_dir(&out).map_err(e)?;
     tracked
@@ -351,4 +382,34 @@ pub fn roundtrip(scene: &crate::scene::Scene, out: &Path) -> Result<String, Stri
         ),
         None => "camera round trip: the full record could not be fitted".into(),
     })
+}
+
+/// Height maps of a LAMMPS dump's frames, written as 16-bit PNG into `dir`.
+fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), String> {
+    let ppd = args.pixels_per_diameter;
+    if !(ppd.is_finite() && (0.5..=16.0).contains(&ppd)) {
+        return Err(format!("--pixels-per-diameter {ppd} must be 0.5 to 16"));
+    }
+    if !(args.full_scale.is_finite() && args.full_scale > 0.0) {
+        return Err(format!("--full-scale {} must be > 0", args.full_scale));
+    }
+    let text = std::fs::read_to_string(dump)
+        .map_err(|e| format!("cannot read the LAMMPS dump {}: {e}", dump.display()))?;
+    let frames = super::dem::frames_from_dump(&text, ppd, args.full_scale)
+        .map_err(|e| format!("LAMMPS dump {}: {e}", dump.display()))?;
+    let e = |e: io::WriteError| e.to_string();
+    io::ensure_dir(dir).map_err(e)?;
+    for (k, f) in frames.iter().enumerate() {
+        io::write_atomic(
+            &dir.join(format!("frame_{k:05}.png")),
+            &imaging::encode_png(f, true),
+        )
+        .map_err(e)?;
+    }
+    println!(
+        "{} LAMMPS dump frames -> height maps in {}",
+        frames.len(),
+        dir.display()
+    );
+    Ok(())
 }

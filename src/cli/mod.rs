@@ -3,6 +3,7 @@
 //! directory or writes a file, and writes every file atomically.
 
 pub mod camera;
+pub mod dem;
 mod dispersion;
 pub mod excite;
 pub mod fit;
@@ -47,6 +48,11 @@ pub enum Command {
     /// Spatio-temporal spectra of a trajectory or frames: power maps at chosen
     /// frequencies (Bragg peaks, sidebands) and the (k, f) power with the fitted curve.
     Spectrum(spectrum::Args),
+    /// Run a DEM scene (models/dem_*.toml): the vibrated layer, checkpointed
+    /// (--resume), with trace.csv, strobed height-map frames/, pattern.png,
+    /// structure_factor.png, summary.json and, when a lattice shows, trajectory/ and
+    /// melting.csv; --export-lammps DIR writes an equivalent LAMMPS deck instead.
+    Dem(dem::Args),
     /// Every job of the scene's `[ask]` section through the tier planner.
     Run(run::Args),
     /// Which tier answers each job of a scene, why, and the estimated cost.
@@ -66,6 +72,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Excite(a) => excite::run(&a),
         Command::Run(a) => run::run(&a),
+        Command::Dem(a) => dem::run(&a),
         Command::Fit(a) => fit::run(&a),
         Command::Render(a) => camera::render(&a),
         Command::Spectrum(a) => spectrum::run(&a),

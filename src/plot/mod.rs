@@ -8,6 +8,7 @@
 pub mod dispersion;
 pub mod fit;
 pub mod lindemann;
+pub mod pattern;
 pub mod roundtrip;
 pub mod spectrum;
 pub mod structure;

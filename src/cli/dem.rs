@@ -1,0 +1,357 @@
+//! `granlat dem SCENE`: run the bundled DEM of a vibrated layer, with a progress bar,
+//! periodic checkpoints (`--resume` continues after a kill), the plate and
+//! centre-of-mass trace, strobed height-map frames (the DEM's camera), the pattern's
+//! structure factor and wavelength, and — when the frames show a lattice — the tracked
+//! trajectory with γ_M(t) and ξ(t). `--export-lammps DIR` writes an equivalent LAMMPS
+//! deck instead of running.
+
+use crate::dem::{camera, checkpoint, driver::Driver, driver::Event, lammps, scene::DemScene};
+use crate::dem::{scene::Sides, System};
+use crate::imaging::{self, Frame};
+use crate::io::{self, num, Csv};
+use crate::scene::Boundary;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `granlat dem`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A DEM scene file (models/dem_*.toml).
+    pub scene: PathBuf,
+    /// Output directory [default: results/NAME/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Continue from the output directory's checkpoint.bin.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write an equivalent LAMMPS deck (in.granlat, grains.data) into DIR and stop.
+    #[arg(long, value_name = "DIR")]
+    pub export_lammps: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Name of the checkpoint file in the output directory.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// `granlat dem`.
+pub fn run(args: &Args) -> Result<(), String> {
+    let scene = DemScene::load(&args.scene).map_err(|e| e.to_string())?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results").join(&scene.name));
+    let params = scene.params();
+    let mut sys = System::poured(
+        params,
+        scene.grain_count(),
+        scene.dem.grains.polydispersity,
+        scene.dem.layer.seed,
+    )
+    .map_err(|e| format!("{}: {e}", args.scene.display()))?;
+    if let Some(dir) = &args.export_lammps {
+        let deck = lammps::deck(&scene, &sys);
+        let e = |e: io::WriteError| e.to_string();
+        io::ensure_dir(dir).map_err(e)?;
+        io::write_atomic(&dir.join("grains.data"), deck.data.as_bytes()).map_err(e)?;
+        io::write_atomic(&dir.join("in.granlat"), deck.input.as_bytes()).map_err(e)?;
+        println!(
+            "wrote {}/in.granlat and grains.data ({} grains): run `lmp -in in.granlat` there (mpirun -np N lmp ... on a cluster)",
+            dir.display(),
+            sys.len()
+        );
+        return Ok(());
+    }
+    let summary = run_scene(
+        &scene,
+        &args.scene,
+        &out,
+        &mut sys,
+        args.resume,
+        !args.quiet,
+    )?;
+    println!("{summary}");
+    Ok(())
+}
+
+fn fingerprint(scene_text: &str) -> String {
+    format!("{}:{}", env!("CARGO_PKG_VERSION"), scene_text)
+}
+
+/// Run a DEM scene into `out`; returns a one-line summary. Used by `granlat dem` and
+/// `granlat reproduce`.
+pub fn run_scene(
+    scene: &DemScene,
+    file: &Path,
+    out: &Path,
+    sys: &mut System,
+    resume: bool,
+    progress: bool,
+) -> Result<String, String> {
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let fp = fingerprint(&text);
+    let e = |e: io::WriteError| e.to_string();
+    let frames_dir = out.join("frames");
+    let ckpt = out.join(CHECKPOINT);
+    let mut driver = Driver::new(scene, sys.params.dt);
+    if resume {
+        let bytes = std::fs::read(&ckpt)
+            .map_err(|err| format!("{}: {err}: run without --resume to start", ckpt.display()))?;
+        let state = checkpoint::restore(sys, &bytes, &fp)
+            .map_err(|err| format!("{}: {err}", ckpt.display()))?;
+        driver = serde_json::from_slice(&state)
+            .map_err(|err| format!("{}: damaged runner state ({err})", ckpt.display()))?;
+    }
+    io::ensure_dir(&frames_dir).map_err(e)?;
+    let fd = scene.dem.plate.drive_hz;
+    let tu = scene.time_unit_s();
+    let mm = scene.dem.grains.diameter_mm;
+    let ppd = scene.dem.camera.pixels_per_diameter;
+    let full = scene
+        .dem
+        .camera
+        .full_scale
+        .unwrap_or(3.0 * scene.dem.layer.depth);
+    io::write_json(
+        &frames_dir.join(super::camera::CAMERA_FILE),
+        &serde_json::json!({
+            "source": "granlat dem",
+            "scene": scene.name,
+            "sample_hz": fd / 2.0,
+            "mm_per_px": mm / ppd,
+            "full_scale_mm": full * mm,
+        }),
+    )
+    .map_err(e)?;
+    let settle_steps = (scene.dem.run.settle / sys.params.dt).round() as u64;
+    let total = driver.total_steps(sys.params.dt, settle_steps);
+    let bar = progress_bar(total, progress, &scene.name);
+    let start = Instant::now();
+    loop {
+        let ev = driver
+            .advance(sys)
+            .map_err(|err| format!("{}: {err}", file.display()))?;
+        bar.set_position(sys.steps);
+        match ev {
+            Event::Strobe(k) => {
+                let f = camera::height_map(sys, ppd, full);
+                io::write_atomic(
+                    &frames_dir.join(format!("frame_{k:05}.png")),
+                    &imaging::encode_png(&f, true),
+                )
+                .map_err(e)?;
+            }
+            Event::Checkpoint | Event::DriveStarts => {
+                let mut d = driver.clone();
+                d.wall_before += start.elapsed().as_secs_f64();
+                let state = serde_json::to_vec(&d).unwrap_or_default();
+                io::write_atomic(&ckpt, &checkpoint::to_bytes(sys, &fp, &state)).map_err(e)?;
+            }
+            Event::Done => break,
+            Event::Trace | Event::Switch(_) | Event::Settling => {}
+        }
+    }
+    bar.finish_and_clear();
+    let wall = driver.wall_before + start.elapsed().as_secs_f64();
+    let mut csv = Csv::new(&["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"]);
+    for r in &driver.trace {
+        csv.row(&[
+            &num(r[0] * tu),
+            &num(r[1] * mm),
+            &num(r[2] * mm),
+            &num(r[3]),
+        ]);
+    }
+    csv.write(&out.join("trace.csv")).map_err(e)?;
+    let analysis = analyse(scene, out, &frames_dir)?;
+    let steps = sys.steps;
+    let ns = wall * 1e9 / (steps as f64 * sys.len() as f64);
+    let summary = serde_json::json!({
+        "scene": scene.name,
+        "grains": sys.len(),
+        "box_d": sys.params.lx,
+        "steps": steps,
+        "step": sys.params.dt,
+        "contact_time": scene.contact_time(),
+        "time_unit_s": tu,
+        "f_star": scene.f_star(),
+        "wall_s": wall,
+        "ns_per_particle_step": ns,
+        "threads": rayon::current_num_threads(),
+        "frames": driver.strobe_count(),
+        "analysis": analysis,
+    });
+    io::write_json(&out.join("summary.json"), &summary).map_err(e)?;
+    Ok(format!(
+        "{}: {} grains, {} steps in {:.1} s ({:.0} ns per grain-step, {} threads); {}",
+        scene.name,
+        sys.len(),
+        steps,
+        wall,
+        ns,
+        rayon::current_num_threads(),
+        analysis["note"].as_str().unwrap_or("")
+    ))
+}
+
+fn progress_bar(total: u64, enabled: bool, name: &str) -> indicatif::ProgressBar {
+    let target = if enabled {
+        indicatif::ProgressDrawTarget::stderr()
+    } else {
+        indicatif::ProgressDrawTarget::hidden()
+    };
+    let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{name}: {{bar:40}} {{pos}}/{{len}} steps, {{elapsed}} elapsed, ~{{eta}} left"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Structure factor, wavelength, pattern images; tracking when a lattice shows.
+fn analyse(scene: &DemScene, out: &Path, frames_dir: &Path) -> Result<serde_json::Value, String> {
+    let e = |e: io::WriteError| e.to_string();
+    let frames = match imaging::read_stack(frames_dir) {
+        Ok(f) => f,
+        Err(_) => {
+            return Ok(
+                serde_json::json!({"note": "no strobed frames (run longer than dem.run.strobe_start)"}),
+            )
+        }
+    };
+    let side = scene.box_side();
+    let s = camera::structure_factor(&frames);
+    let (w, h) = (frames[0].width, frames[0].height);
+    let (lambda, _) = camera::wavelength(&s, w, h, side, side);
+    let depth = scene.dem.layer.depth;
+    let predicted = depth * crate::dem::scene::wavelength_over_depth(scene.f_star());
+    write_images(out, &frames, &s, side, scene, lambda)?;
+    let mut json = serde_json::json!({
+        "frames": frames.len(),
+        "wavelength_d": lambda,
+        "wavelength_mm": lambda * scene.dem.grains.diameter_mm,
+        "wavelength_predicted_d": predicted,
+        "wavelength_rel_diff": lambda / predicted - 1.0,
+    });
+    let boundary = if scene.dem.layer.sides == Sides::Periodic {
+        Boundary::Periodic
+    } else {
+        Boundary::Free
+    };
+    let sample_hz = scene.dem.plate.drive_hz / 2.0;
+    let note = match imaging::track::track(&frames, None, boundary, sample_hz) {
+        Ok(t) => {
+            t.trajectory.write(&out.join("trajectory")).map_err(e)?;
+            let gm = crate::observe::lindemann_series(&t.trajectory);
+            let a_px = t.lattice.spacing_px();
+            let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
+            for (k, p, _) in &t.peaks {
+                per_frame[*k].push([p.x, p.y]);
+            }
+            let st =
+                crate::structure::frames_series(&frames, &per_frame, a_px, sample_hz, frames.len());
+            let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4"]);
+            for (k, p) in st.iter().enumerate() {
+                csv.row(&[
+                    &num(p.time),
+                    &num(gm.get(k).copied().unwrap_or(f64::NAN)),
+                    &num(p.xi),
+                    &num(p.psi4),
+                ]);
+            }
+            csv.write(&out.join("melting.csv")).map_err(e)?;
+            json["tracked_sites"] = serde_json::json!(t.trajectory.sites_count());
+            json["tracked_spacing_d"] =
+                serde_json::json!(a_px / scene.dem.camera.pixels_per_diameter);
+            json["missing_site_frames"] = serde_json::json!(t.missing);
+            format!("λ = {lambda:.2} d (predicted {predicted:.2} d); tracked {} sites → trajectory/, melting.csv", t.trajectory.sites_count())
+        }
+        Err(err) => {
+            json["tracking"] = serde_json::json!(err.to_string());
+            format!("λ = {lambda:.2} d (predicted {predicted:.2} d); no lattice tracked ({err})")
+        }
+    };
+    json["note"] = serde_json::json!(note);
+    Ok(json)
+}
+
+fn write_images(
+    out: &Path,
+    frames: &[Frame],
+    s: &[f64],
+    side: f64,
+    scene: &DemScene,
+    lambda: f64,
+) -> Result<(), String> {
+    let e = |e: crate::plot::PlotError| e.to_string();
+    let last = frames.last().ok_or("no frames")?;
+    let mm = scene.dem.grains.diameter_mm;
+    let title = format!(
+        "{}: height map, strobe {} (Γ = {}, f_d = {} Hz)",
+        scene.name,
+        frames.len() - 1,
+        scene.dem.plate.gamma,
+        scene.dem.plate.drive_hz
+    );
+    let fig = crate::plot::pattern::render_map(last, side * mm, "x (mm)", "y (mm)", &title, false)
+        .map_err(e)?;
+    io::write_atomic(&out.join("pattern.png"), &fig).map_err(|e| e.to_string())?;
+    let sf = Frame {
+        width: last.width,
+        height: last.height,
+        pixels: s.to_vec(),
+    };
+    let kmax = std::f64::consts::PI * last.width as f64 / side / mm;
+    let title = format!(
+        "structure factor, {} frames; ring at λ = {:.2} mm",
+        frames.len(),
+        lambda * mm
+    );
+    let fig = crate::plot::pattern::render_map(
+        &sf,
+        2.0 * kmax,
+        "k_x (rad/mm)",
+        "k_y (rad/mm)",
+        &title,
+        true,
+    )
+    .map_err(e)?;
+    io::write_atomic(&out.join("structure_factor.png"), &fig).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Frames for the strobe → image → lattice pipe from a LAMMPS dump: each dump frame's
+/// height map (heights above the lowest grain bottom), periodic in x and y.
+pub fn frames_from_dump(text: &str, ppd: f64, full_scale: f64) -> Result<Vec<Frame>, String> {
+    let dump = lammps::parse_dump(text)?;
+    Ok(dump
+        .iter()
+        .map(|f| {
+            let [bx, by, _] = f.bounds;
+            let x: Vec<[f64; 3]> =
+                f.x.iter()
+                    .map(|p| [p[0] - bx[0], p[1] - by[0], p[2]])
+                    .collect();
+            let z_ref = x
+                .iter()
+                .zip(&f.radius)
+                .map(|(p, r)| p[2] - r)
+                .fold(f64::INFINITY, f64::min);
+            let view = camera::View {
+                lx: bx[1] - bx[0],
+                ly: by[1] - by[0],
+                periodic: true,
+                z_ref,
+            };
+            camera::height_map_of(&x, &f.radius, &view, ppd, full_scale)
+        })
+        .collect())
+}
+
+/// Keep the name used by the frame folder.
+pub fn frames_dir(out: &Path) -> PathBuf {
+    out.join("frames")
+}

@@ -1,0 +1,161 @@
+//! The schedule of a DEM run: settle with the plate at rest, drive, trace the plate and
+//! the centre of mass, strobe the camera every two drive periods at a chosen phase,
+//! switch the plate friction, checkpoint. [`Driver::advance`] steps the system to the
+//! next event and returns it; the caller does the I/O, so the run itself does none.
+
+use super::scene::DemScene;
+use super::{DemError, System};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// What happened.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// A trace sample was appended to [`Driver::trace`].
+    Trace,
+    /// The camera fires: strobe number `k` (frame index), at drive time t.
+    Strobe(usize),
+    /// The plate friction switched to this value.
+    Switch(f64),
+    /// Time for a checkpoint.
+    Checkpoint,
+    /// Another 1000 settling steps taken.
+    Settling,
+    /// Settling finished; the drive starts.
+    DriveStarts,
+    /// The run is complete.
+    Done,
+}
+
+/// One trace row: drive time t (√(d/g)), plate z, centre-of-mass z (d), kinetic energy
+/// per grain (m g d).
+pub type TraceRow = [f64; 4];
+
+/// The run's schedule state (serialized into checkpoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Driver {
+    /// Settling steps still to take.
+    pub settle_left: u64,
+    /// Drive periods T (√(d/g)).
+    pub period: f64,
+    /// Drive time at the end.
+    pub end: f64,
+    /// Next trace sample index.
+    pub next_trace: u64,
+    /// Trace interval.
+    pub trace_dt: f64,
+    /// Next strobe index.
+    pub next_strobe: usize,
+    /// Time of strobe 0.
+    pub strobe0: f64,
+    /// Next checkpoint index.
+    pub next_checkpoint: u64,
+    /// Checkpoint interval.
+    pub checkpoint_dt: f64,
+    /// Switch time and friction after, if any, and whether done.
+    pub switch: Option<(f64, f64, bool)>,
+    /// Trace rows so far.
+    pub trace: Vec<TraceRow>,
+    /// Wall seconds spent before the last resume.
+    pub wall_before: f64,
+}
+
+impl Driver {
+    /// The schedule of `scene` for a system with step `dt`.
+    pub fn new(scene: &DemScene, dt: f64) -> Driver {
+        let r = &scene.dem.run;
+        let period = 2.0 * PI / scene.params().omega;
+        let phase = (r.strobe_phase_deg / 360.0).rem_euclid(1.0);
+        Driver {
+            settle_left: (r.settle / dt).round() as u64,
+            period,
+            end: r.periods * period,
+            next_trace: 0,
+            trace_dt: period / r.trace_per_period as f64,
+            next_strobe: 0,
+            strobe0: (r.strobe_start + phase) * period,
+            next_checkpoint: 1,
+            checkpoint_dt: r.checkpoint_periods * period,
+            switch: scene
+                .dem
+                .schedule
+                .as_ref()
+                .map(|s| (s.switch_period * period, s.plate_friction_after, false)),
+            trace: Vec::new(),
+            wall_before: 0.0,
+        }
+    }
+
+    /// Drive time of strobe k: t₀ + 2kT.
+    pub fn strobe_time(&self, k: usize) -> f64 {
+        self.strobe0 + 2.0 * k as f64 * self.period
+    }
+
+    /// Number of strobes the whole run takes.
+    pub fn strobe_count(&self) -> usize {
+        if self.strobe0 > self.end {
+            0
+        } else {
+            ((self.end - self.strobe0) / (2.0 * self.period)).floor() as usize + 1
+        }
+    }
+
+    /// Total steps of the run (settling and drive) for step `dt`.
+    pub fn total_steps(&self, dt: f64, settle_steps: u64) -> u64 {
+        settle_steps + (self.end / dt).ceil() as u64
+    }
+
+    /// Step until the next event.
+    pub fn advance(&mut self, sys: &mut System) -> Result<Event, DemError> {
+        if self.settle_left > 0 {
+            if sys.driven {
+                sys.stop_drive();
+            }
+            for _ in 0..self.settle_left.min(1000) {
+                sys.step()?;
+                self.settle_left -= 1;
+            }
+            if self.settle_left > 0 {
+                return Ok(Event::Settling);
+            }
+            sys.start_drive();
+            return Ok(Event::DriveStarts);
+        }
+        let half = 0.5 * sys.params.dt;
+        loop {
+            let t = sys.time;
+            if let Some((ts, mu, done)) = self.switch {
+                if !done && t + half >= ts {
+                    sys.set_plate_friction(mu);
+                    self.switch = Some((ts, mu, true));
+                    return Ok(Event::Switch(mu));
+                }
+            }
+            if t + half >= self.next_trace as f64 * self.trace_dt {
+                let tot = sys.totals();
+                self.trace.push([
+                    t,
+                    sys.plate_z(),
+                    tot.com_z,
+                    tot.kinetic / sys.len().max(1) as f64,
+                ]);
+                self.next_trace += 1;
+                return Ok(Event::Trace);
+            }
+            if self.next_strobe < self.strobe_count()
+                && t + half >= self.strobe_time(self.next_strobe)
+            {
+                self.next_strobe += 1;
+                return Ok(Event::Strobe(self.next_strobe - 1));
+            }
+            if t + half >= self.next_checkpoint as f64 * self.checkpoint_dt && t + half < self.end {
+                self.next_checkpoint += 1;
+                return Ok(Event::Checkpoint);
+            }
+            if t + half >= self.end {
+                return Ok(Event::Done);
+            }
+            sys.step()?;
+        }
+    }
+}

@@ -1,0 +1,324 @@
+//! LAMMPS interchange: an input deck equivalent to a DEM scene (for MPI runs on a
+//! cluster), and a reader of LAMMPS text dumps (`id type x y z radius`).
+//!
+//! The deck uses `units lj` with granlat's internal units (d = 1, g = 1, m of a grain of
+//! diameter d = 1, so density 6/π), `pair_style gran/hooke/history` (or hertz) with the
+//! same k_n, k_t, γ_n, γ_t, μ as [`super::contact`], `fix nve/sphere`, `fix gravity`,
+//! and the plate as `fix wall/gran ... zplane ... wiggle`. LAMMPS's wiggle moves the
+//! wall as z₀ + A(1 − cos ωt′); with z₀ = −A this is granlat's A sin ωt at t = t′ − T/4,
+//! so the deck's drive starts a quarter period earlier in phase (plate at its lowest
+//! point, at rest). A friction switch re-creates the wall fix at a whole number of
+//! periods (LAMMPS restarts the wiggle clock; steps per period are rounded, a phase
+//! slip below one step). Strobe dumps are written every 2T (rounded to whole steps).
+
+use super::scene::{ContactModel, DemScene, Sides};
+use super::System;
+use std::f64::consts::PI;
+use std::fmt::Write;
+
+/// The deck: `in.granlat` and `grains.data`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Deck {
+    /// The LAMMPS input script.
+    pub input: String,
+    /// The data file it reads.
+    pub data: String,
+}
+
+/// The deck for `scene`, starting from the grains of `sys` (poured, not yet settled).
+pub fn deck(scene: &DemScene, sys: &System) -> Deck {
+    let p = &sys.params;
+    let d = &scene.dem;
+    let periodic = p.sides == Sides::Periodic;
+    let mut data = String::new();
+    let zmax = sys.x.iter().map(|x| x[2]).fold(0.0, f64::max);
+    let _ = writeln!(
+        data,
+        "granlat export of scene {} (LAMMPS data, atom_style sphere)\n",
+        scene.name
+    );
+    let _ = writeln!(data, "{} atoms\n1 atom types\n", sys.len());
+    let _ = writeln!(data, "0 {:.17e} xlo xhi\n0 {:.17e} ylo yhi", p.lx, p.ly);
+    let _ = writeln!(
+        data,
+        "{:.17e} {:.17e} zlo zhi\n",
+        -p.amplitude - 1.0,
+        zmax + 2.0
+    );
+    let _ = writeln!(data, "Atoms # sphere\n");
+    let rho = 6.0 / PI;
+    for (i, (x, r)) in sys.x.iter().zip(&sys.r).enumerate() {
+        let _ = writeln!(
+            data,
+            "{} 1 {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
+            i + 1,
+            2.0 * r,
+            rho,
+            x[0],
+            x[1],
+            x[2]
+        );
+    }
+    let _ = writeln!(data, "\nVelocities\n");
+    for (i, (v, w)) in sys.v.iter().zip(&sys.w).enumerate() {
+        let _ = writeln!(
+            data,
+            "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
+            i + 1,
+            v[0],
+            v[1],
+            v[2],
+            w[0],
+            w[1],
+            w[2]
+        );
+    }
+    let style = match d.grains.contact {
+        ContactModel::Hooke => "hooke/history",
+        ContactModel::Hertz => "hertz/history",
+    };
+    let g = &p.grain;
+    let pl = &p.plate;
+    let period = 2.0 * PI / p.omega;
+    let per = (period / p.dt).round().max(1.0) as u64;
+    let settle = (d.run.settle / p.dt).round() as u64;
+    let total = (d.run.periods * per as f64).round() as u64;
+    let wall = |mu: f64, wiggle: bool| {
+        let mut s =
+            format!(
+            "fix plate all wall/gran {style} {:.17e} {:.17e} {:.17e} {:.17e} {mu} 1 zplane {} NULL",
+            pl.kn, pl.kt, pl.gamma_n, pl.gamma_t,
+            if wiggle { -p.amplitude } else { 0.0 }
+        );
+        if wiggle {
+            let _ = write!(s, " wiggle z {:.17e} {:.17e}", p.amplitude, period);
+        }
+        s
+    };
+    let mut inp = String::new();
+    let _ = writeln!(
+        inp,
+        "# LAMMPS deck written by granlat for scene {}",
+        scene.name
+    );
+    let _ = writeln!(
+        inp,
+        "# units: d = 1, g = 1, m(d) = 1, time sqrt(d/g) = {:.6e} s; Γ = {}, f_d = {} Hz",
+        scene.time_unit_s(),
+        d.plate.gamma,
+        d.plate.drive_hz
+    );
+    let _ = writeln!(inp, "# plate: wiggle z0 + A(1 - cos ωt') with z0 = -A equals granlat's A sin ωt at t = t' - T/4");
+    let _ = writeln!(inp, "units lj\natom_style sphere\ndimension 3");
+    let _ = writeln!(inp, "boundary {} m", if periodic { "p p" } else { "f f" });
+    let _ = writeln!(
+        inp,
+        "newton off\ncomm_modify vel yes\nread_data grains.data"
+    );
+    let _ = writeln!(
+        inp,
+        "neighbor {} bin\nneigh_modify delay 0 every 1 check yes",
+        p.skin
+    );
+    let _ = writeln!(
+        inp,
+        "pair_style gran/{style} {:.17e} {:.17e} {:.17e} {:.17e} {} 1\npair_coeff * *",
+        g.kn, g.kt, g.gamma_n, g.gamma_t, g.mu
+    );
+    let _ = writeln!(inp, "timestep {:.17e}", p.dt);
+    let _ = writeln!(
+        inp,
+        "fix integrate all nve/sphere\nfix weight all gravity 1.0 vector 0 0 -1"
+    );
+    if !periodic {
+        let side = format!(
+            "{:.17e} {:.17e} {:.17e} {:.17e} {} 1",
+            pl.kn, pl.kt, pl.gamma_n, pl.gamma_t, g.mu
+        );
+        let _ = writeln!(
+            inp,
+            "fix sidex all wall/gran {style} {side} xplane 0.0 {:.17e}",
+            p.lx
+        );
+        let _ = writeln!(
+            inp,
+            "fix sidey all wall/gran {style} {side} yplane 0.0 {:.17e}",
+            p.ly
+        );
+    }
+    let _ = writeln!(
+        inp,
+        "thermo {}\nthermo_style custom step time ke atoms",
+        per
+    );
+    let _ = writeln!(
+        inp,
+        "# settle on the plate at rest\n{}\nrun {settle}\nunfix plate",
+        wall(d.plate.friction, false)
+    );
+    let _ = writeln!(inp, "# drive\n{}", wall(d.plate.friction, true));
+    // Strobe: phase φ of granlat's clock is t' = t + T/4.
+    let phase = (d.run.strobe_phase_deg / 360.0 + 0.25).rem_euclid(1.0);
+    let first = ((d.run.strobe_start + phase) * per as f64).round() as u64;
+    let switch = d
+        .schedule
+        .as_ref()
+        .map(|s| (s.switch_period.round() as u64 * per).min(total));
+    let mut at = 0u64;
+    let mut events: Vec<(u64, &str)> = vec![(first.min(total), "dump")];
+    if let Some(sw) = switch {
+        events.push((sw, "switch"));
+    }
+    events.sort();
+    for (step, what) in events {
+        if step > at {
+            let _ = writeln!(inp, "run {}", step - at);
+            at = step;
+        }
+        match what {
+            "dump" => {
+                let _ = writeln!(inp, "dump strobe all custom {} dump.strobe id type x y z radius\ndump_modify strobe sort id", 2 * per);
+            }
+            _ => {
+                let mu = d.schedule.as_ref().map_or(0.0, |s| s.plate_friction_after);
+                let _ = writeln!(inp, "# friction switch (the wiggle clock restarts at a whole period)\nunfix plate\n{}", wall(mu, true));
+            }
+        }
+    }
+    if total > at {
+        let _ = writeln!(inp, "run {}", total - at);
+    }
+    Deck { input: inp, data }
+}
+
+/// One frame of a LAMMPS text dump.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DumpFrame {
+    /// The LAMMPS step.
+    pub timestep: u64,
+    /// Box bounds (lo, hi) in x, y, z.
+    pub bounds: [[f64; 2]; 3],
+    /// Atom ids.
+    pub id: Vec<u64>,
+    /// Positions.
+    pub x: Vec<[f64; 3]>,
+    /// Radii.
+    pub radius: Vec<f64>,
+}
+
+/// Parse a LAMMPS text dump with columns id, x, y, z, radius (any order, others
+/// ignored). Errors name the line.
+pub fn parse_dump(text: &str) -> Result<Vec<DumpFrame>, String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut frames = Vec::new();
+    let mut k = 0;
+    let num = |k: usize, what: &str| -> Result<&str, String> {
+        lines
+            .get(k)
+            .copied()
+            .ok_or_else(|| format!("line {}: the dump ends where {what} was expected", k + 1))
+    };
+    while k < lines.len() {
+        if lines[k].trim().is_empty() {
+            k += 1;
+            continue;
+        }
+        if lines[k].trim() != "ITEM: TIMESTEP" {
+            return Err(format!(
+                "line {}: expected `ITEM: TIMESTEP`, found `{}`",
+                k + 1,
+                lines[k].trim()
+            ));
+        }
+        let bad = |k: usize, what: &str| format!("line {}: {what} is not a number", k + 1);
+        let timestep: u64 = num(k + 1, "the timestep")?
+            .trim()
+            .parse()
+            .map_err(|_| bad(k + 1, "the timestep"))?;
+        if !num(k + 2, "ITEM: NUMBER OF ATOMS")?.starts_with("ITEM: NUMBER OF ATOMS") {
+            return Err(format!("line {}: expected `ITEM: NUMBER OF ATOMS`", k + 3));
+        }
+        let n: usize = num(k + 3, "the atom count")?
+            .trim()
+            .parse()
+            .map_err(|_| bad(k + 3, "the atom count"))?;
+        if !num(k + 4, "ITEM: BOX BOUNDS")?.starts_with("ITEM: BOX BOUNDS") {
+            return Err(format!("line {}: expected `ITEM: BOX BOUNDS`", k + 5));
+        }
+        let mut bounds = [[0.0; 2]; 3];
+        for (a, b) in bounds.iter_mut().enumerate() {
+            let l = num(k + 5 + a, "box bounds")?;
+            let v: Vec<f64> = l
+                .split_whitespace()
+                .take(2)
+                .map(|s| s.parse().unwrap_or(f64::NAN))
+                .collect();
+            if v.len() < 2 || v.iter().any(|x| !x.is_finite()) || v[1] <= v[0] {
+                return Err(format!(
+                    "line {}: box bounds `{}` are not lo < hi",
+                    k + 6 + a,
+                    l.trim()
+                ));
+            }
+            *b = [v[0], v[1]];
+        }
+        let head = num(k + 8, "ITEM: ATOMS")?;
+        let cols: Vec<&str> = head
+            .strip_prefix("ITEM: ATOMS")
+            .ok_or_else(|| {
+                format!(
+                    "line {}: expected `ITEM: ATOMS id type x y z radius`",
+                    k + 9
+                )
+            })?
+            .split_whitespace()
+            .collect();
+        let col = |name: &str| {
+            cols.iter().position(|c| *c == name).ok_or_else(|| format!("line {}: the dump has no `{name}` column (columns: {}); dump id type x y z radius", k + 9, cols.join(" ")))
+        };
+        let (ci, cx, cy, cz, cr) = (col("id")?, col("x")?, col("y")?, col("z")?, col("radius")?);
+        if n > lines.len() {
+            return Err(format!(
+                "line {}: {n} atoms announced but the file is shorter",
+                k + 4
+            ));
+        }
+        let mut f = DumpFrame {
+            timestep,
+            bounds,
+            id: Vec::with_capacity(n),
+            x: Vec::with_capacity(n),
+            radius: Vec::with_capacity(n),
+        };
+        for a in 0..n {
+            let ln = k + 9 + a;
+            let l = num(ln, "an atom line")?;
+            let v: Vec<&str> = l.split_whitespace().collect();
+            let get = |c: usize| -> Result<f64, String> {
+                v.get(c)
+                    .and_then(|s| s.parse::<f64>().ok())
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        format!(
+                            "line {}: atom line `{}` has a missing or non-finite value",
+                            ln + 1,
+                            l.trim()
+                        )
+                    })
+            };
+            let r = get(cr)?;
+            if r <= 0.0 {
+                return Err(format!("line {}: radius {r} must be > 0", ln + 1));
+            }
+            f.id.push(get(ci)? as u64);
+            f.x.push([get(cx)?, get(cy)?, get(cz)?]);
+            f.radius.push(r);
+        }
+        frames.push(f);
+        k += 9 + n;
+    }
+    if frames.is_empty() {
+        return Err("the dump holds no frames (no `ITEM: TIMESTEP`)".into());
+    }
+    Ok(frames)
+}

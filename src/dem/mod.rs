@@ -1,0 +1,549 @@
+//! Soft-sphere DEM of a vertically vibrated granular layer (tier 4).
+//!
+//! Internal units: the mean grain diameter d, gravity g, time √(d/g); the mass unit is
+//! the mass m of a grain of diameter d, so a grain of diameter dᵢ has mass (dᵢ/d)³ and
+//! moment of inertia I = m dᵢ²/10. The plate is the plane z = z_p(t) = A sin(ω t) with
+//! Γ = A ω²; the sides are periodic or flat walls. Contacts follow [`contact`]
+//! (spring-dashpot with Cundall–Strack friction, LAMMPS's `gran/hooke/history`), pairs
+//! come from [`neighbor`]'s Verlet lists with a skin, and the integrator is velocity
+//! Verlet for translation and rotation (LAMMPS's `fix nve/sphere`): half kick, drift,
+//! forces at the half-step velocities, half kick.
+//!
+//! Data are struct-of-arrays (one array per quantity). Pair forces are computed in
+//! parallel, one slot per pair, then gathered per grain in a fixed order, so the
+//! result is bit-identical for any thread count.
+
+pub mod camera;
+pub mod checkpoint;
+pub mod contact;
+pub mod driver;
+pub mod lammps;
+pub mod neighbor;
+pub mod scene;
+
+use contact::{cross, dot, Law};
+use neighbor::{Geometry, PairList};
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
+use scene::Sides;
+
+/// Parameters of a run, in internal units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Box side in x (d).
+    pub lx: f64,
+    /// Box side in y (d).
+    pub ly: f64,
+    /// Periodic sides or walls.
+    pub sides: Sides,
+    /// Grain–grain law (γ_n set at m_eff = 1/2).
+    pub grain: Law,
+    /// Grain–plate law (γ_n set at m_eff = 1); side walls use it with the grain μ.
+    pub plate: Law,
+    /// Hertzian scaling of the contact laws.
+    pub hertz: bool,
+    /// Plate amplitude A (d).
+    pub amplitude: f64,
+    /// Plate angular frequency ω (1/√(d/g)).
+    pub omega: f64,
+    /// Gravity (1 in these units; 0 for a gas without weight).
+    pub gravity: f64,
+    /// Time step.
+    pub dt: f64,
+    /// Verlet-list skin (d).
+    pub skin: f64,
+}
+
+impl Params {
+    /// Plate height z_p(t) = A sin(ω t).
+    pub fn plate_z(&self, t: f64) -> f64 {
+        self.amplitude * (self.omega * t).sin()
+    }
+    /// Plate velocity.
+    pub fn plate_v(&self, t: f64) -> f64 {
+        self.amplitude * self.omega * (self.omega * t).cos()
+    }
+    fn geometry(&self) -> Geometry {
+        Geometry {
+            lx: self.lx,
+            ly: self.ly,
+            periodic: self.sides == Sides::Periodic,
+        }
+    }
+}
+
+/// Why a DEM state cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DemError {
+    /// Two grains overlap by more than the tolerated fraction at the start.
+    #[error("grains {0} and {1} overlap by {2:.3} d at the start: separate them (overlap must stay below 0.05 d)")]
+    Overlap(usize, usize, f64),
+    /// A grain is outside the box or below the plate.
+    #[error("grain {0} at ({1:.3}, {2:.3}, {3:.3}) d is outside the box [0, {4}) x [0, {5}) above the plate: move it inside")]
+    OutOfBox(usize, f64, f64, f64, f64, f64),
+    /// A value is not finite or not positive.
+    #[error("{0}")]
+    Invalid(String),
+    /// The integration blew up.
+    #[error("the DEM became unstable at t = {0:.4} √(d/g) (grain speeds above {1:.1e} √(gd)): lower dem.run.step or dem.grains.stiffness")]
+    Unstable(f64, f64),
+}
+
+/// The state of the grains (struct of arrays).
+#[derive(Debug, Clone, PartialEq)]
+pub struct System {
+    /// Parameters.
+    pub params: Params,
+    /// Time since the drive started (negative while settling is not used: t only grows).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Positions (d); x, y in [0, L) for periodic sides.
+    pub x: Vec<[f64; 3]>,
+    /// Velocities (√(gd)).
+    pub v: Vec<[f64; 3]>,
+    /// Angular velocities (1/√(d/g)).
+    pub w: Vec<[f64; 3]>,
+    /// Radii (d).
+    pub r: Vec<f64>,
+    /// Masses (m).
+    pub m: Vec<f64>,
+    /// Plate friction now (the schedule changes it).
+    pub plate_mu: f64,
+    /// Drive on (false while settling: plate at rest at z = 0).
+    pub driven: bool,
+    f: Vec<[f64; 3]>,
+    tq: Vec<[f64; 3]>,
+    pairs: PairList,
+    hist: Vec<[f64; 3]>,
+    /// Wall histories: plate, then x = 0, x = L, y = 0, y = L.
+    wall_hist: Vec<[[f64; 3]; 5]>,
+    x_at_build: Vec<[f64; 3]>,
+    pair_f: Vec<[f64; 3]>,
+    pair_t: Vec<[f64; 3]>,
+}
+
+/// Kinetic energies and momentum of the grains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Totals {
+    /// Translational kinetic energy (m g d).
+    pub kinetic: f64,
+    /// Rotational kinetic energy.
+    pub rotational: f64,
+    /// Elastic energy in the normal springs (Hooke) of grain pairs.
+    pub elastic: f64,
+    /// Total momentum.
+    pub momentum: [f64; 3],
+    /// Centre-of-mass height (d).
+    pub com_z: f64,
+}
+
+impl System {
+    /// A system from positions, velocities and radii; checks the input.
+    pub fn new(
+        params: Params,
+        x: Vec<[f64; 3]>,
+        v: Vec<[f64; 3]>,
+        r: Vec<f64>,
+    ) -> Result<System, DemError> {
+        let n = x.len();
+        if v.len() != n || r.len() != n {
+            return Err(DemError::Invalid(format!(
+                "{n} positions but {} velocities and {} radii: give one of each per grain",
+                v.len(),
+                r.len()
+            )));
+        }
+        let p = &params;
+        for (name, val) in [
+            ("box lx", p.lx),
+            ("box ly", p.ly),
+            ("stiffness", p.grain.kn),
+            ("step", p.dt),
+        ] {
+            if !(val.is_finite() && val > 0.0) {
+                return Err(DemError::Invalid(format!(
+                    "{name} = {val} must be a finite number > 0"
+                )));
+            }
+        }
+        if !(p.grain.mu >= 0.0 && p.plate.mu >= 0.0) {
+            return Err(DemError::Invalid(format!(
+                "friction μ = {} (grains), {} (plate) must be >= 0",
+                p.grain.mu, p.plate.mu
+            )));
+        }
+        let mut x = x;
+        for (i, (xi, &ri)) in x.iter_mut().zip(&r).enumerate() {
+            if !(ri.is_finite() && ri > 0.0) || xi.iter().chain(&v[i]).any(|c| !c.is_finite()) {
+                return Err(DemError::Invalid(format!(
+                    "grain {i}: radius {ri}, position {xi:?}, velocity {:?} must be finite (radius > 0)",
+                    v[i]
+                )));
+            }
+            let inside = |c: f64, l: f64| (0.0..l).contains(&c);
+            if p.sides == Sides::Periodic {
+                xi[0] = xi[0].rem_euclid(p.lx);
+                xi[1] = xi[1].rem_euclid(p.ly);
+            }
+            if !inside(xi[0], p.lx) || !inside(xi[1], p.ly) || xi[2] < p.plate_z(0.0) {
+                return Err(DemError::OutOfBox(i, xi[0], xi[1], xi[2], p.lx, p.ly));
+            }
+        }
+        let mut s = System {
+            params,
+            time: 0.0,
+            steps: 0,
+            w: vec![[0.0; 3]; n],
+            m: r.iter().map(|&ri| (2.0 * ri).powi(3)).collect(),
+            x,
+            v,
+            r,
+            plate_mu: params.plate.mu,
+            driven: true,
+            f: vec![[0.0; 3]; n],
+            tq: vec![[0.0; 3]; n],
+            pairs: PairList::default(),
+            hist: Vec::new(),
+            wall_hist: vec![[[0.0; 3]; 5]; n],
+            x_at_build: Vec::new(),
+            pair_f: Vec::new(),
+            pair_t: Vec::new(),
+        };
+        s.rebuild();
+        let geo = s.params.geometry();
+        for p in 0..s.pairs.len() {
+            let (i, j) = (s.pairs.first[p] as usize, s.pairs.second[p] as usize);
+            let d = geo.separation(s.x[i], s.x[j]);
+            let overlap = s.r[i] + s.r[j] - dot(d, d).sqrt();
+            if overlap > 0.05 {
+                return Err(DemError::Overlap(i, j, overlap));
+            }
+        }
+        s.compute_forces();
+        Ok(s)
+    }
+
+    /// Grains on a jittered grid above the plate, falling from rest: `n` grains of
+    /// diameters uniform in (1 ± poly), seeded.
+    pub fn poured(params: Params, n: usize, poly: f64, seed: u64) -> Result<System, DemError> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let dmax = 1.0 + poly;
+        let pitch = dmax * 1.08;
+        let nx = ((params.lx / pitch).floor() as usize).max(1);
+        let ny = ((params.ly / pitch).floor() as usize).max(1);
+        let (px, py) = (params.lx / nx as f64, params.ly / ny as f64);
+        let jitter = 0.5 * (px.min(py) - dmax).max(0.0);
+        let mut x = Vec::with_capacity(n);
+        let mut r = Vec::with_capacity(n);
+        let z0 = params.amplitude + 0.5 * dmax + 0.05;
+        for k in 0..n {
+            let (layer, cell) = (k / (nx * ny), k % (nx * ny));
+            let (ix, iy) = (cell % nx, cell / nx);
+            let mut jit = || (rng.random::<f64>() - 0.5) * 2.0 * jitter;
+            let p = [
+                (ix as f64 + 0.5) * px + jit(),
+                (iy as f64 + 0.5) * py + jit(),
+                z0 + layer as f64 * pitch,
+            ];
+            x.push(p);
+            r.push(0.5 * (1.0 + poly * (2.0 * rng.random::<f64>() - 1.0)));
+        }
+        let v = (0..n)
+            .map(|_| {
+                let mut g = || (rng.random::<f64>() - 0.5) * 0.2;
+                [g(), g(), g()]
+            })
+            .collect();
+        System::new(params, x, v, r)
+    }
+
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// No grains.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Number of pairs in the Verlet list.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// The plate height now (0 while settling).
+    pub fn plate_z(&self) -> f64 {
+        if self.driven {
+            self.params.plate_z(self.time)
+        } else {
+            0.0
+        }
+    }
+
+    fn plate_v(&self) -> f64 {
+        if self.driven {
+            self.params.plate_v(self.time)
+        } else {
+            0.0
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let geo = self.params.geometry();
+        let new = PairList::build(&geo, &self.x, &self.r, self.params.skin);
+        self.hist = new.carry(&self.pairs, &self.hist);
+        self.pairs = new;
+        self.pair_f = vec![[0.0; 3]; self.pairs.len()];
+        self.pair_t = vec![[0.0; 3]; self.pairs.len()];
+        self.x_at_build = self.x.clone();
+    }
+
+    fn needs_rebuild(&self) -> bool {
+        let geo = self.params.geometry();
+        let lim = 0.25 * self.params.skin * self.params.skin;
+        self.x.par_iter().zip(&self.x_at_build).any(|(a, b)| {
+            let d = geo.separation(*a, *b);
+            dot(d, d) > lim
+        })
+    }
+
+    /// Advance one step of velocity Verlet.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        let dt = self.params.dt;
+        let (lx, ly, periodic) = (
+            self.params.lx,
+            self.params.ly,
+            self.params.sides == Sides::Periodic,
+        );
+        let kick = |v: &mut [[f64; 3]],
+                    w: &mut [[f64; 3]],
+                    f: &[[f64; 3]],
+                    tq: &[[f64; 3]],
+                    m: &[f64],
+                    r: &[f64]| {
+            v.par_iter_mut()
+                .zip(w.par_iter_mut())
+                .zip(f.par_iter().zip(tq))
+                .zip(m.par_iter().zip(r))
+                .for_each(|(((vi, wi), (fi, ti)), (&mi, &ri))| {
+                    let a = 0.5 * dt / mi;
+                    let b = 0.5 * dt / (0.4 * mi * ri * ri);
+                    for c in 0..3 {
+                        vi[c] += a * fi[c];
+                        wi[c] += b * ti[c];
+                    }
+                });
+        };
+        kick(
+            &mut self.v,
+            &mut self.w,
+            &self.f,
+            &self.tq,
+            &self.m,
+            &self.r,
+        );
+        self.x.par_iter_mut().zip(&self.v).for_each(|(xi, vi)| {
+            for c in 0..3 {
+                xi[c] += dt * vi[c];
+            }
+            if periodic {
+                xi[0] = xi[0].rem_euclid(lx);
+                xi[1] = xi[1].rem_euclid(ly);
+            }
+        });
+        self.time += dt;
+        self.steps += 1;
+        if self.needs_rebuild() {
+            let vmax = self
+                .v
+                .iter()
+                .map(|v| dot(*v, *v))
+                .fold(0.0, f64::max)
+                .sqrt();
+            let limit = 1e3 * (self.params.grain.kn).sqrt().max(1.0);
+            if !(vmax.is_finite() && vmax < limit) {
+                return Err(DemError::Unstable(self.time, limit));
+            }
+            self.rebuild();
+        }
+        self.compute_forces();
+        kick(
+            &mut self.v,
+            &mut self.w,
+            &self.f,
+            &self.tq,
+            &self.m,
+            &self.r,
+        );
+        Ok(())
+    }
+
+    /// Forces and torques at the current positions and (half-step) velocities.
+    fn compute_forces(&mut self) {
+        let geo = self.params.geometry();
+        let dt = self.params.dt;
+        let law = self.params.grain;
+        let hertz = self.params.hertz;
+        let (x, v, w, r, m) = (&self.x, &self.v, &self.w, &self.r, &self.m);
+        let pairs = &self.pairs;
+        self.hist
+            .par_iter_mut()
+            .zip(self.pair_f.par_iter_mut().zip(self.pair_t.par_iter_mut()))
+            .enumerate()
+            .for_each(|(p, (xi, (pf, pt)))| {
+                let (i, j) = (pairs.first[p] as usize, pairs.second[p] as usize);
+                let d = geo.separation(x[i], x[j]);
+                let rsq = dot(d, d);
+                let rs = r[i] + r[j];
+                if rsq >= rs * rs {
+                    *xi = [0.0; 3];
+                    *pf = [0.0; 3];
+                    *pt = [0.0; 3];
+                    return;
+                }
+                let dist = rsq.sqrt();
+                let n = [d[0] / dist, d[1] / dist, d[2] / dist];
+                let wsum = [
+                    r[i] * w[i][0] + r[j] * w[j][0],
+                    r[i] * w[i][1] + r[j] * w[j][1],
+                    r[i] * w[i][2] + r[j] * w[j][2],
+                ];
+                let nw = cross(n, wsum);
+                let vrel = [
+                    v[i][0] - v[j][0] + nw[0],
+                    v[i][1] - v[j][1] + nw[1],
+                    v[i][2] - v[j][2] + nw[2],
+                ];
+                let meff = m[i] * m[j] / (m[i] + m[j]);
+                let delta = rs - dist;
+                let scale = if hertz {
+                    (delta * r[i] * r[j] / rs).sqrt()
+                } else {
+                    1.0
+                };
+                let (f, ft) = contact::force(&law, meff, n, delta, vrel, xi, dt, scale);
+                *pf = f;
+                // Torque on i per unit radius: −n × F_t.
+                let t = cross(n, ft);
+                *pt = [-t[0], -t[1], -t[2]];
+            });
+        let (zp, vp) = (self.plate_z(), self.plate_v());
+        let plate = Law {
+            mu: self.plate_mu,
+            ..self.params.plate
+        };
+        let side = Law {
+            mu: law.mu,
+            ..self.params.plate
+        };
+        let walls = self.params.sides == Sides::Walls;
+        let (lx, ly, grav) = (self.params.lx, self.params.ly, self.params.gravity);
+        let (pf, pt) = (&self.pair_f, &self.pair_t);
+        self.f
+            .par_iter_mut()
+            .zip(self.tq.par_iter_mut())
+            .zip(self.wall_hist.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((fi, ti), wh))| {
+                let mut f = [0.0, 0.0, -grav * m[i]];
+                let mut t = [0.0; 3];
+                for p in pairs.start[i]..pairs.start[i + 1] {
+                    for c in 0..3 {
+                        f[c] += pf[p][c];
+                        t[c] += r[i] * pt[p][c];
+                    }
+                }
+                for &p in &pairs.rpairs[pairs.rstart[i]..pairs.rstart[i + 1]] {
+                    let p = p as usize;
+                    for c in 0..3 {
+                        f[c] -= pf[p][c];
+                        t[c] += r[i] * pt[p][c];
+                    }
+                }
+                // Flat walls: plate below, and the four sides if walled.
+                let mut wall = |k: usize, n: [f64; 3], gap: f64, vw: [f64; 3], law: &Law| {
+                    let delta = r[i] - gap;
+                    if delta <= 0.0 {
+                        wh[k] = [0.0; 3];
+                        return;
+                    }
+                    let nw = cross(n, [r[i] * w[i][0], r[i] * w[i][1], r[i] * w[i][2]]);
+                    let vrel = [
+                        v[i][0] - vw[0] + nw[0],
+                        v[i][1] - vw[1] + nw[1],
+                        v[i][2] - vw[2] + nw[2],
+                    ];
+                    let scale = if hertz { (delta * r[i]).sqrt() } else { 1.0 };
+                    let (fw, ft) = contact::force(law, m[i], n, delta, vrel, &mut wh[k], dt, scale);
+                    let tw = cross(n, ft);
+                    for c in 0..3 {
+                        f[c] += fw[c];
+                        t[c] -= r[i] * tw[c];
+                    }
+                };
+                wall(0, [0.0, 0.0, 1.0], x[i][2] - zp, [0.0, 0.0, vp], &plate);
+                if walls {
+                    wall(1, [1.0, 0.0, 0.0], x[i][0], [0.0; 3], &side);
+                    wall(2, [-1.0, 0.0, 0.0], lx - x[i][0], [0.0; 3], &side);
+                    wall(3, [0.0, 1.0, 0.0], x[i][1], [0.0; 3], &side);
+                    wall(4, [0.0, -1.0, 0.0], ly - x[i][1], [0.0; 3], &side);
+                }
+                *fi = f;
+                *ti = t;
+            });
+    }
+
+    /// Switch the drive on (t restarts at 0, the plate at z = 0 moving up).
+    pub fn start_drive(&mut self) {
+        self.driven = true;
+        self.time = 0.0;
+        self.compute_forces();
+    }
+
+    /// Hold the plate at rest at z = 0 (settling).
+    pub fn stop_drive(&mut self) {
+        self.driven = false;
+        self.compute_forces();
+    }
+
+    /// Change the plate friction (the schedule).
+    pub fn set_plate_friction(&mut self, mu: f64) {
+        self.plate_mu = mu;
+    }
+
+    /// Energies, momentum and centre-of-mass height.
+    pub fn totals(&self) -> Totals {
+        let geo = self.params.geometry();
+        let mut t = Totals {
+            kinetic: 0.0,
+            rotational: 0.0,
+            elastic: 0.0,
+            momentum: [0.0; 3],
+            com_z: 0.0,
+        };
+        let mut mass = 0.0;
+        for i in 0..self.len() {
+            let (m, v, w, r) = (self.m[i], self.v[i], self.w[i], self.r[i]);
+            t.kinetic += 0.5 * m * dot(v, v);
+            t.rotational += 0.5 * 0.4 * m * r * r * dot(w, w);
+            for c in 0..3 {
+                t.momentum[c] += m * v[c];
+            }
+            t.com_z += m * self.x[i][2];
+            mass += m;
+        }
+        t.com_z /= mass.max(f64::MIN_POSITIVE);
+        for p in 0..self.pairs.len() {
+            let (i, j) = (self.pairs.first[p] as usize, self.pairs.second[p] as usize);
+            let d = geo.separation(self.x[i], self.x[j]);
+            let delta = self.r[i] + self.r[j] - dot(d, d).sqrt();
+            if delta > 0.0 {
+                t.elastic += 0.5 * self.params.grain.kn * delta * delta;
+            }
+        }
+        t
+    }
+}

@@ -1,0 +1,456 @@
+//! DEM scene files (`models/dem_*.toml`): the experiment's language — Γ, f_d in Hz, the
+//! grain diameter in mm, the layer depth in grain diameters, the box in diameters or in
+//! pattern wavelengths — turned into the DEM's internal units (d, g, √(d/g)) by
+//! [`DemScene::params`].
+//!
+//! A DEM scene is recognized by its `[dem]` table; every key sits under it:
+//!
+//! ```
+//! let s = granlat::dem::scene::DemScene::from_toml_str(r#"
+//!     name = "demo"
+//!     [dem.grains]
+//!     diameter_mm = 1.0
+//!     [dem.plate]
+//!     gamma = 3.0
+//!     drive_hz = 32.0
+//!     [dem.layer]
+//!     depth = 4.0
+//!     box = 20.0
+//!     [dem.run]
+//!     periods = 10
+//! "#, "demo.toml").unwrap();
+//! assert_eq!(s.dem.grains.friction, 0.5); // default
+//! ```
+
+use crate::scene::{parse_toml, read_text, SceneError, Validator};
+use serde::Deserialize;
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// Standard gravity, m/s².
+pub const G: f64 = 9.81;
+
+/// Packing fraction that defines the layer depth: N grains of volume V fill a depth
+/// H = N V / (φ L_x L_y) with φ = 0.6 (a loose random packing).
+pub const DEPTH_PACKING: f64 = 0.6;
+
+/// Fraction of the contact time t_c above which a step is refused.
+pub const STEP_LIMIT: f64 = 0.2;
+
+/// Default step as a fraction of t_c.
+pub const STEP_DEFAULT: f64 = 1.0 / 30.0;
+
+/// Largest accepted grain count.
+pub const MAX_GRAINS: usize = 2_000_000;
+
+/// A validated DEM scene.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemScene {
+    /// Short name; results go to `results/<name>/`.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// `[dem]`: every DEM key.
+    pub dem: DemSection,
+}
+
+/// `[dem]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemSection {
+    /// `[dem.grains]`.
+    pub grains: Grains,
+    /// `[dem.plate]`.
+    pub plate: Plate,
+    /// `[dem.layer]`.
+    pub layer: Layer,
+    /// `[dem.run]`.
+    pub run: DemRun,
+    /// `[dem.camera]` (optional).
+    #[serde(default)]
+    pub camera: DemCamera,
+    /// `[dem.schedule]`: the plate friction switch (optional).
+    pub schedule: Option<Schedule>,
+}
+
+/// `[dem.grains]`: the grains and their contacts.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grains {
+    /// Mean grain diameter d in mm: the unit of length.
+    pub diameter_mm: f64,
+    /// Diameters uniform in d (1 ± p); p < 0.3.
+    #[serde(default)]
+    pub polydispersity: f64,
+    /// Normal restitution e of a grain–grain collision (sets γ_n).
+    #[serde(default = "default_restitution")]
+    pub restitution: f64,
+    /// Coulomb friction μ between grains.
+    #[serde(default = "half")]
+    pub friction: f64,
+    /// Normal stiffness k_n in m g / d (m: mass of a grain of diameter d).
+    #[serde(default = "default_stiffness")]
+    pub stiffness: f64,
+    /// `"hooke"` (linear spring-dashpot, default) or `"hertz"` (k_n √(δ/d)).
+    #[serde(default)]
+    pub contact: ContactModel,
+}
+
+/// Normal contact law.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactModel {
+    /// Linear spring-dashpot (LAMMPS `gran/hooke/history`).
+    #[default]
+    Hooke,
+    /// Hertzian: spring and dashpot scaled by √(δ/d) (LAMMPS `gran/hertz/history`).
+    Hertz,
+}
+
+/// `[dem.plate]`: the vibrating plate z_p = A sin(2π f_d t).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plate {
+    /// Peak acceleration Γ = A (2π f_d)² / g.
+    pub gamma: f64,
+    /// Drive frequency f_d, Hz.
+    pub drive_hz: f64,
+    /// Restitution of a grain–plate collision.
+    #[serde(default = "default_restitution")]
+    pub restitution: f64,
+    /// Coulomb friction μ_plate between grains and plate.
+    #[serde(default = "half")]
+    pub friction: f64,
+}
+
+/// `[dem.layer]`: how much material, in what box.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layer {
+    /// Layer depth H/d (grains N = depth · φ L_x L_y / V, φ = 0.6).
+    pub depth: f64,
+    /// Box side in d (square box). Give this or `box_wavelengths`.
+    #[serde(rename = "box")]
+    pub box_d: Option<f64>,
+    /// Box side in pattern wavelengths λ = H (1 + 1.1 f*^-1.32), f* = f_d √(H/g).
+    pub box_wavelengths: Option<f64>,
+    /// `"periodic"` (default) or `"walls"` (flat frictional side walls).
+    #[serde(default)]
+    pub sides: Sides,
+    /// Seed of the initial placement and diameters.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Side boundary.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sides {
+    /// Periodic in x and y.
+    #[default]
+    Periodic,
+    /// Flat walls at x = 0, L and y = 0, L.
+    Walls,
+}
+
+/// `[dem.run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemRun {
+    /// Drive periods to run after settling.
+    pub periods: f64,
+    /// Settling time before the drive starts, in √(d/g).
+    #[serde(default = "default_settle")]
+    pub settle: f64,
+    /// Time step in √(d/g) [default t_c/30; refused above 0.2 t_c].
+    pub step: Option<f64>,
+    /// Strobe phase of the plate, degrees (0: z_p = 0 going up).
+    #[serde(default)]
+    pub strobe_phase_deg: f64,
+    /// First strobed drive period (skip the transient).
+    #[serde(default)]
+    pub strobe_start: f64,
+    /// Checkpoint interval in drive periods.
+    #[serde(default = "default_checkpoint")]
+    pub checkpoint_periods: f64,
+    /// Plate and centre-of-mass trace samples per drive period.
+    #[serde(default = "default_trace")]
+    pub trace_per_period: usize,
+}
+
+/// `[dem.camera]`: the top-surface height map.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemCamera {
+    /// Pixels per grain diameter.
+    #[serde(default = "default_ppd")]
+    pub pixels_per_diameter: f64,
+    /// Height of full scale above the plate, in d [default 3 · depth].
+    pub full_scale: Option<f64>,
+}
+
+impl Default for DemCamera {
+    fn default() -> Self {
+        DemCamera {
+            pixels_per_diameter: default_ppd(),
+            full_scale: None,
+        }
+    }
+}
+
+/// `[dem.schedule]`: μ_plate switched at a chosen time (the paper's Fig. 4c/5).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Schedule {
+    /// Plate friction after the switch.
+    pub plate_friction_after: f64,
+    /// Drive period at which it switches.
+    pub switch_period: f64,
+}
+
+fn default_restitution() -> f64 {
+    0.7
+}
+fn half() -> f64 {
+    0.5
+}
+fn default_stiffness() -> f64 {
+    2.0e4
+}
+fn default_settle() -> f64 {
+    15.0
+}
+fn default_checkpoint() -> f64 {
+    10.0
+}
+fn default_trace() -> usize {
+    32
+}
+fn default_ppd() -> f64 {
+    2.0
+}
+
+/// Predicted pattern wavelength over depth (Umbanhowar et al.):
+/// λ/H = 1.0 + 1.1 f*^(−1.32), f* = f_d √(H/g).
+pub fn wavelength_over_depth(f_star: f64) -> f64 {
+    1.0 + 1.1 * f_star.powf(-1.32)
+}
+
+/// Does this TOML text describe a DEM scene (a top-level `[dem]` table)?
+pub fn is_dem_text(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("dem"))
+}
+
+impl DemScene {
+    /// Read and validate a DEM scene file.
+    pub fn load(path: &Path) -> Result<DemScene, SceneError> {
+        let (text, file) = read_text(path)?;
+        DemScene::from_toml_str(&text, &file)
+    }
+
+    /// Parse and validate; `file` names the source in errors.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<DemScene, SceneError> {
+        let s: DemScene = parse_toml(text, file)?;
+        s.validate(file)?;
+        Ok(s)
+    }
+
+    /// f* = f_d √(H/g).
+    pub fn f_star(&self) -> f64 {
+        let h_m = self.dem.layer.depth * self.dem.grains.diameter_mm * 1e-3;
+        self.dem.plate.drive_hz * (h_m / G).sqrt()
+    }
+
+    /// Box side in d.
+    pub fn box_side(&self) -> f64 {
+        let l = &self.dem.layer;
+        match (l.box_d, l.box_wavelengths) {
+            (Some(b), _) => b,
+            (None, Some(w)) => w * l.depth * wavelength_over_depth(self.f_star()),
+            (None, None) => 0.0,
+        }
+    }
+
+    /// Time unit √(d/g) in seconds.
+    pub fn time_unit_s(&self) -> f64 {
+        (self.dem.grains.diameter_mm * 1e-3 / G).sqrt()
+    }
+
+    /// Number of grains: N = depth · φ L² / V̄, φ = [`DEPTH_PACKING`], V̄ the mean volume.
+    pub fn grain_count(&self) -> usize {
+        let p = self.dem.grains.polydispersity;
+        // ⟨d³⟩ for d uniform in (1 ± p): 1 + p².
+        let mean_volume = PI / 6.0 * (1.0 + p * p);
+        let l = self.box_side();
+        (self.dem.layer.depth * DEPTH_PACKING * l * l / mean_volume).round() as usize
+    }
+
+    fn validate(&self, file: &str) -> Result<(), SceneError> {
+        let mut v = Validator { file, first: None };
+        let name_ok = !self.name.is_empty()
+            && !self.name.starts_with('.')
+            && self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        v.check(
+            "name",
+            &format!("{:?}", self.name),
+            name_ok,
+            "a non-empty directory name of letters, digits, '_', '-', '.'",
+        );
+        let d = &self.dem;
+        v.positive("dem.grains.diameter_mm", d.grains.diameter_mm);
+        v.range(
+            "dem.grains.polydispersity",
+            d.grains.polydispersity,
+            0.0,
+            0.3,
+        );
+        v.check(
+            "dem.grains.restitution",
+            &d.grains.restitution.to_string(),
+            d.grains.restitution > 0.0 && d.grains.restitution <= 1.0,
+            "a number 0 < e <= 1",
+        );
+        v.non_negative("dem.grains.friction", d.grains.friction);
+        v.positive("dem.grains.stiffness", d.grains.stiffness);
+        v.positive("dem.plate.gamma", d.plate.gamma);
+        v.positive("dem.plate.drive_hz", d.plate.drive_hz);
+        v.check(
+            "dem.plate.restitution",
+            &d.plate.restitution.to_string(),
+            d.plate.restitution > 0.0 && d.plate.restitution <= 1.0,
+            "a number 0 < e <= 1",
+        );
+        v.non_negative("dem.plate.friction", d.plate.friction);
+        v.positive("dem.layer.depth", d.layer.depth);
+        match (d.layer.box_d, d.layer.box_wavelengths) {
+            (Some(_), Some(_)) => v.missing(
+                "dem.layer.box",
+                "give either `box` (in d) or `box_wavelengths`, not both",
+            ),
+            (None, None) => v.missing(
+                "dem.layer.box",
+                "missing: give `box` (side in d) or `box_wavelengths`",
+            ),
+            (Some(b), None) => v.check(
+                "dem.layer.box",
+                &b.to_string(),
+                b.is_finite() && b >= 3.0,
+                "a side of at least 3 grain diameters",
+            ),
+            (None, Some(w)) => v.positive("dem.layer.box_wavelengths", w),
+        }
+        v.positive("dem.run.periods", d.run.periods);
+        v.non_negative("dem.run.settle", d.run.settle);
+        v.finite("dem.run.strobe_phase_deg", d.run.strobe_phase_deg);
+        v.non_negative("dem.run.strobe_start", d.run.strobe_start);
+        v.positive("dem.run.checkpoint_periods", d.run.checkpoint_periods);
+        v.check(
+            "dem.run.trace_per_period",
+            &d.run.trace_per_period.to_string(),
+            (1..=10_000).contains(&d.run.trace_per_period),
+            "an integer 1..=10000",
+        );
+        v.check(
+            "dem.camera.pixels_per_diameter",
+            &d.camera.pixels_per_diameter.to_string(),
+            d.camera.pixels_per_diameter.is_finite()
+                && (0.5..=16.0).contains(&d.camera.pixels_per_diameter),
+            "a number 0.5 <= p <= 16",
+        );
+        if let Some(f) = d.camera.full_scale {
+            v.positive("dem.camera.full_scale", f);
+        }
+        if let Some(s) = &d.schedule {
+            v.non_negative("dem.schedule.plate_friction_after", s.plate_friction_after);
+            v.non_negative("dem.schedule.switch_period", s.switch_period);
+        }
+        if let Some(e) = v.first.take() {
+            return Err(e);
+        }
+        let side = self.box_side();
+        v.check(
+            "dem.layer",
+            &format!("box {side:.1} d"),
+            side.is_finite() && (3.0..=10_000.0).contains(&side),
+            "a box side of 3 to 10000 grain diameters",
+        );
+        let n = self.grain_count();
+        v.check(
+            "dem.layer",
+            &format!("{n} grains"),
+            (1..=MAX_GRAINS).contains(&n),
+            &format!("1 to {MAX_GRAINS} grains (depth · 0.6 · box² / V)"),
+        );
+        let tc = self.contact_time();
+        if let Some(step) = d.run.step {
+            v.check(
+                "dem.run.step",
+                &step.to_string(),
+                step.is_finite() && step > 0.0 && step <= STEP_LIMIT * tc,
+                &format!(
+                    "0 < step <= the stable limit {:.3e} (0.2 t_c, t_c = {tc:.3e} √(d/g) for stiffness {}): lower the step or the stiffness",
+                    STEP_LIMIT * tc,
+                    d.grains.stiffness
+                ),
+            );
+        }
+        v.first.map_or(Ok(()), Err)
+    }
+
+    /// Grain–grain contact time t_c = π/√(k/m_eff − γ_n²/4) of the linear law at the
+    /// smallest grain pair (m_eff = m_min/2), in √(d/g).
+    pub fn contact_time(&self) -> f64 {
+        let g = &self.dem.grains;
+        let dmin = 1.0 - g.polydispersity;
+        let meff = 0.5 * dmin.powi(3);
+        let law = super::contact::Law::from_restitution(g.stiffness, g.restitution, 0.5, 0.0);
+        PI / (g.stiffness / meff - (law.gamma_n * 0.5).powi(2))
+            .max(1e-300)
+            .sqrt()
+    }
+
+    /// The step in √(d/g): the scene's, or t_c/30.
+    pub fn step(&self) -> f64 {
+        self.dem
+            .run
+            .step
+            .unwrap_or(STEP_DEFAULT * self.contact_time())
+    }
+
+    /// Internal-unit parameters of the run.
+    pub fn params(&self) -> super::Params {
+        let d = &self.dem;
+        let omega = 2.0 * PI * d.plate.drive_hz * self.time_unit_s();
+        let grain = super::contact::Law::from_restitution(
+            d.grains.stiffness,
+            d.grains.restitution,
+            0.5,
+            d.grains.friction,
+        );
+        let plate = super::contact::Law::from_restitution(
+            d.grains.stiffness,
+            d.plate.restitution,
+            1.0,
+            d.plate.friction,
+        );
+        let side = self.box_side();
+        super::Params {
+            lx: side,
+            ly: side,
+            sides: d.layer.sides,
+            grain,
+            plate,
+            hertz: d.grains.contact == ContactModel::Hertz,
+            amplitude: d.plate.gamma / (omega * omega),
+            omega,
+            gravity: 1.0,
+            dt: self.step(),
+            skin: 0.15,
+        }
+    }
+}

@@ -1,0 +1,87 @@
+//! Pictures of a DEM pattern: a height map (linear grey scale, heights above the plate)
+//! and its structure factor (log colour scale over four decades, k = 0 at the centre).
+
+use super::{text, FAMILY};
+use crate::imaging::Frame;
+use plotters::prelude::*;
+
+/// Pixel size of the figure.
+pub const SIZE: (u32, u32) = (760, 700);
+
+/// Render `map` over a square of side `extent` (0..extent, or −extent/2..extent/2 when
+/// `spectrum`), as PNG bytes.
+pub fn render_map(
+    map: &Frame,
+    extent: f64,
+    xlabel: &str,
+    ylabel: &str,
+    title: &str,
+    spectrum: bool,
+) -> Result<Vec<u8>, super::PlotError> {
+    super::register_font();
+    let fail = |reason: String| super::PlotError {
+        figure: title.into(),
+        reason,
+    };
+    let mut rgb = vec![255u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        draw(root, map, extent, xlabel, ylabel, title, spectrum).map_err(fail)?;
+    }
+    super::encode_png(&rgb, SIZE).map_err(fail)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    map: &Frame,
+    extent: f64,
+    xlabel: &str,
+    ylabel: &str,
+    title: &str,
+    spectrum: bool,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(text)?;
+    let (lo, hi) = if spectrum {
+        (-extent / 2.0, extent / 2.0)
+    } else {
+        (0.0, extent)
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FAMILY, 18))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(lo..hi, lo..hi)
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(xlabel)
+        .y_desc(ylabel)
+        .label_style((FAMILY, 16))
+        .axis_desc_style((FAMILY, 18))
+        .draw()
+        .map_err(text)?;
+    let (w, h) = (map.width, map.height);
+    let (dx, dy) = ((hi - lo) / w as f64, (hi - lo) / h as f64);
+    let max = map.pixels.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
+    let colour = |v: f64| -> RGBColor {
+        if spectrum {
+            let l = ((v.max(max * 1e-30) / max).log10() / 4.0 + 1.0).clamp(0.0, 1.0);
+            let c = plotters::style::colors::colormaps::ViridisRGB::get_color(l);
+            RGBColor(c.0, c.1, c.2)
+        } else {
+            let g = (v / max * 255.0).round().clamp(0.0, 255.0) as u8;
+            RGBColor(g, g, g)
+        }
+    };
+    chart
+        .draw_series((0..h).flat_map(|r| {
+            (0..w).map(move |c| {
+                let (x, y) = (lo + c as f64 * dx, lo + r as f64 * dy);
+                Rectangle::new([(x, y), (x + dx, y + dy)], colour(map.at(r, c)).filled())
+            })
+        }))
+        .map_err(text)?;
+    root.present().map_err(text)
+}
