@@ -105,8 +105,13 @@ impl Driver {
         settle_steps + (self.end / dt).ceil() as u64
     }
 
-    /// Step until the next event.
+    /// Step until the next event. The stepping runs on a worker of rayon's pool, so its
+    /// parallel sweeps do not pay a cross-thread hand-off each.
     pub fn advance(&mut self, sys: &mut System) -> Result<Event, DemError> {
+        rayon::scope(|_| self.advance_here(sys))
+    }
+
+    fn advance_here(&mut self, sys: &mut System) -> Result<Event, DemError> {
         if self.settle_left > 0 {
             if sys.driven {
                 sys.stop_drive();

@@ -28,6 +28,10 @@ use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use scene::Sides;
 
+/// Smallest number of grains (or pairs) a parallel task takes: below it loops run on
+/// one thread (the split would cost more than it saves).
+const MIN_LEN: usize = 2048;
+
 /// Parameters of a run, in internal units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -238,8 +242,11 @@ impl System {
         let mut x = Vec::with_capacity(n);
         let mut r = Vec::with_capacity(n);
         let z0 = params.amplitude + 0.5 * dmax + 0.05;
-        for k in 0..n {
-            let (layer, cell) = (k / (nx * ny), k % (nx * ny));
+        // Grains of one column are consecutive in memory (neighbours stay close in cache).
+        let mut slots: Vec<(usize, usize)> =
+            (0..n).map(|k| (k % (nx * ny), k / (nx * ny))).collect();
+        slots.sort_unstable();
+        for &(cell, layer) in &slots {
             let (ix, iy) = (cell % nx, cell / nx);
             let mut jit = || (rng.random::<f64>() - 0.5) * 2.0 * jitter;
             let p = [
@@ -301,62 +308,55 @@ impl System {
         self.x_at_build = self.x.clone();
     }
 
-    fn needs_rebuild(&self) -> bool {
-        let geo = self.params.geometry();
-        let lim = 0.25 * self.params.skin * self.params.skin;
-        self.x.par_iter().zip(&self.x_at_build).any(|(a, b)| {
-            let d = geo.separation(*a, *b);
-            dot(d, d) > lim
-        })
-    }
-
-    /// Advance one step of velocity Verlet.
+    /// Advance one step of velocity Verlet (three parallel sweeps: kick and drift,
+    /// pair forces, gather and kick).
+    ///
+    /// The list is rebuilt when a grain may have moved by more than skin/2 relative to
+    /// the common motion since the last build: pairs only care about relative
+    /// displacements, so a shift c common to all grains (the midrange of the
+    /// displacements) is subtracted, and |Δᵢ − c| ≤ ½|range| bounds every grain. A layer
+    /// thrown up by the plate does not force rebuilds. The forces never depend on when
+    /// the list is rebuilt, only the cost does.
     pub fn step(&mut self) -> Result<(), DemError> {
         let dt = self.params.dt;
-        let (lx, ly, periodic) = (
-            self.params.lx,
-            self.params.ly,
-            self.params.sides == Sides::Periodic,
-        );
-        let kick = |v: &mut [[f64; 3]],
-                    w: &mut [[f64; 3]],
-                    f: &[[f64; 3]],
-                    tq: &[[f64; 3]],
-                    m: &[f64],
-                    r: &[f64]| {
-            v.par_iter_mut()
-                .zip(w.par_iter_mut())
-                .zip(f.par_iter().zip(tq))
-                .zip(m.par_iter().zip(r))
-                .for_each(|(((vi, wi), (fi, ti)), (&mi, &ri))| {
-                    let a = 0.5 * dt / mi;
-                    let b = 0.5 * dt / (0.4 * mi * ri * ri);
-                    for c in 0..3 {
-                        vi[c] += a * fi[c];
-                        wi[c] += b * ti[c];
-                    }
-                });
-        };
-        kick(
-            &mut self.v,
-            &mut self.w,
-            &self.f,
-            &self.tq,
-            &self.m,
-            &self.r,
-        );
-        self.x.par_iter_mut().zip(&self.v).for_each(|(xi, vi)| {
-            for c in 0..3 {
-                xi[c] += dt * vi[c];
-            }
-            if periodic {
-                xi[0] = xi[0].rem_euclid(lx);
-                xi[1] = xi[1].rem_euclid(ly);
-            }
-        });
+        let geo = self.params.geometry();
+        let (lx, ly, periodic) = (geo.lx, geo.ly, geo.periodic);
+        let empty = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (lo, hi) = self
+            .x
+            .par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .zip(self.v.par_iter_mut().zip(self.w.par_iter_mut()))
+            .zip(self.f.par_iter().zip(&self.tq))
+            .zip(self.m.par_iter().zip(&self.r).zip(&self.x_at_build))
+            .map(|(((xi, (vi, wi)), (fi, ti)), ((&mi, &ri), x0))| {
+                let a = 0.5 * dt / mi;
+                let b = 0.5 * dt / (0.4 * mi * ri * ri);
+                for c in 0..3 {
+                    vi[c] += a * fi[c];
+                    wi[c] += b * ti[c];
+                    xi[c] += dt * vi[c];
+                }
+                if periodic {
+                    xi[0] = xi[0].rem_euclid(lx);
+                    xi[1] = xi[1].rem_euclid(ly);
+                }
+                let d = geo.separation(*xi, *x0);
+                (d, d)
+            })
+            .reduce(
+                || empty,
+                |(l1, h1), (l2, h2)| {
+                    (
+                        [l1[0].min(l2[0]), l1[1].min(l2[1]), l1[2].min(l2[2])],
+                        [h1[0].max(h2[0]), h1[1].max(h2[1]), h1[2].max(h2[2])],
+                    )
+                },
+            );
         self.time += dt;
         self.steps += 1;
-        if self.needs_rebuild() {
+        let range2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
+        if 0.25 * range2 > 0.25 * self.params.skin * self.params.skin || !range2.is_finite() {
             let vmax = self
                 .v
                 .iter()
@@ -369,20 +369,19 @@ impl System {
             }
             self.rebuild();
         }
-        self.compute_forces();
-        kick(
-            &mut self.v,
-            &mut self.w,
-            &self.f,
-            &self.tq,
-            &self.m,
-            &self.r,
-        );
+        self.pair_forces();
+        self.gather(true);
         Ok(())
     }
 
-    /// Forces and torques at the current positions and (half-step) velocities.
+    /// Forces and torques at the current positions and velocities.
     fn compute_forces(&mut self) {
+        self.pair_forces();
+        self.gather(false);
+    }
+
+    /// Pair forces into one slot per pair (updates the tangential histories).
+    fn pair_forces(&mut self) {
         let geo = self.params.geometry();
         let dt = self.params.dt;
         let law = self.params.grain;
@@ -391,6 +390,7 @@ impl System {
         let pairs = &self.pairs;
         self.hist
             .par_iter_mut()
+            .with_min_len(MIN_LEN)
             .zip(self.pair_f.par_iter_mut().zip(self.pair_t.par_iter_mut()))
             .enumerate()
             .for_each(|(p, (xi, (pf, pt)))| {
@@ -430,6 +430,17 @@ impl System {
                 let t = cross(n, ft);
                 *pt = [-t[0], -t[1], -t[2]];
             });
+    }
+
+    /// Sum the forces on each grain in a fixed order (its pairs as first member, then
+    /// as second, then the walls and gravity); with `kick`, finish the step with the
+    /// second half kick.
+    fn gather(&mut self, kick: bool) {
+        let dt = self.params.dt;
+        let hertz = self.params.hertz;
+        let law = self.params.grain;
+        let (x, r, m) = (&self.x, &self.r, &self.m);
+        let pairs = &self.pairs;
         let (zp, vp) = (self.plate_z(), self.plate_v());
         let plate = Law {
             mu: self.plate_mu,
@@ -444,10 +455,13 @@ impl System {
         let (pf, pt) = (&self.pair_f, &self.pair_t);
         self.f
             .par_iter_mut()
+            .with_min_len(MIN_LEN)
             .zip(self.tq.par_iter_mut())
             .zip(self.wall_hist.par_iter_mut())
+            .zip(self.v.par_iter_mut().zip(self.w.par_iter_mut()))
             .enumerate()
-            .for_each(|(i, ((fi, ti), wh))| {
+            .for_each(|(i, (((fi, ti), wh), (vi, wi)))| {
+                let (vv, ww) = (*vi, *wi);
                 let mut f = [0.0, 0.0, -grav * m[i]];
                 let mut t = [0.0; 3];
                 for p in pairs.start[i]..pairs.start[i + 1] {
@@ -470,11 +484,11 @@ impl System {
                         wh[k] = [0.0; 3];
                         return;
                     }
-                    let nw = cross(n, [r[i] * w[i][0], r[i] * w[i][1], r[i] * w[i][2]]);
+                    let nw = cross(n, [r[i] * ww[0], r[i] * ww[1], r[i] * ww[2]]);
                     let vrel = [
-                        v[i][0] - vw[0] + nw[0],
-                        v[i][1] - vw[1] + nw[1],
-                        v[i][2] - vw[2] + nw[2],
+                        vv[0] - vw[0] + nw[0],
+                        vv[1] - vw[1] + nw[1],
+                        vv[2] - vw[2] + nw[2],
                     ];
                     let scale = if hertz { (delta * r[i]).sqrt() } else { 1.0 };
                     let (fw, ft) = contact::force(law, m[i], n, delta, vrel, &mut wh[k], dt, scale);
@@ -493,6 +507,14 @@ impl System {
                 }
                 *fi = f;
                 *ti = t;
+                if kick {
+                    let a = 0.5 * dt / m[i];
+                    let b = 0.5 * dt / (0.4 * m[i] * r[i] * r[i]);
+                    for c in 0..3 {
+                        vi[c] += a * f[c];
+                        wi[c] += b * t[c];
+                    }
+                }
             });
     }
 

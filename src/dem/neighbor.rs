@@ -25,9 +25,22 @@ impl Geometry {
     pub fn separation(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         let mut d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
         if self.periodic {
-            d[0] -= self.lx * (d[0] / self.lx).round();
-            d[1] -= self.ly * (d[1] / self.ly).round();
+            // Both points lie in [0, L): one wrap suffices (and is cheaper than round).
+            d[0] = wrap(d[0], self.lx);
+            d[1] = wrap(d[1], self.ly);
         }
+        d
+    }
+}
+
+/// The nearest image of a separation `d` ∈ (−L, L): in [−L/2, L/2].
+#[inline(always)]
+fn wrap(d: f64, l: f64) -> f64 {
+    if d > 0.5 * l {
+        d - l
+    } else if d < -0.5 * l {
+        d + l
+    } else {
         d
     }
 }
