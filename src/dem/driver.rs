@@ -102,7 +102,7 @@ impl Driver {
 
     /// Total steps of the run (settling and drive) for step `dt`.
     pub fn total_steps(&self, dt: f64, settle_steps: u64) -> u64 {
-        settle_steps + (self.end / dt).ceil() as u64
+        settle_steps + ((self.end + 0.25 * self.period) / dt).ceil() as u64
     }
 
     /// Step until the next event. The stepping runs on a worker of rayon's pool, so its

@@ -6,10 +6,11 @@
 //! same k_n, k_t, γ_n, γ_t, μ as [`super::contact`], `fix nve/sphere`, `fix gravity`,
 //! and the plate as `fix wall/gran ... zplane ... wiggle`. LAMMPS's wiggle moves the
 //! wall as z₀ + A(1 − cos ωt′); with z₀ = −A this is granlat's A sin ωt at t = t′ − T/4,
-//! so the deck's drive starts a quarter period earlier in phase (plate at its lowest
-//! point, at rest). A friction switch re-creates the wall fix at a whole number of
-//! periods (LAMMPS restarts the wiggle clock; steps per period are rounded, a phase
-//! slip below one step). Strobe dumps are written every 2T (rounded to whole steps).
+//! and both start the drive there (plate at its lowest point, at rest, where the bed
+//! settled). A friction switch re-creates the wall fix at a whole number of
+//! LAMMPS periods (LAMMPS restarts the wiggle clock there, so the phase is continuous),
+//! i.e. at the plate's lowest point T/4 before granlat's switch time; steps per period
+//! are rounded, a phase slip below one step. Strobe dumps are written every 2T (rounded to whole steps).
 
 use super::scene::{ContactModel, DemScene, Sides};
 use super::System;
@@ -84,11 +85,9 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
     let settle = (d.run.settle / p.dt).round() as u64;
     let total = (d.run.periods * per as f64).round() as u64;
     let wall = |mu: f64, wiggle: bool| {
-        let mut s =
-            format!(
+        let mut s = format!(
             "fix plate all wall/gran {style} {:.17e} {:.17e} {:.17e} {:.17e} {mu} 1 zplane {} NULL",
-            pl.kn, pl.kt, pl.gamma_n, pl.gamma_t,
-            if wiggle { -p.amplitude } else { 0.0 }
+            pl.kn, pl.kt, pl.gamma_n, pl.gamma_t, -p.amplitude
         );
         if wiggle {
             let _ = write!(s, " wiggle z {:.17e} {:.17e}", p.amplitude, period);

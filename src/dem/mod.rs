@@ -27,6 +27,7 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use scene::Sides;
+use std::f64::consts::PI;
 
 /// Smallest number of grains (or pairs) a parallel task takes: below it loops run on
 /// one thread (the split would cost more than it saves).
@@ -115,7 +116,7 @@ pub struct System {
     pub m: Vec<f64>,
     /// Plate friction now (the schedule changes it).
     pub plate_mu: f64,
-    /// Drive on (false while settling: plate at rest at z = 0).
+    /// Drive on (false while settling: plate at rest at z = −A).
     pub driven: bool,
     f: Vec<[f64; 3]>,
     tq: Vec<[f64; 3]>,
@@ -191,7 +192,7 @@ impl System {
                 xi[0] = xi[0].rem_euclid(p.lx);
                 xi[1] = xi[1].rem_euclid(p.ly);
             }
-            if !inside(xi[0], p.lx) || !inside(xi[1], p.ly) || xi[2] < p.plate_z(0.0) {
+            if !inside(xi[0], p.lx) || !inside(xi[1], p.ly) || xi[2] < -p.amplitude {
                 return Err(DemError::OutOfBox(i, xi[0], xi[1], xi[2], p.lx, p.ly));
             }
         }
@@ -241,7 +242,7 @@ impl System {
         let jitter = 0.5 * (px.min(py) - dmax).max(0.0);
         let mut x = Vec::with_capacity(n);
         let mut r = Vec::with_capacity(n);
-        let z0 = params.amplitude + 0.5 * dmax + 0.05;
+        let z0 = -params.amplitude + 0.5 * dmax + 0.05;
         // Grains of one column are consecutive in memory (neighbours stay close in cache).
         let mut slots: Vec<(usize, usize)> =
             (0..n).map(|k| (k % (nx * ny), k / (nx * ny))).collect();
@@ -281,12 +282,12 @@ impl System {
         self.pairs.len()
     }
 
-    /// The plate height now (0 while settling).
+    /// The plate height now (−A while settling).
     pub fn plate_z(&self) -> f64 {
         if self.driven {
             self.params.plate_z(self.time)
         } else {
-            0.0
+            -self.params.amplitude
         }
     }
 
@@ -518,14 +519,16 @@ impl System {
             });
     }
 
-    /// Switch the drive on (t restarts at 0, the plate at z = 0 moving up).
+    /// Switch the drive on at the plate's lowest point: t = −T/4, where z_p = −A and
+    /// the plate is at rest, so the drive starts without a jolt (t = 0 is the first
+    /// upward zero crossing).
     pub fn start_drive(&mut self) {
         self.driven = true;
-        self.time = 0.0;
+        self.time = -0.5 * PI / self.params.omega;
         self.compute_forces();
     }
 
-    /// Hold the plate at rest at z = 0 (settling).
+    /// Hold the plate at rest at its lowest point z = −A (settling).
     pub fn stop_drive(&mut self) {
         self.driven = false;
         self.compute_forces();
@@ -534,6 +537,27 @@ impl System {
     /// Change the plate friction (the schedule).
     pub fn set_plate_friction(&mut self, mu: f64) {
         self.plate_mu = mu;
+    }
+
+    /// Grains touching the plate now.
+    pub fn plate_contacts(&self) -> usize {
+        let zp = self.plate_z();
+        self.x
+            .iter()
+            .zip(&self.r)
+            .filter(|(x, &r)| x[2] - zp < r)
+            .count()
+    }
+
+    /// Elastic energy of the plate contacts, ½ k_n δ² summed (Hooke).
+    pub fn plate_elastic(&self) -> f64 {
+        let zp = self.plate_z();
+        self.x
+            .iter()
+            .zip(&self.r)
+            .map(|(x, &r)| (r - (x[2] - zp)).max(0.0))
+            .map(|d| 0.5 * self.params.plate.kn * d * d)
+            .sum()
     }
 
     /// Energies, momentum and centre-of-mass height.
