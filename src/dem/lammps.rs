@@ -152,37 +152,38 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
     );
     let _ = writeln!(
         inp,
-        "# settle on the plate at rest\n{}\nrun {settle}\nunfix plate",
+        "# settle on the plate at rest\n{}\nrun {settle}\nwrite_dump all custom settled.dump id type x y z radius modify sort id\nunfix plate",
         wall(d.plate.friction, false)
     );
     let _ = writeln!(inp, "# drive\n{}", wall(d.plate.friction, true));
-    // Strobe: phase φ of granlat's clock is t' = t + T/4.
-    let phase = (d.run.strobe_phase_deg / 360.0 + 0.25).rem_euclid(1.0);
-    let first = ((d.run.strobe_start + phase) * per as f64).round() as u64;
+    // Strobe k at granlat's t = (start + φ/360 + 2k) T, i.e. LAMMPS's t' = t + T/4
+    // after the drive began (LAMMPS counts steps from the start of the settling).
+    let phase = (d.run.strobe_phase_deg / 360.0).rem_euclid(1.0) + 0.25;
+    let first = settle + ((d.run.strobe_start + phase) * per as f64).round() as u64;
+    let _ = writeln!(
+        inp,
+        "variable strobe equal stride({first},{},{})\ndump strobe all custom {} dump.strobe id type x y z radius\ndump_modify strobe sort id every v_strobe",
+        // The limit lies past the run's end, so stride always has a next strobe.
+        settle + total + 4 * per,
+        2 * per,
+        2 * per
+    );
     let switch = d
         .schedule
         .as_ref()
         .map(|s| (s.switch_period.round() as u64 * per).min(total));
     let mut at = 0u64;
-    let mut events: Vec<(u64, &str)> = vec![(first.min(total), "dump")];
     if let Some(sw) = switch {
-        events.push((sw, "switch"));
-    }
-    events.sort();
-    for (step, what) in events {
-        if step > at {
-            let _ = writeln!(inp, "run {}", step - at);
-            at = step;
+        if sw > at {
+            let _ = writeln!(inp, "run {sw}");
+            at = sw;
         }
-        match what {
-            "dump" => {
-                let _ = writeln!(inp, "dump strobe all custom {} dump.strobe id type x y z radius\ndump_modify strobe sort id", 2 * per);
-            }
-            _ => {
-                let mu = d.schedule.as_ref().map_or(0.0, |s| s.plate_friction_after);
-                let _ = writeln!(inp, "# friction switch (the wiggle clock restarts at a whole period)\nunfix plate\n{}", wall(mu, true));
-            }
-        }
+        let mu = d.schedule.as_ref().map_or(0.0, |s| s.plate_friction_after);
+        let _ = writeln!(
+            inp,
+            "# friction switch (the wiggle clock restarts at a whole period)\nunfix plate\n{}",
+            wall(mu, true)
+        );
     }
     if total > at {
         let _ = writeln!(inp, "run {}", total - at);

@@ -1,0 +1,99 @@
+//! The LAMMPS deck runs in Debian's LAMMPS (`lmp`, package `lammps`) and its dumps read
+//! back into the strobe → image pipe. Same contact law, same integrator, same initial
+//! grains: the bed LAMMPS settles must sit where granlat's settles (the packing differs
+//! grain by grain — chaos amplifies rounding — but the centre of mass of a settled bed
+//! agrees to a small fraction of a diameter). Skipped, with a message, where `lmp` is
+//! not installed (`apt-get install lammps`); `.ci/run` installs it.
+
+use granlat::dem::{lammps, scene::DemScene, System};
+use std::process::Command;
+
+const SCENE: &str = "name = \"tiny\"\n[dem.grains]\ndiameter_mm = 1.0\nrestitution = 0.5\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\nrestitution = 0.5\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 4\nsettle = 8.0\nstrobe_start = 0\n";
+
+#[test]
+fn exported_deck_runs_in_lammps_and_reads_back() {
+    if Command::new("lmp").arg("-h").output().is_err() {
+        eprintln!("SKIPPED: no `lmp` on this machine (apt-get install lammps)");
+        return;
+    }
+    let scene = DemScene::from_toml_str(SCENE, "tiny.toml").unwrap();
+    let params = scene.params();
+    let sys = System::poured(params, scene.grain_count(), 0.0, 0).unwrap();
+    let deck = lammps::deck(&scene, &sys);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("in.granlat"), &deck.input).unwrap();
+    std::fs::write(dir.path().join("grains.data"), &deck.data).unwrap();
+    let out = Command::new("lmp")
+        .args(["-in", "in.granlat", "-log", "none"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "lmp failed: {} {}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Settled bed: LAMMPS against granlat from the same grains.
+    let settled =
+        lammps::parse_dump(&std::fs::read_to_string(dir.path().join("settled.dump")).unwrap())
+            .unwrap();
+    assert_eq!(settled.len(), 1);
+    assert_eq!(settled[0].id.len(), sys.len());
+    let com = |z: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<f64> = z.collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let lmp_com = com(&mut settled[0].x.iter().map(|x| x[2]));
+    let mut ours = sys.clone();
+    ours.stop_drive();
+    for _ in 0..(scene.dem.run.settle / params.dt).round() as usize {
+        ours.step().unwrap();
+    }
+    let our_com = com(&mut ours.x.iter().map(|x| x[2]));
+    eprintln!("settled centre of mass: LAMMPS {lmp_com:.4} d, granlat {our_com:.4} d");
+    assert!(
+        (lmp_com - our_com).abs() < 0.05,
+        "LAMMPS {lmp_com} vs granlat {our_com}"
+    );
+    // Radii survive the round trip.
+    for (k, r) in settled[0].radius.iter().enumerate() {
+        assert!((r - sys.r[settled[0].id[k] as usize - 1]).abs() < 1e-5);
+    }
+    // Strobe dumps → height maps for the tracking pipe.
+    let text = std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap();
+    let frames = lammps::parse_dump(&text).unwrap();
+    assert_eq!(frames.len(), 2, "strobes at t = 0 and 2T of a 4T drive");
+    let maps = granlat::cli::dem::frames_from_dump(&text, 2.0, 6.0).unwrap();
+    assert_eq!(maps.len(), 2);
+    assert_eq!((maps[0].width, maps[0].height), (12, 12));
+    assert!(maps[0].pixels.iter().any(|&v| v > 0.0));
+}
+
+#[test]
+fn corrupt_dumps_are_refused_with_the_line() {
+    let good = "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp mm\n0 4\n0 4\n0 9\nITEM: ATOMS id type x y z radius\n1 1 1.0 1.0 0.5 0.5\n2 1 2.0 1.0 0.5 0.5\n";
+    assert_eq!(lammps::parse_dump(good).unwrap()[0].x.len(), 2);
+    let cases = [
+        ("", "no frames"),
+        ("hello\n", "line 1"),
+        (
+            &good.replace("1 1 1.0 1.0 0.5 0.5", "1 1 1.0 nan 0.5 0.5"),
+            "line 10",
+        ),
+        (
+            &good.replace("ITEM: NUMBER OF ATOMS\n2", "ITEM: NUMBER OF ATOMS\n3"),
+            "ends",
+        ),
+        (&good.replace(" radius", ""), "radius"),
+        (&good.replace("0 9", "9 0"), "lo < hi"),
+        (&good[..good.len() - 20], "line"),
+    ];
+    for (text, needle) in cases {
+        let e = lammps::parse_dump(text).unwrap_err();
+        assert!(
+            e.contains(needle) && !e.contains('\n'),
+            "expected `{needle}`: {e}"
+        );
+    }
+}
