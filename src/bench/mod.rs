@@ -7,6 +7,7 @@
 //! the periodic Bloch path per wavevector.
 
 mod chart;
+mod dem;
 mod eigen;
 mod imaging;
 pub mod tiers;
@@ -41,6 +42,9 @@ pub enum Which {
     Fft3(imaging::Args),
     /// Peak finding + localization against trackpy.locate (pip install trackpy).
     Peaks(imaging::Args),
+    /// The DEM against LAMMPS on the same input (apt-get install lammps), 1 and 2
+    /// threads, and the take-off phase against the contact stiffness.
+    Dem(dem::Args),
 }
 
 /// Run a benchmark.
@@ -52,6 +56,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         Which::Chart(a) => chart::run(a),
         Which::Fft3(a) => imaging::fft3(a),
         Which::Peaks(a) => imaging::peaks(a),
+        Which::Dem(a) => dem::run(a),
     }
 }
 

@@ -183,6 +183,9 @@ pub fn run_scene(
         "analysis": analysis,
     });
     io::write_json(&out.join("summary.json"), &summary).map_err(e)?;
+    // The run is complete and its outputs are written: the checkpoint (megabytes) has
+    // nothing left to resume.
+    let _ = std::fs::remove_file(&ckpt);
     Ok(format!(
         "{}: {} grains, {} steps in {:.1} s ({:.0} ns per grain-step, {} threads); {}",
         scene.name,
@@ -354,4 +357,97 @@ pub fn frames_from_dump(text: &str, ppd: f64, full_scale: f64) -> Result<Vec<Fra
 /// Keep the name used by the frame folder.
 pub fn frames_dir(out: &Path) -> PathBuf {
     out.join("frames")
+}
+
+/// Collect the `dem_wavelength_*` scenes' measured wavelengths (from their
+/// summary.json under `results`) into dem_wavelength.csv/.md/.png against
+/// λ/H = 1.0 + 1.1 f*^(−1.32). Scenes not yet run are listed as such.
+pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), String> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
+        .map_err(|e| e.to_string())?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("dem_wavelength_") && n.ends_with(".toml"))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Ok(());
+    }
+    let mut csv = Csv::new(&[
+        "scene",
+        "drive_hz",
+        "stiffness",
+        "f_star",
+        "lambda_over_h_measured",
+        "lambda_over_h_predicted",
+        "lambda_mm",
+        "frames",
+    ]);
+    let mut md = String::from("# Pattern wavelength against drive frequency (DEM)\n\n\
+        Written by `granlat reproduce` from the `dem_wavelength_*` scenes' summary.json. λ from the \
+        ring of the height maps' structure factor (S-weighted mean |k| over the half-maximum ring of \
+        the azimuthal average), against Umbanhowar et al.'s λ/H = 1.0 + 1.1 f*^(−1.32), f* = f_d √(H/g).\n\n\
+        | scene | f_d (Hz) | k_n (m g/d) | f* | λ/H measured | λ/H predicted | ratio |\n|---|---|---|---|---|---|---|\n");
+    let mut points = Vec::new();
+    for f in &files {
+        let scene = DemScene::load(f).map_err(|e| e.to_string())?;
+        let h = scene.dem.layer.depth;
+        let pred = crate::dem::scene::wavelength_over_depth(scene.f_star());
+        let summary: Option<serde_json::Value> =
+            std::fs::read_to_string(results.join(&scene.name).join("summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
+        let lam = summary
+            .as_ref()
+            .and_then(|s| s["analysis"]["wavelength_d"].as_f64());
+        let frames = summary
+            .as_ref()
+            .and_then(|s| s["analysis"]["frames"].as_u64())
+            .unwrap_or(0);
+        match lam {
+            Some(l) => {
+                csv.row(&[
+                    &scene.name,
+                    &num(scene.dem.plate.drive_hz),
+                    &num(scene.dem.grains.stiffness),
+                    &num(scene.f_star()),
+                    &num(l / h),
+                    &num(pred),
+                    &num(l * scene.dem.grains.diameter_mm),
+                    &frames,
+                ]);
+                md += &format!(
+                    "| `{}` | {} | {} | {:.3} | {:.2} | {:.2} | {:.2} |\n",
+                    scene.name,
+                    scene.dem.plate.drive_hz,
+                    scene.dem.grains.stiffness,
+                    scene.f_star(),
+                    l / h,
+                    pred,
+                    l / h / pred
+                );
+                points.push((scene.f_star(), l / h, scene.dem.grains.stiffness));
+            }
+            None => {
+                md += &format!(
+                    "| `{}` | {} | {} | {:.3} | not run yet (`granlat dem {}`) | {:.2} | |\n",
+                    scene.name,
+                    scene.dem.plate.drive_hz,
+                    scene.dem.grains.stiffness,
+                    scene.f_star(),
+                    f.display(),
+                    pred
+                );
+            }
+        }
+    }
+    let e = |e: io::WriteError| e.to_string();
+    csv.write(&results.join("dem_wavelength.csv")).map_err(e)?;
+    io::write_atomic(&results.join("dem_wavelength.md"), md.as_bytes()).map_err(e)?;
+    let png = crate::plot::pattern::wavelength_plot(&points).map_err(|e| e.to_string())?;
+    io::write_atomic(&results.join("dem_wavelength.png"), &png).map_err(e)?;
+    Ok(())
 }

@@ -54,6 +54,24 @@ pub fn run(args: &Args) -> Result<(), String> {
             seconds: 0.0,
             error: None,
         };
+        let is_dem = std::fs::read_to_string(file)
+            .map(|t| crate::dem::scene::is_dem_text(&t))
+            .unwrap_or(false);
+        if is_dem {
+            match dem_scene(file, &args.results, (!args.all).then_some(args.budget)) {
+                Ok((name, ran)) => {
+                    o.name = name;
+                    o.ran = ran;
+                }
+                Err(e) => o.error = Some(e),
+            }
+            o.seconds = start.elapsed().as_secs_f64();
+            if let Some(e) = &o.error {
+                eprintln!("granlat: error: {e}");
+            }
+            outcomes.push(o);
+            continue;
+        }
         match super::load_scene(file) {
             Ok(scene) => {
                 o.name = scene.name.clone();
@@ -97,6 +115,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
     }
     io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
+    super::dem::wavelength_table(&args.models, &args.results)?;
     io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
         .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
@@ -112,4 +131,41 @@ pub fn run(args: &Args) -> Result<(), String> {
         args.results.display()
     );
     Ok(())
+}
+
+/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost (measured:
+/// results/performance.md, section DEM).
+const DEM_NS_ESTIMATE: f64 = 80.0;
+
+/// Run a DEM scene unless its estimated cost exceeds the budget.
+fn dem_scene(
+    file: &std::path::Path,
+    results: &std::path::Path,
+    budget: Option<f64>,
+) -> Result<(String, String), String> {
+    let scene = crate::dem::scene::DemScene::load(file).map_err(|e| e.to_string())?;
+    let d = crate::dem::driver::Driver::new(&scene, scene.step());
+    let settle = (scene.dem.run.settle / scene.step()).round() as u64;
+    let steps = d.total_steps(scene.step(), settle);
+    let estimate = DEM_NS_ESTIMATE * 1e-9 * steps as f64 * scene.grain_count() as f64;
+    if let Some(b) = budget.filter(|&b| estimate > b) {
+        return Ok((
+            scene.name.clone(),
+            format!(
+                "DEM skipped: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `reproduce --all`; results/{}/ keeps the last run)",
+                file.display(),
+                scene.name
+            ),
+        ));
+    }
+    let mut sys = crate::dem::System::poured(
+        scene.params(),
+        scene.grain_count(),
+        scene.dem.grains.polydispersity,
+        scene.dem.layer.seed,
+    )
+    .map_err(|e| format!("{}: {e}", file.display()))?;
+    let out = results.join(&scene.name);
+    let line = super::dem::run_scene(&scene, file, &out, &mut sys, false, false)?;
+    Ok((scene.name.clone(), format!("DEM: {line}")))
 }
