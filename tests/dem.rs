@@ -391,3 +391,12 @@ fn bad_scenes_name_the_key() {
         assert!(e.contains(key) && !e.contains('\n'), "expected {key}: {e}");
     }
 }
+
+#[test]
+fn the_dem_template_parses() {
+    let s = DemScene::from_toml_str(granlat::dem::scene::TEMPLATE, "template").unwrap();
+    assert!(granlat::dem::scene::is_dem_text(
+        granlat::dem::scene::TEMPLATE
+    ));
+    assert!(s.grain_count() > 1000);
+}

@@ -58,11 +58,19 @@ pub enum Command {
     /// Which tier answers each job of a scene, why, and the estimated cost.
     Plan(run::PlanArgs),
     /// Print an annotated scene file with every key, its unit and its range.
-    Template,
+    Template(TemplateArgs),
     /// Run every fast scene in models/ into results/NAME/ and write results/reproduce.md.
     Reproduce(reproduce::Args),
     /// Benchmarks measured side by side on this machine, written to results/performance.md.
     Bench(crate::bench::Args),
+}
+
+/// Arguments of `granlat template`.
+#[derive(Debug, clap::Args)]
+pub struct TemplateArgs {
+    /// Print a DEM scene (for `granlat dem`) instead of a lattice scene.
+    #[arg(long)]
+    pub dem: bool,
 }
 
 /// Run a parsed command line; the error is one line for the user.
@@ -78,8 +86,12 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Spectrum(a) => spectrum::run(&a),
         Command::Track(a) => camera::track(&a),
         Command::Plan(a) => run::plan_command(&a),
-        Command::Template => {
-            print!("{}", crate::scene::TEMPLATE);
+        Command::Template(a) => {
+            if a.dem {
+                print!("{}", crate::dem::scene::TEMPLATE);
+            } else {
+                print!("{}", crate::scene::TEMPLATE);
+            }
             Ok(())
         }
         Command::Reproduce(a) => reproduce::run(&a),

@@ -27,6 +27,10 @@ use serde::Deserialize;
 use std::f64::consts::PI;
 use std::path::Path;
 
+/// A complete, annotated DEM scene with every key (`granlat template --dem`); the tests
+/// hold it to parsing.
+pub const TEMPLATE: &str = include_str!("scene_template.toml");
+
 /// Standard gravity, m/s².
 pub const G: f64 = 9.81;
 
@@ -252,6 +256,13 @@ impl DemScene {
 
     /// Parse and validate; `file` names the source in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<DemScene, SceneError> {
+        if toml::from_str::<toml::Table>(text).is_ok() && !is_dem_text(text) {
+            return Err(SceneError::Key {
+                file: file.into(),
+                key: "dem".into(),
+                message: "not a DEM scene (no [dem] table): `granlat dem` runs scenes like models/dem_squares_fd32.toml (`granlat template --dem`); lattice scenes go to `granlat run`".into(),
+            });
+        }
         let s: DemScene = parse_toml(text, file)?;
         s.validate(file)?;
         Ok(s)
