@@ -119,8 +119,37 @@ fn lattice_gas(n_side: usize, spacing: f64, z0: f64, seed: u64) -> (Vec<[f64; 3]
 
 #[test]
 fn elastic_gas_conserves_energy() {
+    elastic_gas(Sides::Periodic);
+}
+
+#[test]
+fn elastic_gas_between_walls_conserves_energy() {
+    // The side walls use the plate's law with e = 1: the same bound holds (their
+    // elastic energy is counted like the plate's).
+    elastic_gas(Sides::Walls);
+}
+
+#[test]
+fn hertz_elastic_collision_keeps_its_speed() {
+    // Hertz with γ = 0 is conservative: the rebound speed equals the approach speed up
+    // to the first-order onset error, below Δt/t_c.
+    let mut p = params(1e4, 1.0, 0.0, 0.0, 1.0 / 100.0);
+    p.hertz = true;
+    let x = vec![[3.0, 5.0, 5.0], [4.2, 5.0, 5.0]];
+    let v = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]];
+    let mut s = System::new(p, x, v, vec![0.5, 0.5]).unwrap();
+    for _ in 0..(1.0 / p.dt) as usize {
+        s.step().unwrap();
+    }
+    let e = (s.v[1][0] - s.v[0][0]) / 2.0;
+    assert!(s.v[0][0] < 0.0, "no collision");
+    assert!((e - 1.0).abs() < 0.01, "Hertz elastic rebound {e}");
+}
+
+fn elastic_gas(sides: Sides) {
     // e = 1, μ = 0, elastic plate below, gravity: E = K + Σ m g z + ½k Σδ² is conserved.
     let mut p = params(1e4, 1.0, 0.0, 1.0, 1.0 / 50.0);
+    p.sides = sides;
     p.lx = 6.0;
     p.ly = 6.0;
     let (x, v) = lattice_gas(4, 1.5, 1.0, 3);
@@ -129,7 +158,20 @@ fn elastic_gas_conserves_energy() {
     let energy = |s: &System| {
         let t = s.totals();
         let pot: f64 = s.x.iter().zip(&s.m).map(|(x, m)| m * x[2]).sum();
-        t.kinetic + t.rotational + t.elastic + pot + s.plate_elastic()
+        let walls: f64 = if s.params.sides == Sides::Walls {
+            s.x.iter()
+                .zip(&s.r)
+                .map(|(x, &r)| {
+                    [x[0], s.params.lx - x[0], x[1], s.params.ly - x[1]]
+                        .iter()
+                        .map(|g| 0.5 * s.params.plate.kn * (r - g).max(0.0).powi(2))
+                        .sum::<f64>()
+                })
+                .sum()
+        } else {
+            0.0
+        };
+        t.kinetic + t.rotational + t.elastic + pot + s.plate_elastic() + walls
     };
     let e0 = energy(&s);
     let steps = 40_000;

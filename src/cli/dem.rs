@@ -164,7 +164,7 @@ pub fn run_scene(
         ]);
     }
     csv.write(&out.join("trace.csv")).map_err(e)?;
-    let analysis = analyse(scene, out, &frames_dir)?;
+    let analysis = analyse(scene, out, &frames_dir, driver.strobe_time(0) * tu)?;
     let steps = sys.steps;
     let ns = wall * 1e9 / (steps as f64 * sys.len() as f64);
     let summary = serde_json::json!({
@@ -215,7 +215,12 @@ fn progress_bar(total: u64, enabled: bool, name: &str) -> indicatif::ProgressBar
 }
 
 /// Structure factor, wavelength, pattern images; tracking when a lattice shows.
-fn analyse(scene: &DemScene, out: &Path, frames_dir: &Path) -> Result<serde_json::Value, String> {
+fn analyse(
+    scene: &DemScene,
+    out: &Path,
+    frames_dir: &Path,
+    first_strobe_s: f64,
+) -> Result<serde_json::Value, String> {
     let e = |e: io::WriteError| e.to_string();
     let frames = match imaging::read_stack(frames_dir) {
         Ok(f) => f,
@@ -258,8 +263,9 @@ fn analyse(scene: &DemScene, out: &Path, frames_dir: &Path) -> Result<serde_json
                 crate::structure::frames_series(&frames, &per_frame, a_px, sample_hz, frames.len());
             let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4"]);
             for (k, p) in st.iter().enumerate() {
+                // Times since the drive started (the plate's first upward zero crossing).
                 csv.row(&[
-                    &num(p.time),
+                    &num(first_strobe_s + p.time),
                     &num(gm.get(k).copied().unwrap_or(f64::NAN)),
                     &num(p.xi),
                     &num(p.psi4),
@@ -267,6 +273,10 @@ fn analyse(scene: &DemScene, out: &Path, frames_dir: &Path) -> Result<serde_json
             }
             csv.write(&out.join("melting.csv")).map_err(e)?;
             json["tracked_sites"] = serde_json::json!(t.trajectory.sites_count());
+            if let Some(sw) = &scene.dem.schedule {
+                json["switch_time_s"] =
+                    serde_json::json!(sw.switch_period / scene.dem.plate.drive_hz);
+            }
             json["tracked_spacing_d"] =
                 serde_json::json!(a_px / scene.dem.camera.pixels_per_diameter);
             json["missing_site_frames"] = serde_json::json!(t.missing);
