@@ -62,22 +62,32 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
+/// The geometry and kinematics of one contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touch {
+    /// Unit normal from j to i.
+    pub n: [f64; 3],
+    /// Overlap δ > 0.
+    pub delta: f64,
+    /// Relative surface velocity.
+    pub vrel: [f64; 3],
+    /// Effective mass m_i m_j/(m_i + m_j) (m_i for a wall).
+    pub meff: f64,
+    /// Multiplies k_n, k_t, γ_n, γ_t: 1 for Hooke, the Hertz factor
+    /// √(δ r_i r_j/(r_i + r_j)) otherwise.
+    pub scale: f64,
+}
+
 /// The force on i and the tangential force of one contact; updates the history ξ.
-///
-/// `n`: unit normal from j to i; `delta` > 0 the overlap; `vrel` the relative surface
-/// velocity; `scale` multiplies k_n, k_t, γ_n, γ_t (1 for Hooke, the Hertz factor
-/// √(δ r_i r_j/(r_i + r_j)) otherwise).
 #[inline(always)]
-pub fn force(
-    law: &Law,
-    meff: f64,
-    n: [f64; 3],
-    delta: f64,
-    vrel: [f64; 3],
-    xi: &mut [f64; 3],
-    dt: f64,
-    scale: f64,
-) -> ([f64; 3], [f64; 3]) {
+pub fn force(law: &Law, touch: &Touch, xi: &mut [f64; 3], dt: f64) -> ([f64; 3], [f64; 3]) {
+    let Touch {
+        n,
+        delta,
+        vrel,
+        meff,
+        scale,
+    } = *touch;
     let vn = dot(vrel, n);
     let vt = [
         vrel[0] - vn * n[0],

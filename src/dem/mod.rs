@@ -425,7 +425,14 @@ impl System {
                 } else {
                     1.0
                 };
-                let (f, ft) = contact::force(&law, meff, n, delta, vrel, xi, dt, scale);
+                let touch = contact::Touch {
+                    n,
+                    delta,
+                    vrel,
+                    meff,
+                    scale,
+                };
+                let (f, ft) = contact::force(&law, &touch, xi, dt);
                 *pf = f;
                 // Torque on i per unit radius: −n × F_t.
                 let t = cross(n, ft);
@@ -492,7 +499,14 @@ impl System {
                         vv[2] - vw[2] + nw[2],
                     ];
                     let scale = if hertz { (delta * r[i]).sqrt() } else { 1.0 };
-                    let (fw, ft) = contact::force(law, m[i], n, delta, vrel, &mut wh[k], dt, scale);
+                    let touch = contact::Touch {
+                        n,
+                        delta,
+                        vrel,
+                        meff: m[i],
+                        scale,
+                    };
+                    let (fw, ft) = contact::force(law, &touch, &mut wh[k], dt);
                     let tw = cross(n, ft);
                     for c in 0..3 {
                         f[c] += fw[c];
@@ -575,8 +589,8 @@ impl System {
             let (m, v, w, r) = (self.m[i], self.v[i], self.w[i], self.r[i]);
             t.kinetic += 0.5 * m * dot(v, v);
             t.rotational += 0.5 * 0.4 * m * r * r * dot(w, w);
-            for c in 0..3 {
-                t.momentum[c] += m * v[c];
+            for (pc, vc) in t.momentum.iter_mut().zip(v) {
+                *pc += m * vc;
             }
             t.com_z += m * self.x[i][2];
             mass += m;

@@ -214,13 +214,13 @@ impl PairList {
         let rows = self.start.len().saturating_sub(1);
         for i in 0..rows.min(old.start.len().saturating_sub(1)) {
             let (mut a, ae) = (old.start[i], old.start[i + 1]);
-            for p in self.start[i]..self.start[i + 1] {
-                let j = self.second[p];
+            let row = self.start[i]..self.start[i + 1];
+            for (h, &j) in hist[row.clone()].iter_mut().zip(&self.second[row]) {
                 while a < ae && old.second[a] < j {
                     a += 1;
                 }
                 if a < ae && old.second[a] == j {
-                    hist[p] = old_hist[a];
+                    *h = old_hist[a];
                 }
             }
         }
