@@ -33,6 +33,24 @@ use std::f64::consts::PI;
 /// one thread (the split would cost more than it saves).
 const MIN_LEN: usize = 2048;
 
+/// x brought into [0, L) when it is within one box side of it (cheaper than fmod).
+#[inline(always)]
+fn wrap_into(x: f64, l: f64) -> f64 {
+    if x >= l {
+        x - l
+    } else if x < 0.0 {
+        let y = x + l;
+        // x = −tiny rounds to y = L: keep the interval half-open.
+        if y >= l {
+            0.0
+        } else {
+            y
+        }
+    } else {
+        x
+    }
+}
+
 /// Parameters of a run, in internal units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -339,8 +357,9 @@ impl System {
                     xi[c] += dt * vi[c];
                 }
                 if periodic {
-                    xi[0] = xi[0].rem_euclid(lx);
-                    xi[1] = xi[1].rem_euclid(ly);
+                    // A grain moves far less than a box side per step: one wrap.
+                    xi[0] = wrap_into(xi[0], lx);
+                    xi[1] = wrap_into(xi[1], ly);
                 }
                 let d = geo.separation(*xi, *x0);
                 (d, d)
