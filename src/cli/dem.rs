@@ -461,3 +461,121 @@ pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), String> {
     io::write_atomic(&results.join("dem_wavelength.png"), &png).map_err(e)?;
     Ok(())
 }
+
+/// Mean of column `col` of a CSV file over rows whose `time_s` lies in [from, to).
+fn csv_mean(path: &Path, col: &str, from: f64, to: f64) -> Option<f64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next()?.split(',').collect();
+    let (ct, cc) = (
+        head.iter().position(|h| *h == "time_s")?,
+        head.iter().position(|h| *h == col)?,
+    );
+    let v: Vec<f64> = lines
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let t: f64 = f.get(ct)?.parse().ok()?;
+            let x: f64 = f.get(cc)?.parse().ok()?;
+            ((from..to).contains(&t) && x.is_finite()).then_some(x)
+        })
+        .collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// results/dem_status.md: what each DEM scene's last run shows, judged by fixed
+/// criteria (wavelength within 25 % of λ/H = 1 + 1.1 f*^−1.32; a square lattice when
+/// the tracked frames' mean Ψ₄ exceeds 0.7; melting after a friction switch when γ_M
+/// after it exceeds 0.1 and twice its value before).
+pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
+        .map_err(|e| e.to_string())?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "toml")
+                && std::fs::read_to_string(p).is_ok_and(|t| crate::dem::scene::is_dem_text(&t))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Ok(());
+    }
+    let mut md = String::from(
+        "# What the bundled DEM reproduces (from the last runs)\n\n\
+         Written by `granlat reproduce` from each DEM scene's `summary.json` and `melting.csv`; \
+         criteria: wavelength within 25 % of λ/H = 1 + 1.1 f*^(−1.32); a square lattice when the \
+         tracked frames' mean Ψ₄ > 0.7; melting after a friction switch when γ_M after it exceeds \
+         0.1 and twice its value before.\n\n\
+         | scene | grains | wall time | λ (d): measured / predicted | lattice | verdict |\n|---|---|---|---|---|---|\n",
+    );
+    for f in &files {
+        let scene = DemScene::load(f).map_err(|e| e.to_string())?;
+        let dir = results.join(&scene.name);
+        let Some(sum) = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        else {
+            md += &format!(
+                "| `{}` | {} | not run yet | | | run `granlat dem {}` |\n",
+                scene.name,
+                scene.grain_count(),
+                f.display()
+            );
+            continue;
+        };
+        let a = &sum["analysis"];
+        let lam = a["wavelength_d"].as_f64().unwrap_or(f64::NAN);
+        let pred = a["wavelength_predicted_d"].as_f64().unwrap_or(f64::NAN);
+        let mut verdict = Vec::new();
+        let off = lam / pred - 1.0;
+        verdict.push(if off.abs() <= 0.25 {
+            format!("wavelength reproduced ({:+.0} %)", 100.0 * off)
+        } else {
+            format!("wavelength NOT reproduced ({:+.0} %)", 100.0 * off)
+        });
+        let melting = dir.join("melting.csv");
+        let lattice = match a["tracked_sites"].as_u64() {
+            Some(n) => {
+                let psi = csv_mean(&melting, "psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN);
+                verdict.push(if psi > 0.7 {
+                    format!("square lattice (Ψ₄ = {psi:.2})")
+                } else {
+                    format!("no clean square lattice (Ψ₄ = {psi:.2})")
+                });
+                format!("{n} sites tracked, mean Ψ₄ {psi:.2}")
+            }
+            None => {
+                verdict.push("no lattice tracked".into());
+                a["tracking"].as_str().unwrap_or("not tracked").to_string()
+            }
+        };
+        if let Some(ts) = a["switch_time_s"].as_f64() {
+            let before = csv_mean(&melting, "lindemann", 0.0, ts);
+            let after = csv_mean(&melting, "lindemann", ts, f64::INFINITY);
+            let xb = csv_mean(&melting, "xi_a", 0.0, ts);
+            let xa = csv_mean(&melting, "xi_a", ts, f64::INFINITY);
+            match (before, after) {
+                (Some(b), Some(af)) => verdict.push(format!(
+                    "after the switch γ_M {b:.3} → {af:.3}, ξ {:.2} → {:.2} a: {}",
+                    xb.unwrap_or(f64::NAN),
+                    xa.unwrap_or(f64::NAN),
+                    if af > 0.1 && af > 2.0 * b {
+                        "melts, as in the paper"
+                    } else {
+                        "does NOT melt as in the paper"
+                    }
+                )),
+                _ => verdict.push("switch: not enough tracked frames on both sides".into()),
+            }
+        }
+        md += &format!(
+            "| `{}` | {} | {:.0} s ({:.0} ns/grain-step, {} threads) | {lam:.1} / {pred:.1} | {lattice} | {} |\n",
+            scene.name,
+            sum["grains"],
+            sum["wall_s"].as_f64().unwrap_or(f64::NAN),
+            sum["ns_per_particle_step"].as_f64().unwrap_or(f64::NAN),
+            sum["threads"],
+            verdict.join("; ")
+        );
+    }
+    io::write_atomic(&results.join("dem_status.md"), md.as_bytes()).map_err(|e| e.to_string())
+}
