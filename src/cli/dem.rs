@@ -273,6 +273,22 @@ fn analyse(
             }
             csv.write(&out.join("melting.csv")).map_err(e)?;
             json["tracked_sites"] = serde_json::json!(t.trajectory.sites_count());
+            // Close the loop: f_BZ and the damping of the tracked lattice (fit.json,
+            // dispersion_points.csv, fit.png), when the record allows a fit.
+            match super::fit::write(&t.trajectory, out) {
+                Ok(()) => {
+                    let fit: Option<serde_json::Value> =
+                        std::fs::read_to_string(out.join("fit.json"))
+                            .ok()
+                            .and_then(|x| serde_json::from_str(&x).ok());
+                    if let Some(f) = fit {
+                        json["f_bz_hz"] = f["f_bz_hz"].clone();
+                        json["f_bz_stderr_hz"] = f["f_bz_stderr_hz"].clone();
+                        json["damping_rate"] = f["damping_rate"].clone();
+                    }
+                }
+                Err(err) => json["fit"] = serde_json::json!(format!("no fit: {err}")),
+            }
             if let Some(sw) = &scene.dem.schedule {
                 json["switch_time_s"] =
                     serde_json::json!(sw.switch_period / scene.dem.plate.drive_hz);
