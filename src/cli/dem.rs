@@ -30,6 +30,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Redo only the analysis (structure factor, tracking, fit, melting.csv) of a
+    /// finished run's frames in the output directory, without running the DEM.
+    #[arg(long, conflicts_with_all = ["resume", "export_lammps"])]
+    pub reanalyse: bool,
 }
 
 /// Name of the checkpoint file in the output directory.
@@ -42,6 +46,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&scene.name));
+    if args.reanalyse {
+        return reanalyse(&scene, &out);
+    }
     let params = scene.params();
     let mut sys = System::poured(
         params,
@@ -73,6 +80,34 @@ pub fn run(args: &Args) -> Result<(), String> {
     )?;
     println!("{summary}");
     Ok(())
+}
+
+/// Redo the analysis of a finished run in `out`.
+fn reanalyse(scene: &DemScene, out: &Path) -> Result<(), String> {
+    let path = out.join("summary.json");
+    let mut summary: serde_json::Value = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .ok_or_else(|| {
+            format!(
+                "{}: no finished run to reanalyse (run `granlat dem` first)",
+                path.display()
+            )
+        })?;
+    let d = Driver::new(scene, scene.step());
+    let analysis = analyse(
+        scene,
+        out,
+        &out.join("frames"),
+        d.strobe_time(0) * scene.time_unit_s(),
+    )?;
+    println!(
+        "{}: {}",
+        scene.name,
+        analysis["note"].as_str().unwrap_or("")
+    );
+    summary["analysis"] = analysis;
+    io::write_json(&path, &summary).map_err(|e| e.to_string())
 }
 
 fn fingerprint(scene_text: &str) -> String {
@@ -328,12 +363,24 @@ fn write_images(
     let fig = crate::plot::pattern::render_map(last, side * mm, "x (mm)", "y (mm)", &title, false)
         .map_err(e)?;
     io::write_atomic(&out.join("pattern.png"), &fig).map_err(|e| e.to_string())?;
+    // Show |k| up to 3 pattern wavenumbers: the window of ±3 L/λ pixels about k = 0.
+    let (w, h) = (last.width, last.height);
+    let half = ((3.0 * side / lambda).ceil() as usize).clamp(2, (w.min(h) / 2).max(3) - 1);
+    let (cx, cy) = (w / 2, h / 2);
+    let size = 2 * half + 1;
+    let mut crop = Vec::with_capacity(size * size);
+    for r in cy.saturating_sub(half)..(cy + half + 1).min(h) {
+        let (c0, c1) = (cx.saturating_sub(half), (cx + half + 1).min(w));
+        crop.extend_from_slice(&s[r * w + c0..r * w + c1]);
+    }
+    let side_px = (crop.len() as f64).sqrt() as usize;
     let sf = Frame {
-        width: last.width,
-        height: last.height,
-        pixels: s.to_vec(),
+        width: side_px,
+        height: crop.len() / side_px.max(1),
+        pixels: crop,
     };
-    let kmax = std::f64::consts::PI * last.width as f64 / side / mm;
+    let dk = 2.0 * std::f64::consts::PI / side / mm;
+    let kmax = 0.5 * side_px as f64 * dk;
     let title = format!(
         "structure factor, {} frames; ring at λ = {:.2} mm",
         frames.len(),

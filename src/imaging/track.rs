@@ -82,6 +82,11 @@ pub enum TrackError {
 
 /// Reciprocal vectors (cycles/px) of the two strongest perpendicular Fourier peaks.
 fn reciprocal(frame: &Frame) -> Result<([f64; 2], [f64; 2]), TrackError> {
+    reciprocal_with_power(frame).map(|(k1, k2, _)| (k1, k2))
+}
+
+/// The two Bragg vectors and the power of the stronger.
+fn reciprocal_with_power(frame: &Frame) -> Result<([f64; 2], [f64; 2], f64), TrackError> {
     let (w, h) = (frame.width, frame.height);
     let mean = frame.pixels.iter().sum::<f64>() / frame.pixels.len() as f64;
     let mut data: Vec<Complex64> = frame
@@ -109,10 +114,9 @@ fn reciprocal(frame: &Frame) -> Result<([f64; 2], [f64; 2]), TrackError> {
         }
     }
     cands.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let first = cands
+    let (power, first) = *cands
         .first()
-        .ok_or_else(|| TrackError::NoLattice("the frame is blank".into()))?
-        .1;
+        .ok_or_else(|| TrackError::NoLattice("the frame is blank".into()))?;
     let second = cands
         .iter()
         .map(|c| c.1)
@@ -125,7 +129,7 @@ fn reciprocal(frame: &Frame) -> Result<([f64; 2], [f64; 2]), TrackError> {
         .ok_or_else(|| {
             TrackError::NoLattice("no second Bragg peak perpendicular to the first".into())
         })?;
-    Ok((first, second))
+    Ok((first, second, power))
 }
 
 /// Real-space vectors from reciprocal ones, a₁ nearest +x and a₂ nearest +y.
@@ -182,10 +186,23 @@ pub fn track(
     boundary: Boundary,
     sample_hz: f64,
 ) -> Result<Tracked, TrackError> {
-    let first = frames
-        .first()
-        .ok_or_else(|| TrackError::NoLattice("no frames".into()))?;
-    let (k1, k2) = reciprocal(first)?;
+    if frames.is_empty() {
+        return Err(TrackError::NoLattice("no frames".into()));
+    }
+    // The reference frame: the one with the strongest Bragg peak (a pattern that forms
+    // during the record is read from where it is clearest); ties go to the earliest.
+    let strength: Vec<f64> = {
+        use rayon::prelude::*;
+        frames
+            .par_iter()
+            .map(|f| reciprocal_with_power(f).map_or(-1.0, |r| r.2))
+            .collect()
+    };
+    let reference = strength
+        .iter()
+        .enumerate()
+        .fold(0, |best, (k, &p)| if p > strength[best] { k } else { best });
+    let (k1, k2) = reciprocal(&frames[reference])?;
     let (a1, a2) = real_space(k1, k2);
     let params = params.unwrap_or_else(|| {
         PeakParams::for_spacing(0.5 * (a1[0].hypot(a1[1]) + a2[0].hypot(a2[1])))
@@ -194,7 +211,7 @@ pub fn track(
         use rayon::prelude::*;
         frames.par_iter().map(|f| find_peaks(f, &params)).collect()
     };
-    let p0 = &all[0];
+    let p0 = &all[reference];
     let seed = p0
         .iter()
         .min_by(|a, b| (a.x + a.y).total_cmp(&(b.x + b.y)))
@@ -233,10 +250,18 @@ pub fn track(
     let site_frac = |s: usize| [(i0 + (s / n) as i64) as f64, (j0 + (s % n) as i64) as f64];
     let nsites = n * n;
     let mut u = vec![0.0; 2 * nsites];
-    let mut displacements = Vec::with_capacity(frames.len() * 2 * nsites);
-    let mut peaks_out = Vec::new();
+    let mut snapshots: Vec<Vec<f64>> = vec![Vec::new(); frames.len()];
+    let mut peaks_by_frame: Vec<Vec<(usize, Peak, Option<usize>)>> = vec![Vec::new(); frames.len()];
     let (mut missing, mut spurious) = (0, 0);
-    for (k, peaks) in all.iter().enumerate() {
+    // Link forward from the reference frame, then backward from it.
+    let order: Vec<usize> = (reference..frames.len())
+        .chain((0..reference).rev())
+        .collect();
+    for (step, &k) in order.iter().enumerate() {
+        if k + 1 == reference && step > 0 {
+            u.copy_from_slice(&snapshots[reference]);
+        }
+        let peaks = &all[k];
         // Candidate (distance, site, peak) pairs within 0.4 a of the previous positions.
         let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
         let fr: Vec<[f64; 2]> = peaks
@@ -283,10 +308,12 @@ pub fn track(
         missing += site_taken.iter().filter(|t| !**t).count();
         spurious += peak_site.iter().filter(|p| p.is_none()).count();
         for (pi, p) in peaks.iter().enumerate() {
-            peaks_out.push((k, *p, peak_site[pi]));
+            peaks_by_frame[k].push((k, *p, peak_site[pi]));
         }
-        displacements.extend_from_slice(&u);
+        snapshots[k] = u.clone();
     }
+    let displacements: Vec<f64> = snapshots.concat();
+    let peaks_out: Vec<(usize, Peak, Option<usize>)> = peaks_by_frame.concat();
     let sites: Vec<[f64; 2]> = (0..nsites)
         .map(|s| [(s / n) as f64, (s % n) as f64])
         .collect();
