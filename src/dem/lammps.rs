@@ -160,7 +160,8 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
     // after the drive began (LAMMPS counts steps from the start of the settling).
     let phase = (d.run.strobe_phase_deg / 360.0).rem_euclid(1.0) + 0.25;
     let first = settle + ((d.run.strobe_start + phase) * per as f64).round() as u64;
-    let _ = writeln!(
+    if first <= settle + total {
+        let _ = writeln!(
         inp,
         "variable strobe equal stride({first},{},{})\ndump strobe all custom {} dump.strobe id type x y z radius\ndump_modify strobe sort id every v_strobe",
         // The limit lies past the run's end, so stride always has a next strobe.
@@ -168,6 +169,7 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
         2 * per,
         2 * per
     );
+    }
     let switch = d
         .schedule
         .as_ref()
