@@ -565,9 +565,10 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
     let mut md = String::from(
         "# What the bundled DEM reproduces (from the last runs)\n\n\
          Written by `granlat reproduce` from each DEM scene's `summary.json` and `melting.csv`; \
-         criteria: wavelength within 25 % of λ/H = 1 + 1.1 f*^(−1.32); a square lattice when the \
+         criteria: wavelength within 25 % of λ/H = 1 + 1.1 f*^(−1.32); tracking reliable with at \
+         least 3 x 3 sites and at most 30 % of site-frames missing; a square lattice when the \
          tracked frames' mean Ψ₄ > 0.7; melting after a friction switch when γ_M after it exceeds \
-         0.1 and twice its value before.\n\n\
+         0.1 and twice its value before (judged only when tracking is reliable).\n\n\
          | scene | grains | wall time | λ (d): measured / predicted | lattice | verdict |\n|---|---|---|---|---|---|\n",
     );
     for f in &files {
@@ -596,8 +597,18 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
             format!("wavelength NOT reproduced ({:+.0} %)", 100.0 * off)
         });
         let melting = dir.join("melting.csv");
+        let frames = a["frames"].as_u64().unwrap_or(0).max(1);
+        let missing = a["missing_site_frames"].as_u64().unwrap_or(0) as f64
+            / (a["tracked_sites"].as_u64().unwrap_or(1).max(1) * frames) as f64;
+        let reliable = a["tracked_sites"].as_u64().unwrap_or(0) >= 9 && missing <= 0.3;
         let lattice = match a["tracked_sites"].as_u64() {
             Some(n) => {
+                if !reliable {
+                    verdict.push(format!(
+                        "tracking unreliable ({n} sites, {:.0} % of site-frames missing)",
+                        100.0 * missing
+                    ));
+                }
                 let psi = csv_mean(&melting, "psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN);
                 verdict.push(if psi > 0.7 {
                     format!("square lattice (Ψ₄ = {psi:.2})")
@@ -621,7 +632,9 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
                     "after the switch γ_M {b:.3} → {af:.3}, ξ {:.2} → {:.2} a: {}",
                     xb.unwrap_or(f64::NAN),
                     xa.unwrap_or(f64::NAN),
-                    if af > 0.1 && af > 2.0 * b {
+                    if !reliable {
+                        "inconclusive (tracking unreliable)"
+                    } else if af > 0.1 && af > 2.0 * b {
                         "melts, as in the paper"
                     } else {
                         "does NOT melt as in the paper"
