@@ -468,18 +468,7 @@ impl Scene {
     /// Check every value against its range; the first violation is the error.
     fn validate(&self, file: &str) -> Result<(), SceneError> {
         let mut v = Validator { file, first: None };
-        let name_ok = !self.name.is_empty()
-            && !self.name.starts_with('.')
-            && self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
-        v.check(
-            "name",
-            &format!("{:?}", self.name),
-            name_ok,
-            "a non-empty directory name of letters, digits, '_', '-', '.' (not starting with '.')",
-        );
+        v.name(&self.name);
         let l = &self.lattice;
         v.check(
             "lattice.size",
@@ -796,6 +785,29 @@ impl Validator<'_> {
                 message: message.into(),
             });
         }
+    }
+    /// A scene name: it becomes a directory under results/.
+    pub(crate) fn name(&mut self, name: &str) {
+        let ok = !name.is_empty()
+            && !name.starts_with('.')
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        self.check(
+            "name",
+            &format!("{name:?}"),
+            ok,
+            "a non-empty directory name of letters, digits, '_', '-', '.' (not starting with '.')",
+        );
+    }
+    /// A restitution coefficient 0 < e <= 1.
+    pub(crate) fn restitution(&mut self, key: &str, e: f64) {
+        self.check(
+            key,
+            &e.to_string(),
+            e > 0.0 && e <= 1.0,
+            "a number 0 < e <= 1",
+        );
     }
     pub(crate) fn finite(&mut self, key: &str, x: f64) {
         self.check(key, &x.to_string(), x.is_finite(), "a finite number");

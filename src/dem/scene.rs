@@ -300,18 +300,7 @@ impl DemScene {
 
     fn validate(&self, file: &str) -> Result<(), SceneError> {
         let mut v = Validator { file, first: None };
-        let name_ok = !self.name.is_empty()
-            && !self.name.starts_with('.')
-            && self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
-        v.check(
-            "name",
-            &format!("{:?}", self.name),
-            name_ok,
-            "a non-empty directory name of letters, digits, '_', '-', '.'",
-        );
+        v.name(&self.name);
         let d = &self.dem;
         v.positive("dem.grains.diameter_mm", d.grains.diameter_mm);
         v.range(
@@ -320,22 +309,12 @@ impl DemScene {
             0.0,
             0.3,
         );
-        v.check(
-            "dem.grains.restitution",
-            &d.grains.restitution.to_string(),
-            d.grains.restitution > 0.0 && d.grains.restitution <= 1.0,
-            "a number 0 < e <= 1",
-        );
+        v.restitution("dem.grains.restitution", d.grains.restitution);
         v.non_negative("dem.grains.friction", d.grains.friction);
         v.positive("dem.grains.stiffness", d.grains.stiffness);
         v.positive("dem.plate.gamma", d.plate.gamma);
         v.positive("dem.plate.drive_hz", d.plate.drive_hz);
-        v.check(
-            "dem.plate.restitution",
-            &d.plate.restitution.to_string(),
-            d.plate.restitution > 0.0 && d.plate.restitution <= 1.0,
-            "a number 0 < e <= 1",
-        );
+        v.restitution("dem.plate.restitution", d.plate.restitution);
         v.non_negative("dem.plate.friction", d.plate.friction);
         v.positive("dem.layer.depth", d.layer.depth);
         match (d.layer.box_d, d.layer.box_wavelengths) {
