@@ -49,14 +49,9 @@ pub fn run(args: &Args) -> Result<(), String> {
     if args.reanalyse {
         return reanalyse(&scene, &out);
     }
-    let params = scene.params();
-    let mut sys = System::poured(
-        params,
-        scene.grain_count(),
-        scene.dem.grains.polydispersity,
-        scene.dem.layer.seed,
-    )
-    .map_err(|e| format!("{}: {e}", args.scene.display()))?;
+    let mut sys = scene
+        .pour()
+        .map_err(|e| format!("{}: {e}", args.scene.display()))?;
     if let Some(dir) = &args.export_lammps {
         let deck = lammps::deck(&scene, &sys);
         let e = |e: io::WriteError| e.to_string();
@@ -427,25 +422,18 @@ pub fn frames_from_dump(text: &str, ppd: f64, full_scale: f64) -> Result<Vec<Fra
         .collect())
 }
 
-/// Keep the name used by the frame folder.
-pub fn frames_dir(out: &Path) -> PathBuf {
-    out.join("frames")
-}
-
 /// Collect the `dem_wavelength_*` scenes' measured wavelengths (from their
 /// summary.json under `results`) into dem_wavelength.csv/.md/.png against
 /// λ/H = 1.0 + 1.1 f*^(−1.32). Scenes not yet run are listed as such.
 pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), String> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
-        .map_err(|e| e.to_string())?
-        .filter_map(|e| e.ok().map(|e| e.path()))
+    let files: Vec<PathBuf> = dem_scene_files(models)?
+        .into_iter()
         .filter(|p| {
             p.file_name()
                 .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("dem_wavelength_") && n.ends_with(".toml"))
+                .is_some_and(|n| n.starts_with("dem_wavelength_"))
         })
         .collect();
-    files.sort();
     if files.is_empty() {
         return Ok(());
     }
@@ -525,6 +513,20 @@ pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// The DEM scene files (a `[dem]` table) of a folder, sorted by name.
+pub fn dem_scene_files(models: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
+        .map_err(|e| format!("cannot list scenes in {}: {e}", models.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "toml")
+                && std::fs::read_to_string(p).is_ok_and(|t| crate::dem::scene::is_dem_text(&t))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
 /// Mean of column `col` of a CSV file over rows whose `time_s` lies in [from, to).
 fn csv_mean(path: &Path, col: &str, from: f64, to: f64) -> Option<f64> {
     let text = std::fs::read_to_string(path).ok()?;
@@ -550,15 +552,7 @@ fn csv_mean(path: &Path, col: &str, from: f64, to: f64) -> Option<f64> {
 /// the tracked frames' mean Ψ₄ exceeds 0.7; melting after a friction switch when γ_M
 /// after it exceeds 0.1 and twice its value before).
 pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
-        .map_err(|e| e.to_string())?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.extension().is_some_and(|x| x == "toml")
-                && std::fs::read_to_string(p).is_ok_and(|t| crate::dem::scene::is_dem_text(&t))
-        })
-        .collect();
-    files.sort();
+    let files = dem_scene_files(models)?;
     if files.is_empty() {
         return Ok(());
     }

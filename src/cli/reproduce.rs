@@ -159,13 +159,9 @@ fn dem_scene(
             ),
         ));
     }
-    let mut sys = crate::dem::System::poured(
-        scene.params(),
-        scene.grain_count(),
-        scene.dem.grains.polydispersity,
-        scene.dem.layer.seed,
-    )
-    .map_err(|e| format!("{}: {e}", file.display()))?;
+    let mut sys = scene
+        .pour()
+        .map_err(|e| format!("{}: {e}", file.display()))?;
     let out = results.join(&scene.name);
     let line = super::dem::run_scene(&scene, file, &out, &mut sys, false, false)?;
     Ok((scene.name.clone(), format!("DEM: {line}")))

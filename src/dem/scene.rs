@@ -412,6 +412,16 @@ impl DemScene {
             .unwrap_or(STEP_DEFAULT * self.contact_time())
     }
 
+    /// The scene's grains poured above the plate (its count, polydispersity and seed).
+    pub fn pour(&self) -> Result<super::System, super::DemError> {
+        super::System::poured(
+            self.params(),
+            self.grain_count(),
+            self.dem.grains.polydispersity,
+            self.dem.layer.seed,
+        )
+    }
+
     /// Internal-unit parameters of the run.
     pub fn params(&self) -> super::Params {
         let d = &self.dem;

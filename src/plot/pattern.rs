@@ -18,17 +18,26 @@ pub fn render_map(
     title: &str,
     spectrum: bool,
 ) -> Result<Vec<u8>, super::PlotError> {
+    raster(title, SIZE, |root| {
+        draw(root, map, extent, xlabel, ylabel, title, spectrum)
+    })
+}
+
+/// Draw into an in-memory bitmap of `size` and encode it as PNG (these figures have no
+/// SVG twin: they are pictures of pixels).
+fn raster(
+    figure: &str,
+    size: (u32, u32),
+    paint: impl FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<Vec<u8>, super::PlotError> {
     super::register_font();
     let fail = |reason: String| super::PlotError {
-        figure: title.into(),
+        figure: figure.into(),
         reason,
     };
-    let mut rgb = vec![255u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-        draw(root, map, extent, xlabel, ylabel, title, spectrum).map_err(fail)?;
-    }
-    super::encode_png(&rgb, SIZE).map_err(fail)
+    let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
+    paint(BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area()).map_err(fail)?;
+    super::encode_png(&rgb, size).map_err(fail)
 }
 
 fn draw<DB: DrawingBackend>(
@@ -89,70 +98,58 @@ fn draw<DB: DrawingBackend>(
 /// λ/H against f*: measured points (filled: the softest k_n of each f*, open: stiffer)
 /// and the curve λ/H = 1.0 + 1.1 f*^(−1.32).
 pub fn wavelength_plot(points: &[(f64, f64, f64)]) -> Result<Vec<u8>, super::PlotError> {
-    super::register_font();
     let title = "pattern wavelength: DEM against Umbanhowar et al.";
-    let fail = |reason: String| super::PlotError {
-        figure: "dem_wavelength.png".into(),
-        reason,
-    };
-    let size = (800u32, 600u32);
-    let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        let draw = || -> Result<(), String> {
-            root.fill(&WHITE).map_err(text)?;
-            let ymax = points.iter().map(|p| p.1).fold(13.5f64, f64::max) * 1.1;
-            let mut chart = ChartBuilder::on(&root)
-                .caption(title, (FAMILY, 20))
-                .margin(15)
-                .x_label_area_size(50)
-                .y_label_area_size(60)
-                .build_cartesian_2d(0.15f64..0.5, 0.0..ymax)
-                .map_err(text)?;
-            chart
-                .configure_mesh()
-                .x_desc("f* = f_d √(H/g)")
-                .y_desc("λ / H")
-                .label_style((FAMILY, 16))
-                .axis_desc_style((FAMILY, 18))
-                .draw()
-                .map_err(text)?;
-            chart
-                .draw_series(LineSeries::new(
-                    (0..=100).map(|i| {
-                        let f = 0.15 + 0.35 * i as f64 / 100.0;
-                        (f, crate::dem::scene::wavelength_over_depth(f))
-                    }),
-                    super::palette::BLUE.stroke_width(2),
-                ))
-                .map_err(text)?
-                .label("1.0 + 1.1 f*^(−1.32)")
-                .legend(|(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], super::palette::BLUE.stroke_width(2))
-                });
-            let kmin = points.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
-            chart
-                .draw_series(points.iter().map(|&(f, l, k)| {
-                    let style = if k <= kmin {
-                        BLACK.filled()
-                    } else {
-                        BLACK.stroke_width(2)
-                    };
-                    Circle::new((f, l), 6, style)
-                }))
-                .map_err(text)?
-                .label("DEM (open: stiffer contacts)")
-                .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FAMILY, 16))
-                .draw()
-                .map_err(text)?;
-            root.present().map_err(text)
-        };
-        draw().map_err(fail)?;
-    }
-    super::encode_png(&rgb, size).map_err(fail)
+    raster("dem_wavelength.png", (800, 600), |root| {
+        root.fill(&WHITE).map_err(text)?;
+        let ymax = points.iter().map(|p| p.1).fold(13.5f64, f64::max) * 1.1;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FAMILY, 20))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.15f64..0.5, 0.0..ymax)
+            .map_err(text)?;
+        chart
+            .configure_mesh()
+            .x_desc("f* = f_d √(H/g)")
+            .y_desc("λ / H")
+            .label_style((FAMILY, 16))
+            .axis_desc_style((FAMILY, 18))
+            .draw()
+            .map_err(text)?;
+        chart
+            .draw_series(LineSeries::new(
+                (0..=100).map(|i| {
+                    let f = 0.15 + 0.35 * i as f64 / 100.0;
+                    (f, crate::dem::scene::wavelength_over_depth(f))
+                }),
+                super::palette::BLUE.stroke_width(2),
+            ))
+            .map_err(text)?
+            .label("1.0 + 1.1 f*^(−1.32)")
+            .legend(|(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], super::palette::BLUE.stroke_width(2))
+            });
+        let kmin = points.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
+        chart
+            .draw_series(points.iter().map(|&(f, l, k)| {
+                let style = if k <= kmin {
+                    BLACK.filled()
+                } else {
+                    BLACK.stroke_width(2)
+                };
+                Circle::new((f, l), 6, style)
+            }))
+            .map_err(text)?
+            .label("DEM (open: stiffer contacts)")
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FAMILY, 16))
+            .draw()
+            .map_err(text)?;
+        root.present().map_err(text)
+    })
 }
