@@ -8,7 +8,7 @@
 //! 64-bit FNV-1a checksum of everything before it. A truncated or altered file fails
 //! the checksum and is refused. The file I/O (write new, then rename) is the CLI's.
 
-use super::{neighbor::PairList, System};
+use super::System;
 
 const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-1\n";
 
@@ -101,8 +101,8 @@ pub fn to_bytes(sys: &System, fingerprint: &str, runner: &[u8]) -> Vec<u8> {
     sys.m.iter().for_each(|&x| w.f64(x));
     w.vec3(&sys.f);
     w.vec3(&sys.tq);
-    for h in &sys.wall_hist {
-        w.vec3(h);
+    for (p, h) in sys.plate_hist.iter().zip(&sys.side_hist) {
+        w.vec3(&[*p, h[0], h[1], h[2], h[3]]);
     }
     w.vec3(&sys.x_at_build);
     w.vec3(&sys.hist);
@@ -148,25 +148,21 @@ pub fn restore(
     s.m = (0..n).map(|_| r.f64()).collect::<Result<_, _>>()?;
     s.f = r.vec3(n)?;
     s.tq = r.vec3(n)?;
-    s.wall_hist = (0..n)
-        .map(|_| {
-            let v = r.vec3(5)?;
-            Ok([v[0], v[1], v[2], v[3], v[4]])
-        })
-        .collect::<Result<_, CheckpointError>>()?;
+    let walls = (0..n)
+        .map(|_| r.vec3(5))
+        .collect::<Result<Vec<_>, CheckpointError>>()?;
+    s.plate_hist = walls.iter().map(|v| v[0]).collect();
+    s.side_hist = walls.iter().map(|v| [v[1], v[2], v[3], v[4]]).collect();
     s.x_at_build = r.vec3(n)?;
     let hist = r.vec3(np)?;
     if r.at != body.len() {
         return Err(CheckpointError::Corrupt("trailing bytes".into()));
     }
-    let geo = s.params.geometry();
-    s.pairs = PairList::build(&geo, &s.x_at_build, &s.r, s.params.skin);
+    s.restore_derived();
     if s.pairs.len() != np {
         return Err(CheckpointError::Corrupt("pair list does not match".into()));
     }
     s.hist = hist;
-    s.pair_f = vec![[0.0; 3]; np];
-    s.pair_t = vec![[0.0; 3]; np];
     *template = s;
     Ok(runner)
 }

@@ -31,7 +31,14 @@ use std::f64::consts::PI;
 
 /// Smallest number of grains (or pairs) a parallel task takes: below it loops run on
 /// one thread (the split would cost more than it saves).
-const MIN_LEN: usize = 2048;
+const MIN_LEN: usize = 512;
+
+/// Items per parallel task for `n` items: about four tasks per thread (balanced on
+/// any thread count), never fewer than [`MIN_LEN`]. The split only decides who
+/// computes what; every result is the same for any split.
+fn task_len(n: usize) -> usize {
+    n.div_ceil(4 * rayon::current_num_threads()).max(MIN_LEN)
+}
 
 /// x brought into [0, L) when it is within one box side of it (cheaper than fmod).
 #[inline(always)]
@@ -49,6 +56,45 @@ fn wrap_into(x: f64, l: f64) -> f64 {
     } else {
         x
     }
+}
+
+/// An empty bounding box (lower, upper corners).
+const EMPTY_BOX: ([f64; 3], [f64; 3]) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+
+/// The bounding box of two boxes (exact, order-independent).
+#[inline(always)]
+fn bounds(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
+    let (l1, h1) = a;
+    let (l2, h2) = b;
+    (
+        [l1[0].min(l2[0]), l1[1].min(l2[1]), l1[2].min(l2[2])],
+        [h1[0].max(h2[0]), h1[1].max(h2[1]), h1[2].max(h2[2])],
+    )
+}
+
+/// The centre of a box (zero for an empty one).
+fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
+    let c = [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ];
+    if c.iter().all(|v| v.is_finite()) {
+        c
+    } else {
+        [0.0; 3]
+    }
+}
+
+/// The two largest of four values given as two (largest, second) pairs (exact,
+/// order-independent; NaN propagates so a blow-up forces a rebuild and its check).
+#[inline(always)]
+fn top_two(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    if a[0].is_nan() || b[0].is_nan() {
+        return [f64::NAN; 2];
+    }
+    let (hi, lo) = if a[0] >= b[0] { (a, b) } else { (b, a) };
+    [hi[0], hi[1].max(lo[0])]
 }
 
 /// Parameters of a run, in internal units.
@@ -138,13 +184,20 @@ pub struct System {
     pub driven: bool,
     f: Vec<[f64; 3]>,
     tq: Vec<[f64; 3]>,
+    /// Half-step kick factors per grain: ½Δt/m and ½Δt/I (derived from m, r, Δt).
+    kick: Vec<[f64; 2]>,
     pairs: PairList,
     hist: Vec<[f64; 3]>,
-    /// Wall histories: plate, then x = 0, x = L, y = 0, y = L.
-    wall_hist: Vec<[[f64; 3]; 5]>,
+    /// Tangential history of each grain's plate contact.
+    plate_hist: Vec<[f64; 3]>,
+    /// Side-wall histories (x = 0, x = L, y = 0, y = L); zero with periodic sides.
+    side_hist: Vec<[[f64; 3]; 4]>,
     x_at_build: Vec<[f64; 3]>,
-    pair_f: Vec<[f64; 3]>,
-    pair_t: Vec<[f64; 3]>,
+    /// Common displacement since the last build (midrange of the last step's
+    /// displacements; derived from x and x_at_build).
+    shift: [f64; 3],
+    /// Per pair: force on the first grain, then −n × F_t (torque per unit radius).
+    pair_ft: Vec<[f64; 6]>,
 }
 
 /// Kinetic energies and momentum of the grains.
@@ -227,13 +280,16 @@ impl System {
             driven: true,
             f: vec![[0.0; 3]; n],
             tq: vec![[0.0; 3]; n],
+            kick: Vec::new(),
             pairs: PairList::default(),
             hist: Vec::new(),
-            wall_hist: vec![[[0.0; 3]; 5]; n],
+            plate_hist: vec![[0.0; 3]; n],
+            side_hist: vec![[[0.0; 3]; 4]; n],
             x_at_build: Vec::new(),
-            pair_f: Vec::new(),
-            pair_t: Vec::new(),
+            shift: [0.0; 3],
+            pair_ft: Vec::new(),
         };
+        s.set_kick();
         s.rebuild();
         let geo = s.params.geometry();
         for p in 0..s.pairs.len() {
@@ -317,44 +373,72 @@ impl System {
         }
     }
 
+    /// The half-kick factors ½Δt/m and ½Δt/I, I = 2/5 m r².
+    fn set_kick(&mut self) {
+        let h = 0.5 * self.params.dt;
+        self.kick = self
+            .m
+            .iter()
+            .zip(&self.r)
+            .map(|(&m, &r)| [h / m, h / (0.4 * m * r * r)])
+            .collect();
+    }
+
     fn rebuild(&mut self) {
         let geo = self.params.geometry();
         let new = PairList::build(&geo, &self.x, &self.r, self.params.skin);
         self.hist = new.carry(&self.pairs, &self.hist);
         self.pairs = new;
-        self.pair_f = vec![[0.0; 3]; self.pairs.len()];
-        self.pair_t = vec![[0.0; 3]; self.pairs.len()];
-        self.x_at_build = self.x.clone();
+        self.pair_ft.clear();
+        self.pair_ft.resize(self.pairs.len(), [0.0; 6]);
+        self.x_at_build.clone_from(&self.x);
+        self.shift = [0.0; 3];
+    }
+
+    /// Restore the derived state after the stored arrays were replaced: the kick
+    /// factors, the pair list of `x_at_build` and the common displacement.
+    fn restore_derived(&mut self) {
+        self.set_kick();
+        let geo = self.params.geometry();
+        self.pairs = PairList::build(&geo, &self.x_at_build, &self.r, self.params.skin);
+        self.pair_ft = vec![[0.0; 6]; self.pairs.len()];
+        let (lo, hi) = self
+            .x
+            .iter()
+            .zip(&self.x_at_build)
+            .map(|(a, b)| geo.separation(*a, *b))
+            .fold(EMPTY_BOX, |(l, h), d| bounds((l, h), (d, d)));
+        self.shift = midrange(lo, hi);
     }
 
     /// Advance one step of velocity Verlet (three parallel sweeps: kick and drift,
     /// pair forces, gather and kick).
     ///
-    /// The list is rebuilt when a grain may have moved by more than skin/2 relative to
-    /// the common motion since the last build: pairs only care about relative
-    /// displacements, so a shift c common to all grains (the midrange of the
-    /// displacements) is subtracted, and |Δᵢ − c| ≤ ½|range| bounds every grain. A layer
-    /// thrown up by the plate does not force rebuilds. The forces never depend on when
-    /// the list is rebuilt, only the cost does.
+    /// The list is rebuilt when two grains may have approached by more than the skin
+    /// since the last build. Pairs only care about relative displacements, so for any
+    /// common shift c, |Δᵢ − Δⱼ| ≤ |Δᵢ − c| + |Δⱼ − c| ≤ D₁ + D₂, the two largest
+    /// |Δᵢ − c|; the list is rebuilt when D₁ + D₂ reaches the skin. c is the midrange
+    /// of the previous step's displacements, so a layer thrown up by the plate does not
+    /// force rebuilds. The forces never depend on when the list is rebuilt, only the
+    /// cost does.
     pub fn step(&mut self) -> Result<(), DemError> {
         let dt = self.params.dt;
         let geo = self.params.geometry();
         let (lx, ly, periodic) = (geo.lx, geo.ly, geo.periodic);
-        let empty = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let (lo, hi) = self
+        let c = self.shift;
+        let len = task_len(self.len());
+        let ((lo, hi), top) = self
             .x
             .par_iter_mut()
-            .with_min_len(MIN_LEN)
+            .with_min_len(len)
             .zip(self.v.par_iter_mut().zip(self.w.par_iter_mut()))
             .zip(self.f.par_iter().zip(&self.tq))
-            .zip(self.m.par_iter().zip(&self.r).zip(&self.x_at_build))
-            .map(|(((xi, (vi, wi)), (fi, ti)), ((&mi, &ri), x0))| {
-                let a = 0.5 * dt / mi;
-                let b = 0.5 * dt / (0.4 * mi * ri * ri);
-                for c in 0..3 {
-                    vi[c] += a * fi[c];
-                    wi[c] += b * ti[c];
-                    xi[c] += dt * vi[c];
+            .zip(self.kick.par_iter().zip(&self.x_at_build))
+            .map(|(((xi, (vi, wi)), (fi, ti)), (&[a, b], x0))| {
+                for k in 0..3 {
+                    vi[k] += a * fi[k];
+                    wi[k] += b * ti[k];
+                    xi[k] += dt * vi[k];
                 }
                 if periodic {
                     // A grain moves far less than a box side per step: one wrap.
@@ -362,21 +446,18 @@ impl System {
                     xi[1] = wrap_into(xi[1], ly);
                 }
                 let d = geo.separation(*xi, *x0);
-                (d, d)
+                let e = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
+                ((d, d), [dot(e, e), 0.0])
             })
             .reduce(
-                || empty,
-                |(l1, h1), (l2, h2)| {
-                    (
-                        [l1[0].min(l2[0]), l1[1].min(l2[1]), l1[2].min(l2[2])],
-                        [h1[0].max(h2[0]), h1[1].max(h2[1]), h1[2].max(h2[2])],
-                    )
-                },
+                || (EMPTY_BOX, [0.0; 2]),
+                |(b1, t1), (b2, t2)| (bounds(b1, b2), top_two(t1, t2)),
             );
         self.time += dt;
         self.steps += 1;
-        let range2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
-        if 0.25 * range2 > 0.25 * self.params.skin * self.params.skin || !range2.is_finite() {
+        self.shift = midrange(lo, hi);
+        let reach = top[0].sqrt() + top[1].sqrt();
+        if !(reach < self.params.skin) {
             let vmax = self
                 .v
                 .iter()
@@ -410,52 +491,53 @@ impl System {
         let pairs = &self.pairs;
         self.hist
             .par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .zip(self.pair_f.par_iter_mut().zip(self.pair_t.par_iter_mut()))
-            .enumerate()
-            .for_each(|(p, (xi, (pf, pt)))| {
-                let (i, j) = (pairs.first[p] as usize, pairs.second[p] as usize);
+            .with_min_len(task_len(pairs.len()))
+            .zip(self.pair_ft.par_iter_mut())
+            .zip(pairs.first.par_iter().zip(&pairs.second))
+            .for_each(|((xi, out), (&i, &j))| {
+                let (i, j) = (i as usize, j as usize);
                 let d = geo.separation(x[i], x[j]);
                 let rsq = dot(d, d);
-                let rs = r[i] + r[j];
+                let (ri, rj) = (r[i], r[j]);
+                let rs = ri + rj;
                 if rsq >= rs * rs {
                     *xi = [0.0; 3];
-                    *pf = [0.0; 3];
-                    *pt = [0.0; 3];
+                    *out = [0.0; 6];
                     return;
                 }
                 let dist = rsq.sqrt();
-                let n = [d[0] / dist, d[1] / dist, d[2] / dist];
+                let inv = 1.0 / dist;
+                let n = [d[0] * inv, d[1] * inv, d[2] * inv];
+                let (wi, wj) = (w[i], w[j]);
                 let wsum = [
-                    r[i] * w[i][0] + r[j] * w[j][0],
-                    r[i] * w[i][1] + r[j] * w[j][1],
-                    r[i] * w[i][2] + r[j] * w[j][2],
+                    ri * wi[0] + rj * wj[0],
+                    ri * wi[1] + rj * wj[1],
+                    ri * wi[2] + rj * wj[2],
                 ];
                 let nw = cross(n, wsum);
+                let (vi, vj) = (v[i], v[j]);
                 let vrel = [
-                    v[i][0] - v[j][0] + nw[0],
-                    v[i][1] - v[j][1] + nw[1],
-                    v[i][2] - v[j][2] + nw[2],
+                    vi[0] - vj[0] + nw[0],
+                    vi[1] - vj[1] + nw[1],
+                    vi[2] - vj[2] + nw[2],
                 ];
-                let meff = m[i] * m[j] / (m[i] + m[j]);
+                let (mi, mj) = (m[i], m[j]);
                 let delta = rs - dist;
-                let scale = if hertz {
-                    (delta * r[i] * r[j] / rs).sqrt()
-                } else {
-                    1.0
-                };
                 let touch = contact::Touch {
                     n,
                     delta,
                     vrel,
-                    meff,
-                    scale,
+                    meff: mi * mj / (mi + mj),
+                    scale: if hertz {
+                        (delta * (ri * rj) / rs).sqrt()
+                    } else {
+                        1.0
+                    },
                 };
                 let (f, ft) = contact::force(&law, &touch, xi, dt);
-                *pf = f;
                 // Torque on i per unit radius: −n × F_t.
                 let t = cross(n, ft);
-                *pt = [-t[0], -t[1], -t[2]];
+                *out = [f[0], f[1], f[2], -t[0], -t[1], -t[2]];
             });
     }
 
@@ -466,7 +548,7 @@ impl System {
         let dt = self.params.dt;
         let hertz = self.params.hertz;
         let law = self.params.grain;
-        let (x, r, m) = (&self.x, &self.r, &self.m);
+        let (x, r, m, half) = (&self.x, &self.r, &self.m, &self.kick);
         let pairs = &self.pairs;
         let (zp, vp) = (self.plate_z(), self.plate_v());
         let plate = Law {
@@ -477,73 +559,135 @@ impl System {
             mu: law.mu,
             ..self.params.plate
         };
-        let walls = self.params.sides == Sides::Walls;
         let (lx, ly, grav) = (self.params.lx, self.params.ly, self.params.gravity);
-        let (pf, pt) = (&self.pair_f, &self.pair_t);
+        let pft = &self.pair_ft;
+        // One flat wall: normal n into the box, gap from the grain centre, wall velocity.
+        let wall = |i: usize,
+                    hist: &mut [f64; 3],
+                    n: [f64; 3],
+                    gap: f64,
+                    vw: [f64; 3],
+                    law: &Law,
+                    v: [f64; 3],
+                    w: [f64; 3]| {
+            let delta = r[i] - gap;
+            if delta <= 0.0 {
+                *hist = [0.0; 3];
+                return None;
+            }
+            let nw = cross(n, [r[i] * w[0], r[i] * w[1], r[i] * w[2]]);
+            let vrel = [
+                v[0] - vw[0] + nw[0],
+                v[1] - vw[1] + nw[1],
+                v[2] - vw[2] + nw[2],
+            ];
+            let touch = contact::Touch {
+                n,
+                delta,
+                vrel,
+                meff: m[i],
+                scale: if hertz { (delta * r[i]).sqrt() } else { 1.0 },
+            };
+            let (fw, ft) = contact::force(law, &touch, hist, dt);
+            Some((fw, cross(n, ft)))
+        };
+        let walls = self.params.sides == Sides::Walls;
         self.f
             .par_iter_mut()
-            .with_min_len(MIN_LEN)
+            .with_min_len(task_len(x.len()))
             .zip(self.tq.par_iter_mut())
-            .zip(self.wall_hist.par_iter_mut())
+            .zip(
+                self.plate_hist
+                    .par_iter_mut()
+                    .zip(self.side_hist.par_iter_mut()),
+            )
             .zip(self.v.par_iter_mut().zip(self.w.par_iter_mut()))
             .enumerate()
-            .for_each(|(i, (((fi, ti), wh), (vi, wi)))| {
+            .for_each(|(i, (((fi, ti), (ph, sh)), (vi, wi)))| {
                 let (vv, ww) = (*vi, *wi);
                 let mut f = [0.0, 0.0, -grav * m[i]];
+                // Torque per unit radius: every contact's torque is −r_i n × F_t.
                 let mut t = [0.0; 3];
-                for p in pairs.start[i]..pairs.start[i + 1] {
+                for q in &pft[pairs.start[i]..pairs.start[i + 1]] {
                     for c in 0..3 {
-                        f[c] += pf[p][c];
-                        t[c] += r[i] * pt[p][c];
+                        f[c] += q[c];
+                        t[c] += q[3 + c];
                     }
                 }
                 for &p in &pairs.rpairs[pairs.rstart[i]..pairs.rstart[i + 1]] {
-                    let p = p as usize;
+                    let q = &pft[p as usize];
                     for c in 0..3 {
-                        f[c] -= pf[p][c];
-                        t[c] += r[i] * pt[p][c];
+                        f[c] -= q[c];
+                        t[c] += q[3 + c];
                     }
                 }
-                // Flat walls: plate below, and the four sides if walled.
-                let mut wall = |k: usize, n: [f64; 3], gap: f64, vw: [f64; 3], law: &Law| {
-                    let delta = r[i] - gap;
-                    if delta <= 0.0 {
-                        wh[k] = [0.0; 3];
-                        return;
-                    }
-                    let nw = cross(n, [r[i] * ww[0], r[i] * ww[1], r[i] * ww[2]]);
-                    let vrel = [
-                        vv[0] - vw[0] + nw[0],
-                        vv[1] - vw[1] + nw[1],
-                        vv[2] - vw[2] + nw[2],
-                    ];
-                    let scale = if hertz { (delta * r[i]).sqrt() } else { 1.0 };
-                    let touch = contact::Touch {
-                        n,
-                        delta,
-                        vrel,
-                        meff: m[i],
-                        scale,
-                    };
-                    let (fw, ft) = contact::force(law, &touch, &mut wh[k], dt);
-                    let tw = cross(n, ft);
-                    for c in 0..3 {
-                        f[c] += fw[c];
-                        t[c] -= r[i] * tw[c];
+                let mut add = |c: Option<([f64; 3], [f64; 3])>| {
+                    if let Some((fw, tw)) = c {
+                        for k in 0..3 {
+                            f[k] += fw[k];
+                            t[k] -= tw[k];
+                        }
                     }
                 };
-                wall(0, [0.0, 0.0, 1.0], x[i][2] - zp, [0.0, 0.0, vp], &plate);
+                let xi = x[i];
+                add(wall(
+                    i,
+                    ph,
+                    [0.0, 0.0, 1.0],
+                    xi[2] - zp,
+                    [0.0, 0.0, vp],
+                    &plate,
+                    vv,
+                    ww,
+                ));
                 if walls {
-                    wall(1, [1.0, 0.0, 0.0], x[i][0], [0.0; 3], &side);
-                    wall(2, [-1.0, 0.0, 0.0], lx - x[i][0], [0.0; 3], &side);
-                    wall(3, [0.0, 1.0, 0.0], x[i][1], [0.0; 3], &side);
-                    wall(4, [0.0, -1.0, 0.0], ly - x[i][1], [0.0; 3], &side);
+                    let still = [0.0; 3];
+                    add(wall(
+                        i,
+                        &mut sh[0],
+                        [1.0, 0.0, 0.0],
+                        xi[0],
+                        still,
+                        &side,
+                        vv,
+                        ww,
+                    ));
+                    add(wall(
+                        i,
+                        &mut sh[1],
+                        [-1.0, 0.0, 0.0],
+                        lx - xi[0],
+                        still,
+                        &side,
+                        vv,
+                        ww,
+                    ));
+                    add(wall(
+                        i,
+                        &mut sh[2],
+                        [0.0, 1.0, 0.0],
+                        xi[1],
+                        still,
+                        &side,
+                        vv,
+                        ww,
+                    ));
+                    add(wall(
+                        i,
+                        &mut sh[3],
+                        [0.0, -1.0, 0.0],
+                        ly - xi[1],
+                        still,
+                        &side,
+                        vv,
+                        ww,
+                    ));
                 }
+                let t = [r[i] * t[0], r[i] * t[1], r[i] * t[2]];
                 *fi = f;
                 *ti = t;
                 if kick {
-                    let a = 0.5 * dt / m[i];
-                    let b = 0.5 * dt / (0.4 * m[i] * r[i] * r[i]);
+                    let [a, b] = half[i];
                     for c in 0..3 {
                         vi[c] += a * f[c];
                         wi[c] += b * t[c];
