@@ -10,7 +10,7 @@
 
 use super::System;
 
-const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-1\n";
+const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-2\n";
 
 /// Why a checkpoint cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

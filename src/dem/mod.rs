@@ -9,9 +9,9 @@
 //! Verlet for translation and rotation (LAMMPS's `fix nve/sphere`): half kick, drift,
 //! forces at the half-step velocities, half kick.
 //!
-//! Data are struct-of-arrays (one array per quantity). Pair forces are computed in
-//! parallel, one slot per pair, then gathered per grain in a fixed order, so the
-//! result is bit-identical for any thread count.
+//! Data are struct-of-arrays (one array per quantity). Forces take two parallel
+//! sweeps: every pair's force into its own slot, then each grain sums the slots of its
+//! pairs in a fixed order. The result is bit-identical for any thread count.
 
 pub mod camera;
 pub mod checkpoint;
@@ -58,21 +58,70 @@ fn wrap_into(x: f64, l: f64) -> f64 {
     }
 }
 
-/// An empty bounding box (lower, upper corners).
-const EMPTY_BOX: ([f64; 3], [f64; 3]) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-
-/// The bounding box of two boxes (exact, order-independent).
-#[inline(always)]
-fn bounds(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
-    let (l1, h1) = a;
-    let (l2, h2) = b;
-    (
-        [l1[0].min(l2[0]), l1[1].min(l2[1]), l1[2].min(l2[2])],
-        [h1[0].max(h2[0]), h1[1].max(h2[1]), h1[2].max(h2[2])],
-    )
+/// Displacements since the last list build, summarized: their bounding box, the two
+/// largest squared distances from a common shift c, and their sum (not finite after
+/// a blow-up). Merging is exact and order-independent.
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    top: [f64; 2],
+    sum: f64,
 }
 
-/// The centre of a box (zero for an empty one).
+impl Reach {
+    const EMPTY: Reach = Reach {
+        lo: [f64::INFINITY; 3],
+        hi: [f64::NEG_INFINITY; 3],
+        top: [0.0; 2],
+        sum: 0.0,
+    };
+
+    /// Add one displacement d, measured against the shift c.
+    #[inline(always)]
+    fn add(&mut self, d: [f64; 3], c: [f64; 3]) {
+        for k in 0..3 {
+            if d[k] < self.lo[k] {
+                self.lo[k] = d[k];
+            }
+            if d[k] > self.hi[k] {
+                self.hi[k] = d[k];
+            }
+        }
+        let e = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
+        let e2 = dot(e, e);
+        self.sum += e2;
+        if e2 > self.top[1] {
+            if e2 > self.top[0] {
+                self.top = [e2, self.top[0]];
+            } else {
+                self.top[1] = e2;
+            }
+        }
+    }
+
+    fn merge(self, b: &Reach) -> Reach {
+        let mut lo = self.lo;
+        let mut hi = self.hi;
+        for k in 0..3 {
+            lo[k] = lo[k].min(b.lo[k]);
+            hi[k] = hi[k].max(b.hi[k]);
+        }
+        let (x, y) = if self.top[0] >= b.top[0] {
+            (self.top, b.top)
+        } else {
+            (b.top, self.top)
+        };
+        Reach {
+            lo,
+            hi,
+            top: [x[0], x[1].max(y[0])],
+            sum: self.sum + b.sum,
+        }
+    }
+}
+
+/// The centre of a box (zero for an empty or non-finite one).
 fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
     let c = [
         0.5 * (lo[0] + hi[0]),
@@ -84,17 +133,6 @@ fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
     } else {
         [0.0; 3]
     }
-}
-
-/// The two largest of four values given as two (largest, second) pairs (exact,
-/// order-independent; NaN propagates so a blow-up forces a rebuild and its check).
-#[inline(always)]
-fn top_two(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    if a[0].is_nan() || b[0].is_nan() {
-        return [f64::NAN; 2];
-    }
-    let (hi, lo) = if a[0] >= b[0] { (a, b) } else { (b, a) };
-    [hi[0], hi[1].max(lo[0])]
 }
 
 /// Parameters of a run, in internal units.
@@ -196,8 +234,9 @@ pub struct System {
     /// Common displacement since the last build (midrange of the last step's
     /// displacements; derived from x and x_at_build).
     shift: [f64; 3],
-    /// Per pair: force on the first grain, then −n × F_t (torque per unit radius).
-    pair_ft: Vec<[f64; 6]>,
+    /// Per pair: the force on the first grain and its torque per unit radius
+    /// (overwritten every step before it is read).
+    slots: Vec<[f64; 6]>,
 }
 
 /// Kinetic energies and momentum of the grains.
@@ -287,18 +326,12 @@ impl System {
             side_hist: vec![[[0.0; 3]; 4]; n],
             x_at_build: Vec::new(),
             shift: [0.0; 3],
-            pair_ft: Vec::new(),
+            slots: Vec::new(),
         };
         s.set_kick();
         s.rebuild();
-        let geo = s.params.geometry();
-        for p in 0..s.pairs.len() {
-            let (i, j) = (s.pairs.first[p] as usize, s.pairs.second[p] as usize);
-            let d = geo.separation(s.x[i], s.x[j]);
-            let overlap = s.r[i] + s.r[j] - dot(d, d).sqrt();
-            if overlap > 0.05 {
-                return Err(DemError::Overlap(i, j, overlap));
-            }
+        if let Some((i, j, overlap)) = s.contacts().find(|c| c.2 > 0.05) {
+            return Err(DemError::Overlap(i, j, overlap));
         }
         s.compute_forces();
         Ok(s)
@@ -389,8 +422,7 @@ impl System {
         let new = PairList::build(&geo, &self.x, &self.r, self.params.skin);
         self.hist = new.carry(&self.pairs, &self.hist);
         self.pairs = new;
-        self.pair_ft.clear();
-        self.pair_ft.resize(self.pairs.len(), [0.0; 6]);
+        self.slots.resize(self.pairs.len(), [0.0; 6]);
         self.x_at_build.clone_from(&self.x);
         self.shift = [0.0; 3];
     }
@@ -401,14 +433,12 @@ impl System {
         self.set_kick();
         let geo = self.params.geometry();
         self.pairs = PairList::build(&geo, &self.x_at_build, &self.r, self.params.skin);
-        self.pair_ft = vec![[0.0; 6]; self.pairs.len()];
-        let (lo, hi) = self
-            .x
-            .iter()
-            .zip(&self.x_at_build)
-            .map(|(a, b)| geo.separation(*a, *b))
-            .fold(EMPTY_BOX, |(l, h), d| bounds((l, h), (d, d)));
-        self.shift = midrange(lo, hi);
+        self.slots = vec![[0.0; 6]; self.pairs.len()];
+        let mut acc = Reach::EMPTY;
+        for (a, b) in self.x.iter().zip(&self.x_at_build) {
+            acc.add(geo.separation(*a, *b), [0.0; 3]);
+        }
+        self.shift = midrange(acc.lo, acc.hi);
     }
 
     /// Advance one step of velocity Verlet (three parallel sweeps: kick and drift,
@@ -427,37 +457,41 @@ impl System {
         let (lx, ly, periodic) = (geo.lx, geo.ly, geo.periodic);
         let c = self.shift;
         let len = task_len(self.len());
-        let ((lo, hi), top) = self
+        let (f, tq, kick, x0) = (&self.f, &self.tq, &self.kick, &self.x_at_build);
+        // Plain loops over chunks keep the accumulators in registers.
+        let parts: Vec<Reach> = self
             .x
-            .par_iter_mut()
-            .with_min_len(len)
-            .zip(self.v.par_iter_mut().zip(self.w.par_iter_mut()))
-            .zip(self.f.par_iter().zip(&self.tq))
-            .zip(self.kick.par_iter().zip(&self.x_at_build))
-            .map(|(((xi, (vi, wi)), (fi, ti)), (&[a, b], x0))| {
-                for k in 0..3 {
-                    vi[k] += a * fi[k];
-                    wi[k] += b * ti[k];
-                    xi[k] += dt * vi[k];
+            .par_chunks_mut(len)
+            .zip(self.v.par_chunks_mut(len).zip(self.w.par_chunks_mut(len)))
+            .enumerate()
+            .map(|(k, (xs, (vs, ws)))| {
+                let o = k * len;
+                let mut acc = Reach::EMPTY;
+                for (q, (xi, (vi, wi))) in xs.iter_mut().zip(vs.iter_mut().zip(ws)).enumerate() {
+                    let (fi, ti, [a, b], x0) = (f[o + q], tq[o + q], kick[o + q], x0[o + q]);
+                    for k in 0..3 {
+                        vi[k] += a * fi[k];
+                        wi[k] += b * ti[k];
+                        xi[k] += dt * vi[k];
+                    }
+                    if periodic {
+                        // A grain moves far less than a box side per step: one wrap.
+                        xi[0] = wrap_into(xi[0], lx);
+                        xi[1] = wrap_into(xi[1], ly);
+                    }
+                    acc.add(geo.separation(*xi, x0), c);
                 }
-                if periodic {
-                    // A grain moves far less than a box side per step: one wrap.
-                    xi[0] = wrap_into(xi[0], lx);
-                    xi[1] = wrap_into(xi[1], ly);
-                }
-                let d = geo.separation(*xi, *x0);
-                let e = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
-                ((d, d), [dot(e, e), 0.0])
+                acc
             })
-            .reduce(
-                || (EMPTY_BOX, [0.0; 2]),
-                |(b1, t1), (b2, t2)| (bounds(b1, b2), top_two(t1, t2)),
-            );
+            .collect();
+        let Reach { lo, hi, top, sum } = parts.iter().fold(Reach::EMPTY, |a, b| a.merge(b));
         self.time += dt;
         self.steps += 1;
         self.shift = midrange(lo, hi);
         let reach = top[0].sqrt() + top[1].sqrt();
-        if !(reach < self.params.skin) {
+        // A non-finite displacement (a blow-up) also rebuilds, and the check below
+        // reports it.
+        if reach >= self.params.skin || !sum.is_finite() {
             let vmax = self
                 .v
                 .iter()
@@ -470,230 +504,144 @@ impl System {
             }
             self.rebuild();
         }
-        self.pair_forces();
-        self.gather(true);
+        self.forces(true);
         Ok(())
     }
 
     /// Forces and torques at the current positions and velocities.
     fn compute_forces(&mut self) {
-        self.pair_forces();
-        self.gather(false);
+        self.forces(false);
     }
 
-    /// Pair forces into one slot per pair (updates the tangential histories).
-    fn pair_forces(&mut self) {
-        let geo = self.params.geometry();
-        let dt = self.params.dt;
-        let law = self.params.grain;
-        let hertz = self.params.hertz;
-        let (x, v, w, r, m) = (&self.x, &self.v, &self.w, &self.r, &self.m);
-        let pairs = &self.pairs;
-        self.hist
-            .par_iter_mut()
-            .with_min_len(task_len(pairs.len()))
-            .zip(self.pair_ft.par_iter_mut())
-            .zip(pairs.first.par_iter().zip(&pairs.second))
-            .for_each(|((xi, out), (&i, &j))| {
-                let (i, j) = (i as usize, j as usize);
-                let d = geo.separation(x[i], x[j]);
-                let rsq = dot(d, d);
-                let (ri, rj) = (r[i], r[j]);
-                let rs = ri + rj;
-                if rsq >= rs * rs {
-                    *xi = [0.0; 3];
-                    *out = [0.0; 6];
-                    return;
-                }
-                let dist = rsq.sqrt();
-                let inv = 1.0 / dist;
-                let n = [d[0] * inv, d[1] * inv, d[2] * inv];
-                let (wi, wj) = (w[i], w[j]);
-                let wsum = [
-                    ri * wi[0] + rj * wj[0],
-                    ri * wi[1] + rj * wj[1],
-                    ri * wi[2] + rj * wj[2],
-                ];
-                let nw = cross(n, wsum);
-                let (vi, vj) = (v[i], v[j]);
-                let vrel = [
-                    vi[0] - vj[0] + nw[0],
-                    vi[1] - vj[1] + nw[1],
-                    vi[2] - vj[2] + nw[2],
-                ];
-                let (mi, mj) = (m[i], m[j]);
-                let delta = rs - dist;
-                let touch = contact::Touch {
-                    n,
-                    delta,
-                    vrel,
-                    meff: mi * mj / (mi + mj),
-                    scale: if hertz {
-                        (delta * (ri * rj) / rs).sqrt()
-                    } else {
-                        1.0
-                    },
-                };
-                let (f, ft) = contact::force(&law, &touch, xi, dt);
-                // Torque on i per unit radius: −n × F_t.
-                let t = cross(n, ft);
-                *out = [f[0], f[1], f[2], -t[0], -t[1], -t[2]];
-            });
-    }
-
-    /// Sum the forces on each grain in a fixed order (its pairs as first member, then
-    /// as second, then the walls and gravity); with `kick`, finish the step with the
-    /// second half kick.
-    fn gather(&mut self, kick: bool) {
-        let dt = self.params.dt;
-        let hertz = self.params.hertz;
-        let law = self.params.grain;
-        let (x, r, m, half) = (&self.x, &self.r, &self.m, &self.kick);
-        let pairs = &self.pairs;
+    /// Forces and torques on every grain; with `kick`, the second half kick.
+    ///
+    /// Sweep 1: every pair's force into its slot. Sweep 2: each grain sums, from
+    /// gravity on, the slots of its row (partners j > i), subtracts those of its pairs
+    /// with partners k < i (in pair order), then adds the plate and side walls.
+    fn forces(&mut self, kick: bool) {
         let (zp, vp) = (self.plate_z(), self.plate_v());
+        let p = self.params;
+        let geo = p.geometry();
+        let System {
+            x,
+            v,
+            w,
+            r,
+            m,
+            pairs,
+            hist,
+            slots,
+            ..
+        } = self;
+        let (x, v, w, r, m, pairs) = (&*x, &*v, &*w, &*r, &*m, &*pairs);
+        // Flat over pairs (short rows would cost a mispredicted loop exit each).
+        let plen = task_len(pairs.len());
+        hist.par_chunks_mut(plen)
+            .zip(slots.par_chunks_mut(plen))
+            .enumerate()
+            .for_each(|(k, (hs, ss))| {
+                let o = k * plen;
+                for (q, (h, slot)) in hs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                    let (i, j) = (pairs.first[o + q] as usize, pairs.second[o + q] as usize);
+                    *slot = match pair_force(p, &geo, [x, v, w], r, m, i, j, h) {
+                        Some((fc, tc)) => [fc[0], fc[1], fc[2], tc[0], tc[1], tc[2]],
+                        None => [0.0; 6],
+                    };
+                }
+            });
+        self.finish_forces(zp, vp, kick);
+    }
+
+    /// Sweep 2 of [`System::forces`]: each grain's slots, the walls, the torque's
+    /// radius, and with `kick` the half kick.
+    fn finish_forces(&mut self, zp: f64, vp: f64, kick: bool) {
+        let len = task_len(self.len());
+        let p = self.params;
+        let walls = p.sides == Sides::Walls;
         let plate = Law {
             mu: self.plate_mu,
-            ..self.params.plate
+            ..p.plate
         };
         let side = Law {
-            mu: law.mu,
-            ..self.params.plate
+            mu: p.grain.mu,
+            ..p.plate
         };
-        let (lx, ly, grav) = (self.params.lx, self.params.ly, self.params.gravity);
-        let pft = &self.pair_ft;
-        // One flat wall: normal n into the box, gap from the grain centre, wall velocity.
-        let wall = |i: usize,
-                    hist: &mut [f64; 3],
-                    n: [f64; 3],
-                    gap: f64,
-                    vw: [f64; 3],
-                    law: &Law,
-                    v: [f64; 3],
-                    w: [f64; 3]| {
-            let delta = r[i] - gap;
-            if delta <= 0.0 {
-                *hist = [0.0; 3];
-                return None;
-            }
-            let nw = cross(n, [r[i] * w[0], r[i] * w[1], r[i] * w[2]]);
-            let vrel = [
-                v[0] - vw[0] + nw[0],
-                v[1] - vw[1] + nw[1],
-                v[2] - vw[2] + nw[2],
-            ];
-            let touch = contact::Touch {
-                n,
-                delta,
-                vrel,
-                meff: m[i],
-                scale: if hertz { (delta * r[i]).sqrt() } else { 1.0 },
-            };
-            let (fw, ft) = contact::force(law, &touch, hist, dt);
-            Some((fw, cross(n, ft)))
-        };
-        let walls = self.params.sides == Sides::Walls;
+        let (x, r, m, half) = (&self.x, &self.r, &self.m, &self.kick);
+        let (pairs, slots) = (&self.pairs, &self.slots);
         self.f
-            .par_iter_mut()
-            .with_min_len(task_len(x.len()))
-            .zip(self.tq.par_iter_mut())
+            .par_chunks_mut(len)
+            .zip(self.tq.par_chunks_mut(len))
             .zip(
                 self.plate_hist
-                    .par_iter_mut()
-                    .zip(self.side_hist.par_iter_mut()),
+                    .par_chunks_mut(len)
+                    .zip(self.side_hist.par_chunks_mut(len)),
             )
-            .zip(self.v.par_iter_mut().zip(self.w.par_iter_mut()))
+            .zip(self.v.par_chunks_mut(len).zip(self.w.par_chunks_mut(len)))
             .enumerate()
-            .for_each(|(i, (((fi, ti), (ph, sh)), (vi, wi)))| {
-                let (vv, ww) = (*vi, *wi);
-                let mut f = [0.0, 0.0, -grav * m[i]];
-                // Torque per unit radius: every contact's torque is −r_i n × F_t.
-                let mut t = [0.0; 3];
-                for q in &pft[pairs.start[i]..pairs.start[i + 1]] {
-                    for c in 0..3 {
-                        f[c] += q[c];
-                        t[c] += q[3 + c];
-                    }
-                }
-                for &p in &pairs.rpairs[pairs.rstart[i]..pairs.rstart[i + 1]] {
-                    let q = &pft[p as usize];
-                    for c in 0..3 {
-                        f[c] -= q[c];
-                        t[c] += q[3 + c];
-                    }
-                }
-                let mut add = |c: Option<([f64; 3], [f64; 3])>| {
-                    if let Some((fw, tw)) = c {
-                        for k in 0..3 {
-                            f[k] += fw[k];
-                            t[k] -= tw[k];
+            .for_each(|(k, (((fs, ts), (phs, shs)), (vs, ws)))| {
+                for q in 0..fs.len() {
+                    let i = k * len + q;
+                    let mut fi = [0.0, 0.0, -p.gravity * m[i]];
+                    // Torque per unit radius: every contact's torque is −r_i n × F_t.
+                    let mut ti = [0.0; 3];
+                    for s in &slots[pairs.start[i]..pairs.start[i + 1]] {
+                        for c in 0..3 {
+                            fi[c] += s[c];
+                            ti[c] += s[3 + c];
                         }
                     }
-                };
-                let xi = x[i];
-                add(wall(
-                    i,
-                    ph,
-                    [0.0, 0.0, 1.0],
-                    xi[2] - zp,
-                    [0.0, 0.0, vp],
-                    &plate,
-                    vv,
-                    ww,
-                ));
-                if walls {
-                    let still = [0.0; 3];
-                    add(wall(
-                        i,
-                        &mut sh[0],
-                        [1.0, 0.0, 0.0],
-                        xi[0],
-                        still,
-                        &side,
-                        vv,
-                        ww,
-                    ));
-                    add(wall(
-                        i,
-                        &mut sh[1],
-                        [-1.0, 0.0, 0.0],
-                        lx - xi[0],
-                        still,
-                        &side,
-                        vv,
-                        ww,
-                    ));
-                    add(wall(
-                        i,
-                        &mut sh[2],
-                        [0.0, 1.0, 0.0],
-                        xi[1],
-                        still,
-                        &side,
-                        vv,
-                        ww,
-                    ));
-                    add(wall(
-                        i,
-                        &mut sh[3],
-                        [0.0, -1.0, 0.0],
-                        ly - xi[1],
-                        still,
-                        &side,
-                        vv,
-                        ww,
-                    ));
-                }
-                let t = [r[i] * t[0], r[i] * t[1], r[i] * t[2]];
-                *fi = f;
-                *ti = t;
-                if kick {
-                    let [a, b] = half[i];
-                    for c in 0..3 {
-                        vi[c] += a * f[c];
-                        wi[c] += b * t[c];
+                    for &pj in pairs.reverse(i) {
+                        let s = &slots[pj as usize];
+                        for c in 0..3 {
+                            fi[c] -= s[c];
+                            ti[c] += s[3 + c];
+                        }
+                    }
+                    let (xi, vi, wi) = (x[i], vs[q], ws[q]);
+                    let mut wall =
+                        |h: &mut [f64; 3], normal: [f64; 3], gap: f64, vw: f64, law: &Law| {
+                            if let Some((fc, tc)) =
+                                wall_force(law, p, r[i], m[i], vi, wi, h, normal, gap, vw)
+                            {
+                                for c in 0..3 {
+                                    fi[c] += fc[c];
+                                    ti[c] += tc[c];
+                                }
+                            }
+                        };
+                    wall(&mut phs[q], [0.0, 0.0, 1.0], xi[2] - zp, vp, &plate);
+                    if walls {
+                        let sh = &mut shs[q];
+                        wall(&mut sh[0], [1.0, 0.0, 0.0], xi[0], 0.0, &side);
+                        wall(&mut sh[1], [-1.0, 0.0, 0.0], p.lx - xi[0], 0.0, &side);
+                        wall(&mut sh[2], [0.0, 1.0, 0.0], xi[1], 0.0, &side);
+                        wall(&mut sh[3], [0.0, -1.0, 0.0], p.ly - xi[1], 0.0, &side);
+                    }
+                    let ti = [r[i] * ti[0], r[i] * ti[1], r[i] * ti[2]];
+                    fs[q] = fi;
+                    ts[q] = ti;
+                    if kick {
+                        let [a, b] = half[i];
+                        for c in 0..3 {
+                            vs[q][c] += a * fi[c];
+                            ws[q][c] += b * ti[c];
+                        }
                     }
                 }
             });
+    }
+
+    /// Grain pairs in contact (i < j) with their overlaps.
+    fn contacts(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        let geo = self.params.geometry();
+        (0..self.len()).flat_map(move |i| {
+            self.pairs.row(i).iter().filter_map(move |&j| {
+                let j = j as usize;
+                let d = geo.separation(self.x[i], self.x[j]);
+                let delta = self.r[i] + self.r[j] - dot(d, d).sqrt();
+                (delta > 0.0).then_some((i, j, delta))
+            })
+        })
     }
 
     /// Switch the drive on at the plate's lowest point: t = −T/4, where z_p = −A and
@@ -739,7 +687,6 @@ impl System {
 
     /// Energies, momentum and centre-of-mass height.
     pub fn totals(&self) -> Totals {
-        let geo = self.params.geometry();
         let mut t = Totals {
             kinetic: 0.0,
             rotational: 0.0,
@@ -759,14 +706,110 @@ impl System {
             mass += m;
         }
         t.com_z /= mass.max(f64::MIN_POSITIVE);
-        for p in 0..self.pairs.len() {
-            let (i, j) = (self.pairs.first[p] as usize, self.pairs.second[p] as usize);
-            let d = geo.separation(self.x[i], self.x[j]);
-            let delta = self.r[i] + self.r[j] - dot(d, d).sqrt();
-            if delta > 0.0 {
-                t.elastic += 0.5 * self.params.grain.kn * delta * delta;
-            }
-        }
+        t.elastic = self
+            .contacts()
+            .map(|(_, _, delta)| 0.5 * self.params.grain.kn * delta * delta)
+            .sum();
         t
     }
+}
+
+/// The force on grain i from grain j and the torque on i per unit radius (−n × F_t),
+/// or `None` when they do not touch (the history `h` is then cleared).
+///
+/// The force on j is exactly minus this one (Newton's third law), and the torque on j
+/// per unit radius is the same.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_force(
+    p: Params,
+    geo: &Geometry,
+    [x, v, w]: [&[[f64; 3]]; 3],
+    r: &[f64],
+    m: &[f64],
+    i: usize,
+    j: usize,
+    h: &mut [f64; 3],
+) -> Option<([f64; 3], [f64; 3])> {
+    let d = geo.separation(x[i], x[j]);
+    let rsq = dot(d, d);
+    let (ri, rj) = (r[i], r[j]);
+    let rs = ri + rj;
+    if rsq >= rs * rs {
+        *h = [0.0; 3];
+        return None;
+    }
+    let dist = rsq.sqrt();
+    let inv = 1.0 / dist;
+    let n = [d[0] * inv, d[1] * inv, d[2] * inv];
+    let (wi, wj) = (w[i], w[j]);
+    let wsum = [
+        ri * wi[0] + rj * wj[0],
+        ri * wi[1] + rj * wj[1],
+        ri * wi[2] + rj * wj[2],
+    ];
+    let nw = cross(n, wsum);
+    let (vi, vj) = (v[i], v[j]);
+    let vrel = [
+        vi[0] - vj[0] + nw[0],
+        vi[1] - vj[1] + nw[1],
+        vi[2] - vj[2] + nw[2],
+    ];
+    let (mi, mj) = (m[i], m[j]);
+    let delta = rs - dist;
+    let touch = contact::Touch {
+        n,
+        delta,
+        vrel,
+        meff: mi * mj / (mi + mj),
+        scale: if p.hertz {
+            (delta * (ri * rj) / rs).sqrt()
+        } else {
+            1.0
+        },
+    };
+    let (f, ft) = contact::force(&p.grain, &touch, h, p.dt);
+    let t = cross(n, ft);
+    Some((f, [-t[0], -t[1], -t[2]]))
+}
+
+/// The force of a flat wall on a grain (radius r, mass m, velocity v, spin w) and its
+/// torque per unit radius, or `None` without contact (history cleared). `normal`
+/// points into the box, `gap` is the distance of the centre from the wall, `vw` the
+/// wall's speed along its normal.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn wall_force(
+    law: &Law,
+    p: Params,
+    r: f64,
+    m: f64,
+    v: [f64; 3],
+    w: [f64; 3],
+    h: &mut [f64; 3],
+    normal: [f64; 3],
+    gap: f64,
+    vw: f64,
+) -> Option<([f64; 3], [f64; 3])> {
+    let delta = r - gap;
+    if delta <= 0.0 {
+        *h = [0.0; 3];
+        return None;
+    }
+    let nw = cross(normal, [r * w[0], r * w[1], r * w[2]]);
+    let vrel = [
+        v[0] - vw * normal[0] + nw[0],
+        v[1] - vw * normal[1] + nw[1],
+        v[2] - vw * normal[2] + nw[2],
+    ];
+    let touch = contact::Touch {
+        n: normal,
+        delta,
+        vrel,
+        meff: m,
+        scale: if p.hertz { (delta * r).sqrt() } else { 1.0 },
+    };
+    let (f, ft) = contact::force(law, &touch, h, p.dt);
+    let t = cross(normal, ft);
+    Some((f, [-t[0], -t[1], -t[2]]))
 }

@@ -1,10 +1,10 @@
-//! Verlet pair lists with a skin, built from a cell list.
+//! Verlet neighbour lists with a skin, built from a cell list.
 //!
-//! Pairs (i, j), i < j, with |x_i − x_j| < r_i + r_j + skin are stored grouped by i
-//! and sorted by j (CSR), together with the reverse incidence (the pairs in which a
-//! grain is the second member), so forces can be gathered per grain in a fixed order:
-//! the result does not depend on the thread count. Tangential histories are carried
-//! from the old list to the new one by a merge of the sorted rows.
+//! Half lists: pairs (i, j), i < j, with |x_i − x_j| < r_i + r_j + skin, stored in
+//! rows by i and sorted by j (CSR), together with the reverse incidence (the pairs in
+//! which a grain is the second member), so forces can be summed per grain in a fixed
+//! order: the result does not depend on the thread count. Tangential histories are
+//! carried from the old list to the new one by a merge of the sorted rows.
 
 use rayon::prelude::*;
 
@@ -48,16 +48,16 @@ fn wrap(d: f64, l: f64) -> f64 {
 /// The pair list.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PairList {
-    /// Row starts: pairs of grain i are `start[i]..start[i+1]`.
+    /// Row starts: the pairs (i, j > i) of grain i are `start[i]..start[i+1]`.
     pub start: Vec<usize>,
     /// First member of each pair.
     pub first: Vec<u32>,
     /// Second member of each pair (sorted within a row).
     pub second: Vec<u32>,
-    /// Reverse row starts: pairs in which grain j is second are
+    /// Reverse row starts: the pairs in which grain j is second are
     /// `rpairs[rstart[j]..rstart[j+1]]`.
     pub rstart: Vec<usize>,
-    /// Pair indices, grouped by second member.
+    /// Pair indices, grouped by second member (increasing within a group).
     pub rpairs: Vec<u32>,
 }
 
@@ -70,6 +70,16 @@ impl PairList {
     /// No pairs.
     pub fn is_empty(&self) -> bool {
         self.second.is_empty()
+    }
+
+    /// The partners j > i of grain i.
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.second[self.start[i]..self.start[i + 1]]
+    }
+
+    /// The pairs (k < j, j) of grain j, as pair indices.
+    pub fn reverse(&self, j: usize) -> &[u32] {
+        &self.rpairs[self.rstart[j]..self.rstart[j + 1]]
     }
 
     /// Build the list for positions `x`, radii `r`, cutoff r_i + r_j + skin.
@@ -116,75 +126,74 @@ impl PairList {
         };
         let flat = |c: [usize; 3]| (c[2] * ncy + c[1]) * ncx + c[0];
         let ncell = ncx * ncy * ncz;
+        // Counting sort of the grains by cell: cell k holds members[count[k]..count[k+1]],
+        // in increasing grain order.
+        let cells: Vec<u32> = x.par_iter().map(|p| flat(cell_of(p)) as u32).collect();
         let mut count = vec![0usize; ncell + 1];
-        let cells: Vec<[usize; 3]> = x.iter().map(cell_of).collect();
-        for c in &cells {
-            count[flat(*c) + 1] += 1;
+        for &c in &cells {
+            count[c as usize + 1] += 1;
         }
         for k in 0..ncell {
             count[k + 1] += count[k];
         }
         let mut fill = count.clone();
         let mut members = vec![0u32; n];
-        for (i, c) in cells.iter().enumerate() {
-            let f = flat(*c);
-            members[fill[f]] = i as u32;
-            fill[f] += 1;
+        for (i, &c) in cells.iter().enumerate() {
+            members[fill[c as usize]] = i as u32;
+            fill[c as usize] += 1;
         }
-        let neighbours = |c: usize, nc: usize, wrap: bool| -> Vec<usize> {
-            let mut v: Vec<usize> = Vec::with_capacity(3);
-            for d in [-1i64, 0, 1] {
-                let k = c as i64 + d;
-                let k = if wrap {
-                    k.rem_euclid(nc as i64)
-                } else if k < 0 || k >= nc as i64 {
-                    continue;
-                } else {
-                    k
-                };
-                let k = k as usize;
-                if !v.contains(&k) {
-                    v.push(k);
-                }
-            }
-            v
-        };
-        let rows: Vec<Vec<u32>> = (0..n)
+        let (nbx, nby, nbz) = (
+            axis_neighbours(ncx, geo.periodic),
+            axis_neighbours(ncy, geo.periodic),
+            axis_neighbours(ncz, false),
+        );
+        // Rows of consecutive grains in parallel tasks; each task returns its row
+        // lengths and second members, concatenated below in grain order.
+        let chunk = n.div_ceil(4 * rayon::current_num_threads()).max(512);
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(chunk))
             .into_par_iter()
-            .map(|i| {
-                let c = cells[i];
-                let mut row = Vec::new();
-                for &cz in &neighbours(c[2], ncz, false) {
-                    for &cy in &neighbours(c[1], ncy, geo.periodic) {
-                        for &cx in &neighbours(c[0], ncx, geo.periodic) {
-                            let f = flat([cx, cy, cz]);
-                            for &j in &members[count[f]..count[f + 1]] {
-                                let j = j as usize;
-                                if j <= i {
-                                    continue;
-                                }
-                                let d = geo.separation(x[i], x[j]);
-                                let rc = r[i] + r[j] + skin;
-                                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc {
-                                    row.push(j as u32);
+            .map(|k| {
+                let mut lens = Vec::with_capacity(chunk);
+                let mut seconds = Vec::with_capacity(6 * chunk);
+                for i in k * chunk..((k + 1) * chunk).min(n) {
+                    let c = cells[i] as usize;
+                    let (cx, cy, cz) = (c % ncx, (c / ncx) % ncy, c / (ncx * ncy));
+                    let begin = seconds.len();
+                    for &kz in nbz[cz].iter() {
+                        for &ky in nby[cy].iter() {
+                            for &kx in nbx[cx].iter() {
+                                let f = flat([kx, ky, kz]);
+                                for &j in &members[count[f]..count[f + 1]] {
+                                    let j = j as usize;
+                                    if j <= i {
+                                        continue;
+                                    }
+                                    let d = geo.separation(x[i], x[j]);
+                                    let rc = r[i] + r[j] + skin;
+                                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc {
+                                        seconds.push(j as u32);
+                                    }
                                 }
                             }
                         }
                     }
+                    seconds[begin..].sort_unstable();
+                    lens.push((seconds.len() - begin) as u32);
                 }
-                row.sort_unstable();
-                row
+                (lens, seconds)
             })
             .collect();
+        let total: usize = parts.iter().map(|p| p.1.len()).sum();
         let mut start = Vec::with_capacity(n + 1);
         start.push(0);
-        let total: usize = rows.iter().map(Vec::len).sum();
         let mut first = Vec::with_capacity(total);
         let mut second = Vec::with_capacity(total);
-        for (i, row) in rows.iter().enumerate() {
-            first.extend(std::iter::repeat_n(i as u32, row.len()));
-            second.extend_from_slice(row);
-            start.push(second.len());
+        for (lens, seconds) in &parts {
+            second.extend_from_slice(seconds);
+            for &l in lens {
+                first.extend(std::iter::repeat_n((start.len() - 1) as u32, l as usize));
+                start.push(first.len());
+            }
         }
         let mut rstart = vec![0usize; n + 1];
         for &j in &second {
@@ -208,7 +217,7 @@ impl PairList {
         }
     }
 
-    /// Histories of `self`'s pairs taken from `old` (zero for new pairs).
+    /// Histories of `self`'s entries taken from `old` (zero for new pairs).
     pub fn carry(&self, old: &PairList, old_hist: &[[f64; 3]]) -> Vec<[f64; 3]> {
         let mut hist = vec![[0.0; 3]; self.len()];
         let rows = self.start.len().saturating_sub(1);
@@ -226,4 +235,27 @@ impl PairList {
         }
         hist
     }
+}
+
+/// For each cell index along an axis of `nc` cells, its distinct neighbours (itself
+/// and the cells on either side; wrapped when periodic).
+fn axis_neighbours(nc: usize, wrap: bool) -> Vec<Vec<usize>> {
+    (0..nc as i64)
+        .map(|c| {
+            let mut v = Vec::with_capacity(3);
+            for k in [c - 1, c, c + 1] {
+                let k = if wrap {
+                    k.rem_euclid(nc as i64)
+                } else if k < 0 || k >= nc as i64 {
+                    continue;
+                } else {
+                    k
+                };
+                if !v.contains(&(k as usize)) {
+                    v.push(k as usize);
+                }
+            }
+            v
+        })
+        .collect()
 }
