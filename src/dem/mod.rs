@@ -80,12 +80,12 @@ impl Reach {
     /// Add one displacement d, measured against the shift c.
     #[inline(always)]
     fn add(&mut self, d: [f64; 3], c: [f64; 3]) {
-        for k in 0..3 {
-            if d[k] < self.lo[k] {
-                self.lo[k] = d[k];
+        for ((lo, hi), &dk) in self.lo.iter_mut().zip(&mut self.hi).zip(&d) {
+            if dk < *lo {
+                *lo = dk;
             }
-            if d[k] > self.hi[k] {
-                self.hi[k] = d[k];
+            if dk > *hi {
+                *hi = dk;
             }
         }
         let e = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];

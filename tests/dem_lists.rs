@@ -1,0 +1,127 @@
+//! The DEM's fast neighbour machinery against its slow, obviously-correct twins:
+//! the cell-list Verlet list equals the O(N²) scan of all pairs (minimum image with
+//! periodic sides), and a trajectory computed with a thin skin (frequent rebuilds,
+//! tangential histories carried across them, the relative-displacement rebuild
+//! criterion) equals, to the last bit, the one computed with a skin so large that the
+//! list holds every pair and is never rebuilt. The law: a Verlet list is exact as long
+//! as no pair outside it can touch, so the forces — and the trajectory — cannot depend
+//! on it.
+
+use granlat::dem::{
+    neighbor::{Geometry, PairList},
+    scene::DemScene,
+    System,
+};
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
+
+fn brute_force(geo: &Geometry, x: &[[f64; 3]], r: &[f64], skin: f64) -> Vec<(u32, u32)> {
+    let mut pairs = Vec::new();
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            let mut d = [x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]];
+            if geo.periodic {
+                d[0] -= geo.lx * (d[0] / geo.lx).round();
+                d[1] -= geo.ly * (d[1] / geo.ly).round();
+            }
+            let rc = r[i] + r[j] + skin;
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc {
+                pairs.push((i as u32, j as u32));
+            }
+        }
+    }
+    pairs
+}
+
+#[test]
+fn verlet_list_equals_the_scan_of_all_pairs() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    for periodic in [true, false] {
+        for (n, lx, ly, height) in [
+            (400, 9.0, 7.0, 3.0),
+            (60, 2.5, 11.0, 20.0),
+            (3, 1.0, 1.0, 1.0),
+        ] {
+            let geo = Geometry { lx, ly, periodic };
+            let mut x: Vec<[f64; 3]> = (0..n)
+                .map(|_| {
+                    [
+                        rng.random::<f64>() * lx,
+                        rng.random::<f64>() * ly,
+                        rng.random::<f64>() * height,
+                    ]
+                })
+                .collect();
+            // Grains on the box edges, where the minimum image matters, and one stray far up.
+            x[0] = [0.0, 0.0, 0.5];
+            x[1] = [lx - 1e-9, ly - 1e-9, 0.5];
+            x[2][2] = 1e3;
+            let r: Vec<f64> = (0..n).map(|_| 0.4 + 0.2 * rng.random::<f64>()).collect();
+            for skin in [0.0, 0.15, 0.6] {
+                let list = PairList::build(&geo, &x, &r, skin);
+                let mut got: Vec<(u32, u32)> = (0..n)
+                    .flat_map(|i| list.row(i).iter().map(move |&j| (i as u32, j)))
+                    .collect();
+                for i in 0..n {
+                    assert!(
+                        list.row(i).windows(2).all(|w| w[0] < w[1]),
+                        "row {i} unsorted"
+                    );
+                }
+                let want = brute_force(&geo, &x, &r, skin);
+                assert_eq!(
+                    list.len(),
+                    want.len(),
+                    "n {n} periodic {periodic} skin {skin}"
+                );
+                got.sort_unstable();
+                assert_eq!(got, want, "n {n} periodic {periodic} skin {skin}");
+                // The reverse incidence lists every pair once, under its second member.
+                for j in 0..n {
+                    for &p in list.reverse(j) {
+                        assert_eq!(list.second[p as usize] as usize, j);
+                    }
+                }
+                let reversed: usize = (0..n).map(|j| list.reverse(j).len()).sum();
+                assert_eq!(reversed, list.len());
+            }
+        }
+    }
+}
+
+fn shaken_bed(skin: f64, steps: usize) -> System {
+    let sc = DemScene::from_toml_str(
+        "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
+         [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 5.0\n[dem.run]\nperiods = 1\n",
+        "lists",
+    )
+    .unwrap();
+    let mut p = sc.params();
+    p.skin = skin;
+    let mut s = System::poured(p, sc.grain_count(), 0.1, 3).unwrap();
+    s.start_drive();
+    for _ in 0..steps {
+        s.step().unwrap();
+    }
+    s
+}
+
+#[test]
+fn trajectory_does_not_depend_on_the_verlet_skin() {
+    // Half a drive period: the bed is lifted, thrown and lands, grains slide and roll
+    // (tangential histories), and the thin skin forces many rebuilds.
+    let steps = 1200;
+    let thin = shaken_bed(0.02, steps);
+    // A skin larger than the box: every pair is in the list from the start.
+    let all = shaken_bed(20.0, steps);
+    let n = thin.len();
+    assert_eq!(
+        all.pair_count(),
+        n * (n - 1) / 2,
+        "the wide list holds every pair"
+    );
+    assert!(thin.pair_count() < n * 4, "the thin list is local");
+    assert_eq!(thin.x, all.x, "positions differ");
+    assert_eq!(thin.v, all.v, "velocities differ");
+    assert_eq!(thin.w, all.w, "spins differ");
+}
