@@ -92,7 +92,7 @@ fn verlet_list_equals_the_scan_of_all_pairs() {
 fn shaken_bed(skin: f64, steps: usize) -> System {
     let sc = DemScene::from_toml_str(
         "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
-         [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 5.0\n[dem.run]\nperiods = 1\n",
+         [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\n[dem.run]\nperiods = 1\n",
         "lists",
     )
     .unwrap();
@@ -111,10 +111,12 @@ fn trajectory_does_not_depend_on_the_verlet_skin() {
     // Half a drive period: the bed is lifted, thrown and lands, grains slide and roll
     // (tangential histories), and the thin skin forces many rebuilds.
     let steps = 1200;
+    // More than 512 grains: the sweeps and the history carry split into tasks.
     let thin = shaken_bed(0.02, steps);
     // A skin larger than the box: every pair is in the list from the start.
     let all = shaken_bed(20.0, steps);
     let n = thin.len();
+    assert!(n > 600, "{n} grains");
     assert_eq!(
         all.pair_count(),
         n * (n - 1) / 2,

@@ -494,9 +494,18 @@ impl System {
         if reach >= self.params.skin || !sum.is_finite() {
             let vmax = self
                 .v
-                .iter()
-                .map(|v| dot(*v, *v))
-                .fold(0.0, f64::max)
+                .par_iter()
+                .with_min_len(len)
+                .map(|v| {
+                    let s = dot(*v, *v);
+                    // NaN counts as infinitely fast (max would skip it).
+                    if s.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        s
+                    }
+                })
+                .reduce(|| 0.0, f64::max)
                 .sqrt();
             let limit = 1e3 * (self.params.grain.kn).sqrt().max(1.0);
             if !(vmax.is_finite() && vmax < limit) {

@@ -217,22 +217,38 @@ impl PairList {
         }
     }
 
-    /// Histories of `self`'s entries taken from `old` (zero for new pairs).
+    /// Histories of `self`'s pairs taken from `old` (zero for new pairs): a merge of
+    /// each grain's sorted rows, grains in parallel tasks.
     pub fn carry(&self, old: &PairList, old_hist: &[[f64; 3]]) -> Vec<[f64; 3]> {
         let mut hist = vec![[0.0; 3]; self.len()];
-        let rows = self.start.len().saturating_sub(1);
-        for i in 0..rows.min(old.start.len().saturating_sub(1)) {
-            let (mut a, ae) = (old.start[i], old.start[i + 1]);
-            let row = self.start[i]..self.start[i + 1];
-            for (h, &j) in hist[row.clone()].iter_mut().zip(&self.second[row]) {
-                while a < ae && old.second[a] < j {
-                    a += 1;
-                }
-                if a < ae && old.second[a] == j {
-                    *h = old_hist[a];
+        let n = self.start.len().saturating_sub(1);
+        let rows = n.min(old.start.len().saturating_sub(1));
+        let chunk = n.div_ceil(4 * rayon::current_num_threads()).max(512);
+        // Task k fills the pairs of grains k·chunk .. (k+1)·chunk: one contiguous run.
+        let mut runs = Vec::with_capacity(n.div_ceil(chunk));
+        let mut rest: &mut [[f64; 3]] = &mut hist;
+        for k in 0..n.div_ceil(chunk) {
+            let size = self.start[((k + 1) * chunk).min(n)] - self.start[k * chunk];
+            let (run, tail) = std::mem::take(&mut rest).split_at_mut(size);
+            runs.push(run);
+            rest = tail;
+        }
+        runs.into_par_iter().enumerate().for_each(|(k, run)| {
+            let base = self.start[k * chunk];
+            for i in k * chunk..((k + 1) * chunk).min(rows) {
+                let (mut a, ae) = (old.start[i], old.start[i + 1]);
+                let row = self.start[i]..self.start[i + 1];
+                let out = &mut run[row.start - base..row.end - base];
+                for (h, &j) in out.iter_mut().zip(&self.second[row]) {
+                    while a < ae && old.second[a] < j {
+                        a += 1;
+                    }
+                    if a < ae && old.second[a] == j {
+                        *h = old_hist[a];
+                    }
                 }
             }
-        }
+        });
         hist
     }
 }
