@@ -286,12 +286,15 @@ fn analyse(
             let gm = crate::observe::lindemann_series(&t.trajectory);
             let a_px = t.lattice.spacing_px();
             let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
-            for (k, p, _) in &t.peaks {
+            let mut linked = vec![0usize; frames.len()];
+            for (k, p, site) in &t.peaks {
                 per_frame[*k].push([p.x, p.y]);
+                linked[*k] += site.is_some() as usize;
             }
+            let sites = t.trajectory.sites_count().max(1);
             let st =
                 crate::structure::frames_series(&frames, &per_frame, a_px, sample_hz, frames.len());
-            let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4"]);
+            let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4", "missing_fraction"]);
             for (k, p) in st.iter().enumerate() {
                 // Times since the drive started (the plate's first upward zero crossing).
                 csv.row(&[
@@ -299,6 +302,7 @@ fn analyse(
                     &num(gm.get(k).copied().unwrap_or(f64::NAN)),
                     &num(p.xi),
                     &num(p.psi4),
+                    &num(1.0 - linked.get(k).copied().unwrap_or(0) as f64 / sites as f64),
                 ]);
             }
             csv.write(&out.join("melting.csv")).map_err(e)?;
@@ -528,6 +532,17 @@ pub fn dem_scene_files(models: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// Mean of column `col` of a CSV file over rows whose `time_s` lies in [from, to).
+/// The last `time_s` of a CSV file.
+fn csv_last_time(path: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let head: Vec<&str> = text.lines().next()?.split(',').collect();
+    let ct = head.iter().position(|h| *h == "time_s")?;
+    text.lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(ct)?.parse::<f64>().ok())
+        .reduce(f64::max)
+}
+
 fn csv_mean(path: &Path, col: &str, from: f64, to: f64) -> Option<f64> {
     let text = std::fs::read_to_string(path).ok()?;
     let mut lines = text.lines();
@@ -547,10 +562,15 @@ fn csv_mean(path: &Path, col: &str, from: f64, to: f64) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
+/// Drive periods on either side of a friction switch that its verdict compares: the
+/// state just before it and the end of the record.
+const SWITCH_WINDOW_PERIODS: f64 = 10.0;
+
 /// results/dem_status.md: what each DEM scene's last run shows, judged by fixed
 /// criteria (wavelength within 25 % of λ/H = 1 + 1.1 f*^−1.32; a square lattice when
 /// the tracked frames' mean Ψ₄ exceeds 0.7; melting after a friction switch when γ_M
-/// after it exceeds 0.1 and twice its value before).
+/// over the record's last ten periods exceeds 0.1 and twice its value over the ten
+/// periods before the switch).
 pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
     let files = dem_scene_files(models)?;
     if files.is_empty() {
@@ -561,8 +581,9 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
          Written by `granlat reproduce` from each DEM scene's `summary.json` and `melting.csv`; \
          criteria: wavelength within 25 % of λ/H = 1 + 1.1 f*^(−1.32); tracking reliable with at \
          least 3 x 3 sites and at most 30 % of site-frames missing; a square lattice when the \
-         tracked frames' mean Ψ₄ > 0.7; melting after a friction switch when γ_M after it exceeds \
-         0.1 and twice its value before (judged only when tracking is reliable).\n\n\
+         tracked frames' mean Ψ₄ > 0.7; melting after a friction switch when γ_M over the last ten \
+         drive periods exceeds 0.1 and twice its value over the ten periods before the switch \
+         (judged only when tracking is reliable from ten periods before the switch on).\n\n\
          | scene | grains | wall time | λ (d): measured / predicted | lattice | verdict |\n|---|---|---|---|---|---|\n",
     );
     for f in &files {
@@ -592,15 +613,26 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
         });
         let melting = dir.join("melting.csv");
         let frames = a["frames"].as_u64().unwrap_or(0).max(1);
-        let missing = a["missing_site_frames"].as_u64().unwrap_or(0) as f64
-            / (a["tracked_sites"].as_u64().unwrap_or(1).max(1) * frames) as f64;
+        let switch = a["switch_time_s"].as_f64();
+        let window = SWITCH_WINDOW_PERIODS / scene.dem.plate.drive_hz;
+        // Tracking is judged where it is used: from a window before the switch on.
+        let judged_from = switch.map_or(0.0, |ts| ts - window);
+        let missing = csv_mean(&melting, "missing_fraction", judged_from, f64::INFINITY).unwrap_or(
+            a["missing_site_frames"].as_u64().unwrap_or(0) as f64
+                / (a["tracked_sites"].as_u64().unwrap_or(1).max(1) * frames) as f64,
+        );
         let reliable = a["tracked_sites"].as_u64().unwrap_or(0) >= 9 && missing <= 0.3;
         let lattice = match a["tracked_sites"].as_u64() {
             Some(n) => {
                 if !reliable {
                     verdict.push(format!(
-                        "tracking unreliable ({n} sites, {:.0} % of site-frames missing)",
-                        100.0 * missing
+                        "tracking unreliable ({n} sites, {:.0} % of site-frames missing{})",
+                        100.0 * missing,
+                        if switch.is_some() {
+                            " around the switch"
+                        } else {
+                            ""
+                        }
                     ));
                 }
                 let psi = csv_mean(&melting, "psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN);
@@ -616,14 +648,16 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
                 a["tracking"].as_str().unwrap_or("not tracked").to_string()
             }
         };
-        if let Some(ts) = a["switch_time_s"].as_f64() {
-            let before = csv_mean(&melting, "lindemann", 0.0, ts);
-            let after = csv_mean(&melting, "lindemann", ts, f64::INFINITY);
-            let xb = csv_mean(&melting, "xi_a", 0.0, ts);
-            let xa = csv_mean(&melting, "xi_a", ts, f64::INFINITY);
+        if let Some(ts) = switch {
+            let end = csv_last_time(&melting).unwrap_or(ts);
+            let tail = (end - window).max(ts);
+            let before = csv_mean(&melting, "lindemann", ts - window, ts);
+            let after = csv_mean(&melting, "lindemann", tail, f64::INFINITY);
+            let xb = csv_mean(&melting, "xi_a", ts - window, ts);
+            let xa = csv_mean(&melting, "xi_a", tail, f64::INFINITY);
             match (before, after) {
                 (Some(b), Some(af)) => verdict.push(format!(
-                    "after the switch γ_M {b:.3} → {af:.3}, ξ {:.2} → {:.2} a: {}",
+                    "γ_M {b:.3} over the {SWITCH_WINDOW_PERIODS} periods before the switch → {af:.3} over the last {SWITCH_WINDOW_PERIODS}, ξ {:.2} → {:.2} a: {}",
                     xb.unwrap_or(f64::NAN),
                     xa.unwrap_or(f64::NAN),
                     if !reliable {
