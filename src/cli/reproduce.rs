@@ -134,9 +134,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost (measured:
-/// results/performance.md, section DEM).
-const DEM_NS_ESTIMATE: f64 = 80.0;
+/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what the
+/// scenes of 10 000 – 35 000 grains took on 2 threads (results/dem_status.md); the
+/// small bench deck is faster (results/performance.md, section DEM).
+const DEM_NS_ESTIMATE: f64 = 100.0;
 
 /// Run a DEM scene unless its estimated cost exceeds the budget.
 fn dem_scene(
