@@ -129,19 +129,7 @@ impl PairList {
         // Counting sort of the grains by cell: cell k holds members[count[k]..count[k+1]],
         // in increasing grain order.
         let cells: Vec<u32> = x.par_iter().map(|p| flat(cell_of(p)) as u32).collect();
-        let mut count = vec![0usize; ncell + 1];
-        for &c in &cells {
-            count[c as usize + 1] += 1;
-        }
-        for k in 0..ncell {
-            count[k + 1] += count[k];
-        }
-        let mut fill = count.clone();
-        let mut members = vec![0u32; n];
-        for (i, &c) in cells.iter().enumerate() {
-            members[fill[c as usize]] = i as u32;
-            fill[c as usize] += 1;
-        }
+        let (count, members) = group_by_key(&cells, ncell);
         let (nbx, nby, nbz) = (
             axis_neighbours(ncx, geo.periodic),
             axis_neighbours(ncy, geo.periodic),
@@ -195,19 +183,7 @@ impl PairList {
                 start.push(first.len());
             }
         }
-        let mut rstart = vec![0usize; n + 1];
-        for &j in &second {
-            rstart[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            rstart[k + 1] += rstart[k];
-        }
-        let mut rfill = rstart.clone();
-        let mut rpairs = vec![0u32; total];
-        for (p, &j) in second.iter().enumerate() {
-            rpairs[rfill[j as usize]] = p as u32;
-            rfill[j as usize] += 1;
-        }
+        let (rstart, rpairs) = group_by_key(&second, n);
         PairList {
             start,
             first,
@@ -251,6 +227,25 @@ impl PairList {
         });
         hist
     }
+}
+
+/// A counting sort: the indices of `keys` (each < `nkeys`) grouped by key, in
+/// increasing order within a group; group k is `members[starts[k]..starts[k+1]]`.
+fn group_by_key(keys: &[u32], nkeys: usize) -> (Vec<usize>, Vec<u32>) {
+    let mut starts = vec![0usize; nkeys + 1];
+    for &k in keys {
+        starts[k as usize + 1] += 1;
+    }
+    for k in 0..nkeys {
+        starts[k + 1] += starts[k];
+    }
+    let mut fill = starts.clone();
+    let mut members = vec![0u32; keys.len()];
+    for (i, &k) in keys.iter().enumerate() {
+        members[fill[k as usize]] = i as u32;
+        fill[k as usize] += 1;
+    }
+    (starts, members)
 }
 
 /// For each cell index along an axis of `nc` cells, its distinct neighbours (itself
