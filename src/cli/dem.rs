@@ -306,6 +306,44 @@ fn analyse(
                 ]);
             }
             csv.write(&out.join("melting.csv")).map_err(e)?;
+            // The paper's Fig. 5 for the DEM: γ_M(t) with the melting line, ξ(t), Ψ₄(t).
+            let times: Vec<f64> = st.iter().map(|p| first_strobe_s + p.time).collect();
+            let curve = crate::plot::lindemann::Curve {
+                label: format!("{} tracked sites", t.trajectory.sites_count()),
+                points: times.iter().zip(&gm).map(|(&t, &g)| (t, g)).collect(),
+            };
+            let shifted: Vec<_> = st
+                .iter()
+                .zip(&times)
+                .map(|(p, &time)| crate::structure::StructurePoint { time, ..*p })
+                .collect();
+            let when = scene.dem.schedule.as_ref().map_or(String::new(), |s| {
+                format!(
+                    " (μ_plate {} → {} at t = {:.3} s)",
+                    scene.dem.plate.friction,
+                    s.plate_friction_after,
+                    s.switch_period / scene.dem.plate.drive_hz
+                )
+            });
+            let drive = Some(scene.dem.plate.drive_hz);
+            let curves = [curve];
+            let title = format!("{}: Lindemann ratio γ_M(t){when}", scene.name);
+            super::write_figure(
+                out,
+                "lindemann",
+                crate::plot::lindemann::SIZE,
+                |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
+                |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
+            )?;
+            let runs = [("DEM".to_string(), shifted)];
+            let title = format!("{}: correlation length and square order{when}", scene.name);
+            super::write_figure(
+                out,
+                "structure",
+                crate::plot::structure::SIZE,
+                |r| crate::plot::structure::draw(r, &runs, &title),
+                |r| crate::plot::structure::draw(r, &runs, &title),
+            )?;
             json["tracked_sites"] = serde_json::json!(t.trajectory.sites_count());
             // Close the loop: f_BZ and the damping of the tracked lattice (fit.json,
             // dispersion_points.csv, fit.png), when the record allows a fit.

@@ -114,3 +114,27 @@ pub(crate) fn out_dir(out: &Option<PathBuf>, scene: &Scene) -> PathBuf {
 pub(crate) fn warn(message: &str) {
     eprintln!("granlat: warning: {message}");
 }
+
+/// Render a figure and write `STEM.png` and `STEM.svg` into `out` (atomically).
+pub(crate) fn write_figure<F, G>(
+    out: &Path,
+    stem: &str,
+    size: (u32, u32),
+    draw_png: F,
+    draw_svg: G,
+) -> Result<(), String>
+where
+    F: FnOnce(
+        plotters::drawing::DrawingArea<plotters::prelude::BitMapBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), String>,
+    G: FnOnce(
+        plotters::drawing::DrawingArea<plotters::prelude::SVGBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), String>,
+{
+    let fig = crate::plot::render(&format!("{stem}.png"), size, draw_png, draw_svg)
+        .map_err(|e| e.to_string())?;
+    let e = |e: crate::io::WriteError| e.to_string();
+    crate::io::ensure_dir(out).map_err(e)?;
+    crate::io::write_atomic(&out.join(format!("{stem}.png")), &fig.png).map_err(e)?;
+    crate::io::write_atomic(&out.join(format!("{stem}.svg")), fig.svg.as_bytes()).map_err(e)
+}

@@ -85,28 +85,21 @@ pub fn simulate_scene(
     }
     let drive = scene.experiment.as_ref().and_then(|e| e.drive_hz);
     let title = format!("{}: Lindemann ratio γ_M(t)", scene.name);
-    let figure = crate::plot::render(
-        "lindemann.png",
+    super::write_figure(
+        out,
+        "lindemann",
         crate::plot::lindemann::SIZE,
         |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
         |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
-    )
-    .map_err(|e| e.to_string())?;
-    let e = |e: io::WriteError| e.to_string();
-    io::ensure_dir(out).map_err(e)?;
-    io::write_atomic(&out.join("lindemann.png"), &figure.png).map_err(e)?;
-    io::write_atomic(&out.join("lindemann.svg"), figure.svg.as_bytes()).map_err(e)?;
+    )?;
     let title = format!("{}: correlation length and square order", scene.name);
-    let fig = crate::plot::render(
-        "structure.png",
+    super::write_figure(
+        out,
+        "structure",
         crate::plot::structure::SIZE,
         |r| crate::plot::structure::draw(r, &structures, &title),
         |r| crate::plot::structure::draw(r, &structures, &title),
     )
-    .map_err(|e| e.to_string())?;
-    io::write_atomic(&out.join("structure.png"), &fig.png).map_err(e)?;
-    io::write_atomic(&out.join("structure.svg"), fig.svg.as_bytes()).map_err(e)?;
-    Ok(())
 }
 
 /// Progress on stderr, drawn only once a run has taken more than a second.
