@@ -325,24 +325,13 @@ fn analyse(
                     s.switch_period / scene.dem.plate.drive_hz
                 )
             });
-            let drive = Some(scene.dem.plate.drive_hz);
-            let curves = [curve];
-            let title = format!("{}: Lindemann ratio γ_M(t){when}", scene.name);
-            super::write_figure(
+            super::write_melting_figures(
                 out,
-                "lindemann",
-                crate::plot::lindemann::SIZE,
-                |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
-                |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
-            )?;
-            let runs = [("DEM".to_string(), shifted)];
-            let title = format!("{}: correlation length and square order{when}", scene.name);
-            super::write_figure(
-                out,
-                "structure",
-                crate::plot::structure::SIZE,
-                |r| crate::plot::structure::draw(r, &runs, &title),
-                |r| crate::plot::structure::draw(r, &runs, &title),
+                &scene.name,
+                &when,
+                &[curve],
+                &[("DEM".to_string(), shifted)],
+                Some(scene.dem.plate.drive_hz),
             )?;
             json["tracked_sites"] = serde_json::json!(t.trajectory.sites_count());
             // Close the loop: f_BZ and the damping of the tracked lattice (fit.json,

@@ -138,3 +138,32 @@ where
     crate::io::write_atomic(&out.join(format!("{stem}.png")), &fig.png).map_err(e)?;
     crate::io::write_atomic(&out.join(format!("{stem}.svg")), fig.svg.as_bytes()).map_err(e)
 }
+
+/// The paper's Fig. 5 into `out`: `lindemann.png` (γ_M(t) curves with the melting
+/// line) and `structure.png` (ξ(t), Ψ₄(t) per run), titled `name` + `suffix`.
+pub(crate) fn write_melting_figures(
+    out: &Path,
+    name: &str,
+    suffix: &str,
+    curves: &[crate::plot::lindemann::Curve],
+    structures: &[(String, Vec<crate::structure::StructurePoint>)],
+    drive_hz: Option<f64>,
+) -> Result<(), String> {
+    use crate::plot::{lindemann, structure};
+    let title = format!("{name}: Lindemann ratio γ_M(t){suffix}");
+    write_figure(
+        out,
+        "lindemann",
+        lindemann::SIZE,
+        |r| lindemann::draw(r, curves, &title, drive_hz),
+        |r| lindemann::draw(r, curves, &title, drive_hz),
+    )?;
+    let title = format!("{name}: correlation length and square order{suffix}");
+    write_figure(
+        out,
+        "structure",
+        structure::SIZE,
+        |r| structure::draw(r, structures, &title),
+        |r| structure::draw(r, structures, &title),
+    )
+}

@@ -84,22 +84,7 @@ pub fn simulate_scene(
         structures.push((report.label, report.structure));
     }
     let drive = scene.experiment.as_ref().and_then(|e| e.drive_hz);
-    let title = format!("{}: Lindemann ratio γ_M(t)", scene.name);
-    super::write_figure(
-        out,
-        "lindemann",
-        crate::plot::lindemann::SIZE,
-        |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
-        |r| crate::plot::lindemann::draw(r, &curves, &title, drive),
-    )?;
-    let title = format!("{}: correlation length and square order", scene.name);
-    super::write_figure(
-        out,
-        "structure",
-        crate::plot::structure::SIZE,
-        |r| crate::plot::structure::draw(r, &structures, &title),
-        |r| crate::plot::structure::draw(r, &structures, &title),
-    )
+    super::write_melting_figures(out, &scene.name, "", &curves, &structures, drive)
 }
 
 /// Progress on stderr, drawn only once a run has taken more than a second.
