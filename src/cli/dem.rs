@@ -488,6 +488,14 @@ pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), String> {
         let scene = DemScene::load(f).map_err(|e| e.to_string())?;
         let h = scene.dem.layer.depth;
         let pred = crate::dem::scene::wavelength_over_depth(scene.f_star());
+        // The columns every row shares: scene, f_d, k_n, f*.
+        let lead = format!(
+            "| `{}` | {} | {} | {:.3} |",
+            scene.name,
+            scene.dem.plate.drive_hz,
+            scene.dem.grains.stiffness,
+            scene.f_star()
+        );
         let summary: Option<serde_json::Value> =
             std::fs::read_to_string(results.join(&scene.name).join("summary.json"))
                 .ok()
@@ -511,27 +519,13 @@ pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), String> {
                     &num(l * scene.dem.grains.diameter_mm),
                     &frames,
                 ]);
-                md += &format!(
-                    "| `{}` | {} | {} | {:.3} | {:.2} | {:.2} | {:.2} |\n",
-                    scene.name,
-                    scene.dem.plate.drive_hz,
-                    scene.dem.grains.stiffness,
-                    scene.f_star(),
-                    l / h,
-                    pred,
-                    l / h / pred
-                );
+                md += &format!("{lead} {:.2} | {pred:.2} | {:.2} |\n", l / h, l / h / pred);
                 points.push((scene.f_star(), l / h, scene.dem.grains.stiffness));
             }
             None => {
                 md += &format!(
-                    "| `{}` | {} | {} | {:.3} | not run yet (`granlat dem {}`) | {:.2} | |\n",
-                    scene.name,
-                    scene.dem.plate.drive_hz,
-                    scene.dem.grains.stiffness,
-                    scene.f_star(),
-                    f.display(),
-                    pred
+                    "{lead} not run yet (`granlat dem {}`) | {pred:.2} | |\n",
+                    f.display()
                 );
             }
         }
@@ -558,35 +552,55 @@ pub fn dem_scene_files(models: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
-/// Mean of column `col` of a CSV file over rows whose `time_s` lies in [from, to).
-/// The last `time_s` of a CSV file.
-fn csv_last_time(path: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let head: Vec<&str> = text.lines().next()?.split(',').collect();
-    let ct = head.iter().position(|h| *h == "time_s")?;
-    text.lines()
-        .skip(1)
-        .filter_map(|l| l.split(',').nth(ct)?.parse::<f64>().ok())
-        .reduce(f64::max)
+/// A CSV file with a `time_s` column, read once (empty when missing or unreadable).
+struct Series {
+    head: Vec<String>,
+    rows: Vec<Vec<f64>>,
 }
 
-fn csv_mean(path: &Path, col: &str, from: f64, to: f64) -> Option<f64> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next()?.split(',').collect();
-    let (ct, cc) = (
-        head.iter().position(|h| *h == "time_s")?,
-        head.iter().position(|h| *h == col)?,
-    );
-    let v: Vec<f64> = lines
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let t: f64 = f.get(ct)?.parse().ok()?;
-            let x: f64 = f.get(cc)?.parse().ok()?;
-            ((from..to).contains(&t) && x.is_finite()).then_some(x)
-        })
-        .collect();
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+impl Series {
+    fn load(path: &Path) -> Series {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        let mut lines = text.lines();
+        let head = lines
+            .next()
+            .map_or(Vec::new(), |h| h.split(',').map(String::from).collect());
+        let rows = lines
+            .map(|l| {
+                l.split(',')
+                    .map(|x| x.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect();
+        Series { head, rows }
+    }
+
+    fn column(&self, name: &str) -> Option<usize> {
+        self.head.iter().position(|h| h == name)
+    }
+
+    /// The last `time_s`.
+    fn last_time(&self) -> Option<f64> {
+        let ct = self.column("time_s")?;
+        self.rows
+            .iter()
+            .filter_map(|r| r.get(ct).copied())
+            .reduce(f64::max)
+    }
+
+    /// Mean of the finite values of `col` over rows whose `time_s` lies in [from, to).
+    fn mean(&self, col: &str, from: f64, to: f64) -> Option<f64> {
+        let (ct, cc) = (self.column("time_s")?, self.column(col)?);
+        let v: Vec<f64> = self
+            .rows
+            .iter()
+            .filter_map(|r| {
+                let (t, x) = (*r.get(ct)?, *r.get(cc)?);
+                ((from..to).contains(&t) && x.is_finite()).then_some(x)
+            })
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
 }
 
 /// Drive periods on either side of a friction switch that its verdict compares: the
@@ -638,16 +652,18 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
         } else {
             format!("wavelength NOT reproduced ({:+.0} %)", 100.0 * off)
         });
-        let melting = dir.join("melting.csv");
+        let melting = Series::load(&dir.join("melting.csv"));
         let frames = a["frames"].as_u64().unwrap_or(0).max(1);
         let switch = a["switch_time_s"].as_f64();
         let window = SWITCH_WINDOW_PERIODS / scene.dem.plate.drive_hz;
         // Tracking is judged where it is used: from a window before the switch on.
         let judged_from = switch.map_or(0.0, |ts| ts - window);
-        let missing = csv_mean(&melting, "missing_fraction", judged_from, f64::INFINITY).unwrap_or(
-            a["missing_site_frames"].as_u64().unwrap_or(0) as f64
-                / (a["tracked_sites"].as_u64().unwrap_or(1).max(1) * frames) as f64,
-        );
+        let missing = melting
+            .mean("missing_fraction", judged_from, f64::INFINITY)
+            .unwrap_or(
+                a["missing_site_frames"].as_u64().unwrap_or(0) as f64
+                    / (a["tracked_sites"].as_u64().unwrap_or(1).max(1) * frames) as f64,
+            );
         let reliable = a["tracked_sites"].as_u64().unwrap_or(0) >= 9 && missing <= 0.3;
         let lattice = match a["tracked_sites"].as_u64() {
             Some(n) => {
@@ -662,7 +678,7 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
                         }
                     ));
                 }
-                let psi = csv_mean(&melting, "psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN);
+                let psi = melting.mean("psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN);
                 verdict.push(if psi > 0.7 {
                     format!("square lattice (Ψ₄ = {psi:.2})")
                 } else {
@@ -676,12 +692,12 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), String> {
             }
         };
         if let Some(ts) = switch {
-            let end = csv_last_time(&melting).unwrap_or(ts);
+            let end = melting.last_time().unwrap_or(ts);
             let tail = (end - window).max(ts);
-            let before = csv_mean(&melting, "lindemann", ts - window, ts);
-            let after = csv_mean(&melting, "lindemann", tail, f64::INFINITY);
-            let xb = csv_mean(&melting, "xi_a", ts - window, ts);
-            let xa = csv_mean(&melting, "xi_a", tail, f64::INFINITY);
+            let before = melting.mean("lindemann", ts - window, ts);
+            let after = melting.mean("lindemann", tail, f64::INFINITY);
+            let xb = melting.mean("xi_a", ts - window, ts);
+            let xa = melting.mean("xi_a", tail, f64::INFINITY);
             match (before, after) {
                 (Some(b), Some(af)) => verdict.push(format!(
                     "γ_M {b:.3} over the {SWITCH_WINDOW_PERIODS} periods before the switch → {af:.3} over the last {SWITCH_WINDOW_PERIODS}, ξ {:.2} → {:.2} a: {}",

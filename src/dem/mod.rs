@@ -36,7 +36,7 @@ const MIN_LEN: usize = 512;
 /// Items per parallel task for `n` items: about four tasks per thread (balanced on
 /// any thread count), never fewer than [`MIN_LEN`]. The split only decides who
 /// computes what; every result is the same for any split.
-fn task_len(n: usize) -> usize {
+pub(crate) fn task_len(n: usize) -> usize {
     n.div_ceil(4 * rayon::current_num_threads()).max(MIN_LEN)
 }
 
@@ -333,7 +333,7 @@ impl System {
         if let Some((i, j, overlap)) = s.contacts().find(|c| c.2 > 0.05) {
             return Err(DemError::Overlap(i, j, overlap));
         }
-        s.compute_forces();
+        s.forces(false);
         Ok(s)
     }
 
@@ -517,11 +517,6 @@ impl System {
         Ok(())
     }
 
-    /// Forces and torques at the current positions and velocities.
-    fn compute_forces(&mut self) {
-        self.forces(false);
-    }
-
     /// Forces and torques on every grain; with `kick`, the second half kick.
     ///
     /// Sweep 1: every pair's force into its slot. Sweep 2: each grain sums, from
@@ -659,13 +654,13 @@ impl System {
     pub fn start_drive(&mut self) {
         self.driven = true;
         self.time = -0.5 * PI / self.params.omega;
-        self.compute_forces();
+        self.forces(false);
     }
 
     /// Hold the plate at rest at its lowest point z = −A (settling).
     pub fn stop_drive(&mut self) {
         self.driven = false;
-        self.compute_forces();
+        self.forces(false);
     }
 
     /// Change the plate friction (the schedule).

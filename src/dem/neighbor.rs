@@ -137,7 +137,7 @@ impl PairList {
         );
         // Rows of consecutive grains in parallel tasks; each task returns its row
         // lengths and second members, concatenated below in grain order.
-        let chunk = n.div_ceil(4 * rayon::current_num_threads()).max(512);
+        let chunk = super::task_len(n);
         let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|k| {
@@ -199,7 +199,7 @@ impl PairList {
         let mut hist = vec![[0.0; 3]; self.len()];
         let n = self.start.len().saturating_sub(1);
         let rows = n.min(old.start.len().saturating_sub(1));
-        let chunk = n.div_ceil(4 * rayon::current_num_threads()).max(512);
+        let chunk = super::task_len(n);
         // Task k fills the pairs of grains k·chunk .. (k+1)·chunk: one contiguous run.
         let mut runs = Vec::with_capacity(n.div_ceil(chunk));
         let mut rest: &mut [[f64; 3]] = &mut hist;
