@@ -73,7 +73,7 @@ fn binary_collision_restitution() {
             for _ in 0..(0.5 / p.dt) as usize {
                 s.step().unwrap();
             }
-            (s.v[1][0] - s.v[0][0]) / 2.0
+            (s.velocities()[1][0] - s.velocities()[0][0]) / 2.0
         };
         check_first_order(&format!("binary e = {e}"), collide, e);
     }
@@ -90,7 +90,7 @@ fn plate_collision_restitution() {
         for _ in 0..(0.6 / p.dt) as usize {
             s.step().unwrap();
         }
-        s.v[0][2]
+        s.velocities()[0][2]
     };
     check_first_order("plate e = 0.6", collide, e);
 }
@@ -141,8 +141,8 @@ fn hertz_elastic_collision_keeps_its_speed() {
     for _ in 0..(1.0 / p.dt) as usize {
         s.step().unwrap();
     }
-    let e = (s.v[1][0] - s.v[0][0]) / 2.0;
-    assert!(s.v[0][0] < 0.0, "no collision");
+    let e = (s.velocities()[1][0] - s.velocities()[0][0]) / 2.0;
+    assert!(s.velocities()[0][0] < 0.0, "no collision");
     assert!((e - 1.0).abs() < 0.01, "Hertz elastic rebound {e}");
 }
 
@@ -157,10 +157,11 @@ fn elastic_gas(sides: Sides) {
     let mut s = System::new(p, x, v, vec![0.5; n]).unwrap();
     let energy = |s: &System| {
         let t = s.totals();
-        let pot: f64 = s.x.iter().zip(&s.m).map(|(x, m)| m * x[2]).sum();
+        let (x, m, r) = (s.positions(), s.masses(), s.radii());
+        let pot: f64 = x.iter().zip(&m).map(|(x, m)| m * x[2]).sum();
         let walls: f64 = if s.params.sides == Sides::Walls {
-            s.x.iter()
-                .zip(&s.r)
+            x.iter()
+                .zip(&r)
                 .map(|(x, &r)| {
                     [x[0], s.params.lx - x[0], x[1], s.params.ly - x[1]]
                         .iter()
@@ -203,10 +204,11 @@ fn momentum_is_conserved_with_periodic_sides() {
     let n = x.len();
     let mut s = System::new(p, x, v, vec![0.5; n]).unwrap();
     let p0 = s.totals().momentum;
-    let scale: f64 =
-        s.v.iter()
-            .map(|v| v.iter().map(|c| c.abs()).sum::<f64>())
-            .sum();
+    let scale: f64 = s
+        .velocities()
+        .iter()
+        .map(|v| v.iter().map(|c| c.abs()).sum::<f64>())
+        .sum();
     let mut collided = false;
     for _ in 0..20_000 {
         s.step().unwrap();
@@ -275,13 +277,9 @@ fn settled_column_has_the_elastic_height() {
     }
     let k = p.grain.kn;
     let mut z = 0.5 - 4.0 / k;
-    for i in 0..4 {
-        eprintln!("grain {i}: z = {:.10}, expected {z:.10}", s.x[i][2]);
-        assert!(
-            (s.x[i][2] - z).abs() < 1e-8,
-            "grain {i} at {} not {z}",
-            s.x[i][2]
-        );
+    for (i, xi) in s.positions().iter().enumerate() {
+        eprintln!("grain {i}: z = {:.10}, expected {z:.10}", xi[2]);
+        assert!((xi[2] - z).abs() < 1e-8, "grain {i} at {} not {z}", xi[2]);
         z += 1.0 - (3 - i) as f64 / k;
     }
 }

@@ -50,15 +50,16 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     for _ in 0..(scene.dem.run.settle / params.dt).round() as usize {
         ours.step().unwrap();
     }
-    let our_com = com(&mut ours.x.iter().map(|x| x[2]));
+    let our_com = com(&mut ours.positions().iter().map(|x| x[2]));
     eprintln!("settled centre of mass: LAMMPS {lmp_com:.4} d, granlat {our_com:.4} d");
     assert!(
         (lmp_com - our_com).abs() < 0.05,
         "LAMMPS {lmp_com} vs granlat {our_com}"
     );
     // Radii survive the round trip.
+    let radii = sys.radii();
     for (k, r) in settled[0].radius.iter().enumerate() {
-        assert!((r - sys.r[settled[0].id[k] as usize - 1]).abs() < 1e-5);
+        assert!((r - radii[settled[0].id[k] as usize - 1]).abs() < 1e-5);
     }
     // Strobe dumps → height maps for the tracking pipe.
     let text = std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap();

@@ -123,7 +123,84 @@ fn trajectory_does_not_depend_on_the_verlet_skin() {
         "the wide list holds every pair"
     );
     assert!(thin.pair_count() < n * 4, "the thin list is local");
-    assert_eq!(thin.x, all.x, "positions differ");
-    assert_eq!(thin.v, all.v, "velocities differ");
-    assert_eq!(thin.w, all.w, "spins differ");
+    assert_eq!(thin.positions(), all.positions(), "positions differ");
+    assert_eq!(thin.velocities(), all.velocities(), "velocities differ");
+    assert_eq!(thin.spins(), all.spins(), "spins differ");
+}
+
+fn shaken_bed_with(layout: granlat::dem::Layout, sides: &str, steps: usize) -> System {
+    let sc = DemScene::from_toml_str(
+        &format!(
+            "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
+             [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\nsides = \"{sides}\"\n[dem.run]\nperiods = 1\n"
+        ),
+        "lists",
+    )
+    .unwrap();
+    let mut p = sc.params();
+    p.skin = 0.05;
+    let mut s = System::poured(p, sc.grain_count(), 0.1, 3).unwrap();
+    s.set_layout(layout);
+    s.start_drive();
+    for _ in 0..steps {
+        s.step().unwrap();
+    }
+    s
+}
+
+#[test]
+fn sorting_the_grains_in_memory_is_invisible() {
+    // The law: forces are sums over contacts, oriented and ordered by grain id; where
+    // a grain sits in memory only changes the cost. A bed sorted by cell at every list
+    // build (the default) and one kept in id order agree to the last bit in every
+    // grain's state and every contact's history, with periodic sides and with walls.
+    use granlat::dem::Layout;
+    for sides in ["periodic", "walls"] {
+        let sorted = shaken_bed_with(Layout::SortedByCell, sides, 1500);
+        let plain = shaken_bed_with(Layout::IdOrder, sides, 1500);
+        assert!(sorted.cost().builds > 20, "{sides}: too few list builds");
+        assert_eq!(sorted.positions(), plain.positions(), "{sides}: positions");
+        assert_eq!(
+            sorted.velocities(),
+            plain.velocities(),
+            "{sides}: velocities"
+        );
+        assert_eq!(sorted.spins(), plain.spins(), "{sides}: spins");
+        assert_eq!(
+            sorted.contact_histories(),
+            plain.contact_histories(),
+            "{sides}: contact histories"
+        );
+        assert_eq!(sorted.totals(), plain.totals(), "{sides}: totals");
+        assert!(sorted == plain, "{sides}: states differ");
+    }
+}
+
+#[test]
+fn the_sort_keeps_neighbours_close_in_memory() {
+    // A bed whose ids are shuffled (as a long-mixed bed's are): in id order a grain's
+    // partners sit anywhere in memory (median |i − j| about n/3); sorted by cell they
+    // sit within a few rows of cells (median below n/10).
+    use granlat::dem::Layout;
+    let bed = shaken_bed_with(Layout::IdOrder, "periodic", 1500);
+    let (x, v, r) = (bed.positions(), bed.velocities(), bed.radii());
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+    for k in (1..order.len()).rev() {
+        order.swap(k, rng.random_range(0..=k));
+    }
+    let pick = |a: &Vec<[f64; 3]>| order.iter().map(|&k| a[k]).collect::<Vec<_>>();
+    let radii = order.iter().map(|&k| r[k]).collect::<Vec<_>>();
+    let make = |layout| {
+        System::with_layout(bed.params, pick(&x), pick(&v), radii.clone(), layout).unwrap()
+    };
+    let (sorted, plain) = (make(Layout::SortedByCell), make(Layout::IdOrder));
+    let n = sorted.len();
+    let (ds, dp) = (sorted.pair_memory_distance(), plain.pair_memory_distance());
+    eprintln!("{n} grains: median memory distance of pairs {ds} (sorted) vs {dp} (shuffled ids)");
+    assert!(
+        dp * 5 > n,
+        "the shuffle did not scatter the ids: {dp} of {n}"
+    );
+    assert!(ds * 10 < n, "sorted: {ds} of {n}");
 }

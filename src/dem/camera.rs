@@ -22,6 +22,7 @@ pub fn height_map(sys: &System, ppd: f64, full_scale: f64) -> Frame {
         periodic: p.sides == super::scene::Sides::Periodic,
         z_ref: sys.plate_z(),
     };
+    // The map is a maximum over grains: the memory order does not matter.
     height_map_of(&sys.x, &sys.r, &view, ppd, full_scale)
 }
 

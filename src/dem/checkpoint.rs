@@ -1,26 +1,122 @@
-//! Checkpoints: the complete DEM state as bytes, so a killed run resumes bit-identically.
+//! Checkpoints: the complete DEM state as bytes, so a killed run resumes bit-identically
+//! and another run can start from it.
 //!
-//! Layout (little endian): the magic `GRANLAT-DEM-CHECKPOINT-1\n`; u64 lengths of the
-//! scene fingerprint, the runner's own state (opaque bytes, e.g. JSON) and the grain
-//! and pair counts; those bytes; then the arrays (time, steps, plate μ, drive flag,
-//! positions, velocities, angular velocities, radii, masses, forces, torques, wall
-//! histories, the positions at the last list build, the pair histories); last, a
-//! 64-bit FNV-1a checksum of everything before it. A truncated or altered file fails
-//! the checksum and is refused. The file I/O (write new, then rename) is the CLI's.
+//! Layout (little endian): the magic `GRANLAT-DEM-CHECKPOINT-3\n`; u64 lengths of the
+//! scene fingerprint, the runner's own state (opaque bytes, e.g. JSON) and the physics
+//! record (JSON of [`Physics`]: box, grain count, contact laws, drive), and the grain
+//! and pair counts; those bytes; then the arrays, every one in grain-id order (time,
+//! steps, plate μ, drive flag, positions, velocities, angular velocities, radii, masses,
+//! forces, torques, plate and side-wall histories, the positions at the last list build,
+//! the pair histories row by row in id order); last, a 64-bit FNV-1a checksum of
+//! everything before it. A truncated or altered file fails the checksum and is refused.
+//! The memory order is not stored: it is a function of the positions at the last build.
+//! The file I/O (write new, then rename) is the caller's.
 
-use super::System;
+use super::contact::{History, Law, Restitution};
+use super::scene::Sides;
+use super::{Layout, System};
+use serde::{Deserialize, Serialize};
 
-const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-2\n";
+const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-3\n";
 
 /// Why a checkpoint cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CheckpointError {
     /// Not a checkpoint, or damaged.
-    #[error("not a granlat DEM checkpoint or damaged ({0}): delete it and run without --resume")]
+    #[error("not a granlat DEM checkpoint of this version, or damaged ({0}): delete it and run without --resume")]
     Corrupt(String),
     /// Written for another scene.
     #[error("the checkpoint was written for another scene (or another version of it): run without --resume to start over")]
     OtherScene,
+    /// Its grains cannot continue under this scene (box, count, contact law, drive).
+    #[error("the saved state does not fit this scene: {0}")]
+    Mismatch(String),
+}
+
+/// What a state must share with a scene that continues it: the box, the grains, the
+/// contact laws (plate friction aside: the schedule changes it) and the drive frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Physics {
+    /// Number of grains.
+    pub grains: usize,
+    /// Box sides (d).
+    pub box_d: [f64; 2],
+    /// "periodic" or "walls".
+    pub sides: String,
+    /// "hooke" or "hertz".
+    pub contact: String,
+    /// Grain–grain law: k_n, k_t, γ_n, γ_t, μ, and Bizon's slope (0: constant e).
+    pub grain_law: [f64; 6],
+    /// Grain–plate law: k_n, k_t, γ_n, γ_t, and Bizon's slope (0: constant e).
+    pub plate_law: [f64; 5],
+    /// Plate angular frequency ω (1/√(d/g)).
+    pub omega: f64,
+}
+
+fn slope(l: &Law) -> f64 {
+    match l.restitution {
+        Restitution::Constant => 0.0,
+        Restitution::Bizon { slope, .. } => slope,
+    }
+}
+
+impl Physics {
+    /// The record of a system.
+    pub fn of(sys: &System) -> Physics {
+        let p = &sys.params;
+        let (g, pl) = (&p.grain, &p.plate);
+        Physics {
+            grains: sys.len(),
+            box_d: [p.lx, p.ly],
+            sides: match p.sides {
+                Sides::Periodic => "periodic",
+                Sides::Walls => "walls",
+            }
+            .into(),
+            contact: if p.hertz { "hertz" } else { "hooke" }.into(),
+            grain_law: [g.kn, g.kt, g.gamma_n, g.gamma_t, g.mu, slope(g)],
+            plate_law: [pl.kn, pl.kt, pl.gamma_n, pl.gamma_t, slope(pl)],
+            omega: p.omega,
+        }
+    }
+
+    /// Why a state with this record cannot continue as `want` (None: it can).
+    pub fn mismatch(&self, want: &Physics) -> Option<String> {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+        if self.grains != want.grains {
+            Some(format!(
+                "{} grains saved, the scene makes {} (same depth, box and polydispersity)",
+                self.grains, want.grains
+            ))
+        } else if !(close(self.box_d[0], want.box_d[0]) && close(self.box_d[1], want.box_d[1]))
+            || self.sides != want.sides
+        {
+            Some(format!(
+                "box {:.3} x {:.3} d ({}) saved, the scene has {:.3} x {:.3} d ({})",
+                self.box_d[0], self.box_d[1], self.sides, want.box_d[0], want.box_d[1], want.sides
+            ))
+        } else if self.contact != want.contact
+            || !self
+                .grain_law
+                .iter()
+                .zip(&want.grain_law)
+                .all(|(a, b)| close(*a, *b))
+            || !self
+                .plate_law
+                .iter()
+                .zip(&want.plate_law)
+                .all(|(a, b)| close(*a, *b))
+        {
+            Some(format!(
+                "the contact law differs ({} k_n, k_t, γ_n, γ_t, μ, B = {:?} and plate {:?} saved; the scene has {} {:?} and {:?}): use the source's [dem.grains] and plate restitution",
+                self.contact, self.grain_law, self.plate_law, want.contact, want.grain_law, want.plate_law
+            ))
+        } else if !close(self.omega, want.omega) {
+            Some("the drive frequency differs: a run continues the source's drive phase at the same dem.plate.drive_hz".into())
+        } else {
+            None
+        }
+    }
 }
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -37,11 +133,11 @@ impl Writer {
     fn u64(&mut self, v: u64) {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
-    fn f64(&mut self, v: f64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn vec3(&mut self, v: &[[f64; 3]]) {
-        v.iter().flatten().for_each(|&x| self.f64(x));
+    fn f64s<const K: usize>(&mut self, v: impl IntoIterator<Item = [f64; K]>) {
+        for a in v {
+            a.iter()
+                .for_each(|&x| self.0.extend_from_slice(&x.to_le_bytes()));
+        }
     }
 }
 
@@ -49,8 +145,8 @@ struct Reader<'a> {
     b: &'a [u8],
     at: usize,
 }
-impl Reader<'_> {
-    fn take(&mut self, n: usize) -> Result<&[u8], CheckpointError> {
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], CheckpointError> {
         let end = self
             .at
             .checked_add(n)
@@ -74,50 +170,67 @@ impl Reader<'_> {
         }
         Ok(n as usize)
     }
-    fn vec3(&mut self, n: usize) -> Result<Vec<[f64; 3]>, CheckpointError> {
+    fn f64s<const K: usize>(&mut self, n: usize) -> Result<Vec<[f64; K]>, CheckpointError> {
         (0..n)
-            .map(|_| Ok([self.f64()?, self.f64()?, self.f64()?]))
+            .map(|_| {
+                let mut a = [0.0; K];
+                for x in &mut a {
+                    *x = self.f64()?;
+                }
+                Ok(a)
+            })
             .collect()
     }
 }
 
 /// Serialize `sys` with the scene's fingerprint and the runner's state.
 pub fn to_bytes(sys: &System, fingerprint: &str, runner: &[u8]) -> Vec<u8> {
+    let physics = serde_json::to_vec(&Physics::of(sys)).unwrap_or_default();
     let mut w = Writer(MAGIC.to_vec());
-    w.u64(fingerprint.len() as u64);
-    w.u64(runner.len() as u64);
-    w.u64(sys.len() as u64);
-    w.u64(sys.hist.len() as u64);
+    let hist = sys.contact_histories();
+    for len in [
+        fingerprint.len(),
+        runner.len(),
+        physics.len(),
+        sys.len(),
+        hist.len(),
+    ] {
+        w.u64(len as u64);
+    }
     w.0.extend_from_slice(fingerprint.as_bytes());
     w.0.extend_from_slice(runner);
-    w.f64(sys.time);
+    w.0.extend_from_slice(&physics);
+    w.f64s([[sys.time]]);
     w.u64(sys.steps);
-    w.f64(sys.plate_mu);
+    w.f64s([[sys.plate_mu]]);
     w.u64(sys.driven as u64);
     for a in [&sys.x, &sys.v, &sys.w] {
-        w.vec3(a);
+        w.f64s(sys.by_id(a));
     }
-    sys.r.iter().for_each(|&x| w.f64(x));
-    sys.m.iter().for_each(|&x| w.f64(x));
-    w.vec3(&sys.f);
-    w.vec3(&sys.tq);
-    for (p, h) in sys.plate_hist.iter().zip(&sys.side_hist) {
-        w.vec3(&[*p, h[0], h[1], h[2], h[3]]);
-    }
-    w.vec3(&sys.x_at_build);
-    w.vec3(&sys.hist);
+    w.f64s(sys.radii().into_iter().map(|x| [x]));
+    w.f64s(sys.masses().into_iter().map(|x| [x]));
+    w.f64s(sys.by_id(&sys.f));
+    w.f64s(sys.by_id(&sys.tq));
+    w.f64s(sys.by_id(&sys.plate_hist));
+    w.f64s(sys.by_id(&sys.side_hist).into_iter().flatten());
+    w.f64s(sys.by_id(&sys.x_at_build));
+    w.f64s(hist.iter().map(|h| h.2));
     let sum = fnv1a(&w.0);
     w.u64(sum);
     w.0
 }
 
-/// Restore a system saved by [`to_bytes`] into `template` (a system of the same scene:
-/// its parameters are kept). Returns the runner's state.
-pub fn restore(
-    template: &mut System,
-    bytes: &[u8],
-    fingerprint: &str,
-) -> Result<Vec<u8>, CheckpointError> {
+/// A checkpoint's contents, checked and decoded.
+struct Saved<'a> {
+    fingerprint: &'a [u8],
+    runner: &'a [u8],
+    physics: Option<Physics>,
+    reader: Reader<'a>,
+    grains: usize,
+    pairs: usize,
+}
+
+fn open(bytes: &[u8]) -> Result<Saved<'_>, CheckpointError> {
     if bytes.len() < MAGIC.len() + 8 || !bytes.starts_with(MAGIC) {
         return Err(CheckpointError::Corrupt("wrong header".into()));
     }
@@ -131,38 +244,121 @@ pub fn restore(
         at: MAGIC.len(),
     };
     let max = body.len();
-    let (lf, lr, n, np) = (r.len(max)?, r.len(max)?, r.len(max / 24)?, r.len(max / 24)?);
-    if r.take(lf)? != fingerprint.as_bytes() {
+    let (lf, lr, lp) = (r.len(max)?, r.len(max)?, r.len(max)?);
+    let (grains, pairs) = (r.len(max / 24)?, r.len(max / 32)?);
+    let fingerprint = r.take(lf)?;
+    let runner = r.take(lr)?;
+    let physics = serde_json::from_slice(r.take(lp)?).ok();
+    Ok(Saved {
+        fingerprint,
+        runner,
+        physics,
+        reader: r,
+        grains,
+        pairs,
+    })
+}
+
+/// Restore a system saved by [`to_bytes`] into `template` (a system of the same scene:
+/// its parameters are kept). Returns the runner's state.
+pub fn restore(
+    template: &mut System,
+    bytes: &[u8],
+    fingerprint: &str,
+) -> Result<Vec<u8>, CheckpointError> {
+    let saved = open(bytes)?;
+    if saved.fingerprint != fingerprint.as_bytes() {
         return Err(CheckpointError::OtherScene);
     }
-    let runner = r.take(lr)?.to_vec();
+    let runner = saved.runner.to_vec();
+    install(template, saved)?;
+    Ok(runner)
+}
+
+/// Continue the saved state under `template`'s scene (another scene's run, its own
+/// schedule): refused when the box, the grain count, the contact laws or the drive
+/// frequency differ. The template's parameters and plate friction are kept; the
+/// grains, contacts and clock (the drive phase) are the saved ones.
+pub fn continue_from(template: &mut System, bytes: &[u8]) -> Result<(), CheckpointError> {
+    let saved = open(bytes)?;
+    let physics = saved
+        .physics
+        .clone()
+        .ok_or_else(|| CheckpointError::Corrupt("no physics record".into()))?;
+    if let Some(why) = physics.mismatch(&Physics::of(template)) {
+        return Err(CheckpointError::Mismatch(why));
+    }
+    let mu = template.plate_mu;
+    install(template, saved)?;
+    template.plate_mu = mu;
+    Ok(())
+}
+
+/// Read the arrays into a copy of `template`, rebuild what derives from them, and
+/// replace `template` only when everything checked out.
+fn install(template: &mut System, saved: Saved) -> Result<(), CheckpointError> {
+    let Saved {
+        mut reader,
+        grains: n,
+        pairs: np,
+        ..
+    } = saved;
+    let r = &mut reader;
     let mut s = template.clone();
     s.time = r.f64()?;
     s.steps = r.u64()?;
     s.plate_mu = r.f64()?;
     s.driven = r.u64()? != 0;
-    s.x = r.vec3(n)?;
-    s.v = r.vec3(n)?;
-    s.w = r.vec3(n)?;
-    s.r = (0..n).map(|_| r.f64()).collect::<Result<_, _>>()?;
-    s.m = (0..n).map(|_| r.f64()).collect::<Result<_, _>>()?;
-    s.f = r.vec3(n)?;
-    s.tq = r.vec3(n)?;
-    let walls = (0..n)
-        .map(|_| r.vec3(5))
-        .collect::<Result<Vec<_>, CheckpointError>>()?;
-    s.plate_hist = walls.iter().map(|v| v[0]).collect();
-    s.side_hist = walls.iter().map(|v| [v[1], v[2], v[3], v[4]]).collect();
-    s.x_at_build = r.vec3(n)?;
-    let hist = r.vec3(np)?;
-    if r.at != body.len() {
+    // Id order: the identity layout until the derived state is rebuilt below.
+    s.id = (0..n as u32).collect();
+    s.pos = s.id.clone();
+    s.x = r.f64s(n)?;
+    s.v = r.f64s(n)?;
+    s.w = r.f64s(n)?;
+    s.r = r.f64s::<1>(n)?.into_iter().map(|a| a[0]).collect();
+    s.m = r.f64s::<1>(n)?.into_iter().map(|a| a[0]).collect();
+    s.f = r.f64s(n)?;
+    s.tq = r.f64s(n)?;
+    s.plate_hist = r.f64s(n)?;
+    let side: Vec<History> = r.f64s(4 * n)?;
+    s.side_hist = side.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    s.x_at_build = r.f64s(n)?;
+    let hist: Vec<History> = r.f64s(np)?;
+    if r.at != r.b.len() {
         return Err(CheckpointError::Corrupt("trailing bytes".into()));
     }
-    s.restore_derived();
-    if s.pairs.len() != np {
+    restore_derived(&mut s, hist)?;
+    *template = s;
+    Ok(())
+}
+
+/// The derived state of a system whose arrays were just read in id order: the kick
+/// factors, the memory order and pair list of the last build (at `x_at_build`), the
+/// pair histories given row by row in id order, the common displacement.
+fn restore_derived(s: &mut System, hist: Vec<History>) -> Result<(), CheckpointError> {
+    s.set_kick();
+    let geo = s.params.geometry();
+    let cells = super::neighbor::Cells::new(&geo, &s.x_at_build, &s.r, s.params.skin, &s.pos);
+    let cells = if s.layout == Layout::SortedByCell {
+        let order = cells.order().to_vec();
+        s.reorder(&order, true);
+        cells.sorted()
+    } else {
+        cells
+    };
+    s.pairs = super::neighbor::PairList::build_in(&geo, &cells, &s.x_at_build, &s.r, &s.id);
+    if s.pairs.len() != hist.len() {
         return Err(CheckpointError::Corrupt("pair list does not match".into()));
     }
-    s.hist = hist;
-    *template = s;
-    Ok(runner)
+    s.hist = vec![[0.0; 4]; hist.len()];
+    let rows = s.pos.iter().flat_map(|&i| {
+        let i = i as usize;
+        s.pairs.start[i]..s.pairs.start[i + 1]
+    });
+    for (p, h) in rows.collect::<Vec<_>>().into_iter().zip(hist) {
+        s.hist[p] = h;
+    }
+    s.slots = vec![[0.0; 6]; s.pairs.len()];
+    s.shift = super::step::shift_since_build(s);
+    Ok(())
 }

@@ -11,10 +11,50 @@
 //!   |F_t| > μ|F_n| it is scaled to μ|F_n| with ξ reset consistently;
 //! - torque on i: −r_i n × F_t; on j: −r_j n × F_t.
 //!
-//! k_t = 2k_n/7 and γ_t = γ_n/2 (LAMMPS's defaults). γ_n follows from the restitution e
-//! at the reference effective mass: γ_n = 2|ln e|√(k_n/m_eff)/√(π² + ln² e).
+//! k_t = 2k_n/7 (LAMMPS's default; any ratio k_t/k_n may be set) and γ_t = γ_n/2. γ_n
+//! follows from the restitution e at the reference effective mass:
+//! γ_n = 2|ln e|√(k_n/m_eff)/√(π² + ln² e).
+//!
+//! The restitution is either constant or Bizon et al.'s (PRL 80, 57, 1998)
+//! velocity-dependent law e(v_n) = 1 − B (v_n/√(g d))^(3/4) for v_n < √(g d) and
+//! e₀ = 1 − B above, v_n the normal approach speed. A soft-sphere contact gets it to
+//! first order by fixing its γ_n from the approach speed of its first step of overlap,
+//! kept in the contact's history until the contact opens again.
 
 use std::f64::consts::PI;
+
+/// A contact's memory: the tangential spring's stretch ξ (components 0..3) and, under
+/// Bizon's law, the normal damping rate γ_n fixed when the contact closed (component 3;
+/// 0 while the grains do not touch, > 0 once they do). All zero for a new pair.
+pub type History = [f64; 4];
+
+/// How the normal restitution is set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Restitution {
+    /// One e for every collision: γ_n is the law's.
+    Constant,
+    /// Bizon's e(v_n) = 1 − B min(v_n/√(g d), 1)^(3/4), γ_n from it at the reference
+    /// effective mass `meff`, fixed when a contact closes.
+    Bizon {
+        /// The slope B (e₀ = 1 − B at and above √(g d)).
+        slope: f64,
+        /// Reference effective mass of the law's γ_n.
+        meff: f64,
+    },
+}
+
+/// Bizon's restitution at normal approach speed `vn` (in √(g d)):
+/// e = 1 − B min(v_n, 1)^(3/4).
+pub fn bizon_restitution(slope: f64, vn: f64) -> f64 {
+    1.0 - slope * vn.clamp(0.0, 1.0).powf(0.75)
+}
+
+/// The normal damping rate of a linear spring k_n that gives restitution `e` for a
+/// collision of effective mass `meff`: γ_n = 2|ln e|√(k_n/m_eff)/√(π² + ln² e).
+pub fn damping_rate(kn: f64, e: f64, meff: f64) -> f64 {
+    let l = e.max(1e-12).ln().abs();
+    2.0 * l * (kn / meff).sqrt() / (PI * PI + l * l).sqrt()
+}
 
 /// One contact law (grain–grain or grain–wall).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,19 +69,38 @@ pub struct Law {
     pub gamma_t: f64,
     /// Coulomb friction coefficient μ.
     pub mu: f64,
+    /// Constant restitution (γ_n above) or Bizon's.
+    pub restitution: Restitution,
 }
 
 impl Law {
     /// The law with restitution `e` for a collision of effective mass `meff`.
     pub fn from_restitution(kn: f64, e: f64, meff: f64, mu: f64) -> Law {
-        let l = e.max(1e-12).ln().abs();
-        let gamma_n = 2.0 * l * (kn / meff).sqrt() / (PI * PI + l * l).sqrt();
+        let gamma_n = damping_rate(kn, e, meff);
         Law {
             kn,
             kt: 2.0 / 7.0 * kn,
             gamma_n,
             gamma_t: 0.5 * gamma_n,
             mu,
+            restitution: Restitution::Constant,
+        }
+    }
+
+    /// Bizon's law with slope B at the reference effective mass `meff`; its constant
+    /// γ_n, γ_t are those of e₀ = 1 − B (what a constant-e code such as LAMMPS runs).
+    pub fn bizon(kn: f64, slope: f64, meff: f64, mu: f64) -> Law {
+        Law {
+            restitution: Restitution::Bizon { slope, meff },
+            ..Law::from_restitution(kn, 1.0 - slope, meff, mu)
+        }
+    }
+
+    /// The same law with k_t = `ratio` · k_n.
+    pub fn with_tangential_ratio(self, ratio: f64) -> Law {
+        Law {
+            kt: ratio * self.kn,
+            ..self
         }
     }
 }
@@ -78,9 +137,9 @@ pub struct Touch {
     pub scale: f64,
 }
 
-/// The force on i and the tangential force of one contact; updates the history ξ.
+/// The force on i and the tangential force of one contact; updates its history.
 #[inline(always)]
-pub fn force(law: &Law, touch: &Touch, xi: &mut [f64; 3], dt: f64) -> ([f64; 3], [f64; 3]) {
+pub fn force(law: &Law, touch: &Touch, xi: &mut History, dt: f64) -> ([f64; 3], [f64; 3]) {
     let Touch {
         n,
         delta,
@@ -94,34 +153,48 @@ pub fn force(law: &Law, touch: &Touch, xi: &mut [f64; 3], dt: f64) -> ([f64; 3],
         vrel[1] - vn * n[1],
         vrel[2] - vn * n[2],
     ];
-    let fn_mag = scale * (law.kn * delta - meff * law.gamma_n * vn);
+    let (gamma_n, gamma_t) = match law.restitution {
+        Restitution::Constant => (law.gamma_n, law.gamma_t),
+        Restitution::Bizon { slope, meff: mref } => {
+            if xi[3] == 0.0 {
+                // The first step of overlap: the approach speed is −v·n. A contact
+                // closing at rest (e = 1) keeps the smallest positive rate as its mark.
+                let e = bizon_restitution(slope, -vn);
+                xi[3] = damping_rate(law.kn, e, mref).max(f64::MIN_POSITIVE);
+            }
+            (xi[3], 0.5 * xi[3])
+        }
+    };
+    let fn_mag = scale * (law.kn * delta - meff * gamma_n * vn);
+    let mut xs = [xi[0], xi[1], xi[2]];
     for c in 0..3 {
-        xi[c] += vt[c] * dt;
+        xs[c] += vt[c] * dt;
     }
-    let xn = dot(*xi, n);
+    let xn = dot(xs, n);
     for c in 0..3 {
-        xi[c] -= xn * n[c];
+        xs[c] -= xn * n[c];
     }
     let kt = scale * law.kt;
-    let gt = scale * meff * law.gamma_t;
+    let gt = scale * meff * gamma_t;
     let mut ft = [
-        -(kt * xi[0] + gt * vt[0]),
-        -(kt * xi[1] + gt * vt[1]),
-        -(kt * xi[2] + gt * vt[2]),
+        -(kt * xs[0] + gt * vt[0]),
+        -(kt * xs[1] + gt * vt[1]),
+        -(kt * xs[2] + gt * vt[2]),
     ];
     let fs = dot(ft, ft).sqrt();
     let cap = law.mu * fn_mag.abs();
     if fs > cap {
-        if dot(*xi, *xi) > 0.0 {
+        if dot(xs, xs) > 0.0 {
             let r = cap / fs;
             for c in 0..3 {
-                xi[c] = r * (xi[c] + gt * vt[c] / kt) - gt * vt[c] / kt;
+                xs[c] = r * (xs[c] + gt * vt[c] / kt) - gt * vt[c] / kt;
                 ft[c] *= r;
             }
         } else {
             ft = [0.0; 3];
         }
     }
+    xi[..3].copy_from_slice(&xs);
     (
         [
             fn_mag * n[0] + ft[0],

@@ -32,7 +32,9 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
     let d = &scene.dem;
     let periodic = p.sides == Sides::Periodic;
     let mut data = String::new();
-    let zmax = sys.x.iter().map(|x| x[2]).fold(0.0, f64::max);
+    // Atoms in grain-id order (LAMMPS id = grain id + 1).
+    let (x, r, v, w) = (sys.positions(), sys.radii(), sys.velocities(), sys.spins());
+    let zmax = x.iter().map(|x| x[2]).fold(0.0, f64::max);
     let _ = writeln!(
         data,
         "granlat export of scene {} (LAMMPS data, atom_style sphere)\n",
@@ -48,7 +50,7 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
     );
     let _ = writeln!(data, "Atoms # sphere\n");
     let rho = 6.0 / PI;
-    for (i, (x, r)) in sys.x.iter().zip(&sys.r).enumerate() {
+    for (i, (x, r)) in x.iter().zip(&r).enumerate() {
         let _ = writeln!(
             data,
             "{} 1 {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
@@ -61,7 +63,7 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
         );
     }
     let _ = writeln!(data, "\nVelocities\n");
-    for (i, (v, w)) in sys.v.iter().zip(&sys.w).enumerate() {
+    for (i, (v, w)) in v.iter().zip(&w).enumerate() {
         let _ = writeln!(
             data,
             "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",

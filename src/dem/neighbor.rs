@@ -1,10 +1,14 @@
 //! Verlet neighbour lists with a skin, built from a cell list.
 //!
-//! Half lists: pairs (i, j), i < j, with |x_i − x_j| < r_i + r_j + skin, stored in
-//! rows by i and sorted by j (CSR), together with the reverse incidence (the pairs in
-//! which a grain is the second member), so forces can be summed per grain in a fixed
-//! order: the result does not depend on the thread count. Tangential histories are
-//! carried from the old list to the new one by a merge of the sorted rows.
+//! Grains live in memory in any order (the system sorts them by cell at list builds
+//! so that neighbours in space are neighbours in memory); each carries its grain id.
+//! Pairs are oriented by id: a pair (i, j) — memory indices — has id(i) < id(j), so
+//! its force, its history and the order in which a grain sums its pairs depend on the
+//! ids only, never on where the grains sit in memory. Half lists: rows by the first
+//! member's memory index, each sorted by the second member's id (CSR), with the reverse
+//! incidence (the pairs in which a grain is the second member, ordered by the first
+//! member's id). Tangential histories are carried from the old list to the new one by a
+//! merge of rows sorted by id.
 
 use rayon::prelude::*;
 
@@ -45,19 +49,158 @@ fn wrap(d: f64, l: f64) -> f64 {
     }
 }
 
+/// The cell grid of one list build: cells at least as wide and tall as the cutoff,
+/// numbered with x fastest, key = (c_y n_z + c_z) n_x + c_x, so that the three cells
+/// (c_x − 1, c_x, c_x + 1) of a row are one run of keys (nine runs per grain). Heights
+/// are counted from the lowest grain and clamped: a stray grain far above the layer
+/// lands in the top cell instead of stretching the grid.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    lo: [f64; 3],
+    width: [f64; 3],
+    n: [usize; 3],
+}
+
+impl Grid {
+    fn new(geo: &Geometry, x: &[[f64; 3]], cut: f64) -> Grid {
+        let (zmin, zmax) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[2]), hi.max(p[2]))
+            });
+        let (xmin, xmax, ymin, ymax) = if geo.periodic {
+            (0.0, geo.lx, 0.0, geo.ly)
+        } else {
+            x.iter()
+                .fold((0.0f64, geo.lx, 0.0f64, geo.ly), |(a, b, c, d), p| {
+                    (a.min(p[0]), b.max(p[0]), c.min(p[1]), d.max(p[1]))
+                })
+        };
+        let nc = |extent: f64| ((extent / cut).floor() as usize).clamp(1, 1 << 15);
+        let (ncx, ncy) = (nc(xmax - xmin), nc(ymax - ymin));
+        // At most about four cells per grain: the heights beyond go to the top cell.
+        let ncz_max = (4 * x.len() / (ncx * ncy)).max(4);
+        let ncz = (((zmax - zmin) / cut).ceil() as usize).clamp(1, ncz_max);
+        Grid {
+            lo: [xmin, ymin, zmin],
+            width: [(xmax - xmin) / ncx as f64, (ymax - ymin) / ncy as f64, cut],
+            n: [ncx, ncy, ncz],
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    #[inline(always)]
+    fn key(&self, p: &[f64; 3]) -> u32 {
+        let c = |k: usize| {
+            (((p[k] - self.lo[k]) / self.width[k]).floor().max(0.0) as usize).min(self.n[k] - 1)
+        };
+        ((c(1) * self.n[2] + c(2)) * self.n[0] + c(0)) as u32
+    }
+}
+
+/// The grains grouped by cell for one list build.
+#[derive(Debug, Clone)]
+pub struct Cells {
+    grid: Grid,
+    skin: f64,
+    /// Cell of each grain (memory order).
+    key: Vec<u32>,
+    /// Cell k holds `members[start[k]..start[k + 1]]`.
+    start: Vec<u32>,
+    /// Memory indices grouped by cell, by increasing id within a cell.
+    members: Vec<u32>,
+}
+
+impl Cells {
+    /// Group the grains at `x` (radii `r`, memory order) into cells for a list with
+    /// cutoff r_i + r_j + skin; `pos[id]` is the memory index of grain `id`.
+    pub fn new(geo: &Geometry, x: &[[f64; 3]], r: &[f64], skin: f64, pos: &[u32]) -> Cells {
+        let rmax = r.iter().cloned().fold(0.0, f64::max);
+        let grid = Grid::new(geo, x, 2.0 * rmax + skin);
+        let key: Vec<u32> = x.par_iter().map(|p| grid.key(p)).collect();
+        // A counting sort over the grains in id order: stable by id within a cell, so
+        // the grouping depends on positions and ids only.
+        let nk = grid.len();
+        let mut start = vec![0u32; nk + 1];
+        for &k in &key {
+            start[k as usize + 1] += 1;
+        }
+        for k in 0..nk {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut members = vec![0u32; key.len()];
+        for &i in pos {
+            let k = key[i as usize] as usize;
+            members[fill[k] as usize] = i;
+            fill[k] += 1;
+        }
+        Cells {
+            grid,
+            skin,
+            key,
+            start,
+            members,
+        }
+    }
+
+    /// The memory indices in cell order: the permutation that sorts the grains by cell
+    /// (new memory index k holds the grain at old index `order()[k]`).
+    pub fn order(&self) -> &[u32] {
+        &self.members
+    }
+
+    /// The same grouping after the grains were moved into [`Cells::order`].
+    pub fn sorted(mut self) -> Cells {
+        self.key = self
+            .members
+            .par_iter()
+            .map(|&i| self.key[i as usize])
+            .collect();
+        self.members = (0..self.key.len() as u32).collect();
+        self
+    }
+}
+
+/// `data` grouped as `starts[k]..starts[k + 1]` (k < starts.len() − 1) cut into runs of
+/// `groups` consecutive groups for parallel tasks: (first group, offset of the run in
+/// `data`, the run).
+fn group_runs<'a, T>(
+    data: &'a mut [T],
+    starts: &[usize],
+    groups: usize,
+) -> Vec<(usize, usize, &'a mut [T])> {
+    let n = starts.len().saturating_sub(1);
+    let mut runs = Vec::with_capacity(n.div_ceil(groups.max(1)));
+    let mut rest = data;
+    for k0 in (0..n).step_by(groups.max(1)) {
+        let (base, end) = (starts[k0], starts[(k0 + groups).min(n)]);
+        let (run, tail) = std::mem::take(&mut rest).split_at_mut(end - base);
+        runs.push((k0, base, run));
+        rest = tail;
+    }
+    runs
+}
+
 /// The pair list.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PairList {
-    /// Row starts: the pairs (i, j > i) of grain i are `start[i]..start[i+1]`.
+    /// Row starts: the pairs (i, j) with id(j) > id(i) of grain i (memory index) are
+    /// `start[i]..start[i+1]`.
     pub start: Vec<usize>,
-    /// First member of each pair.
+    /// First member of each pair (memory index).
     pub first: Vec<u32>,
-    /// Second member of each pair (sorted within a row).
+    /// Second member of each pair (memory index).
     pub second: Vec<u32>,
+    /// Id of the second member (increasing within a row).
+    pub second_id: Vec<u32>,
     /// Reverse row starts: the pairs in which grain j is second are
     /// `rpairs[rstart[j]..rstart[j+1]]`.
     pub rstart: Vec<usize>,
-    /// Pair indices, grouped by second member (increasing within a group).
+    /// Pair indices, grouped by second member, by increasing id of the first member.
     pub rpairs: Vec<u32>,
 }
 
@@ -72,18 +215,33 @@ impl PairList {
         self.second.is_empty()
     }
 
-    /// The partners j > i of grain i.
+    /// The partners j of grain i (memory indices) with id(j) > id(i), by id.
     pub fn row(&self, i: usize) -> &[u32] {
         &self.second[self.start[i]..self.start[i + 1]]
     }
 
-    /// The pairs (k < j, j) of grain j, as pair indices.
+    /// The pairs (k, j) in which grain j is second, as pair indices, by id of k.
     pub fn reverse(&self, j: usize) -> &[u32] {
         &self.rpairs[self.rstart[j]..self.rstart[j + 1]]
     }
 
-    /// Build the list for positions `x`, radii `r`, cutoff r_i + r_j + skin.
+    /// The list for grains at `x` with radii `r` whose ids are their indices (the
+    /// layout of a system that is never sorted), cutoff r_i + r_j + skin.
     pub fn build(geo: &Geometry, x: &[[f64; 3]], r: &[f64], skin: f64) -> PairList {
+        let id: Vec<u32> = (0..x.len() as u32).collect();
+        let cells = Cells::new(geo, x, r, skin, &id);
+        PairList::build_in(geo, &cells, x, r, &id)
+    }
+
+    /// The list for grains at `x` (memory order) with radii `r` and ids `id`, grouped
+    /// into `cells` (built from the same positions).
+    pub fn build_in(
+        geo: &Geometry,
+        cells: &Cells,
+        x: &[[f64; 3]],
+        r: &[f64],
+        id: &[u32],
+    ) -> PairList {
         let n = x.len();
         if n == 0 {
             return PairList {
@@ -92,81 +250,73 @@ impl PairList {
                 ..Default::default()
             };
         }
-        let rmax = r.iter().cloned().fold(0.0, f64::max);
-        let cut = 2.0 * rmax + skin;
-        let (zmin, zmax) = x
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p[2]), hi.max(p[2]))
-            });
-        let (xmin, xmax, ymin, ymax) = if geo.periodic {
-            (0.0, geo.lx, 0.0, geo.ly)
-        } else {
-            x.iter()
-                .fold((0.0f64, geo.lx, 0.0f64, geo.ly), |(a, b, c, d), p| {
-                    (a.min(p[0]), b.max(p[0]), c.min(p[1]), d.max(p[1]))
-                })
-        };
-        let ncx = (((xmax - xmin) / cut).floor() as usize).max(1);
-        let ncy = (((ymax - ymin) / cut).floor() as usize).max(1);
-        // Cap the z cells so a stray grain far up cannot make the grid huge; larger
-        // cells stay correct.
-        let ncz_max = (4 * n / (ncx * ncy)).max(4);
-        let ncz = ((((zmax - zmin) / cut).floor() as usize).max(1)).min(ncz_max);
-        let (wx, wy, wz) = (
-            (xmax - xmin) / ncx as f64,
-            (ymax - ymin) / ncy as f64,
-            ((zmax - zmin) / ncz as f64).max(cut),
-        );
-        let cell_of = |p: &[f64; 3]| -> [usize; 3] {
-            let cx = (((p[0] - xmin) / wx).floor().max(0.0) as usize).min(ncx - 1);
-            let cy = (((p[1] - ymin) / wy).floor().max(0.0) as usize).min(ncy - 1);
-            let cz = (((p[2] - zmin) / wz).floor().max(0.0) as usize).min(ncz - 1);
-            [cx, cy, cz]
-        };
-        let flat = |c: [usize; 3]| (c[2] * ncy + c[1]) * ncx + c[0];
-        let ncell = ncx * ncy * ncz;
-        // Counting sort of the grains by cell: cell k holds members[count[k]..count[k+1]],
-        // in increasing grain order.
-        let cells: Vec<u32> = x.par_iter().map(|p| flat(cell_of(p)) as u32).collect();
-        let (count, members) = group_by_key(&cells, ncell);
-        let (nbx, nby, nbz) = (
-            axis_neighbours(ncx, geo.periodic),
-            axis_neighbours(ncy, geo.periodic),
-            axis_neighbours(ncz, false),
+        let skin = cells.skin;
+        let [ncx, ncy, ncz] = cells.grid.n;
+        // Runs of cells along x: [first, last] in one run unless the row wraps.
+        let xruns: Vec<Vec<(usize, usize)>> = (0..ncx)
+            .map(|cx| {
+                let nb = axis_neighbours(ncx, geo.periodic, cx);
+                let mut runs: Vec<(usize, usize)> = Vec::with_capacity(3);
+                for k in nb {
+                    match runs.last_mut() {
+                        Some(r) if r.1 + 1 == k => r.1 = k,
+                        _ => runs.push((k, k)),
+                    }
+                }
+                runs
+            })
+            .collect();
+        let (nby, nbz): (Vec<_>, Vec<_>) = (
+            (0..ncy)
+                .map(|c| axis_neighbours(ncy, geo.periodic, c))
+                .collect(),
+            (0..ncz).map(|c| axis_neighbours(ncz, false, c)).collect(),
         );
         // Rows of consecutive grains in parallel tasks; each task returns its row
-        // lengths and second members, concatenated below in grain order.
+        // lengths, second members and their ids, concatenated below in memory order.
         let chunk = super::task_len(n);
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(chunk))
+        // Per task: row lengths, and (id, memory index) of every second member.
+        type Rows = (Vec<u32>, Vec<(u32, u32)>);
+        let parts: Vec<Rows> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|k| {
                 let mut lens = Vec::with_capacity(chunk);
-                let mut seconds = Vec::with_capacity(6 * chunk);
+                let mut seconds: Vec<(u32, u32)> = Vec::with_capacity(4 * chunk);
+                let mut runs = Vec::with_capacity(27);
                 for i in k * chunk..((k + 1) * chunk).min(n) {
-                    let c = cells[i] as usize;
-                    let (cx, cy, cz) = (c % ncx, (c / ncx) % ncy, c / (ncx * ncy));
-                    let begin = seconds.len();
-                    for &kz in nbz[cz].iter() {
-                        for &ky in nby[cy].iter() {
-                            for &kx in nbx[cx].iter() {
-                                let f = flat([kx, ky, kz]);
-                                for &j in &members[count[f]..count[f + 1]] {
-                                    let j = j as usize;
-                                    if j <= i {
-                                        continue;
-                                    }
-                                    let d = geo.separation(x[i], x[j]);
-                                    let rc = r[i] + r[j] + skin;
-                                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc {
-                                        seconds.push(j as u32);
-                                    }
-                                }
+                    let c = cells.key[i] as usize;
+                    let (cx, rest) = (c % ncx, c / ncx);
+                    let (cz, cy) = (rest % ncz, rest / ncz);
+                    let (xi, ri, idi) = (x[i], r[i], id[i]);
+                    runs.clear();
+                    for &ky in &nby[cy] {
+                        for &kz in &nbz[cz] {
+                            let row = (ky * ncz + kz) * ncx;
+                            for &(a, b) in &xruns[cx] {
+                                let (s, e) = (cells.start[row + a], cells.start[row + b + 1]);
+                                runs.push(s as usize..e as usize);
                             }
                         }
                     }
+                    let begin = seconds.len();
+                    let room: usize = runs.iter().map(|r| r.len()).sum();
+                    seconds.resize(begin + room, (0, 0));
+                    // Branch-free: every candidate is written, the length advances only
+                    // for a partner of larger id within the cutoff.
+                    let mut end = begin;
+                    for run in &runs {
+                        for &j in &cells.members[run.clone()] {
+                            let j = j as usize;
+                            let d = geo.separation(xi, x[j]);
+                            let rc = ri + r[j] + skin;
+                            let near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc;
+                            seconds[end] = (id[j], j as u32);
+                            end += ((id[j] > idi) & near) as usize;
+                        }
+                    }
+                    seconds.truncate(end);
                     seconds[begin..].sort_unstable();
-                    lens.push((seconds.len() - begin) as u32);
+                    lens.push((end - begin) as u32);
                 }
                 (lens, seconds)
             })
@@ -176,55 +326,72 @@ impl PairList {
         start.push(0);
         let mut first = Vec::with_capacity(total);
         let mut second = Vec::with_capacity(total);
+        let mut second_id = Vec::with_capacity(total);
         for (lens, seconds) in &parts {
-            second.extend_from_slice(seconds);
+            second.extend(seconds.iter().map(|s| s.1));
+            second_id.extend(seconds.iter().map(|s| s.0));
             for &l in lens {
                 first.extend(std::iter::repeat_n((start.len() - 1) as u32, l as usize));
                 start.push(first.len());
             }
         }
-        let (rstart, rpairs) = group_by_key(&second, n);
+        let (rstart, mut rpairs) = group_by_key(&second, n);
+        // Each group lists its pairs by increasing first member's memory index; order
+        // them by the first member's id (groups are short: an insertion sort).
+        let rchunk = super::task_len(n);
+        group_runs(&mut rpairs, &rstart, rchunk)
+            .into_par_iter()
+            .for_each(|(j0, base, run)| {
+                for j in j0..(j0 + rchunk).min(n) {
+                    let g = &mut run[rstart[j] - base..rstart[j + 1] - base];
+                    g.sort_unstable_by_key(|&p| id[first[p as usize] as usize]);
+                }
+            });
         PairList {
             start,
             first,
             second,
+            second_id,
             rstart,
             rpairs,
         }
     }
 
     /// Histories of `self`'s pairs taken from `old` (zero for new pairs): a merge of
-    /// each grain's sorted rows, grains in parallel tasks.
-    pub fn carry(&self, old: &PairList, old_hist: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        let mut hist = vec![[0.0; 3]; self.len()];
+    /// each grain's rows sorted by id, grains in parallel tasks. `old_of[i]` is the
+    /// memory index in `old` of the grain now at i (`None`: the same index).
+    pub fn carry<H: Copy + Default + Send + Sync>(
+        &self,
+        old: &PairList,
+        old_hist: &[H],
+        old_of: Option<&[u32]>,
+    ) -> Vec<H> {
+        let mut hist = vec![H::default(); self.len()];
         let n = self.start.len().saturating_sub(1);
-        let rows = n.min(old.start.len().saturating_sub(1));
+        let old_rows = old.start.len().saturating_sub(1);
         let chunk = super::task_len(n);
-        // Task k fills the pairs of grains k·chunk .. (k+1)·chunk: one contiguous run.
-        let mut runs = Vec::with_capacity(n.div_ceil(chunk));
-        let mut rest: &mut [[f64; 3]] = &mut hist;
-        for k in 0..n.div_ceil(chunk) {
-            let size = self.start[((k + 1) * chunk).min(n)] - self.start[k * chunk];
-            let (run, tail) = std::mem::take(&mut rest).split_at_mut(size);
-            runs.push(run);
-            rest = tail;
-        }
-        runs.into_par_iter().enumerate().for_each(|(k, run)| {
-            let base = self.start[k * chunk];
-            for i in k * chunk..((k + 1) * chunk).min(rows) {
-                let (mut a, ae) = (old.start[i], old.start[i + 1]);
-                let row = self.start[i]..self.start[i + 1];
-                let out = &mut run[row.start - base..row.end - base];
-                for (h, &j) in out.iter_mut().zip(&self.second[row]) {
-                    while a < ae && old.second[a] < j {
-                        a += 1;
+        // Each task fills the pairs of `chunk` consecutive grains: one contiguous run.
+        group_runs(&mut hist, &self.start, chunk)
+            .into_par_iter()
+            .for_each(|(i0, base, run)| {
+                for i in i0..(i0 + chunk).min(n) {
+                    let o = old_of.map_or(i, |m| m[i] as usize);
+                    if o >= old_rows {
+                        continue;
                     }
-                    if a < ae && old.second[a] == j {
-                        *h = old_hist[a];
+                    let (mut a, ae) = (old.start[o], old.start[o + 1]);
+                    let row = self.start[i]..self.start[i + 1];
+                    let out = &mut run[row.start - base..row.end - base];
+                    for (h, &j) in out.iter_mut().zip(&self.second_id[row]) {
+                        while a < ae && old.second_id[a] < j {
+                            a += 1;
+                        }
+                        if a < ae && old.second_id[a] == j {
+                            *h = old_hist[a];
+                        }
                     }
                 }
-            }
-        });
+            });
         hist
     }
 }
@@ -248,25 +415,20 @@ fn group_by_key(keys: &[u32], nkeys: usize) -> (Vec<usize>, Vec<u32>) {
     (starts, members)
 }
 
-/// For each cell index along an axis of `nc` cells, its distinct neighbours (itself
-/// and the cells on either side; wrapped when periodic).
-fn axis_neighbours(nc: usize, wrap: bool) -> Vec<Vec<usize>> {
-    (0..nc as i64)
-        .map(|c| {
-            let mut v = Vec::with_capacity(3);
-            for k in [c - 1, c, c + 1] {
-                let k = if wrap {
-                    k.rem_euclid(nc as i64)
-                } else if k < 0 || k >= nc as i64 {
-                    continue;
-                } else {
-                    k
-                };
-                if !v.contains(&(k as usize)) {
-                    v.push(k as usize);
-                }
+/// The distinct neighbours of cell `c` along an axis of `nc` cells (itself and the
+/// cells on either side, wrapped when periodic), in increasing order.
+fn axis_neighbours(nc: usize, wrap: bool, c: usize) -> Vec<usize> {
+    let c = c as i64;
+    let mut v: Vec<usize> = (c - 1..=c + 1)
+        .filter_map(|k| {
+            if wrap {
+                Some(k.rem_euclid(nc as i64) as usize)
+            } else {
+                (0..nc as i64).contains(&k).then_some(k as usize)
             }
-            v
         })
-        .collect()
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
 }

@@ -1,0 +1,120 @@
+//! What the state says about itself: energies, momentum, centre of mass, contacts.
+//! Sums run in grain-id order, so they do not depend on the memory order.
+
+use super::contact::{dot, History};
+use super::System;
+
+/// Kinetic energies and momentum of the grains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Totals {
+    /// Translational kinetic energy (m g d).
+    pub kinetic: f64,
+    /// Rotational kinetic energy.
+    pub rotational: f64,
+    /// Elastic energy in the normal springs (Hooke) of grain pairs.
+    pub elastic: f64,
+    /// Total momentum.
+    pub momentum: [f64; 3],
+    /// Centre-of-mass height (d).
+    pub com_z: f64,
+}
+
+impl System {
+    /// Grain pairs in contact, as grain ids (id i < id j), with their overlaps, in id
+    /// order.
+    pub(super) fn contacts(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        let geo = self.params.geometry();
+        self.pos.iter().flat_map(move |&i| {
+            let i = i as usize;
+            self.pairs.row(i).iter().filter_map(move |&j| {
+                let j = j as usize;
+                let d = geo.separation(self.x[i], self.x[j]);
+                let delta = self.r[i] + self.r[j] - dot(d, d).sqrt();
+                (delta > 0.0).then_some((self.id[i] as usize, self.id[j] as usize, delta))
+            })
+        })
+    }
+
+    /// Every listed pair's history with its grain ids (id i < id j), in id order.
+    pub fn contact_histories(&self) -> Vec<(u32, u32, History)> {
+        self.pos
+            .iter()
+            .flat_map(|&i| {
+                let i = i as usize;
+                (self.pairs.start[i]..self.pairs.start[i + 1])
+                    .map(move |p| (self.id[i], self.pairs.second_id[p], self.hist[p]))
+            })
+            .collect()
+    }
+
+    /// Grains touching the plate now.
+    pub fn plate_contacts(&self) -> usize {
+        let zp = self.plate_z();
+        self.x
+            .iter()
+            .zip(&self.r)
+            .filter(|(x, &r)| x[2] - zp < r)
+            .count()
+    }
+
+    /// Elastic energy of the plate contacts, ½ k_n δ² summed (Hooke).
+    pub fn plate_elastic(&self) -> f64 {
+        let zp = self.plate_z();
+        self.pos
+            .iter()
+            .map(|&i| {
+                let i = i as usize;
+                (self.r[i] - (self.x[i][2] - zp)).max(0.0)
+            })
+            .map(|d| 0.5 * self.params.plate.kn * d * d)
+            .sum()
+    }
+
+    /// Energies, momentum and centre-of-mass height.
+    pub fn totals(&self) -> Totals {
+        let mut t = Totals {
+            kinetic: 0.0,
+            rotational: 0.0,
+            elastic: 0.0,
+            momentum: [0.0; 3],
+            com_z: 0.0,
+        };
+        let mut mass = 0.0;
+        for &i in &self.pos {
+            let i = i as usize;
+            let (m, v, w, r) = (self.m[i], self.v[i], self.w[i], self.r[i]);
+            t.kinetic += 0.5 * m * dot(v, v);
+            t.rotational += 0.5 * 0.4 * m * r * r * dot(w, w);
+            for (pc, vc) in t.momentum.iter_mut().zip(v) {
+                *pc += m * vc;
+            }
+            t.com_z += m * self.x[i][2];
+            mass += m;
+        }
+        t.com_z /= mass.max(f64::MIN_POSITIVE);
+        t.elastic = self
+            .contacts()
+            .map(|(_, _, delta)| 0.5 * self.params.grain.kn * delta * delta)
+            .sum();
+        t
+    }
+}
+
+impl System {
+    /// The median distance in memory |i − j| between the two grains of a listed pair:
+    /// how local the memory order is (small after a sort by cell).
+    pub fn pair_memory_distance(&self) -> usize {
+        let mut d: Vec<usize> = self
+            .pairs
+            .first
+            .iter()
+            .zip(&self.pairs.second)
+            .map(|(&i, &j)| (i as usize).abs_diff(j as usize))
+            .collect();
+        if d.is_empty() {
+            return 0;
+        }
+        let mid = d.len() / 2;
+        *d.select_nth_unstable(mid).1
+    }
+}

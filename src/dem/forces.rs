@@ -1,0 +1,235 @@
+//! The forces of one step: every pair's force into its own slot (a parallel sweep
+//! over pairs), then each grain's sum of its slots in the order of its partners' ids,
+//! plus gravity, the plate and the side walls (a parallel sweep over grains).
+
+use super::contact::{self, cross, dot, History, Law};
+use super::neighbor::Geometry;
+use super::scene::Sides;
+use super::{task_len, Params, System};
+use rayon::prelude::*;
+use std::time::Instant;
+
+impl System {
+    /// Forces and torques on every grain; with `kick`, the second half kick.
+    ///
+    /// Sweep 1: every pair's force into its slot. Sweep 2: each grain sums, from
+    /// gravity on, the slots of its row (partners of larger id, by id), subtracts those
+    /// of its pairs with partners of smaller id (by id), then adds the plate and side
+    /// walls.
+    pub(super) fn forces(&mut self, kick: bool) {
+        let started = Instant::now();
+        let (zp, vp) = (self.plate_z(), self.plate_v());
+        let p = self.params;
+        let geo = p.geometry();
+        let System {
+            x,
+            v,
+            w,
+            r,
+            m,
+            pairs,
+            hist,
+            slots,
+            ..
+        } = self;
+        let (x, v, w, r, m, pairs) = (&*x, &*v, &*w, &*r, &*m, &*pairs);
+        // Flat over pairs (short rows would cost a mispredicted loop exit each).
+        let plen = task_len(pairs.len());
+        hist.par_chunks_mut(plen)
+            .zip(slots.par_chunks_mut(plen))
+            .enumerate()
+            .for_each(|(k, (hs, ss))| {
+                let o = k * plen;
+                for (q, (h, slot)) in hs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                    let (i, j) = (pairs.first[o + q] as usize, pairs.second[o + q] as usize);
+                    *slot = match pair_force(p, &geo, [x, v, w], r, m, i, j, h) {
+                        Some((fc, tc)) => [fc[0], fc[1], fc[2], tc[0], tc[1], tc[2]],
+                        None => [0.0; 6],
+                    };
+                }
+            });
+        let t = Instant::now();
+        self.cost.pair_forces += (t - started).as_secs_f64();
+        self.finish_forces(zp, vp, kick);
+        self.cost.gather += t.elapsed().as_secs_f64();
+    }
+
+    /// Sweep 2 of [`System::forces`]: each grain's slots, the walls, the torque's
+    /// radius, and with `kick` the half kick.
+    fn finish_forces(&mut self, zp: f64, vp: f64, kick: bool) {
+        let len = task_len(self.len());
+        let p = self.params;
+        let walls = p.sides == Sides::Walls;
+        let plate = Law {
+            mu: self.plate_mu,
+            ..p.plate
+        };
+        let side = Law {
+            mu: p.grain.mu,
+            ..p.plate
+        };
+        let (x, r, m, half) = (&self.x, &self.r, &self.m, &self.kick);
+        let (pairs, slots) = (&self.pairs, &self.slots);
+        self.f
+            .par_chunks_mut(len)
+            .zip(self.tq.par_chunks_mut(len))
+            .zip(
+                self.plate_hist
+                    .par_chunks_mut(len)
+                    .zip(self.side_hist.par_chunks_mut(len)),
+            )
+            .zip(self.v.par_chunks_mut(len).zip(self.w.par_chunks_mut(len)))
+            .enumerate()
+            .for_each(|(k, (((fs, ts), (phs, shs)), (vs, ws)))| {
+                for q in 0..fs.len() {
+                    let i = k * len + q;
+                    let mut fi = [0.0, 0.0, -p.gravity * m[i]];
+                    // Torque per unit radius: every contact's torque is −r_i n × F_t.
+                    let mut ti = [0.0; 3];
+                    for s in &slots[pairs.start[i]..pairs.start[i + 1]] {
+                        for c in 0..3 {
+                            fi[c] += s[c];
+                            ti[c] += s[3 + c];
+                        }
+                    }
+                    for &pj in pairs.reverse(i) {
+                        let s = &slots[pj as usize];
+                        for c in 0..3 {
+                            fi[c] -= s[c];
+                            ti[c] += s[3 + c];
+                        }
+                    }
+                    let (xi, vi, wi) = (x[i], vs[q], ws[q]);
+                    let mut wall =
+                        |h: &mut History, normal: [f64; 3], gap: f64, vw: f64, law: &Law| {
+                            if let Some((fc, tc)) =
+                                wall_force(law, p, r[i], m[i], vi, wi, h, normal, gap, vw)
+                            {
+                                for c in 0..3 {
+                                    fi[c] += fc[c];
+                                    ti[c] += tc[c];
+                                }
+                            }
+                        };
+                    wall(&mut phs[q], [0.0, 0.0, 1.0], xi[2] - zp, vp, &plate);
+                    if walls {
+                        let sh = &mut shs[q];
+                        wall(&mut sh[0], [1.0, 0.0, 0.0], xi[0], 0.0, &side);
+                        wall(&mut sh[1], [-1.0, 0.0, 0.0], p.lx - xi[0], 0.0, &side);
+                        wall(&mut sh[2], [0.0, 1.0, 0.0], xi[1], 0.0, &side);
+                        wall(&mut sh[3], [0.0, -1.0, 0.0], p.ly - xi[1], 0.0, &side);
+                    }
+                    let ti = [r[i] * ti[0], r[i] * ti[1], r[i] * ti[2]];
+                    fs[q] = fi;
+                    ts[q] = ti;
+                    if kick {
+                        let [a, b] = half[i];
+                        for c in 0..3 {
+                            vs[q][c] += a * fi[c];
+                            ws[q][c] += b * ti[c];
+                        }
+                    }
+                }
+            });
+    }
+}
+
+/// The force on grain i from grain j and the torque on i per unit radius (−n × F_t),
+/// or `None` when they do not touch (the history `h` is then cleared).
+///
+/// The force on j is exactly minus this one (Newton's third law), and the torque on j
+/// per unit radius is the same.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_force(
+    p: Params,
+    geo: &Geometry,
+    [x, v, w]: [&[[f64; 3]]; 3],
+    r: &[f64],
+    m: &[f64],
+    i: usize,
+    j: usize,
+    h: &mut History,
+) -> Option<([f64; 3], [f64; 3])> {
+    let d = geo.separation(x[i], x[j]);
+    let rsq = dot(d, d);
+    let (ri, rj) = (r[i], r[j]);
+    let rs = ri + rj;
+    if rsq >= rs * rs {
+        *h = [0.0; 4];
+        return None;
+    }
+    let dist = rsq.sqrt();
+    let inv = 1.0 / dist;
+    let n = [d[0] * inv, d[1] * inv, d[2] * inv];
+    let (wi, wj) = (w[i], w[j]);
+    let wsum = [
+        ri * wi[0] + rj * wj[0],
+        ri * wi[1] + rj * wj[1],
+        ri * wi[2] + rj * wj[2],
+    ];
+    let nw = cross(n, wsum);
+    let (vi, vj) = (v[i], v[j]);
+    let vrel = [
+        vi[0] - vj[0] + nw[0],
+        vi[1] - vj[1] + nw[1],
+        vi[2] - vj[2] + nw[2],
+    ];
+    let (mi, mj) = (m[i], m[j]);
+    let delta = rs - dist;
+    let touch = contact::Touch {
+        n,
+        delta,
+        vrel,
+        meff: mi * mj / (mi + mj),
+        scale: if p.hertz {
+            (delta * (ri * rj) / rs).sqrt()
+        } else {
+            1.0
+        },
+    };
+    let (f, ft) = contact::force(&p.grain, &touch, h, p.dt);
+    let t = cross(n, ft);
+    Some((f, [-t[0], -t[1], -t[2]]))
+}
+
+/// The force of a flat wall on a grain (radius r, mass m, velocity v, spin w) and its
+/// torque per unit radius, or `None` without contact (history cleared). `normal`
+/// points into the box, `gap` is the distance of the centre from the wall, `vw` the
+/// wall's speed along its normal.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn wall_force(
+    law: &Law,
+    p: Params,
+    r: f64,
+    m: f64,
+    v: [f64; 3],
+    w: [f64; 3],
+    h: &mut History,
+    normal: [f64; 3],
+    gap: f64,
+    vw: f64,
+) -> Option<([f64; 3], [f64; 3])> {
+    let delta = r - gap;
+    if delta <= 0.0 {
+        *h = [0.0; 4];
+        return None;
+    }
+    let nw = cross(normal, [r * w[0], r * w[1], r * w[2]]);
+    let vrel = [
+        v[0] - vw * normal[0] + nw[0],
+        v[1] - vw * normal[1] + nw[1],
+        v[2] - vw * normal[2] + nw[2],
+    ];
+    let touch = contact::Touch {
+        n: normal,
+        delta,
+        vrel,
+        meff: m,
+        scale: if p.hertz { (delta * r).sqrt() } else { 1.0 },
+    };
+    let (f, ft) = contact::force(law, &touch, h, p.dt);
+    let t = cross(normal, ft);
+    Some((f, [-t[0], -t[1], -t[2]]))
+}

@@ -1,0 +1,270 @@
+//! One step of velocity Verlet and the Verlet-list builds it triggers, with the sort
+//! of the grains by cell that keeps the memory order local.
+
+use super::contact::dot;
+use super::neighbor::{Cells, PairList};
+use super::scene::Sides;
+use super::DemError;
+use super::{task_len, Layout, System};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// x brought into [0, L) when it is within one box side of it (cheaper than fmod).
+#[inline(always)]
+fn wrap_into(x: f64, l: f64) -> f64 {
+    if x >= l {
+        x - l
+    } else if x < 0.0 {
+        let y = x + l;
+        // x = −tiny rounds to y = L: keep the interval half-open.
+        if y >= l {
+            0.0
+        } else {
+            y
+        }
+    } else {
+        x
+    }
+}
+
+/// Displacements since the last list build, summarized: their bounding box, the two
+/// largest squared distances from a common shift c, and their sum (not finite after
+/// a blow-up). Merging is exact and order-independent.
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    top: [f64; 2],
+    sum: f64,
+}
+
+impl Reach {
+    const EMPTY: Reach = Reach {
+        lo: [f64::INFINITY; 3],
+        hi: [f64::NEG_INFINITY; 3],
+        top: [0.0; 2],
+        sum: 0.0,
+    };
+
+    /// Add one displacement d, measured against the shift c.
+    #[inline(always)]
+    fn add(&mut self, d: [f64; 3], c: [f64; 3]) {
+        for ((lo, hi), &dk) in self.lo.iter_mut().zip(&mut self.hi).zip(&d) {
+            if dk < *lo {
+                *lo = dk;
+            }
+            if dk > *hi {
+                *hi = dk;
+            }
+        }
+        let e = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
+        let e2 = dot(e, e);
+        self.sum += e2;
+        if e2 > self.top[1] {
+            if e2 > self.top[0] {
+                self.top = [e2, self.top[0]];
+            } else {
+                self.top[1] = e2;
+            }
+        }
+    }
+
+    fn merge(self, b: &Reach) -> Reach {
+        let mut lo = self.lo;
+        let mut hi = self.hi;
+        for k in 0..3 {
+            lo[k] = lo[k].min(b.lo[k]);
+            hi[k] = hi[k].max(b.hi[k]);
+        }
+        let (x, y) = if self.top[0] >= b.top[0] {
+            (self.top, b.top)
+        } else {
+            (b.top, self.top)
+        };
+        Reach {
+            lo,
+            hi,
+            top: [x[0], x[1].max(y[0])],
+            sum: self.sum + b.sum,
+        }
+    }
+}
+
+/// The centre of a box (zero for an empty or non-finite one).
+fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
+    let c = [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ];
+    if c.iter().all(|v| v.is_finite()) {
+        c
+    } else {
+        [0.0; 3]
+    }
+}
+
+/// The common displacement since the last list build that [`System::step`] keeps:
+/// the midrange of the displacements x − x_at_build.
+pub(super) fn shift_since_build(s: &System) -> [f64; 3] {
+    let geo = s.params.geometry();
+    let mut acc = Reach::EMPTY;
+    for (a, b) in s.x.iter().zip(&s.x_at_build) {
+        acc.add(geo.separation(*a, *b), [0.0; 3]);
+    }
+    midrange(acc.lo, acc.hi)
+}
+
+impl System {
+    /// Advance one step of velocity Verlet (three parallel sweeps: kick and drift,
+    /// pair forces, gather and kick).
+    ///
+    /// The list is rebuilt when two grains may have approached by more than the skin
+    /// since the last build. Pairs only care about relative displacements, so for any
+    /// common shift c, |Δᵢ − Δⱼ| ≤ |Δᵢ − c| + |Δⱼ − c| ≤ D₁ + D₂, the two largest
+    /// |Δᵢ − c|; the list is rebuilt when D₁ + D₂ reaches the skin. c is the midrange
+    /// of the previous step's displacements, so a layer thrown up by the plate does not
+    /// force rebuilds. The forces never depend on when the list is rebuilt, only the
+    /// cost does.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        let started = Instant::now();
+        let dt = self.params.dt;
+        let geo = self.params.geometry();
+        let (lx, ly, periodic) = (geo.lx, geo.ly, geo.periodic);
+        let c = self.shift;
+        let len = task_len(self.len());
+        let (f, tq, kick, x0) = (&self.f, &self.tq, &self.kick, &self.x_at_build);
+        // Plain loops over chunks keep the accumulators in registers.
+        let parts: Vec<Reach> = self
+            .x
+            .par_chunks_mut(len)
+            .zip(self.v.par_chunks_mut(len).zip(self.w.par_chunks_mut(len)))
+            .enumerate()
+            .map(|(k, (xs, (vs, ws)))| {
+                let o = k * len;
+                let mut acc = Reach::EMPTY;
+                for (q, (xi, (vi, wi))) in xs.iter_mut().zip(vs.iter_mut().zip(ws)).enumerate() {
+                    let (fi, ti, [a, b], x0) = (f[o + q], tq[o + q], kick[o + q], x0[o + q]);
+                    for k in 0..3 {
+                        vi[k] += a * fi[k];
+                        wi[k] += b * ti[k];
+                        xi[k] += dt * vi[k];
+                    }
+                    if periodic {
+                        // A grain moves far less than a box side per step: one wrap.
+                        xi[0] = wrap_into(xi[0], lx);
+                        xi[1] = wrap_into(xi[1], ly);
+                    }
+                    acc.add(geo.separation(*xi, x0), c);
+                }
+                acc
+            })
+            .collect();
+        let Reach { lo, hi, top, sum } = parts.iter().fold(Reach::EMPTY, |a, b| a.merge(b));
+        self.time += dt;
+        self.steps += 1;
+        self.shift = midrange(lo, hi);
+        let reach = top[0].sqrt() + top[1].sqrt();
+        let t = Instant::now();
+        self.cost.kick_drift += (t - started).as_secs_f64();
+        // A non-finite displacement (a blow-up) also rebuilds, and the check below
+        // reports it.
+        if reach >= self.params.skin || !sum.is_finite() {
+            let vmax = self
+                .v
+                .par_iter()
+                .with_min_len(len)
+                .map(|v| {
+                    let s = dot(*v, *v);
+                    // NaN counts as infinitely fast (max would skip it).
+                    if s.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        s
+                    }
+                })
+                .reduce(|| 0.0, f64::max)
+                .sqrt();
+            let limit = 1e3 * (self.params.grain.kn).sqrt().max(1.0);
+            if !(vmax.is_finite() && vmax < limit) {
+                return Err(DemError::Unstable(self.time, limit));
+            }
+            self.rebuild();
+            self.cost.list_build += t.elapsed().as_secs_f64();
+        }
+        self.forces(true);
+        Ok(())
+    }
+
+    /// Build the Verlet list from the current positions (sorting the grains by cell
+    /// first when the layout asks for it) and carry the contact histories over.
+    pub(super) fn rebuild(&mut self) {
+        let geo = self.params.geometry();
+        let cells = Cells::new(&geo, &self.x, &self.r, self.params.skin, &self.pos);
+        let (cells, moved) = match self.layout {
+            Layout::SortedByCell => {
+                let order = cells.order().to_vec();
+                // The positions of the last build are replaced below.
+                self.reorder(&order, false);
+                (cells.sorted(), Some(order))
+            }
+            Layout::IdOrder => (cells, None),
+        };
+        let new = PairList::build_in(&geo, &cells, &self.x, &self.r, &self.id);
+        self.hist = new.carry(&self.pairs, &self.hist, moved.as_deref());
+        self.pairs = new;
+        self.slots.resize(self.pairs.len(), [0.0; 6]);
+        self.x_at_build.clone_from(&self.x);
+        self.shift = [0.0; 3];
+        self.cost.builds += 1;
+    }
+
+    /// Move every per-grain array into `order`: new memory index k holds the grain at
+    /// old index `order[k]`; the positions of the last build only `with_build` (they
+    /// are about to be replaced otherwise). The pair list is stale afterwards (memory
+    /// indices).
+    pub(super) fn reorder(&mut self, order: &[u32], with_build: bool) {
+        fn apply<T: Copy + Send + Sync>(a: &mut Vec<T>, order: &[u32]) {
+            let mut out = Vec::new();
+            order
+                .par_iter()
+                .with_min_len(task_len(order.len()))
+                .map(|&i| a[i as usize])
+                .collect_into_vec(&mut out);
+            *a = out;
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.x, order);
+        apply(&mut self.v, order);
+        apply(&mut self.w, order);
+        apply(&mut self.r, order);
+        apply(&mut self.m, order);
+        apply(&mut self.f, order);
+        apply(&mut self.tq, order);
+        apply(&mut self.kick, order);
+        apply(&mut self.plate_hist, order);
+        // With periodic sides the side-wall histories are all zero: any order is theirs.
+        if self.params.sides == Sides::Walls {
+            apply(&mut self.side_hist, order);
+        }
+        if with_build {
+            apply(&mut self.x_at_build, order);
+        }
+        for (k, &i) in self.id.iter().enumerate() {
+            self.pos[i as usize] = k as u32;
+        }
+    }
+
+    /// Rebuild the pair list at the positions of the last build after a [`reorder`]
+    /// by `order` (`None`: the memory order did not change), histories carried.
+    ///
+    /// [`reorder`]: System::reorder
+    pub(super) fn relist(&mut self, order: Option<&[u32]>) {
+        let geo = self.params.geometry();
+        let cells = Cells::new(&geo, &self.x_at_build, &self.r, self.params.skin, &self.pos);
+        let new = PairList::build_in(&geo, &cells, &self.x_at_build, &self.r, &self.id);
+        self.hist = new.carry(&self.pairs, &self.hist, order);
+        self.pairs = new;
+        self.slots.resize(self.pairs.len(), [0.0; 6]);
+    }
+}
