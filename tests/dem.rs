@@ -440,3 +440,54 @@ fn the_dem_template_parses() {
     ));
     assert!(s.grain_count() > 1000);
 }
+
+#[test]
+fn bizon_keys_are_checked() {
+    let base = |grains: &str, plate: &str| {
+        format!("name = \"t\"\n[dem.grains]\ndiameter_mm = 1.0\n{grains}\n[dem.plate]\ngamma = 3.0\ndrive_hz = 20.0\n{plate}\n[dem.layer]\ndepth = 2.0\nbox = 5.0\n[dem.run]\nperiods = 1\n")
+    };
+    let ok = DemScene::from_toml_str(
+        &base(
+            "restitution_law = \"bizon\"\nrestitution_slope = 0.3",
+            "restitution_law = \"bizon\"",
+        ),
+        "t.toml",
+    )
+    .unwrap();
+    assert_eq!(ok.grain_restitution(), 0.7);
+    let cases = [
+        (
+            base("restitution_slope = 0.3", ""),
+            "dem.grains.restitution_slope",
+        ),
+        (
+            base("restitution_law = \"bizon\"\nrestitution_slope = 1.2", ""),
+            "dem.grains.restitution_slope",
+        ),
+        (
+            base(
+                "restitution_law = \"bizon\"\nrestitution_slope = 0.3\nrestitution = 0.5",
+                "",
+            ),
+            "dem.grains.restitution_slope",
+        ),
+        (
+            base("restitution_law = \"hertz\"", ""),
+            "dem.grains.restitution_law",
+        ),
+        (
+            base("tangential_stiffness_ratio = 0.0", ""),
+            "dem.grains.tangential_stiffness_ratio",
+        ),
+        (
+            base("", "tangential_stiffness_ratio = -1"),
+            "dem.plate.tangential_stiffness_ratio",
+        ),
+    ];
+    for (text, key) in cases {
+        let e = DemScene::from_toml_str(&text, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key) && !e.contains('\n'), "expected {key}: {e}");
+    }
+}

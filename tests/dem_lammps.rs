@@ -98,3 +98,28 @@ fn corrupt_dumps_are_refused_with_the_line() {
         );
     }
 }
+
+#[test]
+fn a_deck_says_what_lammps_cannot_run() {
+    // The constant law is LAMMPS's own: no notes. Bizon's velocity-dependent restitution
+    // has no gran/hooke/history form: the deck says so in its header (and the CLI on
+    // stderr) and runs e₀; the tangential stiffness ratio is written as k_t.
+    let plain = DemScene::from_toml_str(SCENE, "tiny.toml").unwrap();
+    let sys = System::poured(plain.params(), plain.grain_count(), 0.0, 0).unwrap();
+    assert!(lammps::deck(&plain, &sys).notes.is_empty());
+    let text = SCENE
+        .replace(
+            "restitution = 0.5\n[dem.plate]",
+            "restitution = 0.5\nrestitution_law = \"bizon\"\ntangential_stiffness_ratio = 0.125\n[dem.plate]",
+        );
+    let bizon = DemScene::from_toml_str(&text, "bizon.toml").unwrap();
+    let sys = System::poured(bizon.params(), bizon.grain_count(), 0.0, 0).unwrap();
+    let deck = lammps::deck(&bizon, &sys);
+    assert_eq!(deck.notes.len(), 1, "{:?}", deck.notes);
+    assert!(deck.notes[0].contains("bizon") && deck.notes[0].contains("e0 = 0.5"));
+    assert!(deck.input.contains("# NOT THE SAME PHYSICS"));
+    let p = bizon.params();
+    assert!(deck
+        .input
+        .contains(&format!("{:.17e} {:.17e}", p.grain.kn, 0.125 * p.grain.kn)));
+}

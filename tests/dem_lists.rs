@@ -204,3 +204,51 @@ fn the_sort_keeps_neighbours_close_in_memory() {
     );
     assert!(ds * 10 < n, "sorted: {ds} of {n}");
 }
+
+#[test]
+fn the_constant_law_is_the_engine_it_was() {
+    // Regression against the engine before the sort by cell and Bizon's law (commit
+    // 463efd3, one array order, no per-contact damping): the same shaken bed, 1500
+    // steps, gives the same bits. FNV-1a of every grain's x, v, ω (id order), recorded
+    // by that engine on this machine's x86-64 (IEEE double, the same libm sin/cos).
+    use granlat::dem::Layout;
+    let fnv = |s: &System| {
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let (x, v, w) = (s.positions(), s.velocities(), s.spins());
+        for i in 0..s.len() {
+            for k in 0..3 {
+                for c in [x[i][k], v[i][k], w[i][k]] {
+                    for b in c.to_bits().to_le_bytes() {
+                        h ^= b as u64;
+                        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+                    }
+                }
+            }
+        }
+        h
+    };
+    for (sides, want) in [
+        ("periodic", 0x8a6b_3d17_0cdd_407e_u64),
+        ("walls", 0x689e_0c33_dce1_cd5f),
+    ] {
+        let sc = DemScene::from_toml_str(
+            &format!(
+                "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
+                 [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\nsides = \"{sides}\"\n[dem.run]\nperiods = 1\n"
+            ),
+            "lists",
+        )
+        .unwrap();
+        let mut s = System::poured(sc.params(), sc.grain_count(), 0.1, 3).unwrap();
+        assert_eq!(s.layout(), Layout::SortedByCell);
+        s.start_drive();
+        for _ in 0..1500 {
+            s.step().unwrap();
+        }
+        assert_eq!(
+            fnv(&s),
+            want,
+            "{sides}: the state differs from the engine's"
+        );
+    }
+}

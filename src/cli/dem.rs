@@ -54,6 +54,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", args.scene.display()))?;
     if let Some(dir) = &args.export_lammps {
         let deck = lammps::deck(&scene, &sys);
+        for n in &deck.notes {
+            eprintln!("warning: {n}");
+        }
         let e = |e: io::WriteError| e.to_string();
         io::ensure_dir(dir).map_err(e)?;
         io::write_atomic(&dir.join("grains.data"), deck.data.as_bytes()).map_err(e)?;

@@ -346,7 +346,7 @@ fn restore_derived(s: &mut System, hist: Vec<History>) -> Result<(), CheckpointE
     } else {
         cells
     };
-    s.pairs = super::neighbor::PairList::build_in(&geo, &cells, &s.x_at_build, &s.r, &s.id);
+    s.pairs = super::neighbor::PairList::build_in(&geo, &cells, &s.x_at_build, &s.r, &s.id, &s.pos);
     if s.pairs.len() != hist.len() {
         return Err(CheckpointError::Corrupt("pair list does not match".into()));
     }

@@ -24,6 +24,34 @@ pub struct Deck {
     pub input: String,
     /// The data file it reads.
     pub data: String,
+    /// What the deck cannot express and what it runs instead (one line each; also in
+    /// the deck's header). Empty when the deck is the scene's physics exactly.
+    pub notes: Vec<String>,
+}
+
+/// What LAMMPS's `gran/hooke/history` cannot express of a scene, one line each.
+fn inexpressible(scene: &DemScene) -> Vec<String> {
+    use super::scene::RestitutionLaw;
+    let mut notes = Vec::new();
+    for (what, law, e0) in [
+        (
+            "grain–grain",
+            scene.dem.grains.restitution_law,
+            scene.grain_restitution(),
+        ),
+        (
+            "grain–plate",
+            scene.dem.plate.restitution_law,
+            scene.plate_restitution(),
+        ),
+    ] {
+        if law == RestitutionLaw::Bizon {
+            notes.push(format!(
+                "{what} restitution_law = \"bizon\" (e depends on the impact speed) has no LAMMPS gran/hooke/history form: the deck uses the constant e0 = {e0} of fast impacts"
+            ));
+        }
+    }
+    notes
 }
 
 /// The deck for `scene`, starting from the grains of `sys` (poured, not yet settled).
@@ -96,12 +124,16 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
         }
         s
     };
+    let notes = inexpressible(scene);
     let mut inp = String::new();
     let _ = writeln!(
         inp,
         "# LAMMPS deck written by granlat for scene {}",
         scene.name
     );
+    for n in &notes {
+        let _ = writeln!(inp, "# NOT THE SAME PHYSICS: {n}");
+    }
     let _ = writeln!(
         inp,
         "# units: d = 1, g = 1, m(d) = 1, time sqrt(d/g) = {:.6e} s; Γ = {}, f_d = {} Hz",
@@ -192,7 +224,11 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
     if total > at {
         let _ = writeln!(inp, "run {}", total - at);
     }
-    Deck { input: inp, data }
+    Deck {
+        input: inp,
+        data,
+        notes,
+    }
 }
 
 /// One frame of a LAMMPS text dump.

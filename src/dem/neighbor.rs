@@ -230,17 +230,19 @@ impl PairList {
     pub fn build(geo: &Geometry, x: &[[f64; 3]], r: &[f64], skin: f64) -> PairList {
         let id: Vec<u32> = (0..x.len() as u32).collect();
         let cells = Cells::new(geo, x, r, skin, &id);
-        PairList::build_in(geo, &cells, x, r, &id)
+        PairList::build_in(geo, &cells, x, r, &id, &id)
     }
 
-    /// The list for grains at `x` (memory order) with radii `r` and ids `id`, grouped
-    /// into `cells` (built from the same positions).
+    /// The list for grains at `x` (memory order) with radii `r` and ids `id` (`pos` its
+    /// inverse: the memory index of each id), grouped into `cells` (built from the same
+    /// positions).
     pub fn build_in(
         geo: &Geometry,
         cells: &Cells,
         x: &[[f64; 3]],
         r: &[f64],
         id: &[u32],
+        pos: &[u32],
     ) -> PairList {
         let n = x.len();
         if n == 0 {
@@ -252,26 +254,49 @@ impl PairList {
         }
         let skin = cells.skin;
         let [ncx, ncy, ncz] = cells.grid.n;
-        // Runs of cells along x: [first, last] in one run unless the row wraps.
-        let xruns: Vec<Vec<(usize, usize)>> = (0..ncx)
+        // The candidates, packed in cell order: position and radius, id.
+        let xr: Vec<[f64; 4]> = cells
+            .members
+            .par_iter()
+            .map(|&j| {
+                let (p, rj) = (x[j as usize], r[j as usize]);
+                [p[0], p[1], p[2], rj]
+            })
+            .collect();
+        let idm: Vec<u32> = cells.members.par_iter().map(|&j| id[j as usize]).collect();
+        // With at least three cells along each periodic axis, every neighbouring cell
+        // is one image, shifted by a whole box side where the stencil wraps: the
+        // separation needs no minimum-image test per candidate.
+        let (lx, ly) = (geo.lx, geo.ly);
+        let shifted = !geo.periodic || (ncx >= 3 && ncy >= 3);
+        let image = |k: usize, c: usize, l: f64| match (k + 1 < c, k > c + 1) {
+            (true, _) => l,
+            (_, true) => -l,
+            _ => 0.0,
+        };
+        // Along x: runs of consecutive cells [a, b] with their image shift.
+        let xruns: Vec<Vec<(usize, usize, f64)>> = (0..ncx)
             .map(|cx| {
-                let nb = axis_neighbours(ncx, geo.periodic, cx);
-                let mut runs: Vec<(usize, usize)> = Vec::with_capacity(3);
-                for k in nb {
+                let mut runs: Vec<(usize, usize, f64)> = Vec::with_capacity(3);
+                for k in axis_neighbours(ncx, geo.periodic, cx) {
+                    let sx = if geo.periodic { image(k, cx, lx) } else { 0.0 };
                     match runs.last_mut() {
-                        Some(r) if r.1 + 1 == k => r.1 = k,
-                        _ => runs.push((k, k)),
+                        Some(r) if r.1 + 1 == k && r.2 == sx => r.1 = k,
+                        _ => runs.push((k, k, sx)),
                     }
                 }
                 runs
             })
             .collect();
-        let (nby, nbz): (Vec<_>, Vec<_>) = (
-            (0..ncy)
-                .map(|c| axis_neighbours(ncy, geo.periodic, c))
-                .collect(),
-            (0..ncz).map(|c| axis_neighbours(ncz, false, c)).collect(),
-        );
+        let nby: Vec<Vec<(usize, f64)>> = (0..ncy)
+            .map(|cy| {
+                axis_neighbours(ncy, geo.periodic, cy)
+                    .into_iter()
+                    .map(|k| (k, if geo.periodic { image(k, cy, ly) } else { 0.0 }))
+                    .collect()
+            })
+            .collect();
+        let nbz: Vec<Vec<usize>> = (0..ncz).map(|c| axis_neighbours(ncz, false, c)).collect();
         // Rows of consecutive grains in parallel tasks; each task returns its row
         // lengths, second members and their ids, concatenated below in memory order.
         let chunk = super::task_len(n);
@@ -282,41 +307,57 @@ impl PairList {
             .map(|k| {
                 let mut lens = Vec::with_capacity(chunk);
                 let mut seconds: Vec<(u32, u32)> = Vec::with_capacity(4 * chunk);
-                let mut runs = Vec::with_capacity(27);
+                let mut runs: Vec<(usize, usize, [f64; 2])> = Vec::with_capacity(27);
                 for i in k * chunk..((k + 1) * chunk).min(n) {
                     let c = cells.key[i] as usize;
                     let (cx, rest) = (c % ncx, c / ncx);
                     let (cz, cy) = (rest % ncz, rest / ncz);
                     let (xi, ri, idi) = (x[i], r[i], id[i]);
                     runs.clear();
-                    for &ky in &nby[cy] {
+                    for &(ky, sy) in &nby[cy] {
                         for &kz in &nbz[cz] {
                             let row = (ky * ncz + kz) * ncx;
-                            for &(a, b) in &xruns[cx] {
+                            for &(a, b, sx) in &xruns[cx] {
                                 let (s, e) = (cells.start[row + a], cells.start[row + b + 1]);
-                                runs.push(s as usize..e as usize);
+                                runs.push((s as usize, e as usize, [sx, sy]));
                             }
                         }
                     }
                     let begin = seconds.len();
-                    let room: usize = runs.iter().map(|r| r.len()).sum();
+                    let room: usize = runs.iter().map(|r| r.1 - r.0).sum();
                     seconds.resize(begin + room, (0, 0));
-                    // Branch-free: every candidate is written, the length advances only
-                    // for a partner of larger id within the cutoff.
-                    let mut end = begin;
-                    for run in &runs {
-                        for &j in &cells.members[run.clone()] {
-                            let j = j as usize;
-                            let d = geo.separation(xi, x[j]);
-                            let rc = ri + r[j] + skin;
-                            let near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc;
-                            seconds[end] = (id[j], j as u32);
-                            end += ((id[j] > idi) & near) as usize;
-                        }
+                    let out = &mut seconds[begin..];
+                    let mut end = 0;
+                    for &(s, e, shift) in &runs {
+                        end = if shifted {
+                            scan_shifted(
+                                xi,
+                                ri + skin,
+                                idi,
+                                shift,
+                                &xr[s..e],
+                                &idm[s..e],
+                                &cells.members[s..e],
+                                out,
+                                end,
+                            )
+                        } else {
+                            scan_wrapped(
+                                geo,
+                                xi,
+                                ri + skin,
+                                idi,
+                                &xr[s..e],
+                                &idm[s..e],
+                                &cells.members[s..e],
+                                out,
+                                end,
+                            )
+                        };
                     }
-                    seconds.truncate(end);
+                    seconds.truncate(begin + end);
                     seconds[begin..].sort_unstable();
-                    lens.push((end - begin) as u32);
+                    lens.push(end as u32);
                 }
                 (lens, seconds)
             })
@@ -335,18 +376,25 @@ impl PairList {
                 start.push(first.len());
             }
         }
-        let (rstart, mut rpairs) = group_by_key(&second, n);
-        // Each group lists its pairs by increasing first member's memory index; order
-        // them by the first member's id (groups are short: an insertion sort).
-        let rchunk = super::task_len(n);
-        group_runs(&mut rpairs, &rstart, rchunk)
-            .into_par_iter()
-            .for_each(|(j0, base, run)| {
-                for j in j0..(j0 + rchunk).min(n) {
-                    let g = &mut run[rstart[j] - base..rstart[j + 1] - base];
-                    g.sort_unstable_by_key(|&p| id[first[p as usize] as usize]);
-                }
-            });
+        // The reverse incidence: a counting sort by second member over the rows taken in
+        // id order of their first member, so each group is ordered by that id.
+        let mut rstart = vec![0usize; n + 1];
+        for &j in &second {
+            rstart[j as usize + 1] += 1;
+        }
+        for j in 0..n {
+            rstart[j + 1] += rstart[j];
+        }
+        let mut fill = rstart.clone();
+        let mut rpairs = vec![0u32; second.len()];
+        for &i in pos {
+            let i = i as usize;
+            for p in start[i]..start[i + 1] {
+                let j = second[p] as usize;
+                rpairs[fill[j]] = p as u32;
+                fill[j] += 1;
+            }
+        }
         PairList {
             start,
             first,
@@ -396,23 +444,57 @@ impl PairList {
     }
 }
 
-/// A counting sort: the indices of `keys` (each < `nkeys`) grouped by key, in
-/// increasing order within a group; group k is `members[starts[k]..starts[k+1]]`.
-fn group_by_key(keys: &[u32], nkeys: usize) -> (Vec<usize>, Vec<u32>) {
-    let mut starts = vec![0usize; nkeys + 1];
-    for &k in keys {
-        starts[k as usize + 1] += 1;
+/// Scan one run of candidates (packed (x, y, z, r), ids, memory indices) of one image
+/// (`shift` added to x and y) for partners of grain i (position `xi`, radius + skin
+/// `reach`, id `idi`): every candidate is written to `out[end]`, and `end` advances only
+/// for a partner of larger id within r_i + r_j + skin (branch-free). Returns `end`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scan_shifted(
+    xi: [f64; 3],
+    reach: f64,
+    idi: u32,
+    shift: [f64; 2],
+    xr: &[[f64; 4]],
+    ids: &[u32],
+    mem: &[u32],
+    out: &mut [(u32, u32)],
+    mut end: usize,
+) -> usize {
+    let (ax, ay) = (xi[0] - shift[0], xi[1] - shift[1]);
+    for ((c, &idj), &j) in xr.iter().zip(ids).zip(mem) {
+        let (dx, dy, dz) = (ax - c[0], ay - c[1], xi[2] - c[2]);
+        let rc = reach + c[3];
+        let near = dx * dx + dy * dy + dz * dz < rc * rc;
+        out[end] = (idj, j);
+        end += ((idj > idi) & near) as usize;
     }
-    for k in 0..nkeys {
-        starts[k + 1] += starts[k];
+    end
+}
+
+/// [`scan_shifted`] with the minimum image per candidate (periodic boxes of fewer than
+/// three cells along an axis, where one cell may be its own neighbour twice over).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scan_wrapped(
+    geo: &Geometry,
+    xi: [f64; 3],
+    reach: f64,
+    idi: u32,
+    xr: &[[f64; 4]],
+    ids: &[u32],
+    mem: &[u32],
+    out: &mut [(u32, u32)],
+    mut end: usize,
+) -> usize {
+    for ((c, &idj), &j) in xr.iter().zip(ids).zip(mem) {
+        let d = geo.separation(xi, [c[0], c[1], c[2]]);
+        let rc = reach + c[3];
+        let near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc;
+        out[end] = (idj, j);
+        end += ((idj > idi) & near) as usize;
     }
-    let mut fill = starts.clone();
-    let mut members = vec![0u32; keys.len()];
-    for (i, &k) in keys.iter().enumerate() {
-        members[fill[k as usize]] = i as u32;
-        fill[k as usize] += 1;
-    }
-    (starts, members)
+    end
 }
 
 /// The distinct neighbours of cell `c` along an axis of `nc` cells (itself and the

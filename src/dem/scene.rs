@@ -88,9 +88,18 @@ pub struct Grains {
     /// Diameters uniform in d (1 ± p); p < 0.3.
     #[serde(default)]
     pub polydispersity: f64,
-    /// Normal restitution e of a grain–grain collision (sets γ_n).
-    #[serde(default = "default_restitution")]
-    pub restitution: f64,
+    /// Normal restitution e of a grain–grain collision (sets γ_n); under Bizon's law the
+    /// restitution e₀ = 1 − B of fast collisions [default 0.7].
+    pub restitution: Option<f64>,
+    /// `"constant"` (default) or `"bizon"`: e(v_n) = 1 − B (v_n/√(g d))^(3/4) below
+    /// √(g d), e₀ = 1 − B above.
+    #[serde(default)]
+    pub restitution_law: RestitutionLaw,
+    /// Bizon's B [default 1 − restitution].
+    pub restitution_slope: Option<f64>,
+    /// k_t/k_n [default 2/7, LAMMPS's].
+    #[serde(default = "default_kt_ratio")]
+    pub tangential_stiffness_ratio: f64,
     /// Coulomb friction μ between grains.
     #[serde(default = "half")]
     pub friction: f64,
@@ -113,6 +122,85 @@ pub enum ContactModel {
     Hertz,
 }
 
+/// How the normal restitution of a contact is set.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RestitutionLaw {
+    /// One e for every collision.
+    #[default]
+    Constant,
+    /// Bizon et al. (PRL 80, 57, 1998): e(v_n) = 1 − B (v_n/√(g d))^(3/4) for
+    /// v_n < √(g d), e₀ = 1 − B above; fixed per contact at its approach speed.
+    Bizon,
+}
+
+/// The restitution keys of one kind of contact (grain–grain or grain–plate).
+struct RestitutionKeys<'a> {
+    prefix: &'a str,
+    restitution: Option<f64>,
+    law: RestitutionLaw,
+    slope: Option<f64>,
+    ratio: f64,
+}
+
+impl RestitutionKeys<'_> {
+    /// e (constant law) or e₀ = 1 − B (Bizon's).
+    fn e0(&self) -> f64 {
+        match (self.law, self.slope) {
+            (RestitutionLaw::Bizon, Some(b)) => 1.0 - b,
+            _ => self.restitution.unwrap_or_else(default_restitution),
+        }
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let key = |k: &str| format!("{}.{k}", self.prefix);
+        if let Some(e) = self.restitution {
+            v.restitution(&key("restitution"), e);
+        }
+        v.check(
+            &key("tangential_stiffness_ratio"),
+            &self.ratio.to_string(),
+            self.ratio.is_finite() && self.ratio > 0.0 && self.ratio <= 2.0,
+            "a number 0 < k_t/k_n <= 2 (2/7: LAMMPS's default; about 0.125 gives Bizon's rotational restitution 0.35)",
+        );
+        match (self.law, self.slope, self.restitution) {
+            (RestitutionLaw::Constant, Some(b), _) => v.check(
+                &key("restitution_slope"),
+                &b.to_string(),
+                false,
+                "only with restitution_law = \"bizon\" (remove it, or set the law)",
+            ),
+            (RestitutionLaw::Bizon, Some(b), e) => {
+                v.check(
+                    &key("restitution_slope"),
+                    &b.to_string(),
+                    b.is_finite() && (0.0..1.0).contains(&b),
+                    "a number 0 <= B < 1 (e₀ = 1 − B > 0)",
+                );
+                if let Some(e) = e {
+                    v.check(
+                        &key("restitution_slope"),
+                        &format!("{b} with restitution {e}"),
+                        (1.0 - b - e).abs() < 1e-12,
+                        "B = 1 − restitution (e is continuous at √(g d)): give one of the two",
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The contact law with stiffness `kn`, reference effective mass `meff`, friction `mu`.
+    fn law(&self, kn: f64, meff: f64, mu: f64) -> super::contact::Law {
+        use super::contact::Law;
+        let law = match self.law {
+            RestitutionLaw::Constant => Law::from_restitution(kn, self.e0(), meff, mu),
+            RestitutionLaw::Bizon => Law::bizon(kn, 1.0 - self.e0(), meff, mu),
+        };
+        law.with_tangential_ratio(self.ratio)
+    }
+}
+
 /// `[dem.plate]`: the vibrating plate z_p = A sin(2π f_d t).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -121,9 +209,16 @@ pub struct Plate {
     pub gamma: f64,
     /// Drive frequency f_d, Hz.
     pub drive_hz: f64,
-    /// Restitution of a grain–plate collision.
-    #[serde(default = "default_restitution")]
-    pub restitution: f64,
+    /// Restitution of a grain–plate collision (e₀ under Bizon's law) [default 0.7].
+    pub restitution: Option<f64>,
+    /// `"constant"` (default) or `"bizon"`, as for the grains.
+    #[serde(default)]
+    pub restitution_law: RestitutionLaw,
+    /// Bizon's B for the plate [default 1 − restitution].
+    pub restitution_slope: Option<f64>,
+    /// k_t/k_n of grain–plate (and side-wall) contacts [default 2/7].
+    #[serde(default = "default_kt_ratio")]
+    pub tangential_stiffness_ratio: f64,
     /// Coulomb friction μ_plate between grains and plate.
     #[serde(default = "half")]
     pub friction: f64,
@@ -217,6 +312,9 @@ pub struct Schedule {
 fn default_restitution() -> f64 {
     0.7
 }
+fn default_kt_ratio() -> f64 {
+    2.0 / 7.0
+}
 fn half() -> f64 {
     0.5
 }
@@ -309,12 +407,12 @@ impl DemScene {
             0.0,
             0.3,
         );
-        v.restitution("dem.grains.restitution", d.grains.restitution);
+        self.grain_keys().validate(&mut v);
         v.non_negative("dem.grains.friction", d.grains.friction);
         v.positive("dem.grains.stiffness", d.grains.stiffness);
         v.positive("dem.plate.gamma", d.plate.gamma);
         v.positive("dem.plate.drive_hz", d.plate.drive_hz);
-        v.restitution("dem.plate.restitution", d.plate.restitution);
+        self.plate_keys().validate(&mut v);
         v.non_negative("dem.plate.friction", d.plate.friction);
         v.positive("dem.layer.depth", d.layer.depth);
         match (d.layer.box_d, d.layer.box_wavelengths) {
@@ -392,13 +490,50 @@ impl DemScene {
         v.first.map_or(Ok(()), Err)
     }
 
+    fn grain_keys(&self) -> RestitutionKeys<'_> {
+        let g = &self.dem.grains;
+        RestitutionKeys {
+            prefix: "dem.grains",
+            restitution: g.restitution,
+            law: g.restitution_law,
+            slope: g.restitution_slope,
+            ratio: g.tangential_stiffness_ratio,
+        }
+    }
+
+    fn plate_keys(&self) -> RestitutionKeys<'_> {
+        let p = &self.dem.plate;
+        RestitutionKeys {
+            prefix: "dem.plate",
+            restitution: p.restitution,
+            law: p.restitution_law,
+            slope: p.restitution_slope,
+            ratio: p.tangential_stiffness_ratio,
+        }
+    }
+
+    /// Grain–grain restitution e (e₀ = 1 − B under Bizon's law).
+    pub fn grain_restitution(&self) -> f64 {
+        self.grain_keys().e0()
+    }
+
+    /// Grain–plate restitution e (e₀ = 1 − B under Bizon's law).
+    pub fn plate_restitution(&self) -> f64 {
+        self.plate_keys().e0()
+    }
+
     /// Grain–grain contact time t_c = π/√(k/m_eff − γ_n²/4) of the linear law at the
-    /// smallest grain pair (m_eff = m_min/2), in √(d/g).
+    /// smallest grain pair (m_eff = m_min/2), in √(d/g); under Bizon's law the shortest,
+    /// that of a slow (elastic) collision.
     pub fn contact_time(&self) -> f64 {
         let g = &self.dem.grains;
         let dmin = 1.0 - g.polydispersity;
         let meff = 0.5 * dmin.powi(3);
-        let law = super::contact::Law::from_restitution(g.stiffness, g.restitution, 0.5, 0.0);
+        let e = match g.restitution_law {
+            RestitutionLaw::Constant => self.grain_restitution(),
+            RestitutionLaw::Bizon => 1.0,
+        };
+        let law = super::contact::Law::from_restitution(g.stiffness, e, 0.5, 0.0);
         PI / (g.stiffness / meff - (law.gamma_n * 0.5).powi(2))
             .max(1e-300)
             .sqrt()
@@ -426,18 +561,12 @@ impl DemScene {
     pub fn params(&self) -> super::Params {
         let d = &self.dem;
         let omega = 2.0 * PI * d.plate.drive_hz * self.time_unit_s();
-        let grain = super::contact::Law::from_restitution(
-            d.grains.stiffness,
-            d.grains.restitution,
-            0.5,
-            d.grains.friction,
-        );
-        let plate = super::contact::Law::from_restitution(
-            d.grains.stiffness,
-            d.plate.restitution,
-            1.0,
-            d.plate.friction,
-        );
+        let grain = self
+            .grain_keys()
+            .law(d.grains.stiffness, 0.5, d.grains.friction);
+        let plate = self
+            .plate_keys()
+            .law(d.grains.stiffness, 1.0, d.plate.friction);
         let side = self.box_side();
         super::Params {
             lx: side,
