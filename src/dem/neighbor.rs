@@ -389,10 +389,9 @@ impl PairList {
         let mut rpairs = vec![0u32; second.len()];
         for &i in pos {
             let i = i as usize;
-            for p in start[i]..start[i + 1] {
-                let j = second[p] as usize;
-                rpairs[fill[j]] = p as u32;
-                fill[j] += 1;
+            for (p, &j) in (start[i]..).zip(&second[start[i]..start[i + 1]]) {
+                rpairs[fill[j as usize]] = p as u32;
+                fill[j as usize] += 1;
             }
         }
         PairList {
