@@ -74,6 +74,10 @@ fn runs_resumes_bit_identically_and_guards_its_checkpoint() {
         !dir.path().join("full/checkpoint.bin").exists(),
         "a finished run keeps no checkpoint"
     );
+    assert!(
+        dir.path().join("full/state.bin").exists(),
+        "a finished run leaves its final state"
+    );
     // A run killed after its first drive checkpoint: emulate by running a shorter
     // scene with the same fingerprint is impossible, so kill the process instead.
     let bin = env!("CARGO_BIN_EXE_granlat");
@@ -175,4 +179,145 @@ fn switch_verdict_compares_the_windows_around_the_switch() {
     // Sites lost around the switch: no verdict on melting.
     let line = switch_verdict(melts, |_| 0.5);
     assert!(line.contains("inconclusive"), "{line}");
+}
+
+/// The state saved in `file`, read into a bed of `scene`.
+fn saved_state(scene: &str, file: &std::path::Path) -> granlat::dem::System {
+    let sc = granlat::dem::scene::DemScene::from_toml_str(scene, "t.toml").unwrap();
+    let mut s = sc.pour().unwrap();
+    granlat::dem::checkpoint::continue_from(&mut s, &std::fs::read(file).unwrap()).unwrap();
+    s
+}
+
+#[test]
+fn a_run_continues_another_runs_state_exactly() {
+    // The law: the schedule (trace, strobes, checkpoints) only reads the state, so six
+    // periods in one run and three periods continued for three more are the same
+    // sequence of steps: the final states agree to the last bit, and so does the trace
+    // where the two runs overlap.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::write(p.join("full.toml"), TINY).unwrap();
+    std::fs::write(
+        p.join("half.toml"),
+        TINY.replace("periods = 6", "periods = 3"),
+    )
+    .unwrap();
+    let more = TINY.replace(
+        "periods = 6",
+        "periods = 3\nstart_from = \"half/state.bin\"",
+    );
+    std::fs::write(p.join("more.toml"), &more).unwrap();
+    for (scene, out) in [
+        ("full.toml", "full"),
+        ("half.toml", "half"),
+        ("more.toml", "more"),
+    ] {
+        let r = granlat(p, &["dem", scene, "--out", out, "--quiet"]);
+        assert_eq!(r.code, Some(0), "{scene}: {}", r.stderr);
+    }
+    let full = saved_state(TINY, &p.join("full/state.bin"));
+    let more_state = saved_state(TINY, &p.join("more/state.bin"));
+    assert!(
+        full.steps > 0 && full == more_state,
+        "the continued run ends elsewhere"
+    );
+    // The continued run's trace is the tail of the full run's.
+    let trace = |d: &str| std::fs::read_to_string(p.join(d).join("trace.csv")).unwrap();
+    let (a, b) = (trace("full"), trace("more"));
+    let tail: Vec<&str> = b.lines().skip(1).collect();
+    assert!(tail.len() > 10, "{} trace rows", tail.len());
+    assert!(a.ends_with(
+        &b.lines()
+            .skip(1)
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+    ));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("more/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["start_from"], "half/state.bin");
+    assert!((summary["origin_s"].as_f64().unwrap() - 3.0 / 20.0).abs() < 1e-9);
+    // The flag does the same as the key.
+    let r = granlat(
+        p,
+        &[
+            "dem",
+            "half.toml",
+            "--out",
+            "flag",
+            "--start-from",
+            "half/state.bin",
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(saved_state(TINY, &p.join("flag/state.bin")) == more_state);
+}
+
+#[test]
+fn a_bad_start_is_one_line_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::write(
+        p.join("src.toml"),
+        TINY.replace("periods = 6", "periods = 1"),
+    )
+    .unwrap();
+    assert_eq!(
+        granlat(p, &["dem", "src.toml", "--out", "src", "--quiet"]).code,
+        Some(0)
+    );
+    let good = std::fs::read(p.join("src/state.bin")).unwrap();
+    let mut bad = good.clone();
+    let k = bad.len() / 3;
+    bad[k] ^= 1;
+    std::fs::write(p.join("bad.bin"), &bad).unwrap();
+    let with = |extra: &str, from: &str| {
+        TINY.replace("box = 6.0", extra).replace(
+            "periods = 6",
+            &format!("periods = 1\nstart_from = \"{from}\""),
+        )
+    };
+    for (name, text, needle) in [
+        (
+            "missing.toml",
+            with("box = 6.0", "nowhere/state.bin"),
+            "run the source scene first",
+        ),
+        (
+            "box.toml",
+            with("box = 7.0", "src/state.bin"),
+            "grains saved",
+        ),
+        (
+            "law.toml",
+            with("box = 6.0\nsides = \"walls\"", "src/state.bin"),
+            "box",
+        ),
+        ("damaged.toml", with("box = 6.0", "bad.bin"), "checksum"),
+    ] {
+        std::fs::write(p.join(name), &text).unwrap();
+        let r = granlat(p, &["dem", name, "--out", "out", "--quiet"]);
+        let e = one_line_error(&r);
+        assert!(
+            e.contains("start from") && e.contains(needle),
+            "{name}: {e}"
+        );
+        assert!(!p.join("out").exists(), "{name}: output on bad input");
+    }
+    // Another contact law: the grains fit, their contacts do not.
+    let stiff = TINY
+        .replace(
+            "restitution = 0.5\n[dem.plate]",
+            "restitution = 0.5\nstiffness = 30000\n[dem.plate]",
+        )
+        .replace("periods = 6", "periods = 1\nstart_from = \"src/state.bin\"");
+    std::fs::write(p.join("stiff.toml"), stiff).unwrap();
+    let e = one_line_error(&granlat(
+        p,
+        &["dem", "stiff.toml", "--out", "out", "--quiet"],
+    ));
+    assert!(e.contains("contact law"), "{e}");
+    assert!(!p.join("out").exists());
 }

@@ -34,7 +34,15 @@ pub struct Args {
     /// finished run's frames in the output directory, without running the DEM.
     #[arg(long, conflicts_with_all = ["resume", "export_lammps"])]
     pub reanalyse: bool,
+    /// Start from another run's saved state (its state.bin, or a checkpoint.bin): its
+    /// grains, velocities, contacts and drive phase, then this scene's schedule
+    /// [default: the scene's dem.run.start_from].
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "reanalyse"])]
+    pub start_from: Option<PathBuf>,
 }
+
+/// Name of the final state a finished run leaves (another run may start from it).
+pub const STATE: &str = "state.bin";
 
 /// Name of the checkpoint file in the output directory.
 pub const CHECKPOINT: &str = "checkpoint.bin";
@@ -68,14 +76,16 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let summary = run_scene(
-        &scene,
-        &args.scene,
-        &out,
-        &mut sys,
-        args.resume,
-        !args.quiet,
-    )?;
+    let start = if args.resume {
+        Start::Resume
+    } else if let Some(f) = &args.start_from {
+        Start::From(f.clone())
+    } else if let Some(f) = &scene.dem.run.start_from {
+        Start::From(PathBuf::from(f))
+    } else {
+        Start::Poured
+    };
+    let summary = run_scene(&scene, &args.scene, &out, &mut sys, start, !args.quiet)?;
     println!("{summary}");
     Ok(())
 }
@@ -93,11 +103,13 @@ fn reanalyse(scene: &DemScene, out: &Path) -> Result<(), String> {
             )
         })?;
     let d = Driver::new(scene, scene.step());
+    let origin_s = summary["origin_s"].as_f64().unwrap_or(0.0);
     let analysis = analyse(
         scene,
         out,
         &out.join("frames"),
-        d.strobe_time(0) * scene.time_unit_s(),
+        d.strobe_time(0) * scene.time_unit_s() + origin_s,
+        origin_s,
     )?;
     println!(
         "{}: {}",
@@ -112,14 +124,25 @@ fn fingerprint(scene_text: &str) -> String {
     format!("{}:{}", env!("CARGO_PKG_VERSION"), scene_text)
 }
 
+/// Where a run starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// From the scene's poured bed (settling first).
+    Poured,
+    /// From the output directory's checkpoint (`--resume`).
+    Resume,
+    /// From another run's saved state, with this scene's schedule after it.
+    From(PathBuf),
+}
+
 /// Run a DEM scene into `out`; returns a one-line summary. Used by `granlat dem` and
-/// `granlat reproduce`.
+/// `granlat reproduce`. Nothing is written before the start is known to be good.
 pub fn run_scene(
     scene: &DemScene,
     file: &Path,
     out: &Path,
     sys: &mut System,
-    resume: bool,
+    start: Start,
     progress: bool,
 ) -> Result<String, String> {
     let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
@@ -127,15 +150,38 @@ pub fn run_scene(
     let e = |e: io::WriteError| e.to_string();
     let frames_dir = out.join("frames");
     let ckpt = out.join(CHECKPOINT);
-    let mut driver = Driver::new(scene, sys.params.dt);
-    if resume {
-        let bytes = std::fs::read(&ckpt)
-            .map_err(|err| format!("{}: {err}: run without --resume to start", ckpt.display()))?;
-        let state = checkpoint::restore(sys, &bytes, &fp)
-            .map_err(|err| format!("{}: {err}", ckpt.display()))?;
-        driver = serde_json::from_slice(&state)
-            .map_err(|err| format!("{}: damaged runner state ({err})", ckpt.display()))?;
-    }
+    let driver = match &start {
+        Start::Poured => Driver::new(scene, sys.params.dt),
+        Start::Resume => {
+            let bytes = std::fs::read(&ckpt).map_err(|err| {
+                format!("{}: {err}: run without --resume to start", ckpt.display())
+            })?;
+            let state = checkpoint::restore(sys, &bytes, &fp).map_err(|err| {
+                format!(
+                    "{}: {err}: delete it and run without --resume",
+                    ckpt.display()
+                )
+            })?;
+            serde_json::from_slice(&state)
+                .map_err(|err| format!("{}: damaged runner state ({err})", ckpt.display()))?
+        }
+        Start::From(src) => {
+            let bytes = std::fs::read(src).map_err(|err| {
+                format!(
+                    "start from {}: {err}: run the source scene first (a finished run leaves {STATE}) or point at a checkpoint.bin",
+                    src.display()
+                )
+            })?;
+            checkpoint::continue_from(sys, &bytes).map_err(|err| {
+                format!(
+                    "start from {}: {err}: start from a run of the same box, grains and contact laws",
+                    src.display()
+                )
+            })?;
+            Driver::continued(scene, sys.params.dt, sys.time)
+        }
+    };
+    let mut driver = driver;
     io::ensure_dir(&frames_dir).map_err(e)?;
     let fd = scene.dem.plate.drive_hz;
     let tu = scene.time_unit_s();
@@ -157,10 +203,14 @@ pub fn run_scene(
         }),
     )
     .map_err(e)?;
-    let settle_steps = (scene.dem.run.settle / sys.params.dt).round() as u64;
-    let total = driver.total_steps(sys.params.dt, settle_steps);
+    let from_time = if driver.settle_left > 0 {
+        -0.25 * driver.period
+    } else {
+        sys.time
+    };
+    let total = sys.steps + driver.total_steps(sys.params.dt, driver.settle_left, from_time);
     let bar = progress_bar(total, progress, &scene.name);
-    let start = Instant::now();
+    let clock = Instant::now();
     loop {
         let ev = driver
             .advance(sys)
@@ -177,7 +227,7 @@ pub fn run_scene(
             }
             Event::Checkpoint | Event::DriveStarts => {
                 let mut d = driver.clone();
-                d.wall_before += start.elapsed().as_secs_f64();
+                d.wall_before += clock.elapsed().as_secs_f64();
                 let state = serde_json::to_vec(&d).unwrap_or_default();
                 io::write_atomic(&ckpt, &checkpoint::to_bytes(sys, &fp, &state)).map_err(e)?;
             }
@@ -186,7 +236,7 @@ pub fn run_scene(
         }
     }
     bar.finish_and_clear();
-    let wall = driver.wall_before + start.elapsed().as_secs_f64();
+    let wall = driver.wall_before + clock.elapsed().as_secs_f64();
     let mut csv = Csv::new(&["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"]);
     for r in &driver.trace {
         csv.row(&[
@@ -197,7 +247,14 @@ pub fn run_scene(
         ]);
     }
     csv.write(&out.join("trace.csv")).map_err(e)?;
-    let analysis = analyse(scene, out, &frames_dir, driver.strobe_time(0) * tu)?;
+    let origin_s = driver.origin * tu;
+    let analysis = analyse(
+        scene,
+        out,
+        &frames_dir,
+        driver.strobe_time(0) * tu,
+        origin_s,
+    )?;
     let steps = sys.steps;
     let ns = wall * 1e9 / (steps as f64 * sys.len() as f64);
     let summary = serde_json::json!({
@@ -213,11 +270,19 @@ pub fn run_scene(
         "ns_per_particle_step": ns,
         "threads": rayon::current_num_threads(),
         "frames": driver.strobe_count(),
+        "start_from": match &start {
+            Start::From(src) => serde_json::json!(src.display().to_string()),
+            _ => serde_json::Value::Null,
+        },
+        "origin_s": origin_s,
         "analysis": analysis,
     });
+    // The final state, for runs that continue this one (`dem.run.start_from`).
+    let state = serde_json::to_vec(&driver).unwrap_or_default();
+    io::write_atomic(&out.join(STATE), &checkpoint::to_bytes(sys, &fp, &state)).map_err(e)?;
     io::write_json(&out.join("summary.json"), &summary).map_err(e)?;
-    // The run is complete and its outputs are written: the checkpoint (megabytes) has
-    // nothing left to resume.
+    // The run is complete and its outputs are written: the checkpoint has nothing left
+    // to resume (state.bin holds the end).
     let _ = std::fs::remove_file(&ckpt);
     Ok(format!(
         "{}: {} grains, {} steps in {:.1} s ({:.0} ns per grain-step, {} threads); {}",
@@ -253,6 +318,7 @@ fn analyse(
     out: &Path,
     frames_dir: &Path,
     first_strobe_s: f64,
+    origin_s: f64,
 ) -> Result<serde_json::Value, String> {
     let e = |e: io::WriteError| e.to_string();
     let frames = match imaging::read_stack(frames_dir) {
@@ -325,7 +391,7 @@ fn analyse(
                     " (μ_plate {} → {} at t = {:.3} s)",
                     scene.dem.plate.friction,
                     s.plate_friction_after,
-                    s.switch_period / scene.dem.plate.drive_hz
+                    origin_s + s.switch_period / scene.dem.plate.drive_hz
                 )
             });
             super::write_melting_figures(
@@ -355,7 +421,7 @@ fn analyse(
             }
             if let Some(sw) = &scene.dem.schedule {
                 json["switch_time_s"] =
-                    serde_json::json!(sw.switch_period / scene.dem.plate.drive_hz);
+                    serde_json::json!(origin_s + sw.switch_period / scene.dem.plate.drive_hz);
             }
             json["tracked_spacing_d"] =
                 serde_json::json!(a_px / scene.dem.camera.pixels_per_diameter);

@@ -147,8 +147,11 @@ fn dem_scene(
 ) -> Result<(String, String), String> {
     let scene = crate::dem::scene::DemScene::load(file).map_err(|e| e.to_string())?;
     let d = crate::dem::driver::Driver::new(&scene, scene.step());
-    let settle = (scene.dem.run.settle / scene.step()).round() as u64;
-    let steps = d.total_steps(scene.step(), settle);
+    // A run that continues another run's state neither settles nor starts at −T/4.
+    let steps = match &scene.dem.run.start_from {
+        Some(_) => d.total_steps(scene.step(), 0, 0.0),
+        None => d.total_steps(scene.step(), d.settle_left, -0.25 * d.period),
+    };
     let estimate = DEM_NS_ESTIMATE * 1e-9 * steps as f64 * scene.grain_count() as f64;
     if let Some(b) = budget.filter(|&b| estimate > b) {
         return Ok((
@@ -164,6 +167,10 @@ fn dem_scene(
         .pour()
         .map_err(|e| format!("{}: {e}", file.display()))?;
     let out = results.join(&scene.name);
-    let line = super::dem::run_scene(&scene, file, &out, &mut sys, false, false)?;
+    let start = match &scene.dem.run.start_from {
+        Some(f) => super::dem::Start::From(f.into()),
+        None => super::dem::Start::Poured,
+    };
+    let line = super::dem::run_scene(&scene, file, &out, &mut sys, start, false)?;
     Ok((scene.name.clone(), format!("DEM: {line}")))
 }

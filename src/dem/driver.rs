@@ -58,6 +58,11 @@ pub struct Driver {
     pub trace: Vec<TraceRow>,
     /// Wall seconds spent before the last resume.
     pub wall_before: f64,
+    /// Drive time of this run's period 0 (√(d/g)): 0 for a run from a poured bed; for a
+    /// run that continues another run's state, the first whole period at or after the
+    /// state's time. Every time of the schedule counts from it.
+    #[serde(default)]
+    pub origin: f64,
 }
 
 impl Driver {
@@ -83,7 +88,26 @@ impl Driver {
                 .map(|s| (s.switch_period * period, s.plate_friction_after, false)),
             trace: Vec::new(),
             wall_before: 0.0,
+            origin: 0.0,
         }
+    }
+
+    /// The schedule of `scene` continuing a state at drive time `time` (another run's
+    /// end or checkpoint): no settling, and every time of the schedule counted from the
+    /// first whole drive period at or after `time`, so the strobe phase and the plate's
+    /// phase stay those of the scene.
+    pub fn continued(scene: &DemScene, dt: f64, time: f64) -> Driver {
+        let mut d = Driver::new(scene, dt);
+        // Whole periods: a state saved at the end of a period (within rounding) starts
+        // there, not one period later.
+        d.origin = d.period * (time / d.period - 1e-6).ceil();
+        d.settle_left = 0;
+        d.end += d.origin;
+        d.strobe0 += d.origin;
+        if let Some(sw) = &mut d.switch {
+            sw.0 += d.origin;
+        }
+        d
     }
 
     /// Drive time of strobe k: t₀ + 2kT.
@@ -100,9 +124,10 @@ impl Driver {
         }
     }
 
-    /// Total steps of the run (settling and drive) for step `dt`.
-    pub fn total_steps(&self, dt: f64, settle_steps: u64) -> u64 {
-        settle_steps + ((self.end + 0.25 * self.period) / dt).ceil() as u64
+    /// Steps from a state at drive time `time` (−T/4 when the drive has yet to start)
+    /// to the end, plus `settle_steps`, for step `dt`.
+    pub fn total_steps(&self, dt: f64, settle_steps: u64, time: f64) -> u64 {
+        settle_steps + ((self.end - time) / dt).ceil().max(0.0) as u64
     }
 
     /// Step until the next event. The stepping runs on a worker of rayon's pool, so its
@@ -136,7 +161,7 @@ impl Driver {
                     return Ok(Event::Switch(mu));
                 }
             }
-            if t + half >= self.next_trace as f64 * self.trace_dt {
+            if t + half >= self.origin + self.next_trace as f64 * self.trace_dt {
                 let tot = sys.totals();
                 self.trace.push([
                     t,
@@ -153,7 +178,9 @@ impl Driver {
                 self.next_strobe += 1;
                 return Ok(Event::Strobe(self.next_strobe - 1));
             }
-            if t + half >= self.next_checkpoint as f64 * self.checkpoint_dt && t + half < self.end {
+            if t + half >= self.origin + self.next_checkpoint as f64 * self.checkpoint_dt
+                && t + half < self.end
+            {
                 self.next_checkpoint += 1;
                 return Ok(Event::Checkpoint);
             }

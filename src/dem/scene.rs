@@ -277,6 +277,10 @@ pub struct DemRun {
     /// Plate and centre-of-mass trace samples per drive period.
     #[serde(default = "default_trace")]
     pub trace_per_period: usize,
+    /// Continue another run's saved state (its `state.bin` or a `checkpoint.bin`, a path
+    /// from the working directory): its grains, contacts and drive phase, then this
+    /// scene's schedule, counted from the first whole period of the state; no settling.
+    pub start_from: Option<String>,
 }
 
 /// `[dem.camera]`: the top-surface height map.
@@ -437,6 +441,14 @@ impl DemScene {
         v.finite("dem.run.strobe_phase_deg", d.run.strobe_phase_deg);
         v.non_negative("dem.run.strobe_start", d.run.strobe_start);
         v.positive("dem.run.checkpoint_periods", d.run.checkpoint_periods);
+        if let Some(f) = &d.run.start_from {
+            v.check(
+                "dem.run.start_from",
+                &format!("{f:?}"),
+                !f.trim().is_empty(),
+                "the path of a run's state.bin or checkpoint.bin",
+            );
+        }
         v.check(
             "dem.run.trace_per_period",
             &d.run.trace_per_period.to_string(),
