@@ -439,6 +439,24 @@ fn the_dem_template_parses() {
         granlat::dem::scene::TEMPLATE
     ));
     assert!(s.grain_count() > 1000);
+    // The commented-out keys are real keys: uncommented, they parse.
+    let t = granlat::dem::scene::TEMPLATE
+        .replace("# restitution_slope", "restitution_slope")
+        .replace(
+            "restitution_law = \"constant\"",
+            "restitution_law = \"bizon\"",
+        )
+        .replace("# [dem.imprint]", "[dem.imprint]")
+        .replace("# amplitude", "amplitude")
+        .replace("# wavelength = ", "wavelength = ")
+        .replace("# [dem.schedule]", "[dem.schedule]")
+        .replace("# plate_friction_after", "plate_friction_after")
+        .replace("# switch_period", "switch_period");
+    let s = DemScene::from_toml_str(&t, "template").unwrap();
+    assert!(s.dem.imprint.is_some() && s.dem.schedule.is_some());
+    let with_start = granlat::dem::scene::TEMPLATE.replace("# start_from", "start_from");
+    let s = DemScene::from_toml_str(&with_start, "template").unwrap();
+    assert!(s.dem.run.start_from.is_some());
 }
 
 #[test]
@@ -489,5 +507,63 @@ fn bizon_keys_are_checked() {
             .unwrap_err()
             .to_string();
         assert!(e.contains(key) && !e.contains('\n'), "expected {key}: {e}");
+    }
+}
+
+#[test]
+fn an_imprinted_bed_carries_the_square_mode() {
+    // Column (x, y) gets a share ∝ 1 + a (cos kx + cos ky)/2 of the grains, so the
+    // grains' mean of cos kx is a/4 (⟨cos² kx⟩ = 1/2 over whole wavelengths), up to the
+    // rounding of each column's count to whole grains (< 1 grain in 30 per column);
+    // a flat bed's is zero up to the same rounding.
+    let text = "name = \"t\"\n[dem.grains]\ndiameter_mm = 1.0\n[dem.plate]\ngamma = 3.0\ndrive_hz = 20.0\n[dem.layer]\ndepth = 4.0\nbox = 24.0\n[dem.run]\nperiods = 1\n[dem.imprint]\namplitude = 0.8\nwavelength = 12.0\n";
+    let sc = DemScene::from_toml_str(text, "t.toml").unwrap();
+    assert_eq!(sc.imprint_wavelength(None), Some(12.0));
+    let mode = |s: &System| {
+        let k = 2.0 * PI / 12.0;
+        let x = s.positions();
+        x.iter()
+            .map(|p| 0.5 * ((k * p[0]).cos() + (k * p[1]).cos()))
+            .sum::<f64>()
+            / x.len() as f64
+    };
+    let imprinted = sc.pour().unwrap();
+    let flat = DemScene::from_toml_str(
+        &text.replace("[dem.imprint]\namplitude = 0.8\nwavelength = 12.0\n", ""),
+        "t.toml",
+    )
+    .unwrap()
+    .pour()
+    .unwrap();
+    let (m, m0) = (mode(&imprinted), mode(&flat));
+    eprintln!("mean of (cos kx + cos ky)/2: imprinted {m:.4} (a/4 = 0.2), flat {m0:.4}");
+    assert!((m - 0.2).abs() < 0.02, "imprinted mode {m}");
+    assert!(m0.abs() < 0.02, "flat mode {m0}");
+    assert_eq!(imprinted.len(), flat.len());
+    // The wavelength is rounded to whole wavelengths across the box; bad keys are refused.
+    let odd = DemScene::from_toml_str(
+        &text.replace("wavelength = 12.0", "wavelength = 10.0"),
+        "t.toml",
+    )
+    .unwrap();
+    assert_eq!(odd.imprint_wavelength(None), Some(12.0));
+    for (bad, key) in [
+        (
+            text.replace("amplitude = 0.8", "amplitude = 1.5"),
+            "dem.imprint.amplitude",
+        ),
+        (
+            text.replace("wavelength = 12.0", "wavelength = 1.0"),
+            "dem.imprint.wavelength",
+        ),
+        (
+            text.replace("periods = 1\n", "periods = 1\nstart_from = \"x.bin\"\n"),
+            "dem.imprint",
+        ),
+    ] {
+        let e = DemScene::from_toml_str(&bad, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key) && !e.contains('\n'), "{key}: {e}");
     }
 }

@@ -57,9 +57,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     if args.reanalyse {
         return reanalyse(&scene, &out);
     }
-    let mut sys = scene
-        .pour()
-        .map_err(|e| format!("{}: {e}", args.scene.display()))?;
+    let mut sys = pour(&scene, &args.scene)?;
     if let Some(dir) = &args.export_lammps {
         let deck = lammps::deck(&scene, &sys);
         for n in &deck.notes {
@@ -88,6 +86,39 @@ pub fn run(args: &Args) -> Result<(), String> {
     let summary = run_scene(&scene, &args.scene, &out, &mut sys, start, !args.quiet)?;
     println!("{summary}");
     Ok(())
+}
+
+/// The wavelength the imprint's `wavelength_from` names (a finished run's
+/// `analysis.wavelength_d`), None without one.
+fn measured_wavelength(scene: &DemScene, file: &Path) -> Result<Option<f64>, String> {
+    let Some(from) = scene
+        .dem
+        .imprint
+        .as_ref()
+        .and_then(|i| i.wavelength_from.as_ref())
+    else {
+        return Ok(None);
+    };
+    std::fs::read_to_string(from)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["analysis"]["wavelength_d"].as_f64())
+        .filter(|l| l.is_finite() && *l >= 3.0)
+        .map(Some)
+        .ok_or_else(|| {
+            format!(
+                "{}: dem.imprint.wavelength_from {from}: no measured wavelength (analysis.wavelength_d of at least 3 d) there: run that scene first, or give dem.imprint.wavelength",
+                file.display()
+            )
+        })
+}
+
+/// The scene's poured bed (with its imprint, if any).
+pub fn pour(scene: &DemScene, file: &Path) -> Result<System, String> {
+    let measured = measured_wavelength(scene, file)?;
+    scene
+        .pour_with(measured)
+        .map_err(|e| format!("{}: {e}", file.display()))
 }
 
 /// Redo the analysis of a finished run in `out`.
@@ -248,6 +279,7 @@ pub fn run_scene(
     }
     csv.write(&out.join("trace.csv")).map_err(e)?;
     let origin_s = driver.origin * tu;
+    let imprinted = scene.imprint_wavelength(measured_wavelength(scene, file)?);
     let analysis = analyse(
         scene,
         out,
@@ -275,6 +307,10 @@ pub fn run_scene(
             _ => serde_json::Value::Null,
         },
         "origin_s": origin_s,
+        "imprint": scene.dem.imprint.as_ref().map(|im| serde_json::json!({
+            "amplitude": im.amplitude,
+            "wavelength_d": imprinted,
+        })),
         "analysis": analysis,
     });
     // The final state, for runs that continue this one (`dem.run.start_from`).

@@ -163,9 +163,7 @@ fn dem_scene(
             ),
         ));
     }
-    let mut sys = scene
-        .pour()
-        .map_err(|e| format!("{}: {e}", file.display()))?;
+    let mut sys = super::dem::pour(&scene, file)?;
     let out = results.join(&scene.name);
     let start = match &scene.dem.run.start_from {
         Some(f) => super::dem::Start::From(f.into()),

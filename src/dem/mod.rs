@@ -326,8 +326,38 @@ impl System {
     }
 
     /// Grains on a jittered grid above the plate, falling from rest: `n` grains of
-    /// diameters uniform in (1 ± poly), seeded.
+    /// diameters uniform in (1 ± poly), seeded; every column of the grid holds the same
+    /// number of grains (± 1).
     pub fn poured(params: Params, n: usize, poly: f64, seed: u64) -> Result<System, DemError> {
+        System::poured_weighted(params, n, poly, seed, |_, _| 1.0)
+    }
+
+    /// [`System::poured`] with a square modulation of the bed's height: column (x, y)
+    /// holds a share of the grains ∝ 1 + a (cos k x + cos k y)/2 (relative amplitude
+    /// `a` ≤ 1, wavenumber `k` in 1/d; peaks on the lattice of spacing 2π/k from the
+    /// origin), so the settled bed carries the square pattern's height field.
+    pub fn poured_imprinted(
+        params: Params,
+        n: usize,
+        poly: f64,
+        seed: u64,
+        amplitude: f64,
+        k: f64,
+    ) -> Result<System, DemError> {
+        System::poured_weighted(params, n, poly, seed, |x, y| {
+            1.0 + 0.5 * amplitude * ((k * x).cos() + (k * y).cos())
+        })
+    }
+
+    /// Pour `n` grains into the columns of a jittered grid, column (x, y) taking a
+    /// share ∝ `weight(x, y)` (largest remainders, ties to the lower column).
+    fn poured_weighted(
+        params: Params,
+        n: usize,
+        poly: f64,
+        seed: u64,
+        weight: impl Fn(f64, f64) -> f64,
+    ) -> Result<System, DemError> {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let dmax = 1.0 + poly;
         let pitch = dmax * 1.08;
@@ -335,23 +365,42 @@ impl System {
         let ny = ((params.ly / pitch).floor() as usize).max(1);
         let (px, py) = (params.lx / nx as f64, params.ly / ny as f64);
         let jitter = 0.5 * (px.min(py) - dmax).max(0.0);
+        let centre = |c: usize| ((c % nx) as f64 + 0.5) * px;
+        let middle = |c: usize| ((c / nx) as f64 + 0.5) * py;
+        let w: Vec<f64> = (0..nx * ny)
+            .map(|c| weight(centre(c), middle(c)).max(0.0))
+            .collect();
+        let total: f64 = w.iter().sum();
+        if !(total.is_finite() && total > 0.0) {
+            return Err(DemError::Invalid(
+                "the imprint leaves no column to pour into: lower its amplitude".into(),
+            ));
+        }
+        let share: Vec<f64> = w.iter().map(|&wc| n as f64 * wc / total).collect();
+        let mut count: Vec<usize> = share.iter().map(|s| s.floor() as usize).collect();
+        let mut rest: Vec<usize> = (0..count.len()).collect();
+        rest.sort_by(|&a, &b| {
+            (share[b] - count[b] as f64).total_cmp(&(share[a] - count[a] as f64))
+        });
+        let missing = n - count.iter().sum::<usize>();
+        for &c in rest.iter().take(missing) {
+            count[c] += 1;
+        }
         let mut x = Vec::with_capacity(n);
         let mut r = Vec::with_capacity(n);
         let z0 = -params.amplitude + 0.5 * dmax + 0.05;
         // Grains of one column have consecutive ids.
-        let mut slots: Vec<(usize, usize)> =
-            (0..n).map(|k| (k % (nx * ny), k / (nx * ny))).collect();
-        slots.sort_unstable();
-        for &(cell, layer) in &slots {
-            let (ix, iy) = (cell % nx, cell / nx);
-            let mut jit = || (rng.random::<f64>() - 0.5) * 2.0 * jitter;
-            let p = [
-                (ix as f64 + 0.5) * px + jit(),
-                (iy as f64 + 0.5) * py + jit(),
-                z0 + layer as f64 * pitch,
-            ];
-            x.push(p);
-            r.push(0.5 * (1.0 + poly * (2.0 * rng.random::<f64>() - 1.0)));
+        for (cell, &layers) in count.iter().enumerate() {
+            for layer in 0..layers {
+                let mut jit = || (rng.random::<f64>() - 0.5) * 2.0 * jitter;
+                let p = [
+                    centre(cell) + jit(),
+                    middle(cell) + jit(),
+                    z0 + layer as f64 * pitch,
+                ];
+                x.push(p);
+                r.push(0.5 * (1.0 + poly * (2.0 * rng.random::<f64>() - 1.0)));
+            }
         }
         let v = (0..n)
             .map(|_| {

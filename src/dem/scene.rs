@@ -77,6 +77,25 @@ pub struct DemSection {
     pub camera: DemCamera,
     /// `[dem.schedule]`: the plate friction switch (optional).
     pub schedule: Option<Schedule>,
+    /// `[dem.imprint]`: a square modulation of the poured bed's height (optional).
+    pub imprint: Option<Imprint>,
+}
+
+/// `[dem.imprint]`: pour the bed with a square modulation of its height, so that a
+/// square pattern need not emerge from noise: the local depth is
+/// H (1 + a (cos k x + cos k y)/2), peaks on a square lattice of spacing λ = 2π/k with
+/// a whole number of wavelengths across the box.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Imprint {
+    /// Relative amplitude a, 0 < a <= 1.
+    pub amplitude: f64,
+    /// Wavelength λ in d [default: the predicted λ = H (1 + 1.1 f*^-1.32), or the one
+    /// `wavelength_from` names]; rounded to the nearest whole number across the box.
+    pub wavelength: Option<f64>,
+    /// The `summary.json` of a finished run whose measured wavelength
+    /// (`analysis.wavelength_d`) to imprint (a path from the working directory).
+    pub wavelength_from: Option<String>,
 }
 
 /// `[dem.grains]`: the grains and their contacts.
@@ -465,6 +484,34 @@ impl DemScene {
         if let Some(f) = d.camera.full_scale {
             v.positive("dem.camera.full_scale", f);
         }
+        if let Some(im) = &d.imprint {
+            v.check(
+                "dem.imprint.amplitude",
+                &im.amplitude.to_string(),
+                im.amplitude.is_finite() && im.amplitude > 0.0 && im.amplitude <= 1.0,
+                "a number 0 < a <= 1 (the relative height modulation)",
+            );
+            if let Some(w) = im.wavelength {
+                v.check(
+                    "dem.imprint.wavelength",
+                    &w.to_string(),
+                    w.is_finite() && w >= 3.0,
+                    "a wavelength of at least 3 grain diameters",
+                );
+            }
+            if im.wavelength.is_some() && im.wavelength_from.is_some() {
+                v.missing(
+                    "dem.imprint.wavelength_from",
+                    "give `wavelength` or `wavelength_from`, not both",
+                );
+            }
+            if d.run.start_from.is_some() {
+                v.missing(
+                    "dem.imprint",
+                    "a run that starts from another run's state pours no bed: remove [dem.imprint] or dem.run.start_from",
+                );
+            }
+        }
         if let Some(s) = &d.schedule {
             v.non_negative("dem.schedule.plate_friction_after", s.plate_friction_after);
             v.non_negative("dem.schedule.switch_period", s.switch_period);
@@ -559,14 +606,34 @@ impl DemScene {
             .unwrap_or(STEP_DEFAULT * self.contact_time())
     }
 
-    /// The scene's grains poured above the plate (its count, polydispersity and seed).
+    /// The imprint's wavelength in d: the scene's, else `measured` (what
+    /// `wavelength_from` names, read by the caller), else the predicted one; rounded to
+    /// a whole number of wavelengths across the box. None without `[dem.imprint]`.
+    pub fn imprint_wavelength(&self, measured: Option<f64>) -> Option<f64> {
+        let im = self.dem.imprint.as_ref()?;
+        let predicted = self.dem.layer.depth * wavelength_over_depth(self.f_star());
+        let lambda = im.wavelength.or(measured).unwrap_or(predicted);
+        let side = self.box_side();
+        Some(side / (side / lambda).round().max(1.0))
+    }
+
+    /// The scene's grains poured above the plate (its count, polydispersity and seed),
+    /// with the imprint's height modulation if it has one (wavelength as
+    /// [`DemScene::imprint_wavelength`] with `measured`).
+    pub fn pour_with(&self, measured: Option<f64>) -> Result<super::System, super::DemError> {
+        let (p, n) = (self.params(), self.grain_count());
+        let (poly, seed) = (self.dem.grains.polydispersity, self.dem.layer.seed);
+        match (&self.dem.imprint, self.imprint_wavelength(measured)) {
+            (Some(im), Some(lambda)) => {
+                super::System::poured_imprinted(p, n, poly, seed, im.amplitude, 2.0 * PI / lambda)
+            }
+            _ => super::System::poured(p, n, poly, seed),
+        }
+    }
+
+    /// [`DemScene::pour_with`] without a measured wavelength.
     pub fn pour(&self) -> Result<super::System, super::DemError> {
-        super::System::poured(
-            self.params(),
-            self.grain_count(),
-            self.dem.grains.polydispersity,
-            self.dem.layer.seed,
-        )
+        self.pour_with(None)
     }
 
     /// Internal-unit parameters of the run.
