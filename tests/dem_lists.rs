@@ -252,3 +252,27 @@ fn the_constant_law_is_the_engine_it_was() {
         );
     }
 }
+
+#[test]
+fn fused_steps_equal_single_steps() {
+    // `run` shares one sweep over the grains between the end of a step and the start
+    // of the next; its slow twin calls `step` as often. The arithmetic per grain is the
+    // same in the same order, so the states agree to the last bit (periodic and walls).
+    use granlat::dem::Layout;
+    for sides in ["periodic", "walls"] {
+        let mut a = shaken_bed_with(Layout::SortedByCell, sides, 0);
+        let mut b = a.clone();
+        let mut taken = 0;
+        a.run(|_| {
+            taken += 1;
+            taken < 1500
+        })
+        .unwrap();
+        for _ in 0..1500 {
+            b.step().unwrap();
+        }
+        assert_eq!(a.steps, b.steps);
+        assert!(a.cost().builds > 20, "{sides}: too few list builds");
+        assert!(a == b, "{sides}: run and step differ");
+    }
+}

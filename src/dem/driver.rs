@@ -141,10 +141,13 @@ impl Driver {
             if sys.driven {
                 sys.stop_drive();
             }
-            for _ in 0..self.settle_left.min(1000) {
-                sys.step()?;
-                self.settle_left -= 1;
-            }
+            let k = self.settle_left.min(1000);
+            let mut taken = 0;
+            sys.run(|_| {
+                taken += 1;
+                taken < k
+            })?;
+            self.settle_left -= k;
             if self.settle_left > 0 {
                 return Ok(Event::Settling);
             }
@@ -187,7 +190,24 @@ impl Driver {
             if t + half >= self.end {
                 return Ok(Event::Done);
             }
-            sys.step()?;
+            // No event is due: step until the earliest one is.
+            let next = self.next_event();
+            sys.run(|t| t + half < next)?;
         }
+    }
+
+    /// The drive time of the earliest pending event (the end at the latest).
+    fn next_event(&self) -> f64 {
+        let mut next = self
+            .end
+            .min(self.origin + self.next_trace as f64 * self.trace_dt)
+            .min(self.origin + self.next_checkpoint as f64 * self.checkpoint_dt);
+        if let Some((ts, _, false)) = self.switch {
+            next = next.min(ts);
+        }
+        if self.next_strobe < self.strobe_count() {
+            next = next.min(self.strobe_time(self.next_strobe));
+        }
+        next
     }
 }

@@ -3,22 +3,124 @@
 //! plus gravity, the plate and the side walls (a parallel sweep over grains).
 
 use super::contact::{self, cross, dot, History, Law};
-use super::neighbor::Geometry;
+use super::neighbor::{Geometry, PairList};
 use super::scene::Sides;
 use super::{task_len, Params, System};
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// What the per-grain sum of sweep 2 reads, borrowed for one sweep: the parameters,
+/// the plate now, the pair list and its slots, the radii and masses.
+pub(super) struct Gather<'a> {
+    p: Params,
+    zp: f64,
+    vp: f64,
+    walls: bool,
+    plate: Law,
+    side: Law,
+    r: &'a [f64],
+    m: &'a [f64],
+    pairs: &'a PairList,
+    slots: &'a [[f64; 6]],
+}
+
+impl<'a> Gather<'a> {
+    /// The context for plate height `zp` and speed `vp` (from the system's own arrays,
+    /// borrowed field by field so that the sweep may write the others).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(
+        p: Params,
+        plate_mu: f64,
+        zp: f64,
+        vp: f64,
+        r: &'a [f64],
+        m: &'a [f64],
+        pairs: &'a PairList,
+        slots: &'a [[f64; 6]],
+    ) -> Gather<'a> {
+        Gather {
+            p,
+            zp,
+            vp,
+            walls: p.sides == Sides::Walls,
+            plate: Law {
+                mu: plate_mu,
+                ..p.plate
+            },
+            side: Law {
+                mu: p.grain.mu,
+                ..p.plate
+            },
+            r,
+            m,
+            pairs,
+            slots,
+        }
+    }
+
+    /// The force on grain i (position `xi`, velocity `vi`, spin `wi`) and its torque:
+    /// from gravity on, the slots of its row (partners of larger id, by id), minus
+    /// those of its pairs with partners of smaller id (by id), then the plate and the
+    /// side walls; the torque per unit radius times r_i.
+    #[inline(always)]
+    pub(super) fn force(
+        &self,
+        i: usize,
+        xi: [f64; 3],
+        vi: [f64; 3],
+        wi: [f64; 3],
+        ph: &mut History,
+        sh: &mut [History; 4],
+    ) -> ([f64; 3], [f64; 3]) {
+        let (p, pairs, slots) = (self.p, self.pairs, self.slots);
+        let (ri, mi) = (self.r[i], self.m[i]);
+        let mut fi = [0.0, 0.0, -p.gravity * mi];
+        // Torque per unit radius: every contact's torque is −r_i n × F_t.
+        let mut ti = [0.0; 3];
+        for s in &slots[pairs.start[i]..pairs.start[i + 1]] {
+            for c in 0..3 {
+                fi[c] += s[c];
+                ti[c] += s[3 + c];
+            }
+        }
+        for &pj in pairs.reverse(i) {
+            let s = &slots[pj as usize];
+            for c in 0..3 {
+                fi[c] -= s[c];
+                ti[c] += s[3 + c];
+            }
+        }
+        let mut wall = |h: &mut History, normal, gap, vw, law: &Law| {
+            if gap >= ri {
+                // No contact: a cleared history stays untouched (no store).
+                if *h != [0.0; 4] {
+                    *h = [0.0; 4];
+                }
+                return;
+            }
+            if let Some((fc, tc)) = wall_force(law, p, ri, mi, vi, wi, h, normal, gap, vw) {
+                for c in 0..3 {
+                    fi[c] += fc[c];
+                    ti[c] += tc[c];
+                }
+            }
+        };
+        wall(ph, [0.0, 0.0, 1.0], xi[2] - self.zp, self.vp, &self.plate);
+        if self.walls {
+            let side = self.side;
+            wall(&mut sh[0], [1.0, 0.0, 0.0], xi[0], 0.0, &side);
+            wall(&mut sh[1], [-1.0, 0.0, 0.0], p.lx - xi[0], 0.0, &side);
+            wall(&mut sh[2], [0.0, 1.0, 0.0], xi[1], 0.0, &side);
+            wall(&mut sh[3], [0.0, -1.0, 0.0], p.ly - xi[1], 0.0, &side);
+        }
+        (fi, [ri * ti[0], ri * ti[1], ri * ti[2]])
+    }
+}
+
 impl System {
-    /// Forces and torques on every grain; with `kick`, the second half kick.
-    ///
-    /// Sweep 1: every pair's force into its slot. Sweep 2: each grain sums, from
-    /// gravity on, the slots of its row (partners of larger id, by id), subtracts those
-    /// of its pairs with partners of smaller id (by id), then adds the plate and side
-    /// walls.
-    pub(super) fn forces(&mut self, kick: bool) {
+    /// Sweep 1: every pair's force into its slot.
+    pub(super) fn pair_forces(&mut self) {
         let started = Instant::now();
-        let (zp, vp) = (self.plate_z(), self.plate_v());
         let p = self.params;
         let geo = p.geometry();
         let System {
@@ -48,28 +150,33 @@ impl System {
                     };
                 }
             });
-        let t = Instant::now();
-        self.cost.pair_forces += (t - started).as_secs_f64();
-        self.finish_forces(zp, vp, kick);
-        self.cost.gather += t.elapsed().as_secs_f64();
+        self.cost.pair_forces += started.elapsed().as_secs_f64();
     }
 
-    /// Sweep 2 of [`System::forces`]: each grain's slots, the walls, the torque's
-    /// radius, and with `kick` the half kick.
-    fn finish_forces(&mut self, zp: f64, vp: f64, kick: bool) {
+    /// Forces and torques on every grain (sweeps 1 and 2); with `kick`, the second
+    /// half kick.
+    pub(super) fn forces(&mut self, kick: bool) {
+        self.pair_forces();
+        let t = Instant::now();
+        self.finish_forces(kick);
+        self.cost.grain_sweeps += t.elapsed().as_secs_f64();
+    }
+
+    /// Sweep 2: each grain's force and torque stored, and with `kick` the half kick.
+    pub(super) fn finish_forces(&mut self, kick: bool) {
         let len = task_len(self.len());
-        let p = self.params;
-        let walls = p.sides == Sides::Walls;
-        let plate = Law {
-            mu: self.plate_mu,
-            ..p.plate
-        };
-        let side = Law {
-            mu: p.grain.mu,
-            ..p.plate
-        };
-        let (x, r, m, half) = (&self.x, &self.r, &self.m, &self.kick);
-        let (pairs, slots) = (&self.pairs, &self.slots);
+        let (zp, vp) = (self.plate_z(), self.plate_v());
+        let g = Gather::new(
+            self.params,
+            self.plate_mu,
+            zp,
+            vp,
+            &self.r,
+            &self.m,
+            &self.pairs,
+            &self.slots,
+        );
+        let (x, half) = (&self.x, &self.kick);
         self.f
             .par_chunks_mut(len)
             .zip(self.tq.par_chunks_mut(len))
@@ -83,43 +190,7 @@ impl System {
             .for_each(|(k, (((fs, ts), (phs, shs)), (vs, ws)))| {
                 for q in 0..fs.len() {
                     let i = k * len + q;
-                    let mut fi = [0.0, 0.0, -p.gravity * m[i]];
-                    // Torque per unit radius: every contact's torque is −r_i n × F_t.
-                    let mut ti = [0.0; 3];
-                    for s in &slots[pairs.start[i]..pairs.start[i + 1]] {
-                        for c in 0..3 {
-                            fi[c] += s[c];
-                            ti[c] += s[3 + c];
-                        }
-                    }
-                    for &pj in pairs.reverse(i) {
-                        let s = &slots[pj as usize];
-                        for c in 0..3 {
-                            fi[c] -= s[c];
-                            ti[c] += s[3 + c];
-                        }
-                    }
-                    let (xi, vi, wi) = (x[i], vs[q], ws[q]);
-                    let mut wall =
-                        |h: &mut History, normal: [f64; 3], gap: f64, vw: f64, law: &Law| {
-                            if let Some((fc, tc)) =
-                                wall_force(law, p, r[i], m[i], vi, wi, h, normal, gap, vw)
-                            {
-                                for c in 0..3 {
-                                    fi[c] += fc[c];
-                                    ti[c] += tc[c];
-                                }
-                            }
-                        };
-                    wall(&mut phs[q], [0.0, 0.0, 1.0], xi[2] - zp, vp, &plate);
-                    if walls {
-                        let sh = &mut shs[q];
-                        wall(&mut sh[0], [1.0, 0.0, 0.0], xi[0], 0.0, &side);
-                        wall(&mut sh[1], [-1.0, 0.0, 0.0], p.lx - xi[0], 0.0, &side);
-                        wall(&mut sh[2], [0.0, 1.0, 0.0], xi[1], 0.0, &side);
-                        wall(&mut sh[3], [0.0, -1.0, 0.0], p.ly - xi[1], 0.0, &side);
-                    }
-                    let ti = [r[i] * ti[0], r[i] * ti[1], r[i] * ti[2]];
+                    let (fi, ti) = g.force(i, x[i], vs[q], ws[q], &mut phs[q], &mut shs[q]);
                     fs[q] = fi;
                     ts[q] = ti;
                     if kick {

@@ -177,14 +177,13 @@ pub struct System {
 /// [`Layout::SortedByCell`]). A diagnostic for benchmarks: not part of the state.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StepCost {
-    /// Seconds in the first half kick and the drift (with the displacement check).
-    pub kick_drift: f64,
+    /// Seconds in the sweeps over grains: per-grain force sums with the plate and the
+    /// walls, half kicks, drift and the displacement check.
+    pub grain_sweeps: f64,
+    /// Seconds in the pair forces (the sweep over pairs).
+    pub pair_forces: f64,
     /// Seconds in list builds (sort, cells, pairs, history carry).
     pub list_build: f64,
-    /// Seconds in the pair forces (sweep 1).
-    pub pair_forces: f64,
-    /// Seconds in the per-grain sums, plate and walls and the second half kick (sweep 2).
-    pub gather: f64,
     /// Verlet-list builds.
     pub builds: u64,
 }

@@ -2,6 +2,7 @@
 //! of the grains by cell that keeps the memory order local.
 
 use super::contact::dot;
+use super::forces::Gather;
 use super::neighbor::{Cells, PairList};
 use super::scene::Sides;
 use super::DemError;
@@ -116,8 +117,8 @@ pub(super) fn shift_since_build(s: &System) -> [f64; 3] {
 }
 
 impl System {
-    /// Advance one step of velocity Verlet (three parallel sweeps: kick and drift,
-    /// pair forces, gather and kick).
+    /// Advance one step of velocity Verlet: half kick and drift, pair forces, the
+    /// per-grain sums and the second half kick.
     ///
     /// The list is rebuilt when two grains may have approached by more than the skin
     /// since the last build. Pairs only care about relative displacements, so for any
@@ -127,24 +128,80 @@ impl System {
     /// force rebuilds. The forces never depend on when the list is rebuilt, only the
     /// cost does.
     pub fn step(&mut self) -> Result<(), DemError> {
+        self.run(|_| false)
+    }
+
+    /// Take steps while `more(t)` holds after a step (drive time t; at least one step).
+    /// Equal to calling [`System::step`] as often, to the last bit: between two steps
+    /// the grain sweep that ends one step (sums, second half kick) also begins the next
+    /// (first half kick, drift), so the forces need not be stored and every grain is
+    /// read once per step fewer.
+    pub fn run(&mut self, mut more: impl FnMut(f64) -> bool) -> Result<(), DemError> {
+        self.sweep::<false>()?;
+        loop {
+            self.pair_forces();
+            if more(self.time) {
+                self.sweep::<true>()?;
+            } else {
+                let t = Instant::now();
+                self.finish_forces(true);
+                self.cost.grain_sweeps += t.elapsed().as_secs_f64();
+                return Ok(());
+            }
+        }
+    }
+
+    /// One sweep over the grains: with `GATHER`, the per-grain force sums of the pair
+    /// slots and walls and the second half kick of the step they end; then the first
+    /// half kick of the next step (from the stored forces without `GATHER`), the drift
+    /// and the displacement check; the clock advances, and the list is rebuilt when
+    /// the check asks.
+    fn sweep<const GATHER: bool>(&mut self) -> Result<(), DemError> {
         let started = Instant::now();
         let dt = self.params.dt;
         let geo = self.params.geometry();
         let (lx, ly, periodic) = (geo.lx, geo.ly, geo.periodic);
         let c = self.shift;
         let len = task_len(self.len());
+        let (zp, vp) = (self.plate_z(), self.plate_v());
+        let g = Gather::new(
+            self.params,
+            self.plate_mu,
+            zp,
+            vp,
+            &self.r,
+            &self.m,
+            &self.pairs,
+            &self.slots,
+        );
         let (f, tq, kick, x0) = (&self.f, &self.tq, &self.kick, &self.x_at_build);
         // Plain loops over chunks keep the accumulators in registers.
         let parts: Vec<Reach> = self
             .x
             .par_chunks_mut(len)
             .zip(self.v.par_chunks_mut(len).zip(self.w.par_chunks_mut(len)))
+            .zip(
+                self.plate_hist
+                    .par_chunks_mut(len)
+                    .zip(self.side_hist.par_chunks_mut(len)),
+            )
             .enumerate()
-            .map(|(k, (xs, (vs, ws)))| {
+            .map(|(k, ((xs, (vs, ws)), (phs, shs)))| {
                 let o = k * len;
                 let mut acc = Reach::EMPTY;
-                for (q, (xi, (vi, wi))) in xs.iter_mut().zip(vs.iter_mut().zip(ws)).enumerate() {
-                    let (fi, ti, [a, b], x0) = (f[o + q], tq[o + q], kick[o + q], x0[o + q]);
+                for q in 0..xs.len() {
+                    let (i, [a, b]) = (o + q, kick[o + q]);
+                    let (xi, vi, wi) = (&mut xs[q], &mut vs[q], &mut ws[q]);
+                    let (fi, ti) = if GATHER {
+                        let (fi, ti) = g.force(i, *xi, *vi, *wi, &mut phs[q], &mut shs[q]);
+                        for k in 0..3 {
+                            vi[k] += a * fi[k];
+                            wi[k] += b * ti[k];
+                        }
+                        (fi, ti)
+                    } else {
+                        (f[i], tq[i])
+                    };
                     for k in 0..3 {
                         vi[k] += a * fi[k];
                         wi[k] += b * ti[k];
@@ -155,7 +212,7 @@ impl System {
                         xi[0] = wrap_into(xi[0], lx);
                         xi[1] = wrap_into(xi[1], ly);
                     }
-                    acc.add(geo.separation(*xi, x0), c);
+                    acc.add(geo.separation(*xi, x0[i]), c);
                 }
                 acc
             })
@@ -166,7 +223,7 @@ impl System {
         self.shift = midrange(lo, hi);
         let reach = top[0].sqrt() + top[1].sqrt();
         let t = Instant::now();
-        self.cost.kick_drift += (t - started).as_secs_f64();
+        self.cost.grain_sweeps += (t - started).as_secs_f64();
         // A non-finite displacement (a blow-up) also rebuilds, and the check below
         // reports it.
         if reach >= self.params.skin || !sum.is_finite() {
@@ -192,7 +249,6 @@ impl System {
             self.rebuild();
             self.cost.list_build += t.elapsed().as_secs_f64();
         }
-        self.forces(true);
         Ok(())
     }
 
