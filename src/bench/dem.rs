@@ -1,24 +1,26 @@
 //! `granlat bench dem`: the DEM against LAMMPS (Debian's `lmp`, GRANULAR package) on
 //! the same physical input — the same poured grains, the same `gran/hooke/history`
-//! contacts, plate and schedule, exported by `granlat dem --export-lammps` — in ns per
-//! particle-step; granlat on 1 and 2 threads (bit-identical results); and the accuracy
-//! trade of softer contacts: the take-off phase of a layer and the step size against
-//! k_n.
+//! contacts and plate, exported by `granlat dem --export-lammps` — at three sizes, in
+//! ns per particle-step, drive period by drive period (does the cost stay flat as the
+//! bed mixes?); granlat on 1 and 2 threads (bit-identical results) with where its time
+//! goes; and the accuracy trade of softer contacts: the take-off phase of a layer and
+//! the step size against k_n.
 
 use super::{machine, update_section};
-use crate::dem::{lammps, scene::DemScene, System};
+use crate::dem::{lammps, scene::DemScene, StepCost, System};
 use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `granlat bench dem`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Box side in grain diameters (depth 4 d: about 4.6 grains per d²).
-    #[arg(long, default_value_t = 40.0)]
-    pub side: f64,
-    /// Drive periods (after 3 √(d/g) of settling).
-    #[arg(long, default_value_t = 2.0)]
-    pub periods: f64,
+    /// Box sides in grain diameters, comma-separated (depth 4 d: about 4.6 grains per
+    /// d²; 40, 77, 117 d are about 7 000, 27 000 and 62 000 grains).
+    #[arg(long, value_delimiter = ',', default_value = "40,77,117")]
+    pub sides: Vec<f64>,
+    /// Drive periods timed one by one (after 3 √(d/g) of settling).
+    #[arg(long, default_value_t = 8)]
+    pub periods: usize,
     /// Folder for performance.md.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
@@ -35,33 +37,95 @@ fn scene(side: f64, periods: f64, kn: f64, settle: f64) -> Result<DemScene, Stri
     .map_err(|e| e.to_string())
 }
 
-/// Run granlat's schedule (settle, drive) on `threads` threads; seconds and the state.
-fn ours(sc: &DemScene, sys: &System, threads: usize) -> Result<(f64, System), String> {
+/// Steps per drive period as both codes take them: round(T/Δt) (LAMMPS's deck).
+fn steps_per_period(sys: &System) -> u64 {
+    let p = &sys.params;
+    (2.0 * std::f64::consts::PI / p.omega / p.dt).round().max(1.0) as u64
+}
+
+/// Wall seconds of the settling and of each drive period, the step costs of each
+/// period, the pairs listed at each period's end, and the final state.
+struct Timing {
+    settle: f64,
+    periods: Vec<f64>,
+    costs: Vec<StepCost>,
+    pairs: Vec<usize>,
+    state: System,
+}
+
+/// Take `steps` steps (one shared grain sweep between steps, as the driver does).
+fn steps(s: &mut System, steps: u64) -> Result<(), String> {
+    let mut taken = 0;
+    s.run(|_| {
+        taken += 1;
+        taken < steps
+    })
+    .map_err(|e| e.to_string())
+}
+
+/// granlat on `threads` threads: settle `settle` steps with the plate at rest, then
+/// `periods` drive periods of round(T/Δt) steps each, timed one by one.
+fn ours(sys: &System, settle: u64, periods: usize, threads: usize) -> Result<Timing, String> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| e.to_string())?;
     pool.install(|| {
         let mut s = sys.clone();
-        let mut d = crate::dem::driver::Driver::new(sc, s.params.dt);
+        let per = steps_per_period(&s);
+        s.stop_drive();
         let start = Instant::now();
-        loop {
-            match d.advance(&mut s).map_err(|e| e.to_string())? {
-                crate::dem::driver::Event::Done => break,
-                _ => continue,
-            }
+        steps(&mut s, settle)?;
+        let settle = start.elapsed().as_secs_f64();
+        s.start_drive();
+        let mut t = Timing {
+            settle,
+            periods: Vec::new(),
+            costs: Vec::new(),
+            pairs: Vec::new(),
+            state: s.clone(),
+        };
+        for _ in 0..periods {
+            let (c0, start) = (s.cost(), Instant::now());
+            steps(&mut s, per)?;
+            t.periods.push(start.elapsed().as_secs_f64());
+            let c = s.cost();
+            t.costs.push(StepCost {
+                grain_sweeps: c.grain_sweeps - c0.grain_sweeps,
+                pair_forces: c.pair_forces - c0.pair_forces,
+                list_build: c.list_build - c0.list_build,
+                builds: c.builds - c0.builds,
+            });
+            t.pairs.push(s.pair_count());
         }
-        Ok((start.elapsed().as_secs_f64(), s))
+        t.state = s;
+        Ok(t)
     })
 }
 
-/// Run the exported deck in LAMMPS with `np` MPI ranks (1: no mpirun); wall seconds of
-/// its loops (LAMMPS's own "Loop time" lines, so start-up is not counted) and steps.
-fn theirs(sc: &DemScene, sys: &System, np: usize) -> Result<(f64, u64), String> {
+/// LAMMPS's loop times: the settling run, then one `run` per drive period; its
+/// neighbour-list builds per run and its time breakdown (Pair, Neigh, Comm, Modify)
+/// summed over the drive.
+struct Theirs {
+    settle: f64,
+    periods: Vec<f64>,
+    builds: Vec<u64>,
+    sections: [f64; 4],
+}
+
+/// Run the exported deck in LAMMPS with `np` MPI ranks (1: no mpirun), its drive split
+/// into one `run` per period.
+fn theirs(sc: &DemScene, sys: &System, np: usize) -> Result<Theirs, String> {
     let dir = std::env::temp_dir().join(format!("granlat-bench-dem-{}-{np}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let deck = lammps::deck(sc, sys);
-    std::fs::write(dir.join("in.granlat"), &deck.input).map_err(|e| e.to_string())?;
+    let per = steps_per_period(sys);
+    let periods = sc.dem.run.periods.round() as u64;
+    let input = deck.input.replace(
+        &format!("run {}\n", periods * per),
+        &format!("run {per}\n").repeat(periods as usize),
+    );
+    std::fs::write(dir.join("in.granlat"), &input).map_err(|e| e.to_string())?;
     std::fs::write(dir.join("grains.data"), &deck.data).map_err(|e| e.to_string())?;
     let mut cmd = if np > 1 {
         let mut c = std::process::Command::new("mpirun");
@@ -84,14 +148,43 @@ fn theirs(sc: &DemScene, sys: &System, np: usize) -> Result<(f64, u64), String> 
             text.lines().rev().take(3).collect::<Vec<_>>().join(" | ")
         ));
     }
-    let (mut secs, mut steps) = (0.0, 0u64);
-    for l in text.lines().filter(|l| l.starts_with("Loop time of")) {
+    let word = |l: &str, k: usize| {
+        l.split_whitespace()
+            .nth(k)
+            .and_then(|s| s.parse::<f64>().ok())
+    };
+    let mut loops: Vec<f64> = Vec::new();
+    let mut builds = Vec::new();
+    let mut sections = [0.0; 4];
+    for l in text.lines() {
         // "Loop time of 0.16 on 1 procs for 14920 steps with 83 atoms"
-        let w: Vec<&str> = l.split_whitespace().collect();
-        secs += w.get(3).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0);
-        steps += w.get(8).and_then(|s| s.parse::<u64>().ok()).unwrap_or(0);
+        if l.starts_with("Loop time of") {
+            loops.push(word(l, 3).unwrap_or(f64::NAN));
+        } else if l.starts_with("Neighbor list builds") {
+            builds.push(word(l, 4).unwrap_or(0.0) as u64);
+        } else if loops.len() > 1 {
+            // "Pair    | 2.1143     | 2.1143     | ..." (avg over ranks in column 4)
+            for (k, name) in ["Pair", "Neigh", "Comm", "Modify"].iter().enumerate() {
+                if l.split_whitespace().next() == Some(name) {
+                    let avg = l.split('|').nth(2).and_then(|s| s.trim().parse::<f64>().ok());
+                    sections[k] += avg.unwrap_or(0.0);
+                }
+            }
+        }
     }
-    Ok((secs, steps))
+    if loops.len() != periods as usize + 1 {
+        return Err(format!(
+            "lmp printed {} loop times, expected {}",
+            loops.len(),
+            periods + 1
+        ));
+    }
+    Ok(Theirs {
+        settle: loops[0],
+        periods: loops[1..].to_vec(),
+        builds: builds.get(1..).unwrap_or_default().to_vec(),
+        sections,
+    })
 }
 
 /// Take-off phase (degrees after the upward zero crossing) of a small layer at Γ = 2.5.
@@ -119,28 +212,155 @@ fn takeoff(kn: f64) -> Result<f64, String> {
     Ok(f64::NAN)
 }
 
-/// Run the benchmark and record it.
-pub fn run(args: &Args) -> Result<(), String> {
-    let sc = scene(args.side, args.periods, 5000.0, 3.0)?;
+/// One size's measurements.
+struct Size {
+    grains: usize,
+    per: u64,
+    settle_steps: u64,
+    g: [Timing; 2],
+    identical: bool,
+    l: [Option<Theirs>; 2],
+}
+
+/// ns per particle-step of `secs` over `steps` steps of `n` grains.
+fn ns(secs: f64, steps: u64, n: usize) -> f64 {
+    secs * 1e9 / (steps as f64 * n as f64)
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// Bytes a step moves per grain and per listed pair, from the data layout: the grain
+/// sweep reads and writes x, v, ω (3 × 48) and reads the kick factors, the build
+/// positions, the plate history, radius, mass, row and reverse starts (16 + 24 + 32 +
+/// 16 + 32); the pair sweep reads both indices (8) and the history (32) and writes the
+/// history and the slot (32 + 48); the grain sweep reads every slot twice (2 × 48) and
+/// one reverse index (4).
+const GRAIN_BYTES: f64 = 3.0 * 48.0 + 16.0 + 24.0 + 32.0 + 16.0 + 32.0;
+const PAIR_BYTES: f64 = 8.0 + 32.0 + 32.0 + 48.0 + 2.0 * 48.0 + 4.0;
+
+fn measure(side: f64, periods: usize) -> Result<Size, String> {
+    let sc = scene(side, periods as f64, 5000.0, 3.0)?;
     let sys = System::poured(sc.params(), sc.grain_count(), 0.0, 1).map_err(|e| e.to_string())?;
     let n = sys.len();
+    let settle_steps = (sc.dem.run.settle / sys.params.dt).round() as u64;
     eprintln!("bench dem: {n} grains, granlat on 1 thread ...");
-    let (t1, s1) = ours(&sc, &sys, 1)?;
-    eprintln!("granlat on 2 threads ...");
-    let (t2, s2) = ours(&sc, &sys, 2)?;
-    let identical = s1 == s2;
-    let steps = s1.steps;
-    eprintln!("LAMMPS, 1 process ...");
-    let (tl, lsteps) = theirs(&sc, &sys, 1)?;
+    let g1 = ours(&sys, settle_steps, periods, 1)?;
+    eprintln!("bench dem: {n} grains, granlat on 2 threads ...");
+    let g2 = ours(&sys, settle_steps, periods, 2)?;
+    let identical = g1.state == g2.state;
+    eprintln!("bench dem: {n} grains, LAMMPS on 1 process ...");
+    let l1 = theirs(&sc, &sys, 1)?;
+    eprintln!("bench dem: {n} grains, LAMMPS on 2 MPI ranks ...");
     let l2 = theirs(&sc, &sys, 2).ok();
-    let ns = |t: f64, st: u64| t * 1e9 / (st as f64 * n as f64);
-    let (g1, g2, lm) = (ns(t1, steps), ns(t2, steps), ns(tl, lsteps));
-    let lammps2 = l2.map_or("mpirun -np 2 not available".to_string(), |(t, st)| {
-        format!("{:.1} ns ({:.2}x its 1-process time)", ns(t, st), tl / t)
-    });
+    Ok(Size {
+        grains: n,
+        per: steps_per_period(&sys),
+        settle_steps,
+        g: [g1, g2],
+        identical,
+        l: [Some(l1), l2],
+    })
+}
+
+/// Run the benchmark and record it.
+pub fn run(args: &Args) -> Result<(), String> {
+    if args.periods < 1 || args.sides.is_empty() {
+        return Err("bench dem: give --periods >= 1 and at least one --sides value".into());
+    }
+    let sizes: Vec<Size> = args
+        .sides
+        .iter()
+        .map(|&s| measure(s, args.periods))
+        .collect::<Result<_, _>>()?;
+    let np = args.periods;
+    let mut table = format!(
+        "| grains | code | threads / ranks | settling | period 1 | periods 1–{np} | period {np} | {np}-period / 1-period |\n|---|---|---|---|---|---|---|---|\n"
+    );
+    let mut verdict = String::new();
+    let mut split = String::from(
+        "| grains | grain sweeps | pair forces | list builds | builds per period | pairs per grain | bytes per grain-step | effective GB/s |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut lsplit = String::from(
+        "| grains | Pair | Neigh | Comm | Modify | builds per period |\n|---|---|---|---|---|---|\n",
+    );
+    for z in &sizes {
+        let (n, per) = (z.grains, z.per);
+        let row = |code: &str, th: usize, settle: f64, p: &[f64]| {
+            let (first, all, last) = (
+                ns(p[0], per, n),
+                ns(mean(p), per, n),
+                ns(p[p.len() - 1], per, n),
+            );
+            (
+                format!(
+                    "| {n} | {code} | {th} | {:.1} | {first:.1} | **{all:.1}** | {last:.1} | {:.2} |\n",
+                    ns(settle, z.settle_steps, n),
+                    all / first
+                ),
+                all,
+                first,
+            )
+        };
+        let (r1, g1, g1first) = row("granlat", 1, z.g[0].settle, &z.g[0].periods);
+        let (r2, g2, _) = row("granlat", 2, z.g[1].settle, &z.g[1].periods);
+        table += &r1;
+        table += &r2;
+        let mut lm1 = f64::NAN;
+        for (k, l) in z.l.iter().enumerate() {
+            match l {
+                Some(l) => {
+                    let (r, all, _) = row("LAMMPS", k + 1, l.settle, &l.periods);
+                    table += &r;
+                    if k == 0 {
+                        lm1 = all;
+                    }
+                }
+                None => table += &format!("| {n} | LAMMPS | {} | mpirun not available | | | | |\n", k + 1),
+            }
+        }
+        let flat = g1 / g1first;
+        verdict += &format!(
+            "- {n} grains: granlat 1 thread is **{:.2}x** LAMMPS 1 rank ({}), 2 threads **{:.2}x** LAMMPS 1 rank ({}), 2 threads {:.2}x 1 thread; the {np}-period cost is {flat:.2}x the first period's ({}); 1- and 2-thread states bit-identical: **{}**.\n",
+            lm1 / g1,
+            if lm1 / g1 > 1.0 { "met: faster" } else { "NOT met: slower" },
+            lm1 / g2,
+            if lm1 / g2 >= 2.0 { "met: ≥ 2.0" } else { "NOT met: < 2.0" },
+            g1 / g2,
+            if flat <= 1.15 { "met: ≤ 1.15" } else { "NOT met: > 1.15" },
+            z.identical
+        );
+        let c = &z.g[0].costs;
+        let steps = per * c.len() as u64;
+        let total = |f: fn(&StepCost) -> f64| ns(c.iter().map(f).sum(), steps, n);
+        let pairs = mean(&z.g[0].pairs.iter().map(|&p| p as f64).collect::<Vec<_>>()) / n as f64;
+        let builds = c.iter().map(|x| x.builds).sum::<u64>() as f64 / c.len() as f64;
+        let bytes = GRAIN_BYTES + pairs * PAIR_BYTES;
+        let sweeps = total(|x| x.grain_sweeps) + total(|x| x.pair_forces);
+        split += &format!(
+            "| {n} | {:.1} | {:.1} | {:.1} | {builds:.0} | {pairs:.2} | {bytes:.0} | {:.1} |\n",
+            total(|x| x.grain_sweeps),
+            total(|x| x.pair_forces),
+            total(|x| x.list_build),
+            bytes / sweeps
+        );
+        if let Some(l) = &z.l[0] {
+            let lsteps = per * l.periods.len() as u64;
+            let s = |k: usize| ns(l.sections[k], lsteps, n);
+            lsplit += &format!(
+                "| {n} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} |\n",
+                s(0),
+                s(1),
+                s(2),
+                s(3),
+                l.builds.iter().sum::<u64>() as f64 / l.builds.len().max(1) as f64
+            );
+        }
+    }
     let mut trade = String::from("| k_n (m g/d) | t_c (√(d/g)) | step (√(d/g)) | steps per drive period | take-off phase (°) | − inelastic-ball 23.58° |\n|---|---|---|---|---|---|\n");
     for kn in [1e3, 2e3, 5e3, 2e4, 1e5] {
-        let s = scene(args.side, 1.0, kn, 3.0)?;
+        let s = scene(40.0, 1.0, kn, 3.0)?;
         let phi = takeoff(kn)?;
         let period = 2.0 * std::f64::consts::PI / s.params().omega;
         trade += &format!(
@@ -151,28 +371,22 @@ pub fn run(args: &Args) -> Result<(), String> {
             phi - (1.0f64 / 2.5).asin().to_degrees()
         );
     }
+    let sides: Vec<String> = args.sides.iter().map(|s| s.to_string()).collect();
     let body = format!(
-        "## DEM against LAMMPS\n\nCommand: `cargo run --release -- bench dem --side {} --periods {}`  \nMachine: {}\n\n\
-         The same input for both: {n} poured grains (0.17 mm, depth 4 d, box {} d periodic), `gran/hooke/history` \
-         with k_n = 5000 m g/d, e = 0.7, μ = 0.5, plate Γ = 3.0 at 32 Hz, 3 √(d/g) of settling then {} drive periods \
-         ({steps} steps of {:.3e} √(d/g)); LAMMPS runs the deck `granlat dem --export-lammps` writes \
-         (its own loop times, start-up excluded; LAMMPS steps {lsteps}).\n\n\
-         | code | threads / ranks | wall (s) | ns per particle-step |\n|---|---|---|---|\n\
-         | granlat | 1 | {t1:.2} | **{g1:.1}** |\n| granlat | 2 | {t2:.2} | **{g2:.1}** |\n| LAMMPS (29 Sep 2021, Debian) | 1 | {tl:.2} | {lm:.1} |\n\n\
-         granlat single-threaded is **{:.2}x** LAMMPS single-process (target: faster than LAMMPS, i.e. > 1); \
-         granlat on 2 threads is {:.2}x its 1-thread speed (target near-linear, 2); LAMMPS on 2 MPI ranks: {lammps2}. \
-         1- and 2-thread granlat states bit-identical: **{identical}**.\n\n\
+        "## DEM against LAMMPS\n\nCommand: `cargo run --release -- bench dem --sides {} --periods {np}`  \nMachine: {}\n\n\
+         The same input for both at each size: the poured grains (0.17 mm, depth 4 d, periodic box of the given side), \
+         `gran/hooke/history` with k_n = 5000 m g/d, e = 0.7, μ = 0.5, plate Γ = 3.0 at 32 Hz; 3 √(d/g) of settling, then \
+         {np} drive periods of round(T/Δt) steps each, timed one by one; LAMMPS (29 Sep 2021, Debian) runs the deck \
+         `granlat dem --export-lammps` writes, its drive split into one `run` per period (its own loop times, start-up \
+         excluded). ns per particle-step (wall time per grain and step):\n\n{table}\n{verdict}\n\
+         Where granlat's time goes (1 thread, over the {np} periods, ns per grain-step), and the memory a step moves by \
+         the data layout (`GRAIN_BYTES` + pairs × `PAIR_BYTES` in src/bench/dem.rs) over the time of the two sweeps:\n\n{split}\n\
+         LAMMPS's own breakdown (1 rank, ns per grain-step):\n\n{lsplit}\n\
          Softer contacts buy larger steps (Δt = t_c/30 ∝ k_n^(−1/2)) at the cost of accuracy: the take-off phase of a \
          2 d layer at Γ = 2.5 (inelastic-ball model: asin(1/Γ) = 23.58°) lags further behind as k_n drops:\n\n{trade}\n\
          The pattern wavelength against k_n: see results/dem_wavelength.md (the (c) scenes at two stiffnesses).\n",
-        args.side,
-        args.periods,
+        sides.join(","),
         machine(),
-        args.side,
-        args.periods,
-        sc.step(),
-        lm / g1,
-        t1 / t2,
     );
     update_section(&args.out.join("performance.md"), "dem", &body)?;
     println!("{body}");

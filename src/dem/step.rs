@@ -324,28 +324,3 @@ impl System {
         self.slots.resize(self.pairs.len(), [0.0; 6]);
     }
 }
-
-impl System {
-    #[doc(hidden)]
-    pub fn dev_rebuild(&mut self) -> [f64; 4] {
-        let geo = self.params.geometry();
-        let t0 = Instant::now();
-        let cells = Cells::new(&geo, &self.x, &self.r, self.params.skin, &self.pos);
-        let t1 = Instant::now();
-        let order = cells.order().to_vec();
-        self.reorder(&order, false);
-        let cells = cells.sorted();
-        let t2 = Instant::now();
-        let new = PairList::build_in(&geo, &cells, &self.x, &self.r, &self.id, &self.pos);
-        let t3 = Instant::now();
-        self.hist = new.carry(&self.pairs, &self.hist, Some(&order));
-        self.pairs = new;
-        let t4 = Instant::now();
-        [
-            (t1 - t0).as_secs_f64(),
-            (t2 - t1).as_secs_f64(),
-            (t3 - t2).as_secs_f64(),
-            (t4 - t3).as_secs_f64(),
-        ]
-    }
-}
