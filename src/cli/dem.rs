@@ -708,6 +708,83 @@ impl Series {
     }
 }
 
+/// The scenes that measure what an imprinted start buys (flat against imprinted).
+const IMPRINT_SCENES: [(&str, &str); 2] = [
+    ("dem_imprint_flat", "flat start"),
+    ("dem_imprint_square", "imprinted start"),
+];
+
+/// results/dem_imprint/: γ_M(t) of the tracked lattice (lindemann.png) and ξ(t), Ψ₄(t)
+/// (structure.png) of the flat and the imprinted runs in one figure each, and
+/// imprint.md with their means over the record's last ten drive periods. Nothing when
+/// neither has run.
+pub fn imprint_figure(models: &Path, results: &Path) -> Result<(), String> {
+    let mut curves = Vec::new();
+    let mut structures = Vec::new();
+    let mut md = String::from(
+        "# What an imprinted start buys (DEM)\n\nWritten by `granlat reproduce` from the runs of \
+         `models/dem_imprint_flat.toml` and `models/dem_imprint_square.toml` (the same bed, poured flat or with \
+         a square height modulation at the predicted wavelength). Means over the last ten drive periods of the \
+         tracked lattice:\n\n| scene | start | sites tracked | Ψ₄ | γ_M | ξ (a) |\n|---|---|---|---|---|---|\n",
+    );
+    let mut drive_hz = None;
+    for (name, label) in IMPRINT_SCENES {
+        let file = models.join(format!("{name}.toml"));
+        let (Ok(scene), dir) = (DemScene::load(&file), results.join(name)) else {
+            continue;
+        };
+        let melting = Series::load(&dir.join("melting.csv"));
+        let (Some(ct), Some(cg), Some(cx), Some(cp)) = (
+            melting.column("time_s"),
+            melting.column("lindemann"),
+            melting.column("xi_a"),
+            melting.column("psi4"),
+        ) else {
+            md += &format!("| `{name}` | {label} | not run yet (`granlat dem {}`) | | | |\n", file.display());
+            continue;
+        };
+        let fd = scene.dem.plate.drive_hz;
+        drive_hz = Some(fd);
+        let sites = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["analysis"]["tracked_sites"].as_u64())
+            .unwrap_or(0);
+        curves.push(crate::plot::lindemann::Curve {
+            label: label.to_string(),
+            points: melting.rows.iter().map(|r| (r[ct], r[cg])).collect(),
+        });
+        structures.push((
+            label.to_string(),
+            melting
+                .rows
+                .iter()
+                .map(|r| crate::structure::StructurePoint {
+                    time: r[ct],
+                    xi: r[cx],
+                    box_limited: false,
+                    psi4: r[cp],
+                })
+                .collect(),
+        ));
+        let from = melting.last_time().unwrap_or(0.0) - SWITCH_WINDOW_PERIODS / fd;
+        let m = |c: &str| melting.mean(c, from, f64::INFINITY).unwrap_or(f64::NAN);
+        md += &format!(
+            "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} |\n",
+            m("psi4"),
+            m("lindemann"),
+            m("xi_a")
+        );
+    }
+    if curves.is_empty() {
+        return Ok(());
+    }
+    let out = results.join("dem_imprint");
+    io::ensure_dir(&out).map_err(|e| e.to_string())?;
+    super::write_melting_figures(&out, "flat vs imprinted start", "", &curves, &structures, drive_hz)?;
+    io::write_atomic(&out.join("imprint.md"), md.as_bytes()).map_err(|e| e.to_string())
+}
+
 /// Drive periods on either side of a friction switch that its verdict compares: the
 /// state just before it and the end of the record.
 const SWITCH_WINDOW_PERIODS: f64 = 10.0;

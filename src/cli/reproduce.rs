@@ -117,6 +117,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
     super::dem::wavelength_table(&args.models, &args.results)?;
     super::dem::status_table(&args.models, &args.results)?;
+    super::dem::imprint_figure(&args.models, &args.results)?;
     io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
         .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
