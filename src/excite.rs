@@ -10,7 +10,7 @@
 //! `G_k = (1/(P a²)) Σ_{pairs (m,n)} |φ_k(m) − φ_k(n)|²` over the P nearest-neighbour
 //! pairs. For a periodic lattice, with the real modes cos/sin(q·R) p √(2/N),
 //! G = g(q)/(N a²), g(q) = ⟨2(1 − cos q·δ)⟩_δ over δ = (a,0), (0,a) — the kernel of the
-//! Bloch sum of DESIGN.md. Modes are uncorrelated in the thermal state, so
+//! Bloch sum of the lattice Lindemann ratio. Modes are uncorrelated in the thermal state, so
 //! ⟨γ_M⟩ = Σ_k G_k ⟨x_k²⟩.
 //!
 //! **Prediction.** Each unstable mode's second moments Σ_k = ⟨(x, ẋ)(x, ẋ)ᵀ⟩ evolve
@@ -23,7 +23,22 @@
 //! (their modulated steady state differs from it at O(h)); zero modes are left out.
 //! The crossing is searched at 32 phases per period, the period found by doubling and
 //! bisection (the moments of unstable modes grow monotonically from period to period).
+//!
+//! ```
+//! use granlat::scene::Scene;
+//! let scene = Scene::from_toml_str(
+//!     "name = \"e\"\n[lattice]\nsize = 8\nboundary = \"periodic\"\n[coupling]\nf_bz_hz = 2.0\nnext_nearest_ratio = 0.37\n[damping]\nrate = 0.05\n[forcing]\nrate_hz = 2.8284271247\ndepth = 0.2\n",
+//!     "e.toml",
+//! ).unwrap();
+//! let a = granlat::excite::analyse_scene(&scene).unwrap();
+//! // The principal tongue: f_mr is twice the (1,1)_T mode j = 4 of the 8 x 8 lattice,
+//! // f_4 = f_BZ sin(4π/16) = √2 Hz, and that is the mode pumped hardest.
+//! let f = a.modes[a.dominant].omega / (2.0 * std::f64::consts::PI);
+//! assert!((f - 2f64.sqrt()).abs() < 1e-6, "{f}");
+//! assert!(a.results[a.dominant].growth_rate > 0.0);
+//! ```
 
+use crate::dynamics::Forcing;
 use crate::floquet::{expm, mul, FloquetResult, Hill, Mat2, ACCURATE_STEPS, IDENTITY};
 use crate::lattice::Lattice;
 use crate::modes::{self, bloch, path, ModesError};
@@ -57,31 +72,27 @@ pub fn mode_set(lattice: &Lattice, u0: Option<&[f64]>) -> Result<Vec<ModeInfo>, 
     let a = lattice.spacing;
     if lattice.boundary == Boundary::Periodic {
         let sites = (n * n) as f64;
-        let dq = 2.0 * PI / (n as f64 * a);
         let gamma_m0 = u0.map(|u| observe::lindemann(u, &observe::nearest_pairs(lattice), a));
         let mut out = Vec::with_capacity(2 * n * n);
-        for jx in 0..n {
-            for jy in 0..n {
-                let q = [jx as f64 * dq, jy as f64 * dq];
-                let g = (1.0 - (q[0] * a).cos()) + (1.0 - (q[1] * a).cos());
-                let m = bloch::modes_at(lattice, q);
-                let diagonal = jx == jy && jx <= n / 2;
-                for (s, w2) in m.omega_sq.iter().enumerate() {
-                    let p = m.polarization[s];
-                    let transverse = diagonal && (p[0] + p[1]).abs() < 1e-9;
-                    let weight = g / (sites * a * a);
-                    // A (1,1)_T standing wave is one real mode of the periodic lattice.
-                    let x0 = match (gamma_m0, transverse) {
-                        (Some(g0), true) if weight > 0.0 && g0 > 0.0 => (g0 / weight).sqrt(),
-                        _ => 0.0,
-                    };
-                    out.push(ModeInfo {
-                        omega: w2.max(0.0).sqrt(),
-                        weight,
-                        x0: if transverse { x0 } else { 0.0 },
-                        k_index: transverse.then_some(jx),
-                    });
-                }
+        for ([jx, jy], q) in bloch::allowed_wavevectors(lattice) {
+            let g = (1.0 - (q[0] * a).cos()) + (1.0 - (q[1] * a).cos());
+            let m = bloch::modes_at(lattice, q);
+            let diagonal = jx == jy && jx <= n / 2;
+            for (s, w2) in m.omega_sq.iter().enumerate() {
+                let p = m.polarization[s];
+                let transverse = diagonal && (p[0] + p[1]).abs() < 1e-9;
+                let weight = g / (sites * a * a);
+                // A (1,1)_T standing wave is one real mode of the periodic lattice.
+                let x0 = match (gamma_m0, transverse) {
+                    (Some(g0), true) if weight > 0.0 && g0 > 0.0 => (g0 / weight).sqrt(),
+                    _ => 0.0,
+                };
+                out.push(ModeInfo {
+                    omega: w2.max(0.0).sqrt(),
+                    weight,
+                    x0: if transverse { x0 } else { 0.0 },
+                    k_index: transverse.then_some(jx),
+                });
             }
         }
         // Only the standing wave's own k carries amplitude (its γ_M is all of u0's).
@@ -126,13 +137,12 @@ pub fn mode_set(lattice: &Lattice, u0: Option<&[f64]>) -> Result<Vec<ModeInfo>, 
         .collect())
 }
 
-/// The parametric forcing and damping the analysis applies to every mode.
+/// The parametric forcing (the lattice ODE's own [`Forcing`]; its phase does not change
+/// a Floquet multiplier) and the damping the analysis applies to every mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drive {
-    /// Depth h.
-    pub depth: f64,
-    /// Ω = 2π f_mr.
-    pub omega: f64,
+    /// The spring modulation 1 + h cos(Ω t + ϕ).
+    pub forcing: Forcing,
     /// γ in s⁻¹.
     pub gamma: f64,
 }
@@ -142,10 +152,106 @@ impl Drive {
         Hill {
             omega,
             gamma: self.gamma,
-            depth: self.depth,
-            drive: self.omega,
+            depth: self.forcing.depth,
+            drive: self.forcing.omega,
         }
     }
+
+    /// The drive of a scene's `[forcing]` (rate and depth) and `[damping]`.
+    pub fn from_scene(scene: &crate::scene::Scene) -> Result<Drive, String> {
+        let f = scene.forcing.as_ref().ok_or(
+            "excite needs a [forcing] section (rate_hz and depth): `granlat template` shows it",
+        )?;
+        let (depth, phase) = f.depth_and_phase();
+        Ok(Drive {
+            forcing: Forcing {
+                depth,
+                omega: 2.0 * PI * f.rate_hz,
+                phase,
+            },
+            gamma: scene.damping.rate,
+        })
+    }
+}
+
+/// A scene's forcing analysed: every mode's Floquet result, the dominant mode, the
+/// threshold depth and the predicted melting time ([`analyse_scene`]).
+#[derive(Debug, Clone)]
+pub struct SceneAnalysis {
+    /// The lattice.
+    pub lattice: Lattice,
+    /// The forcing and damping.
+    pub drive: Drive,
+    /// The modes (with the initial field's weights, if the scene has one).
+    pub modes: Vec<ModeInfo>,
+    /// Floquet result of each mode.
+    pub results: Vec<FloquetResult>,
+    /// Smallest depth at which a mode grows, None below 1.
+    pub threshold: Option<f64>,
+    /// The thermal level the growth starts from (the initial draw's, else the bath's).
+    pub temperature: f64,
+    /// Predicted time (s) at which ⟨γ_M⟩ reaches [`MELTING_LINDEMANN`], None if never.
+    pub melting: Option<f64>,
+    /// Index into `modes` of the fastest-growing oscillating mode.
+    pub dominant: usize,
+}
+
+impl SceneAnalysis {
+    /// Highest mode frequency (Hz).
+    pub fn f_max(&self) -> f64 {
+        self.modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * PI)
+    }
+}
+
+/// Analyse the forcing of `scene` (linear stability: the quartic term is ignored).
+pub fn analyse_scene(scene: &crate::scene::Scene) -> Result<SceneAnalysis, String> {
+    let drive = Drive::from_scene(scene)?;
+    let lattice = Lattice::from_scene(scene);
+    let u0 = scene
+        .initial
+        .as_ref()
+        .and_then(|i| match (i.mode_k_index, i.mode_amplitude) {
+            (Some(j), Some(a)) => {
+                Some(crate::lattice::DisplacementField::mode_11t(&lattice, j, a).u)
+            }
+            _ => None,
+        });
+    let modes = mode_set(&lattice, u0.as_deref()).map_err(|e| e.to_string())?;
+    let results = growth(&modes, &drive);
+    let threshold = threshold_depth(&modes, &drive);
+    let temperature = match scene.initial_temperature() {
+        t if t > 0.0 => t,
+        _ => scene.bath.as_ref().map_or(0.0, |b| b.temperature),
+    };
+    let melting = melting_time(
+        &modes,
+        &results,
+        &drive,
+        temperature,
+        scene.bath.is_some(),
+        lattice.mass,
+    );
+    // Rigid motions (zero modes) neither oscillate nor grow: they are not candidates.
+    let max_omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
+    let dominant = (0..modes.len())
+        .filter(|&k| modes[k].omega > 1e-6 * max_omega)
+        .max_by(|&a, &b| {
+            results[a]
+                .growth_rate
+                .total_cmp(&results[b].growth_rate)
+                .then(b.cmp(&a))
+        })
+        .ok_or("the lattice has no oscillating modes")?;
+    Ok(SceneAnalysis {
+        lattice,
+        drive,
+        modes,
+        results,
+        threshold,
+        temperature,
+        melting,
+        dominant,
+    })
 }
 
 /// Floquet results of every mode (computed once per distinct frequency, in parallel;
@@ -322,7 +428,7 @@ pub fn melting_time(
             .or_insert_with(|| phase_maps(&drive.hill(m.omega), noise))
             .clone();
     }
-    let period = 2.0 * PI / drive.omega;
+    let period = 2.0 * PI / drive.forcing.omega;
     let level = |n: u64, j: usize| -> f64 {
         background + growers.iter().map(|g| g.at(&g.after(n), j)).sum::<f64>()
     };
@@ -424,10 +530,21 @@ pub struct ChartPoint {
 /// The grid of a stability chart.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChartGrid {
-    /// f_mr range (Hz) and number of columns.
-    pub rate: (f64, f64, usize),
-    /// Depth range and number of rows.
-    pub depth: (f64, f64, usize),
+    /// f_mr (Hz): the columns.
+    pub rate: Axis,
+    /// Depth h: the rows.
+    pub depth: Axis,
+}
+
+/// One axis of the chart: `steps` evenly spaced values from `lo` to `hi` inclusive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    /// First value.
+    pub lo: f64,
+    /// Last value.
+    pub hi: f64,
+    /// Number of values (at least 2).
+    pub steps: usize,
 }
 
 /// Evaluate the chart: for every (f_mr, h) the largest Floquet growth rate over the
@@ -436,8 +553,16 @@ pub struct ChartGrid {
 /// order (depth outer, rate inner), independent of the thread count.
 pub fn chart(modes: &[ModeInfo], gamma: f64, grid: &ChartGrid) -> Vec<ChartPoint> {
     let omegas = distinct_frequencies(modes);
-    let (r0, r1, nr) = grid.rate;
-    let (d0, d1, nd) = grid.depth;
+    let Axis {
+        lo: r0,
+        hi: r1,
+        steps: nr,
+    } = grid.rate;
+    let Axis {
+        lo: d0,
+        hi: d1,
+        steps: nd,
+    } = grid.depth;
     let at = |lo: f64, hi: f64, n: usize, i: usize| {
         if n <= 1 {
             lo

@@ -17,7 +17,7 @@
 //! **Multipliers.** μ₁ μ₂ = e^{−γT}, μ₁ + μ₂ = tr M. The mode is unstable when
 //! |tr M| > 1 + e^{−γT} (its largest |μ| exceeds 1); growth rate σ = ln max|μ| / T
 //! (s⁻¹; −γ/2 inside the stable regions). In the standard form x'' + (a − 2q cos 2τ)x = 0
-//! (τ = Ωt/2) of DESIGN.md: a = 4ω²/Ω², q = −2hω²/Ω².
+//! (τ = Ωt/2): a = 4ω²/Ω², q = −2hω²/Ω².
 //!
 //! **Response frequency.** Inside a tongue the multipliers are real: tr M < 0 means the
 //! r-th tongue with r odd (r = 1: the principal one, response at f_mr/2), tr M > 0 with r

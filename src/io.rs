@@ -99,9 +99,11 @@ pub fn num(x: f64) -> String {
 }
 
 /// Write a JSON value atomically, pretty-printed.
-pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), WriteError> {
-    // Serializing a serde_json::Value to a String cannot fail.
-    let text = serde_json::to_string_pretty(value).unwrap_or_default() + "\n";
+pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), WriteError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| WriteError {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    })? + "\n";
     write_atomic(path, text.as_bytes())
 }
 

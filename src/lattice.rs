@@ -1,7 +1,7 @@
 //! The square lattice of pattern peaks: sites, bonds, boundaries, displacement fields.
 //!
 //! An n x n block of sites at R = a (ix, iy), site index `i = ix * n + iy` (the
-//! Trajectory convention of INTERFACE.md). Degrees of freedom are interleaved:
+//! convention of every trajectory file). Degrees of freedom are interleaved:
 //! `u[2 i]` is the x displacement of site i, `u[2 i + 1]` its y displacement, both in
 //! the length unit of the lattice constant a.
 //!
@@ -9,12 +9,26 @@
 //! and next-nearest neighbours (k2, bond vectors (±a, ±a)). For a bond with unit
 //! vector e the linearized force on site i is `-k (e·(u_i - u_j)) e`.
 //!
-//! Boundaries (INTERFACE.md):
+//! Boundaries:
 //! - periodic: bonds wrap around the block; for n = 2 a site is joined to the same
 //!   neighbour by two distinct bonds (the two periodic images), as Bloch theory requires;
 //! - fixed: one ring of sites around the block is held at rest, and every bond to it is
 //!   kept (an [`Partner::Anchor`]);
 //! - free: bonds that would leave the block are dropped.
+//!
+//! ```
+//! use granlat::lattice::Lattice;
+//! use granlat::scene::Scene;
+//! let scene = Scene::from_toml_str(
+//!     "name = \"l\"\n[lattice]\nsize = 4\nboundary = \"periodic\"\n[coupling]\nf_bz_hz = 2.0\nnext_nearest_ratio = 0.5\n",
+//!     "l.toml",
+//! ).unwrap();
+//! let l = Lattice::from_scene(&scene);
+//! assert_eq!((l.sites_count(), l.dof()), (16, 32));
+//! // Periodic: every site has 4 nearest and 4 next-nearest bonds, each shared by two.
+//! assert_eq!(l.bonds().len(), 16 * 8 / 2);
+//! assert!((l.f_bz_hz() - 2.0).abs() < 1e-12); // k1 = m (π f_BZ)²
+//! ```
 
 use crate::scene::{Boundary, Scene};
 
@@ -228,7 +242,7 @@ impl DisplacementField {
         }
     }
 
-    /// The (1,1)_T standing wave of INTERFACE.md: u_i = A p cos(q·R_i) with
+    /// The (1,1)_T standing wave: u_i = A p cos(q·R_i) with
     /// q = k_j (1,1)/√2, k_j = j 4π/(√2 a n), p = (1,-1)/√2 and A = `amplitude`
     /// in units of a (so the displacement is `amplitude * spacing` in length units).
     pub fn mode_11t(lattice: &Lattice, k_index: usize, amplitude: f64) -> Self {

@@ -25,12 +25,11 @@
 //! | [`fit`] | f_BZ and damping from a trajectory (Whittle, equipartition, pencil) |
 //! | [`structure`] | correlation length ξ and bond-orientational order Ψ₄ |
 //! | [`imaging`] | camera frames: reading, peak localization, tracking, rendering |
+//! | [`dem`] | the bundled DEM of the vibrated layer: grains, contacts, plate, drive, analysis |
+//! | [`roundtrip`] | the camera round trip with known truth: simulate, draw, track, fit |
 //! | [`plot`] | figures (PNG + SVG, shipped font) |
+//! | [`output`] | the files a run leaves, from typed records: DEM runs, fits, tables |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
-//! | [`bench`](mod@bench) | side-by-side performance measurements |
-//! | [`cli`] | the `granlat` command line, a thin layer over the above |
-//!
-//! The granular DEM arrives in a later module.
 //!
 //! Conventions: lengths in units of the lattice constant a, time in s, frequencies in
 //! Hz, angular frequencies ω = 2π f in s⁻¹. Site index `i = ix * n + iy`; degrees of
@@ -38,8 +37,6 @@
 
 #![warn(missing_docs)]
 
-pub mod bench;
-pub mod cli;
 pub mod dem;
 pub mod dispersion;
 pub mod dynamics;
@@ -52,8 +49,12 @@ pub mod lattice;
 pub mod modal;
 pub mod modes;
 pub mod observe;
+#[cfg(feature = "plot")]
+pub mod output;
 pub mod plan;
+#[cfg(feature = "plot")]
 pub mod plot;
+pub mod roundtrip;
 pub mod scene;
 pub mod simulation;
 pub mod spectral;

@@ -1,10 +1,15 @@
-//! The `granlat` binary: parse the command line, run, report errors as one line.
+//! The `granlat` binary: parse the command line, run, report errors as one line. The
+//! command line (`cli`) and the benchmarks (`bench`, which spawn Python, LAMMPS and
+//! mpirun for side-by-side figures) live here, outside the library.
+
+mod bench;
+mod cli;
 
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
-    let cli = granlat::cli::Cli::parse();
-    match granlat::cli::run(cli) {
+    let cli = cli::Cli::parse();
+    match cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("granlat: error: {message}");

@@ -81,15 +81,12 @@ impl Modal {
         applicable(system)?;
         let (basis, omegas) = if l.boundary == Boundary::Periodic {
             let n = l.size;
-            let dq = 2.0 * std::f64::consts::PI / (n as f64 * l.spacing);
             let mut pol = Vec::with_capacity(n * n);
             let mut om = Vec::with_capacity(2 * n * n);
-            for jx in 0..n {
-                for jy in 0..n {
-                    let m = bloch::modes_at(l, [jx as f64 * dq, jy as f64 * dq]);
-                    pol.push(m.polarization);
-                    om.extend(m.omega_sq.iter().map(|w| w.max(0.0).sqrt()));
-                }
+            for (_, q) in bloch::allowed_wavevectors(l) {
+                let m = bloch::modes_at(l, q);
+                pol.push(m.polarization);
+                om.extend(m.omega_sq.iter().map(|w| w.max(0.0).sqrt()));
             }
             (
                 Basis::Fourier {

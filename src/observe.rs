@@ -55,7 +55,7 @@ pub fn lindemann(u: &[f64], pairs: &[(usize, usize)], spacing: f64) -> f64 {
 pub fn lindemann_series(traj: &Trajectory) -> Vec<f64> {
     let pairs = nearest_pairs(&traj.lattice());
     (0..traj.samples())
-        .map(|k| lindemann(traj.frame(k), &pairs, traj.spacing))
+        .map(|k| lindemann(traj.sample(k), &pairs, traj.spacing))
         .collect()
 }
 
@@ -66,8 +66,8 @@ pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>
     Some(
         (0..traj.samples())
             .map(|k| {
-                let v = traj.velocity_frame(k).unwrap_or(&[]);
-                let (kin, pot) = system.energies(traj.frame(k), v, traj.time(k));
+                let v = traj.velocity_sample(k).unwrap_or(&[]);
+                let (kin, pot) = system.energies(traj.sample(k), v, traj.time(k));
                 [kin + pot, kin, pot]
             })
             .collect(),
@@ -102,7 +102,7 @@ pub fn mode_power_11t(u: &[f64], lattice: &Lattice) -> Vec<f64> {
 
 /// Exact equilibrium γ_M of the harmonic lattice at k_B T = `temperature`.
 ///
-/// Periodic (Bloch sum, DESIGN.md): `⟨|u_m − u_n|²⟩ = (k_B T/(m N)) Σ_{q≠0} Σ_s
+/// Periodic (Bloch sum): `⟨|u_m − u_n|²⟩ = (k_B T/(m N)) Σ_{q≠0} Σ_s
 /// 2(1 − cos q·δ)/ω_s²(q)`, averaged over δ = (a,0) and (0,a). Fixed and free: the
 /// same sum over the dense normal modes φ_k, `(k_B T/m) Σ_k (φ_k(m) − φ_k(n))²/ω_k²`,
 /// averaged over the nearest-neighbour pairs; zero modes carry no restoring force and
@@ -112,20 +112,13 @@ pub fn lindemann_thermal_exact(lattice: &Lattice, temperature: f64) -> Result<f6
     let m = lattice.mass;
     if lattice.boundary == Boundary::Periodic {
         let n = lattice.size;
-        let dq = 2.0 * std::f64::consts::PI / (n as f64 * a);
         let max = crate::dynamics::max_bloch_omega(lattice).powi(2);
         let mut sum = 0.0;
-        for jx in 0..n {
-            for jy in 0..n {
-                if jx == 0 && jy == 0 {
-                    continue;
-                }
-                let q = [jx as f64 * dq, jy as f64 * dq];
-                let g = 0.5 * ((1.0 - (q[0] * a).cos()) + (1.0 - (q[1] * a).cos())) * 2.0;
-                for w2 in bloch::modes_at(lattice, q).omega_sq {
-                    if w2 > modes::ZERO_TOL * max {
-                        sum += g / w2;
-                    }
+        for (_, q) in bloch::allowed_wavevectors(lattice).skip(1) {
+            let g = 0.5 * ((1.0 - (q[0] * a).cos()) + (1.0 - (q[1] * a).cos())) * 2.0;
+            for w2 in bloch::modes_at(lattice, q).omega_sq {
+                if w2 > modes::ZERO_TOL * max {
+                    sum += g / w2;
                 }
             }
         }

@@ -1,4 +1,4 @@
-//! The tier planner: "model only what a scene requires" (DESIGN.md).
+//! The tier planner: "model only what a scene requires".
 //!
 //! Tiers, cheapest first:
 //! 0. analytic — periodic uniform linear lattice: Bloch modes, closed-form dispersion,
@@ -10,7 +10,8 @@
 //!    motion exactly), so the planner never picks it for a run.
 //! 3. lattice ODE — the full equations of motion with an integrator (anharmonic springs,
 //!    a bath under forcing, large lattices with fixed or free walls).
-//! 4. DEM — particles (not in this version).
+//! 4. DEM — grains ([`crate::dem`], `granlat dem` on a DEM scene): a lattice scene never
+//!    needs it, so the planner does not choose it.
 //!
 //! [`plan`] says which tier answers one job of a scene, why each cheaper tier cannot,
 //! and the estimated cost; a forced tier is honoured when it can answer, else refused.
@@ -21,7 +22,8 @@ use crate::simulation::Simulation;
 use std::fmt;
 
 /// A modelling tier.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Tier {
     /// 0: closed forms on the periodic lattice.
     Analytic,
@@ -196,7 +198,7 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             } else {
                 let why = match (modal_ok, force) {
                     (Err(e), _) => e,
-                    (Ok(()), Some(f)) => format!("--tier forces {f}"),
+                    (Ok(()), Some(f)) => format!("the forced tier is {f}"),
                     (Ok(()), None) => format!(
                         "run.integrator = \"{}\" names an integrator",
                         sim.settings.method.name()
@@ -222,7 +224,7 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
     if let Some(f) = force {
         if f != tier {
             return Err(format!(
-                "--tier {f:?} cannot answer {job} for this scene: it is answered by {tier}{}",
+                "tier {f:?} cannot answer {job} for this scene: it is answered by {tier}{}",
                 ruled_out
                     .iter()
                     .find(|(t, _)| *t == f)

@@ -110,7 +110,7 @@ impl Simulation {
             _ => false,
         };
         // Integrator settings as `auto` would choose them without the modal tier, so a
-        // forced higher tier (granlat run --tier lattice) has them ready.
+        // forced higher tier (the lattice tier forced by the caller) has them ready.
         let mut run = run.clone();
         if run.integrator == IntegratorChoice::Modal {
             run.integrator = IntegratorChoice::Auto;

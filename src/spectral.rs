@@ -120,7 +120,7 @@ pub fn diagonal_amplitudes(traj: &Trajectory, diagonal: Diagonal) -> Vec<Vec<Com
                 .collect();
             (0..traj.samples())
                 .map(|k| {
-                    let u = traj.frame(k);
+                    let u = traj.sample(k);
                     phases
                         .iter()
                         .enumerate()
@@ -128,6 +128,130 @@ pub fn diagonal_amplitudes(traj: &Trajectory, diagonal: Diagonal) -> Vec<Vec<Com
                         .sum()
                 })
                 .collect()
+        })
+        .collect()
+}
+
+/// The (k, f) power of the (1,1)_T modes of a trajectory ([`kf_power_11t`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KfPower {
+    /// Frequencies f_m = m f_s / T, m = 0 … T/2 (Hz).
+    pub frequencies_hz: Vec<f64>,
+    /// Power per (1,1)_T index j = 0 … n/2 and frequency bin m (a² s): the tapered
+    /// periodograms of both diagonal families summed, ±f folded onto f ≥ 0.
+    pub power: Vec<Vec<f64>>,
+}
+
+/// The (k, f) power of the (1,1)_T modes: both diagonal families' amplitudes
+/// ([`diagonal_amplitudes`]), each one's tapered periodogram (sampling interval
+/// 1/f_s), summed, the negative frequencies folded onto the positive ones (bins 0 and
+/// T/2 once). At least 8 samples.
+pub fn kf_power_11t(traj: &Trajectory, taper: crate::fit::Taper) -> Result<KfPower, String> {
+    let (fs, n, t) = (traj.sample_hz, traj.size, traj.samples());
+    if t < 8 {
+        return Err(format!("{t} samples: a spectrum needs at least 8"));
+    }
+    let plus = diagonal_amplitudes(traj, Diagonal::Plus);
+    let minus = diagonal_amplitudes(traj, Diagonal::Minus);
+    let half = t / 2;
+    let frequencies_hz = (0..=half).map(|m| m as f64 * fs / t as f64).collect();
+    let power = (0..=n / 2)
+        .map(|j| {
+            let p: Vec<Vec<f64>> = [&plus[j], &minus[j]]
+                .iter()
+                .map(|s| crate::fit::tapered_periodogram(s, 1.0 / fs, taper))
+                .collect();
+            (0..=half)
+                .map(|m| {
+                    p.iter()
+                        .map(|q| q[m] + if m == 0 || 2 * m == t { 0.0 } else { q[t - m] })
+                        .sum()
+                })
+                .collect()
+        })
+        .collect();
+    Ok(KfPower {
+        frequencies_hz,
+        power,
+    })
+}
+
+/// One image power map |Ĩ(k_x, k_y, f)| ([`image_power_maps`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PowerMap {
+    /// The frequency bin nearest the one asked for (Hz).
+    pub frequency_hz: f64,
+    /// k_x of the columns, in units of 1/a (cycles per lattice constant), ascending.
+    pub kx: Vec<f64>,
+    /// k_y of the rows, likewise.
+    pub ky: Vec<f64>,
+    /// |Ĩ| at (+f) plus at (−f), rows by ky, columns by kx.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Frequency of FFT bin i of n in cycles per sample (−½..½).
+fn bin_frequency(i: usize, n: usize) -> f64 {
+    if i <= n / 2 {
+        i as f64 / n as f64
+    } else {
+        i as f64 / n as f64 - 1.0
+    }
+}
+
+/// Image power maps of a frame stack (strobed at `sample_hz`, lattice constant `a_px`
+/// pixels) at the frequency bins nearest `targets` (Hz): the 3D FFT of the frames (mean
+/// removed), |Ĩ| at +f and −f added, within |k| ≤ 1.6/a on both axes. At least one
+/// frame.
+pub fn image_power_maps(
+    frames: &[crate::imaging::Frame],
+    a_px: f64,
+    sample_hz: f64,
+    targets: &[f64],
+) -> Vec<PowerMap> {
+    let (tt, h, w) = (frames.len(), frames[0].height, frames[0].width);
+    let mean = frames.iter().flat_map(|f| f.pixels.iter()).sum::<f64>() / (tt * h * w) as f64;
+    let mut cube: Vec<Complex64> = frames
+        .iter()
+        .flat_map(|f| f.pixels.iter().map(|&v| Complex64::new(v - mean, 0.0)))
+        .collect();
+    fft3(&mut cube, tt, h, w, FftDirection::Forward);
+    let kmax = 1.6 / a_px; // cycles/px shown
+    let sorted = |len: usize| {
+        let mut idx: Vec<usize> = (0..len)
+            .filter(|&i| bin_frequency(i, len).abs() <= kmax)
+            .collect();
+        idx.sort_by(|&a, &b| bin_frequency(a, len).total_cmp(&bin_frequency(b, len)));
+        idx
+    };
+    let (cols, rows) = (sorted(w), sorted(h));
+    let kx: Vec<f64> = cols.iter().map(|&c| bin_frequency(c, w) * a_px).collect();
+    let ky: Vec<f64> = rows.iter().map(|&r| bin_frequency(r, h) * a_px).collect();
+    targets
+        .iter()
+        .map(|&f| {
+            let m = ((f / sample_hz * tt as f64).round() as usize).min(tt / 2);
+            let values = rows
+                .iter()
+                .map(|&r| {
+                    cols.iter()
+                        .map(|&c| {
+                            let a = cube[(m * h + r) * w + c].norm();
+                            let b = if m == 0 {
+                                0.0
+                            } else {
+                                cube[(((tt - m) % tt) * h + r) * w + c].norm()
+                            };
+                            a + b
+                        })
+                        .collect()
+                })
+                .collect();
+            PowerMap {
+                frequency_hz: m as f64 * sample_hz / tt as f64,
+                kx: kx.clone(),
+                ky: ky.clone(),
+                values,
+            }
         })
         .collect()
 }

@@ -220,7 +220,7 @@ pub fn trajectory_series(
         .map(|k| {
             let frame = crate::imaging::render::render_frame(traj, k, &cam);
             let xi = correlation_length(&frame, px_per_a as f64);
-            let u = traj.frame(k);
+            let u = traj.sample(k);
             let pts: Vec<[f64; 2]> = traj
                 .sites
                 .iter()

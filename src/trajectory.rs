@@ -2,7 +2,7 @@
 //! (the lattice ODEs, the DEM, a camera). Every source produces a [`Trajectory`],
 //! every analysis consumes one.
 //!
-//! Directory format (INTERFACE.md), readable from Python with numpy alone:
+//! Directory format, readable from Python with numpy alone:
 //! - `meta.json`: `{"size", "spacing", "boundary", "sample_hz", "source", ...}`;
 //! - `sites.npy`: float64 (N, 2), equilibrium sites, site index `ix * n + iy`;
 //! - `displacements.npy`: float64 (T, N, 2), u(t_k) in units of a, t_k = k / sample_hz;
@@ -63,13 +63,13 @@ impl Trajectory {
     }
 
     /// Displacements of sample k (2N, interleaved).
-    pub fn frame(&self, k: usize) -> &[f64] {
+    pub fn sample(&self, k: usize) -> &[f64] {
         let w = 2 * self.sites_count();
         &self.displacements[k * w..(k + 1) * w]
     }
 
     /// Velocities of sample k, if known.
-    pub fn velocity_frame(&self, k: usize) -> Option<&[f64]> {
+    pub fn velocity_sample(&self, k: usize) -> Option<&[f64]> {
         let w = 2 * self.sites_count();
         self.velocities.as_ref().map(|v| &v[k * w..(k + 1) * w])
     }

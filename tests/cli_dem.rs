@@ -127,62 +127,8 @@ fn runs_resumes_bit_identically_and_guards_its_checkpoint() {
     }
 }
 
-/// A friction-switch scene's results with γ_M(t) and the missing fraction per frame as
-/// given; the verdict line dem_status.md writes for it.
-fn switch_verdict(lindemann: impl Fn(f64) -> f64, missing: impl Fn(f64) -> f64) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    let (models, results) = (dir.path().join("models"), dir.path().join("results"));
-    std::fs::create_dir_all(&models).unwrap();
-    std::fs::create_dir_all(results.join("sw")).unwrap();
-    let scene = TINY.replace("name = \"tiny\"", "name = \"sw\"")
-        + "[dem.schedule]\nplate_friction_after = 0.0\nswitch_period = 40\n";
-    std::fs::write(models.join("dem_sw.toml"), scene).unwrap();
-    // Strobes every two periods of 20 Hz over 70 periods; the switch at 2 s.
-    let mut csv = String::from("time_s,lindemann,xi_a,psi4,missing_fraction\n");
-    for k in 0..35 {
-        let t = 0.1 * k as f64;
-        csv += &format!("{t},{},1.0,0.5,{}\n", lindemann(t), missing(t));
-    }
-    std::fs::write(results.join("sw/melting.csv"), csv).unwrap();
-    let summary = r#"{"grains": 100, "wall_s": 1.0, "ns_per_particle_step": 1.0, "threads": 1,
-        "analysis": {"wavelength_d": 10.0, "wavelength_predicted_d": 10.0, "frames": 35,
-        "tracked_sites": 9, "missing_site_frames": 150, "switch_time_s": 2.0}}"#;
-    std::fs::write(results.join("sw/summary.json"), summary).unwrap();
-    granlat::cli::dem::status_table(&models, &results).unwrap();
-    let md = std::fs::read_to_string(results.join("dem_status.md")).unwrap();
-    md.lines()
-        .find(|l| l.starts_with("| `sw`"))
-        .unwrap()
-        .to_string()
-}
-
-#[test]
-fn switch_verdict_compares_the_windows_around_the_switch() {
-    // A pattern that forms slowly (γ_M high and half the sites missing early on), is
-    // ordered for ten periods before the switch and melts after it: the early frames
-    // neither hide the melting nor make the tracking unreliable.
-    let forming = |t: f64| if t < 1.0 { 0.8 } else { 0.05 };
-    let melts = |t: f64| {
-        if t < 2.0 {
-            forming(t)
-        } else {
-            0.05 + 0.2 * (t - 2.0)
-        }
-    };
-    let early_gaps = |t: f64| if t < 1.0 { 0.5 } else { 0.1 };
-    let line = switch_verdict(melts, early_gaps);
-    assert!(line.contains("melts, as in the paper"), "{line}");
-    assert!(!line.contains("unreliable"), "{line}");
-    // The same record without the rise: γ_M stays at its pre-switch value.
-    let line = switch_verdict(forming, early_gaps);
-    assert!(line.contains("does NOT melt"), "{line}");
-    // Sites lost around the switch: no verdict on melting.
-    let line = switch_verdict(melts, |_| 0.5);
-    assert!(line.contains("inconclusive"), "{line}");
-}
-
 /// The state saved in `file`, read into a bed of `scene`.
-fn saved_state(scene: &str, file: &std::path::Path) -> granlat::dem::System {
+fn saved_state(scene: &str, file: &std::path::Path) -> granlat::dem::Bed {
     let sc = granlat::dem::scene::DemScene::from_toml_str(scene, "t.toml").unwrap();
     let mut s = sc.pour().unwrap();
     granlat::dem::checkpoint::continue_from(&mut s, &std::fs::read(file).unwrap()).unwrap();

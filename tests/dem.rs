@@ -10,7 +10,7 @@
 //! refuse damage, and bad input.
 
 use granlat::dem::{
-    checkpoint, contact::Law, scene::DemScene, scene::Sides, DemError, Params, System,
+    checkpoint, contact::Law, scene::DemScene, scene::Sides, Bed, DemError, Params,
 };
 use std::f64::consts::PI;
 
@@ -69,7 +69,7 @@ fn binary_collision_restitution() {
             let p = params(1e4, e, 0.0, 0.0, frac);
             let x = vec![[3.0, 5.0, 5.0], [4.2, 5.0, 5.0]];
             let v = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]];
-            let mut s = System::new(p, x, v, vec![0.5, 0.5]).unwrap();
+            let mut s = Bed::new(p, x, v, vec![0.5, 0.5]).unwrap();
             for _ in 0..(0.5 / p.dt) as usize {
                 s.step().unwrap();
             }
@@ -85,8 +85,7 @@ fn plate_collision_restitution() {
     let collide = |frac: f64| {
         let mut p = params(1e4, e, 0.0, 0.0, 1.0);
         p.dt = frac * contact_time(&p.plate, 1.0);
-        let mut s =
-            System::new(p, vec![[5.0, 5.0, 0.7]], vec![[0.0, 0.0, -1.0]], vec![0.5]).unwrap();
+        let mut s = Bed::new(p, vec![[5.0, 5.0, 0.7]], vec![[0.0, 0.0, -1.0]], vec![0.5]).unwrap();
         for _ in 0..(0.6 / p.dt) as usize {
             s.step().unwrap();
         }
@@ -137,7 +136,7 @@ fn hertz_elastic_collision_keeps_its_speed() {
     p.hertz = true;
     let x = vec![[3.0, 5.0, 5.0], [4.2, 5.0, 5.0]];
     let v = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]];
-    let mut s = System::new(p, x, v, vec![0.5, 0.5]).unwrap();
+    let mut s = Bed::new(p, x, v, vec![0.5, 0.5]).unwrap();
     for _ in 0..(1.0 / p.dt) as usize {
         s.step().unwrap();
     }
@@ -154,8 +153,8 @@ fn elastic_gas(sides: Sides) {
     p.ly = 6.0;
     let (x, v) = lattice_gas(4, 1.5, 1.0, 3);
     let n = x.len();
-    let mut s = System::new(p, x, v, vec![0.5; n]).unwrap();
-    let energy = |s: &System| {
+    let mut s = Bed::new(p, x, v, vec![0.5; n]).unwrap();
+    let energy = |s: &Bed| {
         let t = s.totals();
         let (x, m, r) = (s.positions(), s.masses(), s.radii());
         let pot: f64 = x.iter().zip(&m).map(|(x, m)| m * x[2]).sum();
@@ -202,7 +201,7 @@ fn momentum_is_conserved_with_periodic_sides() {
     p.ly = 4.5;
     let (x, v) = lattice_gas(3, 1.5, 20.0, 9);
     let n = x.len();
-    let mut s = System::new(p, x, v, vec![0.5; n]).unwrap();
+    let mut s = Bed::new(p, x, v, vec![0.5; n]).unwrap();
     let p0 = s.totals().momentum;
     let scale: f64 = s
         .velocities()
@@ -235,7 +234,7 @@ fn scene(extra: &str) -> DemScene {
 fn layer_takes_off_at_sin_phi_one_over_gamma() {
     let sc = scene("");
     let p = sc.params();
-    let mut s = System::poured(p, sc.grain_count(), 0.0, 4).unwrap();
+    let mut s = Bed::poured(p, sc.grain_count(), 0.0, 4).unwrap();
     s.stop_drive();
     for _ in 0..(10.0 / p.dt) as usize {
         s.step().unwrap();
@@ -250,7 +249,7 @@ fn layer_takes_off_at_sin_phi_one_over_gamma() {
             break;
         }
     }
-    let expected = (1.0 / sc.dem.plate.gamma).asin().to_degrees();
+    let expected = (1.0 / sc.dem.plate.acceleration).asin().to_degrees();
     let phase = phase.expect("the layer never left the plate");
     eprintln!(
         "take-off at {phase:.2}° (inelastic ball: {expected:.2}°), {} grains",
@@ -271,7 +270,7 @@ fn settled_column_has_the_elastic_height() {
     p.lx = 1.2;
     p.ly = 1.2;
     let x: Vec<[f64; 3]> = (0..4).map(|i| [0.6, 0.6, 0.52 + 1.02 * i as f64]).collect();
-    let mut s = System::new(p, x, vec![[0.0; 3]; 4], vec![0.5; 4]).unwrap();
+    let mut s = Bed::new(p, x, vec![[0.0; 3]; 4], vec![0.5; 4]).unwrap();
     for _ in 0..(40.0 / p.dt) as usize {
         s.step().unwrap();
     }
@@ -296,7 +295,7 @@ fn settled_random_bed_has_the_expected_height() {
     )
     .unwrap();
     let p = sc.params();
-    let mut s = System::poured(p, sc.grain_count(), 0.0, 5).unwrap();
+    let mut s = Bed::poured(p, sc.grain_count(), 0.0, 5).unwrap();
     s.stop_drive();
     for _ in 0..(15.0 / p.dt) as usize {
         s.step().unwrap();
@@ -314,14 +313,14 @@ fn settled_random_bed_has_the_expected_height() {
     );
 }
 
-fn run_pool(threads: usize, steps: usize) -> System {
+fn run_pool(threads: usize, steps: usize) -> Bed {
     let sc = scene("");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let mut s = System::poured(sc.params(), 3000, 0.1, 6).unwrap();
+        let mut s = Bed::poured(sc.params(), 3000, 0.1, 6).unwrap();
         for _ in 0..steps {
             s.step().unwrap();
         }
@@ -341,7 +340,7 @@ fn one_and_two_threads_are_bit_identical() {
 #[test]
 fn checkpoint_resumes_exactly_and_refuses_damage() {
     let sc = scene("");
-    let mut s = System::poured(sc.params(), 60, 0.05, 7).unwrap();
+    let mut s = Bed::poured(sc.params(), 60, 0.05, 7).unwrap();
     for _ in 0..200 {
         s.step().unwrap();
     }
@@ -350,7 +349,7 @@ fn checkpoint_resumes_exactly_and_refuses_damage() {
     for _ in 0..200 {
         a.step().unwrap();
     }
-    let mut b = System::poured(sc.params(), 60, 0.05, 7).unwrap();
+    let mut b = Bed::poured(sc.params(), 60, 0.05, 7).unwrap();
     assert_eq!(
         checkpoint::restore(&mut b, &bytes, "scene-A").unwrap(),
         b"runner"
@@ -377,7 +376,7 @@ fn checkpoint_resumes_exactly_and_refuses_damage() {
 #[test]
 fn bad_grains_are_refused() {
     let p = params(1e4, 0.7, 0.5, 1.0, 1.0 / 30.0);
-    let e = System::new(
+    let e = Bed::new(
         p,
         vec![[2.0, 2.0, 2.0], [2.5, 2.0, 2.0]],
         vec![[0.0; 3]; 2],
@@ -385,16 +384,16 @@ fn bad_grains_are_refused() {
     )
     .unwrap_err();
     assert!(matches!(e, DemError::Overlap(0, 1, _)), "{e}");
-    let e = System::new(p, vec![[2.0, 2.0, -1.0]], vec![[0.0; 3]], vec![0.5]).unwrap_err();
+    let e = Bed::new(p, vec![[2.0, 2.0, -1.0]], vec![[0.0; 3]], vec![0.5]).unwrap_err();
     assert!(matches!(e, DemError::OutOfBox(..)), "{e}");
     let mut q = p;
     q.sides = Sides::Walls;
-    let e = System::new(q, vec![[12.0, 2.0, 2.0]], vec![[0.0; 3]], vec![0.5]).unwrap_err();
+    let e = Bed::new(q, vec![[12.0, 2.0, 2.0]], vec![[0.0; 3]], vec![0.5]).unwrap_err();
     assert!(matches!(e, DemError::OutOfBox(..)), "{e}");
     let mut q = p;
     q.grain.mu = -0.1;
-    assert!(System::new(q, vec![[2.0, 2.0, 2.0]], vec![[0.0; 3]], vec![0.5]).is_err());
-    let e = System::new(p, vec![[2.0, f64::NAN, 2.0]], vec![[0.0; 3]], vec![0.5]).unwrap_err();
+    assert!(Bed::new(q, vec![[2.0, 2.0, 2.0]], vec![[0.0; 3]], vec![0.5]).is_err());
+    let e = Bed::new(p, vec![[2.0, f64::NAN, 2.0]], vec![[0.0; 3]], vec![0.5]).unwrap_err();
     assert!(e.to_string().contains("finite"), "{e}");
 }
 
@@ -519,7 +518,7 @@ fn an_imprinted_bed_carries_the_square_mode() {
     let text = "name = \"t\"\n[dem.grains]\ndiameter_mm = 1.0\n[dem.plate]\ngamma = 3.0\ndrive_hz = 20.0\n[dem.layer]\ndepth = 4.0\nbox = 24.0\n[dem.run]\nperiods = 1\n[dem.imprint]\namplitude = 0.8\nwavelength = 12.0\n";
     let sc = DemScene::from_toml_str(text, "t.toml").unwrap();
     assert_eq!(sc.imprint_wavelength(None), Some(12.0));
-    let mode = |s: &System| {
+    let mode = |s: &Bed| {
         let k = 2.0 * PI / 12.0;
         let x = s.positions();
         x.iter()

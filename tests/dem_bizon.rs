@@ -15,7 +15,7 @@
 use granlat::dem::{
     contact::{bizon_restitution, Law},
     scene::Sides,
-    Params, System,
+    Bed, Params,
 };
 use std::f64::consts::PI;
 
@@ -41,7 +41,7 @@ fn params(grain: Law, plate: Law) -> Params {
 }
 
 /// Run until the grains have separated (no contact for a while) and return the system.
-fn collide(mut s: System) -> System {
+fn collide(mut s: Bed) -> Bed {
     let steps = (1.0 / s.params.dt) as usize;
     for _ in 0..steps {
         s.step().unwrap();
@@ -60,7 +60,7 @@ fn binary_impacts_follow_bizons_restitution() {
         let gap = 0.02 * vn.min(1.0);
         let x = vec![[4.0, 5.0, 5.0], [5.0 + gap, 5.0, 5.0]];
         let v = vec![[0.5 * vn, 0.0, 0.0], [-0.5 * vn, 0.0, 0.0]];
-        let s = collide(System::new(p, x, v, vec![0.5, 0.5]).unwrap());
+        let s = collide(Bed::new(p, x, v, vec![0.5, 0.5]).unwrap());
         let u = s.velocities();
         let e = (u[1][0] - u[0][0]) / vn;
         let want = bizon_restitution(B, vn);
@@ -79,7 +79,7 @@ fn plate_impacts_follow_bizons_restitution() {
         let mut p = params(law, law);
         p.dt = PI / KN.sqrt() / 200.0;
         let z0 = 0.5 + 0.02 * vn.min(1.0);
-        let s = System::new(p, vec![[5.0, 5.0, z0]], vec![[0.0, 0.0, -vn]], vec![0.5]).unwrap();
+        let s = Bed::new(p, vec![[5.0, 5.0, z0]], vec![[0.0, 0.0, -vn]], vec![0.5]).unwrap();
         let s = collide(s);
         let e = s.velocities()[0][2] / vn;
         let want = bizon_restitution(B, vn);
@@ -98,7 +98,7 @@ fn plate_beta(ratio: f64) -> f64 {
     let mut p = params(law, law);
     p.dt = PI / KN.sqrt() / 200.0;
     let (vn, vt) = (2.0, 0.2);
-    let s = System::new(p, vec![[5.0, 5.0, 0.52]], vec![[vt, 0.0, -vn]], vec![0.5]).unwrap();
+    let s = Bed::new(p, vec![[5.0, 5.0, 0.52]], vec![[vt, 0.0, -vn]], vec![0.5]).unwrap();
     let s = collide(s);
     let (v, w) = (s.velocities()[0], s.spins()[0]);
     // Contact point below the centre: u = v_x − r ω_y.
@@ -113,7 +113,7 @@ fn binary_beta(ratio: f64) -> f64 {
     let (vn, vt) = (2.0, 0.2);
     let x = vec![[4.0, 5.0, 5.0], [5.02, 5.0, 5.0]];
     let v = vec![[0.5 * vn, 0.5 * vt, 0.0], [-0.5 * vn, -0.5 * vt, 0.0]];
-    let s = collide(System::new(p, x, v, vec![0.5, 0.5]).unwrap());
+    let s = collide(Bed::new(p, x, v, vec![0.5, 0.5]).unwrap());
     let (v, w) = (s.velocities(), s.spins());
     // Relative surface velocity at the contact along y: v_i − v_j + n × (r ω_i + r ω_j),
     // n = −x̂ from j to i.

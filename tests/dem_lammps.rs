@@ -5,7 +5,7 @@
 //! agrees to a small fraction of a diameter). Skipped, with a message, where `lmp` is
 //! not installed (`apt-get install lammps`); `.ci/run` installs it.
 
-use granlat::dem::{lammps, scene::DemScene, System};
+use granlat::dem::{lammps, scene::DemScene, Bed};
 use std::process::Command;
 
 const SCENE: &str = "name = \"tiny\"\n[dem.grains]\ndiameter_mm = 1.0\nrestitution = 0.5\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\nrestitution = 0.5\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 4\nsettle = 8.0\nstrobe_start = 0\n";
@@ -18,7 +18,7 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     }
     let scene = DemScene::from_toml_str(SCENE, "tiny.toml").unwrap();
     let params = scene.params();
-    let sys = System::poured(params, scene.grain_count(), 0.0, 0).unwrap();
+    let sys = Bed::poured(params, scene.grain_count(), 0.0, 0).unwrap();
     let deck = lammps::deck(&scene, &sys);
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("in.granlat"), &deck.input).unwrap();
@@ -65,7 +65,7 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     let text = std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap();
     let frames = lammps::parse_dump(&text).unwrap();
     assert_eq!(frames.len(), 2, "strobes at t = 0 and 2T of a 4T drive");
-    let maps = granlat::cli::dem::frames_from_dump(&text, 2.0, 6.0).unwrap();
+    let maps = granlat::dem::lammps::height_maps(&text, 2.0, 6.0).unwrap();
     assert_eq!(maps.len(), 2);
     assert_eq!((maps[0].width, maps[0].height), (12, 12));
     assert!(maps[0].pixels.iter().any(|&v| v > 0.0));
@@ -105,7 +105,7 @@ fn a_deck_says_what_lammps_cannot_run() {
     // has no gran/hooke/history form: the deck says so in its header (and the CLI on
     // stderr) and runs e₀; the tangential stiffness ratio is written as k_t.
     let plain = DemScene::from_toml_str(SCENE, "tiny.toml").unwrap();
-    let sys = System::poured(plain.params(), plain.grain_count(), 0.0, 0).unwrap();
+    let sys = Bed::poured(plain.params(), plain.grain_count(), 0.0, 0).unwrap();
     assert!(lammps::deck(&plain, &sys).notes.is_empty());
     let text = SCENE
         .replace(
@@ -113,7 +113,7 @@ fn a_deck_says_what_lammps_cannot_run() {
             "restitution = 0.5\nrestitution_law = \"bizon\"\ntangential_stiffness_ratio = 0.125\n[dem.plate]",
         );
     let bizon = DemScene::from_toml_str(&text, "bizon.toml").unwrap();
-    let sys = System::poured(bizon.params(), bizon.grain_count(), 0.0, 0).unwrap();
+    let sys = Bed::poured(bizon.params(), bizon.grain_count(), 0.0, 0).unwrap();
     let deck = lammps::deck(&bizon, &sys);
     assert_eq!(deck.notes.len(), 1, "{:?}", deck.notes);
     assert!(deck.notes[0].contains("bizon") && deck.notes[0].contains("e0 = 0.5"));

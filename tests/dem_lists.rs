@@ -10,7 +10,7 @@
 use granlat::dem::{
     neighbor::{Geometry, PairList},
     scene::DemScene,
-    System,
+    Bed,
 };
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
@@ -89,7 +89,7 @@ fn verlet_list_equals_the_scan_of_all_pairs() {
     }
 }
 
-fn shaken_bed(skin: f64, steps: usize) -> System {
+fn shaken_bed(skin: f64, steps: usize) -> Bed {
     let sc = DemScene::from_toml_str(
         "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
          [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\n[dem.run]\nperiods = 1\n",
@@ -98,7 +98,7 @@ fn shaken_bed(skin: f64, steps: usize) -> System {
     .unwrap();
     let mut p = sc.params();
     p.skin = skin;
-    let mut s = System::poured(p, sc.grain_count(), 0.1, 3).unwrap();
+    let mut s = Bed::poured(p, sc.grain_count(), 0.1, 3).unwrap();
     s.start_drive();
     for _ in 0..steps {
         s.step().unwrap();
@@ -128,7 +128,7 @@ fn trajectory_does_not_depend_on_the_verlet_skin() {
     assert_eq!(thin.spins(), all.spins(), "spins differ");
 }
 
-fn shaken_bed_with(layout: granlat::dem::Layout, sides: &str, steps: usize) -> System {
+fn shaken_bed_with(layout: granlat::dem::Layout, sides: &str, steps: usize) -> Bed {
     let sc = DemScene::from_toml_str(
         &format!(
             "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
@@ -139,7 +139,7 @@ fn shaken_bed_with(layout: granlat::dem::Layout, sides: &str, steps: usize) -> S
     .unwrap();
     let mut p = sc.params();
     p.skin = 0.05;
-    let mut s = System::poured(p, sc.grain_count(), 0.1, 3).unwrap();
+    let mut s = Bed::poured(p, sc.grain_count(), 0.1, 3).unwrap();
     s.set_layout(layout);
     s.start_drive();
     for _ in 0..steps {
@@ -191,9 +191,8 @@ fn the_sort_keeps_neighbours_close_in_memory() {
     }
     let pick = |a: &Vec<[f64; 3]>| order.iter().map(|&k| a[k]).collect::<Vec<_>>();
     let radii = order.iter().map(|&k| r[k]).collect::<Vec<_>>();
-    let make = |layout| {
-        System::with_layout(bed.params, pick(&x), pick(&v), radii.clone(), layout).unwrap()
-    };
+    let make =
+        |layout| Bed::with_layout(bed.params, pick(&x), pick(&v), radii.clone(), layout).unwrap();
     let (sorted, plain) = (make(Layout::SortedByCell), make(Layout::IdOrder));
     let n = sorted.len();
     let (ds, dp) = (sorted.pair_memory_distance(), plain.pair_memory_distance());
@@ -212,7 +211,7 @@ fn the_constant_law_is_the_engine_it_was() {
     // steps, gives the same bits. FNV-1a of every grain's x, v, ω (id order), recorded
     // by that engine on this machine's x86-64 (IEEE double, the same libm sin/cos).
     use granlat::dem::Layout;
-    let fnv = |s: &System| {
+    let fnv = |s: &Bed| {
         let mut h = 0xcbf2_9ce4_8422_2325u64;
         let (x, v, w) = (s.positions(), s.velocities(), s.spins());
         for i in 0..s.len() {
@@ -239,7 +238,7 @@ fn the_constant_law_is_the_engine_it_was() {
             "lists",
         )
         .unwrap();
-        let mut s = System::poured(sc.params(), sc.grain_count(), 0.1, 3).unwrap();
+        let mut s = Bed::poured(sc.params(), sc.grain_count(), 0.1, 3).unwrap();
         assert_eq!(s.layout(), Layout::SortedByCell);
         s.start_drive();
         for _ in 0..1500 {

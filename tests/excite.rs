@@ -47,8 +47,11 @@ fn excite_predicts_the_simulated_growth_mode_and_response() {
     let lattice = Lattice::from_scene(&scene);
     let modes = excite::mode_set(&lattice, None).unwrap();
     let drive = Drive {
-        depth: 0.25,
-        omega: 2.0 * std::f64::consts::PI * 2.8284271247461903,
+        forcing: granlat::dynamics::Forcing {
+            depth: 0.25,
+            omega: 2.0 * std::f64::consts::PI * 2.8284271247461903,
+            phase: 0.0,
+        },
         gamma: 0.2,
     };
     let results = excite::growth(&modes, &drive);
@@ -72,7 +75,7 @@ fn excite_predicts_the_simulated_growth_mode_and_response() {
     // Period-averaged power of every (1,1)_T index.
     let avg = |p: usize, j: usize| {
         (p * per_period..(p + 1) * per_period)
-            .map(|k| observe::mode_power_11t(traj.frame(k), &lattice)[j])
+            .map(|k| observe::mode_power_11t(traj.sample(k), &lattice)[j])
             .sum::<f64>()
             / per_period as f64
     };
@@ -90,7 +93,7 @@ fn excite_predicts_the_simulated_growth_mode_and_response() {
     // Oscillation of the mode's standing wave at f_mr/2 (zero crossings, last half).
     let shape = DisplacementField::mode_11t(&lattice, j, 1.0).u;
     let x: Vec<f64> = (0..traj.samples())
-        .map(|k| traj.frame(k).iter().zip(&shape).map(|(a, b)| a * b).sum())
+        .map(|k| traj.sample(k).iter().zip(&shape).map(|(a, b)| a * b).sum())
         .collect();
     let t0 = traj.samples() / 2;
     let crossings: Vec<f64> = (t0..traj.samples() - 1)

@@ -7,7 +7,7 @@
 
 mod common;
 use common::granlat;
-use granlat::fit::{fit, FitError, Method};
+use granlat::fit::{fit, Estimator, FitError};
 use granlat::scene::Scene;
 use granlat::simulation::Simulation;
 use granlat::trajectory::Trajectory;
@@ -63,7 +63,7 @@ fn recovers_f_bz_and_damping_within_errors() {
             (r.damping.value - 0.3).abs() < 3.0 * r.damping.stderr,
             "truth within 3σ of γ"
         );
-        assert!(r.points.iter().all(|p| p.method == Method::Whittle));
+        assert!(r.points.iter().all(|p| p.method == Estimator::Whittle));
         // Equipartition, from the velocities, agrees.
         assert!((r.f_bz_equipartition.value - 2.0).abs() < 3.0 * r.f_bz_equipartition.stderr);
         assert!(!r.disagree);
@@ -208,7 +208,7 @@ fn short_records_use_the_matrix_pencil() {
     let pencil = r
         .points
         .iter()
-        .filter(|p| p.method == Method::Pencil)
+        .filter(|p| p.method == Estimator::Pencil)
         .count();
     println!(
         "97 samples: {pencil} pencil points, f_BZ {:.4} ± {:.4}",

@@ -166,12 +166,12 @@ fn missing_and_spurious_peaks_do_not_corrupt_the_linking() {
     for k in 0..frames_n {
         for s in 0..n * n {
             let (got, want) = (
-                &t.frame(k)[2 * s..2 * s + 2],
-                &traj.frame(k)[2 * s..2 * s + 2],
+                &t.sample(k)[2 * s..2 * s + 2],
+                &traj.sample(k)[2 * s..2 * s + 2],
             );
             let held = k == 3 && (s == 40 || s == 41);
             let reference = if held {
-                &traj.frame(2)[2 * s..2 * s + 2]
+                &traj.sample(2)[2 * s..2 * s + 2]
             } else {
                 want
             };

@@ -151,3 +151,58 @@ fn tapers_keep_noise_level_and_cut_leakage() {
         assert!(l < 1e-3 * rect, "{taper:?}: leakage {l:e} vs rect {rect:e}");
     }
 }
+
+/// The (k, f) power of a known tone: a (1,1)_T standing wave j = 4 of amplitude A
+/// oscillating as cos(2π f₀ t) with f₀ on a frequency bin. Its diagonal amplitude is
+/// (A/2) cos(2π f₀ t) (above), whose untapered periodogram (Δ/T)|X_m|² is
+/// (Δ/T)(A T/4)² at ±f₀ and zero elsewhere (no leakage on a bin); folded onto f ≥ 0 the
+/// power at (j = 4, f₀) is T Δ A²/8, and every other cell is zero to rounding.
+#[test]
+fn kf_power_of_a_tone_sits_in_its_cell() {
+    use granlat::fit::Taper;
+    use granlat::spectral::kf_power_11t;
+    let (n, t, fs, m0) = (12, 256, 8.0, 37);
+    let f0 = m0 as f64 * fs / t as f64;
+    let l = lattice(n, Boundary::Periodic, 2.0, 0.37, 1.0);
+    let amp = 0.03;
+    let shape = DisplacementField::mode_11t(&l, 4, amp).u;
+    let displacements: Vec<f64> = (0..t)
+        .flat_map(|k| {
+            let c = (2.0 * PI * f0 * k as f64 / fs).cos();
+            shape.iter().map(move |u| u * c)
+        })
+        .collect();
+    let traj = Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: Boundary::Periodic,
+        sample_hz: fs,
+        source: "test".into(),
+        sites: l.sites(),
+        displacements,
+        velocities: None,
+        extra: Default::default(),
+    };
+    let kf = kf_power_11t(&traj, Taper::Rect).unwrap();
+    assert_eq!(kf.frequencies_hz.len(), t / 2 + 1);
+    assert!((kf.frequencies_hz[m0] - f0).abs() < 1e-12);
+    let want = t as f64 / fs * amp * amp / 8.0;
+    for (j, row) in kf.power.iter().enumerate() {
+        for (m, &p) in row.iter().enumerate() {
+            if (j, m) == (4, m0) {
+                assert!(
+                    (p / want - 1.0).abs() < 1e-10,
+                    "tone cell: {p} against {want}"
+                );
+            } else {
+                assert!(p < 1e-20 * want, "leak at j = {j}, m = {m}: {p:e}");
+            }
+        }
+    }
+    // Fewer than 8 samples: refused.
+    let short = Trajectory {
+        displacements: traj.displacements[..7 * shape.len()].to_vec(),
+        ..traj
+    };
+    assert!(kf_power_11t(&short, Taper::Rect).is_err());
+}

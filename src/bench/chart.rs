@@ -1,9 +1,9 @@
 //! `granlat bench chart`: the time of a stability chart for the n = 34 lattice.
 
 use super::{machine, update_section};
-use crate::excite::{self, ChartGrid};
-use crate::lattice::{Lattice, Springs};
-use crate::scene::Boundary;
+use granlat::excite::{self, ChartGrid};
+use granlat::lattice::{Lattice, Springs};
+use granlat::scene::Boundary;
 use std::path::PathBuf;
 
 /// Arguments of `granlat bench chart`.
@@ -35,8 +35,16 @@ pub fn run(args: &Args) -> Result<(), String> {
     let f_max = modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
     let n = args.points as usize;
     let grid = ChartGrid {
-        rate: (0.1 * f_max, 2.4 * f_max, n),
-        depth: (0.0, 1.0, n),
+        rate: granlat::excite::Axis {
+            lo: 0.1 * f_max,
+            hi: 2.4 * f_max,
+            steps: n,
+        },
+        depth: granlat::excite::Axis {
+            lo: 0.0,
+            hi: 1.0,
+            steps: n,
+        },
     };
     let threads = rayon::current_num_threads();
     let start = std::time::Instant::now();
@@ -49,8 +57,8 @@ pub fn run(args: &Args) -> Result<(), String> {
          (2312 modes, {} distinct frequencies), with the γ = 0 stability at every point: **{seconds:.2} s** \
          (target: under 10 s for 200 x 200). {unstable} of {} points have a growing mode.\n",
         machine(),
-        grid.rate.0,
-        grid.rate.1,
+        grid.rate.lo,
+        grid.rate.hi,
         excite::distinct_frequencies(&modes).len(),
         points.len()
     );

@@ -7,9 +7,12 @@
 //! the step size against k_n.
 
 use super::{machine, update_section};
-use crate::dem::{lammps, scene::DemScene, StepCost, System};
+use granlat::dem::{lammps, scene::DemScene, Bed, StepCost};
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// What bounds the step, in words (under the breakdown tables of `bench dem`).
+const BOUNDS: &str = "What bounds the step (1 thread, from the tables): the grain sweep — per grain the gather of its pair slots in id order, the plate contact, both half kicks and the next drift — is about half the time and streams the bytes per grain-step above at the effective bandwidth shown, so it is bound by memory traffic; with about 1.35 pairs per grain the pair forces are a quarter, and the list builds (one every 13–16 steps: the cell sort, the reorder of every per-grain array and the candidate filter) the last quarter; LAMMPS spends its largest share in Neigh. On two threads the sweeps gain 1.3–1.7x, the two cores sharing one memory bus. Hardware counters (cycles, cache and branch misses) are not available on this VM (`perf stat` reports them as not supported), so these bounds come from the engine's own timers (`Bed::cost`) and `perf record -e cpu-clock` (about 90 % of the samples in the closures of the two sweeps).";
 
 /// Arguments of `granlat bench dem`.
 #[derive(Debug, clap::Args)]
@@ -38,9 +41,11 @@ fn scene(side: f64, periods: f64, kn: f64, settle: f64) -> Result<DemScene, Stri
 }
 
 /// Steps per drive period as both codes take them: round(T/Δt) (LAMMPS's deck).
-fn steps_per_period(sys: &System) -> u64 {
+fn steps_per_period(sys: &Bed) -> u64 {
     let p = &sys.params;
-    (2.0 * std::f64::consts::PI / p.omega / p.dt).round().max(1.0) as u64
+    (2.0 * std::f64::consts::PI / p.omega / p.dt)
+        .round()
+        .max(1.0) as u64
 }
 
 /// Wall seconds of the settling and of each drive period, the step costs of each
@@ -50,11 +55,11 @@ struct Timing {
     periods: Vec<f64>,
     costs: Vec<StepCost>,
     pairs: Vec<usize>,
-    state: System,
+    state: Bed,
 }
 
 /// Take `steps` steps (one shared grain sweep between steps, as the driver does).
-fn steps(s: &mut System, steps: u64) -> Result<(), String> {
+fn steps(s: &mut Bed, steps: u64) -> Result<(), String> {
     let mut taken = 0;
     s.run(|_| {
         taken += 1;
@@ -65,7 +70,7 @@ fn steps(s: &mut System, steps: u64) -> Result<(), String> {
 
 /// granlat on `threads` threads: settle `settle` steps with the plate at rest, then
 /// `periods` drive periods of round(T/Δt) steps each, timed one by one.
-fn ours(sys: &System, settle: u64, periods: usize, threads: usize) -> Result<Timing, String> {
+fn ours(sys: &Bed, settle: u64, periods: usize, threads: usize) -> Result<Timing, String> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -115,7 +120,7 @@ struct Theirs {
 
 /// Run the exported deck in LAMMPS with `np` MPI ranks (1: no mpirun), its drive split
 /// into one `run` per period.
-fn theirs(sc: &DemScene, sys: &System, np: usize) -> Result<Theirs, String> {
+fn theirs(sc: &DemScene, sys: &Bed, np: usize) -> Result<Theirs, String> {
     let dir = std::env::temp_dir().join(format!("granlat-bench-dem-{}-{np}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let deck = lammps::deck(sc, sys);
@@ -166,7 +171,10 @@ fn theirs(sc: &DemScene, sys: &System, np: usize) -> Result<Theirs, String> {
             // "Pair    | 2.1143     | 2.1143     | ..." (avg over ranks in column 4)
             for (k, name) in ["Pair", "Neigh", "Comm", "Modify"].iter().enumerate() {
                 if l.split_whitespace().next() == Some(name) {
-                    let avg = l.split('|').nth(2).and_then(|s| s.trim().parse::<f64>().ok());
+                    let avg = l
+                        .split('|')
+                        .nth(2)
+                        .and_then(|s| s.trim().parse::<f64>().ok());
                     sections[k] += avg.unwrap_or(0.0);
                 }
             }
@@ -197,7 +205,7 @@ fn takeoff(kn: f64) -> Result<f64, String> {
     )
     .map_err(|e| e.to_string())?;
     let p = sc.params();
-    let mut s = System::poured(p, sc.grain_count(), 0.0, 4).map_err(|e| e.to_string())?;
+    let mut s = Bed::poured(p, sc.grain_count(), 0.0, 4).map_err(|e| e.to_string())?;
     s.stop_drive();
     for _ in 0..(10.0 / p.dt) as usize {
         s.step().map_err(|e| e.to_string())?;
@@ -242,7 +250,7 @@ const PAIR_BYTES: f64 = 8.0 + 32.0 + 32.0 + 48.0 + 2.0 * 48.0 + 4.0;
 
 fn measure(side: f64, periods: usize) -> Result<Size, String> {
     let sc = scene(side, periods as f64, 5000.0, 3.0)?;
-    let sys = System::poured(sc.params(), sc.grain_count(), 0.0, 1).map_err(|e| e.to_string())?;
+    let sys = Bed::poured(sc.params(), sc.grain_count(), 0.0, 1).map_err(|e| e.to_string())?;
     let n = sys.len();
     let settle_steps = (sc.dem.run.settle / sys.params.dt).round() as u64;
     eprintln!("bench dem: {n} grains, granlat on 1 thread ...");
@@ -317,7 +325,12 @@ pub fn run(args: &Args) -> Result<(), String> {
                         lm1 = all;
                     }
                 }
-                None => table += &format!("| {n} | LAMMPS | {} | mpirun not available | | | | |\n", k + 1),
+                None => {
+                    table += &format!(
+                        "| {n} | LAMMPS | {} | mpirun not available | | | | |\n",
+                        k + 1
+                    )
+                }
             }
         }
         let flat = g1 / g1first;
@@ -381,7 +394,7 @@ pub fn run(args: &Args) -> Result<(), String> {
          excluded). ns per particle-step (wall time per grain and step):\n\n{table}\n{verdict}\n\
          Where granlat's time goes (1 thread, over the {np} periods, ns per grain-step), and the memory a step moves by \
          the data layout (`GRAIN_BYTES` + pairs × `PAIR_BYTES` in src/bench/dem.rs) over the time of the two sweeps:\n\n{split}\n\
-         LAMMPS's own breakdown (1 rank, ns per grain-step):\n\n{lsplit}\n\
+         LAMMPS's own breakdown (1 rank, ns per grain-step):\n\n{lsplit}\n{BOUNDS}\n\n\
          Softer contacts buy larger steps (Δt = t_c/30 ∝ k_n^(−1/2)) at the cost of accuracy: the take-off phase of a \
          2 d layer at Γ = 2.5 (inelastic-ball model: asin(1/Γ) = 23.58°) lags further behind as k_n drops:\n\n{trade}\n\
          The pattern wavelength against k_n: see results/dem_wavelength.md (the (c) scenes at two stiffnesses).\n",

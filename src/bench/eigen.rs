@@ -1,10 +1,10 @@
 //! `granlat bench eigen`: normal modes, granlat versus numpy/LAPACK.
 
 use super::{machine, median_seconds, update_section, Scratch};
-use crate::lattice::{Lattice, Springs};
-use crate::modes::{bloch, dense, symmetry};
-use crate::scene::Boundary;
 use faer::Par;
+use granlat::lattice::{Lattice, Springs};
+use granlat::modes::{bloch, dense, symmetry};
+use granlat::scene::Boundary;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -68,7 +68,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         .map(|(r, c)| matrix[(r, c)])
         .collect();
     let npy = scratch.0.join("matrix.npy");
-    crate::io::write_atomic(&npy, &crate::io::npy_f64(&[dof, dof], &flat))
+    granlat::io::write_atomic(&npy, &granlat::io::npy_f64(&[dof, dof], &flat))
         .map_err(|e| e.to_string())?;
     drop(flat);
 
@@ -138,7 +138,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             json["numpy"].as_str().unwrap_or("?"),
             json["blas"].as_str().unwrap_or("?")
         );
-        let (_, reference) = crate::io::read_npy_f64(&out_w)?;
+        let (_, reference) = granlat::io::read_npy_f64(&out_w)?;
         let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for (a, b) in w.iter().zip(&reference) {
             max_dev = max_dev.max((a - b).abs() / scale);

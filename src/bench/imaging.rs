@@ -2,10 +2,10 @@
 //! finding + localization against trackpy.locate), side by side on the same data.
 
 use super::{machine, median_seconds, update_section, Scratch};
-use crate::imaging::{self, peaks, render};
-use crate::lattice::Lattice;
-use crate::scene::Boundary;
-use crate::trajectory::Trajectory;
+use granlat::imaging::{self, peaks, render};
+use granlat::lattice::Lattice;
+use granlat::scene::Boundary;
+use granlat::trajectory::Trajectory;
 use rustfft::num_complex::Complex64;
 use std::path::PathBuf;
 use std::process::Command;
@@ -61,20 +61,20 @@ pub fn fft3(args: &Args) -> Result<(), String> {
         .collect();
     let scratch = Scratch::new("bench-fft3")?;
     let npy = scratch.0.join("stack.npy");
-    crate::io::write_atomic(&npy, &crate::io::npy_f64(&[t, h, w], &data))
+    granlat::io::write_atomic(&npy, &granlat::io::npy_f64(&[t, h, w], &data))
         .map_err(|e| e.to_string())?;
     let probe: Vec<f64> = vec![
         0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 100.0, 17.0, 250.0, 511.0, 255.0, 1.0,
     ];
     let probe_path = scratch.0.join("probe.npy");
-    crate::io::write_atomic(&probe_path, &crate::io::npy_f64(&[4, 3], &probe))
+    granlat::io::write_atomic(&probe_path, &granlat::io::npy_f64(&[4, 3], &probe))
         .map_err(|e| e.to_string())?;
     let repeats = args.repeats as usize;
     eprintln!("bench fft3: granlat ...");
     let mut result = Vec::new();
     let ours = median_seconds(repeats, || {
         let mut c: Vec<Complex64> = data.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-        crate::spectral::fft3(&mut c, t, h, w, rustfft::FftDirection::Forward);
+        granlat::spectral::fft3(&mut c, t, h, w, rustfft::FftDirection::Forward);
         result = c;
     });
     eprintln!("bench fft3: numpy ...");
@@ -152,7 +152,7 @@ pub fn peaks(args: &Args) -> Result<(), String> {
         .collect();
     let mut truth = Vec::new();
     for (k, f) in rendered.iter().enumerate() {
-        crate::io::write_atomic(
+        granlat::io::write_atomic(
             &scratch.0.join(format!("frame_{k:03}.png")),
             &imaging::encode_png(f, true),
         )
@@ -167,9 +167,9 @@ pub fn peaks(args: &Args) -> Result<(), String> {
         "granlat-bench-peaks-truth-{}.npy",
         std::process::id()
     ));
-    crate::io::write_atomic(
+    granlat::io::write_atomic(
         &truth_path,
-        &crate::io::npy_f64(&[frames, n * n, 2], &truth),
+        &granlat::io::npy_f64(&[frames, n * n, 2], &truth),
     )
     .map_err(|e| e.to_string())?;
     // granlat: every frame read back from its PNG (the same quantized pixels trackpy sees).

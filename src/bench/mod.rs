@@ -105,9 +105,9 @@ pub fn update_section(path: &Path, name: &str, body: &str) -> Result<(), String>
         _ => format!("{}\n{block}\n", old.trim_end()),
     };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        crate::io::ensure_dir(dir).map_err(|e| e.to_string())?;
+        granlat::io::ensure_dir(dir).map_err(|e| e.to_string())?;
     }
-    crate::io::write_atomic(path, new.as_bytes()).map_err(|e| e.to_string())
+    granlat::io::write_atomic(path, new.as_bytes()).map_err(|e| e.to_string())
 }
 
 /// A scratch directory under the system temp dir, removed on drop.

@@ -8,11 +8,11 @@
 
 use super::tradeoff::{modal_line, Point};
 use super::{machine, median_seconds, update_section};
-use crate::dynamics::initial::{self, State};
-use crate::dynamics::integrate::{self, Method, Recorder, Settings};
-use crate::dynamics::{Forcing, System};
-use crate::lattice::{Lattice, Springs};
-use crate::scene::Boundary;
+use granlat::dynamics::initial::{self, State};
+use granlat::dynamics::integrate::{self, Method, Recorder, Settings};
+use granlat::dynamics::{Forcing, System};
+use granlat::lattice::{Lattice, Springs};
+use granlat::scene::Boundary;
 use std::path::PathBuf;
 
 /// Arguments of `granlat bench tiers`.
@@ -118,10 +118,10 @@ pub fn run(args: &Args) -> Result<(), String> {
         rhs_evaluations: 0,
     });
     eprintln!("bench tiers: modal ...");
-    let modal = crate::modal::Modal::new(&sys).map_err(|e| e.to_string())?;
+    let modal = granlat::modal::Modal::new(&sys).map_err(|e| e.to_string())?;
     let m = modal.state_at(&s0, t_end);
     let m_seconds = median_seconds(args.repeats as usize, || {
-        crate::modal::Modal::new(&sys).map(|m| m.state_at(&s0, t_end))
+        granlat::modal::Modal::new(&sys).map(|m| m.state_at(&s0, t_end))
     });
     points.push(Point {
         integrator: "modal (tier 1)".into(),

@@ -9,13 +9,13 @@
 //! in the same invocation.
 
 use super::{machine, median_seconds, update_section, Scratch};
-use crate::dynamics::initial::{self, State};
-use crate::dynamics::integrate::{self, Method, Recorder, RunStats, Settings};
-use crate::dynamics::{Forcing, System};
-use crate::io::{self, num, Csv};
-use crate::lattice::{Lattice, Springs};
-use crate::modes::dense::stiffness_entries;
-use crate::scene::Boundary;
+use granlat::dynamics::initial::{self, State};
+use granlat::dynamics::integrate::{self, Method, Recorder, RunStats, Settings};
+use granlat::dynamics::{Forcing, System};
+use granlat::io::{self, num, Csv};
+use granlat::lattice::{Lattice, Springs};
+use granlat::modes::dense::stiffness_entries;
+use granlat::scene::Boundary;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -38,20 +38,7 @@ pub struct Args {
 
 const SCRIPT: &str = include_str!("scipy_dop853.py");
 
-/// One measured point.
-#[derive(Debug, Clone)]
-pub struct Point {
-    /// Integrator name.
-    pub integrator: String,
-    /// Step (s) or tolerance.
-    pub setting: f64,
-    /// Relative error of the final state.
-    pub error: f64,
-    /// Median wall time, s.
-    pub seconds: f64,
-    /// Force evaluations.
-    pub rhs_evaluations: u64,
-}
+pub use granlat::plot::tradeoff::Point;
 
 /// The reference problem.
 pub fn problem(duration: f64) -> (System, State, Settings) {
@@ -156,10 +143,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     // The modal tier (final state only: cost independent of the run's length).
     eprintln!("bench tradeoff: modal tier ...");
-    let modal = crate::modal::Modal::new(&system).map_err(|e| e.to_string())?;
+    let modal = granlat::modal::Modal::new(&system).map_err(|e| e.to_string())?;
     let m_state = modal.state_at(&s0, args.duration);
     let m_seconds = median_seconds(repeats, || {
-        crate::modal::Modal::new(&system).map(|m| m.state_at(&s0, args.duration))
+        granlat::modal::Modal::new(&system).map(|m| m.state_at(&s0, args.duration))
     });
     points.push(Point {
         integrator: "modal (tier 1)".into(),
@@ -199,11 +186,11 @@ pub fn run(args: &Args) -> Result<(), String> {
         args.duration,
         args.duration * 2.0
     );
-    let fig = crate::plot::render(
+    let fig = granlat::plot::render(
         "tradeoff.png",
-        crate::plot::tradeoff::SIZE,
-        |r| crate::plot::tradeoff::draw(r, &points, &title),
-        |r| crate::plot::tradeoff::draw(r, &points, &title),
+        granlat::plot::tradeoff::SIZE,
+        |r| granlat::plot::tradeoff::draw(r, &points, &title),
+        |r| granlat::plot::tradeoff::draw(r, &points, &title),
     )
     .map_err(|e| e.to_string())?;
     io::write_atomic(&args.out.join("tradeoff.png"), &fig.png).map_err(|e| e.to_string())?;

@@ -1,14 +1,14 @@
 //! `granlat render TRAJECTORY_DIR` (a synthetic camera) and `granlat track FRAMES_DIR`
 //! (frames to a trajectory).
 
-use crate::imaging::{self, peaks::PeakParams, render::Camera};
-use crate::io::{self, num, Csv};
-use crate::scene::Boundary;
-use crate::trajectory::Trajectory;
+use granlat::imaging::{self, peaks::PeakParams, render::Camera};
+use granlat::io::{self, num, Csv};
+use granlat::scene::Boundary;
+use granlat::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 
 /// Name of the hidden file render leaves in the frame folder (sampling rate, camera).
-pub const CAMERA_FILE: &str = ".granlat-camera.json";
+pub use granlat::imaging::CAMERA_FILE;
 
 /// Arguments of `granlat render`.
 #[derive(Debug, clap::Args)]
@@ -99,11 +99,17 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
     for (k, png) in frames.iter().enumerate() {
         io::write_atomic(&out.join(format!("frame_{k:05}.png")), png).map_err(|e| e.to_string())?;
     }
-    let meta = serde_json::json!({
-        "sample_hz": traj.sample_hz, "size": traj.size, "boundary": traj.boundary.to_string(),
-        "pixels": cam.pixels, "blob_a": cam.blob, "noise": cam.noise, "bits": if bits16 { 16 } else { 8 },
-        "spacing_px": cam.pixels as f64 / traj.size as f64,
-    });
+    let meta = granlat::imaging::CameraMeta {
+        bits: Some(if bits16 { 16 } else { 8 }),
+        blob_a: Some(cam.blob),
+        boundary: Some(traj.boundary.to_string()),
+        noise: Some(cam.noise),
+        pixels: Some(cam.pixels),
+        sample_hz: traj.sample_hz,
+        size: Some(traj.size),
+        spacing_px: Some(cam.pixels as f64 / traj.size as f64),
+        ..Default::default()
+    };
     io::write_json(&out.join(CAMERA_FILE), &meta).map_err(|e| e.to_string())?;
     println!(
         "rendered {count} frames of {0} x {0} px -> {1}",
@@ -140,13 +146,8 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         full_scale: args.full_scale,
     };
     let frames_path = frames_dir;
-    let camera: Option<serde_json::Value> = std::fs::read_to_string(frames_path.join(CAMERA_FILE))
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
-    let sample_hz = match (
-        args.sample_hz,
-        camera.as_ref().and_then(|c| c["sample_hz"].as_f64()),
-    ) {
+    let camera = granlat::imaging::CameraMeta::read(&frames_path);
+    let sample_hz = match (args.sample_hz, camera.map(|c| c.sample_hz)) {
         (Some(f), _) | (None, Some(f)) => f,
         (None, None) => {
             return Err(format!(
@@ -182,10 +183,13 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         "error_px",
         "site",
     ]);
-    for (k, p, s) in &tracked.peaks {
-        let site = s.map_or("-1".to_string(), |s| s.to_string());
+    for tp in &tracked.peaks {
+        let (p, site) = (
+            &tp.peak,
+            tp.site.map_or("-1".to_string(), |s| s.to_string()),
+        );
         csv.row(&[
-            k,
+            &tp.frame,
             &num(p.x),
             &num(p.y),
             &num(p.amplitude),
@@ -197,10 +201,10 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
     csv.write(&out.join("peaks.csv")).map_err(e)?;
     // ξ(t) and Ψ₄(t) straight from the images.
     let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
-    for (k, p, _) in &tracked.peaks {
-        per_frame[*k].push([p.x, p.y]);
+    for tp in &tracked.peaks {
+        per_frame[tp.frame].push([tp.peak.x, tp.peak.y]);
     }
-    let series = crate::structure::frames_series(
+    let series = granlat::structure::frames_series(
         &frames,
         &per_frame,
         tracked.lattice.spacing_px(),
@@ -226,164 +230,6 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// One record length of the round trip.
-pub struct RoundtripRow {
-    /// Frames used.
-    pub frames: usize,
-    /// Fit of the tracked (camera) trajectory.
-    pub camera: Option<crate::fit::FitReport>,
-    /// Fit of the true trajectory (no camera).
-    pub direct: Option<crate::fit::FitReport>,
-}
-
-/// The camera round trip of a scene: simulate, draw every sample as a frame, track,
-/// fit — at several record lengths — against the known truth. Writes roundtrip.csv,
-/// roundtrip.png, fit.png (full record), frame_00000.png and roundtrip.json into `out`.
-pub fn roundtrip(scene: &crate::scene::Scene, out: &Path) -> Result<String, String> {
-    let sim = crate::simulation::Simulation::from_scene(scene).map_err(|e| e.to_string())?;
-    let truth_f = sim.system.lattice.f_bz_hz();
-    let truth_g = sim.system.damping;
-    let traj = sim
-        .run(&mut crate::dynamics::integrate::Recorder::default())
-        .map_err(|e| e.to_string())?
-        .trajectory;
-    let c = scene.camera.clone().unwrap_or(crate::scene::CameraSection {
-        pixels: 256,
-        blob: 0.2,
-        noise: 0.01,
-        records: Vec::new(),
-    });
-    let cam = Camera {
-        pixels: c.pixels,
-        blob: c.blob,
-        noise: c.noise,
-        seed: 11,
-        ..Camera::default()
-    };
-    let frames: Vec<imaging::Frame> = {
-        use rayon::prelude::*;
-        (0..traj.samples())
-            .into_par_iter()
-            .map(|k| imaging::render::render_frame(&traj, k, &cam))
-            .collect()
-    };
-    let tracked = imaging::track::track(&frames, None, Boundary::Periodic, traj.sample_hz)
-        .map_err(|e| e.to_string())?;
-    if tracked.trajectory.size != traj.size {
-        return Err(format!(
-            "tracking found a {0} x {0} block, the scene has {1} x {1}",
-            tracked.trajectory.size, traj.size
-        ));
-    }
-    let mut records: Vec<usize> = if c.records.is_empty() {
-        vec![125, 250, 500, 1000]
-    } else {
-        c.records.clone()
-    };
-    records.push(traj.samples());
-    records.retain(|&r| r <= traj.samples());
-    records.sort_unstable();
-    records.dedup();
-    let rows: Vec<RoundtripRow> = records
-        .iter()
-        .map(|&r| RoundtripRow {
-            frames: r,
-            camera: crate::fit::fit(&tracked.trajectory.head(r)).ok(),
-            direct: crate::fit::fit(&Trajectory {
-                velocities: None,
-                ..traj.head(r)
-            })
-            .ok(),
-        })
-        .collect();
-    let e = |e: io::WriteError| e.to_string();
-    io::ensure_dir(out).map_err(e)?;
-    let mut csv = Csv::new(&[
-        "frames",
-        "record_s",
-        "source",
-        "f_bz_hz",
-        "f_bz_stderr_hz",
-        "f_bz_rel_error",
-        "damping_rate",
-        "damping_stderr",
-        "damping_rel_error",
-        "f_bz_equipartition_hz",
-        "estimators_disagree",
-    ]);
-    for row in &rows {
-        for (source, r) in [("camera", &row.camera), ("direct", &row.direct)] {
-            if let Some(r) = r {
-                csv.row(&[
-                    &row.frames,
-                    &num(row.frames as f64 / traj.sample_hz),
-                    &source,
-                    &num(r.f_bz.value),
-                    &num(r.f_bz.stderr),
-                    &num((r.f_bz.value - truth_f) / truth_f),
-                    &num(r.damping.value),
-                    &num(r.damping.stderr),
-                    &num((r.damping.value - truth_g) / truth_g),
-                    &num(r.f_bz_equipartition.value),
-                    &r.disagree,
-                ]);
-            }
-        }
-    }
-    csv.write(&out.join("roundtrip.csv")).map_err(e)?;
-    let title = format!(
-        "{}: camera round trip (truth f_BZ = {truth_f} Hz, γ = {truth_g} 1/s)",
-        scene.name
-    );
-    let fig = crate::plot::render(
-        "roundtrip.png",
-        crate::plot::roundtrip::SIZE,
-        |r| crate::plot::roundtrip::draw(r, &rows, truth_f, truth_g, traj.sample_hz, &title),
-        |r| crate::plot::roundtrip::draw(r, &rows, truth_f, truth_g, traj.sample_hz, &title),
-    )
-    .map_err(|e| e.to_string())?;
-    io::write_atomic(&out.join("roundtrip.png"), &fig.png).map_err(e)?;
-    io::write_atomic(
-        &out.join("frame_00000.png"),
-        &imaging::encode_png(&frames[0], true),
-    )
-    .map_err(e)?;
-    if let Some(full) = rows.last().and_then(|r| r.camera.as_ref()) {
-        let t = format!(
-            "{}: fitted from {} camera frames",
-            scene.name,
-            traj.samples()
-        );
-        let fig = crate::plot::render(
-            "fit.png",
-            crate::plot::fit::SIZE,
-            |d| crate::plot::fit::draw(d, full, traj.size, &t),
-            |d| crate::plot::fit::draw(d, full, traj.size, &t),
-        )
-        .map_err(|e| e.to_string())?;
-        io::write_atomic(&out.join("fit.png"), &fig.png).map_err(e)?;
-    }
-    let full = rows.last().and_then(|r| r.camera.as_ref());
-    let summary = serde_json::json!({
-        "scene": scene.name,
-        "truth": {"f_bz_hz": truth_f, "damping_rate": truth_g},
-        "camera": {"pixels": cam.pixels, "blob_a": cam.blob, "noise": cam.noise, "spacing_px": tracked.lattice.spacing_px()},
-        "frames": traj.samples(),
-        "missing_site_frames": tracked.missing,
-        "spurious_peaks": tracked.spurious,
-        "f_bz_hz": full.map(|r| r.f_bz.value), "f_bz_stderr_hz": full.map(|r| r.f_bz.stderr),
-        "damping_rate": full.map(|r| r.damping.value), "damping_rate_stderr": full.map(|r| r.damping.stderr),
-    });
-    io::write_json(&out.join("roundtrip.json"), &summary).map_err(e)?;
-    Ok(match full {
-        Some(r) => format!(
-            "camera round trip: f_BZ {:.4} ± {:.4} Hz (truth {truth_f}), γ {:.4} ± {:.4} 1/s (truth {truth_g}) from {} frames",
-            r.f_bz.value, r.f_bz.stderr, r.damping.value, r.damping.stderr, traj.samples()
-        ),
-        None => "camera round trip: the full record could not be fitted".into(),
-    })
-}
-
 /// Height maps of a LAMMPS dump's frames, written as 16-bit PNG into `dir`.
 fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), String> {
     let ppd = args.pixels_per_diameter;
@@ -395,7 +241,7 @@ fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), S
     }
     let text = std::fs::read_to_string(dump)
         .map_err(|e| format!("cannot read the LAMMPS dump {}: {e}", dump.display()))?;
-    let frames = super::dem::frames_from_dump(&text, ppd, args.full_scale)
+    let frames = granlat::dem::lammps::height_maps(&text, ppd, args.full_scale)
         .map_err(|e| format!("LAMMPS dump {}: {e}", dump.display()))?;
     let e = |e: io::WriteError| e.to_string();
     io::ensure_dir(dir).map_err(e)?;

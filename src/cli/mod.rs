@@ -12,8 +12,8 @@ pub mod run;
 pub mod simulate;
 pub mod spectrum;
 
-use crate::scene::Scene;
 use clap::{Parser, Subcommand};
+use granlat::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// granlat — the square pattern of a vibrated granular layer as a crystal of harmonically
@@ -88,9 +88,9 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Plan(a) => run::plan_command(&a),
         Command::Template(a) => {
             if a.dem {
-                print!("{}", crate::dem::scene::TEMPLATE);
+                print!("{}", granlat::dem::scene::TEMPLATE);
             } else {
-                print!("{}", crate::scene::TEMPLATE);
+                print!("{}", granlat::scene::TEMPLATE);
             }
             Ok(())
         }
@@ -113,57 +113,4 @@ pub(crate) fn out_dir(out: &Option<PathBuf>, scene: &Scene) -> PathBuf {
 /// Print a warning line on stderr.
 pub(crate) fn warn(message: &str) {
     eprintln!("granlat: warning: {message}");
-}
-
-/// Render a figure and write `STEM.png` and `STEM.svg` into `out` (atomically).
-pub(crate) fn write_figure<F, G>(
-    out: &Path,
-    stem: &str,
-    size: (u32, u32),
-    draw_png: F,
-    draw_svg: G,
-) -> Result<(), String>
-where
-    F: FnOnce(
-        plotters::drawing::DrawingArea<plotters::prelude::BitMapBackend<'_>, plotters::coord::Shift>,
-    ) -> Result<(), String>,
-    G: FnOnce(
-        plotters::drawing::DrawingArea<plotters::prelude::SVGBackend<'_>, plotters::coord::Shift>,
-    ) -> Result<(), String>,
-{
-    let fig = crate::plot::render(&format!("{stem}.png"), size, draw_png, draw_svg)
-        .map_err(|e| e.to_string())?;
-    let e = |e: crate::io::WriteError| e.to_string();
-    crate::io::ensure_dir(out).map_err(e)?;
-    crate::io::write_atomic(&out.join(format!("{stem}.png")), &fig.png).map_err(e)?;
-    crate::io::write_atomic(&out.join(format!("{stem}.svg")), fig.svg.as_bytes()).map_err(e)
-}
-
-/// The paper's Fig. 5 into `out`: `lindemann.png` (γ_M(t) curves with the melting
-/// line) and `structure.png` (ξ(t), Ψ₄(t) per run), titled `name` + `suffix`.
-pub(crate) fn write_melting_figures(
-    out: &Path,
-    name: &str,
-    suffix: &str,
-    curves: &[crate::plot::lindemann::Curve],
-    structures: &[(String, Vec<crate::structure::StructurePoint>)],
-    drive_hz: Option<f64>,
-) -> Result<(), String> {
-    use crate::plot::{lindemann, structure};
-    let title = format!("{name}: Lindemann ratio γ_M(t){suffix}");
-    write_figure(
-        out,
-        "lindemann",
-        lindemann::SIZE,
-        |r| lindemann::draw(r, curves, &title, drive_hz),
-        |r| lindemann::draw(r, curves, &title, drive_hz),
-    )?;
-    let title = format!("{name}: correlation length and square order{suffix}");
-    write_figure(
-        out,
-        "structure",
-        structure::SIZE,
-        |r| structure::draw(r, structures, &title),
-        |r| structure::draw(r, structures, &title),
-    )
 }

@@ -1,6 +1,6 @@
 //! `granlat reproduce`: every fast scene in models/ into results/NAME/.
 
-use crate::io;
+use granlat::io;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -55,7 +55,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             error: None,
         };
         let is_dem = std::fs::read_to_string(file)
-            .map(|t| crate::dem::scene::is_dem_text(&t))
+            .map(|t| granlat::dem::scene::is_dem_text(&t))
             .unwrap_or(false);
         if is_dem {
             match dem_scene(file, &args.results, (!args.all).then_some(args.budget)) {
@@ -115,9 +115,11 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
     }
     io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
-    super::dem::wavelength_table(&args.models, &args.results)?;
-    super::dem::status_table(&args.models, &args.results)?;
-    super::dem::imprint_figure(&args.models, &args.results)?;
+    use granlat::output::dem_tables;
+    let e = |e: granlat::output::OutputError| e.to_string();
+    dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
+    dem_tables::status_table(&args.models, &args.results).map_err(e)?;
+    dem_tables::imprint_figure(&args.models, &args.results).map_err(e)?;
     io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
         .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
@@ -135,10 +137,11 @@ pub fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what the
-/// scenes of 10 000 – 35 000 grains took on 2 threads (results/dem_status.md); the
-/// small bench deck is faster (results/performance.md, section DEM).
-const DEM_NS_ESTIMATE: f64 = 100.0;
+/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what
+/// `bench dem` measured on 2 threads over 8 drive periods at 7 000 – 63 000 grains
+/// (57 – 61 ns, results/performance.md, section DEM), rounded up; the 35 000-grain imprint
+/// scenes took 72 – 76 ns with other work on the machine.
+const DEM_NS_ESTIMATE: f64 = 65.0;
 
 /// Run a DEM scene unless its estimated cost exceeds the budget.
 fn dem_scene(
@@ -146,8 +149,8 @@ fn dem_scene(
     results: &std::path::Path,
     budget: Option<f64>,
 ) -> Result<(String, String), String> {
-    let scene = crate::dem::scene::DemScene::load(file).map_err(|e| e.to_string())?;
-    let d = crate::dem::driver::Driver::new(&scene, scene.step());
+    let scene = granlat::dem::scene::DemScene::load(file).map_err(|e| e.to_string())?;
+    let d = granlat::dem::driver::Driver::new(&scene, scene.step());
     // A run that continues another run's state neither settles nor starts at −T/4.
     let steps = match &scene.dem.run.start_from {
         Some(_) => d.total_steps(scene.step(), 0, 0.0),
@@ -164,12 +167,12 @@ fn dem_scene(
             ),
         ));
     }
-    let mut sys = super::dem::pour(&scene, file)?;
+    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| super::dem::message(&e, file))?;
     let out = results.join(&scene.name);
     let start = match &scene.dem.run.start_from {
-        Some(f) => super::dem::Start::From(f.into()),
-        None => super::dem::Start::Poured,
+        Some(f) => granlat::output::dem::Start::From(f.into()),
+        None => granlat::output::dem::Start::Poured,
     };
-    let line = super::dem::run_scene(&scene, file, &out, &mut sys, start, false)?;
+    let line = super::dem::run_scene(&scene, file, &out, &mut sys, &start, false)?;
     Ok((scene.name.clone(), format!("DEM: {line}")))
 }

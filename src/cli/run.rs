@@ -1,8 +1,8 @@
 //! `granlat run SCENE`: every job of the scene's `[ask]` through the planner, and
 //! `granlat plan SCENE`: what that would do, why, and what it would cost.
 
-use crate::plan::{self, Job, Tier};
-use crate::scene::Scene;
+use granlat::plan::{self, Job, Tier};
+use granlat::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `granlat run`.
@@ -123,7 +123,9 @@ pub fn run_scene(
                         continue;
                     }
                 }
-                let line = super::camera::roundtrip(scene, &out.join("camera")).map_err(tag)?;
+                let rt = granlat::roundtrip::roundtrip(scene).map_err(tag)?;
+                let line = granlat::output::roundtrip::write(&scene.name, &rt, &out.join("camera"))
+                    .map_err(|e| tag(e.to_string()))?;
                 eprintln!("{line}");
             }
             Job::Simulate => {

@@ -2,12 +2,8 @@
 //! image power maps at chosen frequencies (Bragg peaks and sidebands) and the (k, f)
 //! power of the (1,1)_T modes with the fitted dispersion.
 
-use crate::imaging::{self, render::Camera, Frame};
-use crate::io::{self, num, Csv};
-use crate::spectral::{diagonal_amplitudes, fft3, Diagonal};
-use crate::trajectory::Trajectory;
-use rustfft::num_complex::Complex64;
-use rustfft::FftDirection;
+use granlat::imaging::{self, render::Camera, Frame};
+use granlat::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `granlat spectrum`.
@@ -32,7 +28,7 @@ pub struct Args {
     pub sample_hz: Option<f64>,
     /// Data taper of the (k, f) spectra.
     #[arg(long, value_enum, default_value = "multitaper")]
-    pub taper: crate::fit::Taper,
+    pub taper: granlat::fit::Taper,
 }
 
 /// Run.
@@ -44,24 +40,14 @@ pub fn run(args: &Args) -> Result<(), String> {
             noise: 0.0,
             ..Camera::default()
         };
-        let count = (args.max_frames as usize).min(traj.samples());
-        let frames: Vec<Frame> = {
-            use rayon::prelude::*;
-            (0..count)
-                .into_par_iter()
-                .map(|k| imaging::render::render_frame(&traj, k, &cam))
-                .collect()
-        };
+        let frames = imaging::render::render_frames(&traj, args.max_frames as usize, &cam);
         let a_px = cam.pixels as f64 / traj.size as f64;
         (traj, frames, a_px)
     } else {
-        let camera: Option<serde_json::Value> =
-            std::fs::read_to_string(args.path.join(super::camera::CAMERA_FILE))
-                .ok()
-                .and_then(|t| serde_json::from_str(&t).ok());
+        let camera = granlat::imaging::CameraMeta::read(&args.path);
         let sample_hz = args
             .sample_hz
-            .or(camera.as_ref().and_then(|c| c["sample_hz"].as_f64()))
+            .or(camera.as_ref().map(|c| c.sample_hz))
             .ok_or_else(|| {
                 format!(
                     "{}: give the strobe rate with --sample-hz",
@@ -69,9 +55,9 @@ pub fn run(args: &Args) -> Result<(), String> {
                 )
             })?;
         let mut frames = imaging::read_stack(&args.path).map_err(|e| e.to_string())?;
-        let boundary = match camera.as_ref().and_then(|c| c["boundary"].as_str()) {
-            Some("periodic") => crate::scene::Boundary::Periodic,
-            _ => crate::scene::Boundary::Free,
+        let boundary = match camera.as_ref().and_then(|c| c.boundary.as_deref()) {
+            Some("periodic") => granlat::scene::Boundary::Periodic,
+            _ => granlat::scene::Boundary::Free,
         };
         let tracked =
             imaging::track::track(&frames, None, boundary, sample_hz).map_err(|e| e.to_string())?;
@@ -95,129 +81,15 @@ fn write(
     frames: &[Frame],
     a_px: f64,
     freqs: &[f64],
-    taper: crate::fit::Taper,
+    taper: granlat::fit::Taper,
     out: &Path,
 ) -> Result<(), String> {
-    let fs = traj.sample_hz;
-    let n = traj.size;
-    // (k, f) power of the (1,1)_T modes: both diagonal families, ±f folded.
-    let t = traj.samples();
-    if t < 8 {
-        return Err(format!("{t} samples: a spectrum needs at least 8"));
-    }
-    let fit = crate::fit::fit(traj).ok();
-    let f_bz = fit
-        .as_ref()
-        .map(|r| r.f_bz.value)
-        .or_else(|| traj.extra.get("f_bz_hz").and_then(|v| v.as_f64()));
-    let plus = diagonal_amplitudes(traj, Diagonal::Plus);
-    let minus = diagonal_amplitudes(traj, Diagonal::Minus);
-    let half = t / 2;
-    let fgrid: Vec<f64> = (0..=half).map(|m| m as f64 * fs / t as f64).collect();
-    let power: Vec<Vec<f64>> = (0..=n / 2)
-        .map(|j| {
-            let p: Vec<Vec<f64>> = [&plus[j], &minus[j]]
-                .iter()
-                .map(|s| crate::fit::tapered_periodogram(s, 1.0 / fs, taper))
-                .collect();
-            (0..=half)
-                .map(|m| {
-                    p.iter()
-                        .map(|q| q[m] + if m == 0 || 2 * m == t { 0.0 } else { q[t - m] })
-                        .sum()
-                })
-                .collect()
-        })
-        .collect();
-    let e = |e: io::WriteError| e.to_string();
-    io::ensure_dir(out).map_err(e)?;
-    let mut csv = Csv::new(&["k_index", "k", "frequency_hz", "power"]);
-    for (j, row) in power.iter().enumerate() {
-        let k = crate::modes::path::k_11t(j, n, traj.spacing);
-        for (m, p) in row.iter().enumerate() {
-            csv.row(&[&j, &num(k), &num(fgrid[m]), &num(*p)]);
-        }
-    }
-    csv.write(&out.join("kf_power.csv")).map_err(e)?;
-    let title = format!("(1,1)_T power ({taper:?} taper), {t} samples at {fs} Hz");
-    let fig = crate::plot::render(
-        "kf_power.png",
-        crate::plot::spectrum::KF_SIZE,
-        |r| crate::plot::spectrum::draw_kf(r, n, &fgrid, &power, f_bz, &title),
-        |r| crate::plot::spectrum::draw_kf(r, n, &fgrid, &power, f_bz, &title),
-    )
-    .map_err(|e| e.to_string())?;
-    io::write_atomic(&out.join("kf_power.png"), &fig.png).map_err(e)?;
-
-    // Image power maps |Ĩ(k_x, k_y, f)| from the 3D transform of the frames.
-    let (tt, h, w) = (frames.len(), frames[0].height, frames[0].width);
-    let mean = frames.iter().flat_map(|f| f.pixels.iter()).sum::<f64>() / (tt * h * w) as f64;
-    let mut cube: Vec<Complex64> = frames
-        .iter()
-        .flat_map(|f| f.pixels.iter().map(|&v| Complex64::new(v - mean, 0.0)))
-        .collect();
-    fft3(&mut cube, tt, h, w, FftDirection::Forward);
-    let targets: Vec<f64> = if freqs.is_empty() {
-        f_bz.map_or(vec![0.25 * fs], |f| vec![0.5 * f, 0.95 * f])
-    } else {
-        freqs.to_vec()
-    };
-    let kmax = 1.6 / a_px; // cycles/px shown
-    let cols: Vec<usize> = (0..w).filter(|&c| freq(c, w).abs() <= kmax).collect();
-    let rows: Vec<usize> = (0..h).filter(|&r| freq(r, h).abs() <= kmax).collect();
-    let mut sorted_cols = cols.clone();
-    sorted_cols.sort_by(|&a, &b| freq(a, w).total_cmp(&freq(b, w)));
-    let mut sorted_rows = rows.clone();
-    sorted_rows.sort_by(|&a, &b| freq(a, h).total_cmp(&freq(b, h)));
-    let kx: Vec<f64> = sorted_cols.iter().map(|&c| freq(c, w) * a_px).collect();
-    let ky: Vec<f64> = sorted_rows.iter().map(|&r| freq(r, h) * a_px).collect();
-    let bragg = [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)];
-    let mut written = Vec::new();
-    for &f in &targets {
-        let m = ((f / fs * tt as f64).round() as usize).min(tt / 2);
-        let values: Vec<Vec<f64>> = sorted_rows
-            .iter()
-            .map(|&r| {
-                sorted_cols
-                    .iter()
-                    .map(|&c| {
-                        let a = cube[(m * h + r) * w + c].norm();
-                        let b = if m == 0 {
-                            0.0
-                        } else {
-                            cube[(((tt - m) % tt) * h + r) * w + c].norm()
-                        };
-                        a + b
-                    })
-                    .collect()
-            })
-            .collect();
-        let f_bin = m as f64 * fs / tt as f64;
-        let title = format!("|Ĩ(k_x, k_y, f_L)| at f_L = {f_bin:.3} Hz ({tt} frames)");
-        let fig = crate::plot::render(
-            "power map",
-            crate::plot::spectrum::MAP_SIZE,
-            |r| crate::plot::spectrum::draw_map(r, &kx, &ky, &values, &bragg, &title),
-            |r| crate::plot::spectrum::draw_map(r, &kx, &ky, &values, &bragg, &title),
-        )
+    let written = granlat::output::spectrum::write(traj, frames, a_px, freqs, taper, out)
         .map_err(|e| e.to_string())?;
-        let name = format!("power_map_{f_bin:.3}Hz.png");
-        io::write_atomic(&out.join(&name), &fig.png).map_err(e)?;
-        written.push(name);
-    }
     println!(
         "spectrum: kf_power.csv, kf_power.png, {} -> {}",
         written.join(", "),
         out.display()
     );
     Ok(())
-}
-
-/// Frequency of FFT bin i of n in cycles per sample (−½..½).
-fn freq(i: usize, n: usize) -> f64 {
-    if i <= n / 2 {
-        i as f64 / n as f64
-    } else {
-        i as f64 / n as f64 - 1.0
-    }
 }

@@ -8,13 +8,13 @@
 //! h = z + √(r² − ρ²), measured from the plate and divided by the full scale (clamped
 //! to [0, 1]); an empty column reads 0.
 
-use super::System;
+use super::Bed;
 use crate::imaging::Frame;
 use rustfft::num_complex::Complex64;
 
 /// Height map of `sys` with `ppd` pixels per d, heights over `full_scale` d above the
 /// plate. Periodic sides wrap the grains' footprints.
-pub fn height_map(sys: &System, ppd: f64, full_scale: f64) -> Frame {
+pub fn height_map(sys: &Bed, ppd: f64, full_scale: f64) -> Frame {
     let p = &sys.params;
     let view = View {
         lx: p.lx,

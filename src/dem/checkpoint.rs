@@ -14,7 +14,7 @@
 
 use super::contact::{History, Law, Restitution};
 use super::scene::Sides;
-use super::{Layout, System};
+use super::{Bed, Layout};
 use serde::{Deserialize, Serialize};
 
 const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-3\n";
@@ -23,10 +23,10 @@ const MAGIC: &[u8] = b"GRANLAT-DEM-CHECKPOINT-3\n";
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CheckpointError {
     /// Not a checkpoint, or damaged.
-    #[error("not a granlat DEM checkpoint of this version, or damaged ({0}): delete it and run without --resume")]
+    #[error("not a granlat DEM checkpoint of this version, or damaged ({0})")]
     Corrupt(String),
     /// Written for another scene.
-    #[error("the checkpoint was written for another scene (or another version of it): run without --resume to start over")]
+    #[error("the checkpoint was written for another scene (or another version of it)")]
     OtherScene,
     /// Its grains cannot continue under this scene (box, count, contact law, drive).
     #[error("the saved state does not fit this scene: {0}")]
@@ -62,7 +62,7 @@ fn slope(l: &Law) -> f64 {
 
 impl Physics {
     /// The record of a system.
-    pub fn of(sys: &System) -> Physics {
+    pub fn of(sys: &Bed) -> Physics {
         let p = &sys.params;
         let (g, pl) = (&p.grain, &p.plate);
         Physics {
@@ -184,7 +184,7 @@ impl<'a> Reader<'a> {
 }
 
 /// Serialize `sys` with the scene's fingerprint and the runner's state.
-pub fn to_bytes(sys: &System, fingerprint: &str, runner: &[u8]) -> Vec<u8> {
+pub fn to_bytes(sys: &Bed, fingerprint: &str, runner: &[u8]) -> Vec<u8> {
     let physics = serde_json::to_vec(&Physics::of(sys)).unwrap_or_default();
     let mut w = Writer(MAGIC.to_vec());
     let hist = sys.contact_histories();
@@ -262,7 +262,7 @@ fn open(bytes: &[u8]) -> Result<Saved<'_>, CheckpointError> {
 /// Restore a system saved by [`to_bytes`] into `template` (a system of the same scene:
 /// its parameters are kept). Returns the runner's state.
 pub fn restore(
-    template: &mut System,
+    template: &mut Bed,
     bytes: &[u8],
     fingerprint: &str,
 ) -> Result<Vec<u8>, CheckpointError> {
@@ -279,7 +279,7 @@ pub fn restore(
 /// schedule): refused when the box, the grain count, the contact laws or the drive
 /// frequency differ. The template's parameters and plate friction are kept; the
 /// grains, contacts and clock (the drive phase) are the saved ones.
-pub fn continue_from(template: &mut System, bytes: &[u8]) -> Result<(), CheckpointError> {
+pub fn continue_from(template: &mut Bed, bytes: &[u8]) -> Result<(), CheckpointError> {
     let saved = open(bytes)?;
     let physics = saved
         .physics
@@ -296,7 +296,7 @@ pub fn continue_from(template: &mut System, bytes: &[u8]) -> Result<(), Checkpoi
 
 /// Read the arrays into a copy of `template`, rebuild what derives from them, and
 /// replace `template` only when everything checked out.
-fn install(template: &mut System, saved: Saved) -> Result<(), CheckpointError> {
+fn install(template: &mut Bed, saved: Saved) -> Result<(), CheckpointError> {
     let Saved {
         mut reader,
         grains: n,
@@ -335,7 +335,7 @@ fn install(template: &mut System, saved: Saved) -> Result<(), CheckpointError> {
 /// The derived state of a system whose arrays were just read in id order: the kick
 /// factors, the memory order and pair list of the last build (at `x_at_build`), the
 /// pair histories given row by row in id order, the common displacement.
-fn restore_derived(s: &mut System, hist: Vec<History>) -> Result<(), CheckpointError> {
+fn restore_derived(s: &mut Bed, hist: Vec<History>) -> Result<(), CheckpointError> {
     s.set_kick();
     let geo = s.params.geometry();
     let cells = super::neighbor::Cells::new(&geo, &s.x_at_build, &s.r, s.params.skin, &s.pos);

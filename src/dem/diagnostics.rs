@@ -2,7 +2,7 @@
 //! Sums run in grain-id order, so they do not depend on the memory order.
 
 use super::contact::{dot, History};
-use super::System;
+use super::Bed;
 
 /// Kinetic energies and momentum of the grains.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,7 +19,7 @@ pub struct Totals {
     pub com_z: f64,
 }
 
-impl System {
+impl Bed {
     /// Grain pairs in contact, as grain ids (id i < id j), with their overlaps, in id
     /// order.
     pub(super) fn contacts(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
@@ -100,7 +100,7 @@ impl System {
     }
 }
 
-impl System {
+impl Bed {
     /// The median distance in memory |i − j| between the two grains of a listed pair:
     /// how local the memory order is (small after a sort by cell).
     pub fn pair_memory_distance(&self) -> usize {

@@ -4,7 +4,7 @@
 //! next event and returns it; the caller does the I/O, so the run itself does none.
 
 use super::scene::DemScene;
-use super::{DemError, System};
+use super::{Bed, DemError};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -27,9 +27,29 @@ pub enum Event {
     Done,
 }
 
-/// One trace row: drive time t (√(d/g)), plate z, centre-of-mass z (d), kinetic energy
-/// per grain (m g d).
-pub type TraceRow = [f64; 4];
+/// One trace row.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TraceRow {
+    /// Drive time (√(d/g)).
+    pub time: f64,
+    /// Plate height (d).
+    pub plate_z: f64,
+    /// Centre-of-mass height (d).
+    pub com_z: f64,
+    /// Kinetic energy per grain (m g d).
+    pub kinetic_per_grain: f64,
+}
+
+/// A scheduled switch of the plate friction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrictionSwitch {
+    /// Drive time of the switch (√(d/g)).
+    pub time: f64,
+    /// The plate friction after it.
+    pub friction_after: f64,
+    /// Whether it has happened.
+    pub done: bool,
+}
 
 /// The run's schedule state (serialized into checkpoints).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,8 +72,8 @@ pub struct Driver {
     pub next_checkpoint: u64,
     /// Checkpoint interval.
     pub checkpoint_dt: f64,
-    /// Switch time and friction after, if any, and whether done.
-    pub switch: Option<(f64, f64, bool)>,
+    /// The friction switch, if the scene has one.
+    pub switch: Option<FrictionSwitch>,
     /// Trace rows so far.
     pub trace: Vec<TraceRow>,
     /// Wall seconds spent before the last resume.
@@ -81,11 +101,11 @@ impl Driver {
             strobe0: (r.strobe_start + phase) * period,
             next_checkpoint: 1,
             checkpoint_dt: r.checkpoint_periods * period,
-            switch: scene
-                .dem
-                .schedule
-                .as_ref()
-                .map(|s| (s.switch_period * period, s.plate_friction_after, false)),
+            switch: scene.dem.schedule.as_ref().map(|s| FrictionSwitch {
+                time: s.switch_period * period,
+                friction_after: s.plate_friction_after,
+                done: false,
+            }),
             trace: Vec::new(),
             wall_before: 0.0,
             origin: 0.0,
@@ -105,7 +125,7 @@ impl Driver {
         d.end += d.origin;
         d.strobe0 += d.origin;
         if let Some(sw) = &mut d.switch {
-            sw.0 += d.origin;
+            sw.time += d.origin;
         }
         d
     }
@@ -132,11 +152,11 @@ impl Driver {
 
     /// Step until the next event. The stepping runs on a worker of rayon's pool, so its
     /// parallel sweeps do not pay a cross-thread hand-off each.
-    pub fn advance(&mut self, sys: &mut System) -> Result<Event, DemError> {
+    pub fn advance(&mut self, sys: &mut Bed) -> Result<Event, DemError> {
         rayon::scope(|_| self.advance_here(sys))
     }
 
-    fn advance_here(&mut self, sys: &mut System) -> Result<Event, DemError> {
+    fn advance_here(&mut self, sys: &mut Bed) -> Result<Event, DemError> {
         if self.settle_left > 0 {
             if sys.driven {
                 sys.stop_drive();
@@ -157,21 +177,21 @@ impl Driver {
         let half = 0.5 * sys.params.dt;
         loop {
             let t = sys.time;
-            if let Some((ts, mu, done)) = self.switch {
-                if !done && t + half >= ts {
-                    sys.set_plate_friction(mu);
-                    self.switch = Some((ts, mu, true));
-                    return Ok(Event::Switch(mu));
+            if let Some(sw) = &mut self.switch {
+                if !sw.done && t + half >= sw.time {
+                    sys.set_plate_friction(sw.friction_after);
+                    sw.done = true;
+                    return Ok(Event::Switch(sw.friction_after));
                 }
             }
             if t + half >= self.origin + self.next_trace as f64 * self.trace_dt {
                 let tot = sys.totals();
-                self.trace.push([
-                    t,
-                    sys.plate_z(),
-                    tot.com_z,
-                    tot.kinetic / sys.len().max(1) as f64,
-                ]);
+                self.trace.push(TraceRow {
+                    time: t,
+                    plate_z: sys.plate_z(),
+                    com_z: tot.com_z,
+                    kinetic_per_grain: tot.kinetic / sys.len().max(1) as f64,
+                });
                 self.next_trace += 1;
                 return Ok(Event::Trace);
             }
@@ -202,8 +222,8 @@ impl Driver {
             .end
             .min(self.origin + self.next_trace as f64 * self.trace_dt)
             .min(self.origin + self.next_checkpoint as f64 * self.checkpoint_dt);
-        if let Some((ts, _, false)) = self.switch {
-            next = next.min(ts);
+        if let Some(sw) = self.switch.filter(|sw| !sw.done) {
+            next = next.min(sw.time);
         }
         if self.next_strobe < self.strobe_count() {
             next = next.min(self.strobe_time(self.next_strobe));

@@ -5,7 +5,7 @@
 use super::contact::{self, cross, dot, History, Law};
 use super::neighbor::{Geometry, PairList};
 use super::scene::Sides;
-use super::{task_len, Params, System};
+use super::{task_len, Bed, Params};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -117,13 +117,13 @@ impl<'a> Gather<'a> {
     }
 }
 
-impl System {
+impl Bed {
     /// Sweep 1: every pair's force into its slot.
     pub(super) fn pair_forces(&mut self) {
         let started = Instant::now();
         let p = self.params;
         let geo = p.geometry();
-        let System {
+        let Bed {
             x,
             v,
             w,

@@ -13,7 +13,7 @@
 //! are rounded, a phase slip below one step. Strobe dumps are written every 2T (rounded to whole steps).
 
 use super::scene::{ContactModel, DemScene, Sides};
-use super::System;
+use super::Bed;
 use std::f64::consts::PI;
 use std::fmt::Write;
 
@@ -55,7 +55,7 @@ fn inexpressible(scene: &DemScene) -> Vec<String> {
 }
 
 /// The deck for `scene`, starting from the grains of `sys` (poured, not yet settled).
-pub fn deck(scene: &DemScene, sys: &System) -> Deck {
+pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
     let p = &sys.params;
     let d = &scene.dem;
     let periodic = p.sides == Sides::Periodic;
@@ -138,7 +138,7 @@ pub fn deck(scene: &DemScene, sys: &System) -> Deck {
         inp,
         "# units: d = 1, g = 1, m(d) = 1, time sqrt(d/g) = {:.6e} s; Γ = {}, f_d = {} Hz",
         scene.time_unit_s(),
-        d.plate.gamma,
+        d.plate.acceleration,
         d.plate.drive_hz
     );
     let _ = writeln!(inp, "# plate: wiggle z0 + A(1 - cos ωt') with z0 = -A equals granlat's A sin ωt at t = t' - T/4");
@@ -361,4 +361,37 @@ pub fn parse_dump(text: &str) -> Result<Vec<DumpFrame>, String> {
         return Err("the dump holds no frames (no `ITEM: TIMESTEP`)".into());
     }
     Ok(frames)
+}
+
+/// Height maps of a LAMMPS dump's frames (the dump's text), for the strobe → image →
+/// lattice pipe: heights above the lowest grain bottom, `ppd` pixels per d, white at
+/// `full_scale` d, periodic in x and y.
+pub fn height_maps(
+    text: &str,
+    ppd: f64,
+    full_scale: f64,
+) -> Result<Vec<crate::imaging::Frame>, String> {
+    let dump = parse_dump(text)?;
+    Ok(dump
+        .iter()
+        .map(|f| {
+            let [bx, by, _] = f.bounds;
+            let x: Vec<[f64; 3]> =
+                f.x.iter()
+                    .map(|p| [p[0] - bx[0], p[1] - by[0], p[2]])
+                    .collect();
+            let z_ref = x
+                .iter()
+                .zip(&f.radius)
+                .map(|(p, r)| p[2] - r)
+                .fold(f64::INFINITY, f64::min);
+            let view = super::camera::View {
+                lx: bx[1] - bx[0],
+                ly: by[1] - by[0],
+                periodic: true,
+                z_ref,
+            };
+            super::camera::height_map_of(&x, &f.radius, &view, ppd, full_scale)
+        })
+        .collect())
 }

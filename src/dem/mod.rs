@@ -11,15 +11,33 @@
 //! velocities, half kick.
 //!
 //! Data are struct-of-arrays (one array per quantity) in a memory order of their own:
-//! at every list build the grains are sorted by cell (columns of the layer, z fastest),
+//! at every list build the grains are sorted by cell (cells of the cutoff size, x fastest),
 //! as LAMMPS's `atom_modify sort` does, so that grains near in space stay near in
 //! memory however the bed mixes. Every grain keeps its id (its index at creation), and
-//! everything a user sees is in id order: [`System::positions`] and the other
+//! everything a user sees is in id order: [`Bed::positions`] and the other
 //! accessors, totals, checkpoints, exports. Forces take two parallel sweeps: every
 //! pair's force into its own slot, then each grain sums the slots of its pairs in the
 //! order of its partners' ids. Pairs are oriented by id, so the result is bit-identical
 //! for any thread count and any memory order (sorted or not).
+//!
+//! ```
+//! use granlat::dem::scene::DemScene;
+//! // A tiny bed: 1 mm grains, 2 d deep in a 6 d periodic box, on a plate at Γ = 2.5.
+//! let scene = DemScene::from_toml_str(
+//!     "name = \"t\"\n[dem.grains]\ndiameter_mm = 1.0\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 1\n",
+//!     "t.toml",
+//! ).unwrap();
+//! let mut sys = scene.pour().unwrap();
+//! let n = sys.len();
+//! for _ in 0..100 {
+//!     sys.step().unwrap();
+//! }
+//! assert_eq!(sys.positions().len(), n); // id order, whatever the memory order
+//! ```
+//!
+//! A whole scene with checkpoints, frames and the analysis: [`crate::output::dem`].
 
+pub mod analysis;
 pub mod camera;
 pub mod checkpoint;
 pub mod contact;
@@ -30,6 +48,7 @@ pub mod lammps;
 pub mod neighbor;
 pub mod scene;
 mod step;
+pub mod verdict;
 
 pub use diagnostics::Totals;
 
@@ -124,9 +143,10 @@ pub enum Layout {
     IdOrder,
 }
 
-/// The state of the grains (struct of arrays in memory order; see the module docs).
+/// The granular bed: the state of every grain and of the plate (struct of arrays in
+/// memory order; see the module docs).
 #[derive(Debug, Clone)]
-pub struct System {
+pub struct Bed {
     /// Parameters.
     pub params: Params,
     /// Time since the drive started (negative while settling is not used: t only grows).
@@ -172,7 +192,7 @@ pub struct System {
     cost: StepCost,
 }
 
-/// Wall time spent in each part of [`System::step`] since the system was made, and
+/// Wall time spent in each part of [`Bed::step`] since the system was made, and
 /// the number of Verlet-list builds (each with the sort of the grains by cell under
 /// [`Layout::SortedByCell`]). A diagnostic for benchmarks: not part of the state.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -188,10 +208,10 @@ pub struct StepCost {
     pub builds: u64,
 }
 
-impl PartialEq for System {
+impl PartialEq for Bed {
     /// The same physical state: parameters, clock, and every grain's and contact's
     /// state compared by grain id, whatever the memory order.
-    fn eq(&self, o: &System) -> bool {
+    fn eq(&self, o: &Bed) -> bool {
         self.params == o.params
             && self.time == o.time
             && self.steps == o.steps
@@ -212,7 +232,7 @@ impl PartialEq for System {
     }
 }
 
-impl System {
+impl Bed {
     /// A system from positions, velocities and radii (grain ids 0, 1, ... in the order
     /// given); checks the input. Grains are sorted by cell in memory.
     pub fn new(
@@ -220,18 +240,18 @@ impl System {
         x: Vec<[f64; 3]>,
         v: Vec<[f64; 3]>,
         r: Vec<f64>,
-    ) -> Result<System, DemError> {
-        System::with_layout(params, x, v, r, Layout::default())
+    ) -> Result<Bed, DemError> {
+        Bed::with_layout(params, x, v, r, Layout::default())
     }
 
-    /// [`System::new`] with a chosen memory layout.
+    /// [`Bed::new`] with a chosen memory layout.
     pub fn with_layout(
         params: Params,
         x: Vec<[f64; 3]>,
         v: Vec<[f64; 3]>,
         r: Vec<f64>,
         layout: Layout,
-    ) -> Result<System, DemError> {
+    ) -> Result<Bed, DemError> {
         let n = x.len();
         if v.len() != n || r.len() != n {
             return Err(DemError::Invalid(format!(
@@ -289,7 +309,7 @@ impl System {
             }
         }
         let ids: Vec<u32> = (0..n as u32).collect();
-        let mut s = System {
+        let mut s = Bed {
             params,
             time: 0.0,
             steps: 0,
@@ -327,11 +347,11 @@ impl System {
     /// Grains on a jittered grid above the plate, falling from rest: `n` grains of
     /// diameters uniform in (1 ± poly), seeded; every column of the grid holds the same
     /// number of grains (± 1).
-    pub fn poured(params: Params, n: usize, poly: f64, seed: u64) -> Result<System, DemError> {
-        System::poured_weighted(params, n, poly, seed, |_, _| 1.0)
+    pub fn poured(params: Params, n: usize, poly: f64, seed: u64) -> Result<Bed, DemError> {
+        Bed::poured_weighted(params, n, poly, seed, |_, _| 1.0)
     }
 
-    /// [`System::poured`] with a square modulation of the bed's height: column (x, y)
+    /// [`Bed::poured`] with a square modulation of the bed's height: column (x, y)
     /// holds a share of the grains ∝ 1 + a (cos k x + cos k y)/2 (relative amplitude
     /// `a` ≤ 1, wavenumber `k` in 1/d; peaks on the lattice of spacing 2π/k from the
     /// origin), so the settled bed carries the square pattern's height field.
@@ -342,8 +362,8 @@ impl System {
         seed: u64,
         amplitude: f64,
         k: f64,
-    ) -> Result<System, DemError> {
-        System::poured_weighted(params, n, poly, seed, |x, y| {
+    ) -> Result<Bed, DemError> {
+        Bed::poured_weighted(params, n, poly, seed, |x, y| {
             1.0 + 0.5 * amplitude * ((k * x).cos() + (k * y).cos())
         })
     }
@@ -356,7 +376,7 @@ impl System {
         poly: f64,
         seed: u64,
         weight: impl Fn(f64, f64) -> f64,
-    ) -> Result<System, DemError> {
+    ) -> Result<Bed, DemError> {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let dmax = 1.0 + poly;
         let pitch = dmax * 1.08;
@@ -407,7 +427,7 @@ impl System {
                 [g(), g(), g()]
             })
             .collect();
-        System::new(params, x, v, r)
+        Bed::new(params, x, v, r)
     }
 
     /// Number of grains.

@@ -224,8 +224,9 @@ impl RestitutionKeys<'_> {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plate {
-    /// Peak acceleration Γ = A (2π f_d)² / g.
-    pub gamma: f64,
+    /// Peak acceleration Γ = A (2π f_d)² / g (scene key `gamma`).
+    #[serde(rename = "gamma")]
+    pub acceleration: f64,
     /// Drive frequency f_d, Hz.
     pub drive_hz: f64,
     /// Restitution of a grain–plate collision (e₀ under Bizon's law) [default 0.7].
@@ -433,7 +434,7 @@ impl DemScene {
         self.grain_keys().validate(&mut v);
         v.non_negative("dem.grains.friction", d.grains.friction);
         v.positive("dem.grains.stiffness", d.grains.stiffness);
-        v.positive("dem.plate.gamma", d.plate.gamma);
+        v.positive("dem.plate.gamma", d.plate.acceleration);
         v.positive("dem.plate.drive_hz", d.plate.drive_hz);
         self.plate_keys().validate(&mut v);
         v.non_negative("dem.plate.friction", d.plate.friction);
@@ -606,6 +607,15 @@ impl DemScene {
             .unwrap_or(STEP_DEFAULT * self.contact_time())
     }
 
+    /// Height of the camera's full grey scale above the plate, in d: the scene's
+    /// `dem.camera.full_scale`, else three times the depth.
+    pub fn full_scale(&self) -> f64 {
+        self.dem
+            .camera
+            .full_scale
+            .unwrap_or(3.0 * self.dem.layer.depth)
+    }
+
     /// The imprint's wavelength in d: the scene's, else `measured` (what
     /// `wavelength_from` names, read by the caller), else the predicted one; rounded to
     /// a whole number of wavelengths across the box. None without `[dem.imprint]`.
@@ -620,19 +630,19 @@ impl DemScene {
     /// The scene's grains poured above the plate (its count, polydispersity and seed),
     /// with the imprint's height modulation if it has one (wavelength as
     /// [`DemScene::imprint_wavelength`] with `measured`).
-    pub fn pour_with(&self, measured: Option<f64>) -> Result<super::System, super::DemError> {
+    pub fn pour_with(&self, measured: Option<f64>) -> Result<super::Bed, super::DemError> {
         let (p, n) = (self.params(), self.grain_count());
         let (poly, seed) = (self.dem.grains.polydispersity, self.dem.layer.seed);
         match (&self.dem.imprint, self.imprint_wavelength(measured)) {
             (Some(im), Some(lambda)) => {
-                super::System::poured_imprinted(p, n, poly, seed, im.amplitude, 2.0 * PI / lambda)
+                super::Bed::poured_imprinted(p, n, poly, seed, im.amplitude, 2.0 * PI / lambda)
             }
-            _ => super::System::poured(p, n, poly, seed),
+            _ => super::Bed::poured(p, n, poly, seed),
         }
     }
 
     /// [`DemScene::pour_with`] without a measured wavelength.
-    pub fn pour(&self) -> Result<super::System, super::DemError> {
+    pub fn pour(&self) -> Result<super::Bed, super::DemError> {
         self.pour_with(None)
     }
 
@@ -654,7 +664,7 @@ impl DemScene {
             grain,
             plate,
             hertz: d.grains.contact == ContactModel::Hertz,
-            amplitude: d.plate.gamma / (omega * omega),
+            amplitude: d.plate.acceleration / (omega * omega),
             omega,
             gravity: 1.0,
             dt: self.step(),

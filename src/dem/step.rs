@@ -6,7 +6,7 @@ use super::forces::Gather;
 use super::neighbor::{Cells, PairList};
 use super::scene::Sides;
 use super::DemError;
-use super::{task_len, Layout, System};
+use super::{task_len, Bed, Layout};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -105,9 +105,9 @@ fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
     }
 }
 
-/// The common displacement since the last list build that [`System::step`] keeps:
+/// The common displacement since the last list build that [`Bed::step`] keeps:
 /// the midrange of the displacements x − x_at_build.
-pub(super) fn shift_since_build(s: &System) -> [f64; 3] {
+pub(super) fn shift_since_build(s: &Bed) -> [f64; 3] {
     let geo = s.params.geometry();
     let mut acc = Reach::EMPTY;
     for (a, b) in s.x.iter().zip(&s.x_at_build) {
@@ -116,7 +116,7 @@ pub(super) fn shift_since_build(s: &System) -> [f64; 3] {
     midrange(acc.lo, acc.hi)
 }
 
-impl System {
+impl Bed {
     /// Advance one step of velocity Verlet: half kick and drift, pair forces, the
     /// per-grain sums and the second half kick.
     ///
@@ -132,7 +132,7 @@ impl System {
     }
 
     /// Take steps while `more(t)` holds after a step (drive time t; at least one step).
-    /// Equal to calling [`System::step`] as often, to the last bit: between two steps
+    /// Equal to calling [`Bed::step`] as often, to the last bit: between two steps
     /// the grain sweep that ends one step (sums, second half kick) also begins the next
     /// (first half kick, drift), so the forces need not be stored and every grain is
     /// read once per step fewer.
@@ -314,7 +314,7 @@ impl System {
     /// Rebuild the pair list at the positions of the last build after a [`reorder`]
     /// by `order` (`None`: the memory order did not change), histories carried.
     ///
-    /// [`reorder`]: System::reorder
+    /// [`reorder`]: Bed::reorder
     pub(super) fn relist(&mut self, order: Option<&[u32]>) {
         let geo = self.params.geometry();
         let cells = Cells::new(&geo, &self.x_at_build, &self.r, self.params.skin, &self.pos);

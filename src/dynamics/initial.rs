@@ -104,35 +104,32 @@ pub fn thermal(system: &System, temperature: f64, seed: u64) -> Result<State, In
                 for f in &mut xi {
                     crate::spectral::fft2(f, n, n, FftDirection::Forward);
                 }
-                let dq = 2.0 * std::f64::consts::PI / (n as f64 * lattice.spacing);
                 let max = system.omega_max().powi(2);
                 let mut floppy = 0;
-                for jx in 0..n {
-                    for jy in 0..n {
-                        let i = jx * n + jy;
-                        if i == 0 {
-                            xi[0][0] = Complex64::new(0.0, 0.0);
-                            xi[1][0] = Complex64::new(0.0, 0.0);
+                for ([jx, jy], q) in bloch::allowed_wavevectors(lattice) {
+                    let i = jx * n + jy;
+                    if i == 0 {
+                        xi[0][0] = Complex64::new(0.0, 0.0);
+                        xi[1][0] = Complex64::new(0.0, 0.0);
+                        continue;
+                    }
+                    let m = bloch::modes_at(lattice, q);
+                    let mut a = [[0.0; 2]; 2];
+                    for (w2, p) in m.omega_sq.iter().zip(m.polarization) {
+                        if *w2 <= modes::ZERO_TOL * max {
+                            floppy += 1;
                             continue;
                         }
-                        let m = bloch::modes_at(lattice, [jx as f64 * dq, jy as f64 * dq]);
-                        let mut a = [[0.0; 2]; 2];
-                        for (w2, p) in m.omega_sq.iter().zip(m.polarization) {
-                            if *w2 <= modes::ZERO_TOL * max {
-                                floppy += 1;
-                                continue;
-                            }
-                            let s = scale / w2.sqrt();
-                            for r in 0..2 {
-                                for c in 0..2 {
-                                    a[r][c] += s * p[r] * p[c];
-                                }
+                        let s = scale / w2.sqrt();
+                        for r in 0..2 {
+                            for c in 0..2 {
+                                a[r][c] += s * p[r] * p[c];
                             }
                         }
-                        let (x, y) = (xi[0][i], xi[1][i]);
-                        xi[0][i] = x * a[0][0] + y * a[0][1];
-                        xi[1][i] = x * a[1][0] + y * a[1][1];
                     }
+                    let (x, y) = (xi[0][i], xi[1][i]);
+                    xi[0][i] = x * a[0][0] + y * a[0][1];
+                    xi[1][i] = x * a[1][0] + y * a[1][1];
                 }
                 if floppy > 0 {
                     return Err(InitialError::Floppy(floppy));

@@ -3,7 +3,7 @@
 //! peaks to sites across frames ([`track`]), and the reverse — a synthetic camera that
 //! draws a trajectory as blobs with noise ([`render`]).
 //!
-//! Pixel convention (INTERFACE.md): the centre of the pixel in row r, column c is at
+//! Pixel convention: the centre of the pixel in row r, column c is at
 //! (x_px, y_px) = (c, r). Intensities are scaled to [0, 1] (value / (2^bits − 1)).
 
 pub mod peaks;
@@ -220,4 +220,58 @@ pub fn encode_png(frame: &Frame, bits16: bool) -> Vec<u8> {
         w.write_image_data(&data).expect("PNG data into memory");
     }
     out
+}
+
+/// Name of the camera metadata file a frames folder carries (hidden).
+pub const CAMERA_FILE: &str = ".granlat-camera.json";
+
+/// The camera metadata of a frames folder ([`CAMERA_FILE`]): the strobe rate every
+/// reader needs, and what the writer knew about the camera. Fields in alphabetical
+/// order, the order of the file; absent fields are not written.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CameraMeta {
+    /// Bits per pixel of the frames (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bits: Option<u32>,
+    /// Blob radius in lattice constants (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blob_a: Option<f64>,
+    /// Lattice boundary (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<String>,
+    /// Height of the full grey scale (mm, DEM frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full_scale_mm: Option<f64>,
+    /// Pixel size (mm, DEM frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mm_per_px: Option<f64>,
+    /// Noise level (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<f64>,
+    /// Frame side in pixels (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pixels: Option<usize>,
+    /// Strobe rate (Hz).
+    pub sample_hz: f64,
+    /// The scene (DEM frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scene: Option<String>,
+    /// Lattice sites per side (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub size: Option<usize>,
+    /// Who wrote the frames (DEM frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// Lattice constant in pixels (rendered frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing_px: Option<f64>,
+}
+
+impl CameraMeta {
+    /// The metadata of the frames folder `dir`, None when it has none or it does not
+    /// parse.
+    pub fn read(dir: &std::path::Path) -> Option<CameraMeta> {
+        let text = std::fs::read_to_string(dir.join(CAMERA_FILE)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
 }

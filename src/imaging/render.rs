@@ -41,6 +41,16 @@ impl Default for Camera {
     }
 }
 
+/// The first `count` samples of `traj` as frames ([`render_frame`] each, in parallel;
+/// the frames do not depend on the thread count).
+pub fn render_frames(traj: &Trajectory, count: usize, camera: &Camera) -> Vec<Frame> {
+    use rayon::prelude::*;
+    (0..count.min(traj.samples()))
+        .into_par_iter()
+        .map(|k| render_frame(traj, k, camera))
+        .collect()
+}
+
 /// erf(x) to 1.2e-7 (Numerical Recipes' erfc Chebyshev fit).
 pub fn erf(x: f64) -> f64 {
     let z = x.abs();
@@ -64,7 +74,7 @@ pub fn erf(x: f64) -> f64 {
 /// Pixel position (x, y) of every site in sample k.
 pub fn positions(traj: &Trajectory, k: usize, pixels: usize) -> Vec<(f64, f64)> {
     let a_px = pixels as f64 / traj.size as f64;
-    let u = traj.frame(k);
+    let u = traj.sample(k);
     traj.sites
         .iter()
         .enumerate()

@@ -57,14 +57,25 @@ impl ImageLattice {
 pub struct Tracked {
     /// The trajectory (units of a).
     pub trajectory: Trajectory,
-    /// Every localized peak: (frame, peak, site it was linked to).
-    pub peaks: Vec<(usize, Peak, Option<usize>)>,
+    /// Every localized peak, frame by frame.
+    pub peaks: Vec<TrackedPeak>,
     /// The lattice.
     pub lattice: ImageLattice,
     /// Site-frames without a peak.
     pub missing: usize,
     /// Peaks linked to no site.
     pub spurious: usize,
+}
+
+/// A localized peak of one frame and the lattice site it was linked to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackedPeak {
+    /// The frame.
+    pub frame: usize,
+    /// The peak.
+    pub peak: Peak,
+    /// The site it was linked to; None for a spurious peak.
+    pub site: Option<usize>,
 }
 
 /// Why tracking failed.
@@ -251,7 +262,7 @@ pub fn track(
     let nsites = n * n;
     let mut u = vec![0.0; 2 * nsites];
     let mut snapshots: Vec<Vec<f64>> = vec![Vec::new(); frames.len()];
-    let mut peaks_by_frame: Vec<Vec<(usize, Peak, Option<usize>)>> = vec![Vec::new(); frames.len()];
+    let mut peaks_by_frame: Vec<Vec<TrackedPeak>> = vec![Vec::new(); frames.len()];
     let (mut missing, mut spurious) = (0, 0);
     // Link forward from the reference frame, then backward from it.
     let order: Vec<usize> = (reference..frames.len())
@@ -308,12 +319,16 @@ pub fn track(
         missing += site_taken.iter().filter(|t| !**t).count();
         spurious += peak_site.iter().filter(|p| p.is_none()).count();
         for (pi, p) in peaks.iter().enumerate() {
-            peaks_by_frame[k].push((k, *p, peak_site[pi]));
+            peaks_by_frame[k].push(TrackedPeak {
+                frame: k,
+                peak: *p,
+                site: peak_site[pi],
+            });
         }
         snapshots[k] = u.clone();
     }
     let displacements: Vec<f64> = snapshots.concat();
-    let peaks_out: Vec<(usize, Peak, Option<usize>)> = peaks_by_frame.concat();
+    let peaks_out: Vec<TrackedPeak> = peaks_by_frame.concat();
     let sites: Vec<[f64; 2]> = (0..nsites)
         .map(|s| [(s / n) as f64, (s % n) as f64])
         .collect();

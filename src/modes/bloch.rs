@@ -90,18 +90,20 @@ pub fn periodic_frequencies_hz(lattice: &Lattice) -> Vec<f64> {
     f
 }
 
-/// ω² of every normal mode of the periodic lattice, in (jx, jy, branch) order.
-pub fn periodic_omega_sq(lattice: &Lattice) -> Vec<f64> {
+/// The wavevectors a periodic n x n lattice allows, q = 2π (jx, jy)/(n a), with their
+/// indices, in (jx, jy) order (jx outer) — the order of every per-q table: site index
+/// `jx n + jy` of a 2D FFT over the sites.
+pub fn allowed_wavevectors(lattice: &Lattice) -> impl Iterator<Item = ([usize; 2], [f64; 2])> {
     let n = lattice.size;
     let dq = 2.0 * PI / (n as f64 * lattice.spacing);
-    let mut out = Vec::with_capacity(2 * n * n);
-    for jx in 0..n {
-        for jy in 0..n {
-            let m = modes_at(lattice, [jx as f64 * dq, jy as f64 * dq]);
-            out.extend_from_slice(&m.omega_sq);
-        }
-    }
-    out
+    (0..n).flat_map(move |jx| (0..n).map(move |jy| ([jx, jy], [jx as f64 * dq, jy as f64 * dq])))
+}
+
+/// ω² of every normal mode of the periodic lattice, in (jx, jy, branch) order.
+pub fn periodic_omega_sq(lattice: &Lattice) -> Vec<f64> {
+    allowed_wavevectors(lattice)
+        .flat_map(|(_, q)| modes_at(lattice, q).omega_sq)
+        .collect()
 }
 
 /// The (1,1)_T frequency at wavenumber k along (1,1): the lower-polarized branch with

@@ -9,6 +9,7 @@ use plotters::prelude::*;
 pub const SIZE: (u32, u32) = (1200, 700);
 
 /// One curve: label and (t in s, γ_M) points.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
     /// Legend text.
     pub label: String,

@@ -2,7 +2,7 @@
 //! (with ±1σ bars) from camera frames and from the true trajectory, log-log.
 
 use super::{palette, text, FAMILY};
-use crate::cli::camera::RoundtripRow;
+use crate::roundtrip::RoundtripRow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

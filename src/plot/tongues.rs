@@ -30,8 +30,16 @@ pub fn draw<DB: DrawingBackend>(
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
     let (main, bar) = root.split_horizontally(SIZE.0 - 150);
-    let (r0, r1, nr) = grid.rate;
-    let (d0, d1, nd) = grid.depth;
+    let crate::excite::Axis {
+        lo: r0,
+        hi: r1,
+        steps: nr,
+    } = grid.rate;
+    let crate::excite::Axis {
+        lo: d0,
+        hi: d1,
+        steps: nd,
+    } = grid.depth;
     let dr = (r1 - r0) / (nr.max(2) - 1) as f64;
     let dd = (d1 - d0) / (nd.max(2) - 1) as f64;
     let max = points

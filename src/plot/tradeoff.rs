@@ -2,9 +2,23 @@
 //! integrator (`granlat bench tradeoff`).
 
 use super::{palette, text, FAMILY};
-use crate::bench::tradeoff::Point;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+
+/// One measured point of the work-precision diagram: an integrator at one setting.
+#[derive(Debug, Clone)]
+pub struct Point {
+    /// Integrator name.
+    pub integrator: String,
+    /// Step (s) or tolerance.
+    pub setting: f64,
+    /// Relative error of the final state.
+    pub error: f64,
+    /// Median wall time, s.
+    pub seconds: f64,
+    /// Force evaluations.
+    pub rhs_evaluations: u64,
+}
 
 /// Pixel size.
 pub const SIZE: (u32, u32) = (1100, 750);

@@ -1,0 +1,198 @@
+//! A DEM run's strobed height maps analysed: the structure factor and the pattern
+//! wavelength, and — when the frames show a lattice — the tracked lattice trajectory,
+//! its Lindemann ratio γ_M(t), correlation length ξ(t), square order Ψ₄(t) and the fit
+//! of f_BZ and the damping. Pure computation ([`analyse_frames`]); `output::dem`
+//! writes the files.
+
+use crate::dem::camera;
+use crate::dem::scene::{wavelength_over_depth, DemScene, Sides};
+use crate::fit::FitReport;
+use crate::imaging::Frame;
+use crate::scene::Boundary;
+use crate::structure::StructurePoint;
+use crate::trajectory::Trajectory;
+
+/// The `analysis` record of a DEM run's summary.json. Every field but `note` is absent
+/// when the analysis did not get that far (no frames, no lattice, no fit). Fields are
+/// in alphabetical order, the order of the file.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct DemAnalysis {
+    /// Fitted damping rate (s⁻¹) of the tracked lattice.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_rate: Option<f64>,
+    /// Fitted f_BZ (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f_bz_hz: Option<f64>,
+    /// Its standard error (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f_bz_stderr_hz: Option<f64>,
+    /// Why the tracked lattice could not be fitted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit: Option<String>,
+    /// Strobed frames analysed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u64>,
+    /// Site-frames without a peak.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub missing_site_frames: Option<u64>,
+    /// One line saying what the analysis found.
+    pub note: String,
+    /// Time of the friction switch (s since the drive started).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switch_time_s: Option<f64>,
+    /// Sites of the tracked lattice.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracked_sites: Option<u64>,
+    /// Lattice constant of the tracked lattice (grain diameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracked_spacing_d: Option<f64>,
+    /// Why no lattice was tracked.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<String>,
+    /// Measured pattern wavelength (grain diameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelength_d: Option<f64>,
+    /// The same in mm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelength_mm: Option<f64>,
+    /// Predicted wavelength H (1 + 1.1 f*^−1.32) (grain diameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelength_predicted_d: Option<f64>,
+    /// Measured / predicted − 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelength_rel_diff: Option<f64>,
+}
+
+impl DemAnalysis {
+    /// The record of a run without strobed frames.
+    pub fn no_frames() -> DemAnalysis {
+        DemAnalysis {
+            note: "no strobed frames (run longer than dem.run.strobe_start)".into(),
+            ..DemAnalysis::default()
+        }
+    }
+}
+
+/// The tracked lattice of a run, on the run's clock (s since the drive started).
+#[derive(Debug, Clone)]
+pub struct TrackedLattice {
+    /// The lattice trajectory (units of a).
+    pub trajectory: Trajectory,
+    /// Strobe times (s since the drive started).
+    pub times: Vec<f64>,
+    /// γ_M per frame.
+    pub lindemann: Vec<f64>,
+    /// ξ and Ψ₄ per frame, at `times`.
+    pub structure: Vec<StructurePoint>,
+    /// Fraction of the sites without a linked peak, per frame.
+    pub missing_fraction: Vec<f64>,
+    /// The fit of the trajectory, or why there is none.
+    pub fit: Result<FitReport, String>,
+}
+
+/// What [`analyse_frames`] finds.
+#[derive(Debug, Clone)]
+pub struct FrameAnalysis {
+    /// The summary record.
+    pub analysis: DemAnalysis,
+    /// Azimuthally unaveraged structure factor S(k) of the stack (row-major, k = 0 at
+    /// the centre pixel), the size of a frame.
+    pub structure_factor: Vec<f64>,
+    /// The tracked lattice, when the frames show one.
+    pub tracked: Option<TrackedLattice>,
+}
+
+/// The lattice boundary a DEM box's sides give the tracker.
+pub fn boundary(scene: &DemScene) -> Boundary {
+    if scene.dem.layer.sides == Sides::Periodic {
+        Boundary::Periodic
+    } else {
+        Boundary::Free
+    }
+}
+
+/// Analyse a run's strobed frames (at least one). `first_strobe_s` is the time of the
+/// first frame and `origin_s` the run's origin, both in s since the drive started.
+pub fn analyse_frames(
+    scene: &DemScene,
+    frames: &[Frame],
+    first_strobe_s: f64,
+    origin_s: f64,
+) -> FrameAnalysis {
+    let side = scene.box_side();
+    let s = camera::structure_factor(frames);
+    let (w, h) = (frames[0].width, frames[0].height);
+    let (lambda, _) = camera::wavelength(&s, w, h, side, side);
+    let predicted = scene.dem.layer.depth * wavelength_over_depth(scene.f_star());
+    let mut a = DemAnalysis {
+        frames: Some(frames.len() as u64),
+        wavelength_d: Some(lambda),
+        wavelength_mm: Some(lambda * scene.dem.grains.diameter_mm),
+        wavelength_predicted_d: Some(predicted),
+        wavelength_rel_diff: Some(lambda / predicted - 1.0),
+        ..DemAnalysis::default()
+    };
+    let sample_hz = scene.dem.plate.drive_hz / 2.0;
+    let lead = format!("λ = {lambda:.2} d (predicted {predicted:.2} d)");
+    let tracked = match crate::imaging::track::track(frames, None, boundary(scene), sample_hz) {
+        Ok(t) => {
+            let lindemann = crate::observe::lindemann_series(&t.trajectory);
+            let a_px = t.lattice.spacing_px();
+            let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
+            let mut linked = vec![0usize; frames.len()];
+            for tp in &t.peaks {
+                per_frame[tp.frame].push([tp.peak.x, tp.peak.y]);
+                linked[tp.frame] += tp.site.is_some() as usize;
+            }
+            let sites = t.trajectory.sites_count();
+            let st =
+                crate::structure::frames_series(frames, &per_frame, a_px, sample_hz, frames.len());
+            let times: Vec<f64> = st.iter().map(|p| first_strobe_s + p.time).collect();
+            let structure = st
+                .iter()
+                .zip(&times)
+                .map(|(p, &time)| StructurePoint { time, ..*p })
+                .collect();
+            let missing_fraction = (0..st.len())
+                .map(|k| 1.0 - linked.get(k).copied().unwrap_or(0) as f64 / sites.max(1) as f64)
+                .collect();
+            let fit = crate::fit::fit(&t.trajectory).map_err(|e| e.to_string());
+            match &fit {
+                Ok(r) => {
+                    a.f_bz_hz = Some(r.f_bz.value);
+                    a.f_bz_stderr_hz = Some(r.f_bz.stderr);
+                    a.damping_rate = Some(r.damping.value);
+                }
+                Err(err) => a.fit = Some(format!("no fit: {err}")),
+            }
+            a.tracked_sites = Some(sites as u64);
+            a.switch_time_s = scene
+                .dem
+                .schedule
+                .as_ref()
+                .map(|sw| origin_s + sw.switch_period / scene.dem.plate.drive_hz);
+            a.tracked_spacing_d = Some(a_px / scene.dem.camera.pixels_per_diameter);
+            a.missing_site_frames = Some(t.missing as u64);
+            a.note = format!("{lead}; tracked {sites} sites → trajectory/, melting.csv");
+            Some(TrackedLattice {
+                trajectory: t.trajectory,
+                times,
+                lindemann,
+                structure,
+                missing_fraction,
+                fit,
+            })
+        }
+        Err(err) => {
+            a.note = format!("{lead}; no lattice tracked ({err})");
+            a.tracking = Some(err.to_string());
+            None
+        }
+    };
+    FrameAnalysis {
+        analysis: a,
+        structure_factor: s,
+        tracked,
+    }
+}

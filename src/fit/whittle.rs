@@ -1,0 +1,163 @@
+//! The de-biased Whittle fit of one wavenumber: the expected periodogram of a thermal
+//! damped oscillator with a white floor, fitted to the averaged looks.
+
+use super::optimise::{fisher_covariance, nelder_mead};
+use super::periodogram;
+use rustfft::num_complex::Complex64;
+use rustfft::FftPlanner;
+use std::f64::consts::PI;
+
+/// Autocovariance at lag τΔ of a thermal damped oscillator of variance σ².
+pub(super) fn autocovariance(omega: f64, gamma: f64, var: f64, lag: f64) -> f64 {
+    let h = 0.5 * gamma;
+    let d2 = omega * omega - h * h;
+    let decay = (-h * lag).exp();
+    if d2 > 0.0 {
+        let wd = d2.sqrt();
+        var * decay * ((wd * lag).cos() + h / wd * (wd * lag).sin())
+    } else if d2 < 0.0 {
+        let wd = (-d2).sqrt();
+        var * decay * ((wd * lag).cosh() + h / wd * (wd * lag).sinh())
+    } else {
+        var * decay * (1.0 + h * lag)
+    }
+}
+
+/// Expected periodogram of the model (plus floor), for m = 0..=T/2.
+pub(super) fn expected(
+    theta: &[f64; 4],
+    t: usize,
+    dt: f64,
+    planner: &mut FftPlanner<f64>,
+) -> Vec<f64> {
+    // θ = (ln ω₀, ln γ, ln(σ²/γ), ln B): σ²/γ sets the line's peak height, which decouples
+    // it from the width (σ² and γ alone are strongly correlated in the likelihood).
+    let (omega, gamma, floor) = (theta[0].exp(), theta[1].exp(), theta[3].exp());
+    let var = (theta[2] + theta[1]).exp();
+    let c0 = autocovariance(omega, gamma, var, 0.0);
+    let mut g: Vec<Complex64> = (0..t)
+        .map(|tau| {
+            Complex64::new(
+                (1.0 - tau as f64 / t as f64) * autocovariance(omega, gamma, var, tau as f64 * dt),
+                0.0,
+            )
+        })
+        .collect();
+    planner.plan_fft_forward(t).process(&mut g);
+    (0..=t / 2)
+        .map(|m| (dt * (2.0 * g[m].re - c0)).max(1e-300) + floor)
+        .collect()
+}
+
+/// Negative de-biased Whittle log-likelihood for averaged periodogram values `ibar`
+/// with `looks[m]` independent looks.
+pub(super) fn whittle(
+    theta: &[f64; 4],
+    ibar: &[f64],
+    looks: &[f64],
+    band: std::ops::Range<usize>,
+    t: usize,
+    dt: f64,
+    planner: &mut FftPlanner<f64>,
+) -> f64 {
+    let e = expected(theta, t, dt, planner);
+    band.map(|m| looks[m] * (e[m].ln() + ibar[m] / e[m])).sum()
+}
+
+/// Whittle fit of one wavenumber: (ω₀, σ_ω, γ, σ_γ).
+pub(super) fn whittle_mode(
+    series: &[&Vec<Complex64>; 2],
+    dt: f64,
+    edge: bool,
+) -> Option<(f64, f64, f64, f64)> {
+    let t = series[0].len();
+    let pg: Vec<Vec<f64>> = series.iter().map(|s| periodogram(s, dt)).collect();
+    let half = t / 2;
+    let mut ibar = vec![0.0; half + 1];
+    let mut looks = vec![0.0; half + 1];
+    for p in &pg {
+        for m in 0..=half {
+            let neg = (t - m) % t;
+            let (sum, count) = if neg == m {
+                (p[m], 1.0)
+            } else {
+                (p[m] + p[neg], 2.0)
+            };
+            ibar[m] += sum;
+            looks[m] += count;
+        }
+    }
+    if edge {
+        // At j = n/2 only the cos mode exists: one real oscillator per family.
+        looks.iter_mut().for_each(|k| *k *= 0.5);
+    }
+    for m in 0..=half {
+        ibar[m] /= looks[m] * if edge { 2.0 } else { 1.0 };
+    }
+    let total: f64 = ibar.iter().sum();
+    if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    // Start: peak of the folded periodogram (m ≥ 1), width ~ a few bins, variance from
+    // Parseval, floor from the lowest decile.
+    let df = 1.0 / (t as f64 * dt);
+    let m_peak = (1..=half).max_by(|&a, &b| ibar[a].total_cmp(&ibar[b]))?;
+    let omega0 = 2.0 * PI * (m_peak as f64 * df);
+    let var0 = 2.0 * total * df;
+    let mut sorted = ibar.clone();
+    sorted.sort_by(f64::total_cmp);
+    let floor0 = sorted[sorted.len() / 10].max(1e-12 * ibar[m_peak]);
+    let mut planner = FftPlanner::<f64>::new();
+    // Band-limited: the line and its flanks carry the information on ω₀ and γ; the far
+    // tail (aliasing, leakage, measurement noise, other physics) only adds model risk.
+    // Pass 1 on a band set by the first guess, pass 2 on ±10 fitted line widths.
+    let band_of = |centre: f64, half_width_bins: f64| {
+        let c = centre / (2.0 * PI * df);
+        let w = half_width_bins.max(24.0);
+        ((c - w).floor().max(1.0) as usize)..((c + w).ceil() as usize + 1).min(half + 1)
+    };
+    let mut band = band_of(omega0, 0.25 * omega0 / (2.0 * PI * df));
+    let mut x = [0.0; 4];
+    for pass in 0..2 {
+        let mut f = |th: &[f64; 4]| whittle(th, &ibar, &looks, band.clone(), t, dt, &mut planner);
+        let mut best: Option<([f64; 4], f64)> = None;
+        let starts: Vec<[f64; 4]> = if pass == 0 {
+            [2.0, 8.0, 32.0]
+                .iter()
+                .map(|w| {
+                    let g0 = 2.0 * PI * w * df;
+                    [omega0.ln(), g0.ln(), (var0 / g0).ln(), floor0.ln()]
+                })
+                .collect()
+        } else {
+            vec![x]
+        };
+        for start in starts {
+            let (y, v) = nelder_mead(&mut f, start, 0.3, 4000);
+            if best.is_none_or(|b| v < b.1) {
+                best = Some((y, v));
+            }
+        }
+        // Restarts from the best point (Nelder–Mead can stall in a curved valley).
+        let (mut bx, mut bf) = best?;
+        for step in [0.1, 0.03, 0.01, 0.003] {
+            let (y, fy) = nelder_mead(&mut f, bx, step, 4000);
+            if fy < bf {
+                (bx, bf) = (y, fy);
+            }
+        }
+        x = bx;
+        if pass == 0 {
+            band = band_of(x[0].exp(), 10.0 * x[1].exp() / (2.0 * PI * df));
+        }
+    }
+    let cov = fisher_covariance(&x, &looks, band, t, dt, &mut planner)?;
+    let (omega, gamma) = (x[0].exp(), x[1].exp());
+    // Delta method: σ(e^x) = e^x σ(x).
+    Some((
+        omega,
+        omega * cov[0][0].sqrt(),
+        gamma,
+        gamma * cov[1][1].sqrt(),
+    ))
+}

@@ -1,0 +1,503 @@
+//! A DEM scene run into a folder, as `granlat dem` does it: checkpoints every
+//! `checkpoint_periods` (an observer over the driver's events; resumable bit for bit),
+//! the strobed height maps `frames/`, `trace.csv`, `summary.json` ([`DemSummary`]), the
+//! final `state.bin` another run may start from, and the analysis of the frames
+//! ([`analyse`]: pattern.png, structure_factor.png and, with a lattice, trajectory/,
+//! melting.csv, the Fig. 5 figures and the fit).
+//!
+//! ```no_run
+//! use granlat::dem::scene::DemScene;
+//! use granlat::output::dem::{pour, run_scene, Start};
+//! use std::path::Path;
+//!
+//! let file = Path::new("models/dem_wavelength_fd40.toml");
+//! let scene = DemScene::load(file).unwrap();
+//! let mut sys = pour(&scene).unwrap();
+//! let out = Path::new("results/dem_wavelength_fd40");
+//! let summary = run_scene(&scene, &std::fs::read_to_string(file).unwrap(), out, &mut sys,
+//!                         &Start::Poured, &mut |_, _| ()).unwrap();
+//! println!("{} ns per grain-step", summary.ns_per_particle_step);
+//! ```
+
+use super::OutputError;
+use crate::dem::analysis::{analyse_frames, DemAnalysis, FrameAnalysis};
+use crate::dem::driver::{Driver, Event};
+use crate::dem::{camera, checkpoint, scene::DemScene, Bed};
+use crate::imaging::{self, CameraMeta, Frame, CAMERA_FILE};
+use crate::io::{self, num, Csv};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Name of the final state a finished run leaves (another run may start from it).
+pub const STATE: &str = "state.bin";
+
+/// Name of the checkpoint file in the output directory.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// Where a run starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// From the scene's poured bed (settling first).
+    Poured,
+    /// From the output directory's checkpoint.
+    Resume,
+    /// From another run's saved state, with this scene's schedule after it.
+    From(PathBuf),
+}
+
+/// Why a DEM run could not start or finish.
+#[derive(Debug, thiserror::Error)]
+pub enum DemRunError {
+    /// There is no checkpoint to resume from.
+    #[error("{}: {source}", path.display())]
+    NoCheckpoint {
+        /// The checkpoint's path.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The checkpoint belongs to another scene or is damaged.
+    #[error("{}: {reason}", path.display())]
+    BadCheckpoint {
+        /// The checkpoint's path.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The state to start from cannot be read.
+    #[error("start from {}: {source}: run the source scene first (a finished run leaves {STATE}) or point at a checkpoint.bin", path.display())]
+    NoSource {
+        /// The state's path.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The state to start from is of another box, grain set or contact law, or damaged.
+    #[error("start from {}: {reason}: start from a run of the same box, grains and contact laws", path.display())]
+    Mismatch {
+        /// The state's path.
+        path: PathBuf,
+        /// What does not match.
+        reason: String,
+    },
+    /// The scene's imprint names a run without a measured wavelength.
+    #[error("{0}")]
+    Imprint(String),
+    /// The integration failed (a blow-up).
+    #[error("{0}")]
+    Step(#[from] crate::dem::DemError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl From<io::WriteError> for DemRunError {
+    fn from(e: io::WriteError) -> Self {
+        DemRunError::Output(e.into())
+    }
+}
+
+/// The imprint a run was poured with (summary.json's `imprint`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ImprintRecord {
+    /// Relative depth modulation a.
+    pub amplitude: f64,
+    /// Imprinted wavelength (grain diameters).
+    pub wavelength_d: Option<f64>,
+}
+
+/// A DEM run's summary.json. Fields in alphabetical order, the order of the file;
+/// fields a summary of an older version lacks read as their defaults.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct DemSummary {
+    /// The analysis of the strobed frames.
+    pub analysis: DemAnalysis,
+    /// Box side (grain diameters).
+    pub box_d: f64,
+    /// Contact duration t_c (√(d/g)).
+    pub contact_time: f64,
+    /// f* = f_d √(H/g).
+    pub f_star: f64,
+    /// Strobed frames written.
+    pub frames: u64,
+    /// Grains.
+    pub grains: u64,
+    /// The imprint of the poured bed, if any.
+    pub imprint: Option<ImprintRecord>,
+    /// Wall time per grain and step (ns).
+    pub ns_per_particle_step: f64,
+    /// Start of this run's schedule (s on the state's clock; 0 for a poured bed).
+    pub origin_s: f64,
+    /// The scene's name.
+    pub scene: String,
+    /// The state the run started from, if another run's.
+    pub start_from: Option<String>,
+    /// Time step (√(d/g)).
+    pub step: f64,
+    /// Steps taken (settling included).
+    pub steps: u64,
+    /// Worker threads.
+    pub threads: u64,
+    /// √(d/g) in s.
+    pub time_unit_s: f64,
+    /// Wall time (s), over all resumed parts.
+    pub wall_s: f64,
+}
+
+impl DemSummary {
+    /// The summary.json of the run in `dir`, None when there is none or it does not parse.
+    pub fn read(dir: &Path) -> Option<DemSummary> {
+        let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// The one-line report of the run.
+    pub fn line(&self) -> String {
+        format!(
+            "{}: {} grains, {} steps in {:.1} s ({:.0} ns per grain-step, {} threads); {}",
+            self.scene,
+            self.grains,
+            self.steps,
+            self.wall_s,
+            self.ns_per_particle_step,
+            self.threads,
+            self.analysis.note
+        )
+    }
+}
+
+/// The wavelength the imprint's `wavelength_from` names (a finished run's
+/// `analysis.wavelength_d`), None without one.
+pub fn measured_wavelength(scene: &DemScene) -> Result<Option<f64>, DemRunError> {
+    let Some(from) = scene
+        .dem
+        .imprint
+        .as_ref()
+        .and_then(|i| i.wavelength_from.as_ref())
+    else {
+        return Ok(None);
+    };
+    std::fs::read_to_string(from)
+        .ok()
+        .and_then(|t| serde_json::from_str::<DemSummary>(&t).ok())
+        .and_then(|s| s.analysis.wavelength_d)
+        .filter(|l| l.is_finite() && *l >= 3.0)
+        .map(Some)
+        .ok_or_else(|| {
+            DemRunError::Imprint(format!(
+                "dem.imprint.wavelength_from {from}: no measured wavelength (analysis.wavelength_d of at least 3 d) there: run that scene first, or give dem.imprint.wavelength"
+            ))
+        })
+}
+
+/// The scene's poured bed (with its imprint, if any).
+pub fn pour(scene: &DemScene) -> Result<Bed, DemRunError> {
+    let measured = measured_wavelength(scene)?;
+    scene
+        .pour_with(measured)
+        .map_err(|e| DemRunError::Imprint(e.to_string()))
+}
+
+/// What a checkpoint is tied to: the version and the scene's text.
+fn fingerprint(scene_text: &str) -> String {
+    format!("{}:{}", env!("CARGO_PKG_VERSION"), scene_text)
+}
+
+/// The driver for `start`, with `sys` restored from the checkpoint or the state it
+/// names; nothing is written.
+fn start_driver(
+    scene: &DemScene,
+    sys: &mut Bed,
+    start: &Start,
+    fp: &str,
+    ckpt: &Path,
+) -> Result<Driver, DemRunError> {
+    match start {
+        Start::Poured => Ok(Driver::new(scene, sys.params.dt)),
+        Start::Resume => {
+            let bytes = std::fs::read(ckpt).map_err(|source| DemRunError::NoCheckpoint {
+                path: ckpt.into(),
+                source,
+            })?;
+            let bad = |reason: String| DemRunError::BadCheckpoint {
+                path: ckpt.into(),
+                reason,
+            };
+            let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
+            serde_json::from_slice(&state).map_err(|e| bad(format!("damaged runner state ({e})")))
+        }
+        Start::From(src) => {
+            let bytes = std::fs::read(src).map_err(|source| DemRunError::NoSource {
+                path: src.clone(),
+                source,
+            })?;
+            checkpoint::continue_from(sys, &bytes).map_err(|e| DemRunError::Mismatch {
+                path: src.clone(),
+                reason: e.to_string(),
+            })?;
+            Ok(Driver::continued(scene, sys.params.dt, sys.time))
+        }
+    }
+}
+
+/// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied
+/// to) on the poured bed `sys` into `out`, starting as `start` says; `progress(steps,
+/// total)` is called after every event. Nothing is written before the start is known
+/// to be good; the checkpoint is removed once the run's outputs are all written.
+pub fn run_scene(
+    scene: &DemScene,
+    scene_text: &str,
+    out: &Path,
+    sys: &mut Bed,
+    start: &Start,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<DemSummary, DemRunError> {
+    let fp = fingerprint(scene_text);
+    let frames_dir = out.join("frames");
+    let ckpt = out.join(CHECKPOINT);
+    let mut driver = start_driver(scene, sys, start, &fp, &ckpt)?;
+    io::ensure_dir(&frames_dir)?;
+    let fd = scene.dem.plate.drive_hz;
+    let tu = scene.time_unit_s();
+    let mm = scene.dem.grains.diameter_mm;
+    let ppd = scene.dem.camera.pixels_per_diameter;
+    let full = scene.full_scale();
+    let meta = CameraMeta {
+        full_scale_mm: Some(full * mm),
+        mm_per_px: Some(mm / ppd),
+        sample_hz: fd / 2.0,
+        scene: Some(scene.name.clone()),
+        source: Some("granlat dem".into()),
+        ..CameraMeta::default()
+    };
+    io::write_json(&frames_dir.join(CAMERA_FILE), &meta)?;
+    let from_time = if driver.settle_left > 0 {
+        -0.25 * driver.period
+    } else {
+        sys.time
+    };
+    let total = sys.steps + driver.total_steps(sys.params.dt, driver.settle_left, from_time);
+    let clock = Instant::now();
+    loop {
+        let ev = driver.advance(sys)?;
+        progress(sys.steps, total);
+        match ev {
+            Event::Strobe(k) => {
+                let f = camera::height_map(sys, ppd, full);
+                io::write_atomic(
+                    &frames_dir.join(format!("frame_{k:05}.png")),
+                    &imaging::encode_png(&f, true),
+                )?;
+            }
+            Event::Checkpoint | Event::DriveStarts => {
+                let mut d = driver.clone();
+                d.wall_before += clock.elapsed().as_secs_f64();
+                let state = serde_json::to_vec(&d).unwrap_or_default();
+                io::write_atomic(&ckpt, &checkpoint::to_bytes(sys, &fp, &state))?;
+            }
+            Event::Done => break,
+            Event::Trace | Event::Switch(_) | Event::Settling => {}
+        }
+    }
+    let wall = driver.wall_before + clock.elapsed().as_secs_f64();
+    let mut csv = Csv::new(&["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"]);
+    for r in &driver.trace {
+        csv.row(&[
+            &num(r.time * tu),
+            &num(r.plate_z * mm),
+            &num(r.com_z * mm),
+            &num(r.kinetic_per_grain),
+        ]);
+    }
+    csv.write(&out.join("trace.csv"))?;
+    let origin_s = driver.origin * tu;
+    let imprinted = scene.imprint_wavelength(measured_wavelength(scene)?);
+    let analysis = analyse(scene, out, driver.strobe_time(0) * tu, origin_s)?;
+    let steps = sys.steps;
+    let summary = DemSummary {
+        analysis,
+        box_d: sys.params.lx,
+        contact_time: scene.contact_time(),
+        f_star: scene.f_star(),
+        frames: driver.strobe_count() as u64,
+        grains: sys.len() as u64,
+        imprint: scene.dem.imprint.as_ref().map(|im| ImprintRecord {
+            amplitude: im.amplitude,
+            wavelength_d: imprinted,
+        }),
+        ns_per_particle_step: wall * 1e9 / (steps as f64 * sys.len() as f64),
+        origin_s,
+        scene: scene.name.clone(),
+        start_from: match start {
+            Start::From(src) => Some(src.display().to_string()),
+            _ => None,
+        },
+        step: sys.params.dt,
+        steps,
+        threads: rayon::current_num_threads() as u64,
+        time_unit_s: tu,
+        wall_s: wall,
+    };
+    // The final state, for runs that continue this one (`dem.run.start_from`).
+    let state = serde_json::to_vec(&driver).unwrap_or_default();
+    io::write_atomic(&out.join(STATE), &checkpoint::to_bytes(sys, &fp, &state))?;
+    io::write_json(&out.join("summary.json"), &summary)?;
+    // The run is complete and its outputs are written: the checkpoint has nothing left
+    // to resume (state.bin holds the end).
+    let _ = std::fs::remove_file(&ckpt);
+    Ok(summary)
+}
+
+/// Redo the analysis of the finished run in `out` (its frames/) and rewrite its
+/// summary.json; returns the new summary.
+pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, DemRunError> {
+    let Some(mut summary) = DemSummary::read(out) else {
+        return Ok(None);
+    };
+    let d = Driver::new(scene, scene.step());
+    let origin_s = summary.origin_s;
+    summary.analysis = analyse(
+        scene,
+        out,
+        d.strobe_time(0) * scene.time_unit_s() + origin_s,
+        origin_s,
+    )?;
+    io::write_json(&out.join("summary.json"), &summary)?;
+    Ok(Some(summary))
+}
+
+/// Analyse the strobed frames of the run in `out` (`out/frames/`) and write what the
+/// analysis makes: pattern.png, structure_factor.png and, when a lattice is tracked,
+/// trajectory/, melting.csv, lindemann.png, structure.png and the fit's files.
+/// `first_strobe_s` and `origin_s`: see [`analyse_frames`].
+pub fn analyse(
+    scene: &DemScene,
+    out: &Path,
+    first_strobe_s: f64,
+    origin_s: f64,
+) -> Result<DemAnalysis, OutputError> {
+    let Ok(frames) = imaging::read_stack(&out.join("frames")) else {
+        return Ok(DemAnalysis::no_frames());
+    };
+    let FrameAnalysis {
+        mut analysis,
+        structure_factor,
+        tracked,
+    } = analyse_frames(scene, &frames, first_strobe_s, origin_s);
+    let lambda = analysis.wavelength_d.unwrap_or(f64::NAN);
+    write_images(out, &frames, &structure_factor, scene, lambda)?;
+    let Some(t) = tracked else {
+        return Ok(analysis);
+    };
+    t.trajectory.write(&out.join("trajectory"))?;
+    let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4", "missing_fraction"]);
+    for (k, p) in t.structure.iter().enumerate() {
+        // Times since the drive started (the plate's first upward zero crossing).
+        csv.row(&[
+            &num(p.time),
+            &num(t.lindemann.get(k).copied().unwrap_or(f64::NAN)),
+            &num(p.xi),
+            &num(p.psi4),
+            &num(t.missing_fraction[k]),
+        ]);
+    }
+    csv.write(&out.join("melting.csv"))?;
+    // The paper's Fig. 5 for the DEM: γ_M(t) with the melting line, ξ(t), Ψ₄(t).
+    let curve = crate::plot::lindemann::Curve {
+        label: format!("{} tracked sites", t.trajectory.sites_count()),
+        points: t
+            .times
+            .iter()
+            .zip(&t.lindemann)
+            .map(|(&t, &g)| (t, g))
+            .collect(),
+    };
+    let when = scene.dem.schedule.as_ref().map_or(String::new(), |s| {
+        format!(
+            " (μ_plate {} → {} at t = {:.3} s)",
+            scene.dem.plate.friction,
+            s.plate_friction_after,
+            origin_s + s.switch_period / scene.dem.plate.drive_hz
+        )
+    });
+    super::write_melting_figures(
+        out,
+        &scene.name,
+        &when,
+        &[curve],
+        &[("DEM".to_string(), t.structure.clone())],
+        Some(scene.dem.plate.drive_hz),
+    )?;
+    // Close the loop: f_BZ and the damping of the tracked lattice (fit.json,
+    // dispersion_points.csv, fit.png), when the record allows a fit.
+    if let Ok(r) = &t.fit {
+        if let Err(err) = super::fit::write(&t.trajectory, r, out) {
+            analysis.fit = Some(format!("no fit: {err}"));
+            (
+                analysis.f_bz_hz,
+                analysis.f_bz_stderr_hz,
+                analysis.damping_rate,
+            ) = (None, None, None);
+        }
+    }
+    Ok(analysis)
+}
+
+/// pattern.png (the last height map, axes in mm) and structure_factor.png (log S(k)
+/// within three pattern wavenumbers, axes in rad/mm).
+fn write_images(
+    out: &Path,
+    frames: &[Frame],
+    s: &[f64],
+    scene: &DemScene,
+    lambda: f64,
+) -> Result<(), OutputError> {
+    let Some(last) = frames.last() else {
+        return Ok(());
+    };
+    let side = scene.box_side();
+    let mm = scene.dem.grains.diameter_mm;
+    let title = format!(
+        "{}: height map, strobe {} (Γ = {}, f_d = {} Hz)",
+        scene.name,
+        frames.len() - 1,
+        scene.dem.plate.acceleration,
+        scene.dem.plate.drive_hz
+    );
+    let fig = crate::plot::pattern::render_map(last, side * mm, "x (mm)", "y (mm)", &title, false)?;
+    io::write_atomic(&out.join("pattern.png"), &fig)?;
+    // Show |k| up to 3 pattern wavenumbers: the window of ±3 L/λ pixels about k = 0.
+    let (w, h) = (last.width, last.height);
+    let half = ((3.0 * side / lambda).ceil() as usize).clamp(2, (w.min(h) / 2).max(3) - 1);
+    let (cx, cy) = (w / 2, h / 2);
+    let size = 2 * half + 1;
+    let mut crop = Vec::with_capacity(size * size);
+    for r in cy.saturating_sub(half)..(cy + half + 1).min(h) {
+        let (c0, c1) = (cx.saturating_sub(half), (cx + half + 1).min(w));
+        crop.extend_from_slice(&s[r * w + c0..r * w + c1]);
+    }
+    let side_px = (crop.len() as f64).sqrt() as usize;
+    let sf = Frame {
+        width: side_px,
+        height: crop.len() / side_px.max(1),
+        pixels: crop,
+    };
+    let dk = 2.0 * std::f64::consts::PI / side / mm;
+    let kmax = 0.5 * side_px as f64 * dk;
+    let title = format!(
+        "structure factor, {} frames; ring at λ = {:.2} mm",
+        frames.len(),
+        lambda * mm
+    );
+    let fig = crate::plot::pattern::render_map(
+        &sf,
+        2.0 * kmax,
+        "k_x (rad/mm)",
+        "k_y (rad/mm)",
+        &title,
+        true,
+    )?;
+    io::write_atomic(&out.join("structure_factor.png"), &fig)?;
+    Ok(())
+}

@@ -1,0 +1,246 @@
+//! Tables over the DEM scenes of a models folder, from their last runs in a results
+//! folder (as `granlat reproduce` writes them): dem_status.md (each run judged by
+//! [`crate::dem::verdict`]), dem_wavelength.csv/.md/.png (the wavelength against the
+//! drive frequency) and results/dem_imprint/ (flat against imprinted start).
+
+use super::dem::DemSummary;
+use super::OutputError;
+use crate::dem::scene::{is_dem_text, wavelength_over_depth, DemScene};
+use crate::dem::verdict::{judge, Series, SWITCH_WINDOW_PERIODS};
+use crate::io::{self, num, Csv};
+use crate::structure::StructurePoint;
+use std::path::{Path, PathBuf};
+
+/// The DEM scene files (a `[dem]` table) of a folder, sorted by name.
+pub fn dem_scene_files(models: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
+        .map_err(|e| {
+            OutputError::Input(format!("cannot list scenes in {}: {e}", models.display()))
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "toml")
+                && std::fs::read_to_string(p).is_ok_and(|t| is_dem_text(&t))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn load(file: &Path) -> Result<DemScene, OutputError> {
+    DemScene::load(file).map_err(|e| OutputError::Input(e.to_string()))
+}
+
+/// A run's melting.csv (empty when missing or unreadable).
+pub fn read_series(path: &Path) -> Series {
+    Series::parse(&std::fs::read_to_string(path).unwrap_or_default())
+}
+
+/// Collect the `dem_wavelength_*` scenes' measured wavelengths (from their
+/// summary.json under `results`) into dem_wavelength.csv/.md/.png against
+/// λ/H = 1.0 + 1.1 f*^(−1.32). Scenes not yet run are listed as such.
+pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), OutputError> {
+    let files: Vec<PathBuf> = dem_scene_files(models)?
+        .into_iter()
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("dem_wavelength_"))
+        })
+        .collect();
+    if files.is_empty() {
+        return Ok(());
+    }
+    let mut csv = Csv::new(&[
+        "scene",
+        "drive_hz",
+        "stiffness",
+        "f_star",
+        "lambda_over_h_measured",
+        "lambda_over_h_predicted",
+        "lambda_mm",
+        "frames",
+    ]);
+    let mut md = String::from("# Pattern wavelength against drive frequency (DEM)\n\n\
+        Written by `granlat reproduce` from the `dem_wavelength_*` scenes' summary.json. λ from the \
+        ring of the height maps' structure factor (S-weighted mean |k| over the half-maximum ring of \
+        the azimuthal average), against Umbanhowar et al.'s λ/H = 1.0 + 1.1 f*^(−1.32), f* = f_d √(H/g).\n\n\
+        | scene | f_d (Hz) | k_n (m g/d) | f* | λ/H measured | λ/H predicted | ratio |\n|---|---|---|---|---|---|---|\n");
+    let mut points = Vec::new();
+    for f in &files {
+        let scene = load(f)?;
+        let h = scene.dem.layer.depth;
+        let pred = wavelength_over_depth(scene.f_star());
+        // The columns every row shares: scene, f_d, k_n, f*.
+        let lead = format!(
+            "| `{}` | {} | {} | {:.3} |",
+            scene.name,
+            scene.dem.plate.drive_hz,
+            scene.dem.grains.stiffness,
+            scene.f_star()
+        );
+        let summary = DemSummary::read(&results.join(&scene.name));
+        let lam = summary.as_ref().and_then(|s| s.analysis.wavelength_d);
+        let frames = summary
+            .as_ref()
+            .and_then(|s| s.analysis.frames)
+            .unwrap_or(0);
+        match lam {
+            Some(l) => {
+                csv.row(&[
+                    &scene.name,
+                    &num(scene.dem.plate.drive_hz),
+                    &num(scene.dem.grains.stiffness),
+                    &num(scene.f_star()),
+                    &num(l / h),
+                    &num(pred),
+                    &num(l * scene.dem.grains.diameter_mm),
+                    &frames,
+                ]);
+                md += &format!("{lead} {:.2} | {pred:.2} | {:.2} |\n", l / h, l / h / pred);
+                points.push((scene.f_star(), l / h, scene.dem.grains.stiffness));
+            }
+            None => {
+                md += &format!(
+                    "{lead} not run yet (`granlat dem {}`) | {pred:.2} | |\n",
+                    f.display()
+                );
+            }
+        }
+    }
+    csv.write(&results.join("dem_wavelength.csv"))?;
+    io::write_atomic(&results.join("dem_wavelength.md"), md.as_bytes())?;
+    let png = crate::plot::pattern::wavelength_plot(&points)?;
+    io::write_atomic(&results.join("dem_wavelength.png"), &png)?;
+    Ok(())
+}
+
+/// The scenes that measure what an imprinted start buys (flat against imprinted).
+const IMPRINT_SCENES: [(&str, &str); 2] = [
+    ("dem_imprint_flat", "flat start"),
+    ("dem_imprint_square", "imprinted start"),
+];
+
+/// results/dem_imprint/: γ_M(t) of the tracked lattice (lindemann.png) and ξ(t), Ψ₄(t)
+/// (structure.png) of the flat and the imprinted runs in one figure each, and
+/// imprint.md with their means over the record's last ten drive periods. Nothing when
+/// neither has run.
+pub fn imprint_figure(models: &Path, results: &Path) -> Result<(), OutputError> {
+    let mut curves = Vec::new();
+    let mut structures = Vec::new();
+    let mut md = String::from(
+        "# What an imprinted start buys (DEM)\n\nWritten by `granlat reproduce` from the runs of \
+         `models/dem_imprint_flat.toml` and `models/dem_imprint_square.toml` (the same bed, poured flat or with \
+         a square height modulation at the predicted wavelength). Means over the last ten drive periods of the \
+         tracked lattice:\n\n| scene | start | sites tracked | Ψ₄ | γ_M | ξ (a) |\n|---|---|---|---|---|---|\n",
+    );
+    let mut drive_hz = None;
+    for (name, label) in IMPRINT_SCENES {
+        let file = models.join(format!("{name}.toml"));
+        let (Ok(scene), dir) = (DemScene::load(&file), results.join(name)) else {
+            continue;
+        };
+        let melting = read_series(&dir.join("melting.csv"));
+        let (Some(t), Some(g), Some(x), Some(p)) = (
+            melting.values("time_s"),
+            melting.values("lindemann"),
+            melting.values("xi_a"),
+            melting.values("psi4"),
+        ) else {
+            md += &format!(
+                "| `{name}` | {label} | not run yet (`granlat dem {}`) | | | |\n",
+                file.display()
+            );
+            continue;
+        };
+        let fd = scene.dem.plate.drive_hz;
+        drive_hz = Some(fd);
+        let sites = DemSummary::read(&dir)
+            .and_then(|s| s.analysis.tracked_sites)
+            .unwrap_or(0);
+        curves.push(crate::plot::lindemann::Curve {
+            label: label.to_string(),
+            points: t.iter().copied().zip(g).collect(),
+        });
+        let points = (0..t.len())
+            .map(|k| StructurePoint {
+                time: t[k],
+                xi: x[k],
+                box_limited: false,
+                psi4: p[k],
+            })
+            .collect();
+        structures.push((label.to_string(), points));
+        let from = melting.last_time().unwrap_or(0.0) - SWITCH_WINDOW_PERIODS / fd;
+        let m = |c: &str| melting.mean(c, from, f64::INFINITY).unwrap_or(f64::NAN);
+        md += &format!(
+            "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} |\n",
+            m("psi4"),
+            m("lindemann"),
+            m("xi_a")
+        );
+    }
+    if curves.is_empty() {
+        return Ok(());
+    }
+    let out = results.join("dem_imprint");
+    super::write_melting_figures(
+        &out,
+        "flat vs imprinted start",
+        "",
+        &curves,
+        &structures,
+        drive_hz,
+    )?;
+    io::write_atomic(&out.join("imprint.md"), md.as_bytes())?;
+    Ok(())
+}
+
+/// results/dem_status.md: what each DEM scene's last run shows, judged by the criteria
+/// of [`crate::dem::verdict`].
+pub fn status_table(models: &Path, results: &Path) -> Result<(), OutputError> {
+    let files = dem_scene_files(models)?;
+    if files.is_empty() {
+        return Ok(());
+    }
+    let mut md = String::from(
+        "# What the bundled DEM reproduces (from the last runs)\n\n\
+         Written by `granlat reproduce` from each DEM scene's `summary.json` and `melting.csv`; \
+         criteria: wavelength within 25 % of λ/H = 1 + 1.1 f*^(−1.32); tracking reliable with at \
+         least 3 x 3 sites and at most 30 % of site-frames missing; a square lattice when the \
+         tracked frames' mean Ψ₄ > 0.7; melting after a friction switch when γ_M over the last ten \
+         drive periods exceeds 0.1 and twice its value over the ten periods before the switch \
+         (judged only when tracking is reliable from ten periods before the switch on).\n\n\
+         | scene | grains | wall time | λ (d): measured / predicted | lattice | verdict |\n|---|---|---|---|---|---|\n",
+    );
+    for f in &files {
+        let scene = load(f)?;
+        let dir = results.join(&scene.name);
+        let Some(sum) = DemSummary::read(&dir) else {
+            md += &format!(
+                "| `{}` | {} | not run yet | | | run `granlat dem {}` |\n",
+                scene.name,
+                scene.grain_count(),
+                f.display()
+            );
+            continue;
+        };
+        let a = &sum.analysis;
+        let melting = read_series(&dir.join("melting.csv"));
+        let status = judge(a, &melting, scene.dem.plate.drive_hz);
+        md += &format!(
+            "| `{}` | {} | {:.0} s ({:.0} ns/grain-step, {} threads) | {:.1} / {:.1} | {} | {} |\n",
+            scene.name,
+            sum.grains,
+            sum.wall_s,
+            sum.ns_per_particle_step,
+            sum.threads,
+            a.wavelength_d.unwrap_or(f64::NAN),
+            a.wavelength_predicted_d.unwrap_or(f64::NAN),
+            status.lattice_text(),
+            status.verdict_text()
+        );
+    }
+    io::write_atomic(&results.join("dem_status.md"), md.as_bytes())?;
+    Ok(())
+}

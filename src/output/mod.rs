@@ -1,0 +1,96 @@
+//! Outputs: the files a run leaves, written atomically from typed records — the layer
+//! between the numerics (which do no I/O) and the command line (which only parses and
+//! prints). A library user runs a DEM scene into a folder, analyses its frames or writes
+//! a fit through these functions exactly as `granlat` does.
+//!
+//! - [`dem`]: a DEM scene run into `results/NAME/` (checkpoints, frames, trace,
+//!   summary.json, the analysis of its frames); [`dem_tables`]: the tables over all DEM
+//!   scenes (dem_status.md, dem_wavelength.md, the imprint comparison);
+//! - [`dispersion`]: a scene's normal modes and Bloch bands;
+//! - [`excite`]: a forcing analysis (growth.csv, excite.json, the stability chart);
+//! - [`fit`]: fit.json, dispersion_points.csv and fit.png of a trajectory;
+//! - [`simulate`]: a lattice scene's runs (observables, structure, summary, trajectory);
+//! - [`spectrum`]: the (k, f) power and image power maps;
+//! - [`roundtrip`]: the camera round trip's tables, figures and record;
+//! - [`write_figure`]: every figure, as `STEM.png` and `STEM.svg`.
+
+pub mod dem;
+pub mod dem_tables;
+pub mod dispersion;
+pub mod excite;
+pub mod fit;
+pub mod roundtrip;
+pub mod simulate;
+pub mod spectrum;
+
+use crate::io::{self, WriteError};
+use crate::plot::{self, PlotError};
+use plotters::coord::Shift;
+use plotters::drawing::DrawingArea;
+use plotters::prelude::{BitMapBackend, SVGBackend};
+use std::path::Path;
+
+/// A failure writing outputs: a file that could not be written or a figure that could
+/// not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file or folder could not be written.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// An input (a scene, a folder) could not be read.
+    #[error("{0}")]
+    Input(String),
+}
+
+/// Render a figure and write `STEM.png` and `STEM.svg` into `out` (atomically). The two
+/// closures draw the same figure on the bitmap and on the SVG backend.
+pub fn write_figure<F, G>(
+    out: &Path,
+    stem: &str,
+    size: (u32, u32),
+    draw_png: F,
+    draw_svg: G,
+) -> Result<(), OutputError>
+where
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+{
+    let fig = plot::render(&format!("{stem}.png"), size, draw_png, draw_svg)?;
+    io::ensure_dir(out)?;
+    io::write_atomic(&out.join(format!("{stem}.png")), &fig.png)?;
+    io::write_atomic(&out.join(format!("{stem}.svg")), fig.svg.as_bytes())?;
+    Ok(())
+}
+
+/// The paper's Fig. 5 into `out`: `lindemann.png` (γ_M(t) curves with the melting
+/// line) and `structure.png` (ξ(t), Ψ₄(t) per run), titled `name` + `suffix`; the
+/// drive frequency (Hz), when given, adds a drive-period axis.
+pub fn write_melting_figures(
+    out: &Path,
+    name: &str,
+    suffix: &str,
+    curves: &[plot::lindemann::Curve],
+    structures: &[(String, Vec<crate::structure::StructurePoint>)],
+    drive_hz: Option<f64>,
+) -> Result<(), OutputError> {
+    use plot::{lindemann, structure};
+    let title = format!("{name}: Lindemann ratio γ_M(t){suffix}");
+    write_figure(
+        out,
+        "lindemann",
+        lindemann::SIZE,
+        |r| lindemann::draw(r, curves, &title, drive_hz),
+        |r| lindemann::draw(r, curves, &title, drive_hz),
+    )?;
+    let title = format!("{name}: correlation length and square order{suffix}");
+    write_figure(
+        out,
+        "structure",
+        structure::SIZE,
+        |r| structure::draw(r, structures, &title),
+        |r| structure::draw(r, structures, &title),
+    )
+}

@@ -1,0 +1,72 @@
+//! The files of `granlat spectrum`: kf_power.csv (`k_index,k,frequency_hz,power`) and
+//! kf_power.png (the (1,1)_T (k, f) power with the fitted dispersion), and one
+//! power_map_F.FFFHz.png per frequency (|Ĩ(k_x, k_y, f)| with the Bragg positions).
+
+use super::OutputError;
+use crate::fit::Taper;
+use crate::imaging::Frame;
+use crate::io::{self, num, Csv};
+use crate::spectral::{image_power_maps, kf_power_11t};
+use crate::trajectory::Trajectory;
+use std::path::Path;
+
+/// Write the spectra of `traj` and of `frames` (lattice constant `a_px` pixels) into
+/// `out`, power maps at `freqs` (Hz; default 0.5 and 0.95 f_BZ of the fit, else f_s/4);
+/// returns the power maps' file names.
+pub fn write(
+    traj: &Trajectory,
+    frames: &[Frame],
+    a_px: f64,
+    freqs: &[f64],
+    taper: Taper,
+    out: &Path,
+) -> Result<Vec<String>, OutputError> {
+    let (fs, n, t) = (traj.sample_hz, traj.size, traj.samples());
+    let kf = kf_power_11t(traj, taper).map_err(OutputError::Input)?;
+    let f_bz = crate::fit::fit(traj)
+        .ok()
+        .map(|r| r.f_bz.value)
+        .or_else(|| traj.extra.get("f_bz_hz").and_then(|v| v.as_f64()));
+    io::ensure_dir(out)?;
+    let mut csv = Csv::new(&["k_index", "k", "frequency_hz", "power"]);
+    for (j, row) in kf.power.iter().enumerate() {
+        let k = crate::modes::path::k_11t(j, n, traj.spacing);
+        for (m, p) in row.iter().enumerate() {
+            csv.row(&[&j, &num(k), &num(kf.frequencies_hz[m]), &num(*p)]);
+        }
+    }
+    csv.write(&out.join("kf_power.csv"))?;
+    let title = format!("(1,1)_T power ({taper:?} taper), {t} samples at {fs} Hz");
+    let (fgrid, power) = (&kf.frequencies_hz, &kf.power);
+    let fig = crate::plot::render(
+        "kf_power.png",
+        crate::plot::spectrum::KF_SIZE,
+        |r| crate::plot::spectrum::draw_kf(r, n, fgrid, power, f_bz, &title),
+        |r| crate::plot::spectrum::draw_kf(r, n, fgrid, power, f_bz, &title),
+    )?;
+    io::write_atomic(&out.join("kf_power.png"), &fig.png)?;
+    let targets: Vec<f64> = if freqs.is_empty() {
+        f_bz.map_or(vec![0.25 * fs], |f| vec![0.5 * f, 0.95 * f])
+    } else {
+        freqs.to_vec()
+    };
+    let bragg = [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)];
+    let mut written = Vec::new();
+    for map in image_power_maps(frames, a_px, fs, &targets) {
+        let title = format!(
+            "|Ĩ(k_x, k_y, f_L)| at f_L = {:.3} Hz ({} frames)",
+            map.frequency_hz,
+            frames.len()
+        );
+        let fig = crate::plot::render(
+            "power map",
+            crate::plot::spectrum::MAP_SIZE,
+            |r| crate::plot::spectrum::draw_map(r, &map.kx, &map.ky, &map.values, &bragg, &title),
+            |r| crate::plot::spectrum::draw_map(r, &map.kx, &map.ky, &map.values, &bragg, &title),
+        )?;
+        let name = format!("power_map_{:.3}Hz.png", map.frequency_hz);
+        io::write_atomic(&out.join(&name), &fig.png)?;
+        written.push(name);
+    }
+    Ok(written)
+}

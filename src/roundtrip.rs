@@ -1,0 +1,112 @@
+//! The camera round trip with known truth: a thermal lattice simulated, every sample
+//! drawn as a camera frame (blobs with noise), the frames tracked back into a lattice
+//! trajectory and fitted, at several record lengths, against the true f_BZ and damping
+//! (`models/camera_roundtrip.toml`). Pure computation; `output::roundtrip` writes
+//! roundtrip.csv, roundtrip.png, fit.png, frame_00000.png and roundtrip.json.
+
+use crate::imaging::{render::Camera, Frame};
+use crate::scene::{Boundary, Scene};
+use crate::trajectory::Trajectory;
+
+/// One record length of the round trip.
+#[derive(Debug, Clone)]
+pub struct RoundtripRow {
+    /// Frames used.
+    pub frames: usize,
+    /// Fit of the tracked (camera) trajectory.
+    pub camera: Option<crate::fit::FitReport>,
+    /// Fit of the true trajectory (no camera).
+    pub direct: Option<crate::fit::FitReport>,
+}
+
+/// What the round trip found.
+#[derive(Debug, Clone)]
+pub struct Roundtrip {
+    /// True f_BZ (Hz).
+    pub truth_f: f64,
+    /// True damping rate (s⁻¹).
+    pub truth_g: f64,
+    /// Lattice sites per side.
+    pub size: usize,
+    /// Sampling (frame) rate, Hz.
+    pub sample_hz: f64,
+    /// Frames of the whole record.
+    pub samples: usize,
+    /// The camera that drew the frames.
+    pub camera: Camera,
+    /// Lattice constant the tracker found (px).
+    pub spacing_px: f64,
+    /// Site-frames without a peak.
+    pub missing: usize,
+    /// Peaks linked to no site.
+    pub spurious: usize,
+    /// The first frame.
+    pub first_frame: Frame,
+    /// One row per record length, shortest first; the last is the whole record.
+    pub rows: Vec<RoundtripRow>,
+}
+
+/// The camera round trip of a scene: simulate, draw every sample as a frame, track,
+/// fit — at several record lengths (the scene's `[camera] records`, default 125, 250,
+/// 500 and 1000 frames, and the whole record) — against the known truth.
+pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, String> {
+    let sim = crate::simulation::Simulation::from_scene(scene).map_err(|e| e.to_string())?;
+    let truth_f = sim.system.lattice.f_bz_hz();
+    let truth_g = sim.system.damping;
+    let traj = sim
+        .run(&mut crate::dynamics::integrate::Recorder::default())
+        .map_err(|e| e.to_string())?
+        .trajectory;
+    let c = scene.camera.clone().unwrap_or_default();
+    let cam = Camera {
+        pixels: c.pixels,
+        blob: c.blob,
+        noise: c.noise,
+        seed: 11,
+        ..Camera::default()
+    };
+    let mut frames = crate::imaging::render::render_frames(&traj, traj.samples(), &cam);
+
+    let tracked = crate::imaging::track::track(&frames, None, Boundary::Periodic, traj.sample_hz)
+        .map_err(|e| e.to_string())?;
+    if tracked.trajectory.size != traj.size {
+        return Err(format!(
+            "tracking found a {0} x {0} block, the scene has {1} x {1}",
+            tracked.trajectory.size, traj.size
+        ));
+    }
+    let mut records: Vec<usize> = if c.records.is_empty() {
+        vec![125, 250, 500, 1000]
+    } else {
+        c.records.clone()
+    };
+    records.push(traj.samples());
+    records.retain(|&r| r <= traj.samples());
+    records.sort_unstable();
+    records.dedup();
+    let rows: Vec<RoundtripRow> = records
+        .iter()
+        .map(|&r| RoundtripRow {
+            frames: r,
+            camera: crate::fit::fit(&tracked.trajectory.head(r)).ok(),
+            direct: crate::fit::fit(&Trajectory {
+                velocities: None,
+                ..traj.head(r)
+            })
+            .ok(),
+        })
+        .collect();
+    Ok(Roundtrip {
+        truth_f,
+        truth_g,
+        size: traj.size,
+        sample_hz: traj.sample_hz,
+        samples: traj.samples(),
+        camera: cam,
+        spacing_px: tracked.lattice.spacing_px(),
+        missing: tracked.missing,
+        spurious: tracked.spurious,
+        first_frame: frames.swap_remove(0),
+        rows,
+    })
+}

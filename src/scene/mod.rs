@@ -1,0 +1,487 @@
+//! Scene files: the TOML description of one lattice experiment (every key in `granlat template`).
+//!
+//! A scene is parsed with serde (unknown keys are errors), then validated: every value
+//! is checked against its allowed range, and the first violation is reported as one line
+//! naming the key path (`coupling.f_bz_hz`), the value and the allowed range. Nothing in
+//! this module panics on any input, text or binary.
+//!
+//! Units: lengths in units of the lattice constant `a` (the
+//! `lattice.spacing` key sets its value), time in seconds, frequencies in Hz.
+//!
+//! ```
+//! let scene = granlat::scene::Scene::from_toml_str(r#"
+//!     name = "demo"
+//!     [lattice]
+//!     size = 8
+//!     boundary = "periodic"
+//!     [coupling]
+//!     f_bz_hz = 2.0
+//!     next_nearest_ratio = 0.37
+//! "#, "demo.toml").unwrap();
+//! assert_eq!(scene.lattice.size, 8);
+//! assert_eq!(scene.lattice.mass, 1.0); // default
+//! ```
+
+mod sweep;
+mod toml_text;
+mod validate;
+
+pub(crate) use toml_text::{parse_toml, read_text};
+pub(crate) use validate::Validator;
+
+use serde::Deserialize;
+use std::fmt;
+use std::path::Path;
+use sweep::variants;
+
+/// Largest accepted `lattice.size` (n). An n x n lattice has 2 n² degrees of freedom;
+/// beyond this even the periodic (Bloch) path writes files of tens of megabytes.
+pub const MAX_SIZE: usize = 1024;
+
+/// A complete, annotated scene with every key (printed by `granlat template`). It
+/// parses: the tests hold it to that.
+pub const TEMPLATE: &str = include_str!("scene_template.toml");
+
+/// A validated scene. Construct with [`Scene::load`] or [`Scene::from_toml_str`].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name; results go to `results/<name>/`. Letters, digits, `_`, `-`, `.`.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// `[lattice]`: geometry, mass and boundary.
+    pub lattice: LatticeSection,
+    /// `[coupling]`: spring constants, given through f_BZ.
+    pub coupling: CouplingSection,
+    /// `[damping]`: plate friction as a linear drag (optional, default none).
+    #[serde(default)]
+    pub damping: DampingSection,
+    /// `[forcing]`: parametric modulation of every spring (optional).
+    pub forcing: Option<ForcingSection>,
+    /// `[bath]`: Langevin bath (optional).
+    pub bath: Option<BathSection>,
+    /// `[initial]`: the initial state (optional; default every site at rest on its site).
+    pub initial: Option<InitialSection>,
+    /// `[run]`: duration, sampling and integrator for time-dependent commands.
+    pub run: Option<RunSection>,
+    /// `[experiment]`: the experimental conditions this scene stands for (optional,
+    /// provenance only: printed in outputs, not used by the lattice model).
+    pub experiment: Option<ExperimentSection>,
+    /// `[sweep]`: run the scene once per value of one numeric key (optional).
+    pub sweep: Option<SweepSection>,
+    /// `[ask]`: what `granlat run` and `granlat reproduce` compute for this scene.
+    pub ask: Option<AskSection>,
+    /// `[camera]`: the synthetic camera of the round-trip job (render → track → fit).
+    pub camera: Option<CameraSection>,
+    /// The scenes of the sweep, each validated, with its label (empty without a sweep).
+    #[serde(skip)]
+    pub variants: Vec<Variant>,
+}
+
+/// `[ask]`: the jobs a scene asks for. Without the section: the dispersion always,
+/// `excite` when there is a `[forcing]`, `simulate` when there is a `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AskSection {
+    /// Normal modes and dispersion (`granlat dispersion`).
+    pub dispersion: Option<bool>,
+    /// Floquet analysis of the forcing (`granlat excite`; needs `[forcing]`).
+    pub excite: Option<bool>,
+    /// The stability chart (`granlat excite --chart`; needs `[forcing]`).
+    pub chart: Option<bool>,
+    /// Time evolution (`granlat simulate`; needs `[run]`).
+    pub simulate: Option<bool>,
+    /// The camera round trip: simulate, render frames, track, fit (needs `[run]`).
+    pub camera: Option<bool>,
+}
+
+/// `[camera]`: the synthetic camera and the record lengths of the round trip.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSection {
+    /// Frame size in px (default 256, the paper's CCD).
+    #[serde(default = "default_pixels")]
+    pub pixels: usize,
+    /// Blob width σ in lattice constants (default 0.2).
+    #[serde(default = "default_blob")]
+    pub blob: f64,
+    /// Read noise rms, fraction of full scale (default 0.01).
+    #[serde(default = "default_noise")]
+    pub noise: f64,
+    /// Record lengths (frames) to fit (default 125, 250, 500, 1000 and all).
+    #[serde(default)]
+    pub records: Vec<usize>,
+}
+
+impl Default for CameraSection {
+    /// The defaults of every key (those of [`crate::imaging::render::Camera`]).
+    fn default() -> CameraSection {
+        CameraSection {
+            pixels: default_pixels(),
+            blob: default_blob(),
+            noise: default_noise(),
+            records: Vec::new(),
+        }
+    }
+}
+
+fn default_pixels() -> usize {
+    crate::imaging::render::Camera::default().pixels
+}
+fn default_blob() -> f64 {
+    crate::imaging::render::Camera::default().blob
+}
+fn default_noise() -> f64 {
+    crate::imaging::render::Camera::default().noise
+}
+
+/// The jobs a scene asks for, defaults applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Jobs {
+    /// `granlat dispersion`.
+    pub dispersion: bool,
+    /// `granlat excite`.
+    pub excite: bool,
+    /// `granlat excite --chart`.
+    pub chart: bool,
+    /// `granlat simulate`.
+    pub simulate: bool,
+    /// The camera round trip.
+    pub camera: bool,
+}
+
+impl Scene {
+    /// k_B T of the initial thermal draw: initial.temperature, else the bath's; 0 when
+    /// the initial state is not thermal.
+    pub fn initial_temperature(&self) -> f64 {
+        match &self.initial {
+            Some(i) if i.thermal => i
+                .temperature
+                .or(self.bath.as_ref().map(|b| b.temperature))
+                .unwrap_or(0.0),
+            _ => 0.0,
+        }
+    }
+
+    /// The jobs of `[ask]`, with the defaults of [`AskSection`].
+    pub fn jobs(&self) -> Jobs {
+        let a = self.ask.clone().unwrap_or(AskSection {
+            dispersion: None,
+            excite: None,
+            chart: None,
+            simulate: None,
+            camera: None,
+        });
+        Jobs {
+            dispersion: a.dispersion.unwrap_or(true),
+            excite: a.excite.unwrap_or(self.forcing.is_some()),
+            chart: a.chart.unwrap_or(false),
+            simulate: a.simulate.unwrap_or(self.run.is_some()),
+            camera: a.camera.unwrap_or(false),
+        }
+    }
+}
+
+/// `[sweep]`: the same scene at several values of one numeric key, e.g. three damping
+/// rates standing in for three friction coefficients (the paper's Fig. 5).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Dotted key path of a number, e.g. `damping.rate`.
+    pub key: String,
+    /// The values it takes.
+    pub values: Vec<f64>,
+    /// A label per value (default `key = value`).
+    pub labels: Option<Vec<String>>,
+}
+
+/// One scene of a sweep.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    /// Its label, e.g. "mu = 0.5 (damping.rate = 3)".
+    pub label: String,
+    /// A directory-safe form of the label.
+    pub slug: String,
+    /// The scene with the swept key set (and no `[sweep]`).
+    pub scene: Scene,
+}
+
+/// Boundary of the n x n block of sites.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Boundary {
+    /// Sites wrap around: site (n, iy) is site (0, iy).
+    Periodic,
+    /// One extra ring of sites around the block is held at rest; every nearest and
+    /// next-nearest bond to it is kept.
+    Fixed,
+    /// Bonds leaving the block are dropped.
+    Free,
+}
+
+impl fmt::Display for Boundary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Boundary::Periodic => "periodic",
+            Boundary::Fixed => "fixed",
+            Boundary::Free => "free",
+        })
+    }
+}
+
+/// `[lattice]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSection {
+    /// n: the lattice has n x n sites, 2 ≤ n ≤ [`MAX_SIZE`].
+    pub size: usize,
+    /// Lattice constant a (default 1). Lengths elsewhere are in units of a.
+    #[serde(default = "one")]
+    pub spacing: f64,
+    /// Mass m of one site (default 1).
+    #[serde(default = "one")]
+    pub mass: f64,
+    /// Boundary condition.
+    pub boundary: Boundary,
+}
+
+/// `[coupling]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSection {
+    /// Zone-edge frequency of the (1,1)_T branch in Hz; sets k1 = m (π f_BZ)².
+    pub f_bz_hz: f64,
+    /// k2 / k1, the next-nearest-neighbour spring relative to the nearest one (≥ 0).
+    pub next_nearest_ratio: f64,
+    /// Quartic anharmonicity β ≥ 0: bond energy k/2 s² + β k/(4 a²) s⁴ (default 0).
+    #[serde(default)]
+    pub quartic: f64,
+}
+
+/// `[damping]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSection {
+    /// γ in 1/s: force −m γ u̇ on every site (≥ 0, default 0).
+    #[serde(default)]
+    pub rate: f64,
+}
+
+/// `[forcing]`: every spring scales by 1 + h cos(2π f_mr t + φ).
+///
+/// The depth h is given either directly (`depth`) or in the experiment's terms: the
+/// drive `y = A sin(2π f_d t + (f_ms/f_mr) sin 2π f_mr t)` has instantaneous frequency
+/// f_d + f_ms cos(2π f_mr t); the pattern's stiffness follows f_BZ², so with the
+/// logarithmic sensitivity S = d ln f_BZ / d ln f_d (`sensitivity`),
+/// `h = 2 S f_ms / f_d` (h ≈ 2 (d ln f_BZ/d f_d) f_ms). A negative S means
+/// the springs soften as f_d rises; it is folded into the phase (h → |h|, φ → φ + π).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForcingSection {
+    /// f_mr in Hz (> 0).
+    pub rate_hz: f64,
+    /// h, 0 ≤ h ≤ 1 (or give drive_hz, span_hz and sensitivity instead).
+    pub depth: Option<f64>,
+    /// φ in radians (default 0).
+    #[serde(default)]
+    pub phase: f64,
+    /// f_d, the drive frequency in Hz.
+    pub drive_hz: Option<f64>,
+    /// f_ms, the modulation span in Hz.
+    pub span_hz: Option<f64>,
+    /// S = d ln f_BZ / d ln f_d, dimensionless (from a measured f_BZ(f_d) curve).
+    pub sensitivity: Option<f64>,
+}
+
+impl ForcingSection {
+    /// The modulation depth h ≥ 0 and phase φ this section describes.
+    pub fn depth_and_phase(&self) -> (f64, f64) {
+        match (self.depth, self.drive_hz, self.span_hz, self.sensitivity) {
+            (Some(h), ..) => (h, self.phase),
+            (None, Some(fd), Some(fms), Some(s)) => {
+                let h = 2.0 * s * fms / fd;
+                if h < 0.0 {
+                    (-h, self.phase + std::f64::consts::PI)
+                } else {
+                    (h, self.phase)
+                }
+            }
+            _ => (0.0, self.phase),
+        }
+    }
+}
+
+/// `[bath]`: Langevin force √(2 m γ k_B T) ξ(t).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BathSection {
+    /// k_B T in m a² s⁻² (≥ 0).
+    pub temperature: f64,
+    /// Seed of the noise (default 0).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// `[initial]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    /// Draw an equilibrium state at the bath temperature (or `temperature`).
+    #[serde(default)]
+    pub thermal: bool,
+    /// k_B T of the thermal draw (default: bath.temperature); lets a scene start thermal
+    /// without a bath acting during the run.
+    pub temperature: Option<f64>,
+    /// Excite the (1,1)_T standing wave k_j = j 4π/(√2 a n), 0 ≤ j ≤ n/2.
+    pub mode_k_index: Option<usize>,
+    /// Its amplitude A in units of a (required with `mode_k_index`).
+    pub mode_amplitude: Option<f64>,
+    /// Seed of the thermal draw (default 0).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Time integrator named by `run.integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorChoice {
+    /// Let the planner choose one that meets `run.tolerance`.
+    Auto,
+    /// Strang splitting (velocity Verlet with exact damping; BAOAB with a bath).
+    Verlet,
+    /// Fourth-order Yoshida composition of the Verlet step.
+    Yoshida4,
+    /// Classical fixed-step Runge–Kutta.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) (ode_solvers).
+    Dopri5,
+    /// Adaptive Dormand–Prince 8(5,3) (ode_solvers).
+    Dop853,
+    /// Exact mode-by-mode propagation of a linear lattice.
+    Modal,
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Duration in s (> 0).
+    pub duration: f64,
+    /// Sampling rate of the recorded trajectory in Hz (> 0), typically f_d/2.
+    pub sample_hz: f64,
+    /// Integrator (default `auto`).
+    #[serde(default = "auto")]
+    pub integrator: IntegratorChoice,
+    /// Accuracy target for adaptive methods and for `auto`, 0 < tol < 1 (default 1e-8).
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Fixed step in s for verlet, yoshida4 and rk4 (default: chosen from `tolerance`).
+    /// Must not exceed the sampling interval 1/sample_hz.
+    pub step: Option<f64>,
+}
+
+/// `[experiment]`: the conditions of the granular experiment a scene stands for.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSection {
+    /// Drive frequency f_d in Hz.
+    pub drive_hz: Option<f64>,
+    /// Dimensionless peak plate acceleration Γ = A (2π f_d)² / g.
+    pub acceleration: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn auto() -> IntegratorChoice {
+    IntegratorChoice::Auto
+}
+fn default_tolerance() -> f64 {
+    1e-8
+}
+
+/// Why a scene could not be used. Every variant displays as one line naming the file,
+/// the key and what to change.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read (missing, a directory, no permission).
+    #[error("cannot read scene {file}: {reason}")]
+    Read {
+        /// The scene file as given.
+        file: String,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// The file holds nothing but white space.
+    #[error("scene {file} is empty: a scene needs at least `name`, [lattice] and [coupling] (`granlat template` prints every key)")]
+    Empty {
+        /// The scene file as given.
+        file: String,
+    },
+    /// The file is not UTF-8 text or contains NUL bytes.
+    #[error("scene {file} is not a text file ({reason}): give a TOML scene such as models/dispersion_fd25.toml")]
+    NotText {
+        /// The scene file as given.
+        file: String,
+        /// What gave it away.
+        reason: String,
+    },
+    /// TOML syntax error.
+    #[error("scene {file}, line {line}: {message}")]
+    Syntax {
+        /// The scene file as given.
+        file: String,
+        /// 1-based line of the error.
+        line: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A key is unknown, missing or of the wrong type.
+    #[error("scene {file}: {key}: {message}")]
+    Key {
+        /// The scene file as given.
+        file: String,
+        /// Dotted key path, e.g. `coupling.f_bz_hz`.
+        key: String,
+        /// What is wrong and, where possible, what is allowed.
+        message: String,
+    },
+    /// A value is outside its allowed range.
+    #[error("scene {file}: {key} = {value} is not allowed: it must be {allowed}")]
+    Range {
+        /// The scene file as given.
+        file: String,
+        /// Dotted key path.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+}
+
+impl Scene {
+    /// Read and validate a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let (text, file) = read_text(path)?;
+        Scene::from_toml_str(&text, &file)
+    }
+
+    /// Parse and validate scene text; `file` names the source in error messages.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Scene, SceneError> {
+        let mut scene: Scene = parse_toml(text, file)?;
+        scene.validate(file)?;
+        if let Some(sweep) = scene.sweep.clone() {
+            scene.variants = variants(text, file, &sweep)?;
+        }
+        Ok(scene)
+    }
+
+    /// Spring constants implied by the scene: k1 = m (π f_BZ)², k2 = ratio · k1.
+    pub fn spring_constants(&self) -> (f64, f64) {
+        let k1 = self.lattice.mass * (std::f64::consts::PI * self.coupling.f_bz_hz).powi(2);
+        (k1, self.coupling.next_nearest_ratio * k1)
+    }
+}

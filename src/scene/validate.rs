@@ -1,0 +1,243 @@
+//! Validation of a parsed scene: every value against its allowed range (ranges that
+//! follow from the physics and from what the arithmetic downstream can hold); the first
+//! violation is the error, one line naming the key, the value and the range.
+
+use super::{Boundary, Scene, SceneError, MAX_SIZE};
+
+impl Scene {
+    /// Check every value against its range; the first violation is the error.
+    pub(super) fn validate(&self, file: &str) -> Result<(), SceneError> {
+        let mut v = Validator { file, first: None };
+        v.name(&self.name);
+        let l = &self.lattice;
+        v.check(
+            "lattice.size",
+            &l.size.to_string(),
+            (2..=MAX_SIZE).contains(&l.size),
+            &format!("an integer 2 <= n <= {MAX_SIZE}"),
+        );
+        v.positive("lattice.spacing", l.spacing);
+        v.positive("lattice.mass", l.mass);
+        let c = &self.coupling;
+        v.positive("coupling.f_bz_hz", c.f_bz_hz);
+        v.non_negative("coupling.next_nearest_ratio", c.next_nearest_ratio);
+        v.non_negative("coupling.quartic", c.quartic);
+        v.non_negative("damping.rate", self.damping.rate);
+        if let Some(f) = &self.forcing {
+            v.positive("forcing.rate_hz", f.rate_hz);
+            v.finite("forcing.phase", f.phase);
+            let experiment = [f.drive_hz, f.span_hz, f.sensitivity];
+            match f.depth {
+                Some(h) => {
+                    v.range("forcing.depth", h, 0.0, 1.0);
+                    if experiment.iter().any(Option::is_some) {
+                        v.missing(
+                            "forcing.depth",
+                            "give either depth or drive_hz + span_hz + sensitivity, not both",
+                        );
+                    }
+                }
+                None if experiment.iter().all(Option::is_some) => {
+                    v.positive("forcing.drive_hz", f.drive_hz.unwrap_or(0.0));
+                    v.non_negative("forcing.span_hz", f.span_hz.unwrap_or(-1.0));
+                    v.finite("forcing.sensitivity", f.sensitivity.unwrap_or(f64::NAN));
+                    let (h, _) = f.depth_and_phase();
+                    v.check(
+                        "forcing.span_hz",
+                        &format!("{} (h = 2 S f_ms/f_d = {h})", f.span_hz.unwrap_or(0.0)),
+                        h <= 1.0,
+                        "small enough that the depth h = 2 |S| f_ms / f_d <= 1",
+                    );
+                }
+                None => v.missing(
+                    "forcing.depth",
+                    "missing: give depth = h (0..1), or drive_hz, span_hz and sensitivity (h = 2 S f_ms/f_d)",
+                ),
+            }
+        }
+        if let Some(b) = &self.bath {
+            v.non_negative("bath.temperature", b.temperature);
+        }
+        if let Some(i) = &self.initial {
+            if let Some(j) = i.mode_k_index {
+                v.check(
+                    "initial.mode_k_index",
+                    &j.to_string(),
+                    j <= l.size / 2,
+                    &format!("an integer 0 <= j <= n/2 = {}", l.size / 2),
+                );
+                match i.mode_amplitude {
+                    Some(a) => v.finite("initial.mode_amplitude", a),
+                    None => v.missing(
+                        "initial.mode_amplitude",
+                        "required with initial.mode_k_index: add mode_amplitude = 0.05 (units of a)",
+                    ),
+                }
+            }
+            if let Some(t) = i.temperature {
+                v.non_negative("initial.temperature", t);
+            }
+            if i.thermal && self.bath.is_none() && i.temperature.is_none() {
+                v.missing(
+                    "initial.temperature",
+                    "initial.thermal = true needs a temperature: initial.temperature or a [bath]",
+                );
+            }
+        }
+        if let Some(r) = &self.run {
+            v.positive("run.duration", r.duration);
+            v.positive("run.sample_hz", r.sample_hz);
+            v.check(
+                "run.tolerance",
+                &r.tolerance.to_string(),
+                r.tolerance > 0.0 && r.tolerance < 1.0,
+                "a number 0 < tol < 1",
+            );
+            if let Some(h) = r.step {
+                v.positive("run.step", h);
+                if r.sample_hz.is_finite() && r.sample_hz > 0.0 {
+                    v.check(
+                        "run.step",
+                        &format!("{h} s (step rate {} Hz)", 1.0 / h),
+                        h <= 1.0 / r.sample_hz * (1.0 + 1e-12),
+                        &format!(
+                            "at most the sampling interval 1/run.sample_hz = {} s: the sample rate cannot exceed the step rate",
+                            1.0 / r.sample_hz
+                        ),
+                    );
+                }
+            }
+        }
+        let jobs = self.jobs();
+        if (jobs.excite || jobs.chart) && self.forcing.is_none() {
+            v.missing(
+                "ask.excite",
+                "excite and chart need a [forcing] section (rate_hz, depth)",
+            );
+        }
+        if let Some(c) = &self.camera {
+            v.check(
+                "camera.pixels",
+                &c.pixels.to_string(),
+                (16..=4096).contains(&c.pixels),
+                "an integer 16 <= px <= 4096",
+            );
+            v.check(
+                "camera.blob",
+                &c.blob.to_string(),
+                c.blob > 0.0 && c.blob < 1.0,
+                "a number 0 < blob < 1 (lattice constants)",
+            );
+            v.check(
+                "camera.noise",
+                &c.noise.to_string(),
+                (0.0..0.5).contains(&c.noise),
+                "a number 0 <= noise < 0.5",
+            );
+            if let Some(&r) = c.records.iter().find(|&&r| r < 16) {
+                v.check(
+                    "camera.records",
+                    &r.to_string(),
+                    false,
+                    "record lengths of at least 16 frames",
+                );
+            }
+        }
+        if jobs.camera && (self.run.is_none() || self.lattice.boundary != Boundary::Periodic) {
+            v.missing("ask.camera", "the camera round trip needs a [run] and a periodic lattice (the fit uses its Fourier modes)");
+        }
+        if jobs.simulate && self.run.is_none() {
+            v.missing(
+                "ask.simulate",
+                "simulate needs a [run] section (duration, sample_hz)",
+            );
+        }
+        if let Some(e) = &self.experiment {
+            if let Some(fd) = e.drive_hz {
+                v.positive("experiment.drive_hz", fd);
+            }
+            if let Some(g) = e.acceleration {
+                v.positive("experiment.acceleration", g);
+            }
+        }
+        v.first.map_or(Ok(()), Err)
+    }
+}
+
+/// Collects the first range violation.
+pub(crate) struct Validator<'a> {
+    pub(crate) file: &'a str,
+    pub(crate) first: Option<SceneError>,
+}
+
+impl Validator<'_> {
+    pub(crate) fn check(&mut self, key: &str, value: &str, ok: bool, allowed: &str) {
+        if !ok && self.first.is_none() {
+            self.first = Some(SceneError::Range {
+                file: self.file.into(),
+                key: key.into(),
+                value: value.into(),
+                allowed: allowed.into(),
+            });
+        }
+    }
+    pub(crate) fn missing(&mut self, key: &str, message: &str) {
+        if self.first.is_none() {
+            self.first = Some(SceneError::Key {
+                file: self.file.into(),
+                key: key.into(),
+                message: message.into(),
+            });
+        }
+    }
+    /// A scene name: it becomes a directory under results/.
+    pub(crate) fn name(&mut self, name: &str) {
+        let ok = !name.is_empty()
+            && !name.starts_with('.')
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        self.check(
+            "name",
+            &format!("{name:?}"),
+            ok,
+            "a non-empty directory name of letters, digits, '_', '-', '.' (not starting with '.')",
+        );
+    }
+    /// A restitution coefficient 0 < e <= 1.
+    pub(crate) fn restitution(&mut self, key: &str, e: f64) {
+        self.check(
+            key,
+            &e.to_string(),
+            e > 0.0 && e <= 1.0,
+            "a number 0 < e <= 1",
+        );
+    }
+    pub(crate) fn finite(&mut self, key: &str, x: f64) {
+        self.check(key, &x.to_string(), x.is_finite(), "a finite number");
+    }
+    pub(crate) fn positive(&mut self, key: &str, x: f64) {
+        self.check(
+            key,
+            &x.to_string(),
+            x.is_finite() && x > 0.0,
+            "a finite number > 0",
+        );
+    }
+    pub(crate) fn non_negative(&mut self, key: &str, x: f64) {
+        self.check(
+            key,
+            &x.to_string(),
+            x.is_finite() && x >= 0.0,
+            "a finite number >= 0",
+        );
+    }
+    pub(crate) fn range(&mut self, key: &str, x: f64, lo: f64, hi: f64) {
+        self.check(
+            key,
+            &x.to_string(),
+            x.is_finite() && (lo..=hi).contains(&x),
+            &format!("a number {lo} <= x <= {hi}"),
+        );
+    }
+}
