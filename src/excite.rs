@@ -39,8 +39,9 @@
 //! ```
 
 use crate::dynamics::Forcing;
-use crate::floquet::{expm, mul, FloquetResult, Hill, Mat2, ACCURATE_STEPS, IDENTITY};
+use crate::floquet::{FloquetResult, Hill, ACCURATE_STEPS};
 use crate::lattice::Lattice;
+use crate::mat2::{expm, mul, Mat2, IDENTITY};
 use crate::modes::{self, bloch, path, ModesError};
 use crate::observe;
 use crate::scene::Boundary;

@@ -15,6 +15,7 @@
 //! | [`dispersion`] | the dispersion relation a scene's lattice has (Fig. 2(a)) |
 //! | [`dynamics`] | the lattice as ODEs: forces, damping, forcing, bath, integrators |
 //! | [`simulation`] | a scene's run end to end: method and step choice, trajectory |
+//! | [`mat2`] | real 2 x 2 matrices: products, exponential, spectral radius |
 //! | [`floquet`] | one mode's damped Mathieu equation: monodromy, multipliers, threshold |
 //! | [`excite`] | which mode a forcing pumps, how fast, the stability chart, melting time |
 //! | [`modal`] | tier 1: exact mode-by-mode propagation of a linear lattice |
@@ -46,6 +47,7 @@ pub mod floquet;
 pub mod imaging;
 pub mod io;
 pub mod lattice;
+pub mod mat2;
 pub mod modal;
 pub mod modes;
 pub mod observe;

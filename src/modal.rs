@@ -14,7 +14,8 @@
 
 use crate::dynamics::initial::{rng, State};
 use crate::dynamics::System;
-use crate::floquet::{expm, mul, Hill, Mat2, ACCURATE_STEPS, IDENTITY};
+use crate::floquet::{Hill, ACCURATE_STEPS};
+use crate::mat2::{expm, mul, Mat2, IDENTITY};
 use crate::modes::{self, bloch, ModesError};
 use crate::scene::Boundary;
 use rand_distr::{Distribution, StandardNormal};

@@ -252,7 +252,7 @@ fn measure(side: f64, periods: usize) -> Result<Size, String> {
     let sc = scene(side, periods as f64, 5000.0, 3.0)?;
     let sys = Bed::poured(sc.params(), sc.grain_count(), 0.0, 1).map_err(|e| e.to_string())?;
     let n = sys.len();
-    let settle_steps = (sc.dem.run.settle / sys.params.dt).round() as u64;
+    let settle_steps = sc.settle_steps(sys.params.dt);
     eprintln!("bench dem: {n} grains, granlat on 1 thread ...");
     let g1 = ours(&sys, settle_steps, periods, 1)?;
     eprintln!("bench dem: {n} grains, granlat on 2 threads ...");

@@ -154,7 +154,7 @@ fn dem_scene(
     // A run that continues another run's state neither settles nor starts at −T/4.
     let steps = match &scene.dem.run.start_from {
         Some(_) => d.total_steps(scene.step(), 0, 0.0),
-        None => d.total_steps(scene.step(), d.settle_left, -0.25 * d.period),
+        None => d.steps_left(scene.step(), 0.0),
     };
     let estimate = DEM_NS_ESTIMATE * 1e-9 * steps as f64 * scene.grain_count() as f64;
     if let Some(b) = budget.filter(|&b| estimate > b) {

@@ -92,7 +92,7 @@ impl Driver {
         let period = 2.0 * PI / scene.params().omega;
         let phase = (r.strobe_phase_deg / 360.0).rem_euclid(1.0);
         Driver {
-            settle_left: (r.settle / dt).round() as u64,
+            settle_left: scene.settle_steps(dt),
             period,
             end: r.periods * period,
             next_trace: 0,
@@ -148,6 +148,17 @@ impl Driver {
     /// to the end, plus `settle_steps`, for step `dt`.
     pub fn total_steps(&self, dt: f64, settle_steps: u64, time: f64) -> u64 {
         settle_steps + ((self.end - time) / dt).ceil().max(0.0) as u64
+    }
+
+    /// Steps still to take from a state at drive time `time`: the settling left, then
+    /// the drive from −T/4 (where a settled bed starts) or from `time` to the end.
+    pub fn steps_left(&self, dt: f64, time: f64) -> u64 {
+        let from = if self.settle_left > 0 {
+            -0.25 * self.period
+        } else {
+            time
+        };
+        self.total_steps(dt, self.settle_left, from)
     }
 
     /// Step until the next event. The stepping runs on a worker of rayon's pool, so its

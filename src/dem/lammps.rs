@@ -112,7 +112,7 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
     let pl = &p.plate;
     let period = 2.0 * PI / p.omega;
     let per = (period / p.dt).round().max(1.0) as u64;
-    let settle = (d.run.settle / p.dt).round() as u64;
+    let settle = scene.settle_steps(p.dt);
     let total = (d.run.periods * per as f64).round() as u64;
     let wall = |mu: f64, wiggle: bool| {
         let mut s = format!(

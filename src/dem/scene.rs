@@ -607,6 +607,11 @@ impl DemScene {
             .unwrap_or(STEP_DEFAULT * self.contact_time())
     }
 
+    /// Settling steps of step `dt` (the plate at rest for `dem.run.settle` √(d/g)).
+    pub fn settle_steps(&self, dt: f64) -> u64 {
+        (self.dem.run.settle / dt).round() as u64
+    }
+
     /// Height of the camera's full grey scale above the plate, in d: the scene's
     /// `dem.camera.full_scale`, else three times the depth.
     pub fn full_scale(&self) -> f64 {

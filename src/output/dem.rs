@@ -272,12 +272,7 @@ pub fn run_scene(
         ..CameraMeta::default()
     };
     io::write_json(&frames_dir.join(CAMERA_FILE), &meta)?;
-    let from_time = if driver.settle_left > 0 {
-        -0.25 * driver.period
-    } else {
-        sys.time
-    };
-    let total = sys.steps + driver.total_steps(sys.params.dt, driver.settle_left, from_time);
+    let total = sys.steps + driver.steps_left(sys.params.dt, sys.time);
     let clock = Instant::now();
     loop {
         let ev = driver.advance(sys)?;

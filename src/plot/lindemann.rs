@@ -2,6 +2,7 @@
 //! curve per run of a sweep.
 
 use super::{palette, text, FAMILY};
+use crate::excite::MELTING_LINDEMANN;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -59,13 +60,13 @@ pub fn draw<DB: DrawingBackend>(
         .map_err(text)?;
     chart
         .draw_series(DashedLineSeries::new(
-            [(0.0, 0.1), (t_end, 0.1)],
+            [(0.0, MELTING_LINDEMANN), (t_end, MELTING_LINDEMANN)],
             10,
             6,
             BLACK.stroke_width(2),
         ))
         .map_err(text)?
-        .label("melting criterion γ_M = 0.1")
+        .label(format!("melting criterion γ_M = {MELTING_LINDEMANN}"))
         .legend(|(x, y)| {
             EmptyElement::at((x, y))
                 + PathElement::new([(0, 0), (9, 0)], BLACK.stroke_width(2))

@@ -13,6 +13,7 @@
 use super::splitting::{Verlet, Yoshida4};
 use super::{rk4::Rk4, Method, Model, Stepper};
 use crate::dynamics::initial::State;
+use crate::mat2::Mat2;
 
 /// One oscillator ẍ = −ω² x − γ ẋ, unit mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,13 +45,7 @@ impl Model for Oscillator {
 /// images of (x, ẋ) = (1, 0) and (0, 1). `thermal` selects the BAOAB form of
 /// `verlet` (its noise is additive and does not enter M). Panics for adaptive methods
 /// (programmer error).
-pub fn one_step_matrix(
-    method: Method,
-    omega: f64,
-    gamma: f64,
-    h: f64,
-    thermal: bool,
-) -> [[f64; 2]; 2] {
+pub fn one_step_matrix(method: Method, omega: f64, gamma: f64, h: f64, thermal: bool) -> Mat2 {
     let osc = Oscillator { omega, gamma };
     let mut m = [[0.0; 2]; 2];
     for (col, (x, v)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
@@ -77,21 +72,8 @@ pub fn one_step_matrix(
     m
 }
 
-/// Spectral radius of a real 2 x 2 matrix.
-pub fn spectral_radius(m: [[f64; 2]; 2]) -> f64 {
-    let tr = m[0][0] + m[1][1];
-    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let disc = 0.25 * tr * tr - det;
-    if disc < 0.0 {
-        det.abs().sqrt()
-    } else {
-        let r = disc.sqrt();
-        (0.5 * tr + r).abs().max((0.5 * tr - r).abs())
-    }
-}
-
 fn stable(method: Method, omega: f64, gamma: f64, h: f64, thermal: bool) -> bool {
-    let rho = spectral_radius(one_step_matrix(method, omega, gamma, h, thermal));
+    let rho = crate::mat2::spectral_radius(one_step_matrix(method, omega, gamma, h, thermal));
     rho.is_finite() && rho <= 1.0 + 1e-12
 }
 
