@@ -65,7 +65,13 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     let text = std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap();
     let frames = lammps::parse_dump(&text).unwrap();
     assert_eq!(frames.len(), 2, "strobes at t = 0 and 2T of a 4T drive");
-    let maps = granlat::dem::lammps::height_maps(&text, 2.0, 6.0).unwrap();
+    let maps = granlat::dem::lammps::height_maps(
+        &text,
+        2.0,
+        6.0,
+        granlat::dem::camera::HeightEstimate::Column,
+    )
+    .unwrap();
     assert_eq!(maps.len(), 2);
     assert_eq!((maps[0].width, maps[0].height), (12, 12));
     assert!(maps[0].pixels.iter().any(|&v| v > 0.0));

@@ -45,8 +45,8 @@ pub struct TrackArgs {
     #[arg(required_unless_present = "lammps_dump")]
     pub frames: Option<PathBuf>,
     /// Read a LAMMPS text dump (columns id type x y z radius, lengths in grain diameters)
-    /// instead: each dump frame becomes a top-surface height map in FRAMES (default:
-    /// frames/ next to the dump), then the frames are tracked as usual.
+    /// instead: each dump frame becomes a height map in FRAMES (default: frames/ next to
+    /// the dump), then the frames are tracked as usual.
     #[arg(long, value_name = "FILE")]
     pub lammps_dump: Option<PathBuf>,
     /// Height-map pixels per grain diameter (with --lammps-dump).
@@ -55,6 +55,10 @@ pub struct TrackArgs {
     /// Height of full scale above the lowest grain, in diameters (with --lammps-dump).
     #[arg(long, default_value_t = 12.0)]
     pub full_scale: f64,
+    /// What a height-map pixel measures (with --lammps-dump): the column's solid
+    /// thickness or the top surface, as the DEM's `[dem.camera] height`.
+    #[arg(long, value_enum, default_value = "column")]
+    pub height: granlat::dem::camera::HeightEstimate,
     /// Output directory [default: the frame folder's parent].
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -144,6 +148,7 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         boundary: args.boundary.clone(),
         pixels_per_diameter: args.pixels_per_diameter,
         full_scale: args.full_scale,
+        height: args.height,
     };
     let frames_path = frames_dir;
     let camera = granlat::imaging::CameraMeta::read(&frames_path);
@@ -241,7 +246,7 @@ fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), S
     }
     let text = std::fs::read_to_string(dump)
         .map_err(|e| format!("cannot read the LAMMPS dump {}: {e}", dump.display()))?;
-    let frames = granlat::dem::lammps::height_maps(&text, ppd, args.full_scale)
+    let frames = granlat::dem::lammps::height_maps(&text, ppd, args.full_scale, args.height)
         .map_err(|e| format!("LAMMPS dump {}: {e}", dump.display()))?;
     let e = |e: io::WriteError| e.to_string();
     io::ensure_dir(dir).map_err(e)?;

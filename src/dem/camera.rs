@@ -4,10 +4,15 @@
 //! wavelength from such frames.
 //!
 //! Pixel (row r, column c) covers the column x ∈ [c, c+1)/p, y ∈ [r, r+1)/p (p pixels
-//! per d); its value is the highest grain surface above the pixel centre,
-//! h = z + √(r² − ρ²), measured from the plate and divided by the full scale (clamped
-//! to [0, 1]); an empty column reads 0.
+//! per d); its value ([`HeightEstimate`]) is either the solid thickness of the column
+//! through the pixel centre, h = Σ_grains 2 √(r² − ρ²) (ρ: the centre's distance from the
+//! grain's axis; default), or the highest grain surface above it, h = z + √(r² − ρ²)
+//! measured from the plate; divided by the full scale and clamped to [0, 1]. An empty
+//! column reads 0. The column thickness is the local mass per area (divided by the
+//! grains' density): a grain in flight adds its own chord, not the height it flies at,
+//! so the map has none of the top surface's salt-and-pepper pixels.
 
+pub use super::scene::HeightEstimate;
 use super::Bed;
 use crate::imaging::Frame;
 use rustfft::num_complex::Complex64;
@@ -15,15 +20,34 @@ use rustfft::num_complex::Complex64;
 /// Height map of `sys` with `ppd` pixels per d, heights over `full_scale` d above the
 /// plate. Periodic sides wrap the grains' footprints.
 pub fn height_map(sys: &Bed, ppd: f64, full_scale: f64) -> Frame {
+    // The map is a maximum over grains: the memory order does not matter.
+    height_map_of(&sys.x, &sys.r, &view_of(sys), ppd, full_scale)
+}
+
+/// The map of `sys` the estimate asks for ([`height_map`] or [`column_map`]).
+pub fn map(sys: &Bed, estimate: HeightEstimate, ppd: f64, full_scale: f64) -> Frame {
+    match estimate {
+        HeightEstimate::Top => height_map(sys, ppd, full_scale),
+        // A sum: in grain-id order, so that no memory order shows in the frames.
+        HeightEstimate::Column => column_map_of(
+            &sys.positions(),
+            &sys.radii(),
+            &view_of(sys),
+            ppd,
+            full_scale,
+        ),
+    }
+}
+
+/// The box and plate of `sys`.
+fn view_of(sys: &Bed) -> View {
     let p = &sys.params;
-    let view = View {
+    View {
         lx: p.lx,
         ly: p.ly,
         periodic: p.sides == super::scene::Sides::Periodic,
         z_ref: sys.plate_z(),
-    };
-    // The map is a maximum over grains: the memory order does not matter.
-    height_map_of(&sys.x, &sys.r, &view, ppd, full_scale)
+    }
 }
 
 /// The box a height map looks at.
@@ -41,6 +65,25 @@ pub struct View {
 
 /// Height map of grains at `x` with radii `r` (any source: the DEM, a LAMMPS dump).
 pub fn height_map_of(x: &[[f64; 3]], r: &[f64], view: &View, ppd: f64, full_scale: f64) -> Frame {
+    paint(x, r, view, ppd, full_scale, |h, top, _| *h = h.max(top))
+}
+
+/// Column (solid-thickness) map of grains at `x` with radii `r`, summed in the order
+/// given.
+pub fn column_map_of(x: &[[f64; 3]], r: &[f64], view: &View, ppd: f64, full_scale: f64) -> Frame {
+    paint(x, r, view, ppd, full_scale, |h, _, chord| *h += chord)
+}
+
+/// Visit every pixel centre under every grain's footprint with the grain's top surface
+/// there (above the plate) and its chord 2 √(r² − ρ²); `add` folds them into the pixel.
+fn paint(
+    x: &[[f64; 3]],
+    r: &[f64],
+    view: &View,
+    ppd: f64,
+    full_scale: f64,
+    add: impl Fn(&mut f64, f64, f64),
+) -> Frame {
     let width = ((view.lx * ppd).round() as usize).max(1);
     let height = ((view.ly * ppd).round() as usize).max(1);
     let (sx, sy) = (view.lx / width as f64, view.ly / height as f64);
@@ -68,9 +111,8 @@ pub fn height_map_of(x: &[[f64; 3]], r: &[f64], view: &View, ppd: f64, full_scal
                 } else {
                     (col as usize, row as usize)
                 };
-                let top = x[2] + (r * r - rho2).sqrt() - zp;
-                let k = rr * width + cc;
-                h[k] = h[k].max(top);
+                let half = (r * r - rho2).sqrt();
+                add(&mut h[rr * width + cc], x[2] + half - zp, 2.0 * half);
             }
         }
     }

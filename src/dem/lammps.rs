@@ -364,12 +364,13 @@ pub fn parse_dump(text: &str) -> Result<Vec<DumpFrame>, String> {
 }
 
 /// Height maps of a LAMMPS dump's frames (the dump's text), for the strobe → image →
-/// lattice pipe: heights above the lowest grain bottom, `ppd` pixels per d, white at
-/// `full_scale` d, periodic in x and y.
+/// lattice pipe: `estimate` (as the DEM's camera) with heights above the lowest grain
+/// bottom, `ppd` pixels per d, white at `full_scale` d, periodic in x and y.
 pub fn height_maps(
     text: &str,
     ppd: f64,
     full_scale: f64,
+    estimate: super::camera::HeightEstimate,
 ) -> Result<Vec<crate::imaging::Frame>, String> {
     let dump = parse_dump(text)?;
     Ok(dump
@@ -391,7 +392,14 @@ pub fn height_maps(
                 periodic: true,
                 z_ref,
             };
-            super::camera::height_map_of(&x, &f.radius, &view, ppd, full_scale)
+            match estimate {
+                super::camera::HeightEstimate::Top => {
+                    super::camera::height_map_of(&x, &f.radius, &view, ppd, full_scale)
+                }
+                super::camera::HeightEstimate::Column => {
+                    super::camera::column_map_of(&x, &f.radius, &view, ppd, full_scale)
+                }
+            }
         })
         .collect())
 }

@@ -303,7 +303,7 @@ pub struct DemRun {
     pub start_from: Option<String>,
 }
 
-/// `[dem.camera]`: the top-surface height map.
+/// `[dem.camera]`: the strobed height map.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DemCamera {
@@ -312,6 +312,10 @@ pub struct DemCamera {
     pub pixels_per_diameter: f64,
     /// Height of full scale above the plate, in d [default 3 · depth].
     pub full_scale: Option<f64>,
+    /// What a pixel's height is ([`HeightEstimate`], default the column's solid
+    /// thickness).
+    #[serde(default)]
+    pub height: HeightEstimate,
 }
 
 impl Default for DemCamera {
@@ -319,8 +323,24 @@ impl Default for DemCamera {
         DemCamera {
             pixels_per_diameter: default_ppd(),
             full_scale: None,
+            height: HeightEstimate::default(),
         }
     }
+}
+
+/// What a pixel of the DEM's height map measures (`[dem.camera] height`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum HeightEstimate {
+    /// The solid thickness of the column above the pixel, Σ over grains of the chord
+    /// 2 √(r² − ρ²): the local mass per area, which a grain in flight changes by its own
+    /// chord only (no salt-and-pepper pixels).
+    #[default]
+    Column,
+    /// The highest grain surface above the pixel, z + √(r² − ρ²) − z_plate: what a camera
+    /// looking down sees, including every grain in flight.
+    Top,
 }
 
 /// `[dem.schedule]`: μ_plate switched at a chosen time (the paper's Fig. 4c/5).

@@ -242,6 +242,10 @@ pub struct CameraMeta {
     /// Height of the full grey scale (mm, DEM frames).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub full_scale_mm: Option<f64>,
+    /// What a pixel measures (DEM frames: "column" or "top"; absent in frames of
+    /// versions that had only the top surface).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub height: Option<String>,
     /// Pixel size (mm, DEM frames).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mm_per_px: Option<f64>,

@@ -265,6 +265,13 @@ pub fn run_scene(
     let full = scene.full_scale();
     let meta = CameraMeta {
         full_scale_mm: Some(full * mm),
+        height: Some(
+            match scene.dem.camera.height {
+                crate::dem::camera::HeightEstimate::Column => "column",
+                crate::dem::camera::HeightEstimate::Top => "top",
+            }
+            .into(),
+        ),
         mm_per_px: Some(mm / ppd),
         sample_hz: fd / 2.0,
         scene: Some(scene.name.clone()),
@@ -279,7 +286,7 @@ pub fn run_scene(
         progress(sys.steps, total);
         match ev {
             Event::Strobe(k) => {
-                let f = camera::height_map(sys, ppd, full);
+                let f = camera::map(sys, scene.dem.camera.height, ppd, full);
                 io::write_atomic(
                     &frames_dir.join(format!("frame_{k:05}.png")),
                     &imaging::encode_png(&f, true),
@@ -460,7 +467,27 @@ fn write_images(
         scene.dem.plate.acceleration,
         scene.dem.plate.drive_hz
     );
-    let fig = crate::plot::pattern::render_map(last, side * mm, "x (mm)", "y (mm)", &title, false)?;
+    // What the frames on disk measure (frames of older versions: the top surface).
+    let column = CameraMeta::read(&out.join("frames"))
+        .and_then(|c| c.height)
+        .is_some_and(|h| h == "column");
+    let what = if column {
+        "column solid thickness (mm)"
+    } else {
+        "top surface above the plate (mm)"
+    };
+    let bar = crate::plot::pattern::ColourBar {
+        label: what,
+        scale: scene.full_scale() * mm,
+    };
+    let fig = crate::plot::pattern::render_map(
+        last,
+        side * mm,
+        ("x (mm)", "y (mm)"),
+        &title,
+        false,
+        &bar,
+    )?;
     io::write_atomic(&out.join("pattern.png"), &fig)?;
     // Show |k| up to 3 pattern wavenumbers: the window of ±3 L/λ pixels about k = 0.
     let (w, h) = (last.width, last.height);
@@ -488,10 +515,13 @@ fn write_images(
     let fig = crate::plot::pattern::render_map(
         &sf,
         2.0 * kmax,
-        "k_x (rad/mm)",
-        "k_y (rad/mm)",
+        ("k_x (rad/mm)", "k_y (rad/mm)"),
         &title,
         true,
+        &crate::plot::pattern::ColourBar {
+            label: "log₁₀ S/S_max",
+            scale: 1.0,
+        },
     )?;
     io::write_atomic(&out.join("structure_factor.png"), &fig)?;
     Ok(())

@@ -8,19 +8,86 @@ use plotters::prelude::*;
 /// Pixel size of the figure.
 pub const SIZE: (u32, u32) = (760, 700);
 
+/// The colour bar beside a map: what a pixel value means.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColourBar<'a> {
+    /// The bar's axis label (quantity and unit).
+    pub label: &'a str,
+    /// Physical value of a pixel value of 1 (grey maps; ignored for spectra, whose bar
+    /// is log₁₀ of the value over the map's maximum).
+    pub scale: f64,
+}
+
 /// Render `map` over a square of side `extent` (0..extent, or −extent/2..extent/2 when
-/// `spectrum`), as PNG bytes.
+/// `spectrum`) with its colour bar, as PNG bytes.
 pub fn render_map(
     map: &Frame,
     extent: f64,
-    xlabel: &str,
-    ylabel: &str,
+    labels: (&str, &str),
     title: &str,
     spectrum: bool,
+    bar: &ColourBar,
 ) -> Result<Vec<u8>, super::PlotError> {
     raster(title, SIZE, |root| {
-        draw(root, map, extent, xlabel, ylabel, title, spectrum)
+        let (left, right) = root.split_horizontally(SIZE.0 - 120);
+        draw(left, map, extent, labels, title, spectrum)?;
+        draw_bar(right, map, spectrum, bar)?;
+        root.present().map_err(text)
     })
+}
+
+/// The colour bar: the grey ramp 0 … max in physical units, or the Viridis ramp over
+/// the four decades below the maximum.
+fn draw_bar<DB: DrawingBackend>(
+    area: DrawingArea<DB, plotters::coord::Shift>,
+    map: &Frame,
+    spectrum: bool,
+    bar: &ColourBar,
+) -> Result<(), String> {
+    let max = map.pixels.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
+    let (lo, hi) = if spectrum {
+        (-4.0, 0.0)
+    } else {
+        (0.0, max * bar.scale)
+    };
+    let mut chart = ChartBuilder::on(&area)
+        .margin_top(45)
+        .margin_bottom(65)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(if spectrum {
+            "log₁₀ S/S_max"
+        } else {
+            bar.label
+        })
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 16))
+        .draw()
+        .map_err(text)?;
+    let steps = 128;
+    chart
+        .draw_series((0..steps).map(|i| {
+            let (a, b) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
+            let c = if spectrum {
+                let v = plotters::style::colors::colormaps::ViridisRGB::get_color(a);
+                RGBColor(v.0, v.1, v.2)
+            } else {
+                let g = (a * 255.0).round() as u8;
+                RGBColor(g, g, g)
+            };
+            Rectangle::new(
+                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+                c.filled(),
+            )
+        }))
+        .map_err(text)?;
+    Ok(())
 }
 
 /// Draw into an in-memory bitmap of `size` and encode it as PNG (these figures have no
@@ -44,8 +111,7 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     map: &Frame,
     extent: f64,
-    xlabel: &str,
-    ylabel: &str,
+    (xlabel, ylabel): (&str, &str),
     title: &str,
     spectrum: bool,
 ) -> Result<(), String> {
@@ -92,7 +158,7 @@ fn draw<DB: DrawingBackend>(
             })
         }))
         .map_err(text)?;
-    root.present().map_err(text)
+    Ok(())
 }
 
 /// λ/H against f*: measured points (filled: the softest k_n of each f*, open: stiffer)
