@@ -30,6 +30,10 @@ pub struct DemAnalysis {
     /// Why the tracked lattice could not be fitted.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fit: Option<String>,
+    /// The lattice measured on the grains against the camera's (when the run kept its
+    /// strobes' grains).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grain_path: Option<GrainPathRecord>,
     /// Strobed frames analysed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frames: Option<u64>,
@@ -64,6 +68,26 @@ pub struct DemAnalysis {
     pub wavelength_rel_diff: Option<f64>,
 }
 
+/// The grain path against the camera path on the same run (`analysis.grain_path`).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GrainPathRecord {
+    /// f_BZ fitted to the camera trajectory (Hz), null without a fit.
+    pub f_bz_camera_hz: Option<f64>,
+    /// Its standard error (Hz).
+    pub f_bz_camera_stderr_hz: Option<f64>,
+    /// f_BZ fitted to the grain trajectory (Hz), null without a fit.
+    pub f_bz_grains_hz: Option<f64>,
+    /// Its standard error (Hz).
+    pub f_bz_grains_stderr_hz: Option<f64>,
+    /// Fraction of site-frames the camera missed.
+    pub missing_fraction_camera: f64,
+    /// Fraction of site-frames with too few elevated grains.
+    pub missing_fraction_grains: f64,
+    /// rms difference of the two paths' displacements (a) over all sites, frames and both
+    /// components (missing site-frames hold their last values in both).
+    pub rms_difference_a: f64,
+}
+
 impl DemAnalysis {
     /// The record of a run without strobed frames.
     pub fn no_frames() -> DemAnalysis {
@@ -89,6 +113,8 @@ pub struct TrackedLattice {
     pub missing_fraction: Vec<f64>,
     /// The fit of the trajectory, or why there is none.
     pub fit: Result<FitReport, String>,
+    /// The lattice measured on the grains, when their strobes were given.
+    pub grains: Option<Trajectory>,
 }
 
 /// What [`analyse_frames`] finds.
@@ -113,12 +139,15 @@ pub fn boundary(scene: &DemScene) -> Boundary {
 }
 
 /// Analyse a run's strobed frames (at least one). `first_strobe_s` is the time of the
-/// first frame and `origin_s` the run's origin, both in s since the drive started.
+/// first frame and `origin_s` the run's origin, both in s since the drive started;
+/// `strobes`, each frame's elevated grains ([`crate::dem::grain_peaks::elevated`]), adds
+/// the grain path and its comparison with the camera's.
 pub fn analyse_frames(
     scene: &DemScene,
     frames: &[Frame],
     first_strobe_s: f64,
     origin_s: f64,
+    strobes: Option<&[Vec<[f64; 3]>]>,
 ) -> FrameAnalysis {
     let side = scene.box_side();
     let s = camera::structure_factor(frames);
@@ -174,6 +203,33 @@ pub fn analyse_frames(
                 .map(|sw| origin_s + sw.switch_period / scene.dem.plate.drive_hz);
             a.tracked_spacing_d = Some(a_px / scene.dem.camera.pixels_per_diameter);
             a.missing_site_frames = Some(t.missing as u64);
+            let grains = strobes.filter(|g| g.len() >= frames.len()).map(|g| {
+                let view = crate::dem::grain_peaks::GrainView {
+                    lx: side,
+                    ly: side,
+                    periodic: scene.dem.layer.sides == Sides::Periodic,
+                    ppd: scene.dem.camera.pixels_per_diameter,
+                };
+                let (gt, gmiss) = crate::dem::grain_peaks::grain_trajectory(
+                    &t.trajectory,
+                    &t.lattice,
+                    &t.peaks,
+                    g,
+                    &view,
+                );
+                let site_frames = (sites * frames.len()).max(1) as f64;
+                let gfit = crate::fit::fit(&gt).ok();
+                a.grain_path = Some(GrainPathRecord {
+                    f_bz_camera_hz: fit.as_ref().ok().map(|r| r.f_bz.value),
+                    f_bz_camera_stderr_hz: fit.as_ref().ok().map(|r| r.f_bz.stderr),
+                    f_bz_grains_hz: gfit.as_ref().map(|r| r.f_bz.value),
+                    f_bz_grains_stderr_hz: gfit.as_ref().map(|r| r.f_bz.stderr),
+                    missing_fraction_camera: t.missing as f64 / site_frames,
+                    missing_fraction_grains: gmiss as f64 / site_frames,
+                    rms_difference_a: rms_difference(&t.trajectory, &gt),
+                });
+                gt
+            });
             a.note = format!("{lead}; tracked {sites} sites → trajectory/, melting.csv");
             Some(TrackedLattice {
                 trajectory: t.trajectory,
@@ -182,6 +238,7 @@ pub fn analyse_frames(
                 structure,
                 missing_fraction,
                 fit,
+                grains,
             })
         }
         Err(err) => {
@@ -195,4 +252,23 @@ pub fn analyse_frames(
         structure_factor: s,
         tracked,
     }
+}
+
+/// rms difference of the displacements of two trajectories of the same sites over
+/// their common samples, both components (a).
+pub fn rms_difference(a: &Trajectory, b: &Trajectory) -> f64 {
+    let (n, t) = (a.sites_count(), a.samples().min(b.samples()));
+    if n == 0 || t == 0 {
+        return f64::NAN;
+    }
+    let mut sum = 0.0;
+    for k in 0..t {
+        let (ua, ub) = (a.sample(k), b.sample(k));
+        sum += ua
+            .iter()
+            .zip(ub)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>();
+    }
+    (sum / (n * t) as f64).sqrt()
 }

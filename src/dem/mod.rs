@@ -44,6 +44,7 @@ pub mod contact;
 mod diagnostics;
 pub mod driver;
 mod forces;
+pub mod grain_peaks;
 pub mod lammps;
 pub mod neighbor;
 pub mod scene;

@@ -1,9 +1,11 @@
 //! A DEM scene run into a folder, as `granlat dem` does it: checkpoints every
 //! `checkpoint_periods` (an observer over the driver's events; resumable bit for bit),
-//! the strobed height maps `frames/`, `trace.csv`, `summary.json` ([`DemSummary`]), the
-//! final `state.bin` another run may start from, and the analysis of the frames
-//! ([`analyse`]: pattern.png, structure_factor.png and, with a lattice, trajectory/,
-//! melting.csv, the Fig. 5 figures and the fit).
+//! the strobed height maps `frames/` with each strobe's grains above the bed `grains/`
+//! (raw, git-ignored), `trace.csv`, `summary.json` ([`DemSummary`]), the final
+//! `state.bin` another run may start from, and the analysis of the frames ([`analyse`]:
+//! pattern.png, structure_factor.png and, with a lattice, trajectory/ (the camera path),
+//! trajectory_grains/ (the same sites measured on the grains), melting.csv, the Fig. 5
+//! figures and the fit).
 //!
 //! ```no_run
 //! use granlat::dem::scene::DemScene;
@@ -22,7 +24,7 @@
 use super::OutputError;
 use crate::dem::analysis::{analyse_frames, DemAnalysis, FrameAnalysis};
 use crate::dem::driver::{Driver, Event};
-use crate::dem::{camera, checkpoint, scene::DemScene, Bed};
+use crate::dem::{camera, checkpoint, grain_peaks, scene::DemScene, Bed};
 use crate::imaging::{self, CameraMeta, Frame, CAMERA_FILE};
 use crate::io::{self, num, Csv};
 use std::path::{Path, PathBuf};
@@ -33,6 +35,26 @@ pub const STATE: &str = "state.bin";
 
 /// Name of the checkpoint file in the output directory.
 pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// Folder of the strobes' elevated grains (one `strobe_NNNNN.bin` per frame; raw data,
+/// kept out of version control).
+pub const GRAINS: &str = "grains";
+
+/// File name of strobe `k`'s elevated grains.
+fn strobe_grains_name(k: usize) -> String {
+    format!("strobe_{k:05}.bin")
+}
+
+/// The elevated grains of the first `frames` strobes in `dir`, None unless every one is
+/// there and readable (runs of older versions kept none).
+fn read_strobe_grains(dir: &Path, frames: usize) -> Option<Vec<Vec<[f64; 3]>>> {
+    (0..frames)
+        .map(|k| {
+            let bytes = std::fs::read(dir.join(strobe_grains_name(k))).ok()?;
+            grain_peaks::decode(&bytes).ok()
+        })
+        .collect()
+}
 
 /// Where a run starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -257,7 +279,9 @@ pub fn run_scene(
     let frames_dir = out.join("frames");
     let ckpt = out.join(CHECKPOINT);
     let mut driver = start_driver(scene, sys, start, &fp, &ckpt)?;
+    let grains_dir = out.join(GRAINS);
     io::ensure_dir(&frames_dir)?;
+    io::ensure_dir(&grains_dir)?;
     let fd = scene.dem.plate.drive_hz;
     let tu = scene.time_unit_s();
     let mm = scene.dem.grains.diameter_mm;
@@ -290,6 +314,11 @@ pub fn run_scene(
                 io::write_atomic(
                     &frames_dir.join(format!("frame_{k:05}.png")),
                     &imaging::encode_png(&f, true),
+                )?;
+                // The grains above the bed, for the grain path of the analysis.
+                io::write_atomic(
+                    &grains_dir.join(strobe_grains_name(k)),
+                    &grain_peaks::encode(&grain_peaks::elevated(sys)),
                 )?;
             }
             Event::Checkpoint | Event::DriveStarts => {
@@ -386,13 +415,22 @@ pub fn analyse(
         mut analysis,
         structure_factor,
         tracked,
-    } = analyse_frames(scene, &frames, first_strobe_s, origin_s);
+    } = analyse_frames(
+        scene,
+        &frames,
+        first_strobe_s,
+        origin_s,
+        read_strobe_grains(&out.join(GRAINS), frames.len()).as_deref(),
+    );
     let lambda = analysis.wavelength_d.unwrap_or(f64::NAN);
     write_images(out, &frames, &structure_factor, scene, lambda)?;
     let Some(t) = tracked else {
         return Ok(analysis);
     };
     t.trajectory.write(&out.join("trajectory"))?;
+    if let Some(g) = &t.grains {
+        g.write(&out.join("trajectory_grains"))?;
+    }
     let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4", "missing_fraction"]);
     for (k, p) in t.structure.iter().enumerate() {
         // Times since the drive started (the plate's first upward zero crossing).

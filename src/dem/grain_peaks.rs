@@ -1,0 +1,176 @@
+//! Peaks from the grains themselves: the lattice trajectory of a DEM run measured on
+//! its grains rather than on its camera frames.
+//!
+//! At every strobe the run keeps the grains above the bed — those whose height above
+//! the plate exceeds the mean over all grains, (x, y, h) each ([`elevated`], stored by
+//! [`encode`]). After tracking, every site of the camera's lattice gets, in every frame,
+//! the centre of mass of the elevated grains within half a lattice constant of where the
+//! camera put it (or, where the camera lost it, of its last position), weighted by
+//! their height above the bed mean, and re-centred once ([`grain_trajectory`]). The
+//! displacement is that centre's fractional lattice position minus the site's own.
+//! A site-frame with fewer than [`MIN_GRAINS`] grains in its disc is missing.
+
+use super::Bed;
+use crate::imaging::track::{ImageLattice, TrackedPeak};
+use crate::trajectory::Trajectory;
+
+/// Fewest elevated grains in a site's disc for a grain-based position.
+pub const MIN_GRAINS: usize = 8;
+
+/// File magic of a strobe's elevated grains.
+const MAGIC: &[u8; 8] = b"GLGRAIN1";
+
+/// The grains of `sys` above the bed: (x, y, h − h̄) with h the height above the plate
+/// and h̄ its mean over all grains, for h > h̄; in grain-id order.
+pub fn elevated(sys: &Bed) -> Vec<[f64; 3]> {
+    let zp = sys.plate_z();
+    let x = sys.positions();
+    let mean = x.iter().map(|p| p[2] - zp).sum::<f64>() / x.len().max(1) as f64;
+    x.iter()
+        .filter(|p| p[2] - zp > mean)
+        .map(|p| [p[0], p[1], p[2] - zp - mean])
+        .collect()
+}
+
+/// Bytes of a strobe's elevated grains: the magic, a u64 count, then (x, y, h) as
+/// little-endian f32 (a micro-diameter resolution is ample for a centre of mass).
+pub fn encode(grains: &[[f64; 3]]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(16 + 12 * grains.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&(grains.len() as u64).to_le_bytes());
+    for g in grains {
+        for v in g {
+            out.extend_from_slice(&(*v as f32).to_le_bytes());
+        }
+    }
+    out
+}
+
+/// The grains of [`encode`]'s bytes, or why they cannot be read.
+pub fn decode(bytes: &[u8]) -> Result<Vec<[f64; 3]>, String> {
+    if bytes.len() < 16 || &bytes[..8] != MAGIC {
+        return Err("not a granlat strobe-grains file".into());
+    }
+    let n = u64::from_le_bytes(bytes[8..16].try_into().unwrap_or([0; 8])) as usize;
+    if bytes.len() != 16 + 12 * n {
+        return Err(format!("{} bytes for {n} grains", bytes.len()));
+    }
+    let f = |i: usize| {
+        let b = &bytes[16 + 4 * i..20 + 4 * i];
+        f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64
+    };
+    Ok((0..n)
+        .map(|k| [f(3 * k), f(3 * k + 1), f(3 * k + 2)])
+        .collect())
+}
+
+/// Where the grains were seen: the box (d, periodic or not) and the camera's pixels per d
+/// (pixel (r, c) has its centre at x = (c + ½)/p, y = (r + ½)/p).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrainView {
+    /// Box side in x (d).
+    pub lx: f64,
+    /// Box side in y (d).
+    pub ly: f64,
+    /// Periodic sides.
+    pub periodic: bool,
+    /// Pixels per d.
+    pub ppd: f64,
+}
+
+impl GrainView {
+    /// The separation b − a, by the minimum image when periodic.
+    fn delta(&self, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+        let mut d = [b[0] - a[0], b[1] - a[1]];
+        if self.periodic {
+            d[0] -= self.lx * (d[0] / self.lx).round();
+            d[1] -= self.ly * (d[1] / self.ly).round();
+        }
+        d
+    }
+
+    /// Height-weighted centre of mass of `grains` within `radius` of `c` (d), the count.
+    fn centre(&self, grains: &[[f64; 3]], c: [f64; 2], radius: f64) -> ([f64; 2], usize) {
+        let (mut sx, mut sy, mut w, mut n) = (0.0, 0.0, 0.0, 0);
+        for g in grains {
+            let d = self.delta(c, [g[0], g[1]]);
+            if d[0] * d[0] + d[1] * d[1] < radius * radius {
+                sx += g[2] * d[0];
+                sy += g[2] * d[1];
+                w += g[2];
+                n += 1;
+            }
+        }
+        if w > 0.0 {
+            ([c[0] + sx / w, c[1] + sy / w], n)
+        } else {
+            (c, n)
+        }
+    }
+}
+
+/// The grain-based lattice trajectory of a tracked run: `camera` (the tracker's
+/// trajectory), its image `lattice` and linked `peaks`, and each frame's elevated
+/// grains (`strobes[k]`, as [`elevated`] gives them). Returns the trajectory (same sites,
+/// samples and metadata) and the number of missing site-frames (those keep the site's
+/// last grain-based displacement, the camera's where there is none yet).
+pub fn grain_trajectory(
+    camera: &Trajectory,
+    lattice: &ImageLattice,
+    peaks: &[TrackedPeak],
+    strobes: &[Vec<[f64; 3]>],
+    view: &GrainView,
+) -> (Trajectory, usize) {
+    let nsites = camera.sites_count();
+    // Each site's own fractional position: a linked peak's minus its displacement.
+    let mut base: Vec<Option<[f64; 2]>> = vec![None; nsites];
+    for tp in peaks {
+        if let Some(s) = tp.site {
+            if base[s].is_none() {
+                let f = lattice.fractional([tp.peak.x, tp.peak.y]);
+                let u = camera.sample(tp.frame);
+                base[s] = Some([f[0] - u[2 * s], f[1] - u[2 * s + 1]]);
+            }
+        }
+    }
+    let radius = 0.5 * lattice.spacing_px() / view.ppd;
+    let to_d = |px: [f64; 2]| [(px[0] + 0.5) / view.ppd, (px[1] + 0.5) / view.ppd];
+    let to_px = |d: [f64; 2]| [d[0] * view.ppd - 0.5, d[1] * view.ppd - 0.5];
+    let samples = camera.samples().min(strobes.len());
+    let mut disp = Vec::with_capacity(samples * 2 * nsites);
+    let mut last: Vec<Option<[f64; 2]>> = vec![None; nsites];
+    let mut missing = 0;
+    for (k, grains) in strobes.iter().enumerate().take(samples) {
+        let u = camera.sample(k);
+        for s in 0..nsites {
+            let cam = [u[2 * s], u[2 * s + 1]];
+            let Some(b) = base[s] else {
+                missing += 1;
+                disp.extend_from_slice(&cam);
+                continue;
+            };
+            let start = last[s].unwrap_or(cam);
+            let c0 = to_d(lattice.position([b[0] + start[0], b[1] + start[1]]));
+            let (c1, _) = view.centre(grains, c0, radius);
+            let (c2, n) = view.centre(grains, c1, radius);
+            if n < MIN_GRAINS {
+                missing += 1;
+                disp.extend_from_slice(&last[s].unwrap_or(cam));
+                continue;
+            }
+            let f = lattice.fractional(to_px(c2));
+            let ug = [f[0] - b[0], f[1] - b[1]];
+            last[s] = Some(ug);
+            disp.extend_from_slice(&ug);
+        }
+    }
+    let mut traj = Trajectory {
+        displacements: disp,
+        velocities: None,
+        source: format!("{} (grain centres of mass)", camera.source),
+        ..camera.clone()
+    };
+    traj.extra
+        .insert("peaks_from".into(), serde_json::Value::from("grains"));
+    (traj, missing)
+}
