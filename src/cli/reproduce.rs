@@ -119,7 +119,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let e = |e: granlat::output::OutputError| e.to_string();
     dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
     dem_tables::status_table(&args.models, &args.results).map_err(e)?;
-    dem_tables::imprint_figure(&args.models, &args.results).map_err(e)?;
+    dem_tables::group_figures(&args.models, &args.results).map_err(e)?;
     io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
         .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();

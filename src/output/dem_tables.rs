@@ -115,33 +115,78 @@ pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), OutputError
     Ok(())
 }
 
-/// The scenes that measure what an imprinted start buys (flat against imprinted).
-const IMPRINT_SCENES: [(&str, &str); 2] = [
-    ("dem_imprint_flat", "flat start"),
-    ("dem_imprint_square", "imprinted start"),
+/// A comparison of DEM runs drawn together: the output folder under results/, the
+/// figures' title, what the runs share (for the table's header) and the runs (scene
+/// name, label).
+struct Group {
+    out: &'static str,
+    title: &'static str,
+    header: &'static str,
+    runs: &'static [(&'static str, &'static str)],
+}
+
+/// The comparisons `granlat reproduce` draws.
+const GROUPS: [Group; 2] = [
+    Group {
+        out: "dem_imprint",
+        title: "flat vs imprinted start",
+        header: "# What an imprinted start buys (DEM)\n\nWritten by `granlat reproduce` from the runs of \
+                 `models/dem_imprint_flat.toml` and `models/dem_imprint_square.toml` (the same bed, poured flat or with \
+                 a square height modulation at the predicted wavelength).",
+        runs: &[
+            ("dem_imprint_flat", "flat start"),
+            ("dem_imprint_square", "imprinted start"),
+        ],
+    },
+    Group {
+        out: "dem_melting",
+        title: "plate friction switched from 0.5",
+        header: "# Melting after the plate-friction switch (DEM, the paper's Fig. 5)\n\nWritten by `granlat reproduce` \
+                 from the runs of `models/dem_melting_mu_*.toml`: the annealed square lattice of `dem_squares_fd32` \
+                 continued with μ_plate switched from 0.5 to 0, 0.1 and 0.5 (the control).",
+        runs: &[
+            ("dem_melting/mu_0", "μ_plate → 0"),
+            ("dem_melting/mu_0.1", "μ_plate → 0.1"),
+            ("dem_melting/mu_0.5", "μ_plate → 0.5"),
+        ],
+    },
 ];
 
-/// results/dem_imprint/: γ_M(t) of the tracked lattice (lindemann.png) and ξ(t), Ψ₄(t)
-/// (structure.png) of the flat and the imprinted runs in one figure each, and
-/// imprint.md with their means over the record's last ten drive periods. Nothing when
-/// neither has run.
-pub fn imprint_figure(models: &Path, results: &Path) -> Result<(), OutputError> {
+/// The comparison figures: for each group that has a run, results/OUT/lindemann.png
+/// (γ_M(t) of every run with the melting line), structure.png (ξ(t), Ψ₄(t)) and OUT.md
+/// (means over each record's last ten drive periods). Scenes are found by name among the
+/// DEM scenes of `models`.
+pub fn group_figures(models: &Path, results: &Path) -> Result<(), OutputError> {
+    let scenes: Vec<(PathBuf, DemScene)> = dem_scene_files(models)?
+        .into_iter()
+        .filter_map(|f| DemScene::load(&f).ok().map(|s| (f, s)))
+        .collect();
+    for g in &GROUPS {
+        group_figure(g, &scenes, results)?;
+    }
+    Ok(())
+}
+
+fn group_figure(
+    g: &Group,
+    scenes: &[(PathBuf, DemScene)],
+    results: &Path,
+) -> Result<(), OutputError> {
     let mut curves = Vec::new();
     let mut structures = Vec::new();
-    let mut md = String::from(
-        "# What an imprinted start buys (DEM)\n\nWritten by `granlat reproduce` from the runs of \
-         `models/dem_imprint_flat.toml` and `models/dem_imprint_square.toml` (the same bed, poured flat or with \
-         a square height modulation at the predicted wavelength). Means over the last ten drive periods of the \
-         tracked lattice:\n\n| scene | start | sites tracked | Ψ₄ | γ_M | ξ (a) |\n|---|---|---|---|---|---|\n",
+    let mut md = format!(
+        "{} Means over the last ten drive periods of the tracked lattice:\n\n\
+         | scene | run | sites tracked | Ψ₄ | γ_M | ξ (a) |\n|---|---|---|---|---|---|\n",
+        g.header
     );
     let mut drive_hz = None;
-    for (name, label) in IMPRINT_SCENES {
-        let file = models.join(format!("{name}.toml"));
-        let (Ok(scene), dir) = (DemScene::load(&file), results.join(name)) else {
+    for (name, label) in g.runs {
+        let Some((file, scene)) = scenes.iter().find(|(_, s)| s.name == *name) else {
             continue;
         };
+        let dir = results.join(name);
         let melting = read_series(&dir.join("melting.csv"));
-        let (Some(t), Some(g), Some(x), Some(p)) = (
+        let (Some(t), Some(gm), Some(x), Some(p)) = (
             melting.values("time_s"),
             melting.values("lindemann"),
             melting.values("xi_a"),
@@ -160,7 +205,7 @@ pub fn imprint_figure(models: &Path, results: &Path) -> Result<(), OutputError> 
             .unwrap_or(0);
         curves.push(crate::plot::lindemann::Curve {
             label: label.to_string(),
-            points: t.iter().copied().zip(g).collect(),
+            points: t.iter().copied().zip(gm).collect(),
         });
         let points = (0..t.len())
             .map(|k| StructurePoint {
@@ -183,16 +228,9 @@ pub fn imprint_figure(models: &Path, results: &Path) -> Result<(), OutputError> 
     if curves.is_empty() {
         return Ok(());
     }
-    let out = results.join("dem_imprint");
-    super::write_melting_figures(
-        &out,
-        "flat vs imprinted start",
-        "",
-        &curves,
-        &structures,
-        drive_hz,
-    )?;
-    io::write_atomic(&out.join("imprint.md"), md.as_bytes())?;
+    let out = results.join(g.out);
+    super::write_melting_figures(&out, g.title, "", &curves, &structures, drive_hz)?;
+    io::write_atomic(&out.join(format!("{}.md", g.out)), md.as_bytes())?;
     Ok(())
 }
 

@@ -190,18 +190,22 @@ impl Validator<'_> {
             });
         }
     }
-    /// A scene name: it becomes a directory under results/.
+    /// A scene name: it becomes a directory under results/ (one level of grouping
+    /// allowed: `group/run`).
     pub(crate) fn name(&mut self, name: &str) {
-        let ok = !name.is_empty()
-            && !name.starts_with('.')
-            && name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        let part = |p: &str| {
+            !p.is_empty()
+                && !p.starts_with('.')
+                && p.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+        };
+        let parts: Vec<&str> = name.split('/').collect();
+        let ok = parts.len() <= 2 && parts.iter().all(|p| part(p));
         self.check(
             "name",
             &format!("{name:?}"),
             ok,
-            "a non-empty directory name of letters, digits, '_', '-', '.' (not starting with '.')",
+            "a directory name of letters, digits, '_', '-', '.' (not starting with '.'), or group/name of two such",
         );
     }
     /// A restitution coefficient 0 < e <= 1.
