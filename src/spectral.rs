@@ -255,3 +255,25 @@ pub fn image_power_maps(
         })
         .collect()
 }
+
+/// Complex amplitude A(t_k) = (1/N) Σ_i (p·u_i) e^{−i q·R_i} of every sample of the
+/// plane wave of wavevector `q` (1/length) and polarization `p` (unit vector), with the
+/// trajectory's site positions R_i (length). A real field has A(−q) = A(q)*.
+pub fn mode_amplitudes(traj: &Trajectory, q: [f64; 2], p: [f64; 2]) -> Vec<Complex64> {
+    let inv_n = 1.0 / traj.sites.len().max(1) as f64;
+    let phases: Vec<Complex64> = traj
+        .sites
+        .iter()
+        .map(|r| Complex64::from_polar(inv_n, -(q[0] * r[0] + q[1] * r[1])))
+        .collect();
+    (0..traj.samples())
+        .map(|k| {
+            let u = traj.sample(k);
+            phases
+                .iter()
+                .enumerate()
+                .map(|(i, ph)| ph * (p[0] * u[2 * i] + p[1] * u[2 * i + 1]))
+                .sum()
+        })
+        .collect()
+}

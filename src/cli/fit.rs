@@ -29,7 +29,8 @@ pub fn run(args: &Args) -> Result<(), String> {
 /// Fit `traj`, write the files into `out` and print the result line.
 pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
     let r = granlat::fit::fit(traj).map_err(|e| e.to_string())?;
-    granlat::output::fit::write(traj, &r, out).map_err(|e| e.to_string())?;
+    let springs = granlat::fit::fit_springs(traj).map_err(|e| e.to_string());
+    granlat::output::fit::write(traj, &r, &springs, out).map_err(|e| e.to_string())?;
     println!(
         "f_BZ = {:.5} ± {:.5} Hz (equipartition {:.5} ± {:.5}{}), damping {:.4} ± {:.4} 1/s from {} wavenumbers -> {}",
         r.f_bz.value,
@@ -42,5 +43,28 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         r.points.len(),
         out.display()
     );
+    match &springs {
+        Ok(s) => match (&s.ratio, &s.k2_reason) {
+            (Some(q), _) => println!(
+                "k1/m = {:.4} ± {:.4} s^-2, k2/m = {:.4} ± {:.4} s^-2, k2/k1 = {:.4} ± {:.4} from {} modes on the symmetry lines{}",
+                s.k1_over_m.value,
+                s.k1_over_m.stderr,
+                s.k2_over_m.map_or(f64::NAN, |e| e.value),
+                s.k2_over_m.map_or(f64::NAN, |e| e.stderr),
+                q.value,
+                q.stderr,
+                s.points.len(),
+                if s.disagree { " (equipartition DISAGREES)" } else { "" }
+            ),
+            (None, reason) => println!(
+                "k1/m = {:.4} ± {:.4} s^-2 from {} modes; k2 not given: {}",
+                s.k1_over_m.value,
+                s.k1_over_m.stderr,
+                s.points.len(),
+                reason.as_deref().unwrap_or("not resolved")
+            ),
+        },
+        Err(e) => println!("k1/m, k2/m: no joint fit ({e})"),
+    }
     Ok(())
 }

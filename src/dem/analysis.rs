@@ -113,6 +113,8 @@ pub struct TrackedLattice {
     pub missing_fraction: Vec<f64>,
     /// The fit of the trajectory, or why there is none.
     pub fit: Result<FitReport, String>,
+    /// The fit of both spring ratios, or why there is none.
+    pub springs: Result<crate::fit::SpringFit, String>,
     /// The lattice measured on the grains, when their strobes were given.
     pub grains: Option<Trajectory>,
 }
@@ -187,6 +189,7 @@ pub fn analyse_frames(
                 .map(|k| 1.0 - linked.get(k).copied().unwrap_or(0) as f64 / sites.max(1) as f64)
                 .collect();
             let fit = crate::fit::fit(&t.trajectory).map_err(|e| e.to_string());
+            let springs = crate::fit::fit_springs(&t.trajectory).map_err(|e| e.to_string());
             match &fit {
                 Ok(r) => {
                     a.f_bz_hz = Some(r.f_bz.value);
@@ -238,6 +241,7 @@ pub fn analyse_frames(
                 structure,
                 missing_fraction,
                 fit,
+                springs,
                 grains,
             })
         }

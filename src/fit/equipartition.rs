@@ -5,8 +5,8 @@ use rustfft::num_complex::Complex64;
 
 /// Equipartition with velocities: ω² = Σ|Ȧ|²/Σ|A|² over both families; jackknife error.
 pub(super) fn equipartition_velocity(
-    a: &[&Vec<Complex64>; 2],
-    v: &[&Vec<Complex64>; 2],
+    a: &[&Vec<Complex64>],
+    v: &[&Vec<Complex64>],
 ) -> Option<(f64, f64)> {
     jackknife(
         a[0].len(),
@@ -31,7 +31,7 @@ pub(super) fn equipartition_velocity(
 /// 1..4 give a₁, a₂ linearly, then ω₀² = ω_d² + γ²/4 — the finite-sampling-exact form of
 /// ω² = ⟨|u̇|²⟩/⟨|u|²⟩, needing no temperature, and blind to white measurement noise
 /// (which only adds to c(0)). Errors by the jackknife.
-pub(super) fn equipartition_differences(a: &[&Vec<Complex64>; 2], dt: f64) -> Option<(f64, f64)> {
+pub(super) fn equipartition_differences(a: &[&Vec<Complex64>], dt: f64) -> Option<(f64, f64)> {
     let t = a[0].len();
     let lag_sums = |range: std::ops::Range<usize>| -> [f64; 4] {
         // c[i] = autocovariance at lag i + 1.

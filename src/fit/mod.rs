@@ -44,12 +44,17 @@ mod equipartition;
 mod optimise;
 mod pencil;
 mod periodogram;
+mod springs;
 mod whittle;
 
 use equipartition::{equipartition_differences, equipartition_velocity};
 pub use pencil::pencil;
 use pencil::pencil_mode;
 pub use periodogram::{periodogram, tapered_periodogram, Taper};
+pub use springs::{
+    fit_springs, Line, ModePoint, SpringFit, MAX_CHI2_DOF, MIN_K2_MODES, MIN_RELATIVE_VARIANCE,
+    MIN_SNR,
+};
 use whittle::whittle_mode;
 
 use crate::spectral::{diagonal_amplitudes, Diagonal};

@@ -5,7 +5,7 @@ use rustfft::num_complex::Complex64;
 
 /// Matrix pencil on the four real series of one wavenumber: (ω₀, σ, γ, σ_γ).
 pub(super) fn pencil_mode(
-    series: &[&Vec<Complex64>; 2],
+    series: &[&Vec<Complex64>],
     dt: f64,
     edge: bool,
 ) -> Option<(f64, f64, f64, f64)> {

@@ -66,10 +66,32 @@ pub(super) fn whittle(
 
 /// Whittle fit of one wavenumber: (ω₀, σ_ω, γ, σ_γ).
 pub(super) fn whittle_mode(
-    series: &[&Vec<Complex64>; 2],
+    series: &[&Vec<Complex64>],
     dt: f64,
     edge: bool,
 ) -> Option<(f64, f64, f64, f64)> {
+    whittle_fit(series, dt, edge).map(|m| (m.omega, m.omega_stderr, m.gamma, m.gamma_stderr))
+}
+
+/// One mode's Whittle fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ModeFit {
+    /// ω₀ (s⁻¹) and its standard error.
+    pub omega: f64,
+    pub omega_stderr: f64,
+    /// γ (s⁻¹) and its standard error.
+    pub gamma: f64,
+    pub gamma_stderr: f64,
+    /// The line's variance over the floor's power within one line width,
+    /// σ² / (B γ/2π): how far the mode stands above the noise.
+    pub snr: f64,
+    /// The line's variance σ² (units of the series squared).
+    pub variance: f64,
+}
+
+/// Whittle fit of the looks `series` of one mode (complex amplitudes, each two real
+/// oscillators; `edge`: real-valued modes, one oscillator per series).
+pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Option<ModeFit> {
     let t = series[0].len();
     let pg: Vec<Vec<f64>> = series.iter().map(|s| periodogram(s, dt)).collect();
     let half = t / 2;
@@ -153,11 +175,14 @@ pub(super) fn whittle_mode(
     }
     let cov = fisher_covariance(&x, &looks, band, t, dt, &mut planner)?;
     let (omega, gamma) = (x[0].exp(), x[1].exp());
+    let (var, floor) = ((x[2] + x[1]).exp(), x[3].exp());
     // Delta method: σ(e^x) = e^x σ(x).
-    Some((
+    Some(ModeFit {
         omega,
-        omega * cov[0][0].sqrt(),
+        omega_stderr: omega * cov[0][0].sqrt(),
         gamma,
-        gamma * cov[1][1].sqrt(),
-    ))
+        gamma_stderr: gamma * cov[1][1].sqrt(),
+        snr: var / (floor * gamma / (2.0 * PI)),
+        variance: var,
+    })
 }

@@ -472,7 +472,7 @@ pub fn analyse(
     // Close the loop: f_BZ and the damping of the tracked lattice (fit.json,
     // dispersion_points.csv, fit.png), when the record allows a fit.
     if let Ok(r) = &t.fit {
-        if let Err(err) = super::fit::write(&t.trajectory, r, out) {
+        if let Err(err) = super::fit::write(&t.trajectory, r, &t.springs, out) {
             analysis.fit = Some(format!("no fit: {err}"));
             (
                 analysis.f_bz_hz,

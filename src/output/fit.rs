@@ -1,8 +1,10 @@
-//! The files of a fit: `fit.json` ([`FitRecord`]), `dispersion_points.csv` (one row per
-//! fitted wavenumber) and `fit.png`/`fit.svg` (the fitted (1,1)_T dispersion).
+//! The files of a fit: `fit.json` ([`FitRecord`]: f_BZ and γ from the (1,1)_T branch,
+//! k1/m, k2/m and k2/k1 from every resolved mode), `dispersion_points.csv` (one row per
+//! fitted (1,1)_T wavenumber), `modes_fitted.csv` (every mode of the joint fit) and
+//! `fit.png`/`fit.svg` (the (1,1)_T dispersion beside both branches along Γ–X–M–Γ).
 
 use super::OutputError;
-use crate::fit::{Estimator, FitReport};
+use crate::fit::{Estimator, FitReport, Line, SpringFit};
 use crate::io::{self, num, Csv};
 use crate::trajectory::Trajectory;
 use serde_json::Value;
@@ -19,6 +21,8 @@ pub struct ModelTruth {
     pub damping_rate: Value,
     /// True f_BZ (Hz).
     pub f_bz_hz: Value,
+    /// True k2/k1.
+    pub next_nearest_ratio: Value,
 }
 
 /// fit.json. Fields in alphabetical order, the order of the file.
@@ -42,10 +46,24 @@ pub struct FitRecord {
     pub f_bz_hz: f64,
     /// Its standard error (Hz).
     pub f_bz_stderr_hz: f64,
+    /// k1/m (s⁻²) from every resolved mode (null when the joint fit could not run).
+    pub k1_over_m: Option<f64>,
+    /// Its standard error.
+    pub k1_over_m_stderr: Option<f64>,
+    /// k2/m (s⁻²), null when the record does not support it (`k2_reason`).
+    pub k2_over_m: Option<f64>,
+    /// Its standard error.
+    pub k2_over_m_stderr: Option<f64>,
+    /// Why k2 is not given (null when it is).
+    pub k2_reason: Option<String>,
     /// The method, in words ([`METHOD`]).
     pub method: String,
     /// The model's true values, when the trajectory has them.
     pub model_truth: ModelTruth,
+    /// k2/k1 (the scene key `coupling.next_nearest_ratio`), null without support.
+    pub next_nearest_ratio: Option<f64>,
+    /// Its standard error.
+    pub next_nearest_ratio_stderr: Option<f64>,
     /// Wavenumbers fitted.
     pub points: usize,
     /// Record length (s).
@@ -59,8 +77,10 @@ pub struct FitRecord {
 }
 
 impl FitRecord {
-    /// The record of fit `r` of trajectory `traj`.
-    pub fn new(traj: &Trajectory, r: &FitReport) -> FitRecord {
+    /// The record of fit `r` (and of the springs fit `springs`, or why it failed) of
+    /// trajectory `traj`.
+    pub fn new(traj: &Trajectory, r: &FitReport, springs: &Result<SpringFit, String>) -> FitRecord {
+        let sp = springs.as_ref().ok();
         let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
         FitRecord {
             damping_chi2_dof: r.damping.chi2_dof,
@@ -72,11 +92,22 @@ impl FitRecord {
             f_bz_equipartition_stderr_hz: r.f_bz_equipartition.stderr,
             f_bz_hz: r.f_bz.value,
             f_bz_stderr_hz: r.f_bz.stderr,
+            k1_over_m: sp.map(|s| s.k1_over_m.value),
+            k1_over_m_stderr: sp.map(|s| s.k1_over_m.stderr),
+            k2_over_m: sp.and_then(|s| s.k2_over_m.map(|e| e.value)),
+            k2_over_m_stderr: sp.and_then(|s| s.k2_over_m.map(|e| e.stderr)),
+            k2_reason: match springs {
+                Ok(s) => s.k2_reason.clone(),
+                Err(e) => Some(format!("no joint fit: {e}")),
+            },
             method: METHOD.into(),
             model_truth: ModelTruth {
                 damping_rate: truth("damping_rate"),
                 f_bz_hz: truth("f_bz_hz"),
+                next_nearest_ratio: truth("next_nearest_ratio"),
             },
+            next_nearest_ratio: sp.and_then(|s| s.ratio.map(|e| e.value)),
+            next_nearest_ratio_stderr: sp.and_then(|s| s.ratio.map(|e| e.stderr)),
             points: r.points.len(),
             record_seconds: traj.samples() as f64 / traj.sample_hz,
             sample_hz: traj.sample_hz,
@@ -86,8 +117,14 @@ impl FitRecord {
     }
 }
 
-/// Write fit `r` of `traj` into `out`: fit.json, dispersion_points.csv, fit.png/svg.
-pub fn write(traj: &Trajectory, r: &FitReport, out: &Path) -> Result<(), OutputError> {
+/// Write fit `r` and springs fit `springs` of `traj` into `out`: fit.json,
+/// dispersion_points.csv, modes_fitted.csv (every mode of the joint fit), fit.png/svg.
+pub fn write(
+    traj: &Trajectory,
+    r: &FitReport,
+    springs: &Result<SpringFit, String>,
+    out: &Path,
+) -> Result<(), OutputError> {
     let title = format!(
         "{}: fitted (1,1)_T dispersion, {} samples at {} Hz",
         traj.extra
@@ -122,15 +159,58 @@ pub fn write(traj: &Trajectory, r: &FitReport, out: &Path) -> Result<(), OutputE
         ]);
     }
     // The figure first: a figure that cannot be drawn leaves no half set of files.
-    let fig = crate::plot::render(
-        "fit.png",
-        crate::plot::fit::SIZE,
-        |d| crate::plot::fit::draw(d, r, traj.size, &title),
-        |d| crate::plot::fit::draw(d, r, traj.size, &title),
-    )?;
+    let geometry = (traj.size, traj.spacing);
+    let fig = match springs {
+        Ok(s) => crate::plot::render(
+            "fit.png",
+            crate::plot::fit::SIZE_BOTH,
+            |d| crate::plot::fit::draw_both(d, r, s, geometry, &title),
+            |d| crate::plot::fit::draw_both(d, r, s, geometry, &title),
+        )?,
+        Err(_) => crate::plot::render(
+            "fit.png",
+            crate::plot::fit::SIZE,
+            |d| crate::plot::fit::draw(d, r, traj.size, &title),
+            |d| crate::plot::fit::draw(d, r, traj.size, &title),
+        )?,
+    };
     io::ensure_dir(out)?;
     csv.write(&out.join("dispersion_points.csv"))?;
-    io::write_json(&out.join("fit.json"), &FitRecord::new(traj, r))?;
+    if let Ok(s) = springs {
+        let mut modes = Csv::new(&[
+            "line",
+            "qx",
+            "qy",
+            "px",
+            "py",
+            "alpha",
+            "beta",
+            "frequency_hz",
+            "frequency_stderr_hz",
+            "equipartition_hz",
+        ]);
+        for p in &s.points {
+            let line = match p.line {
+                Line::GammaX => "G-X",
+                Line::XM => "X-M",
+                Line::GammaM => "M-G",
+            };
+            modes.row(&[
+                &line,
+                &num(p.q[0]),
+                &num(p.q[1]),
+                &num(p.polarization[0]),
+                &num(p.polarization[1]),
+                &num(p.alpha),
+                &num(p.beta),
+                &num(p.frequency_hz),
+                &num(p.frequency_stderr_hz),
+                &num(p.equipartition_hz.map_or(f64::NAN, |e| e.0)),
+            ]);
+        }
+        modes.write(&out.join("modes_fitted.csv"))?;
+    }
+    io::write_json(&out.join("fit.json"), &FitRecord::new(traj, r, springs))?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
     Ok(())

@@ -106,3 +106,145 @@ pub fn draw<DB: DrawingBackend>(
     super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present().map_err(text)
 }
+
+/// Pixel size of the two-panel figure ((1,1)_T and both branches).
+pub const SIZE_BOTH: (u32, u32) = (1800, 700);
+
+/// Path coordinate of a symmetry-line wavevector along Γ–X–M–Γ (units of π/a: Γ–X is
+/// 0..1, X–M 1..2, M–Γ 2..2 + √2).
+fn path_position(line: crate::fit::Line, q: [f64; 2], a: f64) -> f64 {
+    use crate::fit::Line;
+    let u = a / std::f64::consts::PI;
+    match line {
+        Line::GammaX => q[0].abs().max(q[1].abs()) * u,
+        Line::XM => 1.0 + q[0].abs().min(q[1].abs()) * u,
+        Line::GammaM => 2.0 + std::f64::consts::SQRT_2 * (1.0 - q[0].abs() * u),
+    }
+}
+
+/// The (1,1)_T panel beside the fit of both spring ratios: every fitted mode along
+/// Γ–X–M–Γ with ±1σ and both Bloch branches of the fitted lattice (k1/m, k2/m); k2 not
+/// given (`s.k2_over_m` None) draws the points only, with the reason.
+pub fn draw_both<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    r: &FitReport,
+    s: &crate::fit::SpringFit,
+    (n, a): (usize, f64),
+    title: &str,
+) -> Result<(), String> {
+    let (left, right) = root.split_horizontally(SIZE.0);
+    draw(left, r, n, title)?;
+    right.fill(&WHITE).map_err(text)?;
+    let end = 2.0 + std::f64::consts::SQRT_2;
+    let top = s
+        .points
+        .iter()
+        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz)
+        .fold(0.0, f64::max)
+        * 1.15;
+    let mut chart = ChartBuilder::on(&right)
+        .caption("both branches along Γ–X–M–Γ", (FAMILY, 22))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..end, 0.0..top.max(1e-9))
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .x_desc("path Γ (0) – X (1) – M (2) – Γ (2 + √2), units of π/a")
+        .y_desc("frequency (Hz)")
+        .label_style((FAMILY, 18))
+        .axis_desc_style((FAMILY, 20))
+        .draw()
+        .map_err(text)?;
+    for x in [1.0, 2.0] {
+        chart
+            .draw_series(LineSeries::new(
+                [(x, 0.0), (x, top)],
+                palette::GREY.stroke_width(1),
+            ))
+            .map_err(text)?;
+    }
+    if let Some(k2) = &s.k2_over_m {
+        let lattice = crate::lattice::Lattice {
+            size: n,
+            spacing: a,
+            mass: 1.0,
+            boundary: crate::scene::Boundary::Periodic,
+            springs: crate::lattice::Springs {
+                k1: s.k1_over_m.value,
+                k2: k2.value,
+                quartic: 0.0,
+            },
+        };
+        let pi = std::f64::consts::PI / a;
+        let q_at = |x: f64| -> [f64; 2] {
+            if x <= 1.0 {
+                [x * pi, 0.0]
+            } else if x <= 2.0 {
+                [pi, (x - 1.0) * pi]
+            } else {
+                let f = 1.0 - (x - 2.0) / std::f64::consts::SQRT_2;
+                [f * pi, f * pi]
+            }
+        };
+        for branch in 0..2 {
+            let curve: Vec<(f64, f64)> = (0..=400)
+                .map(|i| {
+                    let x = end * i as f64 / 400.0;
+                    let w2 = crate::modes::bloch::modes_at(&lattice, q_at(x)).omega_sq[branch];
+                    (x, w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+                })
+                .collect();
+            let c = palette::SERIES[branch];
+            let series = chart
+                .draw_series(LineSeries::new(curve, c.stroke_width(3)))
+                .map_err(text)?;
+            if branch == 0 {
+                series
+                    .label(format!(
+                        "fitted: k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
+                        s.k1_over_m.value,
+                        s.k1_over_m.stderr,
+                        s.ratio.map_or("–".into(), |r| format!(
+                            "{:.4} ± {:.4}",
+                            r.value, r.stderr
+                        ))
+                    ))
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 24, y)], c.stroke_width(3))
+                    });
+            }
+        }
+    }
+    let black = palette::SERIES[5];
+    chart
+        .draw_series(s.points.iter().map(|p| {
+            let x = path_position(p.line, p.q, a);
+            ErrorBar::new_vertical(
+                x,
+                p.frequency_hz - p.frequency_stderr_hz,
+                p.frequency_hz,
+                p.frequency_hz + p.frequency_stderr_hz,
+                black.stroke_width(2),
+                8,
+            )
+        }))
+        .map_err(text)?;
+    chart
+        .draw_series(s.points.iter().map(|p| {
+            Circle::new(
+                (path_position(p.line, p.q, a), p.frequency_hz),
+                4,
+                black.stroke_width(2),
+            )
+        }))
+        .map_err(text)?
+        .label(match &s.k2_reason {
+            Some(why) => format!("modes (Whittle, ±1σ); k2 not given: {why}"),
+            None => "modes (Whittle fit, ±1σ)".into(),
+        })
+        .legend(move |(x, y)| Circle::new((x + 12, y), 4, black.stroke_width(2)));
+    super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    root.present().map_err(text)
+}

@@ -1,0 +1,380 @@
+//! Both spring/mass ratios, k1/m and k2/m, from every mode a periodic record resolves.
+//!
+//! **Modes.** On the symmetry lines of the zone — Γ–X (q = (q, 0)), X–M (q = (π/a, q))
+//! and Γ–M (q = (q, q)) — the polarizations are fixed by the lattice's mirror symmetry
+//! whatever k2/k1 is (along and across q on Γ–X and Γ–M, along x and y on X–M), so each
+//! mode's amplitude A(t) = (1/N) Σ_i (p·u_i) e^{−iq·R_i} can be formed without knowing
+//! the answer. The star of q (q and its image under the 90° rotation, or under the
+//! diagonal mirror on Γ–M) gives independent looks at the same frequency, as the two
+//! diagonal families do for the (1,1)_T fit. Each mode is fitted by the same de-biased
+//! Whittle likelihood as [`super::fit`] (ω₀ with its Fisher error); modes below the
+//! noise (line power under [`MIN_SNR`] floor powers within a line width) or not
+//! populated (variance under [`MIN_RELATIVE_VARIANCE`] of the strongest mode's) are
+//! dropped.
+//!
+//! **Springs.** With fixed polarization p the mode's ω² = pᵀ D(q) p is linear in the two
+//! ratios: ω² = (k1/m) α(q, p) + (k2/m) β(q, p), where α and β are pᵀDp of the lattice
+//! with (k1, k2) = (1, 0) and (0, 1). Weighted least squares of ω_i² (σ_i = 2 ω_i σ_ωi)
+//! on (α_i, β_i) gives k1/m and k2/m with their covariance (scaled by χ²/dof when that
+//! exceeds 1), k2/k1 by the delta method. The (1,1)_T branch has β = 0 (it does not feel
+//! k2): a record whose resolved modes all have β ≈ 0, or too few of them, or whose modes
+//! misfit ω²(q) (χ²/dof above [`MAX_CHI2_DOF`]: driven, not thermal, motion), does not
+//! support k2, and the fit says so instead of giving a number.
+//!
+//! **Equipartition** gives an independent ω² per mode (from the velocities, or from the
+//! sampled autocovariance at lags 1..4, as for f_BZ) and the same least squares an
+//! independent k1/m, k2/m; the two are flagged when they differ by more than 3 combined
+//! standard errors.
+
+use super::equipartition::{equipartition_differences, equipartition_velocity};
+use super::whittle::whittle_fit;
+use super::{Estimate, FitError};
+use crate::lattice::{Lattice, Springs};
+use crate::modes::bloch::dynamical_matrix;
+use crate::spectral::mode_amplitudes;
+use crate::trajectory::Trajectory;
+use rayon::prelude::*;
+use rustfft::num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Smallest line-over-floor ratio σ²/(B γ/2π) of a mode that is used.
+pub const MIN_SNR: f64 = 10.0;
+
+/// Fewest resolved modes that feel k2 (|β| > 0.1 max |α|) for k2 to be given.
+pub const MIN_K2_MODES: usize = 3;
+
+/// Largest χ²/dof of the joint fit for which k2 is given: beyond it the modes do not
+/// follow the lattice's ω²(q) as thermal normal modes do (the same bound flags the
+/// (1,1)_T fit).
+pub const MAX_CHI2_DOF: f64 = 3.0;
+
+/// Smallest line variance of a used mode relative to the strongest mode's: a mode the
+/// record does not populate (rounding noise under one excited mode) is not a mode.
+pub const MIN_RELATIVE_VARIANCE: f64 = 1e-6;
+
+/// Which symmetry line a mode lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Line {
+    /// Γ–X, q = (q, 0).
+    GammaX,
+    /// X–M, q = (π/a, q).
+    XM,
+    /// Γ–M, q = (q, q).
+    GammaM,
+}
+
+/// One fitted mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModePoint {
+    /// The symmetry line.
+    pub line: Line,
+    /// Wavevector (1/length).
+    pub q: [f64; 2],
+    /// Polarization (unit vector).
+    pub polarization: [f64; 2],
+    /// ω² = α k1/m + β k2/m: the coefficient α (s⁰, 1/length⁰: pᵀDp per unit k1/m).
+    pub alpha: f64,
+    /// The coefficient β of k2/m.
+    pub beta: f64,
+    /// ω₀/2π (Hz) and its standard error.
+    pub frequency_hz: f64,
+    /// Standard error of `frequency_hz`.
+    pub frequency_stderr_hz: f64,
+    /// The equipartition ω/2π (Hz) and its error, when it could be formed.
+    pub equipartition_hz: Option<(f64, f64)>,
+}
+
+/// The fit of both ratios.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpringFit {
+    /// Every mode used.
+    pub points: Vec<ModePoint>,
+    /// k1/m (s⁻²).
+    pub k1_over_m: Estimate,
+    /// k2/m (s⁻²), None when the record does not support it (see `k2_reason`).
+    pub k2_over_m: Option<Estimate>,
+    /// k2/k1, likewise.
+    pub ratio: Option<Estimate>,
+    /// Why k2 is not given.
+    pub k2_reason: Option<String>,
+    /// The equipartition k1/m and k2/m, when they can be formed.
+    pub equipartition: Option<(Estimate, Estimate)>,
+    /// The spectral and equipartition estimates differ by more than 3 combined errors.
+    pub disagree: bool,
+}
+
+/// The modes on the symmetry lines of an n x n periodic lattice: (line, looks of
+/// (q, p), real-valued). Looks are the star members at the same frequency.
+#[allow(clippy::type_complexity)]
+fn modes(n: usize, a: f64) -> Vec<(Line, Vec<([f64; 2], [f64; 2])>, bool)> {
+    let dq = 2.0 * PI / (n as f64 * a);
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let mut out = Vec::new();
+    let half = n / 2;
+    for j in 1..=half {
+        let q = j as f64 * dq;
+        let edge = 2 * j == n;
+        // Γ–X: L along the axis, T across; the star (q, 0) and (0, q).
+        out.push((
+            Line::GammaX,
+            vec![([q, 0.0], [1.0, 0.0]), ([0.0, q], [0.0, 1.0])],
+            edge,
+        ));
+        out.push((
+            Line::GammaX,
+            vec![([q, 0.0], [0.0, 1.0]), ([0.0, q], [1.0, 0.0])],
+            edge,
+        ));
+        // Γ–M: L along (1,1), T along (1,−1); the star (q, q) and (q, −q).
+        out.push((
+            Line::GammaM,
+            vec![([q, q], [s, s]), ([q, -q], [s, -s])],
+            edge,
+        ));
+        // At M (j = n/2) the two polarizations are one degenerate pair: the L entry
+        // above already holds both as its looks.
+        if !edge {
+            out.push((
+                Line::GammaM,
+                vec![([q, q], [s, -s]), ([q, -q], [s, s])],
+                edge,
+            ));
+        }
+    }
+    if n % 2 == 0 {
+        let qx = half as f64 * dq;
+        for j in 1..half {
+            let q = j as f64 * dq;
+            // X–M: polarizations along x and y; the star (π/a, q) and (q, π/a).
+            out.push((
+                Line::XM,
+                vec![([qx, q], [1.0, 0.0]), ([q, qx], [0.0, 1.0])],
+                false,
+            ));
+            out.push((
+                Line::XM,
+                vec![([qx, q], [0.0, 1.0]), ([q, qx], [1.0, 0.0])],
+                false,
+            ));
+        }
+    }
+    out
+}
+
+/// pᵀ D(q) p of `lattice` (s⁻²).
+fn projected(lattice: &Lattice, q: [f64; 2], p: [f64; 2]) -> f64 {
+    let [dxx, dxy, dyy] = dynamical_matrix(lattice, q);
+    p[0] * p[0] * dxx + 2.0 * p[0] * p[1] * dxy + p[1] * p[1] * dyy
+}
+
+/// Weighted least squares of y_i = α_i x₁ + β_i x₂ with errors σ_i: (x, covariance,
+/// χ²/dof); the covariance scaled by χ²/dof when that exceeds 1. None when singular.
+#[allow(clippy::type_complexity)]
+fn two_parameter_fit(rows: &[(f64, f64, f64, f64)]) -> Option<([f64; 2], [[f64; 2]; 2], f64)> {
+    let (mut saa, mut sab, mut sbb, mut say, mut sby) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(a, b, y, s) in rows {
+        let w = 1.0 / (s * s);
+        saa += w * a * a;
+        sab += w * a * b;
+        sbb += w * b * b;
+        say += w * a * y;
+        sby += w * b * y;
+    }
+    let det = saa * sbb - sab * sab;
+    if !(det > 1e-12 * saa * sbb) || rows.len() < 2 {
+        return None;
+    }
+    let x = [(sbb * say - sab * sby) / det, (saa * sby - sab * say) / det];
+    let chi2: f64 = rows
+        .iter()
+        .map(|&(a, b, y, s)| ((y - a * x[0] - b * x[1]) / s).powi(2))
+        .sum();
+    let dof = rows.len().saturating_sub(2).max(1) as f64;
+    let scale = (chi2 / dof).max(1.0);
+    let cov = [
+        [scale * sbb / det, -scale * sab / det],
+        [-scale * sab / det, scale * saa / det],
+    ];
+    Some((x, cov, chi2 / dof))
+}
+
+/// Fit k1/m and k2/m to a periodic trajectory (see the module docs).
+pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
+    let t = traj.samples();
+    if t < 16 {
+        return Err(FitError::TooShort(t));
+    }
+    if let Some(k) = (0..t).find(|&k| traj.sample(k).iter().any(|x| !x.is_finite())) {
+        return Err(FitError::NotFinite(k));
+    }
+    if traj.boundary != crate::scene::Boundary::Periodic {
+        return Err(FitError::NotPeriodic(traj.boundary.to_string()));
+    }
+    let dt = 1.0 / traj.sample_hz;
+    let unit = |k1: f64, k2: f64| Lattice {
+        size: traj.size,
+        spacing: traj.spacing,
+        mass: 1.0,
+        boundary: traj.boundary,
+        springs: Springs {
+            k1,
+            k2,
+            quartic: 0.0,
+        },
+    };
+    let (l1, l2) = (unit(1.0, 0.0), unit(0.0, 1.0));
+    let velocities = traj.velocities.as_ref().map(|v| Trajectory {
+        displacements: v.clone(),
+        velocities: None,
+        ..traj.clone()
+    });
+    let fitted: Vec<(f64, ModePoint)> = modes(traj.size, traj.spacing)
+        .into_par_iter()
+        .filter_map(|(line, looks, edge)| {
+            let series: Vec<Vec<Complex64>> = looks
+                .iter()
+                .map(|&(q, p)| mode_amplitudes(traj, q, p))
+                .collect();
+            let refs: Vec<&Vec<Complex64>> = series.iter().collect();
+            let m = whittle_fit(&refs, dt, edge)?;
+            if !(m.snr > MIN_SNR && m.omega.is_finite() && m.omega_stderr.is_finite()) {
+                return None;
+            }
+            let eq = match &velocities {
+                Some(vt) => {
+                    let vs: Vec<Vec<Complex64>> = looks
+                        .iter()
+                        .map(|&(q, p)| mode_amplitudes(vt, q, p))
+                        .collect();
+                    let vrefs: Vec<&Vec<Complex64>> = vs.iter().collect();
+                    equipartition_velocity(&refs, &vrefs)
+                }
+                None => equipartition_differences(&refs, dt),
+            };
+            let (q, p) = looks[0];
+            Some((
+                m.variance,
+                ModePoint {
+                    line,
+                    q,
+                    polarization: p,
+                    alpha: projected(&l1, q, p),
+                    beta: projected(&l2, q, p),
+                    frequency_hz: m.omega / (2.0 * PI),
+                    frequency_stderr_hz: m.omega_stderr / (2.0 * PI),
+                    equipartition_hz: eq.map(|(w, s)| (w / (2.0 * PI), s / (2.0 * PI))),
+                },
+            ))
+        })
+        .collect();
+    let strongest = fitted.iter().map(|f| f.0).fold(0.0, f64::max);
+    let points: Vec<ModePoint> = fitted
+        .into_iter()
+        .filter(|f| f.0 > MIN_RELATIVE_VARIANCE * strongest)
+        .map(|f| f.1)
+        .collect();
+    if points.is_empty() {
+        return Err(FitError::Nothing);
+    }
+    let rows = |freq: &dyn Fn(&ModePoint) -> Option<(f64, f64)>| -> Vec<(f64, f64, f64, f64)> {
+        points
+            .iter()
+            .filter_map(|p| {
+                let (f, s) = freq(p)?;
+                let w = 2.0 * PI * f;
+                (s > 0.0 && s.is_finite()).then(|| (p.alpha, p.beta, w * w, 2.0 * w * 2.0 * PI * s))
+            })
+            .collect()
+    };
+    let spectral = rows(&|p| Some((p.frequency_hz, p.frequency_stderr_hz)));
+    let amax = points.iter().map(|p| p.alpha.abs()).fold(0.0, f64::max);
+    let feeling_k2 = points.iter().filter(|p| p.beta.abs() > 0.1 * amax).count();
+    let estimate = |x: f64, var: f64, chi2: f64| Estimate {
+        value: x,
+        stderr: var.max(0.0).sqrt(),
+        chi2_dof: chi2,
+    };
+    let joint = if feeling_k2 >= MIN_K2_MODES {
+        two_parameter_fit(&spectral)
+    } else {
+        None
+    };
+    let (k1_over_m, k2_over_m, ratio, k2_reason) = match joint {
+        Some((x, c, chi2)) => {
+            let r = x[1] / x[0];
+            let var_r = r
+                * r
+                * (c[1][1] / (x[1] * x[1]) + c[0][0] / (x[0] * x[0])
+                    - 2.0 * c[0][1] / (x[0] * x[1]));
+            let k2 = estimate(x[1], c[1][1], chi2);
+            // Support: the modes must follow ω²(q), and k2 stand out of its own error.
+            if chi2 > MAX_CHI2_DOF {
+                (
+                    estimate(x[0], c[0][0], chi2),
+                    None,
+                    None,
+                    Some(format!(
+                        "the {} modes do not follow the lattice's ω²(q) (χ²/dof = {chi2:.3e} > {MAX_CHI2_DOF}): not thermal normal modes, k2 is not given",
+                        spectral.len()
+                    )),
+                )
+            } else if k2.stderr.is_finite() && k2.stderr < 0.5 * k2.value.abs() {
+                (
+                    estimate(x[0], c[0][0], chi2),
+                    Some(k2),
+                    Some(estimate(r, var_r, chi2)),
+                    None,
+                )
+            } else {
+                (
+                    estimate(x[0], c[0][0], chi2),
+                    None,
+                    None,
+                    Some(format!(
+                        "k2/m = {:.3e} ± {:.3e} s⁻² is not resolved (error above half the value)",
+                        k2.value, k2.stderr
+                    )),
+                )
+            }
+        }
+        None => {
+            // k1/m alone from the modes that do not feel k2.
+            let only: Vec<(f64, f64, f64, f64)> = spectral
+                .iter()
+                .filter(|r| r.1.abs() <= 0.1 * amax)
+                .copied()
+                .collect();
+            let (num, den) = only.iter().fold((0.0, 0.0), |(n, d), &(a, _, y, s)| {
+                (n + a * y / (s * s), d + a * a / (s * s))
+            });
+            let k1 = if den > 0.0 { num / den } else { f64::NAN };
+            (
+                estimate(k1, 1.0 / den, f64::NAN),
+                None,
+                None,
+                Some(format!(
+                    "only {feeling_k2} resolved mode(s) feel k2 (at least {MIN_K2_MODES} needed; the (1,1)_T branch does not depend on it): k2 is not given"
+                )),
+            )
+        }
+    };
+    let equipartition = two_parameter_fit(&rows(&|p| p.equipartition_hz))
+        .filter(|_| feeling_k2 >= MIN_K2_MODES)
+        .map(|(x, c, chi2)| (estimate(x[0], c[0][0], chi2), estimate(x[1], c[1][1], chi2)));
+    let differs =
+        |a: &Estimate, b: &Estimate| (a.value - b.value).abs() > 3.0 * a.stderr.hypot(b.stderr);
+    let disagree = match (&equipartition, &k2_over_m) {
+        (Some((e1, e2)), Some(k2)) => differs(&k1_over_m, e1) || differs(k2, e2),
+        (Some((e1, _)), None) => differs(&k1_over_m, e1),
+        (None, _) => true,
+    };
+    Ok(SpringFit {
+        points,
+        k1_over_m,
+        k2_over_m,
+        ratio,
+        k2_reason,
+        equipartition,
+        disagree,
+    })
+}

@@ -1,0 +1,120 @@
+//! Both spring/mass ratios from a thermal record (`fit::fit_springs`). Law: the
+//! thermal lattice's normal modes on the symmetry lines are independent damped
+//! oscillators at ω² = α k1/m + β k2/m (α, β from the dynamical matrix), so the joint fit
+//! must find the true k1/m = (π f_BZ)² and k2/k1 within 3 of its standard errors at
+//! every ratio tried, and the errors must be calibrated: the z-scores (estimate − truth)
+//! / stderr of 18 records (6 seeds at each of 3 ratios) spread with a standard deviation
+//! within a factor 1.5 of 1 (the sampling spread of a standard deviation from 18 values
+//! is ±17 %, so 1.5 is more than two of those). A record in which only one (1,1)_T mode
+//! moves does not support k2, and the fit says so.
+
+use granlat::fit::fit_springs;
+use granlat::scene::Scene;
+use granlat::simulation::Simulation;
+use granlat::trajectory::Trajectory;
+
+fn thermal(ratio: f64, seed: u64) -> Trajectory {
+    let text = format!(
+        r#"
+name = "springs"
+[lattice]
+size = 12
+boundary = "periodic"
+[coupling]
+f_bz_hz = 2.0
+next_nearest_ratio = {ratio}
+[damping]
+rate = 0.3
+[bath]
+temperature = 1e-3
+seed = {seed}
+[initial]
+thermal = true
+seed = {}
+[run]
+duration = 125.0
+sample_hz = 16.0
+"#,
+        seed + 100
+    );
+    let scene = Scene::from_toml_str(&text, "springs").unwrap();
+    // The exact modal tier: an integrator's own dispersion error would bend ω²(q) off
+    // the lattice's and show as misfit.
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    sim.modal = true;
+    sim.run(&mut granlat::dynamics::integrate::Recorder::default())
+        .unwrap()
+        .trajectory
+}
+
+#[test]
+fn both_ratios_come_back_with_calibrated_errors() {
+    let k1 = (std::f64::consts::PI * 2.0).powi(2);
+    let (mut z1, mut zr) = (Vec::new(), Vec::new());
+    for ratio in [0.1, 0.37, 0.8] {
+        for seed in 0..6 {
+            let r = fit_springs(&thermal(ratio, seed)).unwrap();
+            let est = r.ratio.expect("a thermal record resolves k2");
+            println!(
+                "k2/k1 = {ratio}, seed {seed}: k1/m = {:.3} ± {:.3} (truth {k1:.3}), k2/k1 = {:.4} ± {:.4}, {} modes, χ²/dof {:.2}",
+                r.k1_over_m.value, r.k1_over_m.stderr, est.value, est.stderr, r.points.len(), r.k1_over_m.chi2_dof
+            );
+            assert!(
+                (r.k1_over_m.value - k1).abs() < 3.0 * r.k1_over_m.stderr,
+                "k1/m off by more than 3σ"
+            );
+            assert!(
+                (est.value - ratio).abs() < 3.0 * est.stderr,
+                "k2/k1 off by more than 3σ"
+            );
+            assert!(!r.disagree, "equipartition disagrees");
+            z1.push((r.k1_over_m.value - k1) / r.k1_over_m.stderr);
+            zr.push((est.value - ratio) / est.stderr);
+        }
+    }
+    // Calibration: the z-scores' spread is 1 within the factor 1.5.
+    for (name, z) in [("k1/m", &z1), ("k2/k1", &zr)] {
+        let m = z.iter().sum::<f64>() / z.len() as f64;
+        let sd = (z.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (z.len() - 1) as f64).sqrt();
+        println!("{name}: z-scores mean {m:.2}, spread {sd:.2}");
+        assert!(
+            (1.0 / 1.5..=1.5).contains(&sd),
+            "{name}: z-scores spread {sd:.2}"
+        );
+    }
+}
+
+#[test]
+fn one_excited_11t_mode_does_not_support_k2() {
+    // A single (1,1)_T standing wave, no bath: only it moves (to first order).
+    let text = r#"
+name = "one"
+[lattice]
+size = 16
+boundary = "periodic"
+[coupling]
+f_bz_hz = 2.0
+next_nearest_ratio = 0.37
+[damping]
+rate = 0.05
+[initial]
+mode_k_index = 3
+mode_amplitude = 0.01
+[run]
+duration = 60.0
+sample_hz = 16.0
+"#;
+    let scene = Scene::from_toml_str(text, "one").unwrap();
+    let traj = Simulation::from_scene(&scene)
+        .unwrap()
+        .run(&mut granlat::dynamics::integrate::Recorder::default())
+        .unwrap()
+        .trajectory;
+    let r = fit_springs(&traj).unwrap();
+    assert!(r.k2_over_m.is_none() && r.ratio.is_none(), "{:?}", r.ratio);
+    // The other modes are not quite still (small motion, much of it at the excited
+    // mode's frequency): they misfit ω²(q) and are refused as thermal modes.
+    let reason = r.k2_reason.unwrap();
+    assert!(reason.contains("k2 is not given"), "{reason}");
+    println!("{reason}");
+}
