@@ -141,7 +141,7 @@ fn modes(n: usize, a: f64) -> Vec<(Line, Vec<([f64; 2], [f64; 2])>, bool)> {
             ));
         }
     }
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         let qx = half as f64 * dq;
         for j in 1..half {
             let q = j as f64 * dq;
@@ -181,7 +181,7 @@ fn two_parameter_fit(rows: &[(f64, f64, f64, f64)]) -> Option<([f64; 2], [[f64; 
         sby += w * b * y;
     }
     let det = saa * sbb - sab * sab;
-    if !(det > 1e-12 * saa * sbb) || rows.len() < 2 {
+    if det.is_nan() || det <= 1e-12 * saa * sbb || rows.len() < 2 {
         return None;
     }
     let x = [(sbb * say - sab * sby) / det, (saa * sby - sab * say) / det];
@@ -282,7 +282,12 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
             .filter_map(|p| {
                 let (f, s) = freq(p)?;
                 let w = 2.0 * PI * f;
-                (s > 0.0 && s.is_finite()).then(|| (p.alpha, p.beta, w * w, 2.0 * w * 2.0 * PI * s))
+                (s > 0.0 && s.is_finite()).then_some((
+                    p.alpha,
+                    p.beta,
+                    w * w,
+                    2.0 * w * 2.0 * PI * s,
+                ))
             })
             .collect()
     };
