@@ -57,9 +57,12 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
                 if s.disagree { " (equipartition DISAGREES)" } else { "" }
             ),
             (None, reason) => println!(
-                "k1/m = {:.4} ± {:.4} s^-2 from {} modes; k2 not given: {}",
-                s.k1_over_m.value,
-                s.k1_over_m.stderr,
+                "{} from {} modes; k2 not given: {}",
+                if s.k1_over_m.value.is_finite() && s.k1_over_m.stderr.is_finite() {
+                    format!("k1/m = {:.4} ± {:.4} s^-2", s.k1_over_m.value, s.k1_over_m.stderr)
+                } else {
+                    "k1/m not resolved".to_string()
+                },
                 s.points.len(),
                 reason.as_deref().unwrap_or("not resolved")
             ),
