@@ -44,6 +44,23 @@ pub fn run(args: &Args) -> Result<(), String> {
             args.models.display()
         ));
     }
+    // Two scenes of one name would write into one folder: refuse before any work.
+    let mut names: std::collections::BTreeMap<String, &PathBuf> = Default::default();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap_or_default();
+        let name = toml::from_str::<toml::Table>(&text)
+            .ok()
+            .and_then(|t| t.get("name").and_then(|n| n.as_str()).map(String::from));
+        if let Some(name) = name {
+            if let Some(first) = names.insert(name.clone(), file) {
+                return Err(format!(
+                    "scenes {} and {} share the name {name:?} (both would write results/{name}/): rename one",
+                    first.display(),
+                    file.display()
+                ));
+            }
+        }
+    }
     let mut outcomes = Vec::new();
     for file in &files {
         let start = Instant::now();

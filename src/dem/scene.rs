@@ -22,6 +22,7 @@
 //! assert_eq!(s.dem.grains.friction, 0.5); // default
 //! ```
 
+use crate::io::num;
 use crate::scene::{parse_toml, read_text, SceneError, Validator};
 use serde::Deserialize;
 use std::f64::consts::PI;
@@ -178,21 +179,21 @@ impl RestitutionKeys<'_> {
         }
         v.check(
             &key("tangential_stiffness_ratio"),
-            &self.ratio.to_string(),
+            &num(self.ratio),
             self.ratio.is_finite() && self.ratio > 0.0 && self.ratio <= 2.0,
             "a number 0 < k_t/k_n <= 2 (2/7: LAMMPS's default; about 0.125 gives Bizon's rotational restitution 0.35)",
         );
         match (self.law, self.slope, self.restitution) {
             (RestitutionLaw::Constant, Some(b), _) => v.check(
                 &key("restitution_slope"),
-                &b.to_string(),
+                &num(b),
                 false,
                 "only with restitution_law = \"bizon\" (remove it, or set the law)",
             ),
             (RestitutionLaw::Bizon, Some(b), e) => {
                 v.check(
                     &key("restitution_slope"),
-                    &b.to_string(),
+                    &num(b),
                     b.is_finite() && (0.0..1.0).contains(&b),
                     "a number 0 <= B < 1 (e₀ = 1 − B > 0)",
                 );
@@ -470,7 +471,7 @@ impl DemScene {
             ),
             (Some(b), None) => v.check(
                 "dem.layer.box",
-                &b.to_string(),
+                &num(b),
                 b.is_finite() && b >= 3.0,
                 "a side of at least 3 grain diameters",
             ),
@@ -480,6 +481,16 @@ impl DemScene {
         v.non_negative("dem.run.settle", d.run.settle);
         v.finite("dem.run.strobe_phase_deg", d.run.strobe_phase_deg);
         v.non_negative("dem.run.strobe_start", d.run.strobe_start);
+        // A run must strobe at least one frame: its analysis reads them.
+        v.check(
+            "dem.run.strobe_start",
+            &num(d.run.strobe_start),
+            d.run.strobe_start < d.run.periods,
+            &format!(
+                "a period before the run's end, dem.run.periods = {} (one frame every two periods from it)",
+                num(d.run.periods)
+            ),
+        );
         v.positive("dem.run.checkpoint_periods", d.run.checkpoint_periods);
         if let Some(f) = &d.run.start_from {
             v.check(
@@ -497,7 +508,7 @@ impl DemScene {
         );
         v.check(
             "dem.camera.pixels_per_diameter",
-            &d.camera.pixels_per_diameter.to_string(),
+            &num(d.camera.pixels_per_diameter),
             d.camera.pixels_per_diameter.is_finite()
                 && (0.5..=16.0).contains(&d.camera.pixels_per_diameter),
             "a number 0.5 <= p <= 16",
@@ -508,14 +519,14 @@ impl DemScene {
         if let Some(im) = &d.imprint {
             v.check(
                 "dem.imprint.amplitude",
-                &im.amplitude.to_string(),
+                &num(im.amplitude),
                 im.amplitude.is_finite() && im.amplitude > 0.0 && im.amplitude <= 1.0,
                 "a number 0 < a <= 1 (the relative height modulation)",
             );
             if let Some(w) = im.wavelength {
                 v.check(
                     "dem.imprint.wavelength",
-                    &w.to_string(),
+                    &num(w),
                     w.is_finite() && w >= 3.0,
                     "a wavelength of at least 3 grain diameters",
                 );
@@ -558,7 +569,7 @@ impl DemScene {
         if let Some(step) = d.run.step {
             v.check(
                 "dem.run.step",
-                &step.to_string(),
+                &num(step),
                 step.is_finite() && step > 0.0 && step <= STEP_LIMIT * tc,
                 &format!(
                     "0 < step <= the stable limit {:.3e} (0.2 t_c, t_c = {tc:.3e} √(d/g) for stiffness {}): lower the step or the stiffness",

@@ -471,6 +471,13 @@ impl Scene {
 
     /// Parse and validate scene text; `file` names the source in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Scene, SceneError> {
+        if crate::dem::scene::is_dem_text(text) {
+            return Err(SceneError::Key {
+                file: file.into(),
+                key: "dem".into(),
+                message: "this is a DEM scene (a [dem] table): the grains are run by `granlat dem`, not by the lattice tiers of plan, run, dispersion, excite or simulate".into(),
+            });
+        }
         let mut scene: Scene = parse_toml(text, file)?;
         scene.validate(file)?;
         if let Some(sweep) = scene.sweep.clone() {

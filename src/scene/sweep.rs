@@ -56,7 +56,14 @@ pub(super) fn variants(
                 format!("{} is not a section", path[0]),
             ));
         };
-        section.insert(path[1].to_string(), toml::Value::Float(value));
+        // A whole value goes in as an integer, so that integer keys (lattice.size,
+        // seeds) take it; float keys read integers too.
+        let v = if value.fract() == 0.0 && value.abs() < 9.0e15 {
+            toml::Value::Integer(value as i64)
+        } else {
+            toml::Value::Float(value)
+        };
+        section.insert(path[1].to_string(), v);
         let (label, slug) = match &sweep.labels {
             Some(l) => (format!("{} ({} = {value})", l[i], sweep.key), slug(&l[i])),
             None => (

@@ -3,6 +3,7 @@
 //! violation is the error, one line naming the key, the value and the range.
 
 use super::{Boundary, Scene, SceneError, MAX_SIZE};
+use crate::io::num;
 
 impl Scene {
     /// Check every value against its range; the first violation is the error.
@@ -89,7 +90,7 @@ impl Scene {
             v.positive("run.sample_hz", r.sample_hz);
             v.check(
                 "run.tolerance",
-                &r.tolerance.to_string(),
+                &num(r.tolerance),
                 r.tolerance > 0.0 && r.tolerance < 1.0,
                 "a number 0 < tol < 1",
             );
@@ -124,13 +125,13 @@ impl Scene {
             );
             v.check(
                 "camera.blob",
-                &c.blob.to_string(),
+                &num(c.blob),
                 c.blob > 0.0 && c.blob < 1.0,
                 "a number 0 < blob < 1 (lattice constants)",
             );
             v.check(
                 "camera.noise",
-                &c.noise.to_string(),
+                &num(c.noise),
                 (0.0..0.5).contains(&c.noise),
                 "a number 0 <= noise < 0.5",
             );
@@ -210,20 +211,15 @@ impl Validator<'_> {
     }
     /// A restitution coefficient 0 < e <= 1.
     pub(crate) fn restitution(&mut self, key: &str, e: f64) {
-        self.check(
-            key,
-            &e.to_string(),
-            e > 0.0 && e <= 1.0,
-            "a number 0 < e <= 1",
-        );
+        self.check(key, &num(e), e > 0.0 && e <= 1.0, "a number 0 < e <= 1");
     }
     pub(crate) fn finite(&mut self, key: &str, x: f64) {
-        self.check(key, &x.to_string(), x.is_finite(), "a finite number");
+        self.check(key, &num(x), x.is_finite(), "a finite number");
     }
     pub(crate) fn positive(&mut self, key: &str, x: f64) {
         self.check(
             key,
-            &x.to_string(),
+            &num(x),
             x.is_finite() && x > 0.0,
             "a finite number > 0",
         );
@@ -231,7 +227,7 @@ impl Validator<'_> {
     pub(crate) fn non_negative(&mut self, key: &str, x: f64) {
         self.check(
             key,
-            &x.to_string(),
+            &num(x),
             x.is_finite() && x >= 0.0,
             "a finite number >= 0",
         );
@@ -239,7 +235,7 @@ impl Validator<'_> {
     pub(crate) fn range(&mut self, key: &str, x: f64, lo: f64, hi: f64) {
         self.check(
             key,
-            &x.to_string(),
+            &num(x),
             x.is_finite() && (lo..=hi).contains(&x),
             &format!("a number {lo} <= x <= {hi}"),
         );

@@ -1,0 +1,103 @@
+//! Hardening by class (issue: no hangs, no silently wrong answers): a closed pipe ends
+//! the process quietly; what can be known from a scene is checked before work starts —
+//! a DEM scene given to a lattice command, a DEM run that would strobe no frame, two
+//! scenes of one name in `reproduce`; a sweep of an integer key takes whole values;
+//! refused numbers are printed as written (no 300-digit decimals).
+
+mod common;
+use common::{granlat, GOOD_SCENE};
+use std::process::{Command, Stdio};
+
+fn one_line(r: &common::Run) -> String {
+    assert_eq!(r.code, Some(1), "exit code; stderr: {}", r.stderr);
+    assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {:?}", r.stderr);
+    lines[0].to_string()
+}
+
+const DEM: &str = "name = \"d\"\n[dem.grains]\ndiameter_mm = 1.0\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 4\nsettle = 2.0\n";
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), GOOD_SCENE).unwrap();
+    // `granlat template | (read one line; close)`: the reader closes after one line.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_granlat"))
+        .args(["template"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}
+
+#[test]
+fn a_dem_scene_is_pointed_to_granlat_dem() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("d.toml"), DEM).unwrap();
+    for cmd in ["plan", "run", "dispersion", "simulate"] {
+        let e = one_line(&granlat(dir.path(), &[cmd, "d.toml"]));
+        assert!(
+            e.contains("DEM scene") && e.contains("granlat dem"),
+            "{cmd}: {e}"
+        );
+    }
+    assert!(!dir.path().join("results").exists());
+}
+
+#[test]
+fn a_dem_run_without_frames_is_refused_before_it_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = DEM.replace("periods = 4", "periods = 4\nstrobe_start = 4");
+    std::fs::write(dir.path().join("d.toml"), scene).unwrap();
+    let e = one_line(&granlat(dir.path(), &["dem", "d.toml", "--out", "out"]));
+    assert!(e.contains("dem.run.strobe_start = 4 is not allowed"), "{e}");
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn two_scenes_of_one_name_are_refused_by_reproduce() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    std::fs::write(models.join("a.toml"), GOOD_SCENE).unwrap();
+    std::fs::write(models.join("b.toml"), GOOD_SCENE).unwrap();
+    let e = one_line(&granlat(
+        dir.path(),
+        &["reproduce", "--models", "models", "--results", "res"],
+    ));
+    assert!(
+        e.contains("share the name") && e.contains("a.toml") && e.contains("b.toml"),
+        "{e}"
+    );
+    assert!(!dir.path().join("res").exists());
+}
+
+#[test]
+fn a_sweep_of_an_integer_key_takes_whole_values() {
+    let scene = format!("{GOOD_SCENE}\n[sweep]\nkey = \"lattice.size\"\nvalues = [4.0, 6]\n");
+    let s = granlat::scene::Scene::from_toml_str(&scene, "s.toml").unwrap();
+    let sizes: Vec<usize> = s.variants.iter().map(|v| v.scene.lattice.size).collect();
+    assert_eq!(sizes, vec![4, 6]);
+    // A whole value of a float key still reads as that float.
+    let scene = format!("{GOOD_SCENE}\n[sweep]\nkey = \"coupling.f_bz_hz\"\nvalues = [3.0]\n");
+    let s = granlat::scene::Scene::from_toml_str(&scene, "s.toml").unwrap();
+    assert_eq!(s.variants[0].scene.coupling.f_bz_hz, 3.0);
+}
+
+#[test]
+fn refused_numbers_are_printed_as_written() {
+    let scene = GOOD_SCENE.replace("f_bz_hz = 2.0", "f_bz_hz = -1e-300");
+    assert_ne!(scene, GOOD_SCENE);
+    let e = granlat::scene::Scene::from_toml_str(&scene, "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("-1e-300"), "{e}");
+    assert!(e.len() < 200, "{e}");
+}
