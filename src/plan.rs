@@ -224,7 +224,7 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
     if let Some(f) = force {
         if f != tier {
             return Err(format!(
-                "tier {f:?} cannot answer {job} for this scene: it is answered by {tier}{}",
+                "tier {f} cannot answer {job} for this scene: it is answered by {tier}{}",
                 ruled_out
                     .iter()
                     .find(|(t, _)| *t == f)

@@ -32,14 +32,23 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
     let springs = granlat::fit::fit_springs(traj).map_err(|e| e.to_string());
     granlat::output::fit::write(traj, &r, &springs, out).map_err(|e| e.to_string())?;
     println!(
-        "f_BZ = {:.5} ± {:.5} Hz (equipartition {:.5} ± {:.5}{}), damping {:.4} ± {:.4} 1/s from {} wavenumbers -> {}",
+        "f_BZ = {:.5} ± {:.5} Hz ({}{}), damping {} from {} wavenumbers -> {}",
         r.f_bz.value,
         r.f_bz.stderr,
-        r.f_bz_equipartition.value,
-        r.f_bz_equipartition.stderr,
+        if r.f_bz_equipartition.value.is_finite() {
+            format!(
+                "equipartition {:.5} ± {:.5}",
+                r.f_bz_equipartition.value, r.f_bz_equipartition.stderr
+            )
+        } else {
+            "no equipartition estimate".to_string()
+        },
         if r.disagree { ", DISAGREE: the fluctuations may not be thermal" } else { "" },
-        r.damping.value,
-        r.damping.stderr,
+        if r.damping.value.is_finite() {
+            format!("{:.4} ± {:.4} 1/s", r.damping.value, r.damping.stderr)
+        } else {
+            "not resolved".to_string()
+        },
         r.points.len(),
         out.display()
     );

@@ -119,7 +119,17 @@ fn read_png(bytes: &[u8], name: &str) -> Result<Frame, ImageError> {
     {
         return Err(ImageError::Format(
             name.into(),
-            format!("{color:?} at {depth:?} bits"),
+            format!(
+                "{} at {} bits per sample",
+                match color {
+                    png::ColorType::Grayscale => "grey",
+                    png::ColorType::Rgb => "colour (RGB)",
+                    png::ColorType::Indexed => "palette colour",
+                    png::ColorType::GrayscaleAlpha => "grey with alpha",
+                    png::ColorType::Rgba => "colour with alpha (RGBA)",
+                },
+                depth as u8
+            ),
         ));
     }
     let mut buf = vec![0u8; reader.output_buffer_size()];
@@ -146,7 +156,13 @@ fn read_tiff(bytes: &[u8], name: &str) -> Result<Frame, ImageError> {
     let (w, h) = dec.dimensions().map_err(corrupt)?;
     let color = dec.colortype().map_err(corrupt)?;
     if !matches!(color, tiff::ColorType::Gray(8) | tiff::ColorType::Gray(16)) {
-        return Err(ImageError::Format(name.into(), format!("{color:?}")));
+        let what = match color {
+            tiff::ColorType::Gray(b) => format!("grey at {b} bits per sample"),
+            tiff::ColorType::RGB(b) => format!("colour (RGB) at {b} bits per sample"),
+            tiff::ColorType::RGBA(b) => format!("colour with alpha at {b} bits per sample"),
+            other => format!("the colour type {other:?}"),
+        };
+        return Err(ImageError::Format(name.into(), what));
     }
     let (w, h) = (w as usize, h as usize);
     let pixels: Vec<f64> = match dec.read_image().map_err(corrupt)? {
