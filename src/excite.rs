@@ -175,6 +175,10 @@ impl Drive {
     }
 }
 
+/// Largest ratio of the highest mode frequency to the modulation rate that the Floquet
+/// analysis takes on (its cost grows with it).
+pub const MAX_PERIOD_RATIO: f64 = 1000.0;
+
 /// A scene's forcing analysed: every mode's Floquet result, the dominant mode, the
 /// threshold depth and the predicted melting time ([`analyse_scene`]).
 #[derive(Debug, Clone)]
@@ -208,6 +212,19 @@ impl SceneAnalysis {
 pub fn analyse_scene(scene: &crate::scene::Scene) -> Result<SceneAnalysis, String> {
     let drive = Drive::from_scene(scene)?;
     let lattice = Lattice::from_scene(scene);
+    // One modulation period is integrated in steps of the fastest mode: the cost grows
+    // as f_max / f_mr, so a slow modulation is refused before it runs for hours.
+    let f_max = crate::dynamics::max_bloch_omega(&lattice) / (2.0 * PI);
+    let f_mr = drive.forcing.omega / (2.0 * PI);
+    if f_max / f_mr > MAX_PERIOD_RATIO {
+        return Err(format!(
+            "forcing.rate_hz = {} is too slow for the Floquet analysis: the highest mode ({} Hz) is {:.0} times faster, above {MAX_PERIOD_RATIO} (the cost grows with that ratio; the modulation is then adiabatic): raise forcing.rate_hz above {} Hz",
+            crate::io::num(f_mr),
+            crate::io::num(f_max),
+            f_max / f_mr,
+            crate::io::num(f_max / MAX_PERIOD_RATIO)
+        ));
+    }
     let u0 = scene
         .initial
         .as_ref()

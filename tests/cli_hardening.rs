@@ -101,3 +101,58 @@ fn refused_numbers_are_printed_as_written() {
     assert!(e.contains("-1e-300"), "{e}");
     assert!(e.len() < 200, "{e}");
 }
+
+/// Values in range alone whose products overflow are refused, naming the key: the
+/// frequency, length and mass scales, the energy of an initial mode, a trajectory too
+/// large to hold, a modulation too slow for the Floquet analysis.
+#[test]
+fn derived_quantities_are_checked_before_work() {
+    let cases = [
+        ("f_bz_hz = 2.0", "f_bz_hz = 1e200", "coupling.f_bz_hz"),
+        ("spacing = 1.0", "spacing = 1e-300", "lattice.spacing"),
+        ("mass = 1.0", "mass = 1e250", "lattice.mass"),
+        (
+            "next_nearest_ratio = 0.37",
+            "next_nearest_ratio = 1e30",
+            "coupling.next_nearest_ratio",
+        ),
+        (
+            "next_nearest_ratio = 0.37",
+            "next_nearest_ratio = 0.37\n[initial]\nmode_k_index = 1\nmode_amplitude = 1e300",
+            "initial.mode_amplitude",
+        ),
+        (
+            "next_nearest_ratio = 0.37",
+            "next_nearest_ratio = 0.37\n[run]\nduration = 1e9\nsample_hz = 100.0",
+            "run.duration",
+        ),
+    ];
+    for (from, to, key) in cases {
+        let scene = GOOD_SCENE.replace(from, to);
+        assert_ne!(scene, GOOD_SCENE, "{from}");
+        let e = granlat::scene::Scene::from_toml_str(&scene, "s.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{to}: {e}");
+    }
+    // A modulation 1e4 times slower than the highest mode: refused, not hours of work.
+    let scene = format!("{GOOD_SCENE}[forcing]\nrate_hz = 1e-4\ndepth = 0.1\n");
+    let s = granlat::scene::Scene::from_toml_str(&scene, "s.toml").unwrap();
+    let e = granlat::excite::analyse_scene(&s).unwrap_err();
+    assert!(e.contains("forcing.rate_hz") && e.contains("raise"), "{e}");
+}
+
+#[test]
+fn every_bundled_scene_passes_the_derived_checks() {
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    for f in std::fs::read_dir(models).unwrap() {
+        let p = f.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        if granlat::dem::scene::is_dem_text(&text) {
+            granlat::dem::scene::DemScene::from_toml_str(&text, "m").unwrap();
+        } else {
+            granlat::scene::Scene::from_toml_str(&text, "m")
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        }
+    }
+}

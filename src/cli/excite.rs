@@ -92,6 +92,14 @@ pub(crate) fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String
                 grid.rate.lo, grid.rate.hi
             ));
         }
+        if f_max / grid.rate.lo > excite::MAX_PERIOD_RATIO {
+            return Err(format!(
+                "--rate-min {} Hz is too slow: the highest mode ({f_max:.4} Hz) would be more than {} times faster (the chart's cost grows with that ratio): give --rate-min above {:.3e} Hz",
+                grid.rate.lo,
+                excite::MAX_PERIOD_RATIO,
+                f_max / excite::MAX_PERIOD_RATIO
+            ));
+        }
         if !(args.depth_max > 0.0 && args.depth_max <= 1.0) {
             return Err(format!("--depth-max {} must be in (0, 1]", args.depth_max));
         }

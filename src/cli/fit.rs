@@ -43,7 +43,11 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         } else {
             "no equipartition estimate".to_string()
         },
-        if r.disagree { ", DISAGREE: the fluctuations may not be thermal" } else { "" },
+        if r.disagree {
+            ", DISAGREE: the fluctuations may not be thermal"
+        } else {
+            ""
+        },
         if r.damping.value.is_finite() {
             format!("{:.4} ± {:.4} 1/s", r.damping.value, r.damping.stderr)
         } else {

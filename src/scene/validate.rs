@@ -161,7 +161,86 @@ impl Scene {
                 v.positive("experiment.acceleration", g);
             }
         }
+        if v.first.is_none() {
+            self.validate_derived(&mut v);
+        }
         v.first.map_or(Ok(()), Err)
+    }
+
+    /// Ranges that follow from what the arithmetic downstream holds: every value may be
+    /// in range alone and still overflow a product (k1 = m (π f_BZ)², the energy
+    /// ½ k1 (A a)² N, a sample count). Checked once the values themselves are.
+    fn validate_derived(&self, v: &mut Validator) {
+        let (l, c) = (&self.lattice, &self.coupling);
+        // Lengths, masses and frequencies whose squares and reciprocals stay normal
+        // floats, and frequencies the figures' axes and the sampling grids can hold.
+        v.range("lattice.spacing", l.spacing, 1e-100, 1e100);
+        v.range("lattice.mass", l.mass, 1e-100, 1e100);
+        v.range("coupling.f_bz_hz", c.f_bz_hz, 1e-6, 1e6);
+        v.range(
+            "coupling.next_nearest_ratio",
+            c.next_nearest_ratio,
+            0.0,
+            1e6,
+        );
+        let f_max = c.f_bz_hz * (1.0 + 2.0 * c.next_nearest_ratio).sqrt();
+        v.check(
+            "coupling.next_nearest_ratio",
+            &format!(
+                "{} (highest mode ≈ {} Hz)",
+                num(c.next_nearest_ratio),
+                num(f_max)
+            ),
+            f_max <= 1e6,
+            "small enough that the highest mode, about f_BZ √(1 + 2 k2/k1), stays below 1e6 Hz",
+        );
+        if let Some(f) = &self.forcing {
+            v.range("forcing.rate_hz", f.rate_hz, 1e-6, 1e6);
+        }
+        let (k1, _) = self.spring_constants();
+        let sites = (l.size * l.size) as f64;
+        // The largest energy a run holds: a mode's ½ k1 (A a)² per site, or k_B T per
+        // degree of freedom.
+        if let Some(a) = self.initial.as_ref().and_then(|i| i.mode_amplitude) {
+            let energy = 0.5 * k1 * (a * l.spacing).powi(2) * sites;
+            v.check(
+                "initial.mode_amplitude",
+                &num(a),
+                energy.is_finite() && energy < 1e250,
+                &format!(
+                    "small enough that the energy ½ k1 (A a)² N = {} m a² s⁻² is representable (< 1e250)",
+                    num(energy)
+                ),
+            );
+        }
+        let temperature = self
+            .initial_temperature()
+            .max(self.bath.as_ref().map_or(0.0, |b| b.temperature));
+        v.check(
+            "bath.temperature",
+            &num(temperature),
+            temperature * 2.0 * sites < 1e250,
+            "small enough that the thermal energy 2 N k_B T is representable (< 1e250)",
+        );
+        if let Some(r) = &self.run {
+            let samples = r.duration * r.sample_hz + 1.0;
+            let values = samples * 2.0 * sites;
+            v.check(
+                "run.duration",
+                &format!("{} s ({} samples of {} values)", num(r.duration), num(samples.floor()), 2.0 * sites),
+                values <= 2.5e8,
+                "short enough (or run.sample_hz low enough) that the trajectory, samples x 2 n², holds at most 2.5e8 values (2 GB with velocities)",
+            );
+            if let Some(h) = r.step {
+                let steps = r.duration / h;
+                v.check(
+                    "run.step",
+                    &format!("{} s ({} steps)", num(h), num(steps)),
+                    steps <= 1e10,
+                    "large enough that the run takes at most 1e10 steps",
+                );
+            }
+        }
     }
 }
 
