@@ -15,7 +15,7 @@
 
 use crate::dynamics::System;
 use crate::lattice::{BondKind, Lattice, Partner};
-use crate::modes::{self, bloch, path, ModesError};
+use crate::modes::{self, bloch, ModesError};
 use crate::scene::Boundary;
 use crate::trajectory::Trajectory;
 
@@ -76,21 +76,13 @@ pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>
 
 /// (1,1)_T mode powers P_j, j = 0..=n/2, of one displacement field (units a²).
 pub fn mode_power_11t(u: &[f64], lattice: &Lattice) -> Vec<f64> {
+    use crate::spectral::{diagonal_phases, project, Diagonal};
     let n = lattice.size;
     let sites = lattice.sites();
-    let p = std::f64::consts::FRAC_1_SQRT_2;
-    let inv_n = 1.0 / sites.len() as f64;
     (0..=n / 2)
         .map(|j| {
-            let q = path::k_11t(j, n, lattice.spacing) / std::f64::consts::SQRT_2;
-            let (mut re, mut im) = (0.0, 0.0);
-            for (i, r) in sites.iter().enumerate() {
-                let t = p * (u[2 * i] - u[2 * i + 1]);
-                let phase = q * (r[0] + r[1]);
-                re += t * phase.cos();
-                im -= t * phase.sin();
-            }
-            let a2 = (re * re + im * im) * inv_n * inv_n;
+            let (p, phases) = diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus);
+            let a2 = project(u, p, &phases).norm_sqr();
             if j == 0 || 2 * j == n {
                 a2
             } else {

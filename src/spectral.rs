@@ -7,7 +7,6 @@
 //! For an image stack the axes are (time, row y, column x), so the 3D transform is
 //! Ĩ(f, k_y, k_x) with f in cycles per sample interval, k in cycles per pixel.
 
-use crate::lattice::Lattice;
 use crate::modes::path;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -97,36 +96,49 @@ pub enum Diagonal {
     Minus,
 }
 
-/// Complex transverse mode amplitudes A_j(t_k) = (1/N) Σ_i (p·u_i) e^{−i q_j·R_i} of
-/// every sample, for j = 0..=n/2 and the chosen diagonal; returned as `[j][k]`.
-/// A standing wave u_i = A p cos(q_j·R_i) has |A_j| = A/2 (0 < j < n/2).
-pub fn diagonal_amplitudes(traj: &Trajectory, diagonal: Diagonal) -> Vec<Vec<Complex64>> {
-    let lattice: Lattice = traj.lattice();
-    let n = lattice.size;
-    let sites = &traj.sites;
+/// The polarization of a diagonal family and the phases e^{−i q_j·R_i}/N of its mode j
+/// on the given sites (n x n, spacing a).
+pub fn diagonal_phases(
+    sites: &[[f64; 2]],
+    n: usize,
+    spacing: f64,
+    j: usize,
+    diagonal: Diagonal,
+) -> ([f64; 2], Vec<Complex64>) {
     let s = std::f64::consts::FRAC_1_SQRT_2;
     let (p, dir) = match diagonal {
         Diagonal::Plus => ([s, -s], [1.0, 1.0]),
         Diagonal::Minus => ([s, s], [1.0, -1.0]),
     };
     let inv_n = 1.0 / sites.len() as f64;
+    let q = path::k_11t(j, n, spacing) / std::f64::consts::SQRT_2;
+    let phases = sites
+        .iter()
+        .map(|r| Complex64::from_polar(inv_n, -q * (dir[0] * r[0] + dir[1] * r[1])))
+        .collect();
+    (p, phases)
+}
+
+/// The amplitude Σ_i phase_i (p·u_i) of one displacement field (interleaved x, y).
+pub fn project(u: &[f64], p: [f64; 2], phases: &[Complex64]) -> Complex64 {
+    phases
+        .iter()
+        .enumerate()
+        .map(|(i, ph)| ph * (p[0] * u[2 * i] + p[1] * u[2 * i + 1]))
+        .sum()
+}
+
+/// Complex transverse mode amplitudes A_j(t_k) = (1/N) Σ_i (p·u_i) e^{−i q_j·R_i} of
+/// every sample, for j = 0..=n/2 and the chosen diagonal; returned as `[j][k]`.
+/// A standing wave u_i = A p cos(q_j·R_i) has |A_j| = A/2 (0 < j < n/2).
+pub fn diagonal_amplitudes(traj: &Trajectory, diagonal: Diagonal) -> Vec<Vec<Complex64>> {
+    let n = traj.size;
     (0..=n / 2)
         .into_par_iter()
         .map(|j| {
-            let q = path::k_11t(j, n, lattice.spacing) / std::f64::consts::SQRT_2;
-            let phases: Vec<Complex64> = sites
-                .iter()
-                .map(|r| Complex64::from_polar(inv_n, -q * (dir[0] * r[0] + dir[1] * r[1])))
-                .collect();
+            let (p, phases) = diagonal_phases(&traj.sites, n, traj.spacing, j, diagonal);
             (0..traj.samples())
-                .map(|k| {
-                    let u = traj.sample(k);
-                    phases
-                        .iter()
-                        .enumerate()
-                        .map(|(i, ph)| ph * (p[0] * u[2 * i] + p[1] * u[2 * i + 1]))
-                        .sum()
-                })
+                .map(|k| project(traj.sample(k), p, &phases))
                 .collect()
         })
         .collect()

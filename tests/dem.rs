@@ -300,7 +300,7 @@ fn settled_random_bed_has_the_expected_height() {
     for _ in 0..(15.0 / p.dt) as usize {
         s.step().unwrap();
     }
-    let h = sc.dem.layer.depth;
+    let h = sc.dem.layer.thickness;
     let ratio = (s.totals().com_z - s.plate_z()) / (0.5 * h);
     eprintln!(
         "settled bed: centre of mass {:.3} d, ratio to H/2 {ratio:.3}, {} grains",

@@ -155,7 +155,7 @@ pub fn analyse_frames(
     let s = camera::structure_factor(frames);
     let (w, h) = (frames[0].width, frames[0].height);
     let (lambda, _) = camera::wavelength(&s, w, h, side, side);
-    let predicted = scene.dem.layer.depth * wavelength_over_depth(scene.f_star());
+    let predicted = scene.dem.layer.thickness * wavelength_over_depth(scene.f_star());
     let mut a = DemAnalysis {
         frames: Some(frames.len() as u64),
         wavelength_d: Some(lambda),

@@ -249,8 +249,10 @@ pub struct Plate {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Layer {
-    /// Layer depth H/d (grains N = depth · φ L_x L_y / V, φ = 0.6).
-    pub depth: f64,
+    /// Layer thickness H/d at rest (scene key `depth`; grains N = H φ L_x L_y / V,
+    /// φ = 0.6). Not the modulation depth h of a lattice scene's `[forcing]`.
+    #[serde(rename = "depth")]
+    pub thickness: f64,
     /// Box side in d (square box). Give this or `box_wavelengths`.
     #[serde(rename = "box")]
     pub box_d: Option<f64>,
@@ -413,7 +415,7 @@ impl DemScene {
 
     /// f* = f_d √(H/g).
     pub fn f_star(&self) -> f64 {
-        let h_m = self.dem.layer.depth * self.dem.grains.diameter_mm * 1e-3;
+        let h_m = self.dem.layer.thickness * self.dem.grains.diameter_mm * 1e-3;
         self.dem.plate.drive_hz * (h_m / G).sqrt()
     }
 
@@ -422,7 +424,7 @@ impl DemScene {
         let l = &self.dem.layer;
         match (l.box_d, l.box_wavelengths) {
             (Some(b), _) => b,
-            (None, Some(w)) => w * l.depth * wavelength_over_depth(self.f_star()),
+            (None, Some(w)) => w * l.thickness * wavelength_over_depth(self.f_star()),
             (None, None) => 0.0,
         }
     }
@@ -438,7 +440,7 @@ impl DemScene {
         // ⟨d³⟩ for d uniform in (1 ± p): 1 + p².
         let mean_volume = PI / 6.0 * (1.0 + p * p);
         let l = self.box_side();
-        (self.dem.layer.depth * DEPTH_PACKING * l * l / mean_volume).round() as usize
+        (self.dem.layer.thickness * DEPTH_PACKING * l * l / mean_volume).round() as usize
     }
 
     fn validate(&self, file: &str) -> Result<(), SceneError> {
@@ -459,7 +461,7 @@ impl DemScene {
         v.positive("dem.plate.drive_hz", d.plate.drive_hz);
         self.plate_keys().validate(&mut v);
         v.non_negative("dem.plate.friction", d.plate.friction);
-        v.positive("dem.layer.depth", d.layer.depth);
+        v.positive("dem.layer.depth", d.layer.thickness);
         match (d.layer.box_d, d.layer.box_wavelengths) {
             (Some(_), Some(_)) => v.missing(
                 "dem.layer.box",
@@ -649,7 +651,7 @@ impl DemScene {
         self.dem
             .camera
             .full_scale
-            .unwrap_or(3.0 * self.dem.layer.depth)
+            .unwrap_or(3.0 * self.dem.layer.thickness)
     }
 
     /// The imprint's wavelength in d: the scene's, else `measured` (what
@@ -657,7 +659,7 @@ impl DemScene {
     /// a whole number of wavelengths across the box. None without `[dem.imprint]`.
     pub fn imprint_wavelength(&self, measured: Option<f64>) -> Option<f64> {
         let im = self.dem.imprint.as_ref()?;
-        let predicted = self.dem.layer.depth * wavelength_over_depth(self.f_star());
+        let predicted = self.dem.layer.thickness * wavelength_over_depth(self.f_star());
         let lambda = im.wavelength.or(measured).unwrap_or(predicted);
         let side = self.box_side();
         Some(side / (side / lambda).round().max(1.0))

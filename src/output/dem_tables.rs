@@ -69,7 +69,7 @@ pub fn wavelength_table(models: &Path, results: &Path) -> Result<(), OutputError
     let mut points = Vec::new();
     for f in &files {
         let scene = load(f)?;
-        let h = scene.dem.layer.depth;
+        let h = scene.dem.layer.thickness;
         let pred = wavelength_over_depth(scene.f_star());
         // The columns every row shares: scene, f_d, k_n, f*.
         let lead = format!(
