@@ -67,6 +67,20 @@ pub struct Tracked {
     pub spurious: usize,
 }
 
+/// The image lattice as a trajectory's meta.json records it (`lattice_px`, pixels).
+/// Fields in alphabetical order, the order of the file.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LatticeRecord {
+    /// First lattice vector.
+    pub a1: [f64; 2],
+    /// Second lattice vector.
+    pub a2: [f64; 2],
+    /// Origin.
+    pub origin: [f64; 2],
+    /// Lattice constant.
+    pub spacing_px: f64,
+}
+
 /// A localized peak of one frame and the lattice site it was linked to.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackedPeak {
@@ -333,7 +347,15 @@ pub fn track(
         .map(|s| [(s / n) as f64, (s % n) as f64])
         .collect();
     let mut extra = serde_json::Map::new();
-    extra.insert("lattice_px".into(), serde_json::json!({"origin": lattice.origin, "a1": lattice.a1, "a2": lattice.a2, "spacing_px": lattice.spacing_px()}));
+    let record = LatticeRecord {
+        a1: lattice.a1,
+        a2: lattice.a2,
+        origin: lattice.origin,
+        spacing_px: lattice.spacing_px(),
+    };
+    if let Ok(v) = serde_json::to_value(record) {
+        extra.insert("lattice_px".into(), v);
+    }
     extra.insert("missing_site_frames".into(), missing.into());
     extra.insert("spurious_peaks".into(), spurious.into());
     Ok(Tracked {
