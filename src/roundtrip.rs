@@ -44,6 +44,12 @@ pub struct Roundtrip {
     pub first_frame: Frame,
     /// One row per record length, shortest first; the last is the whole record.
     pub rows: Vec<RoundtripRow>,
+    /// True k2/k1.
+    pub truth_ratio: f64,
+    /// Both spring ratios from the whole camera record, or why not.
+    pub springs_camera: Result<crate::fit::SpringFit, String>,
+    /// The same from the true trajectory.
+    pub springs_direct: Result<crate::fit::SpringFit, String>,
 }
 
 /// The camera round trip of a scene: simulate, draw every sample as a frame, track,
@@ -96,7 +102,16 @@ pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, String> {
             .ok(),
         })
         .collect();
+    let springs_camera = crate::fit::fit_springs(&tracked.trajectory).map_err(|e| e.to_string());
+    let springs_direct = crate::fit::fit_springs(&Trajectory {
+        velocities: None,
+        ..traj.clone()
+    })
+    .map_err(|e| e.to_string());
     Ok(Roundtrip {
+        truth_ratio: scene.coupling.next_nearest_ratio,
+        springs_camera,
+        springs_direct,
         truth_f,
         truth_g,
         size: traj.size,

@@ -14,6 +14,8 @@ pub struct Truth {
     pub damping_rate: f64,
     /// True f_BZ (Hz).
     pub f_bz_hz: f64,
+    /// True k2/k1.
+    pub next_nearest_ratio: f64,
 }
 
 /// The camera that drew the frames.
@@ -45,8 +47,20 @@ pub struct RoundtripRecord {
     pub f_bz_stderr_hz: Option<f64>,
     /// Frames of the whole record.
     pub frames: usize,
+    /// k1/m (s⁻²) from every resolved mode of the whole camera record.
+    pub k1_over_m: Option<f64>,
+    /// Its standard error.
+    pub k1_over_m_stderr: Option<f64>,
     /// Site-frames without a peak.
     pub missing_site_frames: usize,
+    /// k2/k1 from the whole camera record, null without support.
+    pub next_nearest_ratio: Option<f64>,
+    /// k2/k1 from the true trajectory (no camera), null without support.
+    pub next_nearest_ratio_direct: Option<f64>,
+    /// Its standard error.
+    pub next_nearest_ratio_direct_stderr: Option<f64>,
+    /// Its standard error.
+    pub next_nearest_ratio_stderr: Option<f64>,
     /// The scene.
     pub scene: String,
     /// Peaks linked to no site.
@@ -131,17 +145,36 @@ pub fn write(name: &str, rt: &Roundtrip, out: &Path) -> Result<String, OutputErr
         missing_site_frames: rt.missing,
         scene: name.into(),
         spurious_peaks: rt.spurious,
+        k1_over_m: rt.springs_camera.as_ref().ok().map(|s| s.k1_over_m.value),
+        k1_over_m_stderr: rt.springs_camera.as_ref().ok().map(|s| s.k1_over_m.stderr),
+        next_nearest_ratio: ratio(&rt.springs_camera).map(|e| e.value),
+        next_nearest_ratio_stderr: ratio(&rt.springs_camera).map(|e| e.stderr),
+        next_nearest_ratio_direct: ratio(&rt.springs_direct).map(|e| e.value),
+        next_nearest_ratio_direct_stderr: ratio(&rt.springs_direct).map(|e| e.stderr),
         truth: Truth {
             damping_rate: truth_g,
             f_bz_hz: truth_f,
+            next_nearest_ratio: rt.truth_ratio,
         },
     };
     io::write_json(&out.join("roundtrip.json"), &record)?;
+    let springs = match ratio(&rt.springs_camera) {
+        Some(e) => format!(
+            "; k2/k1 {:.4} ± {:.4} (truth {})",
+            e.value, e.stderr, rt.truth_ratio
+        ),
+        None => "; k2/k1 not resolved".into(),
+    };
     Ok(match full {
         Some(r) => format!(
-            "camera round trip: f_BZ {:.4} ± {:.4} Hz (truth {truth_f}), γ {:.4} ± {:.4} 1/s (truth {truth_g}) from {} frames",
+            "camera round trip: f_BZ {:.4} ± {:.4} Hz (truth {truth_f}), γ {:.4} ± {:.4} 1/s (truth {truth_g}) from {} frames{springs}",
             r.f_bz.value, r.f_bz.stderr, r.damping.value, r.damping.stderr, rt.samples
         ),
         None => "camera round trip: the full record could not be fitted".into(),
     })
+}
+
+/// The k2/k1 estimate of a springs fit, if it gave one.
+fn ratio(s: &Result<crate::fit::SpringFit, String>) -> Option<crate::fit::Estimate> {
+    s.as_ref().ok().and_then(|s| s.ratio)
 }
