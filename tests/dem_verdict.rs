@@ -1,7 +1,7 @@
 //! The DEM status verdicts (`granlat::dem::verdict`) on constructed records: a friction
 //! switch is judged by γ_M over the ten drive periods before it against the record's
 //! last ten, tracking where it is used, and the wavelength and square-lattice criteria
-//! at their thresholds.
+//! at their thresholds (Ψ₄, the tracked lattice's sides and angle).
 
 use granlat::dem::analysis::DemAnalysis;
 use granlat::dem::verdict::{judge, Melting, Series};
@@ -99,6 +99,22 @@ fn the_wavelength_and_square_criteria_sit_at_their_thresholds() {
         text.contains("no clean square lattice (Ψ₄ = 0.65)"),
         "{text}"
     );
+    // The tracked lattice's shape: sides within 5 % and the angle within 5° of 90°.
+    let shaped = |sides: [f64; 2], angle: f64| DemAnalysis {
+        lattice_sides_d: Some(sides),
+        lattice_angle_deg: Some(angle),
+        ..analysis(0.0, false)
+    };
+    let t = judge(&shaped([10.0, 10.4], 94.0), &ordered, DRIVE_HZ).verdict_text();
+    assert!(
+        t.contains("square lattice (Ψ₄ = 0.75, sides 10.0 and 10.4 d, angle 94.0°)")
+            && !t.contains("no clean"),
+        "{t}"
+    );
+    let t = judge(&shaped([10.0, 10.6], 90.0), &ordered, DRIVE_HZ).verdict_text();
+    assert!(t.contains("no clean square lattice"), "{t}");
+    let t = judge(&shaped([10.0, 10.0], 84.0), &ordered, DRIVE_HZ).verdict_text();
+    assert!(t.contains("no clean square lattice"), "{t}");
     // Fewer than 3 x 3 sites: unreliable, whatever the gaps.
     let mut few = analysis(0.0, false);
     few.tracked_sites = Some(4);

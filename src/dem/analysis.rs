@@ -37,6 +37,12 @@ pub struct DemAnalysis {
     /// Strobed frames analysed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frames: Option<u64>,
+    /// Angle between the tracked lattice's two vectors (degrees; 90 for a square).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lattice_angle_deg: Option<f64>,
+    /// Lengths of the tracked lattice's two vectors (grain diameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lattice_sides_d: Option<[f64; 2]>,
     /// Site-frames without a peak.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missing_site_frames: Option<u64>,
@@ -205,6 +211,16 @@ pub fn analyse_frames(
                 .as_ref()
                 .map(|sw| origin_s + sw.switch_period / scene.dem.plate.drive_hz);
             a.tracked_spacing_d = Some(a_px / scene.dem.camera.pixels_per_diameter);
+            let (v1, v2) = (t.lattice.a1, t.lattice.a2);
+            let (l1, l2) = (v1[0].hypot(v1[1]), v2[0].hypot(v2[1]));
+            let ppd = scene.dem.camera.pixels_per_diameter;
+            a.lattice_sides_d = Some([l1 / ppd, l2 / ppd]);
+            a.lattice_angle_deg = Some(
+                ((v1[0] * v2[0] + v1[1] * v2[1]) / (l1 * l2))
+                    .clamp(-1.0, 1.0)
+                    .acos()
+                    .to_degrees(),
+            );
             a.missing_site_frames = Some(t.missing as u64);
             let grains = strobes.filter(|g| g.len() >= frames.len()).map(|g| {
                 let view = crate::dem::grain_peaks::GrainView {

@@ -8,7 +8,9 @@
 //! - tracking is reliable with at least [`MIN_RELIABLE_SITES`] sites and at most
 //!   [`MAX_MISSING_FRACTION`] of the site-frames missing (judged from
 //!   [`SWITCH_WINDOW_PERIODS`] before a friction switch on, where it is used);
-//! - a square lattice when the tracked frames' mean Ψ₄ exceeds [`SQUARE_PSI4`];
+//! - a square lattice when the tracked frames' mean Ψ₄ reaches [`SQUARE_PSI4`] and the
+//!   tracked lattice's sides agree within [`SQUARE_SIDES`] and its angle is within
+//!   [`SQUARE_ANGLE_DEG`] of 90°;
 //! - melting after a friction switch when γ_M over the record's last ten drive periods
 //!   exceeds [`crate::excite::MELTING_LINDEMANN`] and twice its value over the ten
 //!   periods before the switch.
@@ -18,8 +20,12 @@ use crate::excite::MELTING_LINDEMANN;
 
 /// Relative deviation of the measured from the predicted wavelength still "reproduced".
 pub const WAVELENGTH_TOLERANCE: f64 = 0.25;
-/// Mean Ψ₄ above which the tracked lattice counts as square.
+/// Mean Ψ₄ at or above which the tracked lattice counts as square.
 pub const SQUARE_PSI4: f64 = 0.7;
+/// Largest relative difference of the tracked lattice's two sides for a square.
+pub const SQUARE_SIDES: f64 = 0.05;
+/// Largest deviation of the tracked lattice's angle from 90° for a square (degrees).
+pub const SQUARE_ANGLE_DEG: f64 = 5.0;
 /// Fewest tracked sites for a reliable lattice (3 x 3).
 pub const MIN_RELIABLE_SITES: u64 = 9;
 /// Largest fraction of missing site-frames for a reliable lattice.
@@ -132,6 +138,8 @@ pub struct Tracking {
     pub reliable: bool,
     /// Mean Ψ₄ over the record.
     pub psi4: f64,
+    /// The tracked lattice's sides (d) and angle (degrees), when recorded.
+    pub shape: Option<([f64; 2], f64)>,
 }
 
 /// A DEM run judged.
@@ -168,6 +176,7 @@ pub fn judge(a: &DemAnalysis, melting: &Series, drive_hz: f64) -> Status {
             missing,
             reliable,
             psi4: melting.mean("psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN),
+            shape: a.lattice_sides_d.zip(a.lattice_angle_deg),
         }),
         None => Err(a.tracking.clone().unwrap_or_else(|| "not tracked".into())),
     };
@@ -231,10 +240,16 @@ impl Status {
                         }
                     ));
                 }
-                verdict.push(if t.psi4 > SQUARE_PSI4 {
-                    format!("square lattice (Ψ₄ = {:.2})", t.psi4)
+                let shape = t.shape.map_or(String::new(), |([a, b], angle)| {
+                    format!(", sides {a:.1} and {b:.1} d, angle {angle:.1}°")
+                });
+                let square_shape = t.shape.is_none_or(|([a, b], angle)| {
+                    (a / b - 1.0).abs() <= SQUARE_SIDES && (angle - 90.0).abs() <= SQUARE_ANGLE_DEG
+                });
+                verdict.push(if t.psi4 >= SQUARE_PSI4 && square_shape {
+                    format!("square lattice (Ψ₄ = {:.2}{shape})", t.psi4)
                 } else {
-                    format!("no clean square lattice (Ψ₄ = {:.2})", t.psi4)
+                    format!("no clean square lattice (Ψ₄ = {:.2}{shape})", t.psi4)
                 });
             }
             Err(_) => verdict.push("no lattice tracked".into()),

@@ -246,7 +246,7 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), OutputError> {
          Written by `granlat reproduce` from each DEM scene's `summary.json` and `melting.csv`; \
          criteria: wavelength within 25 % of λ/H = 1 + 1.1 f*^(−1.32); tracking reliable with at \
          least 3 x 3 sites and at most 30 % of site-frames missing; a square lattice when the \
-         tracked frames' mean Ψ₄ > 0.7; melting after a friction switch when γ_M over the last ten \
+         tracked frames' mean Ψ₄ ≥ 0.7 and the tracked lattice's sides agree within 5 % and its angle within 5° of 90°; melting after a friction switch when γ_M over the last ten \
          drive periods exceeds 0.1 and twice its value over the ten periods before the switch \
          (judged only when tracking is reliable from ten periods before the switch on).\n\n\
          | scene | grains | wall time | λ (d): measured / predicted | lattice | verdict |\n|---|---|---|---|---|---|\n",
