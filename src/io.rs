@@ -50,6 +50,63 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     result.map_err(err(path))
 }
 
+/// Replace the folder `dir` as a whole: `fill` writes the new contents into a fresh
+/// hidden sibling folder, which then takes `dir`'s place (the old folder is moved aside
+/// and removed). A reader sees the old set or the new one, never a mix — no frame or
+/// array of an earlier run is left beside the new ones — and a failed `fill` leaves the
+/// old folder untouched (its partial sibling is removed). A folder holding any entry
+/// `owned` does not claim (a user's own files) is refused, never replaced.
+pub fn replace_dir<E: From<WriteError>>(
+    dir: &Path,
+    owned: impl Fn(&str) -> bool,
+    fill: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), E> {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let n = e.file_name().to_string_lossy().into_owned();
+            if !owned(&n) {
+                return Err(E::from(WriteError {
+                    path: dir.to_path_buf(),
+                    source: std::io::Error::other(format!(
+                        "it holds {n}, which this output does not own: give an empty folder or one it wrote"
+                    )),
+                }));
+            }
+        }
+    }
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty());
+    let sibling = |tag: &str| {
+        let n = format!(".{name}.{tag}-{}", std::process::id());
+        parent.map_or_else(|| PathBuf::from(&n), |p| p.join(&n))
+    };
+    let (new, old) = (sibling("new"), sibling("old"));
+    let _ = std::fs::remove_dir_all(&new);
+    ensure_dir(&new)?;
+    if let Err(e) = fill(&new) {
+        let _ = std::fs::remove_dir_all(&new);
+        return Err(e);
+    }
+    let swap = || -> std::io::Result<()> {
+        if dir.exists() {
+            std::fs::rename(dir, &old)?;
+        }
+        std::fs::rename(&new, dir)?;
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(())
+    };
+    swap().map_err(|source| {
+        let _ = std::fs::remove_dir_all(&new);
+        E::from(WriteError {
+            path: dir.to_path_buf(),
+            source,
+        })
+    })
+}
+
 /// A CSV table built in memory: a header line and rows of already formatted cells.
 #[derive(Debug, Clone)]
 pub struct Csv {

@@ -90,9 +90,42 @@ impl Trajectory {
         Lattice::geometry(self.size, self.spacing, self.boundary)
     }
 
-    /// Write the directory (created if needed; every file atomically).
+    /// Whether `name` is a file a trajectory directory holds (or a hidden temporary).
+    fn owns(name: &str) -> bool {
+        matches!(
+            name,
+            "meta.json" | "sites.npy" | "displacements.npy" | "velocities.npy"
+        ) || name.starts_with('.')
+    }
+
+    /// Remove the trajectory directory `dir` an earlier run left, if it holds nothing
+    /// but trajectory files (a run that writes none must not leave an old one beside
+    /// its new summary); anything else there is left alone.
+    pub fn remove_written(dir: &Path) -> Result<(), io::WriteError> {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return Ok(());
+        };
+        let names: Vec<String> = entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        if names.iter().all(|n| Self::owns(n)) {
+            std::fs::remove_dir_all(dir).map_err(|source| io::WriteError {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Write the directory as a set ([`io::replace_dir`]: an earlier trajectory there is
+    /// replaced whole, never mixed with this one).
     pub fn write(&self, dir: &Path) -> Result<(), io::WriteError> {
-        io::ensure_dir(dir)?;
+        io::replace_dir(dir, Self::owns, |d| self.write_into(d))
+    }
+
+    /// Write the files into the existing folder `dir`.
+    fn write_into(&self, dir: &Path) -> Result<(), io::WriteError> {
         let n = self.sites_count();
         let t = self.samples();
         let mut meta = serde_json::Map::new();

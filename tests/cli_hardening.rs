@@ -156,3 +156,79 @@ fn every_bundled_scene_passes_the_derived_checks() {
         }
     }
 }
+
+/// A command owns its output folder as a set: a second render of fewer frames leaves
+/// no frame of the first; a run without a trajectory removes the old one; a folder that
+/// holds a user's own file is refused, the file kept.
+#[test]
+fn outputs_are_replaced_as_a_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let scene = format!("{GOOD_SCENE}[run]\nduration = 2.0\nsample_hz = 8.0\n");
+    std::fs::write(p.join("s.toml"), scene).unwrap();
+    let r = granlat(p, &["simulate", "s.toml", "--out", "sim", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(p.join("sim/trajectory/meta.json").exists());
+    let frames = |args: &[&str]| {
+        let mut a = vec![
+            "render",
+            "sim/trajectory",
+            "--out",
+            "frames",
+            "--pixels",
+            "32",
+        ];
+        a.extend_from_slice(args);
+        let r = granlat(p, &a);
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let mut names: Vec<String> = std::fs::read_dir(p.join("frames"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| !n.starts_with('.'))
+            .collect();
+        names.sort();
+        names
+    };
+    assert_eq!(frames(&["--frames", "10"]).len(), 10);
+    let second = frames(&["--frames", "4"]);
+    assert_eq!(second.len(), 4, "{second:?}");
+    assert_eq!(second.last().unwrap(), "frame_00003.png");
+    // No leftovers of the swap.
+    let hidden: Vec<String> = std::fs::read_dir(p)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
+    // A user's file in the folder: refused in one line, the file kept.
+    std::fs::write(p.join("frames/notes.txt"), "mine").unwrap();
+    let r = granlat(
+        p,
+        &[
+            "render",
+            "sim/trajectory",
+            "--out",
+            "frames",
+            "--pixels",
+            "32",
+        ],
+    );
+    let e = one_line(&r);
+    assert!(e.contains("notes.txt"), "{e}");
+    assert!(p.join("frames/notes.txt").exists());
+    // Without a trajectory the old one goes.
+    let r = granlat(
+        p,
+        &[
+            "simulate",
+            "s.toml",
+            "--out",
+            "sim",
+            "--quiet",
+            "--no-trajectory",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(!p.join("sim/trajectory").exists());
+    assert!(p.join("sim/summary.json").exists());
+}

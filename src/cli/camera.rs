@@ -92,17 +92,6 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
     };
     let bits16 = args.bits != "8";
     let count = args.frames.unwrap_or(usize::MAX).min(traj.samples());
-    io::ensure_dir(&out).map_err(|e| e.to_string())?;
-    let frames: Vec<Vec<u8>> = {
-        use rayon::prelude::*;
-        (0..count)
-            .into_par_iter()
-            .map(|k| imaging::encode_png(&imaging::render::render_frame(&traj, k, &cam), bits16))
-            .collect()
-    };
-    for (k, png) in frames.iter().enumerate() {
-        io::write_atomic(&out.join(format!("frame_{k:05}.png")), png).map_err(|e| e.to_string())?;
-    }
     let meta = granlat::imaging::CameraMeta {
         bits: Some(if bits16 { 16 } else { 8 }),
         blob_a: Some(cam.blob),
@@ -114,7 +103,27 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         spacing_px: Some(cam.pixels as f64 / traj.size as f64),
         ..Default::default()
     };
-    io::write_json(&out.join(CAMERA_FILE), &meta).map_err(|e| e.to_string())?;
+    // The frame folder is replaced as a set: no frame of an earlier render stays.
+    let owned = |n: &str| {
+        (n.starts_with("frame_") && (n.ends_with(".png") || n.ends_with(".tif")))
+            || n.starts_with('.')
+    };
+    io::replace_dir(&out, owned, |dir| -> Result<(), io::WriteError> {
+        let frames: Vec<Vec<u8>> = {
+            use rayon::prelude::*;
+            (0..count)
+                .into_par_iter()
+                .map(|k| {
+                    imaging::encode_png(&imaging::render::render_frame(&traj, k, &cam), bits16)
+                })
+                .collect()
+        };
+        for (k, png) in frames.iter().enumerate() {
+            io::write_atomic(&dir.join(format!("frame_{k:05}.png")), png)?;
+        }
+        io::write_json(&dir.join(CAMERA_FILE), &meta)
+    })
+    .map_err(|e| e.to_string())?;
     println!(
         "rendered {count} frames of {0} x {0} px -> {1}",
         cam.pixels,

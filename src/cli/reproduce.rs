@@ -38,6 +38,19 @@ pub fn run(args: &Args) -> Result<(), String> {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
+    // Runs that continue another run's state (dem.run.start_from) go after the others,
+    // so that `--all` runs the state's source first.
+    let continues = |f: &PathBuf| {
+        std::fs::read_to_string(f).is_ok_and(|t| {
+            toml::from_str::<toml::Table>(&t).is_ok_and(|t| {
+                t.get("dem")
+                    .and_then(|d| d.get("run"))
+                    .and_then(|r| r.get("start_from"))
+                    .is_some()
+            })
+        })
+    };
+    files.sort_by_key(|f| continues(f));
     if files.is_empty() {
         return Err(format!(
             "no scene files (*.toml) in {}: give --models DIR",

@@ -14,6 +14,7 @@ use crate::plot::lindemann::Curve;
 use crate::scene::Scene;
 use crate::simulation::{Outcome, Simulation};
 use crate::structure::StructurePoint;
+use crate::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -252,6 +253,8 @@ fn write_run(
     sc.write(&dir.join("structure.csv"))?;
     if trajectory {
         traj.write(&dir.join("trajectory"))?;
+    } else {
+        Trajectory::remove_written(&dir.join("trajectory"))?;
     }
     csv.write(&dir.join("observables.csv"))?;
     io::write_json(&dir.join("summary.json"), &summary)?;
