@@ -24,7 +24,7 @@ pub fn height_map(sys: &Bed, ppd: f64, full_scale: f64) -> Frame {
     height_map_of(&sys.x, &sys.r, &view_of(sys), ppd, full_scale)
 }
 
-/// The map of `sys` the estimate asks for ([`height_map`] or [`column_map`]).
+/// The map of `sys` the estimate asks for ([`height_map`] or [`column_map_of`]).
 pub fn map(sys: &Bed, estimate: HeightEstimate, ppd: f64, full_scale: f64) -> Frame {
     match estimate {
         HeightEstimate::Top => height_map(sys, ppd, full_scale),
