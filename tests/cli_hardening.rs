@@ -232,3 +232,41 @@ fn outputs_are_replaced_as_a_set() {
     assert!(!p.join("sim/trajectory").exists());
     assert!(p.join("sim/summary.json").exists());
 }
+
+/// A conservative run (no damping, bath or forcing) reports its relative energy drift,
+/// and warns when it exceeds the tolerance: a loose adaptive tolerance is never a
+/// silently wrong answer.
+#[test]
+fn a_conservative_run_reports_its_energy_drift() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let scene = format!(
+        "{GOOD_SCENE}[initial]\nmode_k_index = 2\nmode_amplitude = 0.05\n[run]\nduration = 200.0\nsample_hz = 4.0\nintegrator = \"dopri5\"\ntolerance = 0.5\n"
+    );
+    std::fs::write(p.join("s.toml"), scene).unwrap();
+    let r = granlat(p, &["simulate", "s.toml", "--out", "o", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("o/summary.json")).unwrap()).unwrap();
+    let drift = s["energy_relative_drift"].as_f64().unwrap();
+    if drift > 0.5 {
+        assert!(
+            r.stderr.contains("warning") && r.stderr.contains("drifted"),
+            "{drift}: {}",
+            r.stderr
+        );
+    } else {
+        assert!(!r.stderr.contains("drifted"), "{}", r.stderr);
+    }
+    // The same at a tight tolerance drifts far less and does not warn.
+    let tight = std::fs::read_to_string(p.join("s.toml"))
+        .unwrap()
+        .replace("tolerance = 0.5", "tolerance = 1e-9");
+    std::fs::write(p.join("t.toml"), tight).unwrap();
+    let r = granlat(p, &["simulate", "t.toml", "--out", "t", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("t/summary.json")).unwrap()).unwrap();
+    assert!(t["energy_relative_drift"].as_f64().unwrap() < 1e-6, "{t}");
+    assert!(!r.stderr.contains("drifted"), "{}", r.stderr);
+}

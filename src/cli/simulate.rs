@@ -69,6 +69,9 @@ pub fn simulate_scene(
         fn finished(&mut self, line: &str) {
             println!("{line}");
         }
+        fn warning(&mut self, message: &str) {
+            super::warn(message);
+        }
     }
     granlat::output::simulate::simulate_scene(scene, out, trajectory, tier, &mut Bars { progress })
         .map(|_| ())

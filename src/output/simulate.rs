@@ -27,6 +27,9 @@ pub trait SimulateHooks {
     }
     /// Run `label` finished; `line` says what it did.
     fn finished(&mut self, _line: &str) {}
+    /// Something about a run the user must know (e.g. a conservative run whose energy
+    /// drifted beyond the tolerance).
+    fn warning(&mut self, _message: &str) {}
 }
 
 impl SimulateHooks for () {}
@@ -55,6 +58,9 @@ pub struct SimSummary {
     pub energy_final: Option<f64>,
     /// Total energy at the start.
     pub energy_initial: Option<f64>,
+    /// |E_end − E_0| / E_0 of a conservative run (no damping, bath or forcing); null
+    /// otherwise. Past the tolerance it is also a warning.
+    pub energy_relative_drift: Option<f64>,
     /// The integrator.
     pub integrator: String,
     /// The run's label (the scene's name, or the sweep variant's).
@@ -147,6 +153,16 @@ pub fn simulate_scene(
         let wall = start.elapsed().as_secs_f64();
         drop(observer);
         let report = write_run(sim, &outcome, label, dir, wall, trajectory)?;
+        if let Some(d) = report.summary.energy_relative_drift {
+            let tol = sim.settings.tolerance;
+            if d > tol && !sim.modal {
+                hooks.warning(&format!(
+                    "{label}: the energy of this conservative run drifted by {} (relative), more than run.tolerance = {}: tighten run.tolerance or give a smaller run.step",
+                    crate::io::num(d),
+                    crate::io::num(tol)
+                ));
+            }
+        }
         hooks.finished(&report.line);
         reports.push(report);
     }
@@ -158,6 +174,12 @@ pub fn simulate_scene(
     let drive = scene.experiment.as_ref().and_then(|e| e.drive_hz);
     super::write_melting_figures(out, &scene.name, "", &curves, &structures, drive)?;
     Ok(reports)
+}
+
+/// No damping, bath or forcing: the energy is a constant of the motion.
+fn conservative(sim: &Simulation) -> bool {
+    let s = &sim.system;
+    s.damping == 0.0 && s.bath.is_none() && s.forcing.is_none()
 }
 
 fn write_run(
@@ -217,6 +239,11 @@ fn write_run(
         duration_s: traj.time(traj.samples().saturating_sub(1)),
         energy_final: energy.last().map(|e| e[0]),
         energy_initial: energy.first().map(|e| e[0]),
+        energy_relative_drift: conservative(sim)
+            .then(|| energy.first().zip(energy.last()))
+            .flatten()
+            .filter(|(a, _)| a[0] > 0.0)
+            .map(|(a, b)| (b[0] - a[0]).abs() / a[0]),
         integrator: sim.method_name().to_string(),
         label: label.into(),
         lindemann_definition: observe::LINDEMANN_DEFINITION.into(),
