@@ -217,6 +217,24 @@ impl Trajectory {
             }
             _ => None,
         };
+        // Non-finite data are refused here, for every command that reads a trajectory:
+        // no table or figure is ever made of NaN.
+        let per_sample = 2 * n.max(1);
+        for (file, data) in [
+            ("displacements.npy", Some(&displacements)),
+            ("velocities.npy", velocities.as_ref()),
+        ] {
+            if let Some(i) = data.and_then(|d| d.iter().position(|x| !x.is_finite())) {
+                return Err(fail(format!(
+                    "{file} holds a non-finite value (sample {}, site {}): clean the data first",
+                    i / per_sample,
+                    (i % per_sample) / 2
+                )));
+            }
+        }
+        if sites.iter().any(|x| !x.is_finite()) {
+            return Err(fail("sites.npy holds a non-finite position".into()));
+        }
         let mut extra = meta.clone();
         for k in [
             "size",

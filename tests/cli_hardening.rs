@@ -270,3 +270,41 @@ fn a_conservative_run_reports_its_energy_drift() {
     assert!(t["energy_relative_drift"].as_f64().unwrap() < 1e-6, "{t}");
     assert!(!r.stderr.contains("drifted"), "{}", r.stderr);
 }
+
+/// Non-finite data are refused by every command that reads a trajectory, in one line,
+/// with nothing written.
+#[test]
+fn every_reader_refuses_non_finite_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let n = 6;
+    let samples = 32;
+    let mut displacements = vec![0.001; samples * n * n * 2];
+    displacements[2 * n * n * 5 + 7] = f64::NAN;
+    let traj = granlat::trajectory::Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: granlat::scene::Boundary::Periodic,
+        sample_hz: 8.0,
+        source: "test".into(),
+        sites: (0..n * n)
+            .map(|s| [(s / n) as f64, (s % n) as f64])
+            .collect(),
+        displacements,
+        velocities: None,
+        extra: Default::default(),
+    };
+    traj.write(&p.join("traj")).unwrap();
+    for args in [
+        vec!["fit", "traj", "--out", "o"],
+        vec!["spectrum", "traj", "--out", "o"],
+        vec!["render", "traj", "--out", "o"],
+    ] {
+        let e = one_line(&granlat(p, &args));
+        assert!(
+            e.contains("non-finite") && e.contains("sample 5"),
+            "{args:?}: {e}"
+        );
+        assert!(!p.join("o").exists(), "{args:?} wrote output");
+    }
+}
