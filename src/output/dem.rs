@@ -36,6 +36,9 @@ pub const STATE: &str = "state.bin";
 /// Name of the checkpoint file in the output directory.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
+/// Where a failed run's last checkpoint is kept (not read by a resume).
+pub const FAILED_CHECKPOINT: &str = "checkpoint.failed.bin";
+
 /// Folder of the strobes' elevated grains (one `strobe_NNNNN.bin` per frame; raw data,
 /// kept out of version control).
 pub const GRAINS: &str = "grains";
@@ -306,7 +309,16 @@ pub fn run_scene(
     let total = sys.steps + driver.steps_left(sys.params.dt, sys.time);
     let clock = Instant::now();
     loop {
-        let ev = driver.advance(sys)?;
+        let ev = match driver.advance(sys) {
+            Ok(ev) => ev,
+            Err(e) => {
+                // The integration is deterministic: resuming the checkpoint would fail
+                // the same way. It is kept for inspection, under a name --resume does
+                // not read.
+                let _ = std::fs::rename(&ckpt, out.join(FAILED_CHECKPOINT));
+                return Err(e.into());
+            }
+        };
         progress(sys.steps, total);
         match ev {
             Event::Strobe(k) => {
