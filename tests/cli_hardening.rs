@@ -240,35 +240,46 @@ fn outputs_are_replaced_as_a_set() {
 fn a_conservative_run_reports_its_energy_drift() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
-    let scene = format!(
-        "{GOOD_SCENE}[initial]\nmode_k_index = 2\nmode_amplitude = 0.05\n[run]\nduration = 200.0\nsample_hz = 4.0\nintegrator = \"dopri5\"\ntolerance = 0.5\n"
+    let base = format!(
+        "{GOOD_SCENE}[initial]\nmode_k_index = 2\nmode_amplitude = 0.05\n[run]\nduration = 200.0\nsample_hz = 4.0\nintegrator = \"dopri5\"\ntolerance = TOL\n"
     );
-    std::fs::write(p.join("s.toml"), scene).unwrap();
-    let r = granlat(p, &["simulate", "s.toml", "--out", "o", "--quiet"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(p.join("o/summary.json")).unwrap()).unwrap();
-    let drift = s["energy_relative_drift"].as_f64().unwrap();
-    if drift > 0.5 {
-        assert!(
-            r.stderr.contains("warning") && r.stderr.contains("drifted"),
-            "{drift}: {}",
+    let mut drifts = Vec::new();
+    for (name, tol) in [("loose", 1e-2), ("tight", 1e-12)] {
+        std::fs::write(
+            p.join(format!("{name}.toml")),
+            base.replace("TOL", &tol.to_string()),
+        )
+        .unwrap();
+        let r = granlat(
+            p,
+            &[
+                "simulate",
+                &format!("{name}.toml"),
+                "--out",
+                name,
+                "--quiet",
+            ],
+        );
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(p.join(name).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        let drift = s["energy_relative_drift"].as_f64().unwrap();
+        // The rule: a warning exactly when the drift exceeds the tolerance asked for.
+        assert_eq!(
+            r.stderr.contains("drifted"),
+            drift > tol,
+            "{name}: drift {drift:e}, tolerance {tol:e}: {}",
             r.stderr
         );
-    } else {
-        assert!(!r.stderr.contains("drifted"), "{}", r.stderr);
+        drifts.push(drift);
     }
-    // The same at a tight tolerance drifts far less and does not warn.
-    let tight = std::fs::read_to_string(p.join("s.toml"))
-        .unwrap()
-        .replace("tolerance = 0.5", "tolerance = 1e-9");
-    std::fs::write(p.join("t.toml"), tight).unwrap();
-    let r = granlat(p, &["simulate", "t.toml", "--out", "t", "--quiet"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
-    let t: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(p.join("t/summary.json")).unwrap()).unwrap();
-    assert!(t["energy_relative_drift"].as_f64().unwrap() < 1e-6, "{t}");
-    assert!(!r.stderr.contains("drifted"), "{}", r.stderr);
+    // The loose tolerance drifts, and warns; the tight one drifts far less.
+    assert!(
+        drifts[0] > 1e-2 && drifts[1] < 1e-4 * drifts[0],
+        "{drifts:?}"
+    );
 }
 
 /// Non-finite data are refused by every command that reads a trajectory, in one line,
