@@ -48,6 +48,20 @@ pub enum SimulationError {
         /// Duration.
         duration: f64,
     },
+    /// The fixed step resonates with the spring modulation.
+    #[error("run.step = {step:.3e} s of {method} resonates with the forcing (or does not resolve its period: excess growth {excess:.3e} s⁻¹ over the exact Floquet rate, a factor {factor:.2e} in amplitude over the run): use run.step = {suggest:.3e} s or less")]
+    ForcedResonance {
+        /// Method name.
+        method: &'static str,
+        /// The step.
+        step: f64,
+        /// Numerical minus exact growth rate of the worst mode (s⁻¹).
+        excess: f64,
+        /// e^{excess · duration}.
+        factor: f64,
+        /// A step that does not resonate.
+        suggest: f64,
+    },
     /// The trajectory would not fit in memory.
     #[error("the trajectory would hold {samples} samples of {dof} values ({gib:.1} GiB): lower run.sample_hz or run.duration")]
     TooBig {
@@ -128,6 +142,12 @@ impl Simulation {
             },
             Err(e) => return Err(e),
         };
+        let mut settings = settings;
+        if let Some(f) = system.forcing {
+            if settings.method.is_fixed_step() && !modal {
+                forced_step(&system, f, &mut settings, run.step.is_some(), run.duration)?;
+            }
+        }
         let dof = system.dof();
         let bytes = 16.0 * dof as f64 * (settings.samples + 1) as f64;
         if bytes > MAX_TRAJECTORY_BYTES {
@@ -303,5 +323,92 @@ pub fn choose_settings(
         tolerance: run.tolerance,
         sample_hz: run.sample_hz,
         samples,
+    })
+}
+
+/// Fewest steps per modulation period of a fixed-step run under forcing.
+const MODULATION_STEPS: f64 = 20.0;
+
+/// Largest relative amplitude error the numerical parametric resonance of a fixed step
+/// may add over a run (e^{Δσ T} − 1).
+const FORCED_AMPLITUDE_ERROR: f64 = 0.1;
+
+/// The worst excess growth rate (s⁻¹) of `method` at step `h` over the exact Floquet
+/// rate, on 16 mode frequencies spanning the lattice's spectrum under `forcing`.
+fn forced_excess(system: &System, f: crate::dynamics::Forcing, method: Method, h: f64) -> f64 {
+    let w_max = system.omega_max();
+    (1..=16)
+        .filter_map(|i| {
+            let w = w_max * i as f64 / 16.0;
+            let num = crate::dynamics::integrate::analysis::forced_growth_rate(
+                method,
+                w,
+                system.damping,
+                f,
+                h,
+            )?;
+            let exact = crate::floquet::Hill {
+                omega: w,
+                gamma: system.damping,
+                depth: f.depth,
+                drive: f.omega,
+            }
+            .analyse()
+            .growth_rate;
+            Some(num - exact)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// A fixed step under forcing must not resonate with the modulation (the discrete map
+/// of a modulated oscillator has its own Floquet tongues, inside the bare stability
+/// limit): it must resolve the modulation ([`MODULATION_STEPS`] per period), and its
+/// growth over the run may exceed the exact one by at most [`FORCED_AMPLITUDE_ERROR`]. A chosen step is refused with one that works; an `auto`
+/// step is halved until it holds.
+fn forced_step(
+    system: &System,
+    f: crate::dynamics::Forcing,
+    settings: &mut Settings,
+    explicit: bool,
+    duration: f64,
+) -> Result<(), SimulationError> {
+    let allowed = (1.0 + FORCED_AMPLITUDE_ERROR).ln() / duration;
+    let method = settings.method;
+    let mut h = settings.effective_step();
+    // The modulation itself must be resolved: a step near its period aliases it.
+    let resolved = |h: f64| h * f.omega / (2.0 * std::f64::consts::PI) <= 1.0 / MODULATION_STEPS;
+    let excess = |h: f64| {
+        if resolved(h) {
+            forced_excess(system, f, method, h)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let first = excess(h);
+    if first <= allowed {
+        return Ok(());
+    }
+    for _ in 0..16 {
+        h *= 0.5;
+        if excess(h) <= allowed {
+            if explicit {
+                return Err(SimulationError::ForcedResonance {
+                    method: method.name(),
+                    step: settings.effective_step(),
+                    excess: first,
+                    factor: (first * duration).exp(),
+                    suggest: h,
+                });
+            }
+            settings.step = h;
+            return Ok(());
+        }
+    }
+    Err(SimulationError::ForcedResonance {
+        method: method.name(),
+        step: settings.effective_step(),
+        excess: first,
+        factor: (first * duration).exp(),
+        suggest: h,
     })
 }

@@ -140,3 +140,76 @@ pub fn step_for_tolerance(
     }
     None
 }
+
+/// One oscillator with modulated stiffness, ẍ = −ω² (1 + h cos(Ω t + ϕ)) x − γ ẋ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Modulated {
+    omega: f64,
+    gamma: f64,
+    forcing: crate::dynamics::Forcing,
+}
+
+impl Model for Modulated {
+    fn accelerations(&self, u: &[f64], t: f64, out: &mut [f64]) {
+        let k = self.omega * self.omega * self.forcing.factor(t);
+        for (o, x) in out.iter_mut().zip(u) {
+            *o = -k * x;
+        }
+    }
+    fn damping(&self) -> f64 {
+        self.gamma
+    }
+    fn temperature(&self) -> f64 {
+        0.0
+    }
+    fn mass(&self) -> f64 {
+        1.0
+    }
+}
+
+/// Most steps of one modulation period the forced check integrates.
+const MAX_PERIOD_STEPS: f64 = 2.0e6;
+
+/// Growth rate (s⁻¹) of a fixed-step `method` with step `h` on one modulated mode,
+/// ẍ = −ω² (1 + h_d cos Ω t) x − γ ẋ, over whole modulation periods: ln ρ(M)/T of the
+/// method's own map over one period (its discrete Floquet multiplier), the step
+/// adjusted so that a whole number of steps fills the period. None when a period takes
+/// more than 2e6 steps (the check would cost more than it saves).
+pub fn forced_growth_rate(
+    method: Method,
+    omega: f64,
+    gamma: f64,
+    forcing: crate::dynamics::Forcing,
+    h: f64,
+) -> Option<f64> {
+    let period = 2.0 * std::f64::consts::PI / forcing.omega;
+    let steps = (period / h).ceil();
+    if !(steps.is_finite() && steps <= MAX_PERIOD_STEPS) {
+        return None;
+    }
+    let h = period / steps;
+    let model = Modulated {
+        omega,
+        gamma,
+        forcing,
+    };
+    // Two independent copies: (x, v) = (1, 0) and (0, 1), the map's columns.
+    let mut s = State {
+        t: 0.0,
+        u: vec![1.0, 0.0],
+        v: vec![0.0, 1.0],
+    };
+    let mut stepper: Box<dyn Stepper<Modulated>> = match method {
+        Method::Verlet => Box::new(Verlet::new(2, 0)),
+        Method::Yoshida4 => Box::new(Yoshida4::new(2)),
+        Method::Rk4 => Box::new(Rk4::new(2)),
+        _ => return None,
+    };
+    stepper.init(&model, &s);
+    for _ in 0..steps as u64 {
+        stepper.step(&model, &mut s, h);
+    }
+    let m: Mat2 = [[s.u[0], s.u[1]], [s.v[0], s.v[1]]];
+    let rho = crate::mat2::spectral_radius(m);
+    Some(rho.ln() / period)
+}
