@@ -243,14 +243,16 @@ pub fn trajectory_series(
 }
 
 /// ξ(t) (units of a) and Ψ₄(t) of an image stack at up to `max_points` frames: ξ from
-/// the frames, Ψ₄ from each frame's peak positions (px, open box); frame k is at
-/// time k / sample_hz.
+/// the frames, Ψ₄ from each frame's peak positions (px), in a box periodic with side
+/// `period_px` when given (a periodic pattern: its edge peaks have their neighbours
+/// across the side) or open; frame k is at time k / sample_hz.
 pub fn frames_series(
     frames: &[Frame],
     peaks: &[Vec<[f64; 2]>],
     a_px: f64,
     sample_hz: f64,
     max_points: usize,
+    period_px: Option<f64>,
 ) -> Vec<StructurePoint> {
     use rayon::prelude::*;
     stride(frames.len(), max_points)
@@ -261,7 +263,7 @@ pub fn frames_series(
                 time: k as f64 / sample_hz,
                 xi: xi.xi,
                 box_limited: xi.box_limited,
-                psi4: peaks.get(k).map_or(0.0, |p| psi4(p, a_px, None)),
+                psi4: peaks.get(k).map_or(0.0, |p| psi4(p, a_px, period_px)),
             }
         })
         .collect()

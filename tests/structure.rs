@@ -110,3 +110,29 @@ fn psi4_of_square_thermal_and_random_points() {
     // |⟨ψ₄⟩| of N random points ~ 1/√N ≈ 0.05 (each ψ₄ has |ψ₄| ≤ 1): below 0.2.
     assert!(q < 0.2, "random points: {q}");
 }
+
+/// Ψ₄ of a small periodic pattern needs its periodic images: in a 4 x 4 box 12 of the 16
+/// sites are on the edge, and without the images their nearest neighbours include the
+/// diagonal ones (e^{4i·45°} = −1), which cancel the order. `frames_series` with the
+/// frame's period gives the perfect lattice Ψ₄ = 1.
+#[test]
+fn psi4_of_a_periodic_frame_counts_its_images() {
+    let (n, a) = (4usize, 10.0);
+    let pts: Vec<[f64; 2]> = (0..n * n)
+        .map(|s| [a * (s / n) as f64 + 5.0, a * (s % n) as f64 + 5.0])
+        .collect();
+    let side = n as f64 * a;
+    assert!((psi4(&pts, a, Some(side)) - 1.0).abs() < 1e-12);
+    assert!(
+        psi4(&pts, a, None) < 0.9,
+        "open box: {}",
+        psi4(&pts, a, None)
+    );
+    let frame = granlat::imaging::Frame {
+        width: side as usize,
+        height: side as usize,
+        pixels: vec![0.0; (side * side) as usize],
+    };
+    let series = granlat::structure::frames_series(&[frame], &[pts], a, 1.0, 1, Some(side));
+    assert!((series[0].psi4 - 1.0).abs() < 1e-12, "{}", series[0].psi4);
+}

@@ -224,6 +224,8 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         tracked.lattice.spacing_px(),
         sample_hz,
         200,
+        // A camera's frames are open boxes (only the DEM knows its images are periodic).
+        None,
     );
     let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
     for p in &series {

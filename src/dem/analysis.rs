@@ -178,13 +178,22 @@ pub fn analyse_frames(
             let a_px = t.lattice.spacing_px();
             let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
             let mut linked = vec![0usize; frames.len()];
+            // Ψ₄ of every peak of the pattern (a site the tracker lost still has its
+            // neighbours' bonds), in the periodic box.
             for tp in &t.peaks {
                 per_frame[tp.frame].push([tp.peak.x, tp.peak.y]);
                 linked[tp.frame] += tp.site.is_some() as usize;
             }
             let sites = t.trajectory.sites_count();
-            let st =
-                crate::structure::frames_series(frames, &per_frame, a_px, sample_hz, frames.len());
+            let st = crate::structure::frames_series(
+                frames,
+                &per_frame,
+                a_px,
+                sample_hz,
+                frames.len(),
+                // A periodic box's frames are periodic images (square: one side).
+                (scene.dem.layer.sides == Sides::Periodic && w == h).then_some(w as f64),
+            );
             let times: Vec<f64> = st.iter().map(|p| first_strobe_s + p.time).collect();
             let structure = st
                 .iter()
