@@ -153,8 +153,9 @@ pub enum FitError {
     Nothing,
 }
 
-/// Fit a trajectory (see the module docs).
-pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
+/// What every fit needs of a record: 16 samples or more, finite values, a periodic
+/// lattice (the modes are its Fourier modes).
+pub(crate) fn check_record(traj: &Trajectory) -> Result<(), FitError> {
     let t = traj.samples();
     if t < 16 {
         return Err(FitError::TooShort(t));
@@ -165,6 +166,13 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
     if traj.boundary != crate::scene::Boundary::Periodic {
         return Err(FitError::NotPeriodic(traj.boundary.to_string()));
     }
+    Ok(())
+}
+
+/// Fit a trajectory (see the module docs).
+pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
+    check_record(traj)?;
+    let t = traj.samples();
     let dt = 1.0 / traj.sample_hz;
     let n = traj.size;
     let plus = diagonal_amplitudes(traj, Diagonal::Plus);

@@ -200,16 +200,7 @@ fn two_parameter_fit(rows: &[(f64, f64, f64, f64)]) -> Option<([f64; 2], [[f64; 
 
 /// Fit k1/m and k2/m to a periodic trajectory (see the module docs).
 pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
-    let t = traj.samples();
-    if t < 16 {
-        return Err(FitError::TooShort(t));
-    }
-    if let Some(k) = (0..t).find(|&k| traj.sample(k).iter().any(|x| !x.is_finite())) {
-        return Err(FitError::NotFinite(k));
-    }
-    if traj.boundary != crate::scene::Boundary::Periodic {
-        return Err(FitError::NotPeriodic(traj.boundary.to_string()));
-    }
+    super::check_record(traj)?;
     let dt = 1.0 / traj.sample_hz;
     let unit = |k1: f64, k2: f64| Lattice {
         size: traj.size,

@@ -15,19 +15,23 @@ use super::{rk4::Rk4, Method, Model, Stepper};
 use crate::dynamics::initial::State;
 use crate::mat2::Mat2;
 
-/// One oscillator ẍ = −ω² x − γ ẋ, unit mass.
+/// One oscillator ẍ = −ω² φ(t) x − γ ẋ, unit mass; φ = 1 without forcing, else the
+/// spring modulation 1 + h cos(Ω t + ϕ).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillator {
     /// ω in s⁻¹.
     pub omega: f64,
     /// γ in s⁻¹.
     pub gamma: f64,
+    /// The spring modulation, if any.
+    pub forcing: Option<crate::dynamics::Forcing>,
 }
 
 impl Model for Oscillator {
-    fn accelerations(&self, u: &[f64], _t: f64, out: &mut [f64]) {
+    fn accelerations(&self, u: &[f64], t: f64, out: &mut [f64]) {
+        let k = self.omega * self.omega * self.forcing.map_or(1.0, |f| f.factor(t));
         for (o, x) in out.iter_mut().zip(u) {
-            *o = -self.omega * self.omega * x;
+            *o = -k * x;
         }
     }
     fn damping(&self) -> f64 {
@@ -46,7 +50,11 @@ impl Model for Oscillator {
 /// `verlet` (its noise is additive and does not enter M). Panics for adaptive methods
 /// (programmer error).
 pub fn one_step_matrix(method: Method, omega: f64, gamma: f64, h: f64, thermal: bool) -> Mat2 {
-    let osc = Oscillator { omega, gamma };
+    let osc = Oscillator {
+        omega,
+        gamma,
+        forcing: None,
+    };
     let mut m = [[0.0; 2]; 2];
     for (col, (x, v)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
         let mut s = State {
@@ -141,32 +149,6 @@ pub fn step_for_tolerance(
     None
 }
 
-/// One oscillator with modulated stiffness, ẍ = −ω² (1 + h cos(Ω t + ϕ)) x − γ ẋ.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Modulated {
-    omega: f64,
-    gamma: f64,
-    forcing: crate::dynamics::Forcing,
-}
-
-impl Model for Modulated {
-    fn accelerations(&self, u: &[f64], t: f64, out: &mut [f64]) {
-        let k = self.omega * self.omega * self.forcing.factor(t);
-        for (o, x) in out.iter_mut().zip(u) {
-            *o = -k * x;
-        }
-    }
-    fn damping(&self) -> f64 {
-        self.gamma
-    }
-    fn temperature(&self) -> f64 {
-        0.0
-    }
-    fn mass(&self) -> f64 {
-        1.0
-    }
-}
-
 /// Most steps of one modulation period the forced check integrates.
 const MAX_PERIOD_STEPS: f64 = 2.0e6;
 
@@ -188,10 +170,10 @@ pub fn forced_growth_rate(
         return None;
     }
     let h = period / steps;
-    let model = Modulated {
+    let model = Oscillator {
         omega,
         gamma,
-        forcing,
+        forcing: Some(forcing),
     };
     // Two independent copies: (x, v) = (1, 0) and (0, 1), the map's columns.
     let mut s = State {
@@ -199,7 +181,7 @@ pub fn forced_growth_rate(
         u: vec![1.0, 0.0],
         v: vec![0.0, 1.0],
     };
-    let mut stepper: Box<dyn Stepper<Modulated>> = match method {
+    let mut stepper: Box<dyn Stepper<Oscillator>> = match method {
         Method::Verlet => Box::new(Verlet::new(2, 0)),
         Method::Yoshida4 => Box::new(Yoshida4::new(2)),
         Method::Rk4 => Box::new(Rk4::new(2)),
