@@ -23,14 +23,17 @@
 //! | [`trajectory`] | the hub type every source produces and every analysis reads |
 //! | [`observe`] | Lindemann ratio, energies, (1,1)_T mode power, exact thermal γ_M |
 //! | [`spectral`] | n-D FFTs of fields and image stacks; (1,1)_T mode amplitudes |
-//! | [`fit`] | f_BZ and damping from a trajectory (Whittle, equipartition, pencil) |
+//! | [`fit`] | f_BZ, damping, k1/m and k2/m from a trajectory (Whittle, equipartition, pencil) |
 //! | [`structure`] | correlation length ξ and bond-orientational order Ψ₄ |
 //! | [`imaging`] | camera frames: reading, peak localization, tracking, rendering |
 //! | [`dem`] | the bundled DEM of the vibrated layer: grains, contacts, plate, drive, analysis |
 //! | [`roundtrip`] | the camera round trip with known truth: simulate, draw, track, fit |
-//! | [`plot`] | figures (PNG + SVG, shipped font) |
-//! | [`output`] | the files a run leaves, from typed records: DEM runs, fits, tables |
+//! | [`plot`] | figures (PNG + SVG, shipped font; feature `plot`) |
+//! | [`output`] | the files a run leaves, from typed records: DEM runs, fits, tables (feature `plot`) |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
+//!
+//! The `granlat` command line and the benchmarks are the binary's (`src/main.rs`), not
+//! the library's: everything they do is a call into the modules above.
 //!
 //! Conventions: lengths in units of the lattice constant a, time in s, frequencies in
 //! Hz, angular frequencies ω = 2π f in s⁻¹. Site index `i = ix * n + iy`; degrees of
