@@ -5,11 +5,13 @@
 //!   force k s (1 + β s²/a²) d/L;
 //! - both: F = −∇V, checked by central differences (error O(ε²) ≈ 1e-10 relative at
 //!   ε = 1e-5 a, plus rounding ≈ 1e-16 V/ε; tolerance 1e-7);
-//! - the geometric law tends to the linear one as u → 0 (difference O(|u|²)).
+//! - the geometric law tends to the linear one as u → 0 (difference O(|u|²));
+//! - the periodic row stencil (baseline and wide-vector builds, one thread or many)
+//!   does the table gather's arithmetic: equal to the last bit.
 
 mod common;
 use common::lattice;
-use granlat::dynamics::forces::ForceModel;
+use granlat::dynamics::forces::{ForceModel, Kernel};
 use granlat::lattice::{Lattice, Partner};
 use granlat::modes::dense::stiffness_entries;
 use granlat::scene::Boundary;
@@ -152,5 +154,32 @@ fn geometric_law_tends_to_the_linear_one() {
         assert!(rel < 5.0 * amp, "amp {amp}: {rel}");
         assert!(rel < prev / 5.0, "shrinks with the amplitude");
         prev = rel;
+    }
+}
+
+#[test]
+fn periodic_stencil_equals_the_gather_bit_for_bit() {
+    // Sizes below 3 (every column wrapped), small, the 34 of the benches, and one
+    // large enough (72² = 5184 sites) for the row blocks to run on several threads.
+    for n in [1, 2, 3, 4, 5, 7, 34, 72] {
+        for quartic in [0.0, 3.0] {
+            let mut l = lattice(n, Boundary::Periodic, 1.7, 0.37, 1.0);
+            l.spacing = 1.3;
+            l.springs.quartic = quartic;
+            let f = ForceModel::new(&l);
+            let u = random_field(l.dof(), 0.4, 3 + n as u64);
+            let run = |kernel| {
+                let mut out = vec![0.0; u.len()];
+                f.forces_with(kernel, &u, 0.83, &mut out);
+                out.iter().map(|x| x.to_bits()).collect::<Vec<u64>>()
+            };
+            let gather = run(Kernel::Gather);
+            assert_eq!(run(Kernel::Auto), gather, "n = {n}, β = {quartic}: stencil");
+            assert_eq!(
+                run(Kernel::StencilBaseline),
+                gather,
+                "n = {n}, β = {quartic}: baseline stencil"
+            );
+        }
     }
 }

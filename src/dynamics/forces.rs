@@ -16,9 +16,14 @@
 //! the stiffness entries of [`crate::modes::dense`] (linear) and a plain loop over
 //! [`Lattice::bonds`] (geometric), held equal in the tests.
 //!
+//! Periodic lattices take the row stencil of [`super::stencil`] instead of the tables
+//! (same arithmetic, equal to the last bit, no gathers); [`Kernel`] selects either.
+//!
 //! Forces are in units of m a s⁻²; energies in m a² s⁻² (with the lattice's own m, a).
 
+use super::stencil::{self, Law};
 use crate::lattice::{Lattice, Partner, HALF_BONDS};
+use crate::scene::Boundary;
 use rayon::prelude::*;
 
 /// Sites per parallel work item; below 4 chunks' worth everything runs on one thread.
@@ -56,6 +61,23 @@ pub struct ForceModel {
     pub quartic: f64,
     /// Lattice constant a (the quartic term's length scale).
     pub spacing: f64,
+    /// Side n of a periodic lattice (the stencil applies); None for fixed and free.
+    periodic_side: Option<usize>,
+    /// The force law's per-direction constants, for the stencil.
+    law: Law,
+}
+
+/// Which kernel evaluates the forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// The fastest one that applies: the row stencil on the widest vector unit for
+    /// periodic lattices, the table gather otherwise.
+    Auto,
+    /// The 8-partner table gather (every boundary).
+    Gather,
+    /// The row stencil compiled for the baseline instruction set (periodic only;
+    /// falls back to the gather otherwise).
+    StencilBaseline,
 }
 
 impl ForceModel {
@@ -94,11 +116,14 @@ impl ForceModel {
                 Partner::Anchor => partners[b.i][d] = ANCHOR,
             }
         }
+        let quartic = lattice.springs.quartic;
         ForceModel {
+            law: Law::new(&directions, quartic / (a * a)),
             directions,
             partners,
-            quartic: lattice.springs.quartic,
+            quartic,
             spacing: a,
+            periodic_side: (lattice.boundary == Boundary::Periodic).then_some(lattice.size),
         }
     }
 
@@ -116,8 +141,30 @@ impl ForceModel {
     /// length 2N). `scale` is the parametric factor 1 + h cos(Ωt + φ), divided by m when
     /// the caller wants accelerations.
     pub fn forces(&self, u: &[f64], scale: f64, out: &mut [f64]) {
+        self.forces_with(Kernel::Auto, u, scale, out)
+    }
+
+    /// [`ForceModel::forces`] with a chosen kernel (all give the same bits).
+    pub fn forces_with(&self, kernel: Kernel, u: &[f64], scale: f64, out: &mut [f64]) {
         assert_eq!(u.len(), 2 * self.sites(), "displacement length");
         assert_eq!(out.len(), u.len(), "force length");
+        if let (Some(n), false) = (self.periodic_side, kernel == Kernel::Gather) {
+            let baseline = kernel == Kernel::StencilBaseline;
+            let (u2, _) = u.as_chunks::<2>();
+            let (out2, _) = out.as_chunks_mut::<2>();
+            // Whole rows per work item, about CHUNK sites each.
+            let rows_per = CHUNK.div_ceil(n).max(1);
+            if self.sites() / CHUNK >= 4 {
+                out2.par_chunks_mut(rows_per * n)
+                    .enumerate()
+                    .for_each(|(c, block)| {
+                        stencil::rows(&self.law, n, u2, scale, c * rows_per, block, baseline)
+                    });
+            } else {
+                stencil::rows(&self.law, n, u2, scale, 0, out2, baseline);
+            }
+            return;
+        }
         let run = |first: usize, block: &mut [f64]| {
             if self.is_linear() {
                 self.linear_range(u, scale, first, block)

@@ -15,6 +15,7 @@
 pub mod forces;
 pub mod initial;
 pub mod integrate;
+pub mod stencil;
 
 use crate::lattice::Lattice;
 use crate::modes::bloch;

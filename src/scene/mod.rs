@@ -355,10 +355,16 @@ pub enum IntegratorChoice {
     Yoshida4,
     /// Classical fixed-step Runge–Kutta.
     Rk4,
-    /// Adaptive Dormand–Prince 5(4) (ode_solvers).
+    /// Adaptive Dormand–Prince 5(4), in place.
     Dopri5,
-    /// Adaptive Dormand–Prince 8(5,3) (ode_solvers).
+    /// Adaptive Dormand–Prince 8(5,3), in place.
     Dop853,
+    /// Dormand–Prince 5(4) of the ode_solvers crate (the reference).
+    #[serde(rename = "ode_solvers_dopri5")]
+    OdeSolversDopri5,
+    /// Dormand–Prince 8(5,3) of the ode_solvers crate (the reference).
+    #[serde(rename = "ode_solvers_dop853")]
+    OdeSolversDop853,
     /// Exact mode-by-mode propagation of a linear lattice.
     Modal,
 }

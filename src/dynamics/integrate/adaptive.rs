@@ -1,5 +1,9 @@
-//! Adaptive Dormand–Prince integrators from ode_solvers: `dopri5` (order 5(4)) and
+//! Adaptive Dormand–Prince integrators on the lattice: `dopri5` (order 5(4)) and
 //! `dop853` (order 8(5,3)), with their dense output giving the samples.
+//!
+//! [`run`] uses the in-place solver of [`super::dormand_prince`] on y = (u, v), with
+//! exact stage times. [`run_ode_solvers`] is the same pair from the ode_solvers crate,
+//! kept as the reference (`ode_solvers_dopri5`, `ode_solvers_dop853`):
 //!
 //! The system is made autonomous before it is handed over: time rides along as an extra
 //! state component τ with τ' = 1, and the forces are evaluated at τ. ode_solvers 0.6.2
@@ -12,6 +16,7 @@
 //! which costs a few extra evaluations to pick its first step) to bound memory. Each
 //! chunk starts from the dense-output sample that ended the previous one.
 
+use super::dormand_prince::{self as dp, Control, FirstOrder};
 use super::{Model, RunStats};
 use crate::dynamics::initial::State;
 use ode_solvers::OutputType;
@@ -48,12 +53,80 @@ impl<M: Model> ode_solvers::System<f64, DVector<f64>> for Rhs<'_, M> {
     }
 }
 
+/// The lattice as a first-order system y = (u, v): ẏ = (v, a(u, t) − γ v).
+struct Lattice<'a, M: Model> {
+    model: &'a M,
+    n: usize,
+}
+
+impl<M: Model> FirstOrder for Lattice<'_, M> {
+    fn dim(&self) -> usize {
+        2 * self.n
+    }
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let (u, v) = y.split_at(self.n);
+        let (du, dv) = dy.split_at_mut(self.n);
+        du.copy_from_slice(v);
+        self.model.accelerations(u, t, dv);
+        let gamma = self.model.damping();
+        for (a, vi) in dv.iter_mut().zip(v) {
+            *a -= gamma * vi;
+        }
+    }
+}
+
+/// Integrate from `state` through `samples` further sample intervals of `dt` with the
+/// in-place solver, calling `sample(k, state)` for k = 1..=samples. Returns the
+/// statistics, or a message.
+pub fn run<M: Model>(
+    model: &M,
+    pair: Pair,
+    tolerance: f64,
+    state: &mut State,
+    dt: f64,
+    samples: usize,
+    mut sample: impl FnMut(usize, &State) -> Result<(), String>,
+) -> Result<RunStats, String> {
+    let n = state.u.len();
+    let system = Lattice { model, n };
+    let p = match pair {
+        Pair::Dopri5 => dp::Pair::Dopri5,
+        Pair::Dop853 => dp::Pair::Dop853,
+    };
+    let mut y: Vec<f64> = state.u.iter().chain(&state.v).copied().collect();
+    let mut view = state.clone();
+    let st = dp::integrate(
+        p,
+        &system,
+        &Control::hairer(p, tolerance),
+        state.t,
+        &mut y,
+        dt,
+        samples,
+        |k, t, yk| {
+            view.u.copy_from_slice(&yk[..n]);
+            view.v.copy_from_slice(&yk[n..]);
+            view.t = t;
+            sample(k, &view)
+        },
+    )
+    .map_err(|stop| match stop {
+        dp::Stop::Underflow { t } => format!("step size underflow at t = {t} s"),
+        dp::Stop::Sample(m) => m,
+    })?;
+    *state = view;
+    Ok(RunStats {
+        steps: st.accepted,
+        rejected_steps: st.rejected,
+        rhs_evaluations: st.evaluations,
+    })
+}
+
 /// Bytes of dense output one chunk may hold.
 const CHUNK_BYTES: usize = 64 << 20;
 
-/// Integrate from `state` through `samples` further sample intervals of `dt`, calling
-/// `sample(k, state)` for k = 1..=samples. Returns the statistics, or a message.
-pub fn run<M: Model>(
+/// [`run`] with ode_solvers' solver (the reference; see the module docs).
+pub fn run_ode_solvers<M: Model>(
     model: &M,
     pair: Pair,
     tolerance: f64,

@@ -6,8 +6,9 @@
 //! | `verlet` | Strang splitting, exact damping (BAOAB with a bath) | 2 | 1 per step | yes |
 //! | `yoshida4` | Yoshida composition of the Strang step | 4 | 3 per step | no |
 //! | `rk4` | classical Runge–Kutta | 4 | 4 per step | no |
-//! | `dopri5` | adaptive Dormand–Prince 5(4), ode_solvers | 5 | adaptive | no |
-//! | `dop853` | adaptive Dormand–Prince 8(5,3), ode_solvers | 8 | adaptive | no |
+//! | `dopri5` | adaptive Dormand–Prince 5(4), in place | 5 | adaptive | no |
+//! | `dop853` | adaptive Dormand–Prince 8(5,3), in place | 8 | adaptive | no |
+//! | `ode_solvers_dopri5`, `ode_solvers_dop853` | the same pairs from ode_solvers (reference) | 5, 8 | adaptive | no |
 //!
 //! Fixed steps are h = (1/f_s)/m with m an integer, so samples fall on steps. Before a
 //! fixed-step run, the step is checked against the method's stability limit for the
@@ -18,8 +19,10 @@
 
 pub mod adaptive;
 pub mod analysis;
+pub mod dormand_prince;
 pub mod rk4;
 pub mod splitting;
+pub mod tableau;
 
 use super::initial::State;
 use super::System;
@@ -85,16 +88,22 @@ pub enum Method {
     Dopri5,
     /// Dormand–Prince 8(5,3).
     Dop853,
+    /// Dormand–Prince 5(4) from ode_solvers (reference).
+    OdeSolversDopri5,
+    /// Dormand–Prince 8(5,3) from ode_solvers (reference).
+    OdeSolversDop853,
 }
 
 impl Method {
     /// All methods.
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 7] = [
         Method::Verlet,
         Method::Yoshida4,
         Method::Rk4,
         Method::Dopri5,
         Method::Dop853,
+        Method::OdeSolversDopri5,
+        Method::OdeSolversDop853,
     ];
 
     /// Name as in scenes and outputs.
@@ -105,6 +114,8 @@ impl Method {
             Method::Rk4 => "rk4",
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
+            Method::OdeSolversDopri5 => "ode_solvers_dopri5",
+            Method::OdeSolversDop853 => "ode_solvers_dop853",
         }
     }
 
@@ -119,7 +130,7 @@ impl Method {
             Method::Verlet => Some(1),
             Method::Yoshida4 => Some(3),
             Method::Rk4 => Some(4),
-            Method::Dopri5 | Method::Dop853 => None,
+            _ => None,
         }
     }
 
@@ -128,8 +139,8 @@ impl Method {
         match self {
             Method::Verlet => 2,
             Method::Yoshida4 | Method::Rk4 => 4,
-            Method::Dopri5 => 5,
-            Method::Dop853 => 8,
+            Method::Dopri5 | Method::OdeSolversDopri5 => 5,
+            Method::Dop853 | Method::OdeSolversDop853 => 8,
         }
     }
 
@@ -141,6 +152,8 @@ impl Method {
             IntegratorChoice::Rk4 => Some(Method::Rk4),
             IntegratorChoice::Dopri5 => Some(Method::Dopri5),
             IntegratorChoice::Dop853 => Some(Method::Dop853),
+            IntegratorChoice::OdeSolversDopri5 => Some(Method::OdeSolversDopri5),
+            IntegratorChoice::OdeSolversDop853 => Some(Method::OdeSolversDop853),
             IntegratorChoice::Auto | IntegratorChoice::Modal => None,
         }
     }
@@ -307,28 +320,26 @@ pub fn run<M: Model>(
         .observe_sample(0, state)
         .map_err(DynamicsError::Observer)?;
     if !method.is_fixed_step() {
-        let pair = if method == Method::Dopri5 {
+        let pair = if matches!(method, Method::Dopri5 | Method::OdeSolversDopri5) {
             adaptive::Pair::Dopri5
         } else {
             adaptive::Pair::Dop853
         };
         let mut last = t0;
-        return adaptive::run(
-            model,
-            pair,
-            settings.tolerance,
-            state,
-            dt,
-            settings.samples,
-            |k, s| {
-                if !s.is_finite() {
-                    return Err(format!("non-finite at t = {}", s.t));
-                }
-                last = s.t;
-                observer.observe_sample(k, s)
-            },
-        )
-        .map_err(|message| {
+        let each = |k: usize, s: &State| {
+            if !s.is_finite() {
+                return Err(format!("non-finite at t = {}", s.t));
+            }
+            last = s.t;
+            observer.observe_sample(k, s)
+        };
+        let (tol, samples) = (settings.tolerance, settings.samples);
+        let result = if matches!(method, Method::Dopri5 | Method::Dop853) {
+            adaptive::run(model, pair, tol, state, dt, samples, each)
+        } else {
+            adaptive::run_ode_solvers(model, pair, tol, state, dt, samples, each)
+        };
+        return result.map_err(|message| {
             if message.starts_with("non-finite") {
                 DynamicsError::NonFinite {
                     method: method.name(),
