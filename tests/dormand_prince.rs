@@ -1,8 +1,11 @@
 //! The in-place Dormand–Prince solver against its reference, ode_solvers 0.6.2, on the
-//! same problem and settings: the same algorithm (Hairer's step control and initial
-//! step) must take the same accepted and rejected steps, and its dense-output samples
-//! must agree to rounding (1e-12 of the solution's size; both sum the same stage terms
-//! in nearly the same order, so they differ by a few ulps per step, ~1e-14 over a run).
+//! same problem and settings: with the error norm summed in index order as ode_solvers
+//! does (`sequential_norm`), the same algorithm (Hairer's step control and initial
+//! step) must take the same accepted and rejected steps and give the same samples to
+//! rounding (1e-12 of the solution's size; the stage sums are grouped as theirs, so
+//! they agree to a few ulps). The default solver sums the norm in 8 lanes: its steps
+//! differ from those by rounding of the step sizes only, so the answers must be the
+//! same steps' answers to well within the tolerance (0.5·tol).
 //! The problem is autonomous (no forcing), where ode_solvers' DOP853 stage time c₁₂ = 0
 //! does not matter; time-dependent problems are checked against exact answers in
 //! tests/integrators_exact.rs.
@@ -79,14 +82,23 @@ fn same_steps_and_samples_as_ode_solvers() {
     let t_end = t0 + samples as f64 * dt;
     for pair in [Pair::Dopri5, Pair::Dop853] {
         for tol in [1e-5, 1e-8, 1e-11] {
-            let control = Control::hairer(pair, tol);
-            let mut y = y0.clone();
-            let mut mine = vec![y0.clone()];
-            let stats = dp::integrate(pair, &sys, &control, t0, &mut y, dt, samples, |_, _, yk| {
-                mine.push(yk.to_vec());
-                Ok(())
-            })
-            .unwrap();
+            let control = Control {
+                sequential_norm: true,
+                ..Control::hairer(pair, tol)
+            };
+            let solve = |control: &Control| {
+                let mut y = y0.clone();
+                let mut samples_out = vec![y0.clone()];
+                let stats =
+                    dp::integrate(pair, &sys, control, t0, &mut y, dt, samples, |_, _, yk| {
+                        samples_out.push(yk.to_vec());
+                        Ok(())
+                    })
+                    .unwrap();
+                (stats, samples_out, y)
+            };
+            let (stats, mine, y) = solve(&control);
+            let (fast_stats, fast, _) = solve(&Control::hairer(pair, tol));
             let (beta, fac_min, fac_max) = (control.beta, control.fac_min, control.fac_max);
             let yv = DVector::from_vec(y0.clone());
             macro_rules! reference {
@@ -154,6 +166,15 @@ fn same_steps_and_samples_as_ode_solvers() {
                 stats.accepted, stats.rejected
             );
             assert!(worst < 1e-12, "{name}: samples differ by {worst:e}");
+            assert_eq!(fast_stats.accepted, stats.accepted, "{name}: lanes, accepted");
+            let lanes = mine
+                .iter()
+                .zip(&fast)
+                .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+                .fold(0.0, f64::max)
+                / size;
+            println!("{name}: 8-lane norm moves the samples by {lanes:.1e}");
+            assert!(lanes < 0.5 * tol, "{name}: 8-lane norm moved samples by {lanes:e}");
             // The final state is the last step's own end point.
             let last = &mine[samples];
             assert_eq!(last, &y, "{name}: final state");

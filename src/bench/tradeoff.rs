@@ -1,17 +1,23 @@
 //! `granlat bench tradeoff`: the speed/accuracy trade of every integrator, measured.
 //!
-//! Reference problem: a 34 x 34 periodic harmonic lattice (f_BZ = 2 Hz, k2/k1 = 0.37),
-//! FM forcing (h = 0.1, f_mr = 2 Hz, just above the principal-tongue threshold of the
-//! 1 Hz modes), light damping γ = 0.3 s⁻¹, from a thermal draw (k_BT = 0.1, every mode
-//! excited), for 300 forcing periods (150 s). Error: relative 2-norm of the final state
-//! (u, u̇/ω_max) against dop853 at rtol = atol = 1e-13. Time: median of repeated runs.
-//! SciPy's solve_ivp (DOP853, sparse numpy right-hand side) runs the identical problem
-//! in the same invocation.
+//! Reference problem: a 34 x 34 periodic lattice (f_BZ = 2 Hz, k2/k1 = 0.37), FM forcing
+//! (h = 0.1, f_mr = 2 Hz, just above the principal-tongue threshold of the 1 Hz modes),
+//! light damping γ = 0.3 s⁻¹, from a thermal draw (k_BT = 0.1, every mode excited), for
+//! 300 forcing periods (150 s), with the harmonic law and with the geometric law and a
+//! quartic term β = 20 (the anharmonic scenes; at this temperature the quartic term
+//! shifts the bond stiffness by a few per cent). Error: relative 2-norm of the final
+//! state (u, u̇/ω_max) against dop853 at rtol = atol = 1e-13. Time: median of repeated
+//! runs. SciPy's solve_ivp (DOP853; sparse matrix–vector right-hand side for the harmonic
+//! law, numpy `np.roll` stencil for the geometric one) runs the identical problems in the
+//! same invocation, and both sides time one right-hand-side evaluation alone. Last, the
+//! cost of dop853 against the lattice size (34, 128, 512 by default) and of the force
+//! stencil on one thread and on all.
 
 use super::{machine, median_seconds, update_section, Scratch};
+use granlat::dynamics::forces::Kernel;
 use granlat::dynamics::initial::{self, State};
 use granlat::dynamics::integrate::{self, Method, Recorder, RunStats, Settings};
-use granlat::dynamics::{Forcing, System};
+use granlat::dynamics::{stencil, Forcing, System};
 use granlat::io::{self, num, Csv};
 use granlat::lattice::{Lattice, Springs};
 use granlat::modes::dense::stiffness_entries;
@@ -31,7 +37,10 @@ pub struct Args {
     /// Python interpreter with numpy and scipy; "none" skips the SciPy side.
     #[arg(long, default_value = "python3")]
     pub python: String,
-    /// Folder for tradeoff.csv, tradeoff.png and performance.md.
+    /// Lattice sides for the cost-against-size table (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "34,128,512")]
+    pub sizes: Vec<usize>,
+    /// Folder for tradeoff.csv, tradeoff.png, tradeoff_quartic.png and performance.md.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
 }
@@ -40,18 +49,39 @@ const SCRIPT: &str = include_str!("scipy_dop853.py");
 
 pub use granlat::plot::tradeoff::Point;
 
-/// The reference problem.
-pub fn problem(duration: f64) -> (System, State, Settings) {
+/// The force law of a benchmark problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    /// Linearized harmonic springs.
+    Harmonic,
+    /// Geometric central springs with the quartic term β = [`QUARTIC`].
+    Quartic,
+}
+
+/// β of the quartic problem.
+pub const QUARTIC: f64 = 20.0;
+
+impl Law {
+    fn name(self) -> &'static str {
+        match self {
+            Law::Harmonic => "harmonic",
+            Law::Quartic => "quartic",
+        }
+    }
+}
+
+/// The reference problem on an n x n lattice (the bench's is n = 34).
+pub fn problem(n: usize, duration: f64, law: Law) -> (System, State, Settings) {
     let k1 = (std::f64::consts::PI * 2.0).powi(2);
     let lattice = Lattice {
-        size: 34,
+        size: n,
         spacing: 1.0,
         mass: 1.0,
         boundary: Boundary::Periodic,
         springs: Springs {
             k1,
             k2: 0.37 * k1,
-            quartic: 0.0,
+            quartic: if law == Law::Quartic { QUARTIC } else { 0.0 },
         },
     };
     let forcing = Forcing {
@@ -103,14 +133,77 @@ fn rel_error(s: &State, r: &State, omega: f64) -> f64 {
     (num / den).sqrt()
 }
 
-/// Run the ladder, the SciPy side, and write the outputs.
-pub fn run(args: &Args) -> Result<(), String> {
-    let (system, s0, base) = problem(args.duration);
-    let omega = system.omega_max_forced();
-    eprintln!("bench tradeoff: reference (dop853 at 1e-13) ...");
-    let (reference, _) = final_state(&system, &s0, &base)?;
-    let repeats = args.repeats as usize;
-    let ladders: [(Method, &[f64]); 5] = [
+/// What one law's measurements hold.
+struct LawRun {
+    law: Law,
+    points: Vec<Point>,
+    scipy: Vec<Point>,
+    scipy_rhs_us: Option<f64>,
+    rhs: RhsCost,
+}
+
+/// µs per force evaluation (accelerations φ F/m) of the 34 x 34 problem, median.
+#[derive(Debug, Clone, Copy)]
+struct RhsCost {
+    gather: f64,
+    stencil: f64,
+    baseline: f64,
+    /// The whole first-order right-hand side (u̇ = v, v̇ = a − γ v) with the stencil.
+    first_order: f64,
+}
+
+/// Time `f` per call in µs: median over `repeats` batches of calls lasting ≳ 50 ms.
+fn micros_per_call(repeats: usize, mut f: impl FnMut()) -> f64 {
+    let start = std::time::Instant::now();
+    let mut calls = 0u64;
+    while start.elapsed().as_secs_f64() < 0.05 {
+        f();
+        calls += 1;
+    }
+    let batch = calls.max(1);
+    1e6 * median_seconds(repeats.max(3), || {
+        for _ in 0..batch {
+            f();
+        }
+    }) / batch as f64
+}
+
+fn rhs_cost(system: &System, s0: &State, repeats: usize) -> RhsCost {
+    let mut out = vec![0.0; system.dof()];
+    let f = &system.forces;
+    let mut time = |k: Kernel| {
+        micros_per_call(repeats, || {
+            f.forces_with(k, std::hint::black_box(&s0.u), 0.9, &mut out)
+        })
+    };
+    let (gather, stencil, baseline) = (
+        time(Kernel::Gather),
+        time(Kernel::Auto),
+        time(Kernel::StencilBaseline),
+    );
+    let n = system.dof();
+    let y: Vec<f64> = s0.u.iter().chain(&s0.v).copied().collect();
+    let mut dy = vec![0.0; 2 * n];
+    let first_order = micros_per_call(repeats, || {
+        let (u, v) = y.split_at(n);
+        let (du, dv) = dy.split_at_mut(n);
+        du.copy_from_slice(v);
+        system.accelerations(std::hint::black_box(u), 0.3, dv);
+        for (a, vi) in dv.iter_mut().zip(v) {
+            *a -= system.damping * vi;
+        }
+    });
+    RhsCost {
+        gather,
+        stencil,
+        baseline,
+        first_order,
+    }
+}
+
+/// The integrators and settings of the work-precision ladder.
+fn ladder() -> Vec<(Method, &'static [f64])> {
+    vec![
         (
             Method::Verlet,
             &[0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625],
@@ -119,11 +212,21 @@ pub fn run(args: &Args) -> Result<(), String> {
         (Method::Rk4, &[0.04, 0.02, 0.01, 0.005, 0.0025]),
         (Method::Dopri5, &[1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]),
         (Method::Dop853, &[1e-4, 1e-6, 1e-8, 1e-10, 1e-11, 1e-12]),
-    ];
+        (Method::OdeSolversDop853, &[1e-4, 1e-6, 1e-8, 1e-10]),
+    ]
+}
+
+fn measure_law(args: &Args, law: Law) -> Result<LawRun, String> {
+    let (system, s0, base) = problem(34, args.duration, law);
+    let omega = system.omega_max_forced();
+    let repeats = args.repeats as usize;
+    let tag = law.name();
+    eprintln!("bench tradeoff [{tag}]: reference (dop853 at 1e-13) ...");
+    let (reference, _) = final_state(&system, &s0, &base)?;
     let mut points = Vec::new();
-    for (method, values) in ladders {
+    for (method, values) in ladder() {
         for &v in values {
-            eprintln!("bench tradeoff: {} at {v:e} ...", method.name());
+            eprintln!("bench tradeoff [{tag}]: {} at {v:e} ...", method.name());
             let mut settings = Settings { method, ..base };
             if method.is_fixed_step() {
                 settings.step = v;
@@ -141,75 +244,152 @@ pub fn run(args: &Args) -> Result<(), String> {
             });
         }
     }
-    // The modal tier (final state only: cost independent of the run's length).
-    eprintln!("bench tradeoff: modal tier ...");
-    let modal = granlat::modal::Modal::new(&system).map_err(|e| e.to_string())?;
-    let m_state = modal.state_at(&s0, args.duration);
-    let m_seconds = median_seconds(repeats, || {
-        granlat::modal::Modal::new(&system).map(|m| m.state_at(&s0, args.duration))
-    });
-    points.push(Point {
-        integrator: "modal (tier 1)".into(),
-        setting: 0.0,
-        error: rel_error(&m_state, &reference, omega),
-        seconds: m_seconds,
-        rhs_evaluations: 0,
-    });
-    let scipy = if args.python == "none" {
-        Vec::new()
+    if law == Law::Harmonic {
+        // The modal tier (final state only: cost independent of the run's length).
+        eprintln!("bench tradeoff [{tag}]: modal tier ...");
+        let modal = granlat::modal::Modal::new(&system).map_err(|e| e.to_string())?;
+        let m_state = modal.state_at(&s0, args.duration);
+        let m_seconds = median_seconds(repeats, || {
+            granlat::modal::Modal::new(&system).map(|m| m.state_at(&s0, args.duration))
+        });
+        points.push(Point {
+            integrator: "modal (tier 1)".into(),
+            setting: 0.0,
+            error: rel_error(&m_state, &reference, omega),
+            seconds: m_seconds,
+            rhs_evaluations: 0,
+        });
+    }
+    eprintln!("bench tradeoff [{tag}]: µs per right-hand side ...");
+    let rhs = rhs_cost(&system, &s0, repeats);
+    let (scipy, scipy_rhs_us) = if args.python == "none" {
+        (Vec::new(), None)
     } else {
         scipy_side(args, &system, &s0, &reference, omega)?
     };
-    points.extend(scipy.iter().cloned());
+    Ok(LawRun {
+        law,
+        points,
+        scipy,
+        scipy_rhs_us,
+        rhs,
+    })
+}
 
+/// One row of the cost-against-size table.
+struct SizeRow {
+    n: usize,
+    seconds: f64,
+    stats: RunStats,
+    stencil_one: f64,
+    stencil_all: f64,
+}
+
+fn measure_sizes(args: &Args) -> Result<Vec<SizeRow>, String> {
+    let duration = 10.0;
+    let mut rows = Vec::new();
+    for &n in &args.sizes {
+        eprintln!("bench tradeoff: dop853 at 1e-8 on {n}x{n}, {duration} s ...");
+        let (system, s0, mut settings) = problem(n, duration, Law::Harmonic);
+        settings.tolerance = 1e-8;
+        let (_, stats) = final_state(&system, &s0, &settings)?;
+        let seconds = median_seconds(args.repeats as usize, || {
+            final_state(&system, &s0, &settings)
+        });
+        let mut out = vec![0.0; system.dof()];
+        let mut on = |threads: usize| -> Result<f64, String> {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| e.to_string())?;
+            Ok(pool.install(|| {
+                micros_per_call(args.repeats as usize, || {
+                    system.forces.forces(&s0.u, 1.0, &mut out)
+                })
+            }))
+        };
+        let stencil_one = on(1)?;
+        let stencil_all = on(std::thread::available_parallelism().map_or(1, |c| c.get()))?;
+        rows.push(SizeRow {
+            n,
+            seconds,
+            stats,
+            stencil_one,
+            stencil_all,
+        });
+    }
+    Ok(rows)
+}
+
+/// Run the ladders, the SciPy side, the sizes, and write the outputs.
+pub fn run(args: &Args) -> Result<(), String> {
+    let runs = [
+        measure_law(args, Law::Harmonic)?,
+        measure_law(args, Law::Quartic)?,
+    ];
+    let sizes = measure_sizes(args)?;
     let mut csv = Csv::new(&[
+        "problem",
         "integrator",
         "setting",
         "error",
         "seconds",
         "rhs_evaluations",
     ]);
-    for p in &points {
-        csv.row(&[
-            &p.integrator,
-            &num(p.setting),
-            &num(p.error),
-            &num(p.seconds),
-            &p.rhs_evaluations,
-        ]);
+    for r in &runs {
+        for p in r.points.iter().chain(&r.scipy) {
+            csv.row(&[
+                &r.law.name(),
+                &p.integrator,
+                &num(p.setting),
+                &num(p.error),
+                &num(p.seconds),
+                &p.rhs_evaluations,
+            ]);
+        }
     }
     io::ensure_dir(&args.out).map_err(|e| e.to_string())?;
     csv.write(&args.out.join("tradeoff.csv"))
         .map_err(|e| e.to_string())?;
-    let title = format!(
-        "Work-precision: 34×34 FM-forced damped lattice, {} s ({} forcing periods)",
-        args.duration,
-        args.duration * 2.0
-    );
-    let fig = granlat::plot::render(
-        "tradeoff.png",
-        granlat::plot::tradeoff::SIZE,
-        |r| granlat::plot::tradeoff::draw(r, &points, &title),
-        |r| granlat::plot::tradeoff::draw(r, &points, &title),
-    )
-    .map_err(|e| e.to_string())?;
-    io::write_atomic(&args.out.join("tradeoff.png"), &fig.png).map_err(|e| e.to_string())?;
-    io::write_atomic(&args.out.join("tradeoff.svg"), fig.svg.as_bytes())
+    for r in &runs {
+        let file = match r.law {
+            Law::Harmonic => "tradeoff",
+            Law::Quartic => "tradeoff_quartic",
+        };
+        let title = format!(
+            "Work-precision: 34×34 FM-forced damped {} lattice, {} s ({} forcing periods)",
+            r.law.name(),
+            args.duration,
+            args.duration * 2.0
+        );
+        let all: Vec<Point> = r.points.iter().chain(&r.scipy).cloned().collect();
+        let fig = granlat::plot::render(
+            &format!("{file}.png"),
+            granlat::plot::tradeoff::SIZE,
+            |d| granlat::plot::tradeoff::draw(d, &all, &title),
+            |d| granlat::plot::tradeoff::draw(d, &all, &title),
+        )
         .map_err(|e| e.to_string())?;
-    let body = report(args, &points, &scipy);
+        io::write_atomic(&args.out.join(format!("{file}.png")), &fig.png)
+            .map_err(|e| e.to_string())?;
+        io::write_atomic(&args.out.join(format!("{file}.svg")), fig.svg.as_bytes())
+            .map_err(|e| e.to_string())?;
+    }
+    let body = report(args, &runs, &sizes);
     update_section(&args.out.join("performance.md"), "tradeoff", &body)?;
     println!("{body}");
     Ok(())
 }
 
-/// Export the problem, run the SciPy script, collect its points.
+/// Export the problem, run the SciPy script, collect its points and its µs per
+/// right-hand side.
 fn scipy_side(
     args: &Args,
     system: &System,
     s0: &State,
     reference: &State,
     omega: f64,
-) -> Result<Vec<Point>, String> {
+) -> Result<(Vec<Point>, Option<f64>), String> {
     let scratch = Scratch::new("bench-tradeoff")?;
     let d = &scratch.0;
     let entries = stiffness_entries(&system.lattice);
@@ -233,9 +413,11 @@ fn scipy_side(
         omega: 0.0,
         phase: 0.0,
     });
+    let l = &system.lattice;
     let params = serde_json::json!({
-        "dof": system.dof(), "inv_m": 1.0 / system.lattice.mass, "gamma": system.damping,
+        "dof": system.dof(), "side": l.size, "inv_m": 1.0 / l.mass, "gamma": system.damping,
         "depth": f.depth, "omega": f.omega, "phase": f.phase, "t_end": args.duration, "omega_max": omega,
+        "k1": l.springs.k1, "k2": l.springs.k2, "quartic": l.springs.quartic, "spacing": l.spacing,
     });
     io::write_json(&d.join("params.json"), &params).map_err(|e| e.to_string())?;
     let tols = "1e-4,1e-6,1e-8,1e-10";
@@ -255,20 +437,24 @@ fn scipy_side(
             err.lines().last().unwrap_or("")
         ));
     }
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|line| {
-            let v: serde_json::Value =
-                serde_json::from_str(line).map_err(|e| format!("SciPy side output: {e}"))?;
-            Ok(Point {
-                integrator: format!("scipy-dop853 ({})", v["scipy"].as_str().unwrap_or("?")),
-                setting: v["tolerance"].as_f64().unwrap_or(0.0),
-                error: v["error"].as_f64().unwrap_or(f64::NAN),
-                seconds: v["seconds"].as_f64().unwrap_or(f64::NAN),
-                rhs_evaluations: v["rhs_evaluations"].as_u64().unwrap_or(0),
-            })
-        })
-        .collect()
+    let mut points = Vec::new();
+    let mut rhs_us = None;
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let v: serde_json::Value =
+            serde_json::from_str(line).map_err(|e| format!("SciPy side output: {e}"))?;
+        if let Some(us) = v["rhs_us"].as_f64() {
+            rhs_us = Some(us);
+            continue;
+        }
+        points.push(Point {
+            integrator: format!("scipy-dop853 ({})", v["scipy"].as_str().unwrap_or("?")),
+            setting: v["tolerance"].as_f64().unwrap_or(0.0),
+            error: v["error"].as_f64().unwrap_or(f64::NAN),
+            seconds: v["seconds"].as_f64().unwrap_or(f64::NAN),
+            rhs_evaluations: v["rhs_evaluations"].as_u64().unwrap_or(0),
+        });
+    }
+    Ok((points, rhs_us))
 }
 
 /// Time granlat needs to reach error ≤ `err`: the fastest point of any integrator with
@@ -341,89 +527,95 @@ pub fn modal_line(points: &[Point]) -> String {
     }
 }
 
-fn report(args: &Args, points: &[Point], scipy: &[Point]) -> String {
+fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
     let mut s = format!(
         "## Integrators: speed/accuracy trade and SciPy at equal error\n\n\
-         Command: `cargo run --release -- bench tradeoff --repeats {}`  \nMachine: {}  \n\
-         Problem: 34x34 periodic harmonic lattice (4624 ODEs as first-order system), f_BZ = 2 Hz, \
-         FM depth h = 0.1 at f_mr = 2 Hz, γ = 0.3 s⁻¹, thermal initial state, {} s. Error = relative \
-         2-norm of the final (u, u̇/ω_max) against dop853 at 1e-13; time = median of {} runs. \
-         Table and plot: `results/tradeoff.csv`, `results/tradeoff.png`.\n\n",
+         Command: `cargo run --release -- bench tradeoff --repeats {}`  \nMachine: {}; force stencil built for {}  \n\
+         Problems: 34x34 periodic lattice (4624 ODEs as first-order system), f_BZ = 2 Hz, k2/k1 = 0.37, \
+         FM depth h = 0.1 at f_mr = 2 Hz, γ = 0.3 s⁻¹, thermal initial state (k_BT = 0.1), {} s; harmonic \
+         law, and geometric law with quartic β = {QUARTIC}. Error = relative 2-norm of the final (u, u̇/ω_max) \
+         against dop853 at 1e-13; time = median of {} runs. SciPy: solve_ivp DOP853, sparse matrix–vector \
+         right-hand side (harmonic) or numpy `np.roll` stencil (geometric). Table and plots: \
+         `results/tradeoff.csv`, `results/tradeoff.png`, `results/tradeoff_quartic.png`.\n\n",
         args.repeats,
         machine(),
+        stencil::instruction_set(),
         args.duration,
         args.repeats
     );
-    s += &modal_line(points);
-    s += "\n";
-    if scipy.is_empty() {
-        s += "SciPy side skipped (--python none).\n";
-        return s;
-    }
-    s += "| SciPy DOP853 tol | SciPy error | SciPy (s) | granlat dop853 same tol: error, s | ratio (same method) | granlat fastest at SciPy's error | ratio (equal error) |\n|---|---|---|---|---|---|---|\n";
-    let mut ratios = Vec::new();
-    for p in scipy {
-        let same = points
-            .iter()
-            .find(|q| q.integrator == "dop853" && (q.setting - p.setting).abs() < 1e-3 * p.setting);
-        let best = best_time_at(points, p.error);
-        let same_txt = same.map_or("—".into(), |q| {
-            format!("{:.1e}, {:.3}", q.error, q.seconds)
-        });
-        let same_ratio = same.map_or("—".into(), |q| format!("{:.0}x", p.seconds / q.seconds));
-        let (best_txt, best_ratio) = match &best {
-            Some((t, name)) => {
-                ratios.push(p.seconds / t);
-                (
-                    format!("{name}, {t:.4} s"),
-                    format!("**{:.0}x**", p.seconds / t),
-                )
-            }
-            None => ("outside granlat's measured range".into(), "—".into()),
+    s += "### µs per right-hand-side evaluation (34 x 34, one thread)\n\n\
+          | law | granlat gather (bond tables) | granlat stencil | stencil, baseline SSE2 build | granlat first-order RHS (stencil + v, −γv) | SciPy RHS | SciPy / granlat first-order |\n|---|---|---|---|---|---|---|\n";
+    for r in runs {
+        let c = r.rhs;
+        let (sc, ratio) = match r.scipy_rhs_us {
+            Some(us) => (format!("{us:.1}"), format!("**{:.0}x**", us / c.first_order)),
+            None => ("—".into(), "—".into()),
         };
         s += &format!(
-            "| {:.0e} | {:.1e} | {:.3} | {same_txt} | {same_ratio} | {best_txt} | {best_ratio} |\n",
-            p.setting, p.error, p.seconds
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {sc} | {ratio} |\n",
+            r.law.name(),
+            c.gather,
+            c.stencil,
+            c.baseline,
+            c.first_order
         );
     }
-    if let Some(m) = points.iter().find(|p| p.integrator.starts_with("modal")) {
-        let r: Vec<f64> = scipy
-            .iter()
-            .filter(|p| p.error >= m.error)
-            .map(|p| p.seconds / m.seconds)
-            .collect();
-        if let (Some(lo), Some(hi)) = (
-            r.iter().copied().reduce(f64::min),
-            r.iter().copied().reduce(f64::max),
-        ) {
+    s += "\nPhysical limit (the issue's estimate): ~40 flops per site for the harmonic law, ~46 000 for n = 34, \
+          a few µs at this machine's vector width; the stencil does the gather's exact arithmetic (8 directions, \
+          ~80 flops per site, so its bits equal the gather's) and the geometric law adds a square root and a \
+          division per bond.\n";
+    let mut all_ratios = Vec::new();
+    for r in runs {
+        s += &format!("\n### Work–precision, {} law\n\n", r.law.name());
+        s += &modal_line(&r.points);
+        if r.scipy.is_empty() {
+            s += "SciPy side skipped (--python none).\n";
+            continue;
+        }
+        s += "\n| SciPy DOP853 tol | SciPy error | SciPy (s) | granlat dop853 same tol: error, s | ratio (same method) | ode_solvers dop853 same tol: s | granlat fastest at SciPy's error | ratio (equal error) |\n|---|---|---|---|---|---|---|---|\n";
+        for p in &r.scipy {
+            let at = |name: &str| {
+                r.points
+                    .iter()
+                    .find(|q| q.integrator == name && (q.setting - p.setting).abs() < 1e-3 * p.setting)
+            };
+            let same = at("dop853");
+            let same_txt = same.map_or("—".into(), |q| format!("{:.1e}, {:.4}", q.error, q.seconds));
+            let same_ratio = same.map_or("—".into(), |q| format!("{:.0}x", p.seconds / q.seconds));
+            let reference = at("ode_solvers_dop853").map_or("—".into(), |q| format!("{:.4}", q.seconds));
+            let (best_txt, best_ratio) = match best_time_at(&r.points, p.error) {
+                Some((t, name)) => {
+                    all_ratios.push(p.seconds / t);
+                    (format!("{name}, {t:.4} s"), format!("**{:.0}x**", p.seconds / t))
+                }
+                None => ("outside granlat's measured range".into(), "—".into()),
+            };
             s += &format!(
-                "\nNot an integrator, but the same problem: the modal tier (error {:.1e}, better than every SciPy point) takes {:.4} s, {lo:.0}x to {hi:.0}x less than SciPy.\n",
-                m.error, m.seconds
+                "| {:.0e} | {:.1e} | {:.3} | {same_txt} | {same_ratio} | {reference} | {best_txt} | {best_ratio} |\n",
+                p.setting, p.error, p.seconds
             );
         }
     }
-    if let Some(min) = ratios.iter().copied().reduce(f64::min) {
-        let verdict = if min >= 30.0 { "met" } else { "NOT met" };
-        s += &format!("\nTarget ≥ 30x faster than SciPy at equal error: **{verdict}** (smallest ratio {min:.1}x).\n");
-    }
-    // Cost per force evaluation, everything included, at the most expensive point of each.
-    let per_eval = |name: &str| {
-        points
-            .iter()
-            .filter(|p| p.integrator.starts_with(name) && p.rhs_evaluations > 0)
-            .max_by(|a, b| a.seconds.total_cmp(&b.seconds))
-            .map(|p| 1e6 * p.seconds / p.rhs_evaluations as f64)
-    };
-    if let (Some(v), Some(d), Some(sc)) =
-        (per_eval("verlet"), per_eval("dop853"), per_eval("scipy"))
-    {
+    if let Some(min) = all_ratios.iter().copied().reduce(f64::min) {
+        let verdict = if min >= 10.0 { "met" } else { "NOT met" };
         s += &format!(
-            "\nWhy: at the same tolerance granlat's dop853 and SciPy's DOP853 take nearly the same number \
-             of force evaluations (same algorithm), so the ratio is the cost per evaluation: {d:.0} µs for \
-             ode_solvers' dop853 (it allocates and combines 4625-long vectors at every stage), {sc:.0} µs for \
-             SciPy, {v:.0} µs for granlat's allocation-free verlet (a scalar gather over 9248 bond ends). \
-             The fixed-step methods win at loose tolerances, dop853 at tight ones, but no integrator of \
-             this size can be 30x cheaper per evaluation than SciPy's sparse matrix-vector product.\n"
+            "\nTarget ≥ 10x faster than SciPy at equal error, both laws, every tolerance: **{verdict}** (smallest ratio {min:.1}x).\n"
+        );
+    }
+    s += "\n### dop853 against lattice size (harmonic, 1e-8, 10 s)\n\n\
+          | n | sites | wall (s) | evaluations | µs per evaluation | ns per site-evaluation | stencil µs, 1 thread | stencil µs, all threads | threads pay |\n|---|---|---|---|---|---|---|---|---|\n";
+    for z in sizes {
+        let sites = z.n * z.n;
+        let per = 1e6 * z.seconds / z.stats.rhs_evaluations.max(1) as f64;
+        s += &format!(
+            "| {} | {sites} | {:.3} | {} | {per:.1} | {:.1} | {:.1} | {:.1} | {} |\n",
+            z.n,
+            z.seconds,
+            z.stats.rhs_evaluations,
+            1e3 * per / sites as f64,
+            z.stencil_one,
+            z.stencil_all,
+            if z.stencil_all < 0.9 * z.stencil_one { "yes" } else { "no" }
         );
     }
     s

@@ -29,6 +29,13 @@ use rayon::prelude::*;
 /// Sites per parallel work item; below 4 chunks' worth everything runs on one thread.
 const CHUNK: usize = 1024;
 
+thread_local! {
+    /// The split displacements of the stencil (one per calling thread, kept between calls).
+    static SOA: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// A row of split forces (one per worker thread).
+    static ROW: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Partner value: no bond in this direction (free boundary).
 pub const NONE: u32 = u32::MAX;
 /// Partner value: the bond goes to a fixed-ring site held at rest.
@@ -152,17 +159,27 @@ impl ForceModel {
             let baseline = kernel == Kernel::StencilBaseline;
             let (u2, _) = u.as_chunks::<2>();
             let (out2, _) = out.as_chunks_mut::<2>();
+            // Scratch is taken out of the thread's slot while in use, so a call that
+            // rayon nests on this thread (work stealing) finds it empty, not borrowed.
+            let mut soa = SOA.take();
+            soa.resize(u.len(), 0.0);
+            stencil::split(u2, &mut soa);
             // Whole rows per work item, about CHUNK sites each.
             let rows_per = CHUNK.div_ceil(n).max(1);
+            let block = |c: usize, o: &mut [[f64; 2]]| {
+                let mut row = ROW.take();
+                row.resize(2 * n, 0.0);
+                stencil::rows(&self.law, n, &soa, scale, c * rows_per, o, &mut row, baseline);
+                ROW.set(row);
+            };
             if self.sites() / CHUNK >= 4 {
                 out2.par_chunks_mut(rows_per * n)
                     .enumerate()
-                    .for_each(|(c, block)| {
-                        stencil::rows(&self.law, n, u2, scale, c * rows_per, block, baseline)
-                    });
+                    .for_each(|(c, o)| block(c, o));
             } else {
-                stencil::rows(&self.law, n, u2, scale, 0, out2, baseline);
+                block(0, out2);
             }
+            SOA.set(soa);
             return;
         }
         let run = |first: usize, block: &mut [f64]| {

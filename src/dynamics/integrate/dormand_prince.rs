@@ -11,7 +11,8 @@
 //! Step control is Hairer's (`dopri5.f`, `dop853.f`; Hairer, Nørsett & Wanner, *Solving
 //! ODEs I*, §II.4): error norm err = ‖e/sc‖ with sc_i = atol + rtol·max(|y_i|, |y_i,new|)
 //! (DOP853 blends its 5th- and 3rd-order estimates, err = |h|·E₅² / √((E₅² + 0.01 E₃²)·n)),
-//! accepted when err ≤ 1; the new step h/fac with
+//! accepted when err ≤ 1 (the sums over i in 8 interleaved partial sums, so they
+//! vectorize; the order is fixed, so the result is deterministic); the new step h/fac with
 //! fac = clamp(err^α · err_old^(−β) / safety, 1/fac_max, 1/fac_min),
 //! α = 1/8 − β/5 (DOP853) or 1/5 − 3β/4 (DOPRI5), and no growth right after a
 //! rejection. The initial step and its norms are those of ode_solvers 0.6.2, so on the
@@ -58,6 +59,10 @@ pub struct Control {
     pub h_max: f64,
     /// First step (s); 0 picks it from f's size (Hairer's `hinit`).
     pub h_first: f64,
+    /// Sum the error norm in index order, as Hairer's code and ode_solvers do (then the
+    /// steps agree with theirs to the last bit; slower). By default the sum runs in 8
+    /// interleaved partial sums, which vectorizes and rounds differently.
+    pub sequential_norm: bool,
 }
 
 impl Control {
@@ -76,6 +81,7 @@ impl Control {
             fac_max,
             h_max: f64::INFINITY,
             h_first: 0.0,
+            sequential_norm: false,
         }
     }
 }
@@ -182,6 +188,60 @@ fn combine_pre(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])], p
         }
     }
     combine_generic(out, base, terms, pre)
+}
+
+/// Σ_i (e_i/sc_i)² and Σ_i (f_i/sc_i)² with sc_i = atol + rtol·max(|y_i|, |w_i|), in 8
+/// interleaved partial sums added in a fixed order at the end (deterministic, and a
+/// loop the compiler vectorizes; `f` may be absent, its sum is then 0).
+#[inline(always)]
+fn error_sums_lanes<const L: usize>(
+    c: &Control,
+    y: &[f64],
+    w: &[f64],
+    e: &[f64],
+    f: Option<&[f64]>,
+) -> (f64, f64) {
+    let (mut se, mut sf) = ([0.0; L], [0.0; L]);
+    let n = y.len();
+    let full = n / L * L;
+    let sc = |i: usize| c.atol + y[i].abs().max(w[i].abs()) * c.rtol;
+    let mut i = 0;
+    while i < full {
+        for l in 0..L {
+            let s = sc(i + l);
+            se[l] += (e[i + l] / s) * (e[i + l] / s);
+            if let Some(f) = f {
+                sf[l] += (f[i + l] / s) * (f[i + l] / s);
+            }
+        }
+        i += L;
+    }
+    for j in full..n {
+        let s = sc(j);
+        se[j - full] += (e[j] / s) * (e[j] / s);
+        if let Some(f) = f {
+            sf[j - full] += (f[j] / s) * (f[j] / s);
+        }
+    }
+    (se.iter().sum(), sf.iter().sum())
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn error_sums_avx512(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
+    error_sums_lanes::<8>(c, y, w, e, f)
+}
+
+fn error_sums(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
+    if c.sequential_norm {
+        return error_sums_lanes::<1>(c, y, w, e, f);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F (checked just above).
+        return unsafe { error_sums_avx512(c, y, w, e, f) };
+    }
+    error_sums_lanes::<8>(c, y, w, e, f)
 }
 
 /// At most 16 terms of a stage combination, on the stack.
@@ -387,12 +447,10 @@ pub fn integrate<F: FirstOrder>(
                 // ys holds y + h Σ b_j k_j (the 7th stage's argument): the new state.
                 std::mem::swap(&mut ys, &mut ynew);
                 combine(&mut e5, None, Terms::of(&t5::E, 1.0, &k).get());
-                let mut sum = 0.0;
-                for ((yi, wi), ei) in y.iter().zip(&ynew).zip(&e5) {
-                    let sc = control.atol + yi.abs().max(wi.abs()) * control.rtol;
-                    let e = ei * h;
-                    sum += (e / sc) * (e / sc);
+                for e in e5.iter_mut() {
+                    *e *= h;
                 }
+                let (sum, _) = error_sums(control, y, &ynew, &e5, None);
                 (sum / n as f64).sqrt()
             }
             Pair::Dop853 => {
@@ -408,12 +466,7 @@ pub fn integrate<F: FirstOrder>(
                         (-t8::BHH[2], &k[11]),
                     ],
                 );
-                let (mut s5, mut s3) = (0.0, 0.0);
-                for (((yi, wi), a), b) in y.iter().zip(&ynew).zip(&e5).zip(&e3) {
-                    let sc = control.atol + yi.abs().max(wi.abs()) * control.rtol;
-                    s5 += (a / sc) * (a / sc);
-                    s3 += (b / sc) * (b / sc);
-                }
+                let (s5, s3) = error_sums(control, y, &ynew, &e5, Some(&e3));
                 let mut deno = s5 + 0.01 * s3;
                 if deno <= 0.0 {
                     deno = 1.0;
