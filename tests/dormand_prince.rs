@@ -166,7 +166,10 @@ fn same_steps_and_samples_as_ode_solvers() {
                 stats.accepted, stats.rejected
             );
             assert!(worst < 1e-12, "{name}: samples differ by {worst:e}");
-            assert_eq!(fast_stats.accepted, stats.accepted, "{name}: lanes, accepted");
+            assert_eq!(
+                fast_stats.accepted, stats.accepted,
+                "{name}: lanes, accepted"
+            );
             let lanes = mine
                 .iter()
                 .zip(&fast)
@@ -174,7 +177,10 @@ fn same_steps_and_samples_as_ode_solvers() {
                 .fold(0.0, f64::max)
                 / size;
             println!("{name}: 8-lane norm moves the samples by {lanes:.1e}");
-            assert!(lanes < 0.5 * tol, "{name}: 8-lane norm moved samples by {lanes:e}");
+            assert!(
+                lanes < 0.5 * tol,
+                "{name}: 8-lane norm moved samples by {lanes:e}"
+            );
             // The final state is the last step's own end point.
             let last = &mine[samples];
             assert_eq!(last, &y, "{name}: final state");

@@ -159,9 +159,10 @@ fn geometric_law_tends_to_the_linear_one() {
 
 #[test]
 fn periodic_stencil_equals_the_gather_bit_for_bit() {
-    // Sizes below 3 (every column wrapped), small, the 34 of the benches, and one
-    // large enough (72² = 5184 sites) for the row blocks to run on several threads.
-    for n in [1, 2, 3, 4, 5, 7, 34, 72] {
+    // Sizes below 3 (a row's neighbours are all ghosts of itself), small, the 34 of the
+    // benches, and one large enough (256² = 2¹⁶ sites) for the row blocks to run on
+    // several threads.
+    for n in [1, 2, 3, 4, 5, 7, 34, 256] {
         for quartic in [0.0, 3.0] {
             let mut l = lattice(n, Boundary::Periodic, 1.7, 0.37, 1.0);
             l.spacing = 1.3;

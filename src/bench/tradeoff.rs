@@ -548,7 +548,10 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
     for r in runs {
         let c = r.rhs;
         let (sc, ratio) = match r.scipy_rhs_us {
-            Some(us) => (format!("{us:.1}"), format!("**{:.0}x**", us / c.first_order)),
+            Some(us) => (
+                format!("{us:.1}"),
+                format!("**{:.0}x**", us / c.first_order),
+            ),
             None => ("—".into(), "—".into()),
         };
         s += &format!(
@@ -575,18 +578,25 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
         s += "\n| SciPy DOP853 tol | SciPy error | SciPy (s) | granlat dop853 same tol: error, s | ratio (same method) | ode_solvers dop853 same tol: s | granlat fastest at SciPy's error | ratio (equal error) |\n|---|---|---|---|---|---|---|---|\n";
         for p in &r.scipy {
             let at = |name: &str| {
-                r.points
-                    .iter()
-                    .find(|q| q.integrator == name && (q.setting - p.setting).abs() < 1e-3 * p.setting)
+                r.points.iter().find(|q| {
+                    q.integrator == name && (q.setting - p.setting).abs() < 1e-3 * p.setting
+                })
             };
             let same = at("dop853");
-            let same_txt = same.map_or("—".into(), |q| format!("{:.1e}, {:.4}", q.error, q.seconds));
-            let same_ratio = same.map_or("—".into(), |q| format!("{:.0}x", p.seconds / q.seconds));
-            let reference = at("ode_solvers_dop853").map_or("—".into(), |q| format!("{:.4}", q.seconds));
+            let same_txt = same.map_or("—".into(), |q| {
+                format!("{:.1e}, {:.4}", q.error, q.seconds)
+            });
+            let same_ratio =
+                same.map_or("—".into(), |q| format!("{:.0}x", p.seconds / q.seconds));
+            let reference =
+                at("ode_solvers_dop853").map_or("—".into(), |q| format!("{:.4}", q.seconds));
             let (best_txt, best_ratio) = match best_time_at(&r.points, p.error) {
                 Some((t, name)) => {
                     all_ratios.push(p.seconds / t);
-                    (format!("{name}, {t:.4} s"), format!("**{:.0}x**", p.seconds / t))
+                    (
+                        format!("{name}, {t:.4} s"),
+                        format!("**{:.0}x**", p.seconds / t),
+                    )
                 }
                 None => ("outside granlat's measured range".into(), "—".into()),
             };
@@ -615,7 +625,11 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
             1e3 * per / sites as f64,
             z.stencil_one,
             z.stencil_all,
-            if z.stencil_all < 0.9 * z.stencil_one { "yes" } else { "no" }
+            if z.stencil_all < 0.9 * z.stencil_one {
+                "yes"
+            } else {
+                "no"
+            }
         );
     }
     s

@@ -26,14 +26,18 @@ use crate::lattice::{Lattice, Partner, HALF_BONDS};
 use crate::scene::Boundary;
 use rayon::prelude::*;
 
-/// Sites per parallel work item; below 4 chunks' worth everything runs on one thread.
-const CHUNK: usize = 1024;
+/// Sites per parallel work item.
+const CHUNK: usize = 4096;
+
+/// Fewest sites for which the forces are split over threads. Handing work to rayon's
+/// pool and waking its threads costs tens of µs; at 4–10 ns per site below 2¹⁶ sites
+/// (n = 256) one thread finishes first (measured with `bench tradeoff`'s size table).
+const PARALLEL_SITES: usize = 1 << 16;
 
 thread_local! {
-    /// The split displacements of the stencil (one per calling thread, kept between calls).
-    static SOA: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
-    /// A row of split forces (one per worker thread).
-    static ROW: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// The padded split displacements of the stencil (one per calling thread, kept
+    /// between calls so that evaluations allocate nothing).
+    static PADDED: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
 }
 
 /// Partner value: no bond in this direction (free boundary).
@@ -161,25 +165,22 @@ impl ForceModel {
             let (out2, _) = out.as_chunks_mut::<2>();
             // Scratch is taken out of the thread's slot while in use, so a call that
             // rayon nests on this thread (work stealing) finds it empty, not borrowed.
-            let mut soa = SOA.take();
-            soa.resize(u.len(), 0.0);
-            stencil::split(u2, &mut soa);
+            let mut pad = PADDED.take();
+            pad.resize(2 * (n + 2) * (n + 2), 0.0);
+            stencil::split_padded(n, u2, &mut pad);
             // Whole rows per work item, about CHUNK sites each.
             let rows_per = CHUNK.div_ceil(n).max(1);
             let block = |c: usize, o: &mut [[f64; 2]]| {
-                let mut row = ROW.take();
-                row.resize(2 * n, 0.0);
-                stencil::rows(&self.law, n, &soa, scale, c * rows_per, o, &mut row, baseline);
-                ROW.set(row);
+                stencil::rows(&self.law, n, &pad, scale, c * rows_per, o, baseline)
             };
-            if self.sites() / CHUNK >= 4 {
+            if self.sites() >= PARALLEL_SITES {
                 out2.par_chunks_mut(rows_per * n)
                     .enumerate()
                     .for_each(|(c, o)| block(c, o));
             } else {
                 block(0, out2);
             }
-            SOA.set(soa);
+            PADDED.set(pad);
             return;
         }
         let run = |first: usize, block: &mut [f64]| {
@@ -189,7 +190,7 @@ impl ForceModel {
                 self.geometric_range(u, scale, first, block)
             }
         };
-        if out.len() / (2 * CHUNK) >= 4 {
+        if self.sites() >= PARALLEL_SITES {
             out.par_chunks_mut(2 * CHUNK)
                 .enumerate()
                 .for_each(|(c, block)| run(c * CHUNK, block));

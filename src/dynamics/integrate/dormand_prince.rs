@@ -110,10 +110,85 @@ pub enum Stop {
 }
 
 /// Stage combination out = base + Σ c_j x_j (or Σ c_j x_j without a base), per element
-/// left to right; blocks of 512 elements keep `out` in L1 across the terms. With
-/// `pre = Some(h)` each term is (x_j·h)·c_j instead (DOPRI5's grouping in Hairer's code).
+/// left to right. With `pre = Some(h)` each term is (x_j·h)·c_j instead (DOPRI5's
+/// grouping in Hairer's code). A known number of terms (1..=16) is one pass with the
+/// sum in a register; other counts take the blocked form of [`combine_blocks`] (same
+/// bits).
 #[inline(always)]
 fn combine_generic(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    terms: &[(f64, &[f64])],
+    pre: Option<f64>,
+) {
+    macro_rules! fixed {
+        ($($n:literal)*) => {
+            match terms.len() {
+                $($n => combine_fixed::<$n>(out, base, terms, pre),)*
+                _ => combine_blocks(out, base, terms, pre),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+/// [`combine_generic`] for exactly N terms: one pass, the running sum in a register.
+#[inline(always)]
+fn combine_fixed<const N: usize>(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    terms: &[(f64, &[f64])],
+    pre: Option<f64>,
+) {
+    let len = out.len();
+    let c: [f64; N] = std::array::from_fn(|j| terms[j].0);
+    let x: [&[f64]; N] = std::array::from_fn(|j| &terms[j].1[..len]);
+    match (base, pre) {
+        (Some(b), None) => {
+            let b = &b[..len];
+            for i in 0..len {
+                let mut acc = b[i];
+                for j in 0..N {
+                    acc += c[j] * x[j][i];
+                }
+                out[i] = acc;
+            }
+        }
+        (Some(b), Some(h)) => {
+            let b = &b[..len];
+            for i in 0..len {
+                let mut acc = b[i];
+                for j in 0..N {
+                    acc += x[j][i] * h * c[j];
+                }
+                out[i] = acc;
+            }
+        }
+        (None, None) => {
+            for i in 0..len {
+                let mut acc = c[0] * x[0][i];
+                for j in 1..N {
+                    acc += c[j] * x[j][i];
+                }
+                out[i] = acc;
+            }
+        }
+        (None, Some(h)) => {
+            for i in 0..len {
+                let mut acc = c[0] * x[0][i];
+                for j in 1..N {
+                    acc += x[j][i] * h * c[j];
+                }
+                out[i] = acc;
+            }
+        }
+    }
+}
+
+/// [`combine_generic`] for any number of terms: blocks of 512 elements keep `out` in L1
+/// across one pass per term.
+#[inline(always)]
+fn combine_blocks(
     out: &mut [f64],
     base: Option<&[f64]>,
     terms: &[(f64, &[f64])],
@@ -228,7 +303,13 @@ fn error_sums_lanes<const L: usize>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn error_sums_avx512(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
+fn error_sums_avx512(
+    c: &Control,
+    y: &[f64],
+    w: &[f64],
+    e: &[f64],
+    f: Option<&[f64]>,
+) -> (f64, f64) {
     error_sums_lanes::<8>(c, y, w, e, f)
 }
 
