@@ -3,10 +3,80 @@
 //! Every file is written atomically: the bytes go to a hidden temporary file in the
 //! same directory, which is flushed to disk and then renamed over the target, so a
 //! killed run leaves either the old file or the new one, never half of one.
+//!
+//! Temporaries in flight are listed ([`clean_up_in_flight`]): the binary's signal guard
+//! calls it on SIGINT/SIGTERM, so an interrupted write leaves no `.NAME.tmp-PID` file
+//! or `.NAME.new-PID` folder behind, and a folder caught between its old and new
+//! contents gets the old ones back.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// What to undo for one write in flight.
+#[derive(Debug, Clone, PartialEq)]
+enum Undo {
+    /// Remove this temporary file or folder.
+    Remove(PathBuf),
+    /// Put `from` (the old contents) back at `to` if `to` is missing.
+    Restore { from: PathBuf, to: PathBuf },
+}
+
+/// Writes in flight, and whether the process is ending (then no new write starts).
+static IN_FLIGHT: Mutex<(Vec<Undo>, bool)> = Mutex::new((Vec::new(), false));
+
+/// Register `undo` unless the process is ending.
+fn begin(undo: Undo) -> std::io::Result<()> {
+    let mut g = IN_FLIGHT.lock().unwrap_or_else(|p| p.into_inner());
+    if g.1 {
+        return Err(std::io::Error::other("the process is being interrupted"));
+    }
+    g.0.push(undo);
+    Ok(())
+}
+
+fn end(undo: &Undo) {
+    let mut g = IN_FLIGHT.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(i) = g.0.iter().rposition(|u| u == undo) {
+        g.0.remove(i);
+    }
+}
+
+/// Undo every write in flight (remove temporaries, restore folders caught mid-swap) and
+/// refuse new ones. Returns how many were undone. For the signal guard of the binary:
+/// call it, then exit.
+pub fn clean_up_in_flight() -> usize {
+    let mut g = IN_FLIGHT.lock().unwrap_or_else(|p| p.into_inner());
+    g.1 = true;
+    for u in g.0.iter().rev() {
+        match u {
+            Undo::Remove(p) => {
+                let _ = std::fs::remove_file(p);
+                let _ = std::fs::remove_dir_all(p);
+            }
+            Undo::Restore { from, to } => {
+                if to.exists() {
+                    let _ = std::fs::remove_dir_all(from);
+                } else {
+                    let _ = std::fs::rename(from, to);
+                }
+            }
+        }
+    }
+    std::mem::take(&mut g.0).len()
+}
+
+/// Test hook: `GRANLAT_TEST_WRITE_PAUSE_MS` holds every atomic write that long between
+/// creating its temporary and renaming it, so the signal tests can interrupt one.
+fn test_pause() {
+    if let Some(ms) = std::env::var("GRANLAT_TEST_WRITE_PAUSE_MS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+    }
+}
 
 /// An I/O failure, naming the path.
 #[derive(Debug, thiserror::Error)]
@@ -38,15 +108,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let undo = Undo::Remove(tmp.clone());
+    begin(undo.clone()).map_err(err(path))?;
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
+        test_pause();
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    end(&undo);
     result.map_err(err(path))
 }
 
@@ -85,20 +159,38 @@ pub fn replace_dir<E: From<WriteError>>(
     };
     let (new, old) = (sibling("new"), sibling("old"));
     let _ = std::fs::remove_dir_all(&new);
-    ensure_dir(&new)?;
+    let fresh = Undo::Remove(new.clone());
+    begin(fresh.clone()).map_err(err(dir))?;
+    ensure_dir(&new).inspect_err(|_| end(&fresh))?;
     if let Err(e) = fill(&new) {
         let _ = std::fs::remove_dir_all(&new);
+        end(&fresh);
         return Err(e);
     }
+    let restore = Undo::Restore {
+        from: old.clone(),
+        to: dir.to_path_buf(),
+    };
     let swap = || -> std::io::Result<()> {
-        if dir.exists() {
+        begin(restore.clone())?;
+        let moved = dir.exists();
+        if moved {
             std::fs::rename(dir, &old)?;
         }
-        std::fs::rename(&new, dir)?;
+        if let Err(e) = std::fs::rename(&new, dir) {
+            if moved {
+                let _ = std::fs::rename(&old, dir);
+            }
+            return Err(e);
+        }
+        end(&restore);
         let _ = std::fs::remove_dir_all(&old);
         Ok(())
     };
-    swap().map_err(|source| {
+    let result = swap();
+    end(&restore);
+    end(&fresh);
+    result.map_err(|source| {
         let _ = std::fs::remove_dir_all(&new);
         E::from(WriteError {
             path: dir.to_path_buf(),

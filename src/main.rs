@@ -15,12 +15,57 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    #[cfg(unix)]
+    signal_guard();
     let cli = cli::Cli::parse();
     match cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("granlat: error: {message}");
             std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// SIGINT and SIGTERM: undo the writes in flight (`granlat::io::clean_up_in_flight`:
+/// no temporary left, no folder half replaced) and exit with 128 + the signal number.
+/// The signals are blocked in this thread before any other starts (threads inherit the
+/// mask), and one thread waits for them with `sigwait`, so the clean-up runs as ordinary
+/// code, not in a signal handler.
+#[cfg(unix)]
+fn signal_guard() {
+    // SAFETY: sigset operations on a local set, and pthread_sigmask on the calling
+    // thread before any other thread exists.
+    let set = unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, libc::SIGINT);
+        libc::sigaddset(&mut set, libc::SIGTERM);
+        if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
+            return;
+        }
+        set
+    };
+    let spawned = std::thread::Builder::new()
+        .name("signal-guard".into())
+        .spawn(move || {
+            let mut sig: libc::c_int = 0;
+            // SAFETY: waiting on a valid, initialized set.
+            if unsafe { libc::sigwait(&set, &mut sig) } != 0 {
+                return;
+            }
+            let undone = granlat::io::clean_up_in_flight();
+            let name = if sig == libc::SIGINT { "SIGINT" } else { "SIGTERM" };
+            eprintln!(
+                "granlat: interrupted ({name}): {undone} write(s) in flight undone; every output file holds its previous or its new contents"
+            );
+            std::process::exit(128 + sig);
+        });
+    if spawned.is_err() {
+        // No guard thread: restore the default dispositions by unblocking.
+        // SAFETY: as above.
+        unsafe {
+            libc::pthread_sigmask(libc::SIG_UNBLOCK, &set, std::ptr::null_mut());
         }
     }
 }
