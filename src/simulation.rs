@@ -114,7 +114,10 @@ impl Simulation {
     pub fn from_scene(scene: &Scene) -> Result<Simulation, SimulationError> {
         let run = scene.run.as_ref().ok_or(SimulationError::NoRun)?;
         let system = System::from_scene(scene);
-        let omega_max = system.omega_max_forced();
+        let initial = initial::from_scene(scene, &system)?;
+        // The fastest frequency the run will see: harmonic ω_max, raised by the forcing's
+        // peak stiffness and by the quartic term at the initial amplitude.
+        let omega_max = system.omega_max_at(&initial);
         let modal = match run.integrator {
             IntegratorChoice::Modal => {
                 crate::modal::applicable(&system)?;
@@ -157,7 +160,6 @@ impl Simulation {
                 gib: bytes / (1u64 << 30) as f64,
             });
         }
-        let initial = initial::from_scene(scene, &system)?;
         Ok(Simulation {
             system,
             initial,

@@ -282,6 +282,31 @@ fn a_conservative_run_reports_its_energy_drift() {
     );
 }
 
+/// `auto` with a strong quartic term picks its step from the stiffened springs at the
+/// initial amplitude, not from the harmonic frequency: the conservative run keeps its
+/// energy within the tolerance (it lost 0.2 % at 1e-4 when the harmonic ω_max set the
+/// step), for β from weak to strong.
+#[test]
+fn auto_steps_for_the_anharmonic_frequency() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    for beta in [2.0, 50.0, 200.0] {
+        let scene = format!(
+            "{}[initial]\nmode_k_index = 2\nmode_amplitude = 0.3\n[run]\nduration = 5.0\nsample_hz = 16.0\nintegrator = \"auto\"\ntolerance = 1e-4\n",
+            GOOD_SCENE.replace("next_nearest_ratio = 0.37", &format!("next_nearest_ratio = 0.37\nquartic = {beta}"))
+        );
+        std::fs::write(p.join("q.toml"), scene).unwrap();
+        let r = granlat(p, &["simulate", "q.toml", "--out", "q", "--quiet"]);
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(p.join("q/summary.json")).unwrap())
+                .unwrap();
+        let drift = s["energy_relative_drift"].as_f64().unwrap();
+        assert!(drift <= 1e-4, "β = {beta}: drift {drift:e}");
+        assert!(!r.stderr.contains("drifted"), "β = {beta}: {}", r.stderr);
+    }
+}
+
 /// Non-finite data are refused by every command that reads a trajectory, in one line,
 /// with nothing written.
 #[test]

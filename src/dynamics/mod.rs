@@ -17,6 +17,7 @@ pub mod initial;
 pub mod integrate;
 pub mod stencil;
 
+use crate::lattice as forces_partner;
 use crate::lattice::Lattice;
 use crate::modes::bloch;
 use crate::scene::Scene;
@@ -139,6 +140,42 @@ impl System {
     /// ω_max including the modulation's peak stiffness, √(1 + h) ω_max.
     pub fn omega_max_forced(&self) -> f64 {
         self.omega_max() * (1.0 + self.forcing.map_or(0.0, |f| f.depth)).sqrt()
+    }
+
+    /// [`System::omega_max_forced`] including the stiffening of the quartic term at the
+    /// amplitude of `state`: a bond stretched by s has stiffness dF/ds = k (1 + 3β s²/a²),
+    /// so ω_max grows by √(1 + 3β s²/a²) at the peak of the stretch. The stretch is
+    /// estimated as the largest of the state's |Δu| + |Δu̇|/ω_max over the bonds, and
+    /// never above the bound of the total energy E, s² ≤ 2E/k_min. An
+    /// estimate, not a bound: a conservative run's energy drift is still checked.
+    pub fn omega_max_at(&self, state: &initial::State) -> f64 {
+        let w = self.omega_max_forced();
+        let beta = self.lattice.springs.quartic;
+        if beta == 0.0 || state.u.is_empty() {
+            return w;
+        }
+        let a = self.lattice.spacing;
+        let w0 = self.omega_max().max(f64::MIN_POSITIVE);
+        let at = |x: &[f64], j: forces_partner::Partner, i: usize| match j {
+            forces_partner::Partner::Site(j) => [x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1]],
+            forces_partner::Partner::Anchor => [-x[2 * i], -x[2 * i + 1]],
+        };
+        let mut largest = 0.0f64;
+        for b in self.lattice.bonds() {
+            let du = at(&state.u, b.partner, b.i);
+            let dv = at(&state.v, b.partner, b.i);
+            largest = largest.max(du[0].hypot(du[1]) + dv[0].hypot(dv[1]) / w0);
+        }
+        let (kinetic, potential) = self.energies(&state.u, &state.v, state.t);
+        let springs = &self.lattice.springs;
+        let k_min = [springs.k1, springs.k2]
+            .into_iter()
+            .filter(|k| *k > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let s2 = largest
+            .powi(2)
+            .min(2.0 * (kinetic + potential).max(0.0) / k_min);
+        w * (1.0 + 3.0 * beta.abs() * s2 / (a * a)).sqrt()
     }
 }
 
