@@ -318,3 +318,46 @@ fn render_then_track_on_the_command_line() {
     let peaks_csv = std::fs::read_to_string(dir.path().join("t/peaks.csv")).unwrap();
     assert!(peaks_csv.starts_with("frame,x_px,y_px"));
 }
+
+/// A lattice must be supported by the data: frames of pure white noise have no Bragg
+/// peak above the background by the stated factor (ln M + 14 times the mean power of M
+/// candidate wavevectors, a false alarm of 1e-6 per frame), so tracking is refused —
+/// for every one of 20 noise seeds; a pattern under per-pixel noise as large as its
+/// blob contrast is still found (its Bragg peaks gather the power of all 256 blobs).
+#[test]
+fn noise_alone_shows_no_lattice() {
+    use granlat::imaging::track::{track, TrackError};
+    for seed in 1..=20u64 {
+        let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
+        let pixels = (0..256 * 256)
+            .map(|_| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect();
+        let frame = Frame {
+            width: 256,
+            height: 256,
+            pixels,
+        };
+        match track(&[frame.clone(), frame], None, Boundary::Periodic, 16.0) {
+            Err(TrackError::NoLattice(m)) => assert!(m.contains("background"), "{m}"),
+            Ok(t) => panic!(
+                "seed {seed}: noise tracked as a lattice of {} peaks",
+                t.peaks.len()
+            ),
+            Err(e) => panic!("seed {seed}: {e}"),
+        }
+    }
+    let traj = random_traj(16, 2, 0.05, 3);
+    let cam = render::Camera {
+        noise: 1.0,
+        ..render::Camera::default()
+    };
+    let weak: Vec<Frame> = (0..2)
+        .map(|k| render::render_frame(&traj, k, &cam))
+        .collect();
+    track(&weak, None, Boundary::Periodic, 16.0).expect("a noisy pattern is still a lattice");
+}

@@ -142,8 +142,22 @@ fn reciprocal_with_power(frame: &Frame) -> Result<([f64; 2], [f64; 2], f64), Tra
     let (power, first) = *cands
         .first()
         .ok_or_else(|| TrackError::NoLattice("the frame is blank".into()))?;
+    // Support: for white noise |F(k)|² is exponentially distributed, so the largest of M
+    // candidates exceeds x times the mean with probability ≈ M e^{−x}. A Bragg peak must
+    // pass x = ln M + 14 (false alarm 1e-6 per frame); the mean is estimated robustly,
+    // median / ln 2.
+    let background = cands[cands.len() / 2].0 / std::f64::consts::LN_2;
+    let needed = (cands.len() as f64).ln() + 14.0;
+    let supported = |p: f64| background <= 0.0 || p > needed * background;
+    if !supported(power) {
+        return Err(TrackError::NoLattice(format!(
+            "the strongest Fourier peak is only {:.1} times the mean background power, and a lattice needs more than {needed:.1} (white noise reaches that with probability 1e-6): the frame shows no periodic pattern",
+            power / background
+        )));
+    }
     let second = cands
         .iter()
+        .filter(|c| supported(c.0))
         .map(|c| c.1)
         .find(|k| {
             let cos =
@@ -152,7 +166,10 @@ fn reciprocal_with_power(frame: &Frame) -> Result<([f64; 2], [f64; 2], f64), Tra
             cos.abs() < 0.2 && (0.8..1.25).contains(&ratio)
         })
         .ok_or_else(|| {
-            TrackError::NoLattice("no second Bragg peak perpendicular to the first".into())
+            TrackError::NoLattice(
+                "no second Bragg peak perpendicular to the first stands above the background"
+                    .into(),
+            )
         })?;
     Ok((first, second, power))
 }
