@@ -122,6 +122,8 @@ struct Group {
     out: &'static str,
     title: &'static str,
     header: &'static str,
+    /// What the paper reports, printed after the table for comparison ("" for none).
+    paper: &'static str,
     runs: &'static [(&'static str, &'static str)],
 }
 
@@ -133,6 +135,7 @@ const GROUPS: [Group; 2] = [
         header: "# What an imprinted start buys (DEM)\n\nWritten by `granlat reproduce` from the runs of \
                  `models/dem_imprint_flat.toml` and `models/dem_imprint_square.toml` (the same bed, poured flat or with \
                  a square height modulation at the predicted wavelength).",
+        paper: "",
         runs: &[
             ("dem_imprint_flat", "flat start"),
             ("dem_imprint_square", "imprinted start"),
@@ -144,6 +147,12 @@ const GROUPS: [Group; 2] = [
         header: "# Melting after the plate-friction switch (DEM, the paper's Fig. 5)\n\nWritten by `granlat reproduce` \
                  from the runs of `models/dem_melting_mu_*.toml`: the annealed square lattice of `dem_squares_fd32` \
                  continued with μ_plate switched from 0.5 to 0, 0.1 and 0.5 (the control).",
+        paper: "What the paper reports (Goldman et al. 2003, Fig. 5, MD in a box of about ten wavelengths): \
+                after the switch to μ = 0 the lattice melts rapidly — γ_M rises through 0.1 and the correlation \
+                length ξ falls from about 5a to about 2a, with a minimum about 30 plate oscillations after the \
+                switch, then oscillates about 2a; at μ = 0.1 γ_M grows until local melting events; at μ = 0.5 \
+                the lattice stays ordered. In a box of four wavelengths ξ cannot exceed about 2a, so here only \
+                its fall, not its level, compares.",
         runs: &[
             ("dem_melting/mu_0", "μ_plate → 0"),
             ("dem_melting/mu_0.1", "μ_plate → 0.1"),
@@ -151,6 +160,13 @@ const GROUPS: [Group; 2] = [
         ],
     },
 ];
+
+/// Row `k`'s value of column `col` (NaN when absent).
+fn melting_value(s: &Series, col: &str, k: usize) -> f64 {
+    s.column(col)
+        .and_then(|c| s.rows.get(k).and_then(|r| r.get(c).copied()))
+        .unwrap_or(f64::NAN)
+}
 
 /// The comparison figures: for each group that has a run, results/OUT/lindemann.png
 /// (γ_M(t) of every run with the melting line), structure.png (ξ(t), Ψ₄(t)) and OUT.md
@@ -175,8 +191,11 @@ fn group_figure(
     let mut curves = Vec::new();
     let mut structures = Vec::new();
     let mut md = format!(
-        "{} Means over the last ten drive periods of the tracked lattice:\n\n\
-         | scene | run | sites tracked | Ψ₄ | γ_M | ξ (a) |\n|---|---|---|---|---|---|\n",
+        "{} Means over the last ten drive periods of the tracked lattice, and, for a switch, γ_M over \
+         the ten periods before it, its largest value after it (with the drive periods since the \
+         switch) and the smallest ξ after it:\n\n\
+         | scene | run | sites tracked | Ψ₄ | γ_M | ξ (a) | γ_M before switch | largest γ_M after (periods) | ξ before → smallest after (periods) |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
         g.header
     );
     let mut drive_hz = None;
@@ -193,16 +212,19 @@ fn group_figure(
             melting.values("psi4"),
         ) else {
             md += &format!(
-                "| `{name}` | {label} | not run yet (`granlat dem {}`) | | | |\n",
+                "| `{name}` | {label} | not run yet (`granlat dem {}`) | | | | | | |\n",
                 file.display()
             );
             continue;
         };
         let fd = scene.dem.plate.drive_hz;
         drive_hz = Some(fd);
-        let sites = DemSummary::read(&dir)
+        let summary = DemSummary::read(&dir);
+        let sites = summary
+            .as_ref()
             .and_then(|s| s.analysis.tracked_sites)
             .unwrap_or(0);
+        let switch = summary.as_ref().and_then(|s| s.analysis.switch_time_s);
         curves.push(crate::plot::lindemann::Curve {
             label: label.to_string(),
             points: t.iter().copied().zip(gm).collect(),
@@ -218,15 +240,39 @@ fn group_figure(
         structures.push((label.to_string(), points));
         let from = melting.last_time().unwrap_or(0.0) - SWITCH_WINDOW_PERIODS / fd;
         let m = |c: &str| melting.mean(c, from, f64::INFINITY).unwrap_or(f64::NAN);
+        let after = |col: &str, pick: fn(f64, f64) -> bool| {
+            let ts = switch?;
+            (0..t.len())
+                .filter(|&k| t[k] >= ts && melting_value(&melting, col, k).is_finite())
+                .map(|k| (melting_value(&melting, col, k), (t[k] - ts) * fd))
+                .reduce(|a, b| if pick(b.0, a.0) { b } else { a })
+        };
+        let cell = |v: Option<(f64, f64)>, digits: usize| {
+            v.map_or("—".to_string(), |(x, periods)| {
+                format!("{x:.digits$} ({periods:.0})")
+            })
+        };
+        let before = |col: &str| {
+            switch
+                .and_then(|ts| melting.mean(col, ts - SWITCH_WINDOW_PERIODS / fd, ts))
+                .map_or("—".to_string(), |v| format!("{v:.3}"))
+        };
         md += &format!(
-            "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} |\n",
+            "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} | {} | {} | {} → {} |\n",
             m("psi4"),
             m("lindemann"),
-            m("xi_a")
+            m("xi_a"),
+            before("lindemann"),
+            cell(after("lindemann", |a, b| a > b), 3),
+            before("xi_a"),
+            cell(after("xi_a", |a, b| a < b), 2),
         );
     }
     if curves.is_empty() {
         return Ok(());
+    }
+    if !g.paper.is_empty() {
+        md += &format!("\n{}\n", g.paper);
     }
     let out = results.join(g.out);
     super::write_melting_figures(&out, g.title, "", &curves, &structures, drive_hz)?;

@@ -38,6 +38,12 @@ pub fn draw<DB: DrawingBackend>(
         .flat_map(|c| c.points.last().map(|p| p.0))
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
+    // A run continued from another's state starts at that state's time.
+    let t_start = curves
+        .iter()
+        .flat_map(|c| c.points.first().map(|p| p.0))
+        .fold(f64::INFINITY, f64::min)
+        .clamp(0.0, t_end * (1.0 - 1e-9));
     let x_desc = match drive_hz {
         Some(fd) => format!("time t (s)    (f_d = {fd} Hz: {fd} plate oscillations per second)"),
         None => "time t (s)".to_string(),
@@ -47,7 +53,7 @@ pub fn draw<DB: DrawingBackend>(
         .margin(20)
         .x_label_area_size(60)
         .y_label_area_size(90)
-        .build_cartesian_2d(0.0..t_end, (lo..hi).log_scale())
+        .build_cartesian_2d(t_start..t_end, (lo..hi).log_scale())
         .map_err(text)?;
     chart
         .configure_mesh()

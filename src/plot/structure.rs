@@ -22,6 +22,12 @@ pub fn draw<DB: DrawingBackend>(
         .flat_map(|r| r.1.last().map(|p| p.time))
         .fold(0.0, f64::max)
         .max(1e-9);
+    // A run continued from another's state starts at that state's time.
+    let t_start = runs
+        .iter()
+        .flat_map(|r| r.1.first().map(|p| p.time))
+        .fold(f64::INFINITY, f64::min)
+        .clamp(0.0, t_end * (1.0 - 1e-9));
     let xi_max = runs
         .iter()
         .flat_map(|r| r.1.iter().map(|p| p.xi))
@@ -38,7 +44,7 @@ pub fn draw<DB: DrawingBackend>(
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, 0.0..top)
+            .build_cartesian_2d(t_start..t_end, 0.0..top)
             .map_err(text)?;
         chart
             .configure_mesh()
