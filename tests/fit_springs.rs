@@ -118,3 +118,41 @@ sample_hz = 16.0
     assert!(reason.contains("k2 is not given"), "{reason}");
     println!("{reason}");
 }
+
+/// A camera artifact at one wavevector — a slowly drifting displacement pattern along x
+/// at q = (5·2π/12, 0), as pixel locking leaves where the lattice aliases the pixel grid
+/// (its bias is modulated by the slow long-wavelength motion) — is a mode no thermal
+/// lattice explains: its periodogram peak sits near 0 Hz. The fit sets it aside (and
+/// only it) and still finds k2/k1 within 3 standard errors of the truth.
+#[test]
+fn a_drifting_pattern_at_one_wavevector_is_set_aside() {
+    let ratio = 0.37;
+    let mut traj = thermal(ratio, 4);
+    let n = traj.size;
+    let q = 5.0 * 2.0 * std::f64::consts::PI / n as f64;
+    // Comparable to the thermal rms displacement of a mode near X (~0.003 a): large
+    // enough that the periodogram's peak of that mode is the static line.
+    let amp = 0.02;
+    let dof = 2 * n * n;
+    let slow = 2.0 * std::f64::consts::PI * 0.03;
+    for k in 0..traj.samples() {
+        let drift = (slow * k as f64 / traj.sample_hz).cos();
+        for (i, r) in traj.sites.clone().iter().enumerate() {
+            traj.displacements[k * dof + 2 * i] += amp * drift * (q * r[0]).cos();
+        }
+    }
+    let r = fit_springs(&traj).unwrap();
+    assert_eq!(r.set_aside.len(), 1, "{:?}", r.set_aside);
+    let (p, z) = r.set_aside[0];
+    assert!((p.q[0] - q).abs() < 1e-9 && p.q[1] == 0.0, "{:?}", p.q);
+    assert!(z > granlat::fit::CLIP_Z);
+    let e = r
+        .ratio
+        .expect("k2 supported once the artifact is set aside");
+    assert!(
+        (e.value - ratio).abs() < 3.0 * e.stderr,
+        "{} ± {}",
+        e.value,
+        e.stderr
+    );
+}

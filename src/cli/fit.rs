@@ -66,7 +66,7 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
                 s.k2_over_m.map_or(f64::NAN, |e| e.stderr),
                 q.value,
                 q.stderr,
-                s.points.len(),
+                s.points.len() - s.set_aside.len(),
                 if s.disagree { " (equipartition DISAGREES)" } else { "" }
             ),
             (None, reason) => println!(
@@ -76,11 +76,19 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
                 } else {
                     "k1/m not resolved".to_string()
                 },
-                s.points.len(),
+                s.points.len() - s.set_aside.len(),
                 reason.as_deref().unwrap_or("not resolved")
             ),
         },
         Err(e) => println!("k1/m, k2/m: no joint fit ({e})"),
+    }
+    if let Ok(s) = &springs {
+        for (p, z) in &s.set_aside {
+            println!(
+                "  set aside: {} mode at q = ({:.3}, {:.3}) 1/a, polarization ({:.2}, {:.2}), {:.4} Hz, {z:.0} standard errors off the fit",
+                p.line.name(), p.q[0], p.q[1], p.polarization[0], p.polarization[1], p.frequency_hz
+            );
+        }
     }
     Ok(())
 }

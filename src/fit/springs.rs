@@ -63,6 +63,17 @@ pub enum Line {
     GammaM,
 }
 
+impl Line {
+    /// Short name as in modes_fitted.csv: `G-X`, `X-M`, `M-G`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Line::GammaX => "G-X",
+            Line::XM => "X-M",
+            Line::GammaM => "M-G",
+        }
+    }
+}
+
 /// One fitted mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModePoint {
@@ -101,6 +112,71 @@ pub struct SpringFit {
     pub equipartition: Option<(Estimate, Estimate)>,
     /// The spectral and equipartition estimates differ by more than 3 combined errors.
     pub disagree: bool,
+    /// Modes set aside from the joint fit as outliers (residual beyond [`CLIP_Z`]
+    /// standard errors), with their residual in standard errors.
+    pub set_aside: Vec<(ModePoint, f64)>,
+}
+
+/// A mode whose frequency misses the joint fit by more than this many standard errors
+/// is set aside (the worst first, refitting after each, at most a tenth of the modes):
+/// for 100 modes with Gaussian errors a residual beyond 5σ happens with probability
+/// 6e-5, so what is set aside is something the record's noise cannot explain — for a
+/// camera, pixel locking at the wavevector where the lattice aliases the pixel grid
+/// (there the localization bias is a static pattern that the periodogram's peak picks
+/// at ~0 Hz instead of the mode).
+pub const CLIP_Z: f64 = 5.0;
+
+/// The joint fit with outliers set aside: (k/m values, covariance, χ²/dof, indices of
+/// the rows set aside with their residuals in standard errors of the frequency).
+///
+/// Outliers are found in frequency, z = (ω − ω_fit)/σ_ω, against a fit whose weights
+/// come from the fitted frequencies (σ(ω²) = 2 ω_fit σ_ω, starting unweighted): with
+/// the measured ω in the weights, a mode wrongly measured near 0 Hz would carry a tiny
+/// σ(ω²) and pull the fit onto itself. The values returned are the usual weighted fit
+/// of the modes kept, so a record without outliers gets exactly that fit.
+#[allow(clippy::type_complexity)]
+fn clipped_fit(
+    rows: &[(f64, f64, f64, f64)],
+) -> Option<([f64; 2], [[f64; 2]; 2], f64, Vec<(usize, f64)>)> {
+    // σ_ω of each row from σ(ω²) = 2 ω σ_ω at the measured ω.
+    let sigma_omega: Vec<f64> = rows
+        .iter()
+        .map(|r| r.3 / (2.0 * r.2.max(0.0).sqrt()))
+        .collect();
+    let mut keep: Vec<usize> = (0..rows.len()).collect();
+    let mut aside = Vec::new();
+    loop {
+        let predicted =
+            |x: [f64; 2], i: usize| (rows[i].0 * x[0] + rows[i].1 * x[1]).max(0.0).sqrt();
+        let with = |sig: &dyn Fn(usize) -> f64| -> Vec<(f64, f64, f64, f64)> {
+            keep.iter()
+                .map(|&i| (rows[i].0, rows[i].1, rows[i].2, sig(i)))
+                .collect()
+        };
+        let (mut x, _, _) = two_parameter_fit(&with(&|_| 1.0))?;
+        for _ in 0..3 {
+            let xs = x;
+            let sig = |i: usize| (2.0 * predicted(xs, i) * sigma_omega[i]).max(f64::MIN_POSITIVE);
+            x = two_parameter_fit(&with(&sig))?.0;
+        }
+        let worst = keep
+            .iter()
+            .enumerate()
+            .map(|(pos, &i)| {
+                let z = (rows[i].2.max(0.0).sqrt() - predicted(x, i)).abs() / sigma_omega[i];
+                (pos, z)
+            })
+            .max_by(|p, q| p.1.total_cmp(&q.1));
+        match worst {
+            Some((pos, z)) if z > CLIP_Z && aside.len() < rows.len() / 10 => {
+                aside.push((keep.remove(pos), z));
+            }
+            _ => {
+                let (x, c, chi2) = two_parameter_fit(&with(&|i| rows[i].3))?;
+                return Some((x, c, chi2, aside));
+            }
+        }
+    }
 }
 
 /// The modes on the symmetry lines of an n x n periodic lattice: (line, looks of
@@ -267,22 +343,24 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
     if points.is_empty() {
         return Err(FitError::Nothing);
     }
+    let indexed =
+        |freq: &dyn Fn(&ModePoint) -> Option<(f64, f64)>| -> Vec<(usize, (f64, f64, f64, f64))> {
+            points
+                .iter()
+                .enumerate()
+                .filter_map(|(i, p)| {
+                    let (f, s) = freq(p)?;
+                    let w = 2.0 * PI * f;
+                    (s > 0.0 && s.is_finite())
+                        .then_some((i, (p.alpha, p.beta, w * w, 2.0 * w * 2.0 * PI * s)))
+                })
+                .collect()
+        };
     let rows = |freq: &dyn Fn(&ModePoint) -> Option<(f64, f64)>| -> Vec<(f64, f64, f64, f64)> {
-        points
-            .iter()
-            .filter_map(|p| {
-                let (f, s) = freq(p)?;
-                let w = 2.0 * PI * f;
-                (s > 0.0 && s.is_finite()).then_some((
-                    p.alpha,
-                    p.beta,
-                    w * w,
-                    2.0 * w * 2.0 * PI * s,
-                ))
-            })
-            .collect()
+        indexed(freq).into_iter().map(|r| r.1).collect()
     };
-    let spectral = rows(&|p| Some((p.frequency_hz, p.frequency_stderr_hz)));
+    let spectral_indexed = indexed(&|p| Some((p.frequency_hz, p.frequency_stderr_hz)));
+    let spectral: Vec<(f64, f64, f64, f64)> = spectral_indexed.iter().map(|r| r.1).collect();
     let amax = points.iter().map(|p| p.alpha.abs()).fold(0.0, f64::max);
     let feeling_k2 = points.iter().filter(|p| p.beta.abs() > 0.1 * amax).count();
     let estimate = |x: f64, var: f64, chi2: f64| Estimate {
@@ -291,11 +369,20 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
         chi2_dof: chi2,
     };
     let joint = if feeling_k2 >= MIN_K2_MODES {
-        two_parameter_fit(&spectral)
+        clipped_fit(&spectral)
     } else {
         None
     };
-    let (k1_over_m, k2_over_m, ratio, k2_reason) = match joint {
+    let set_aside: Vec<(ModePoint, f64)> = joint
+        .as_ref()
+        .map(|j| {
+            j.3.iter()
+                .map(|&(row, z)| (points[spectral_indexed[row].0], z))
+                .collect()
+        })
+        .unwrap_or_default();
+    let used = spectral.len() - set_aside.len();
+    let (k1_over_m, k2_over_m, ratio, k2_reason) = match joint.map(|j| (j.0, j.1, j.2)) {
         Some((x, c, chi2)) => {
             let r = x[1] / x[0];
             let var_r = r
@@ -310,8 +397,7 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
                     None,
                     None,
                     Some(format!(
-                        "the {} modes do not follow the lattice's ω²(q) (χ²/dof = {chi2:.3e} > {MAX_CHI2_DOF}): not thermal normal modes, k2 is not given",
-                        spectral.len()
+                        "the {used} modes do not follow the lattice's ω²(q) (χ²/dof = {chi2:.3e} > {MAX_CHI2_DOF}): not thermal normal modes, k2 is not given"
                     )),
                 )
             } else if k2.stderr.is_finite() && k2.stderr < 0.5 * k2.value.abs() {
@@ -354,9 +440,13 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
             )
         }
     };
-    let equipartition = two_parameter_fit(&rows(&|p| p.equipartition_hz))
-        .filter(|_| feeling_k2 >= MIN_K2_MODES)
-        .map(|(x, c, chi2)| (estimate(x[0], c[0][0], chi2), estimate(x[1], c[1][1], chi2)));
+    // The equipartition check uses the same modes as the spectral fit.
+    let aside_points: Vec<ModePoint> = set_aside.iter().map(|a| a.0).collect();
+    let equipartition = two_parameter_fit(&rows(&|p| {
+        p.equipartition_hz.filter(|_| !aside_points.contains(p))
+    }))
+    .filter(|_| feeling_k2 >= MIN_K2_MODES)
+    .map(|(x, c, chi2)| (estimate(x[0], c[0][0], chi2), estimate(x[1], c[1][1], chi2)));
     let differs =
         |a: &Estimate, b: &Estimate| (a.value - b.value).abs() > 3.0 * a.stderr.hypot(b.stderr);
     let disagree = match (&equipartition, &k2_over_m) {
@@ -372,5 +462,6 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
         k2_reason,
         equipartition,
         disagree,
+        set_aside,
     })
 }

@@ -4,7 +4,7 @@
 //! `fit.png`/`fit.svg` (the (1,1)_T dispersion beside both branches along Γ–X–M–Γ).
 
 use super::OutputError;
-use crate::fit::{Estimator, FitReport, Line, SpringFit};
+use crate::fit::{Estimator, FitReport, SpringFit};
 use crate::io::{self, num, Csv};
 use crate::trajectory::Trajectory;
 use serde_json::Value;
@@ -190,11 +190,7 @@ pub fn write(
             "equipartition_hz",
         ]);
         for p in &s.points {
-            let line = match p.line {
-                Line::GammaX => "G-X",
-                Line::XM => "X-M",
-                Line::GammaM => "M-G",
-            };
+            let line = p.line.name();
             modes.row(&[
                 &line,
                 &num(p.q[0]),
