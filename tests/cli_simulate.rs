@@ -118,12 +118,14 @@ fn a_step_beyond_the_stability_limit_is_refused_with_a_working_step() {
 }
 
 #[test]
-fn a_blow_up_stops_with_time_cause_and_a_step() {
-    // A huge quartic amplitude: the effective stiffness far exceeds the harmonic estimate.
+fn a_step_too_long_for_the_anharmonic_springs_is_refused_before_it_blows_up() {
+    // A huge quartic amplitude: the effective stiffness far exceeds the harmonic one.
+    // The stability check includes the quartic stiffening at the initial amplitude, so
+    // the step is refused up front (it used to blow up mid-run), with one that works.
     let text = GOOD_SCENE.replace("next_nearest_ratio = 0.37", "next_nearest_ratio = 0.37\nquartic = 50.0")
         + "[initial]\nmode_k_index = 3\nmode_amplitude = 3.0\n[run]\nduration = 5.0\nsample_hz = 4.0\nintegrator = \"verlet\"\nstep = 0.05\n";
-    rejected(&text, "non-finite between t =");
-    rejected(&text, "try run.step =");
+    rejected(&text, "is unstable for the fastest mode");
+    rejected(&text, "set run.step =");
 }
 
 #[test]
