@@ -10,7 +10,9 @@
 //! does not matter; time-dependent problems are checked against exact answers in
 //! tests/integrators_exact.rs.
 
-use granlat::dynamics::integrate::dormand_prince::{self as dp, Control, FirstOrder, Pair};
+use granlat::dynamics::integrate::dormand_prince::{
+    self as dp, Control, FirstOrder, Pair, Sampling,
+};
 use ode_solvers::{DVector, Dop853, Dopri5, OutputType};
 
 /// A damped chain of N unit masses with fixed ends and unequal springs,
@@ -89,12 +91,18 @@ fn same_steps_and_samples_as_ode_solvers() {
             let solve = |control: &Control| {
                 let mut y = y0.clone();
                 let mut samples_out = vec![y0.clone()];
-                let stats =
-                    dp::integrate(pair, &sys, control, t0, &mut y, dt, samples, |_, _, yk| {
+                let stats = dp::integrate(
+                    pair,
+                    &sys,
+                    control,
+                    Sampling { t0, dt, samples },
+                    &mut y,
+                    |_, _, yk| {
                         samples_out.push(yk.to_vec());
                         Ok(())
-                    })
-                    .unwrap();
+                    },
+                )
+                .unwrap();
                 (stats, samples_out, y)
             };
             let (stats, mine, y) = solve(&control);

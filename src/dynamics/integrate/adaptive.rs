@@ -99,10 +99,12 @@ pub fn run<M: Model>(
         p,
         &system,
         &Control::hairer(p, tolerance),
-        state.t,
+        dp::Sampling {
+            t0: state.t,
+            dt,
+            samples,
+        },
         &mut y,
-        dt,
-        samples,
         |k, t, yk| {
             view.u.copy_from_slice(&yk[..n]);
             view.v.copy_from_slice(&yk[n..]);

@@ -405,7 +405,9 @@ impl Controller {
     }
 }
 
-/// Hairer's initial step, with the norms of ode_solvers 0.6.2 (see the module docs).
+/// Hairer's initial step, with the norms of ode_solvers 0.6.2 (see the module docs);
+/// `y1`, `f1` are scratch.
+#[allow(clippy::too_many_arguments)]
 fn initial_step<F: FirstOrder>(
     f: &F,
     order: f64,
@@ -446,19 +448,29 @@ fn initial_step<F: FirstOrder>(
     (100.0 * h0).min(h1.min(h_max))
 }
 
-/// Integrate ẏ = f(t, y) from t0 (y is advanced in place to t0 + samples·dt), calling
-/// `sample(k, t_k, y(t_k))` at t_k = t0 + k·dt for k = 1..=samples from the dense
-/// output (the last from the final step itself). Requires dt > 0.
+/// When the solution is sampled: t_k = t0 + k·dt for k = 1..=samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sampling {
+    /// Start time (s).
+    pub t0: f64,
+    /// Interval (s), > 0.
+    pub dt: f64,
+    /// Number of samples after the start.
+    pub samples: usize,
+}
+
+/// Integrate ẏ = f(t, y) from `at.t0` (y is advanced in place to t0 + samples·dt),
+/// calling `sample(k, t_k, y(t_k))` at every t_k of `at` from the dense output (the last
+/// from the final step itself).
 pub fn integrate<F: FirstOrder>(
     pair: Pair,
     f: &F,
     control: &Control,
-    t0: f64,
+    at: Sampling,
     y: &mut [f64],
-    dt: f64,
-    samples: usize,
     mut sample: impl FnMut(usize, f64, &[f64]) -> Result<(), String>,
 ) -> Result<Stats, Stop> {
+    let Sampling { t0, dt, samples } = at;
     let n = f.dim();
     assert_eq!(y.len(), n, "state length");
     let mut stats = Stats::default();
