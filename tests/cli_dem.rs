@@ -184,6 +184,17 @@ fn a_run_continues_another_runs_state_exactly() {
             .unwrap();
     assert_eq!(summary["start_from"], "half/state.bin");
     assert!((summary["origin_s"].as_f64().unwrap() - 3.0 / 20.0).abs() < 1e-9);
+    // It counts its own steps (the full run's minus the half run's), not the source's.
+    let steps = |d: &str| {
+        serde_json::from_str::<serde_json::Value>(
+            &std::fs::read_to_string(p.join(d).join("summary.json")).unwrap(),
+        )
+        .unwrap()["steps"]
+            .as_u64()
+            .unwrap()
+    };
+    assert_eq!(steps("more"), steps("full") - steps("half"));
+    assert_eq!(summary["steps_before"].as_u64(), Some(steps("half")));
     // The flag does the same as the key.
     let r = granlat(
         p,

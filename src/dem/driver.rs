@@ -83,6 +83,10 @@ pub struct Driver {
     /// state's time. Every time of the schedule counts from it.
     #[serde(default)]
     pub origin: f64,
+    /// The bed's step count when this run began (a continued state's steps), so that
+    /// the summary counts this run's steps only.
+    #[serde(default)]
+    pub steps_before: u64,
 }
 
 impl Driver {
@@ -109,6 +113,7 @@ impl Driver {
             trace: Vec::new(),
             wall_before: 0.0,
             origin: 0.0,
+            steps_before: 0,
         }
     }
 

@@ -160,8 +160,13 @@ pub struct DemSummary {
     pub start_from: Option<String>,
     /// Time step (√(d/g)).
     pub step: f64,
-    /// Steps taken (settling included).
+    /// Steps this run took (settling included; not those of the state it started from).
     pub steps: u64,
+    /// The step count of the state it started from (absent for a poured bed, and in
+    /// summaries written before this field, whose `steps` counted from the source's
+    /// start; `--reanalyse` corrects those from the source run's summary).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_before: Option<u64>,
     /// Worker threads.
     pub threads: u64,
     /// √(d/g) in s.
@@ -261,7 +266,9 @@ fn start_driver(
                 path: src.clone(),
                 reason: e.to_string(),
             })?;
-            Ok(Driver::continued(scene, sys.params.dt, sys.time))
+            let mut d = Driver::continued(scene, sys.params.dt, sys.time);
+            d.steps_before = sys.steps;
+            Ok(d)
         }
     }
 }
@@ -357,7 +364,7 @@ pub fn run_scene(
     let origin_s = driver.origin * tu;
     let imprinted = scene.imprint_wavelength(measured_wavelength(scene)?);
     let analysis = analyse(scene, out, driver.strobe_time(0) * tu, origin_s)?;
-    let steps = sys.steps;
+    let steps = sys.steps - driver.steps_before.min(sys.steps);
     let summary = DemSummary {
         analysis,
         box_d: sys.params.lx,
@@ -378,6 +385,7 @@ pub fn run_scene(
         },
         step: sys.params.dt,
         steps,
+        steps_before: matches!(start, Start::From(_)).then_some(driver.steps_before),
         threads: rayon::current_num_threads() as u64,
         time_unit_s: tu,
         wall_s: wall,
@@ -398,6 +406,20 @@ pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, Dem
     let Some(mut summary) = DemSummary::read(out) else {
         return Ok(None);
     };
+    // A summary from before `steps_before` counted the source run's steps too: take
+    // them off, from the source run's own summary beside its state file.
+    if let (Some(src), None) = (&summary.start_from, summary.steps_before) {
+        let source = Path::new(src)
+            .parent()
+            .and_then(DemSummary::read)
+            .filter(|s| s.steps <= summary.steps);
+        if let Some(source) = source {
+            let own = summary.steps - source.steps;
+            summary.ns_per_particle_step *= summary.steps as f64 / own.max(1) as f64;
+            summary.steps = own;
+            summary.steps_before = Some(source.steps);
+        }
+    }
     let d = Driver::new(scene, scene.step());
     let origin_s = summary.origin_s;
     summary.analysis = analyse(
