@@ -30,8 +30,10 @@ use rayon::prelude::*;
 const CHUNK: usize = 4096;
 
 /// Fewest sites for which the forces are split over threads. Handing work to rayon's
-/// pool and waking its threads costs tens of µs; at 4–10 ns per site below 2¹⁶ sites
-/// (n = 256) one thread finishes first (measured with `bench tradeoff`'s size table).
+/// pool and waking its threads costs tens of µs: at n = 64 (4 096 sites) the split
+/// stencil took about 100 µs against 17 µs on one thread. The threshold, n = 256, is
+/// provisional; `bench tradeoff`'s size table (n = 34, 128, 512, one thread against all)
+/// measures where threads pay.
 const PARALLEL_SITES: usize = 1 << 16;
 
 thread_local! {
