@@ -252,3 +252,43 @@ fn auto_meets_the_tolerance_it_is_given() {
         assert!(err <= tol, "tol {tol}: error {err}");
     }
 }
+
+/// Law: an explicit pair is stable only for h|λ| inside its stability region, so on a
+/// heavily damped lattice (γ = 10⁵ s⁻¹ against ω ≈ 10 s⁻¹) the step is held by
+/// stability, not accuracy. Hairer's stiffness test must stop the run with a message
+/// pointing to verlet (exact damping) instead of taking ~10⁸ steps; the reference pairs
+/// of ode_solvers stop the same way.
+#[test]
+fn adaptive_methods_refuse_stiff_damping() {
+    let (plain, s0, _) = setup();
+    let stiff = System::new(plain.lattice.clone(), 1e5, None, None);
+    for method in [
+        Method::Dopri5,
+        Method::Dop853,
+        Method::OdeSolversDopri5,
+        Method::OdeSolversDop853,
+    ] {
+        let settings = Settings {
+            method,
+            step: 0.0,
+            tolerance: 1e-8,
+            sample_hz: 1.0,
+            samples: 100,
+        };
+        let mut s = s0.clone();
+        let err = integrate::run(
+            &stiff,
+            stiff.omega_max(),
+            &settings,
+            &mut s,
+            &mut Recorder::default(),
+        )
+        .expect_err("stiff damping is refused");
+        let text = err.to_string();
+        assert!(
+            text.contains("stiff") && text.contains("verlet"),
+            "{}: {text}",
+            method.name()
+        );
+    }
+}

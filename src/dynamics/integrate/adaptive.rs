@@ -114,6 +114,9 @@ pub fn run<M: Model>(
     )
     .map_err(|stop| match stop {
         dp::Stop::Underflow { t } => format!("step size underflow at t = {t} s"),
+        dp::Stop::Stiff { t } => format!(
+            "the problem is stiff at t = {t:.4} s (the step is held by the method's stability, not by the tolerance)"
+        ),
         dp::Stop::Sample(m) => m,
     })?;
     *state = view;

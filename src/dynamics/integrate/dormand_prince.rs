@@ -105,8 +105,61 @@ pub enum Stop {
         /// Where.
         t: f64,
     },
+    /// Hairer's stiffness test fired 15 times without 6 quiet steps between: the step is
+    /// held by the stability of the method, not by accuracy (h·|λ| beyond the boundary
+    /// of the stability region), so an explicit pair would take ever more steps.
+    Stiff {
+        /// Where.
+        t: f64,
+    },
     /// The sample callback refused to go on.
     Sample(String),
+}
+
+/// Hairer's stiffness test (dopri5.f, dop853.f): every 1000 accepted steps, and at
+/// every step while it keeps firing, h|λ| ≈ h‖f(y_new) − f(y_s)‖/‖y_new − y_s‖ with s
+/// the last stage is compared with the stability boundary along the negative real axis
+/// (3.25 for DOPRI5, 6.1 for DOP853).
+#[derive(Debug, Default)]
+struct StiffnessTest {
+    fired: u32,
+    quiet: u32,
+}
+
+impl StiffnessTest {
+    const EVERY: u64 = 1000;
+    const FIRINGS: u32 = 15;
+    const QUIET: u32 = 6;
+
+    fn due(&self, accepted: u64) -> bool {
+        accepted.is_multiple_of(Self::EVERY) || self.fired > 0
+    }
+
+    /// Record one test of h|λ| against `boundary`; true when the run is stiff.
+    fn record(&mut self, h_lambda: f64, boundary: f64) -> bool {
+        if h_lambda > boundary {
+            self.quiet = 0;
+            self.fired += 1;
+            self.fired >= Self::FIRINGS
+        } else {
+            self.quiet += 1;
+            if self.quiet == Self::QUIET {
+                self.fired = 0;
+            }
+            false
+        }
+    }
+}
+
+/// h ‖a − b‖ / ‖c − d‖ (0 when the denominator is 0).
+fn h_lambda(h: f64, a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
+    let sq = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| (p - q) * (p - q)).sum::<f64>();
+    let den = sq(c, d);
+    if den > 0.0 {
+        h * (sq(a, b) / den).sqrt()
+    } else {
+        0.0
+    }
 }
 
 /// Stage combination out = base + Σ c_j x_j (or Σ c_j x_j without a base), per element
@@ -504,6 +557,7 @@ pub fn integrate<F: FirstOrder>(
         initial_step(f, order, control, h_max, t0, y, &a[0], &mut ys, &mut b[0])
     };
     let mut ctl = Controller::new(pair, control, h_max);
+    let mut stiffness = StiffnessTest::default();
     let mut x = t0;
     let mut next = 1usize;
     let mut last = false;
@@ -585,6 +639,24 @@ pub fn integrate<F: FirstOrder>(
                 12
             }
         };
+        if stiffness.due(stats.accepted) {
+            let (h_lam, boundary) = match pair {
+                Pair::Dop853 => (h_lambda(h, &k[12], &k[11], &ynew, &ys), 6.1),
+                Pair::Dopri5 => {
+                    // The 6th stage's argument, y + h Σ_j a_6j k_j, rebuilt into `out`.
+                    combine_pre(
+                        &mut out,
+                        Some(y),
+                        Terms::of(t5::A[4], 1.0, &k[..5]).get(),
+                        Some(h),
+                    );
+                    (h_lambda(h, &k[6], &k[5], &ynew, &out), 3.25)
+                }
+            };
+            if stiffness.record(h_lam, boundary) {
+                return Err(Stop::Stiff { t: x });
+            }
+        }
         let x_new = if last { t_end } else { x + h };
         // Samples in (x, x_new]: dense output, built only when one falls in this step.
         let t_of = |k: usize| t0 + k as f64 * dt;
