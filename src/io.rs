@@ -183,7 +183,6 @@ pub fn replace_dir<E: From<WriteError>>(
             }
             return Err(e);
         }
-        end(&restore);
         let _ = std::fs::remove_dir_all(&old);
         Ok(())
     };

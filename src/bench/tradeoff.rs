@@ -16,7 +16,8 @@
 use super::{machine, median_seconds, update_section, Scratch};
 use granlat::dynamics::forces::Kernel;
 use granlat::dynamics::initial::{self, State};
-use granlat::dynamics::integrate::{self, Method, Recorder, RunStats, Settings};
+use granlat::dynamics::integrate::dormand_prince::FirstOrder;
+use granlat::dynamics::integrate::{self, adaptive, Method, Recorder, RunStats, Settings};
 use granlat::dynamics::{stencil, Forcing, System};
 use granlat::io::{self, num, Csv};
 use granlat::lattice::{Lattice, Springs};
@@ -181,18 +182,11 @@ fn rhs_cost(system: &System, s0: &State, repeats: usize) -> RhsCost {
         time(Kernel::Auto),
         time(Kernel::StencilBaseline),
     );
-    let n = system.dof();
+    // The right-hand side the adaptive pairs call.
+    let rhs = adaptive::Lattice::new(system, system.dof());
     let y: Vec<f64> = s0.u.iter().chain(&s0.v).copied().collect();
-    let mut dy = vec![0.0; 2 * n];
-    let first_order = micros_per_call(repeats, || {
-        let (u, v) = y.split_at(n);
-        let (du, dv) = dy.split_at_mut(n);
-        du.copy_from_slice(v);
-        system.accelerations(std::hint::black_box(u), 0.3, dv);
-        for (a, vi) in dv.iter_mut().zip(v) {
-            *a -= system.damping * vi;
-        }
-    });
+    let mut dy = vec![0.0; y.len()];
+    let first_order = micros_per_call(repeats, || rhs.rhs(0.3, std::hint::black_box(&y), &mut dy));
     RhsCost {
         gather,
         stencil,

@@ -139,7 +139,12 @@ impl System {
 
     /// ω_max including the modulation's peak stiffness, √(1 + h) ω_max.
     pub fn omega_max_forced(&self) -> f64 {
-        self.omega_max() * (1.0 + self.forcing.map_or(0.0, |f| f.depth)).sqrt()
+        self.with_peak_forcing(self.omega_max())
+    }
+
+    /// √(1 + h) ω: a frequency at the modulation's peak stiffness.
+    fn with_peak_forcing(&self, omega: f64) -> f64 {
+        omega * (1.0 + self.forcing.map_or(0.0, |f| f.depth)).sqrt()
     }
 
     /// [`System::omega_max_forced`] including the stiffening of the quartic term at the
@@ -149,13 +154,15 @@ impl System {
     /// never above the bound of the total energy E, s² ≤ 2E/k_min. An
     /// estimate, not a bound: a conservative run's energy drift is still checked.
     pub fn omega_max_at(&self, state: &initial::State) -> f64 {
-        let w = self.omega_max_forced();
+        // ω_max from its zone search once; the forced value is √(1 + h) times it.
+        let w0 = self.omega_max();
+        let w = self.with_peak_forcing(w0);
         let beta = self.lattice.springs.quartic;
         if beta == 0.0 || state.u.is_empty() {
             return w;
         }
         let a = self.lattice.spacing;
-        let w0 = self.omega_max().max(f64::MIN_POSITIVE);
+        let w0 = w0.max(f64::MIN_POSITIVE);
         let at = |x: &[f64], j: forces_partner::Partner, i: usize| match j {
             forces_partner::Partner::Site(j) => [x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1]],
             forces_partner::Partner::Anchor => [-x[2 * i], -x[2 * i + 1]],

@@ -54,9 +54,16 @@ impl<M: Model> ode_solvers::System<f64, DVector<f64>> for Rhs<'_, M> {
 }
 
 /// The lattice as a first-order system y = (u, v): ẏ = (v, a(u, t) − γ v).
-struct Lattice<'a, M: Model> {
+pub struct Lattice<'a, M: Model> {
     model: &'a M,
     n: usize,
+}
+
+impl<'a, M: Model> Lattice<'a, M> {
+    /// The first-order form of `model` with `dof` = 2N displacement components.
+    pub fn new(model: &'a M, dof: usize) -> Lattice<'a, M> {
+        Lattice { model, n: dof }
+    }
 }
 
 impl<M: Model> FirstOrder for Lattice<'_, M> {
@@ -88,7 +95,7 @@ pub fn run<M: Model>(
     mut sample: impl FnMut(usize, &State) -> Result<(), String>,
 ) -> Result<RunStats, String> {
     let n = state.u.len();
-    let system = Lattice { model, n };
+    let system = Lattice::new(model, n);
     let p = match pair {
         Pair::Dopri5 => dp::Pair::Dopri5,
         Pair::Dop853 => dp::Pair::Dop853,

@@ -164,9 +164,8 @@ fn h_lambda(h: f64, a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
 
 /// Stage combination out = base + Σ c_j x_j (or Σ c_j x_j without a base), per element
 /// left to right. With `pre = Some(h)` each term is (x_j·h)·c_j instead (DOPRI5's
-/// grouping in Hairer's code). A known number of terms (1..=16) is one pass with the
-/// sum in a register; other counts take the blocked form of [`combine_blocks`] (same
-/// bits).
+/// grouping in Hairer's code). One pass with the sum in a register, for 1 to 16 terms
+/// (every combination here: a stage has at most 15, and [`Terms`] holds 16).
 #[inline(always)]
 fn combine_generic(
     out: &mut [f64],
@@ -178,7 +177,7 @@ fn combine_generic(
         ($($n:literal)*) => {
             match terms.len() {
                 $($n => combine_fixed::<$n>(out, base, terms, pre),)*
-                _ => combine_blocks(out, base, terms, pre),
+                n => unreachable!("{n} terms: a combination has 1 to 16"),
             }
         };
     }
@@ -235,50 +234,6 @@ fn combine_fixed<const N: usize>(
                 out[i] = acc;
             }
         }
-    }
-}
-
-/// [`combine_generic`] for any number of terms: blocks of 512 elements keep `out` in L1
-/// across one pass per term.
-#[inline(always)]
-fn combine_blocks(
-    out: &mut [f64],
-    base: Option<&[f64]>,
-    terms: &[(f64, &[f64])],
-    pre: Option<f64>,
-) {
-    const BLOCK: usize = 512;
-    let n = out.len();
-    let mut start = 0;
-    while start < n {
-        let end = (start + BLOCK).min(n);
-        let o = &mut out[start..end];
-        let mut rest = terms;
-        match base {
-            Some(b) => o.copy_from_slice(&b[start..end]),
-            None => {
-                let ((c, x), tail) = terms.split_first().expect("at least one term");
-                for (oi, xi) in o.iter_mut().zip(&x[start..end]) {
-                    *oi = c * xi;
-                }
-                rest = tail;
-            }
-        }
-        for (c, x) in rest {
-            match pre {
-                None => {
-                    for (oi, xi) in o.iter_mut().zip(&x[start..end]) {
-                        *oi += c * xi;
-                    }
-                }
-                Some(h) => {
-                    for (oi, xi) in o.iter_mut().zip(&x[start..end]) {
-                        *oi += xi * h * c;
-                    }
-                }
-            }
-        }
-        start = end;
     }
 }
 
