@@ -10,23 +10,11 @@
 //!   does the table gather's arithmetic: equal to the last bit.
 
 mod common;
-use common::lattice;
+use common::{lattice, random_field};
 use granlat::dynamics::forces::{ForceModel, Kernel};
 use granlat::lattice::{Lattice, Partner};
 use granlat::modes::dense::stiffness_entries;
 use granlat::scene::Boundary;
-
-fn random_field(len: usize, amp: f64, seed: u64) -> Vec<f64> {
-    let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
-    (0..len)
-        .map(|_| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            amp * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
-        })
-        .collect()
-}
 
 fn lattices() -> Vec<Lattice> {
     let mut out = Vec::new();

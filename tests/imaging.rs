@@ -328,14 +328,9 @@ fn render_then_track_on_the_command_line() {
 fn noise_alone_shows_no_lattice() {
     use granlat::imaging::track::{track, TrackError};
     for seed in 1..=20u64 {
-        let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
-        let pixels = (0..256 * 256)
-            .map(|_| {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                (s >> 11) as f64 / (1u64 << 53) as f64
-            })
+        let pixels = common::random_field(256 * 256, 1.0, seed)
+            .into_iter()
+            .map(|v| v + 0.5)
             .collect();
         let frame = Frame {
             width: 256,

@@ -61,3 +61,16 @@ boundary = "periodic"
 f_bz_hz = 2.0
 next_nearest_ratio = 0.37
 "#;
+
+/// `len` values uniform in [−amp/2, amp/2) from a xorshift stream seeded by `seed`.
+pub fn random_field(len: usize, amp: f64, seed: u64) -> Vec<f64> {
+    let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
+    (0..len)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            amp * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+        })
+        .collect()
+}
