@@ -4,7 +4,10 @@
 //! noise), independently of the others, so the lattice is propagated by 2 x 2 maps:
 //! - unforced: Φ(Δ) = exp(AΔ), A = [[0, 1], [−ω², −γ]], in closed form;
 //! - forced: the Magnus propagators of [`crate::floquet`]; a final time t = K T + τ is
-//!   reached as Φ(τ) M^K with M^K by binary powering — cost independent of K;
+//!   reached as Φ(τ) M^K with M^K by binary powering — cost independent of K; a
+//!   sampled run whose sample interval is commensurate with the modulation (q intervals
+//!   = whole periods, [`commensurate`]) computes the propagators of the first q
+//!   intervals only and reuses them;
 //! - bath (unforced only): the exact Ornstein–Uhlenbeck update, mean Φ(Δ)X and
 //!   covariance Σ_Δ = ∫₀^Δ Φ(s) diag(0, 2γk_BT/m) Φ(s)ᵀ ds (32-point Gauss–Legendre
 //!   on subintervals of at most 1/(4 max(ω, γ)), exact to rounding for this integrand).
@@ -286,9 +289,27 @@ impl Modal {
         let mut normal = move || -> f64 { StandardNormal.sample(&mut rng) };
         let noisy = self.temperature > 0.0 && self.gamma > 0.0;
         let mut free: HashMap<u64, (Mat2, [f64; 3])> = HashMap::new();
+        // Under forcing, an interval's propagator depends on the modulation's phase at
+        // its start; when the sampling repeats that phase every `cycle` intervals, the
+        // propagators of the first cycle serve every later one.
+        let cycle = self.forcing.and_then(|f| {
+            let distinct = self.omegas.len().min(MAX_CACHED_PROPAGATORS);
+            commensurate(dt, 2.0 * std::f64::consts::PI / f.omega, samples)
+                .filter(|&q| q * distinct <= MAX_CACHED_PROPAGATORS)
+        });
+        let mut cached: Vec<HashMap<u64, Mat2>> = vec![HashMap::new(); cycle.unwrap_or(0)];
+        let mut fresh: HashMap<u64, Mat2> = HashMap::new();
         for s in 1..=samples {
-            let t0 = start.t + (s - 1) as f64 * dt;
-            let mut forced: HashMap<u64, Mat2> = HashMap::new();
+            // Phase index j: interval s starts at the phase of interval j's start.
+            let j = cycle.map_or(s - 1, |q| (s - 1) % q);
+            let t0 = start.t + j as f64 * dt;
+            let forced = match cycle {
+                Some(_) => &mut cached[j],
+                None => {
+                    fresh.clear();
+                    &mut fresh
+                }
+            };
             let (xi1, xi2) = if noisy {
                 self.white_pair(&mut normal)
             } else {
@@ -343,6 +364,20 @@ impl Modal {
 }
 
 /// Lower Cholesky factor [l11, l21, l22] of a 2 x 2 covariance (semi-definite safe).
+/// Most propagators (phases × distinct frequencies) a forced run keeps (32 MB).
+const MAX_CACHED_PROPAGATORS: usize = 1 << 20;
+
+/// Smallest q ≤ 4096 with q·dt a whole number of modulation periods `period`, to within
+/// a phase drift of 1e-12 rad over `samples` intervals (so reusing propagators changes
+/// nothing above rounding); None when there is none.
+pub fn commensurate(dt: f64, period: f64, samples: usize) -> Option<usize> {
+    (1..=4096usize).find(|&q| {
+        let x = q as f64 * dt / period;
+        let cycles = (samples / q).max(1) as f64;
+        x.round() >= 1.0 && 2.0 * std::f64::consts::PI * (x - x.round()).abs() * cycles <= 1e-12
+    })
+}
+
 fn cholesky(s: &Mat2) -> [f64; 3] {
     let l11 = s[0][0].max(0.0).sqrt();
     let l21 = if l11 > 0.0 { s[1][0] / l11 } else { 0.0 };

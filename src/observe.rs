@@ -75,21 +75,46 @@ pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>
 }
 
 /// (1,1)_T mode powers P_j, j = 0..=n/2, of one displacement field (units a²).
+/// For many fields of one lattice, build a [`Power11t`] once.
 pub fn mode_power_11t(u: &[f64], lattice: &Lattice) -> Vec<f64> {
-    use crate::spectral::{diagonal_phases, project, Diagonal};
-    let n = lattice.size;
-    let sites = lattice.sites();
-    (0..=n / 2)
-        .map(|j| {
-            let (p, phases) = diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus);
-            let a2 = project(u, p, &phases).norm_sqr();
-            if j == 0 || 2 * j == n {
-                a2
-            } else {
-                2.0 * a2
-            }
-        })
-        .collect()
+    Power11t::new(lattice).powers(u)
+}
+
+/// The (1,1)_T projections of a lattice, phases e^{−iq_j·R_i}/N tabulated once:
+/// P_j = |A_j|² for j = 0 and n/2, 2|A_j|² otherwise (the ± q pair), A_j = Σ_i
+/// (p·u_i) e^{−iq_j·R_i}/N on the (1,1) diagonal.
+pub struct Power11t {
+    n: usize,
+    tables: Vec<([f64; 2], Vec<rustfft::num_complex::Complex64>)>,
+}
+
+impl Power11t {
+    /// Tabulate the phases of `lattice`'s n/2 + 1 (1,1)_T wavevectors.
+    pub fn new(lattice: &Lattice) -> Power11t {
+        use crate::spectral::{diagonal_phases, Diagonal};
+        let n = lattice.size;
+        let sites = lattice.sites();
+        let tables = (0..=n / 2)
+            .map(|j| diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus))
+            .collect();
+        Power11t { n, tables }
+    }
+
+    /// P_j, j = 0..=n/2, of the displacement field `u` (units a²).
+    pub fn powers(&self, u: &[f64]) -> Vec<f64> {
+        self.tables
+            .iter()
+            .enumerate()
+            .map(|(j, (p, phases))| {
+                let a2 = crate::spectral::project(u, *p, phases).norm_sqr();
+                if j == 0 || 2 * j == self.n {
+                    a2
+                } else {
+                    2.0 * a2
+                }
+            })
+            .collect()
+    }
 }
 
 /// Exact equilibrium γ_M of the harmonic lattice at k_B T = `temperature`.

@@ -215,7 +215,16 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                         sim.settings.effective_step()
                     )
                 } else {
-                    format!("{} at tolerance {:e}", m.name(), sim.settings.tolerance)
+                    let rtol = crate::io::num(sim.settings.tolerance);
+                    if sim.settings.tolerance == sim.tolerance {
+                        format!("{} at rtol = atol = {rtol}", m.name())
+                    } else {
+                        format!(
+                            "{} at rtol = atol = {rtol} (auto: what its fastest mode needs for run.tolerance = {})",
+                            m.name(),
+                            crate::io::num(sim.tolerance)
+                        )
+                    }
                 };
                 (Tier::Lattice, how, sim.estimated_seconds())
             }

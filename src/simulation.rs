@@ -5,15 +5,20 @@
 //! - the exact `modal` tier whenever it applies (linear springs, no bath under forcing,
 //!   periodic or n ≤ 64) — see [`crate::modal`];
 //! - with a bath: `verlet` (BAOAB — the only method here that integrates the noise);
-//! - otherwise: of `verlet`, `yoshida4` and `rk4`, the one needing the fewest force
-//!   evaluations for the step [`analysis::step_for_tolerance`] predicts keeps the
-//!   fastest mode's error within run.tolerance.
+//! - a conservative lattice (no damping, no forcing): of the symplectic `verlet` and
+//!   `yoshida4`, whose energy error stays bounded, the cheaper at the step
+//!   [`analysis::step_for_tolerance`] predicts keeps the fastest mode's error within
+//!   run.tolerance;
+//! - otherwise the cheapest in predicted seconds of `verlet`, `yoshida4`, `rk4` at
+//!   that step (halved until it does not resonate with the forcing) and `dopri5`,
+//!   `dop853` at the rtol their pilot on the fastest mode needs
+//!   ([`analysis::adaptive_pilot`]); seconds = evaluations × [`evaluation_seconds`].
 //!
 //! A fixed step without `run.step` comes from the same prediction for the chosen method.
 
 use crate::dynamics::initial::{self, InitialError, State};
 use crate::dynamics::integrate::{
-    self, analysis, DynamicsError, Method, Observer, Recorder, RunStats, Settings,
+    self, analysis, dormand_prince, DynamicsError, Method, Observer, Recorder, RunStats, Settings,
 };
 use crate::dynamics::System;
 use crate::scene::{IntegratorChoice, RunSection, Scene};
@@ -98,6 +103,9 @@ pub struct Simulation {
     pub omega_max: f64,
     /// The scene's name.
     pub name: String,
+    /// run.tolerance, the error the run is held to (an `auto` pair runs at the rtol
+    /// its pilot found for it, `settings.tolerance`).
+    pub tolerance: f64,
 }
 
 /// A finished run.
@@ -132,7 +140,7 @@ impl Simulation {
         if run.integrator == IntegratorChoice::Modal {
             run.integrator = IntegratorChoice::Auto;
         }
-        let settings = match choose_settings(&system, &run, omega_max) {
+        let settings = match choose_settings(&system, &run, &initial, omega_max) {
             Ok(s) => s,
             // The modal tier takes no steps: an integrator that cannot meet the tolerance
             // only matters if a higher tier is forced later (then it is reported there).
@@ -167,6 +175,7 @@ impl Simulation {
             modal,
             omega_max,
             name: scene.name.clone(),
+            tolerance: run.tolerance,
         })
     }
 
@@ -179,10 +188,9 @@ impl Simulation {
         }
     }
 
-    /// Rough wall-time estimate in seconds: force evaluations × degrees of freedom ×
-    /// 20 ns (measured: a 34 x 34 lattice with the geometric quartic law takes ~40 µs
-    /// per evaluation on one core). Adaptive methods are counted as 12 evaluations per
-    /// sample interval, a lower bound.
+    /// Wall-time estimate in seconds: the modal tier from its transforms; an integrator
+    /// as its evaluations (fixed step: per step × steps; a pair: the pilot of
+    /// [`analysis::pilot_run`] at its rtol) × [`evaluation_seconds`].
     pub fn estimated_seconds(&self) -> f64 {
         let s = &self.settings;
         if self.modal {
@@ -190,11 +198,22 @@ impl Simulation {
             let dof = self.system.dof() as f64;
             return 1e-8 * s.samples as f64 * dof * dof.log2().max(1.0) * 4.0;
         }
+        let duration = s.samples as f64 * s.sample_dt();
         let evals = match s.method.evals_per_step() {
             Some(e) => e as f64 * s.steps_per_sample() as f64 * s.samples as f64,
-            None => 12.0 * s.samples as f64,
+            None => {
+                let pair = match s.method {
+                    Method::Dopri5 | Method::OdeSolversDopri5 => dormand_prince::Pair::Dopri5,
+                    _ => dormand_prince::Pair::Dop853,
+                };
+                let amplitude = pilot_amplitude(&self.initial, self.omega_max);
+                analysis::pilot_run(pair, self.omega_max, amplitude, duration, s.tolerance)
+                    .map_or(12.0 * s.samples as f64, |(_, n)| {
+                        pair_evals(pair, n, s.samples)
+                    })
+            }
         };
-        2e-8 * evals * self.system.dof() as f64
+        evals * evaluation_seconds(&self.system, s.method)
     }
 
     /// Run, feeding every sample to `observer` as well as to the recorded trajectory.
@@ -259,10 +278,11 @@ impl Simulation {
     }
 }
 
-/// Method and step for a run section (see the module docs for `auto`).
+/// Method and step for a run section from `initial` (see the module docs for `auto`).
 pub fn choose_settings(
     system: &System,
     run: &RunSection,
+    initial: &State,
     omega_max: f64,
 ) -> Result<Settings, SimulationError> {
     let dt = 1.0 / run.sample_hz;
@@ -291,41 +311,151 @@ pub fn choose_settings(
             duration: run.duration,
         })
     };
+    let (mut chosen_step, mut rtol_used) = (None, run.tolerance);
     let method = match run.integrator {
         IntegratorChoice::Modal => Method::Dop853, // not reached: from_scene maps it to auto
         IntegratorChoice::Auto if thermal => Method::Verlet,
         IntegratorChoice::Auto => {
-            let mut best: Option<(f64, Method)> = None;
-            for m in [Method::Verlet, Method::Yoshida4, Method::Rk4] {
-                if let Ok(h) = step_for(m).map(|h| {
-                    if m == Method::Yoshida4 && gamma > 0.0 {
-                        h.min(1.0 / gamma)
-                    } else {
-                        h
-                    }
-                }) {
-                    let evals = m.evals_per_step().unwrap_or(1) as f64 * run.duration / h;
-                    if best.is_none_or(|(c, _)| evals < c) {
-                        best = Some((evals, m));
+            // Fewest predicted seconds at equal predicted fastest-mode error: the
+            // fixed-step methods at the step the tolerance (and the forcing) allow, the
+            // in-place pairs at the rtol their pilot needs.
+            let mut best: Option<(f64, Method, f64)> = None;
+            let mut consider = |cost: f64, m: Method, setting: f64| {
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, m, setting));
+                }
+            };
+            // A conservative lattice gets a symplectic splitting: its energy error stays
+            // bounded over any duration, where rk4's and the pairs' drifts secularly
+            // (and an anharmonic lattice's faster than the harmonic pilot predicts).
+            let conservative = gamma == 0.0 && system.forcing.is_none();
+            let fixed: &[Method] = if conservative {
+                &[Method::Verlet, Method::Yoshida4]
+            } else {
+                &[Method::Verlet, Method::Yoshida4, Method::Rk4]
+            };
+            for &m in fixed {
+                let Ok(mut h) = step_for(m) else { continue };
+                if m == Method::Yoshida4 && gamma > 0.0 {
+                    h = h.min(1.0 / gamma);
+                }
+                let mut trial = Settings {
+                    method: m,
+                    step: h,
+                    tolerance: run.tolerance,
+                    sample_hz: run.sample_hz,
+                    samples,
+                };
+                if let Some(f) = system.forcing {
+                    if forced_step(system, f, &mut trial, false, run.duration).is_err() {
+                        continue;
                     }
                 }
+                let evals = m.evals_per_step().unwrap_or(1) as f64
+                    * trial.steps_per_sample() as f64
+                    * samples as f64;
+                consider(evals * evaluation_seconds(system, m), m, trial.step);
             }
-            best.map(|b| b.1).unwrap_or(Method::Dop853)
+            // A given run.step asks for a fixed-step method.
+            let pairs = if run.step.is_some() || conservative {
+                &[][..]
+            } else {
+                &PAIRS[..]
+            };
+            for &(m, pair) in pairs {
+                let amplitude = pilot_amplitude(initial, omega_max);
+                if let Some(p) = analysis::adaptive_pilot(
+                    pair,
+                    omega_max,
+                    amplitude,
+                    run.duration,
+                    run.tolerance,
+                ) {
+                    let evals = pair_evals(pair, p.evaluations, samples);
+                    consider(evals * evaluation_seconds(system, m), m, p.rtol);
+                }
+            }
+            match best {
+                Some((_, m, setting)) if m.is_fixed_step() => {
+                    chosen_step = Some(setting);
+                    m
+                }
+                Some((_, m, rtol)) => {
+                    rtol_used = rtol;
+                    m
+                }
+                None => Method::Dop853,
+            }
         }
         c => Method::from_choice(c).unwrap_or(Method::Dop853),
     };
-    let step = match (method.is_fixed_step(), run.step) {
-        (true, Some(h)) => h,
-        (true, None) => step_for(method)?,
-        (false, _) => dt,
+    let step = match (method.is_fixed_step(), run.step, chosen_step) {
+        (true, Some(h), _) => h,
+        (true, None, Some(h)) => h,
+        (true, None, None) => step_for(method)?,
+        (false, _, _) => dt,
     };
     Ok(Settings {
         method,
         step,
-        tolerance: run.tolerance,
+        tolerance: rtol_used,
         sample_hz: run.sample_hz,
         samples,
     })
+}
+
+/// The amplitude of a pair's pilot: the state's largest displacement or velocity/ω_max
+/// (1 for a state at rest, which the springs alone never leave).
+fn pilot_amplitude(s: &State, omega_max: f64) -> f64 {
+    let a =
+        s.u.iter()
+            .map(|x| x.abs())
+            .chain(s.v.iter().map(|v| v.abs() / omega_max))
+            .fold(0.0, f64::max);
+    if a > 0.0 && a.is_finite() {
+        a
+    } else {
+        1.0
+    }
+}
+
+/// The in-place pairs `auto` considers.
+const PAIRS: [(Method, dormand_prince::Pair); 2] = [
+    (Method::Dopri5, dormand_prince::Pair::Dopri5),
+    (Method::Dop853, dormand_prince::Pair::Dop853),
+];
+
+/// Evaluations of a run of `pair` whose steps take `stepping` evaluations and hold
+/// `samples` samples: DOP853's dense output costs 3 more in every step that holds one
+/// (DOPRI5's none); a step takes 6 (DOPRI5) or 12 (DOP853) with FSAL.
+fn pair_evals(pair: dormand_prince::Pair, stepping: f64, samples: usize) -> f64 {
+    match pair {
+        dormand_prince::Pair::Dopri5 => stepping,
+        dormand_prince::Pair::Dop853 => stepping + 3.0 * (stepping / 12.0).min(samples as f64),
+    }
+}
+
+/// Seconds of one right-hand side evaluation of `method` on `system`, stage work
+/// included: (method overhead + force law) × degrees of freedom, in ns per degree of
+/// freedom measured by `granlat bench tradeoff` on the 34 x 34 lattice (one thread):
+/// forces 1.85 (harmonic stencil), 7.1 (geometric stencil), 5.2 and 12 (the bond-table
+/// gather of fixed and free lattices); the step's own work 0.8 (the splittings), 2.3
+/// (rk4, dopri5), 2.5 (dop853), 14 (ode_solvers, which allocates every stage).
+pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
+    let periodic = system.lattice.boundary == crate::scene::Boundary::Periodic;
+    let forces = match (system.forces.is_linear(), periodic) {
+        (true, true) => 1.85,
+        (false, true) => 7.1,
+        (true, false) => 5.2,
+        (false, false) => 12.0,
+    };
+    let stage = match method {
+        Method::Verlet | Method::Yoshida4 => 0.8,
+        Method::Rk4 | Method::Dopri5 => 2.3,
+        Method::Dop853 => 2.5,
+        Method::OdeSolversDopri5 | Method::OdeSolversDop853 => 14.0,
+    };
+    1e-9 * (forces + stage) * system.dof() as f64
 }
 
 /// Fewest steps per modulation period of a fixed-step run under forcing.

@@ -356,3 +356,62 @@ fn noise_alone_shows_no_lattice() {
         .collect();
     track(&weak, None, Boundary::Periodic, 16.0).expect("a noisy pattern is still a lattice");
 }
+
+/// The separable renderer (column weights once per blob) against the direct sum: every
+/// pixel gets amplitude·2πσ²·w_y(r)·w_x(c) from every blob image within reach, the pixel
+/// integrals of a Gaussian, in site order — bit for bit, periodic and open.
+#[test]
+fn separable_render_equals_the_per_pixel_sum() {
+    for boundary in [Boundary::Periodic, Boundary::Free] {
+        let mut traj = random_traj(7, 2, 0.3, 5);
+        traj.boundary = boundary;
+        let cam = render::Camera {
+            pixels: 61,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let fast = render::render_frame(&traj, 1, &cam);
+        let n = cam.pixels;
+        let a_px = n as f64 / traj.size as f64;
+        let sigma = cam.blob * a_px;
+        let reach = (4.0 * sigma).ceil() as isize + 1;
+        let norm = 2.0 * std::f64::consts::PI * sigma * sigma;
+        let edge = |p: f64, c: f64| {
+            let s = std::f64::consts::SQRT_2 * sigma;
+            0.5 * (render::erf((c + 0.5 - p) / s) - render::erf((c - 0.5 - p) / s))
+        };
+        let mut slow = vec![cam.background; n * n];
+        let shifts: &[f64] = if boundary == Boundary::Periodic {
+            &[-(n as f64), 0.0, n as f64]
+        } else {
+            &[0.0]
+        };
+        for (x, y) in render::positions(&traj, 1, n) {
+            for &sx in shifts {
+                for &sy in shifts {
+                    let (px, py) = (x + sx, y + sy);
+                    let (cx, cy) = (px.round() as isize, py.round() as isize);
+                    for r in 0..n as isize {
+                        for c in 0..n as isize {
+                            if (r - cy).abs() <= reach && (c - cx).abs() <= reach {
+                                slow[r as usize * n + c as usize] +=
+                                    cam.amplitude * norm * edge(py, r as f64) * edge(px, c as f64);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let slow: Vec<f64> = slow.iter().map(|v| v.clamp(0.0, 1.0)).collect();
+        let worst = fast
+            .pixels
+            .iter()
+            .zip(&slow)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            fast.pixels == slow,
+            "{boundary}: largest difference {worst:e}"
+        );
+    }
+}

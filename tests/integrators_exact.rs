@@ -213,43 +213,53 @@ fn adaptive_methods_handle_time_dependent_forcing() {
 
 #[test]
 fn auto_meets_the_tolerance_it_is_given() {
-    // `auto` sizes the step from the fastest mode's predicted error, an upper bound for
-    // every slower mode: the single-mode run must land within the tolerance.
+    // `auto` sizes a fixed step from the fastest mode's predicted error (an upper bound
+    // for every slower mode), or an adaptive pair's rtol from a pilot on the fastest mode
+    // at the state's amplitude: either way the single-mode run must land within the
+    // tolerance. Conservative (a splitting is chosen) and damped (every method is a
+    // candidate; the pairs win here), against the exact damped standing wave
+    // u0 e^{−γt/2} (cos ω_d t + γ/(2ω_d) sin ω_d t), ω_d = √(ω² − γ²/4).
     use granlat::scene::{IntegratorChoice, RunSection};
     use granlat::simulation::choose_settings;
-    let (sys, s0, omega) = setup();
-    for tol in [1e-3, 1e-5, 1e-7] {
-        let run = RunSection {
-            duration: 10.0,
-            sample_hz: 8.0,
-            integrator: IntegratorChoice::Auto,
-            tolerance: tol,
-            step: None,
-        };
-        let settings = choose_settings(&sys, &run, sys.omega_max()).unwrap();
-        let mut s = s0.clone();
-        let mut rec = Recorder::default();
-        integrate::run(&sys, sys.omega_max(), &settings, &mut s, &mut rec).unwrap();
-        let dof = s0.u.len();
-        let err = rec
-            .times
-            .iter()
-            .enumerate()
-            .flat_map(|(k, t)| {
-                let c = (omega * t).cos();
-                rec.displacements[k * dof..(k + 1) * dof]
-                    .iter()
-                    .zip(&s0.u)
-                    .map(move |(u, u0)| (u - u0 * c).abs() / A)
-                    .collect::<Vec<_>>()
-            })
-            .fold(0.0, f64::max);
-        println!(
-            "tol {tol:e}: {} step {:.2e}, error {err:.2e}",
-            settings.method.name(),
-            settings.effective_step()
-        );
-        assert!(err <= tol, "tol {tol}: error {err}");
+    let (sys0, s0, omega) = setup();
+    for gamma in [0.0, 0.2] {
+        let sys = System::new(sys0.lattice.clone(), gamma, None, None);
+        let wd = (omega * omega - 0.25 * gamma * gamma).sqrt();
+        for tol in [1e-3, 1e-5, 1e-7] {
+            let run = RunSection {
+                duration: 10.0,
+                sample_hz: 8.0,
+                integrator: IntegratorChoice::Auto,
+                tolerance: tol,
+                step: None,
+            };
+            let settings = choose_settings(&sys, &run, &s0, sys.omega_max()).unwrap();
+            let mut s = s0.clone();
+            let mut rec = Recorder::default();
+            integrate::run(&sys, sys.omega_max(), &settings, &mut s, &mut rec).unwrap();
+            let dof = s0.u.len();
+            let err = rec
+                .times
+                .iter()
+                .enumerate()
+                .flat_map(|(k, t)| {
+                    let c = (-0.5 * gamma * t).exp()
+                        * ((wd * t).cos() + 0.5 * gamma / wd * (wd * t).sin());
+                    rec.displacements[k * dof..(k + 1) * dof]
+                        .iter()
+                        .zip(&s0.u)
+                        .map(move |(u, u0)| (u - u0 * c).abs() / A)
+                        .collect::<Vec<_>>()
+                })
+                .fold(0.0, f64::max);
+            println!(
+                "γ {gamma}, tol {tol:e}: {} step {:.2e} rtol {:e}, error {err:.2e}",
+                settings.method.name(),
+                settings.effective_step(),
+                settings.tolerance
+            );
+            assert!(err <= tol, "γ {gamma}, tol {tol}: error {err}");
+        }
     }
 }
 

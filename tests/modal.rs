@@ -39,6 +39,17 @@ fn modal_equals_dop853_on_linear_scenes() {
             }),
         ),
         (Boundary::Periodic, 0.0, None),
+        // f_mr = 2 Hz sampled at 4 Hz: the phase repeats every second interval, so the
+        // run reuses its first two propagators (the cached path).
+        (
+            Boundary::Periodic,
+            0.2,
+            Some(Forcing {
+                depth: 0.2,
+                omega: 2.0 * std::f64::consts::PI * 2.0,
+                phase: 0.3,
+            }),
+        ),
     ];
     for (boundary, gamma, forcing) in cases {
         let l = lattice(6, boundary, 2.0, 0.37, 1.2);
@@ -88,6 +99,20 @@ fn modal_equals_dop853_on_linear_scenes() {
             / scale;
         assert!(e2 < 1e-9, "{boundary}: direct {e2}");
     }
+}
+
+/// The phase cycle of sampled forcing: q·dt a whole number of periods, or none.
+#[test]
+fn commensurate_sampling_finds_the_phase_cycle() {
+    use granlat::modal::commensurate;
+    assert_eq!(commensurate(1.0 / 16.0, 0.5, 2400), Some(8));
+    assert_eq!(commensurate(0.25, 1.0 / 2.1, 40), Some(40));
+    assert_eq!(
+        commensurate(0.25, std::f64::consts::FRAC_1_SQRT_2, 1000),
+        None
+    );
+    // Shorter than a period per interval, never a cycle of zero periods.
+    assert_eq!(commensurate(1e-9, 0.5, 10), None);
 }
 
 #[test]

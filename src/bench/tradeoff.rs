@@ -561,7 +561,7 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
           a few µs at this machine's vector width; the stencil does the gather's exact arithmetic (8 directions, \
           ~80 flops per site, so its bits equal the gather's) and the geometric law adds a square root and a \
           division per bond.\n";
-    let mut all_ratios = Vec::new();
+    let (mut all_ratios, mut answer_ratios) = (Vec::new(), Vec::new());
     for r in runs {
         s += &format!("\n### Work–precision, {} law\n\n", r.law.name());
         s += &modal_line(&r.points);
@@ -569,7 +569,7 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
             s += "SciPy side skipped (--python none).\n";
             continue;
         }
-        s += "\n| SciPy DOP853 tol | SciPy error | SciPy (s) | granlat dop853 same tol: error, s | ratio (same method) | ode_solvers dop853 same tol: s | granlat fastest at SciPy's error | ratio (equal error) |\n|---|---|---|---|---|---|---|---|\n";
+        s += "\n| SciPy DOP853 tol | SciPy error | SciPy (s) | granlat dop853 same tol: error, s | ratio (same method) | ode_solvers dop853 same tol: s | granlat integrators: fastest at SciPy's error | ratio (equal error) | granlat's answer (what `auto` runs) | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n";
         for p in &r.scipy {
             let at = |name: &str| {
                 r.points.iter().find(|q| {
@@ -584,7 +584,8 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
                 same.map_or("—".into(), |q| format!("{:.0}x", p.seconds / q.seconds));
             let reference =
                 at("ode_solvers_dop853").map_or("—".into(), |q| format!("{:.4}", q.seconds));
-            let (best_txt, best_ratio) = match best_time_at(&r.points, p.error) {
+            let best = best_time_at(&r.points, p.error);
+            let (best_txt, best_ratio) = match &best {
                 Some((t, name)) => {
                     all_ratios.push(p.seconds / t);
                     (
@@ -594,17 +595,52 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
                 }
                 None => ("outside granlat's measured range".into(), "—".into()),
             };
+            // The linear law is answered by the modal tier when it is at least as accurate.
+            let modal = r
+                .points
+                .iter()
+                .find(|q| q.integrator.starts_with("modal") && q.error <= p.error)
+                .map(|q| (q.seconds, "modal tier".to_string()));
+            let (answer_txt, answer_ratio) = match modal.or(best) {
+                Some((t, name)) => {
+                    answer_ratios.push(p.seconds / t);
+                    (
+                        format!("{name}, {t:.4} s"),
+                        format!("**{:.0}x**", p.seconds / t),
+                    )
+                }
+                None => ("—".into(), "—".into()),
+            };
             s += &format!(
-                "| {:.0e} | {:.1e} | {:.3} | {same_txt} | {same_ratio} | {reference} | {best_txt} | {best_ratio} |\n",
+                "| {:.0e} | {:.1e} | {:.3} | {same_txt} | {same_ratio} | {reference} | {best_txt} | {best_ratio} | {answer_txt} | {answer_ratio} |\n",
                 p.setting, p.error, p.seconds
             );
         }
     }
-    if let Some(min) = all_ratios.iter().copied().reduce(f64::min) {
-        let verdict = if min >= 10.0 { "met" } else { "NOT met" };
+    let verdict = |v: &[f64]| {
+        v.iter().copied().reduce(f64::min).map(|min| {
+            let word = if min >= 10.0 { "met" } else { "NOT met" };
+            format!("**{word}** (smallest ratio {min:.1}x)")
+        })
+    };
+    if let (Some(integrators), Some(answer)) = (verdict(&all_ratios), verdict(&answer_ratios)) {
         s += &format!(
-            "\nTarget ≥ 10x faster than SciPy at equal error, both laws, every tolerance: **{verdict}** (smallest ratio {min:.1}x).\n"
+            "\nTarget ≥ 10x faster than SciPy at equal error, both laws, every tolerance: by the integrators alone {integrators}; by granlat's answer (the modal tier for the linear law, the integrators for the quartic one) {answer}.\n"
         );
+        if let Some(h) = runs.iter().find(|r| r.law == Law::Harmonic) {
+            if let Some(us) = h.scipy_rhs_us {
+                let scipy_eval = h
+                    .scipy
+                    .iter()
+                    .map(|p| 1e6 * p.seconds / p.rhs_evaluations.max(1) as f64)
+                    .fold(f64::INFINITY, f64::min);
+                s += &format!(
+                    "\nWhat bounds the harmonic integrators: at equal error they take about SciPy's evaluations, so the ratio is SciPy's cost per evaluation ({scipy_eval:.0} µs, its RHS {us:.0} µs) over granlat's ({:.1} µs for the first-order RHS alone, plus the stage sums): {:.0}x even with free stage sums.\n",
+                    h.rhs.first_order,
+                    scipy_eval / h.rhs.first_order
+                );
+            }
+        }
     }
     s += "\n### dop853 against lattice size (harmonic, 1e-8, 10 s)\n\n\
           | n | sites | wall (s) | evaluations | µs per evaluation | ns per site-evaluation | stencil µs, 1 thread | stencil µs, all threads | threads pay |\n|---|---|---|---|---|---|---|---|---|\n";

@@ -101,6 +101,7 @@ pub fn render_frame(traj: &Trajectory, k: usize, cam: &Camera) -> Frame {
         0.5 * (erf((c + 0.5 - p) / (std::f64::consts::SQRT_2 * sigma))
             - erf((c - 0.5 - p) / (std::f64::consts::SQRT_2 * sigma)))
     };
+    let mut wx = Vec::with_capacity(2 * reach as usize + 1);
     for (x, y) in positions(traj, k, n) {
         let shifts: &[f64] = if wrap {
             &[-(n as f64), 0.0, n as f64]
@@ -118,11 +119,15 @@ pub fn render_frame(traj: &Trajectory, k: usize, cam: &Camera) -> Frame {
                 {
                     continue;
                 }
+                // The blob is separable: the column weights once per blob, not per pixel.
+                let (c0, c1) = ((cx - reach).max(0), (cx + reach).min(n as isize - 1));
+                wx.clear();
+                wx.extend((c0..=c1).map(|c| edge(px, c as f64)));
                 for r in (cy - reach).max(0)..=(cy + reach).min(n as isize - 1) {
                     let wy = edge(py, r as f64);
-                    for c in (cx - reach).max(0)..=(cx + reach).min(n as isize - 1) {
-                        img[r as usize * n + c as usize] +=
-                            cam.amplitude * norm * wy * edge(px, c as f64);
+                    let row = &mut img[r as usize * n + c0 as usize..=r as usize * n + c1 as usize];
+                    for (p, w) in row.iter_mut().zip(&wx) {
+                        *p += cam.amplitude * norm * wy * w;
                     }
                 }
             }

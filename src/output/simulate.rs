@@ -154,7 +154,7 @@ pub fn simulate_scene(
         drop(observer);
         let report = write_run(sim, &outcome, label, dir, wall, trajectory)?;
         if let Some(d) = report.summary.energy_relative_drift {
-            let tol = sim.settings.tolerance;
+            let tol = sim.tolerance;
             if d > tol && !sim.modal {
                 hooks.warning(&format!(
                     "{label}: the energy of this conservative run drifted by {} (relative), more than run.tolerance = {}: tighten run.tolerance or give a smaller run.step",
@@ -206,8 +206,9 @@ fn write_run(
     let names: Vec<&str> = columns.iter().map(String::as_str).collect();
     let mut csv = Csv::new(&names);
     let mut last_power = Vec::new();
+    let projector = observe::Power11t::new(lattice);
     for (k, gm) in lindemann.iter().enumerate() {
-        let power = observe::mode_power_11t(traj.sample(k), lattice);
+        let power = projector.powers(traj.sample(k));
         let mut cells: Vec<String> = vec![num(traj.time(k)), num(*gm)];
         cells.extend(
             energy

@@ -195,3 +195,101 @@ pub fn forced_growth_rate(
     let rho = crate::mat2::spectral_radius(m);
     Some(rho.ln() / period)
 }
+
+/// What an adaptive pair costs for a run, from a pilot on its fastest mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptivePilot {
+    /// rtol = atol at which the fastest mode's predicted error meets the target.
+    pub rtol: f64,
+    /// Predicted right-hand side evaluations over the run.
+    pub evaluations: f64,
+    /// Predicted relative error of the fastest mode at the end of the run.
+    pub error: f64,
+}
+
+/// Periods of the fastest mode a pilot integrates (at most; fewer if the run is shorter).
+const PILOT_PERIODS: f64 = 200.0;
+
+/// Loosest rtol (= atol) of `pair` whose fastest-mode error over `duration` stays
+/// within `tolerance`, and the evaluations that costs: the pair runs on the undamped
+/// oscillator ẍ = −ω² x from (A, 0), A = `amplitude` (the state's largest displacement:
+/// with atol = rtol the control is absolute below unit size, so the relative error
+/// depends on it), over T_p = min(duration, 200 periods); its error against A cos ωt
+/// (the larger of the 2-norm of (x, ẋ/ω) relative to A and the relative energy error)
+/// grows linearly with time (phase and energy drift), so the
+/// run's error is predicted as e(T_p)·duration/T_p, the evaluations as n(T_p)·duration/T_p.
+/// rtol is tried at `tolerance`·10^(−k/2) down to 1e-14; None if none holds.
+///
+/// The same error measure as the fixed-step [`step_for_tolerance`], so `auto` compares
+/// methods at equal predicted error. A lattice's fast modes usually carry less of the
+/// norm than the pilot's, so its steps are longer: the estimate errs on the costly side.
+pub fn adaptive_pilot(
+    pair: super::dormand_prince::Pair,
+    omega: f64,
+    amplitude: f64,
+    duration: f64,
+    tolerance: f64,
+) -> Option<AdaptivePilot> {
+    if !(omega > 0.0 && duration > 0.0 && tolerance > 0.0) {
+        return None;
+    }
+    for k in 0..=40 {
+        // tolerance·10^(−k/2), to three digits (1e-8, 3.16e-9, 1e-9, ...).
+        let rtol: f64 = format!("{:.2e}", tolerance.min(0.1) * 10f64.powf(-0.5 * k as f64))
+            .parse()
+            .unwrap_or(f64::NAN);
+        if rtol.is_nan() || rtol < 1e-14 {
+            break;
+        }
+        let (error, evaluations) = pilot_run(pair, omega, amplitude, duration, rtol)?;
+        if error <= tolerance {
+            return Some(AdaptivePilot {
+                rtol,
+                evaluations,
+                error,
+            });
+        }
+    }
+    None
+}
+
+/// One pilot of [`adaptive_pilot`] at `rtol`: the predicted fastest-mode error over
+/// `duration` and the predicted evaluations (None if the pair stops early).
+pub fn pilot_run(
+    pair: super::dormand_prince::Pair,
+    omega: f64,
+    amplitude: f64,
+    duration: f64,
+    rtol: f64,
+) -> Option<(f64, f64)> {
+    use super::dormand_prince::{integrate, Control, FirstOrder, Sampling};
+    struct Osc(f64);
+    impl FirstOrder for Osc {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[1];
+            dy[1] = -self.0 * self.0 * y[0];
+        }
+    }
+    if !(omega > 0.0 && duration > 0.0 && rtol > 0.0 && amplitude > 0.0 && amplitude.is_finite()) {
+        return None;
+    }
+    let t_p = duration.min(PILOT_PERIODS * 2.0 * std::f64::consts::PI / omega);
+    let scale = duration / t_p;
+    let mut y = [amplitude, 0.0];
+    let at = Sampling {
+        t0: 0.0,
+        dt: t_p,
+        samples: 1,
+    };
+    let control = Control::hairer(pair, rtol);
+    let stats = integrate(pair, &Osc(omega), &control, at, &mut y, |_, _, _| Ok(())).ok()?;
+    let (c, s) = ((omega * t_p).cos(), (omega * t_p).sin());
+    let (x, v) = (y[0] / amplitude, y[1] / (omega * amplitude));
+    // The state's error and the energy's: an explicit pair's energy drifts secularly
+    // (about twice its amplitude error), which a conservative run reports.
+    let error = (x - c).hypot(v + s).max((x * x + v * v - 1.0).abs()) * scale;
+    Some((error, stats.evaluations as f64 * scale))
+}
