@@ -133,7 +133,8 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
         Job::Dispersion | Job::Excite | Job::Chart => {
             let per_mode = match job {
                 Job::Dispersion => 1e-7,
-                Job::Excite => 2e-4,
+                // Floquet analysis of each mode: 0.14–0.29 s for 2312 modes (measured).
+                Job::Excite => 8e-5,
                 // 200 x 200 points, ~1/8 of the modes distinct, ~0.7 µs per trace, 2 cores.
                 _ => 40_000.0 * 0.7e-6 / 8.0 / 2.0,
             };
@@ -165,8 +166,9 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             let sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
             let frames = sim.settings.samples as f64 + 1.0;
             let pixels = scene.camera.as_ref().map_or(256, |c| c.pixels) as f64;
-            // Render + track ≈ 25 ns per pixel per frame on 2 cores, plus the fits.
-            let cost = sim.estimated_seconds() + 25e-9 * pixels * pixels * frames + 10.0;
+            // Render, track and the spectra ≈ 150 ns per pixel per frame on 2 cores, plus
+            // ~10 s of fits (calibrated on camera_roundtrip: 256 px, 2001 frames, 33.5 s).
+            let cost = sim.estimated_seconds() + 150e-9 * pixels * pixels * frames + 10.0;
             let tier = if sim.modal {
                 Tier::Modal
             } else {
@@ -193,7 +195,7 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                 (
                     Tier::Modal,
                     format!("exact per-mode propagation ({basis} basis)"),
-                    setup + sim.estimated_seconds(),
+                    setup + sim.estimated_seconds() + sim.analysis_seconds(),
                 )
             } else {
                 let why = match (modal_ok, force) {
@@ -226,7 +228,11 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                         )
                     }
                 };
-                (Tier::Lattice, how, sim.estimated_seconds())
+                (
+                    Tier::Lattice,
+                    how,
+                    sim.estimated_seconds() + sim.analysis_seconds(),
+                )
             }
         }
     };

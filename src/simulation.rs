@@ -194,9 +194,24 @@ impl Simulation {
     pub fn estimated_seconds(&self) -> f64 {
         let s = &self.settings;
         if self.modal {
-            // Two transforms per sample (FFT or dense) and a 2 x 2 map per mode.
+            // Two transforms per sample (FFT or dense) and a 2 x 2 map per mode, ~4 ns
+            // per dof·log2(dof) (0.25 s for 2401 samples of 34 x 34, measured); under
+            // forcing a Magnus propagator (~10 µs) per distinct frequency per interval
+            // of a phase cycle (every interval when the sampling is incommensurate).
             let dof = self.system.dof() as f64;
-            return 1e-8 * s.samples as f64 * dof * dof.log2().max(1.0) * 4.0;
+            let transforms = 4e-9 * s.samples as f64 * dof * dof.log2().max(1.0);
+            let forced = self.system.forcing.map_or(0.0, |f| {
+                let period = 2.0 * std::f64::consts::PI / f.omega;
+                let intervals = crate::modal::commensurate(s.sample_dt(), period, s.samples)
+                    .unwrap_or(s.samples)
+                    .min(s.samples);
+                // Distinct frequencies: the square's symmetry leaves about an eighth of
+                // the Bloch modes distinct; dense modes are all distinct.
+                let periodic = self.system.lattice.boundary == crate::scene::Boundary::Periodic;
+                let distinct = if periodic { dof / 8.0 } else { dof };
+                1e-5 * intervals as f64 * distinct
+            });
+            return transforms + forced;
         }
         let duration = s.samples as f64 * s.sample_dt();
         let evals = match s.method.evals_per_step() {
@@ -214,6 +229,18 @@ impl Simulation {
             }
         };
         evals * evaluation_seconds(&self.system, s.method)
+    }
+
+    /// Wall-time estimate (s) of the analysis `simulate` writes beside the trajectory:
+    /// ξ(t) and Ψ₄(t) at up to [`crate::structure::SERIES_POINTS`] samples, each a
+    /// rendered frame of (8n)² px and its FFT (~100 ns per pixel on 2 cores, measured on
+    /// 34 x 34), and the per-sample observables (~20 ns per degree of freedom per sample).
+    pub fn analysis_seconds(&self) -> f64 {
+        let n = self.system.lattice.size;
+        let px = crate::structure::series_px_per_a(n) * n;
+        let points = (self.settings.samples + 1).min(crate::structure::SERIES_POINTS) as f64;
+        let samples = (self.settings.samples + 1) as f64;
+        1e-7 * points * (px * px) as f64 + 2e-8 * samples * self.system.dof() as f64
     }
 
     /// Run, feeding every sample to `observer` as well as to the recorded trajectory.

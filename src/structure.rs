@@ -188,6 +188,15 @@ pub struct StructurePoint {
     pub psi4: f64,
 }
 
+/// Samples of a trajectory at which `simulate` writes ξ(t) and Ψ₄(t) (structure.csv).
+pub const SERIES_POINTS: usize = 200;
+
+/// Pixels per lattice constant of the frames ξ(t) is measured on (8, fewer past 64 sites
+/// per side so a frame stays ≤ 512 px, at least 4).
+pub fn series_px_per_a(n: usize) -> usize {
+    (512 / n.max(1)).clamp(4, 8)
+}
+
 /// Evenly spaced sample indices, at most `max` of them, always including the first and last.
 pub fn stride(samples: usize, max: usize) -> Vec<usize> {
     if samples == 0 {
@@ -208,7 +217,7 @@ pub fn trajectory_series(
     max_points: usize,
 ) -> Vec<StructurePoint> {
     use rayon::prelude::*;
-    let px_per_a = (512 / traj.size.max(1)).clamp(4, 8);
+    let px_per_a = series_px_per_a(traj.size);
     let cam = crate::imaging::render::Camera {
         pixels: px_per_a * traj.size,
         noise: 0.0,

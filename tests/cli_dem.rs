@@ -80,20 +80,7 @@ fn runs_resumes_bit_identically_and_guards_its_checkpoint() {
     );
     // A run killed after its first drive checkpoint: emulate by running a shorter
     // scene with the same fingerprint is impossible, so kill the process instead.
-    let bin = env!("CARGO_BIN_EXE_granlat");
-    let mut child = std::process::Command::new(bin)
-        .args(["dem", "t.toml", "--out", "part", "--quiet"])
-        .current_dir(dir.path())
-        .spawn()
-        .unwrap();
-    let ckpt = dir.path().join("part/checkpoint.bin");
-    let t0 = std::time::Instant::now();
-    while !ckpt.exists() && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let _ = child.kill();
-    let _ = child.wait();
-    assert!(ckpt.exists(), "no checkpoint written");
+    let ckpt = kill_after_checkpoint(dir.path(), "t.toml", "part");
     // Damage a copy: --resume refuses it in one line and leaves it as it was.
     let good = std::fs::read(&ckpt).unwrap();
     let mut bad = good.clone();
@@ -128,6 +115,25 @@ fn runs_resumes_bit_identically_and_guards_its_checkpoint() {
 }
 
 /// The state saved in `file`, read into a bed of `scene`.
+/// Start `granlat dem SCENE --out OUT` in `dir` and kill it once its first checkpoint
+/// exists (a run stopped mid-way); returns the checkpoint's path.
+fn kill_after_checkpoint(dir: &std::path::Path, scene: &str, out: &str) -> std::path::PathBuf {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granlat"))
+        .args(["dem", scene, "--out", out, "--quiet"])
+        .current_dir(dir)
+        .spawn()
+        .unwrap();
+    let ckpt = dir.join(out).join("checkpoint.bin");
+    let t0 = std::time::Instant::now();
+    while !ckpt.exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(ckpt.exists(), "no checkpoint written");
+    ckpt
+}
+
 fn saved_state(scene: &str, file: &std::path::Path) -> granlat::dem::Bed {
     let sc = granlat::dem::scene::DemScene::from_toml_str(scene, "t.toml").unwrap();
     let mut s = sc.pour().unwrap();
@@ -210,6 +216,27 @@ fn a_run_continues_another_runs_state_exactly() {
     );
     assert_eq!(r.code, Some(0), "{}", r.stderr);
     assert!(saved_state(TINY, &p.join("flag/state.bin")) == more_state);
+    // Killed after a checkpoint and resumed, the continuation still names its source and
+    // counts its own steps (a resumed run once lost both).
+    kill_after_checkpoint(p, "more.toml", "resumed");
+    let r = granlat(
+        p,
+        &[
+            "dem",
+            "more.toml",
+            "--out",
+            "resumed",
+            "--resume",
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let resumed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("resumed/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(resumed["start_from"], "half/state.bin");
+    assert_eq!(steps("resumed"), steps("more"));
+    assert_eq!(resumed["steps_before"].as_u64(), Some(steps("half")));
 }
 
 #[test]

@@ -14,12 +14,16 @@ use granlat::simulation::Simulation;
 use granlat::trajectory::Trajectory;
 
 fn thermal(ratio: f64, seed: u64) -> Trajectory {
+    thermal_on(ratio, seed, "periodic", 12)
+}
+
+fn thermal_on(ratio: f64, seed: u64, boundary: &str, size: usize) -> Trajectory {
     let text = format!(
         r#"
 name = "springs"
 [lattice]
-size = 12
-boundary = "periodic"
+size = {size}
+boundary = "{boundary}"
 [coupling]
 f_bz_hz = 2.0
 next_nearest_ratio = {ratio}
@@ -32,7 +36,7 @@ seed = {seed}
 thermal = true
 seed = {}
 [run]
-duration = 125.0
+duration = 127.9375
 sample_hz = 16.0
 "#,
         seed + 100
@@ -155,4 +159,112 @@ fn a_drifting_pattern_at_one_wavevector_is_set_aside() {
         e.value,
         e.stderr
     );
+}
+
+/// Fixed and free lattices: the normal modes are taken at a trial k2/k1 (0.5) and
+/// retaken at the fitted one until it settles, so the law and the calibration are the
+/// periodic test's: truth within 3 standard errors for every record, and the z-scores of
+/// 18 records (3 ratios x 3 seeds x both boundaries, 6 x 6 sites) spread with a standard
+/// deviation within a factor 1.5 of 1.
+#[test]
+fn bounded_lattices_give_both_ratios_with_calibrated_errors() {
+    let k1 = (std::f64::consts::PI * 2.0).powi(2);
+    let (mut z1, mut zr) = (Vec::new(), Vec::new());
+    for boundary in ["fixed", "free"] {
+        for ratio in [0.1, 0.37, 0.8] {
+            for seed in 0..3 {
+                let r = fit_springs(&thermal_on(ratio, seed, boundary, 6)).unwrap();
+                let est = r.ratio.expect("a thermal record resolves k2");
+                println!(
+                    "{boundary}, k2/k1 = {ratio}, seed {seed}: modes at {:.4}, k1/m = {:.3} ± {:.3} (truth {k1:.3}), k2/k1 = {:.4} ± {:.4}, {} modes, χ²/dof {:.2}",
+                    r.trial_ratio.unwrap_or(f64::NAN), r.k1_over_m.value, r.k1_over_m.stderr, est.value, est.stderr, r.points.len(), r.k1_over_m.chi2_dof
+                );
+                assert!(
+                    (r.k1_over_m.value - k1).abs() < 3.0 * r.k1_over_m.stderr,
+                    "{boundary}: k1/m off by more than 3σ"
+                );
+                assert!(
+                    (est.value - ratio).abs() < 3.0 * est.stderr,
+                    "{boundary}: k2/k1 off by more than 3σ"
+                );
+                assert!(!r.disagree, "{boundary}: equipartition disagrees");
+                z1.push((r.k1_over_m.value - k1) / r.k1_over_m.stderr);
+                zr.push((est.value - ratio) / est.stderr);
+            }
+        }
+    }
+    for (name, z) in [("k1/m", &z1), ("k2/k1", &zr)] {
+        let m = z.iter().sum::<f64>() / z.len() as f64;
+        let sd = (z.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (z.len() - 1) as f64).sqrt();
+        println!("{name}: z-scores mean {m:.2}, spread {sd:.2}");
+        assert!(
+            (1.0 / 1.5..=1.5).contains(&sd),
+            "{name}: z-scores spread {sd:.2}"
+        );
+    }
+}
+
+/// `granlat fit` on a fixed lattice's record: no (1,1)_T Bloch branch, so both ratios
+/// come from the normal modes (the law of the test above); fit.json carries them and
+/// f_BZ = √(k1/m)/π, the damping keys null, dispersion_points.csv only its header, and
+/// modes_fitted.csv a row per normal mode with its index.
+#[test]
+fn fit_on_the_command_line_takes_a_fixed_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let scene = r#"
+name = "fixed"
+[lattice]
+size = 4
+boundary = "fixed"
+[coupling]
+f_bz_hz = 2.0
+next_nearest_ratio = 0.37
+[damping]
+rate = 0.3
+[bath]
+temperature = 1e-3
+seed = 3
+[initial]
+thermal = true
+seed = 4
+[run]
+duration = 127.9375
+sample_hz = 16.0
+"#;
+    std::fs::write(p.join("fixed.toml"), scene).unwrap();
+    let bin = env!("CARGO_BIN_EXE_granlat");
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(bin)
+            .args(args)
+            .current_dir(p)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    run(&["simulate", "fixed.toml", "--out", "fx", "--quiet"]);
+    let stdout = run(&["fit", "fx/trajectory", "--out", "fit"]);
+    assert!(stdout.contains("normal modes"), "{stdout}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("fit/fit.json")).unwrap()).unwrap();
+    let (r, s) = (
+        j["next_nearest_ratio"].as_f64().unwrap(),
+        j["next_nearest_ratio_stderr"].as_f64().unwrap(),
+    );
+    assert!((r - 0.37).abs() < 3.0 * s, "k2/k1 = {r} ± {s}");
+    let (f, fs) = (
+        j["f_bz_hz"].as_f64().unwrap(),
+        j["f_bz_stderr_hz"].as_f64().unwrap(),
+    );
+    assert!((f - 2.0).abs() < 3.0 * fs, "f_BZ = {f} ± {fs}");
+    assert!(j["damping_rate"].is_null());
+    let dispersion = std::fs::read_to_string(p.join("fit/dispersion_points.csv")).unwrap();
+    assert_eq!(dispersion.lines().count(), 1, "{dispersion}");
+    let modes = std::fs::read_to_string(p.join("fit/modes_fitted.csv")).unwrap();
+    assert!(
+        modes.lines().nth(1).unwrap().starts_with("mode,,,,,"),
+        "{modes}"
+    );
+    assert!(p.join("fit/fit.png").exists());
 }

@@ -28,6 +28,21 @@ pub fn run(args: &Args) -> Result<(), String> {
 
 /// Fit `traj`, write the files into `out` and print the result line.
 pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
+    if traj.boundary != granlat::scene::Boundary::Periodic {
+        // No (1,1)_T Bloch branch: both ratios from the normal modes.
+        let s = granlat::fit::fit_springs(traj).map_err(|e| e.to_string())?;
+        granlat::output::fit::write_bounded(traj, &s, out).map_err(|e| e.to_string())?;
+        println!(
+            "{} lattice: f_BZ = √(k1/m)/π = {:.5} ± {:.5} Hz from its normal modes (modes taken at k2/k1 = {:.4}) -> {}",
+            traj.boundary,
+            s.k1_over_m.value.max(0.0).sqrt() / std::f64::consts::PI,
+            s.k1_over_m.stderr / (2.0 * std::f64::consts::PI * s.k1_over_m.value.max(0.0).sqrt()),
+            s.trial_ratio.unwrap_or(f64::NAN),
+            out.display()
+        );
+        springs_lines(&Ok(s));
+        return Ok(());
+    }
     let r = granlat::fit::fit(traj).map_err(|e| e.to_string())?;
     let springs = granlat::fit::fit_springs(traj).map_err(|e| e.to_string());
     granlat::output::fit::write(traj, &r, &springs, out).map_err(|e| e.to_string())?;
@@ -56,10 +71,17 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         r.points.len(),
         out.display()
     );
-    match &springs {
+    springs_lines(&springs);
+    Ok(())
+}
+
+/// Print the joint fit's lines: both ratios (or why k2 is not given) and the modes set
+/// aside.
+fn springs_lines(springs: &Result<granlat::fit::SpringFit, String>) {
+    match springs {
         Ok(s) => match (&s.ratio, &s.k2_reason) {
             (Some(q), _) => println!(
-                "k1/m = {:.4} ± {:.4} s^-2, k2/m = {:.4} ± {:.4} s^-2, k2/k1 = {:.4} ± {:.4} from {} modes on the symmetry lines{}",
+                "k1/m = {:.4} ± {:.4} s^-2, k2/m = {:.4} ± {:.4} s^-2, k2/k1 = {:.4} ± {:.4} from {} {}{}",
                 s.k1_over_m.value,
                 s.k1_over_m.stderr,
                 s.k2_over_m.map_or(f64::NAN, |e| e.value),
@@ -67,6 +89,7 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
                 q.value,
                 q.stderr,
                 s.points.len() - s.set_aside.len(),
+                if s.trial_ratio.is_some() { "normal modes" } else { "modes on the symmetry lines" },
                 if s.disagree { " (equipartition DISAGREES)" } else { "" }
             ),
             (None, reason) => println!(
@@ -82,13 +105,23 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         },
         Err(e) => println!("k1/m, k2/m: no joint fit ({e})"),
     }
-    if let Ok(s) = &springs {
+    if let Ok(s) = springs {
         for (p, z) in &s.set_aside {
+            let which = match p.mode {
+                Some(k) => format!("normal mode {k}"),
+                None => format!(
+                    "{} mode at q = ({:.3}, {:.3}) 1/a, polarization ({:.2}, {:.2})",
+                    p.line.name(),
+                    p.q[0],
+                    p.q[1],
+                    p.polarization[0],
+                    p.polarization[1]
+                ),
+            };
             println!(
-                "  set aside: {} mode at q = ({:.3}, {:.3}) 1/a, polarization ({:.2}, {:.2}), {:.4} Hz, {z:.0} standard errors off the fit",
-                p.line.name(), p.q[0], p.q[1], p.polarization[0], p.polarization[1], p.frequency_hz
+                "  set aside: {which}, {:.4} Hz, {z:.0} standard errors off the fit",
+                p.frequency_hz
             );
         }
     }
-    Ok(())
 }

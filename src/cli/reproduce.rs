@@ -28,7 +28,12 @@ struct Outcome {
     ran: String,
     seconds: f64,
     error: Option<String>,
+    /// The planner's estimate against the wall time, per job that ran.
+    jobs: Vec<super::run::JobReport>,
 }
+
+/// Largest factor between a job's planned and measured wall time that `plan` promises.
+const PLAN_FACTOR: f64 = 3.0;
 
 /// Run every scene; a failing scene is reported and the others still run.
 pub fn run(args: &Args) -> Result<(), String> {
@@ -83,6 +88,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             ran: String::new(),
             seconds: 0.0,
             error: None,
+            jobs: Vec::new(),
         };
         let is_dem = std::fs::read_to_string(file)
             .map(|t| granlat::dem::scene::is_dem_text(&t))
@@ -113,7 +119,14 @@ pub fn run(args: &Args) -> Result<(), String> {
                     budget: (!args.all).then_some(args.budget),
                 };
                 match super::run::run_scene(&scene, file, &out, opts) {
-                    Ok(done) => o.ran = done.join("; "),
+                    Ok(done) => {
+                        o.ran = done
+                            .iter()
+                            .map(|j| j.line.as_str())
+                            .collect::<Vec<_>>()
+                            .join("; ");
+                        o.jobs = done;
+                    }
                     Err(e) => o.error = Some(e),
                 }
             }
@@ -144,6 +157,7 @@ pub fn run(args: &Args) -> Result<(), String> {
                 .map_or("ok".to_string(), |e| format!("FAILED: {e}"))
         );
     }
+    md += &plan_table(&outcomes);
     io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
     use granlat::output::dem_tables;
     let e = |e: granlat::output::OutputError| e.to_string();
@@ -165,6 +179,37 @@ pub fn run(args: &Args) -> Result<(), String> {
         args.results.display()
     );
     Ok(())
+}
+
+/// `plan`'s estimates against the wall times of this run, job by job.
+fn plan_table(outcomes: &[Outcome]) -> String {
+    let mut md = format!(
+        "\n## Plan estimates against wall time\n\n\
+         `granlat plan` promises each job's wall time within a factor {PLAN_FACTOR} (jobs under 0.1 s \
+         on both sides are process noise and count as within it).\n\n\
+         | scene | job | tier | estimated (s) | wall (s) | wall / estimate | within {PLAN_FACTOR}x |\n|---|---|---|---|---|---|---|\n"
+    );
+    let (mut within, mut total) = (0, 0);
+    for o in outcomes {
+        for j in &o.jobs {
+            let Some(wall) = j.wall_seconds else { continue };
+            let ratio = wall / j.estimated_seconds.max(1e-9);
+            let ok = (wall < 0.1 && j.estimated_seconds < 0.1)
+                || (1.0 / PLAN_FACTOR..=PLAN_FACTOR).contains(&ratio);
+            total += 1;
+            within += usize::from(ok);
+            md += &format!(
+                "| `{}` | {} | {} | {:.3} | {wall:.3} | {ratio:.2} | {} |\n",
+                o.name,
+                j.job,
+                j.tier,
+                j.estimated_seconds,
+                if ok { "yes" } else { "**no**" }
+            );
+        }
+    }
+    md += &format!("\n{within} of {total} jobs within {PLAN_FACTOR}x.\n");
+    md
 }
 
 /// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what

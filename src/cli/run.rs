@@ -71,13 +71,28 @@ pub fn run(args: &Args) -> Result<(), String> {
     run_scene(&scene, &args.scene, &out, opts).map(|_| ())
 }
 
-/// Plan and run every job of `scene` into `out`; returns a line per job saying what ran.
+/// What one job of [`run_scene`] did.
+#[derive(Debug, Clone)]
+pub struct JobReport {
+    /// The job.
+    pub job: Job,
+    /// The tier the planner chose.
+    pub tier: Tier,
+    /// The planner's estimate (s).
+    pub estimated_seconds: f64,
+    /// Measured wall time (s); None when the job was skipped.
+    pub wall_seconds: Option<f64>,
+    /// One line for the user.
+    pub line: String,
+}
+
+/// Plan and run every job of `scene` into `out`; returns what each job did.
 pub fn run_scene(
     scene: &Scene,
     file: &Path,
     out: &Path,
     opts: Options,
-) -> Result<Vec<String>, String> {
+) -> Result<Vec<JobReport>, String> {
     let tag = |e: String| format!("scene {}: {e}", file.display());
     let jobs = plan::jobs(scene);
     // Plan everything first: a job that cannot run is reported before any work.
@@ -99,6 +114,14 @@ pub fn run_scene(
     let mut done = Vec::new();
     for p in &plans {
         eprint!("{p}");
+        let start = std::time::Instant::now();
+        let skipped = |why: String| JobReport {
+            job: p.job,
+            tier: p.tier,
+            estimated_seconds: p.estimated_seconds,
+            wall_seconds: None,
+            line: why,
+        };
         match p.job {
             Job::Dispersion => super::dispersion::write(scene, out, 120).map_err(tag)?,
             Job::Excite if jobs.contains(&Job::Chart) => continue, // the chart job writes both
@@ -116,10 +139,10 @@ pub fn run_scene(
             Job::Camera => {
                 if let Some(budget) = opts.budget {
                     if p.estimated_seconds > budget {
-                        done.push(format!(
+                        done.push(skipped(format!(
                             "camera skipped (estimated {:.0} s > budget {budget:.0} s; use --all)",
                             p.estimated_seconds
-                        ));
+                        )));
                         continue;
                     }
                 }
@@ -131,7 +154,7 @@ pub fn run_scene(
             Job::Simulate => {
                 if let Some(budget) = opts.budget {
                     if p.estimated_seconds > budget {
-                        done.push(format!("simulate skipped (estimated {:.0} s > budget {budget:.0} s; use --all)", p.estimated_seconds));
+                        done.push(skipped(format!("simulate skipped (estimated {:.0} s > budget {budget:.0} s; use --all)", p.estimated_seconds)));
                         continue;
                     }
                 }
@@ -145,7 +168,13 @@ pub fn run_scene(
                 .map_err(tag)?
             }
         }
-        done.push(format!("{} by {}", p.job, p.tier));
+        done.push(JobReport {
+            job: p.job,
+            tier: p.tier,
+            estimated_seconds: p.estimated_seconds,
+            wall_seconds: Some(start.elapsed().as_secs_f64()),
+            line: format!("{} by {}", p.job, p.tier),
+        });
     }
     Ok(done)
 }

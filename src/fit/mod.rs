@@ -41,6 +41,7 @@
 //! ```
 
 mod equipartition;
+mod finite;
 mod optimise;
 mod pencil;
 mod periodogram;
@@ -151,11 +152,13 @@ pub enum FitError {
     /// Nothing fitted.
     #[error("no wavenumber could be fitted (all modes flat or below the noise)")]
     Nothing,
+    /// The normal modes of a fixed or free record could not be formed.
+    #[error("the normal modes of this lattice: {0}")]
+    Modes(String),
 }
 
-/// What every fit needs of a record: 16 samples or more, finite values, a periodic
-/// lattice (the modes are its Fourier modes).
-pub(crate) fn check_record(traj: &Trajectory) -> Result<(), FitError> {
+/// What every fit needs of a record: 16 samples or more, finite values.
+pub(crate) fn check_samples(traj: &Trajectory) -> Result<(), FitError> {
     let t = traj.samples();
     if t < 16 {
         return Err(FitError::TooShort(t));
@@ -163,6 +166,13 @@ pub(crate) fn check_record(traj: &Trajectory) -> Result<(), FitError> {
     if let Some(k) = (0..t).find(|&k| traj.sample(k).iter().any(|x| !x.is_finite())) {
         return Err(FitError::NotFinite(k));
     }
+    Ok(())
+}
+
+/// What the (1,1)_T fit needs of a record: [`check_samples`] and a periodic lattice (the
+/// modes are its Fourier modes).
+pub(crate) fn check_record(traj: &Trajectory) -> Result<(), FitError> {
+    check_samples(traj)?;
     if traj.boundary != crate::scene::Boundary::Periodic {
         return Err(FitError::NotPeriodic(traj.boundary.to_string()));
     }

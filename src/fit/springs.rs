@@ -1,4 +1,6 @@
-//! Both spring/mass ratios, k1/m and k2/m, from every mode a periodic record resolves.
+//! Both spring/mass ratios, k1/m and k2/m, from every mode a record resolves: the Bloch
+//! modes on the symmetry lines of a periodic lattice (below), the normal modes of a fixed
+//! or free one ([`super::finite`], the same joint fit).
 //!
 //! **Modes.** On the symmetry lines of the zone — Γ–X (q = (q, 0)), X–M (q = (π/a, q))
 //! and Γ–M (q = (q, q)) — the polarizations are fixed by the lattice's mirror symmetry
@@ -61,6 +63,8 @@ pub enum Line {
     XM,
     /// Γ–M, q = (q, q).
     GammaM,
+    /// A normal mode of a fixed or free lattice ([`super::finite`]).
+    Normal,
 }
 
 impl Line {
@@ -70,6 +74,7 @@ impl Line {
             Line::GammaX => "G-X",
             Line::XM => "X-M",
             Line::GammaM => "M-G",
+            Line::Normal => "mode",
         }
     }
 }
@@ -83,6 +88,9 @@ pub struct ModePoint {
     pub q: [f64; 2],
     /// Polarization (unit vector).
     pub polarization: [f64; 2],
+    /// The normal mode's index (ascending frequency at the trial ratio) of a fixed or
+    /// free lattice, whose modes have no q; None for Bloch modes.
+    pub mode: Option<usize>,
     /// ω² = α k1/m + β k2/m: the coefficient α (s⁰, 1/length⁰: pᵀDp per unit k1/m).
     pub alpha: f64,
     /// The coefficient β of k2/m.
@@ -115,6 +123,9 @@ pub struct SpringFit {
     /// Modes set aside from the joint fit as outliers (residual beyond [`CLIP_Z`]
     /// standard errors), with their residual in standard errors.
     pub set_aside: Vec<(ModePoint, f64)>,
+    /// The k2/k1 at which a fixed or free lattice's normal modes were taken (None for
+    /// periodic records, whose Bloch modes do not depend on it).
+    pub trial_ratio: Option<f64>,
 }
 
 /// A mode whose frequency misses the joint fit by more than this many standard errors
@@ -274,9 +285,46 @@ fn two_parameter_fit(rows: &[(f64, f64, f64, f64)]) -> Option<([f64; 2], [[f64; 
     Some((x, cov, chi2 / dof))
 }
 
-/// Fit k1/m and k2/m to a periodic trajectory (see the module docs).
+/// Trial k2/k1 at which a fixed or free lattice's modes are first taken.
+pub const START_RATIO: f64 = 0.5;
+
+/// Most times a fixed or free lattice's modes are retaken at the fitted ratio.
+pub const MAX_ITERATIONS: usize = 8;
+
+/// Largest trial k2/k1 (the scene's own bound on coupling.next_nearest_ratio).
+const MAX_RATIO: f64 = 1e6;
+
+/// Fit k1/m and k2/m to a trajectory (see the module docs): periodic from the Bloch
+/// modes on the symmetry lines, fixed and free from the normal modes, retaken at the
+/// fitted ratio until it moves by less than a tenth of its standard error
+/// ([`super::finite`]).
 pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
-    super::check_record(traj)?;
+    super::check_samples(traj)?;
+    if traj.boundary == crate::scene::Boundary::Periodic {
+        return joint_fit(bloch_points(traj)).map(|f| f.0);
+    }
+    let mut trial = START_RATIO;
+    let (mut fit, mut next) = joint_fit(super::finite::normal_mode_points(traj, trial)?)?;
+    for _ in 0..MAX_ITERATIONS {
+        let Some(r) = next.filter(|&r| r > 0.0 && r < MAX_RATIO) else {
+            break;
+        };
+        // Converged: the modes were taken within a tenth of an error bar of the answer
+        // (or, unresolved, within 1e-3 of it).
+        let tolerance = fit.ratio.map_or(1e-3 * r, |e| 0.1 * e.stderr);
+        if (r - trial).abs() <= tolerance {
+            break;
+        }
+        trial = r;
+        (fit, next) = joint_fit(super::finite::normal_mode_points(traj, trial)?)?;
+    }
+    fit.trial_ratio = Some(trial);
+    Ok(fit)
+}
+
+/// Every resolved Bloch mode of a periodic record on the symmetry lines: (line
+/// variance, point).
+fn bloch_points(traj: &Trajectory) -> Vec<(f64, ModePoint)> {
     let dt = 1.0 / traj.sample_hz;
     let unit = |k1: f64, k2: f64| Lattice {
         size: traj.size,
@@ -295,7 +343,7 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
         velocities: None,
         ..traj.clone()
     });
-    let fitted: Vec<(f64, ModePoint)> = modes(traj.size, traj.spacing)
+    modes(traj.size, traj.spacing)
         .into_par_iter()
         .filter_map(|(line, looks, edge)| {
             let series: Vec<Vec<Complex64>> = looks
@@ -325,6 +373,7 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
                     line,
                     q,
                     polarization: p,
+                    mode: None,
                     alpha: projected(&l1, q, p),
                     beta: projected(&l2, q, p),
                     frequency_hz: m.omega / (2.0 * PI),
@@ -333,7 +382,12 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
                 },
             ))
         })
-        .collect();
+        .collect()
+}
+
+/// The joint fit of both ratios to the resolved modes `fitted` (line variance, point),
+/// and the fitted k2/k1 even where the record does not support it.
+fn joint_fit(fitted: Vec<(f64, ModePoint)>) -> Result<(SpringFit, Option<f64>), FitError> {
     let strongest = fitted.iter().map(|f| f.0).fold(0.0, f64::max);
     let points: Vec<ModePoint> = fitted
         .into_iter()
@@ -382,6 +436,12 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
         })
         .unwrap_or_default();
     let used = spectral.len() - set_aside.len();
+    // The fit's k2/k1 whether or not the record supports it: where a bounded lattice's
+    // modes are taken next (at a wrong trial ratio the modes misfit ω²).
+    let raw_ratio = joint
+        .as_ref()
+        .map(|j| j.0[1] / j.0[0])
+        .filter(|r| r.is_finite());
     let (k1_over_m, k2_over_m, ratio, k2_reason) = match joint.map(|j| (j.0, j.1, j.2)) {
         Some((x, c, chi2)) => {
             let r = x[1] / x[0];
@@ -454,14 +514,18 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
         (Some((e1, _)), None) => differs(&k1_over_m, e1),
         (None, _) => true,
     };
-    Ok(SpringFit {
-        points,
-        k1_over_m,
-        k2_over_m,
-        ratio,
-        k2_reason,
-        equipartition,
-        disagree,
-        set_aside,
-    })
+    Ok((
+        SpringFit {
+            points,
+            k1_over_m,
+            k2_over_m,
+            ratio,
+            k2_reason,
+            equipartition,
+            disagree,
+            set_aside,
+            trial_ratio: None,
+        },
+        raw_ratio,
+    ))
 }

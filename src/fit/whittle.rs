@@ -23,6 +23,44 @@ pub(super) fn autocovariance(omega: f64, gamma: f64, var: f64, lag: f64) -> f64 
     }
 }
 
+/// Lags between exact anchors of [`autocovariance_series`]'s recurrence.
+const ANCHOR: usize = 32;
+
+/// [`autocovariance`] at lags τΔ, τ = 0..t. Underdamped (the fitted case), by the
+/// rotation z_τ = z_{τ−1} e^{(−γ/2 + iω_d)Δ}, re-anchored with exact exp and sin/cos every
+/// [`ANCHOR`] lags, so the rounding stays within ~ANCHOR ε of the direct formula; the
+/// Whittle fit evaluates this series at every step of its optimiser, where sin and cos
+/// of every lag were most of the cost.
+pub(super) fn autocovariance_series(
+    omega: f64,
+    gamma: f64,
+    var: f64,
+    dt: f64,
+    t: usize,
+) -> Vec<f64> {
+    let h = 0.5 * gamma;
+    let d2 = omega * omega - h * h;
+    if d2 <= 0.0 {
+        return (0..t)
+            .map(|tau| autocovariance(omega, gamma, var, tau as f64 * dt))
+            .collect();
+    }
+    let wd = d2.sqrt();
+    let step = Complex64::from_polar((-h * dt).exp(), wd * dt);
+    let mut z = Complex64::new(1.0, 0.0);
+    (0..t)
+        .map(|tau| {
+            if tau % ANCHOR == 0 {
+                let lag = tau as f64 * dt;
+                z = Complex64::from_polar((-h * lag).exp(), wd * lag);
+            } else {
+                z *= step;
+            }
+            var * (z.re + h / wd * z.im)
+        })
+        .collect()
+}
+
 /// Expected periodogram of the model (plus floor), for m = 0..=T/2.
 pub(super) fn expected(
     theta: &[f64; 4],
@@ -35,13 +73,10 @@ pub(super) fn expected(
     let (omega, gamma, floor) = (theta[0].exp(), theta[1].exp(), theta[3].exp());
     let var = (theta[2] + theta[1]).exp();
     let c0 = autocovariance(omega, gamma, var, 0.0);
-    let mut g: Vec<Complex64> = (0..t)
-        .map(|tau| {
-            Complex64::new(
-                (1.0 - tau as f64 / t as f64) * autocovariance(omega, gamma, var, tau as f64 * dt),
-                0.0,
-            )
-        })
+    let mut g: Vec<Complex64> = autocovariance_series(omega, gamma, var, dt, t)
+        .into_iter()
+        .enumerate()
+        .map(|(tau, c)| Complex64::new((1.0 - tau as f64 / t as f64) * c, 0.0))
         .collect();
     planner.plan_fft_forward(t).process(&mut g);
     (0..=t / 2)
@@ -185,4 +220,26 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
         snr: var / (floor * gamma / (2.0 * PI)),
         variance: var,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The recurrence is the direct formula up to rounding: over 5000 lags of an
+    /// underdamped, a critically damped and an overdamped oscillator the two agree to
+    /// 1e-13 of the variance (the recurrence's error grows by ~ε per lag between anchors).
+    #[test]
+    fn autocovariance_series_equals_the_direct_formula() {
+        for (omega, gamma) in [(12.6, 0.3), (3.0, 0.01), (2.0, 4.0), (1.0, 5.0)] {
+            let (var, dt, t) = (0.7, 1.0 / 16.0, 5000);
+            let series = autocovariance_series(omega, gamma, var, dt, t);
+            let worst = series
+                .iter()
+                .enumerate()
+                .map(|(tau, c)| (c - autocovariance(omega, gamma, var, tau as f64 * dt)).abs())
+                .fold(0.0, f64::max);
+            assert!(worst <= 1e-13 * var, "ω {omega}, γ {gamma}: {worst:e}");
+        }
+    }
 }

@@ -379,13 +379,18 @@ pub fn run_scene(
         ns_per_particle_step: wall * 1e9 / (steps as f64 * sys.len() as f64),
         origin_s,
         scene: scene.name.clone(),
+        // A resumed continuation still started from its source: the scene names it.
         start_from: match start {
             Start::From(src) => Some(src.display().to_string()),
-            _ => None,
+            _ => scene.dem.run.start_from.clone(),
         },
         step: sys.params.dt,
         steps,
-        steps_before: matches!(start, Start::From(_)).then_some(driver.steps_before),
+        // Unknown (None, corrected by `--reanalyse` from the source's summary) when a
+        // checkpoint from before this count resumed a continuation: its 0 is a default.
+        steps_before: (matches!(start, Start::From(_)) || scene.dem.run.start_from.is_some())
+            .then_some(driver.steps_before)
+            .filter(|&s| s > 0),
         threads: rayon::current_num_threads() as u64,
         time_unit_s: tu,
         wall_s: wall,
@@ -406,6 +411,10 @@ pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, Dem
     let Some(mut summary) = DemSummary::read(out) else {
         return Ok(None);
     };
+    // A continuation resumed from its checkpoint once lost its source: the scene names it.
+    if summary.start_from.is_none() {
+        summary.start_from = scene.dem.run.start_from.clone();
+    }
     // A summary from before `steps_before` counted the source run's steps too: take
     // them off, from the source run's own summary beside its state file.
     if let (Some(src), None) = (&summary.start_from, summary.steps_before) {

@@ -10,6 +10,17 @@ use crate::trajectory::Trajectory;
 use serde_json::Value;
 use std::path::Path;
 
+/// The columns of dispersion_points.csv.
+const DISPERSION_COLUMNS: [&str; 7] = [
+    "k_index",
+    "k",
+    "frequency_hz",
+    "frequency_stderr_hz",
+    "damping_rate",
+    "damping_stderr",
+    "method",
+];
+
 /// What the fit was, in words (fit.json's `method`).
 pub const METHOD: &str = "de-biased Whittle fit per k (band of ±10 line widths), f_BZ by weighted least squares; equipartition as an independent check; matrix pencil for modes with fewer than 8 periods in the record";
 
@@ -77,21 +88,43 @@ pub struct FitRecord {
 }
 
 impl FitRecord {
-    /// The record of fit `r` (and of the springs fit `springs`, or why it failed) of
-    /// trajectory `traj`.
-    pub fn new(traj: &Trajectory, r: &FitReport, springs: &Result<SpringFit, String>) -> FitRecord {
+    /// The record of a fixed or free lattice's fit of both ratios: f_BZ = √(k1/m)/π
+    /// (σ_f = σ_k1 / (2π² f_BZ)), the damping and the (1,1)_T keys null.
+    pub fn bounded(traj: &Trajectory, s: &SpringFit) -> FitRecord {
+        let f_of = |k1: f64, sk: f64| {
+            let f = k1.max(0.0).sqrt() / std::f64::consts::PI;
+            (f, sk / (2.0 * std::f64::consts::PI.powi(2) * f))
+        };
+        let (f_bz, f_err) = f_of(s.k1_over_m.value, s.k1_over_m.stderr);
+        let (f_eq, f_eq_err) = s
+            .equipartition
+            .map_or((f64::NAN, f64::NAN), |(e1, _)| f_of(e1.value, e1.stderr));
+        let ok = Ok(s.clone());
+        let mut r = FitRecord::from_springs(traj, &ok);
+        r.estimators_disagree = s.disagree;
+        r.f_bz_chi2_dof = s.k1_over_m.chi2_dof;
+        r.f_bz_equipartition_hz = f_eq;
+        r.f_bz_equipartition_stderr_hz = f_eq_err;
+        r.f_bz_hz = f_bz;
+        r.f_bz_stderr_hz = f_err;
+        r.points = s.points.len();
+        r
+    }
+
+    /// The springs part of a record, the (1,1)_T and damping keys NaN (null in JSON).
+    fn from_springs(traj: &Trajectory, springs: &Result<SpringFit, String>) -> FitRecord {
         let sp = springs.as_ref().ok();
         let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
         FitRecord {
-            damping_chi2_dof: r.damping.chi2_dof,
-            damping_rate: r.damping.value,
-            damping_rate_stderr: r.damping.stderr,
-            estimators_disagree: r.disagree,
-            f_bz_chi2_dof: r.f_bz.chi2_dof,
-            f_bz_equipartition_hz: r.f_bz_equipartition.value,
-            f_bz_equipartition_stderr_hz: r.f_bz_equipartition.stderr,
-            f_bz_hz: r.f_bz.value,
-            f_bz_stderr_hz: r.f_bz.stderr,
+            damping_chi2_dof: f64::NAN,
+            damping_rate: f64::NAN,
+            damping_rate_stderr: f64::NAN,
+            estimators_disagree: false,
+            f_bz_chi2_dof: f64::NAN,
+            f_bz_equipartition_hz: f64::NAN,
+            f_bz_equipartition_stderr_hz: f64::NAN,
+            f_bz_hz: f64::NAN,
+            f_bz_stderr_hz: f64::NAN,
             k1_over_m: sp.map(|s| s.k1_over_m.value),
             k1_over_m_stderr: sp.map(|s| s.k1_over_m.stderr),
             k2_over_m: sp.and_then(|s| s.k2_over_m.map(|e| e.value)),
@@ -108,11 +141,29 @@ impl FitRecord {
             },
             next_nearest_ratio: sp.and_then(|s| s.ratio.map(|e| e.value)),
             next_nearest_ratio_stderr: sp.and_then(|s| s.ratio.map(|e| e.stderr)),
-            points: r.points.len(),
+            points: 0,
             record_seconds: traj.samples() as f64 / traj.sample_hz,
             sample_hz: traj.sample_hz,
             samples: traj.samples(),
             source: traj.source.clone(),
+        }
+    }
+
+    /// The record of fit `r` (and of the springs fit `springs`, or why it failed) of
+    /// trajectory `traj`.
+    pub fn new(traj: &Trajectory, r: &FitReport, springs: &Result<SpringFit, String>) -> FitRecord {
+        FitRecord {
+            damping_chi2_dof: r.damping.chi2_dof,
+            damping_rate: r.damping.value,
+            damping_rate_stderr: r.damping.stderr,
+            estimators_disagree: r.disagree,
+            f_bz_chi2_dof: r.f_bz.chi2_dof,
+            f_bz_equipartition_hz: r.f_bz_equipartition.value,
+            f_bz_equipartition_stderr_hz: r.f_bz_equipartition.stderr,
+            f_bz_hz: r.f_bz.value,
+            f_bz_stderr_hz: r.f_bz.stderr,
+            points: r.points.len(),
+            ..FitRecord::from_springs(traj, springs)
         }
     }
 }
@@ -134,15 +185,7 @@ pub fn write(
         traj.samples(),
         traj.sample_hz
     );
-    let mut csv = Csv::new(&[
-        "k_index",
-        "k",
-        "frequency_hz",
-        "frequency_stderr_hz",
-        "damping_rate",
-        "damping_stderr",
-        "method",
-    ]);
+    let mut csv = Csv::new(&DISPERSION_COLUMNS);
     for p in &r.points {
         let method = match p.method {
             Estimator::Whittle => "whittle",
@@ -177,37 +220,83 @@ pub fn write(
     io::ensure_dir(out)?;
     csv.write(&out.join("dispersion_points.csv"))?;
     if let Ok(s) = springs {
-        let mut modes = Csv::new(&[
-            "line",
-            "qx",
-            "qy",
-            "px",
-            "py",
-            "alpha",
-            "beta",
-            "frequency_hz",
-            "frequency_stderr_hz",
-            "equipartition_hz",
-        ]);
-        for p in &s.points {
-            let line = p.line.name();
-            modes.row(&[
-                &line,
-                &num(p.q[0]),
-                &num(p.q[1]),
-                &num(p.polarization[0]),
-                &num(p.polarization[1]),
-                &num(p.alpha),
-                &num(p.beta),
-                &num(p.frequency_hz),
-                &num(p.frequency_stderr_hz),
-                &num(p.equipartition_hz.map_or(f64::NAN, |e| e.0)),
-            ]);
-        }
-        modes.write(&out.join("modes_fitted.csv"))?;
+        modes_csv(s).write(&out.join("modes_fitted.csv"))?;
     }
     io::write_json(&out.join("fit.json"), &FitRecord::new(traj, r, springs))?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
+    Ok(())
+}
+
+/// modes_fitted.csv: every mode of the joint fit (`line` is `mode` and `mode` its index
+/// for a fixed or free lattice, whose modes have no q; q and p are then empty).
+fn modes_csv(s: &SpringFit) -> Csv {
+    let mut modes = Csv::new(&[
+        "line",
+        "qx",
+        "qy",
+        "px",
+        "py",
+        "alpha",
+        "beta",
+        "frequency_hz",
+        "frequency_stderr_hz",
+        "equipartition_hz",
+        "mode",
+    ]);
+    for p in &s.points {
+        let line = p.line.name();
+        let bloch = |x: f64| {
+            if p.mode.is_some() {
+                String::new()
+            } else {
+                num(x)
+            }
+        };
+        modes.row(&[
+            &line,
+            &bloch(p.q[0]),
+            &bloch(p.q[1]),
+            &bloch(p.polarization[0]),
+            &bloch(p.polarization[1]),
+            &num(p.alpha),
+            &num(p.beta),
+            &num(p.frequency_hz),
+            &num(p.frequency_stderr_hz),
+            &p.equipartition_hz.map_or(String::new(), |e| num(e.0)),
+            &p.mode.map_or(String::new(), |m| m.to_string()),
+        ]);
+    }
+    modes
+}
+
+/// Write the fit of a fixed or free record `traj` (no (1,1)_T Bloch branch: both
+/// ratios from its normal modes) into `out`: fit.json (f_BZ = √(k1/m)/π and its error,
+/// the damping keys null), modes_fitted.csv and fit.png/svg (every mode against the
+/// fitted model), and dispersion_points.csv with its header only (a bounded lattice has
+/// no (1,1)_T Bloch points; the file keeps the interface and replaces a stale one).
+pub fn write_bounded(traj: &Trajectory, s: &SpringFit, out: &Path) -> Result<(), OutputError> {
+    let title = format!(
+        "{}: normal modes of the {} lattice, {} samples at {} Hz",
+        traj.extra
+            .get("scene")
+            .and_then(|v| v.as_str())
+            .unwrap_or("trajectory"),
+        traj.boundary,
+        traj.samples(),
+        traj.sample_hz
+    );
+    let fig = crate::plot::render(
+        "fit.png",
+        crate::plot::fit::SIZE,
+        |d| crate::plot::fit::draw_normal_modes(d, s, &title),
+        |d| crate::plot::fit::draw_normal_modes(d, s, &title),
+    )?;
+    io::ensure_dir(out)?;
+    modes_csv(s).write(&out.join("modes_fitted.csv"))?;
+    io::write_json(&out.join("fit.json"), &FitRecord::bounded(traj, s))?;
+    io::write_atomic(&out.join("fit.png"), &fig.png)?;
+    io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
+    Csv::new(&DISPERSION_COLUMNS).write(&out.join("dispersion_points.csv"))?;
     Ok(())
 }

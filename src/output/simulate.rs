@@ -272,7 +272,7 @@ fn write_run(
         units: "time s, lengths a, energies m a^2 s^-2, power_11T_j in a^2".into(),
         wall_seconds: wall,
     };
-    let structure = crate::structure::trajectory_series(traj, 200);
+    let structure = crate::structure::trajectory_series(traj, crate::structure::SERIES_POINTS);
     let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
     for p in &structure {
         sc.row(&[&num(p.time), &num(p.xi), &p.box_limited, &num(p.psi4)]);

@@ -111,14 +111,15 @@ pub fn draw<DB: DrawingBackend>(
 pub const SIZE_BOTH: (u32, u32) = (1800, 700);
 
 /// Path coordinate of a symmetry-line wavevector along Γ–X–M–Γ (units of π/a: Γ–X is
-/// 0..1, X–M 1..2, M–Γ 2..2 + √2).
-fn path_position(line: crate::fit::Line, q: [f64; 2], a: f64) -> f64 {
+/// 0..1, X–M 1..2, M–Γ 2..2 + √2); None for a bounded lattice's normal mode (no q).
+fn path_position(line: crate::fit::Line, q: [f64; 2], a: f64) -> Option<f64> {
     use crate::fit::Line;
     let u = a / std::f64::consts::PI;
     match line {
-        Line::GammaX => q[0].abs().max(q[1].abs()) * u,
-        Line::XM => 1.0 + q[0].abs().min(q[1].abs()) * u,
-        Line::GammaM => 2.0 + std::f64::consts::SQRT_2 * (1.0 - q[0].abs() * u),
+        Line::GammaX => Some(q[0].abs().max(q[1].abs()) * u),
+        Line::XM => Some(1.0 + q[0].abs().min(q[1].abs()) * u),
+        Line::GammaM => Some(2.0 + std::f64::consts::SQRT_2 * (1.0 - q[0].abs() * u)),
+        Line::Normal => None,
     }
 }
 
@@ -219,25 +220,25 @@ pub fn draw_both<DB: DrawingBackend>(
     }
     let black = palette::SERIES[5];
     chart
-        .draw_series(s.points.iter().map(|p| {
-            let x = path_position(p.line, p.q, a);
-            ErrorBar::new_vertical(
+        .draw_series(s.points.iter().filter_map(|p| {
+            let x = path_position(p.line, p.q, a)?;
+            Some(ErrorBar::new_vertical(
                 x,
                 p.frequency_hz - p.frequency_stderr_hz,
                 p.frequency_hz,
                 p.frequency_hz + p.frequency_stderr_hz,
                 black.stroke_width(2),
                 8,
-            )
+            ))
         }))
         .map_err(text)?;
     chart
-        .draw_series(s.points.iter().map(|p| {
-            Circle::new(
-                (path_position(p.line, p.q, a), p.frequency_hz),
+        .draw_series(s.points.iter().filter_map(|p| {
+            Some(Circle::new(
+                (path_position(p.line, p.q, a)?, p.frequency_hz),
                 4,
                 black.stroke_width(2),
-            )
+            ))
         }))
         .map_err(text)?
         .label(match &s.k2_reason {
@@ -245,6 +246,87 @@ pub fn draw_both<DB: DrawingBackend>(
             None => "modes (Whittle fit, ±1σ)".into(),
         })
         .legend(move |(x, y)| Circle::new((x + 12, y), 4, black.stroke_width(2)));
+    super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    root.present().map_err(text)
+}
+
+/// A fixed or free lattice's fit of both ratios: every fitted normal mode's frequency
+/// (±1σ) against its index in ascending order, with the fitted model's
+/// √(α k1/m + β k2/m)/2π for the same mode.
+pub fn draw_normal_modes<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    s: &crate::fit::SpringFit,
+    title: &str,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(text)?;
+    let k2 = s.k2_over_m.map_or(0.0, |e| e.value);
+    let model = |p: &crate::fit::ModePoint| {
+        (p.alpha * s.k1_over_m.value + p.beta * k2).max(0.0).sqrt() / (2.0 * std::f64::consts::PI)
+    };
+    let mut points: Vec<&crate::fit::ModePoint> = s.points.iter().collect();
+    points.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    let top = points
+        .iter()
+        .map(|p| (p.frequency_hz + 2.0 * p.frequency_stderr_hz).max(model(p)))
+        .fold(0.0, f64::max)
+        .max(1e-9)
+        * 1.1;
+    let n = points.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FAMILY, 22))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-1.0..n, 0.0..top)
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .x_desc("normal mode, in ascending measured frequency")
+        .y_desc("frequency f (Hz)")
+        .x_label_formatter(&|k| format!("{k:.0}"))
+        .label_style((FAMILY, 18))
+        .axis_desc_style((FAMILY, 20))
+        .draw()
+        .map_err(text)?;
+    let red = palette::RED;
+    chart
+        .draw_series(
+            points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| Cross::new((i as f64, model(p)), 5, red.stroke_width(2))),
+        )
+        .map_err(text)?
+        .label(format!(
+            "fitted: k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
+            s.k1_over_m.value,
+            s.k1_over_m.stderr,
+            s.ratio.map_or("not given".into(), |r| format!(
+                "{:.4} ± {:.4}",
+                r.value, r.stderr
+            ))
+        ))
+        .legend(move |(x, y)| Cross::new((x + 12, y), 5, red.stroke_width(2)));
+    let black = palette::SERIES[5];
+    chart
+        .draw_series(points.iter().enumerate().map(|(i, p)| {
+            ErrorBar::new_vertical(
+                i as f64,
+                p.frequency_hz - p.frequency_stderr_hz,
+                p.frequency_hz,
+                p.frequency_hz + p.frequency_stderr_hz,
+                black.stroke_width(2),
+                6,
+            )
+        }))
+        .map_err(text)?
+        .label(match &s.k2_reason {
+            Some(why) => format!("modes (Whittle, ±1σ); k2 not given: {why}"),
+            None => "modes (Whittle fit, ±1σ)".into(),
+        })
+        .legend(move |(x, y)| {
+            PathElement::new([(x + 12, y - 6), (x + 12, y + 6)], black.stroke_width(2))
+        });
     super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present().map_err(text)
 }

@@ -125,6 +125,49 @@ pub mod palette {
     ];
 }
 
+/// The Viridis colour of l = 0…1 (clamped), the house heat-map scale.
+pub fn viridis(l: f64) -> RGBColor {
+    let c = plotters::style::colors::colormaps::ViridisRGB::get_color(l.clamp(0.0, 1.0));
+    RGBColor(c.0, c.1, c.2)
+}
+
+/// A vertical colour bar in `area`: `colour(l)` for l = 0…1 painted over the axis
+/// range lo…hi, labelled `label` (the quantity and its unit or scale).
+pub fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    (lo, hi): (f64, f64),
+    label: &str,
+    colour: &dyn Fn(f64) -> RGBColor,
+) -> Result<(), String> {
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(45)
+        .margin_bottom(65)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(label)
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 16))
+        .draw()
+        .map_err(text)?;
+    let steps = 128;
+    chart
+        .draw_series((0..steps).map(|i| {
+            let (a, b) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
+            Rectangle::new(
+                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+                colour(0.5 * (a + b)).filled(),
+            )
+        }))
+        .map_err(text)?;
+    Ok(())
+}
+
 /// Draw the legend box of a chart at `position`, in the house style.
 pub fn legend<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,

@@ -45,49 +45,14 @@ fn draw_bar<DB: DrawingBackend>(
     bar: &ColourBar,
 ) -> Result<(), String> {
     let max = map.pixels.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
-    let (lo, hi) = if spectrum {
-        (-4.0, 0.0)
+    if spectrum {
+        super::colour_bar(&area, (-4.0, 0.0), "log₁₀ S/S_max", &super::viridis)
     } else {
-        (0.0, max * bar.scale)
-    };
-    let mut chart = ChartBuilder::on(&area)
-        .margin_top(45)
-        .margin_bottom(65)
-        .margin_right(10)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(text)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(if spectrum {
-            "log₁₀ S/S_max"
-        } else {
-            bar.label
+        super::colour_bar(&area, (0.0, max * bar.scale), bar.label, &|a| {
+            let g = (a * 255.0).round() as u8;
+            RGBColor(g, g, g)
         })
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 16))
-        .draw()
-        .map_err(text)?;
-    let steps = 128;
-    chart
-        .draw_series((0..steps).map(|i| {
-            let (a, b) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
-            let c = if spectrum {
-                let v = plotters::style::colors::colormaps::ViridisRGB::get_color(a);
-                RGBColor(v.0, v.1, v.2)
-            } else {
-                let g = (a * 255.0).round() as u8;
-                RGBColor(g, g, g)
-            };
-            Rectangle::new(
-                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
-                c.filled(),
-            )
-        }))
-        .map_err(text)?;
-    Ok(())
+    }
 }
 
 /// Draw into an in-memory bitmap of `size` and encode it as PNG (these figures have no

@@ -11,10 +11,10 @@ pub const MAP_SIZE: (u32, u32) = (760, 700);
 /// Pixel size of the (k, f) heat map.
 pub const KF_SIZE: (u32, u32) = (1000, 700);
 
-fn heat(x: f64) -> RGBColor {
-    let c = plotters::style::colors::colormaps::ViridisRGB::get_color(x.clamp(0.0, 1.0));
-    RGBColor(c.0, c.1, c.2)
-}
+use super::viridis as heat;
+
+/// Width (px) of the colour bar beside a map.
+const BAR: u32 = 120;
 
 /// A power map: `values[i][j]` at k = (`kx[j]`, `ky[i]`) in units of 2π/a, log colour scale
 /// over `decades`; `bragg` marks the Bragg peaks.
@@ -27,6 +27,10 @@ pub fn draw_map<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
+    let decades = 3.0;
+    let (w, _) = root.dim_in_pixel();
+    let (root, bar) = root.split_horizontally(w.saturating_sub(BAR));
+    super::colour_bar(&bar, (-decades, 0.0), "log₁₀ |Ĩ|/|Ĩ|_max", &heat)?;
     let (x0, x1) = (
         kx.first().copied().unwrap_or(-1.0),
         kx.last().copied().unwrap_or(1.0),
@@ -42,7 +46,6 @@ pub fn draw_map<DB: DrawingBackend>(
         .flatten()
         .copied()
         .fold(f64::MIN_POSITIVE, f64::max);
-    let decades = 3.0;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 20))
         .margin(15)
@@ -97,6 +100,9 @@ pub fn draw_kf<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
+    let (w, _) = root.dim_in_pixel();
+    let (root, bar) = root.split_horizontally(w.saturating_sub(BAR));
+    super::colour_bar(&bar, (-3.0, 0.0), "log₁₀ P/P_max (per k)", &heat)?;
     let df = if freqs.len() > 1 {
         freqs[1] - freqs[0]
     } else {
