@@ -181,10 +181,15 @@ impl Trajectory {
             Some("periodic") => Boundary::Periodic,
             Some("fixed") => Boundary::Fixed,
             Some("free") => Boundary::Free,
-            other => {
+            Some(other) => {
                 return Err(fail(format!(
-                    "meta.json: boundary {other:?} is not periodic, fixed or free"
+                    "meta.json: boundary \"{other}\" is not periodic, fixed or free"
                 )))
+            }
+            None => {
+                return Err(fail(
+                    "meta.json: no boundary (\"periodic\", \"fixed\" or \"free\")".into(),
+                ))
             }
         };
         let source = meta

@@ -23,7 +23,7 @@ use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
 
 /// The lattice of `traj` with springs k1, k2 and unit mass.
-fn unit(traj: &Trajectory, k1: f64, k2: f64) -> Lattice {
+pub(super) fn unit(traj: &Trajectory, k1: f64, k2: f64) -> Lattice {
     Lattice {
         size: traj.size,
         spacing: traj.spacing,

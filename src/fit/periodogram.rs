@@ -28,6 +28,17 @@ pub enum Taper {
     Multitaper,
 }
 
+impl Taper {
+    /// The taper's name as the user reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Taper::Rect => "no taper",
+            Taper::Hann => "Hann taper",
+            Taper::Multitaper => "five sine tapers",
+        }
+    }
+}
+
 /// Two-sided tapered spectrum estimate in the units of [`periodogram`], FFT order.
 pub fn tapered_periodogram(x: &[Complex64], dt: f64, taper: Taper) -> Vec<f64> {
     let t = x.len();

@@ -31,7 +31,7 @@
 use super::equipartition::{equipartition_differences, equipartition_velocity};
 use super::whittle::whittle_fit;
 use super::{Estimate, FitError};
-use crate::lattice::{Lattice, Springs};
+use crate::lattice::Lattice;
 use crate::modes::bloch::dynamical_matrix;
 use crate::spectral::mode_amplitudes;
 use crate::trajectory::Trajectory;
@@ -326,18 +326,10 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
 /// variance, point).
 fn bloch_points(traj: &Trajectory) -> Vec<(f64, ModePoint)> {
     let dt = 1.0 / traj.sample_hz;
-    let unit = |k1: f64, k2: f64| Lattice {
-        size: traj.size,
-        spacing: traj.spacing,
-        mass: 1.0,
-        boundary: traj.boundary,
-        springs: Springs {
-            k1,
-            k2,
-            quartic: 0.0,
-        },
-    };
-    let (l1, l2) = (unit(1.0, 0.0), unit(0.0, 1.0));
+    let (l1, l2) = (
+        super::finite::unit(traj, 1.0, 0.0),
+        super::finite::unit(traj, 0.0, 1.0),
+    );
     let velocities = traj.velocities.as_ref().map(|v| Trajectory {
         displacements: v.clone(),
         velocities: None,
@@ -494,9 +486,16 @@ fn joint_fit(fitted: Vec<(f64, ModePoint)>) -> Result<(SpringFit, Option<f64>), 
                 estimate(k1, 1.0 / den, f64::NAN),
                 None,
                 None,
-                Some(format!(
-                    "only {feeling_k2} resolved mode(s) feel k2 (at least {MIN_K2_MODES} needed; the (1,1)_T branch does not depend on it): k2 is not given"
-                )),
+                Some(if feeling_k2 >= MIN_K2_MODES {
+                    format!(
+                        "the joint fit of the {} resolved modes is singular (their α, β do not separate k1 from k2): k2 is not given",
+                        spectral.len()
+                    )
+                } else {
+                    format!(
+                        "only {feeling_k2} resolved mode(s) feel k2 (at least {MIN_K2_MODES} needed; the (1,1)_T branch does not depend on it): k2 is not given"
+                    )
+                }),
             )
         }
     };

@@ -160,7 +160,7 @@ fn read_tiff(bytes: &[u8], name: &str) -> Result<Frame, ImageError> {
             tiff::ColorType::Gray(b) => format!("grey at {b} bits per sample"),
             tiff::ColorType::RGB(b) => format!("colour (RGB) at {b} bits per sample"),
             tiff::ColorType::RGBA(b) => format!("colour with alpha at {b} bits per sample"),
-            other => format!("the colour type {other:?}"),
+            _ => "a colour type other than grey".to_string(),
         };
         return Err(ImageError::Format(name.into(), what));
     }

@@ -36,7 +36,7 @@ pub fn write(
         }
     }
     csv.write(&out.join("kf_power.csv"))?;
-    let title = format!("(1,1)_T power ({taper:?} taper), {t} samples at {fs} Hz");
+    let title = format!("(1,1)_T power ({}), {t} samples at {fs} Hz", taper.name());
     let (fgrid, power) = (&kf.frequencies_hz, &kf.power);
     let fig = crate::plot::render(
         "kf_power.png",
