@@ -134,6 +134,43 @@ fn kill_after_checkpoint(dir: &std::path::Path, scene: &str, out: &str) -> std::
     ckpt
 }
 
+/// A run that fails after its first checkpoint (an instability; here the test hook
+/// GRANLAT_TEST_DEM_FAIL_AT_STEP) keeps that checkpoint for inspection as
+/// checkpoint.failed.bin, which `--resume` does not read: resuming would fail the same
+/// way (the integration is deterministic), so --resume says there is no checkpoint.
+#[test]
+fn a_failed_run_sets_its_checkpoint_aside() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::write(p.join("t.toml"), TINY).unwrap();
+    // Where the first checkpoint is: the steps of the run killed after it.
+    let ckpt = kill_after_checkpoint(p, "t.toml", "probe");
+    let steps = saved_state(TINY, &ckpt).steps;
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granlat"))
+        .args(["dem", "t.toml", "--out", "failed", "--quiet"])
+        .env("GRANLAT_TEST_DEM_FAIL_AT_STEP", (steps + 1).to_string())
+        .current_dir(p)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("unstable"), "{stderr}");
+    assert!(
+        p.join("failed/checkpoint.failed.bin").exists(),
+        "no failed checkpoint kept"
+    );
+    assert!(
+        !p.join("failed/checkpoint.bin").exists(),
+        "a resumable checkpoint left behind"
+    );
+    let r = granlat(
+        p,
+        &["dem", "t.toml", "--out", "failed", "--resume", "--quiet"],
+    );
+    assert_ne!(r.code, Some(0));
+    assert!(r.stderr.lines().count() == 1, "{}", r.stderr);
+}
+
 fn saved_state(scene: &str, file: &std::path::Path) -> granlat::dem::Bed {
     let sc = granlat::dem::scene::DemScene::from_toml_str(scene, "t.toml").unwrap();
     let mut s = sc.pour().unwrap();

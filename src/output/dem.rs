@@ -273,6 +273,14 @@ fn start_driver(
     }
 }
 
+/// Test hook: `GRANLAT_TEST_DEM_FAIL_AT_STEP` makes a run fail as unstable once it has
+/// taken that many steps, so the tests can see what a failed run leaves behind.
+fn test_failure_step() -> Option<u64> {
+    std::env::var("GRANLAT_TEST_DEM_FAIL_AT_STEP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+}
+
 /// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied
 /// to) on the poured bed `sys` into `out`, starting as `start` says; `progress(steps,
 /// total)` is called after every event. Nothing is written before the start is known
@@ -315,8 +323,15 @@ pub fn run_scene(
     io::write_json(&frames_dir.join(CAMERA_FILE), &meta)?;
     let total = sys.steps + driver.steps_left(sys.params.dt, sys.time);
     let clock = Instant::now();
+    let fail_at = test_failure_step();
     loop {
-        let ev = match driver.advance(sys) {
+        let advanced = match fail_at {
+            Some(n) if sys.steps >= n => {
+                Err(crate::dem::DemError::Unstable(sys.time, f64::INFINITY))
+            }
+            _ => driver.advance(sys),
+        };
+        let ev = match advanced {
             Ok(ev) => ev,
             Err(e) => {
                 // The integration is deterministic: resuming the checkpoint would fail
