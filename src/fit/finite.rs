@@ -50,11 +50,12 @@ fn project(data: &[f64], samples: usize, v: &Mat<f64>) -> Mat<f64> {
     &u * v
 }
 
-/// Every resolved normal mode of the fixed or free record `traj` at trial ratio
-/// `ratio` = k2/k1: (line variance, point), in mode order.
+/// Every `stride`-th (1: every) resolved normal mode of the fixed or free record `traj`
+/// at trial ratio `ratio` = k2/k1: (line variance, point), in mode order.
 pub(super) fn normal_mode_points(
     traj: &Trajectory,
     ratio: f64,
+    stride: usize,
 ) -> Result<Vec<(f64, ModePoint)>, FitError> {
     let trial = unit(traj, 1.0, ratio);
     let modes =
@@ -78,6 +79,8 @@ pub(super) fn normal_mode_points(
             .collect()
     };
     Ok((zero..v.ncols())
+        .step_by(stride.max(1))
+        .collect::<Vec<_>>()
         .into_par_iter()
         .filter_map(|k| {
             let s = series(&a, k);

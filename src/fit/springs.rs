@@ -291,6 +291,11 @@ pub const START_RATIO: f64 = 0.5;
 /// Most times a fixed or free lattice's modes are retaken at the fitted ratio.
 pub const MAX_ITERATIONS: usize = 8;
 
+/// Most modes a round that moves a bounded lattice's trial ratio fits (the last round
+/// fits all): the ratio's error from 256 modes is a few times the full set's, and the
+/// Rayleigh quotient's O(δ²) makes the remaining offset of the mode shapes negligible.
+const SEARCH_MODES: usize = 256;
+
 /// Largest trial k2/k1 (the scene's own bound on coupling.next_nearest_ratio).
 const MAX_RATIO: f64 = 1e6;
 
@@ -303,20 +308,28 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
     if traj.boundary == crate::scene::Boundary::Periodic {
         return joint_fit(bloch_points(traj)).map(|f| f.0);
     }
+    // The rounds that move the trial ratio use a sample of at most ~SEARCH_MODES modes
+    // (every stride-th); the last round, at the settled ratio, uses them all.
+    let modes = traj.sites.len() * 2;
+    let stride = modes.div_ceil(SEARCH_MODES).max(1);
+    let points = |trial: f64, stride: usize| super::finite::normal_mode_points(traj, trial, stride);
     let mut trial = START_RATIO;
-    let (mut fit, mut next) = joint_fit(super::finite::normal_mode_points(traj, trial)?)?;
+    let (mut fit, mut next) = joint_fit(points(trial, stride)?)?;
     for _ in 0..MAX_ITERATIONS {
         let Some(r) = next.filter(|&r| r > 0.0 && r < MAX_RATIO) else {
             break;
         };
-        // Converged: the modes were taken within a tenth of an error bar of the answer
+        // Settled: the modes were taken within a tenth of an error bar of the answer
         // (or, unresolved, within 1e-3 of it).
         let tolerance = fit.ratio.map_or(1e-3 * r, |e| 0.1 * e.stderr);
         if (r - trial).abs() <= tolerance {
             break;
         }
         trial = r;
-        (fit, next) = joint_fit(super::finite::normal_mode_points(traj, trial)?)?;
+        (fit, next) = joint_fit(points(trial, stride)?)?;
+    }
+    if stride > 1 {
+        fit = joint_fit(points(trial, 1)?)?.0;
     }
     fit.trial_ratio = Some(trial);
     Ok(fit)
