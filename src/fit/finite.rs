@@ -37,9 +37,17 @@ pub(super) fn unit(traj: &Trajectory, k1: f64, k2: f64) -> Lattice {
     }
 }
 
-/// φ_kᵀ D φ_k from the mode matrix V and the product DV.
-fn rayleigh(dv: &Mat<f64>, v: &Mat<f64>, k: usize) -> f64 {
-    (0..v.nrows()).map(|i| v[(i, k)] * dv[(i, k)]).sum()
+/// φ_kᵀ D φ_k of every column of V, from the sparse entries of D (unit mass): O(bonds)
+/// per mode instead of a dense product.
+fn rayleigh(entries: &[crate::modes::dense::Entry], v: &Mat<f64>) -> Vec<f64> {
+    (0..v.ncols())
+        .map(|k| {
+            entries
+                .iter()
+                .map(|&(r, c, w)| w * v[(r, k)] * v[(c, k)])
+                .sum()
+        })
+        .collect()
 }
 
 /// The samples of `data` (samples x dof, row-major) projected on the columns of `v`:
@@ -64,8 +72,17 @@ pub(super) fn normal_mode_points(
         return Err(FitError::Modes("no eigenvectors".into()));
     };
     let zero = crate::modes::count_zero_modes(&modes.omega_sq);
-    let d1v = crate::modes::dense::dynamical_matrix(&unit(traj, 1.0, 0.0)) * &v;
-    let d2v = crate::modes::dense::dynamical_matrix(&unit(traj, 0.0, 1.0)) * &v;
+    // The modes fitted: every stride-th above the zero modes, as the columns of V.
+    let chosen: Vec<usize> = (zero..v.ncols()).step_by(stride.max(1)).collect();
+    let v = Mat::<f64>::from_fn(v.nrows(), chosen.len(), |i, j| v[(i, chosen[j])]);
+    let alpha = rayleigh(
+        &crate::modes::dense::stiffness_entries(&unit(traj, 1.0, 0.0)),
+        &v,
+    );
+    let beta = rayleigh(
+        &crate::modes::dense::stiffness_entries(&unit(traj, 0.0, 1.0)),
+        &v,
+    );
     let samples = traj.samples();
     let dt = 1.0 / traj.sample_hz;
     let a = project(&traj.displacements, samples, &v);
@@ -73,23 +90,21 @@ pub(super) fn normal_mode_points(
         .velocities
         .as_ref()
         .map(|vel| project(vel, samples, &v));
-    let series = |m: &Mat<f64>, k: usize| -> Vec<Complex64> {
+    let series = |m: &Mat<f64>, j: usize| -> Vec<Complex64> {
         (0..samples)
-            .map(|t| Complex64::new(m[(t, k)], 0.0))
+            .map(|t| Complex64::new(m[(t, j)], 0.0))
             .collect()
     };
-    Ok((zero..v.ncols())
-        .step_by(stride.max(1))
-        .collect::<Vec<_>>()
+    Ok((0..chosen.len())
         .into_par_iter()
-        .filter_map(|k| {
-            let s = series(&a, k);
+        .filter_map(|j| {
+            let s = series(&a, j);
             let fit = whittle_fit(&[&s], dt, true)?;
             if !(fit.snr > MIN_SNR && fit.omega.is_finite() && fit.omega_stderr.is_finite()) {
                 return None;
             }
             let eq = match &adot {
-                Some(m) => equipartition_velocity(&[&s], &[&series(m, k)]),
+                Some(m) => equipartition_velocity(&[&s], &[&series(m, j)]),
                 None => equipartition_differences(&[&s], dt),
             };
             Some((
@@ -98,9 +113,9 @@ pub(super) fn normal_mode_points(
                     line: Line::Normal,
                     q: [0.0; 2],
                     polarization: [0.0; 2],
-                    mode: Some(k),
-                    alpha: rayleigh(&d1v, &v, k),
-                    beta: rayleigh(&d2v, &v, k),
+                    mode: Some(chosen[j]),
+                    alpha: alpha[j],
+                    beta: beta[j],
                     frequency_hz: fit.omega / (2.0 * PI),
                     frequency_stderr_hz: fit.omega_stderr / (2.0 * PI),
                     equipartition_hz: eq.map(|(w, s)| (w / (2.0 * PI), s / (2.0 * PI))),

@@ -95,8 +95,57 @@ pub(super) fn whittle(
     dt: f64,
     planner: &mut FftPlanner<f64>,
 ) -> f64 {
-    let e = expected(theta, t, dt, planner);
-    band.map(|m| looks[m] * (e[m].ln() + ibar[m] / e[m])).sum()
+    let term = |m: usize, e: f64| looks[m] * (e.ln() + ibar[m] / e);
+    match expected_closed(theta, band.clone(), t, dt) {
+        Some(e) => band.zip(e).map(|(m, e)| term(m, e)).sum(),
+        None => {
+            let e = expected(theta, t, dt, planner);
+            band.map(|m| term(m, e[m])).sum()
+        }
+    }
+}
+
+/// [`expected`] at the bins of `band` only, in closed form (O(1) per bin instead of an
+/// FFT of the record per evaluation): with c(τ) = (σ²/2)[(1 − iκ) z^τ + c.c.],
+/// z = e^{(−γ/2 + iω_d)Δ}, κ = γ/(2ω_d), each bin is a pair of sums
+/// S(w) = Σ_{τ<T} (1 − τ/T) w^τ = (1 − q)/(1 − w) − (w − Tq + (T − 1)qw)/(T(1 − w)²),
+/// w = z e^{−2πim/T}, q = w^T = z^T. None (use the FFT) when overdamped or when a bin's
+/// |1 − w| < 1e-4, where the closed form would lose digits to cancellation.
+fn expected_closed(
+    theta: &[f64; 4],
+    band: std::ops::Range<usize>,
+    t: usize,
+    dt: f64,
+) -> Option<Vec<f64>> {
+    let (omega, gamma, floor) = (theta[0].exp(), theta[1].exp(), theta[3].exp());
+    let var = (theta[2] + theta[1]).exp();
+    let h = 0.5 * gamma;
+    let d2 = omega * omega - h * h;
+    if d2 <= 0.0 {
+        return None;
+    }
+    let wd = d2.sqrt();
+    let kappa = h / wd;
+    let tf = t as f64;
+    let z = Complex64::from_polar((-h * dt).exp(), wd * dt);
+    let zt = Complex64::from_polar((-h * dt * tf).exp(), wd * dt * tf);
+    let one = Complex64::new(1.0, 0.0);
+    let sum = |w: Complex64, q: Complex64| -> Option<Complex64> {
+        let d = one - w;
+        if d.norm() < 1e-4 {
+            return None;
+        }
+        Some((one - q) / d - (w - q * tf + q * w * (tf - 1.0)) / (d * d * tf))
+    };
+    band.map(|m| {
+        let rot = Complex64::from_polar(1.0, -2.0 * PI * m as f64 / tf);
+        let g = 0.5
+            * var
+            * (Complex64::new(1.0, -kappa) * sum(z * rot, zt)?
+                + Complex64::new(1.0, kappa) * sum(z.conj() * rot, zt.conj())?);
+        Some((dt * (2.0 * g.re - var)).max(1e-300) + floor)
+    })
+    .collect()
 }
 
 /// Whittle fit of one wavenumber: (ω₀, σ_ω, γ, σ_γ).
@@ -225,6 +274,27 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The closed-form bins are the FFT's (the same sums), to 1e-9 relative, over every
+    /// bin of a 2048-sample record for light, moderate and strong damping.
+    #[test]
+    fn closed_form_expected_periodogram_equals_the_fft() {
+        let mut planner = FftPlanner::<f64>::new();
+        let (t, dt) = (2048, 1.0 / 16.0);
+        for (omega, gamma) in [(12.6f64, 0.3f64), (3.0, 0.05), (20.0, 4.0), (1.0, 1.5)] {
+            let theta = [omega.ln(), gamma.ln(), (0.01f64).ln(), (1e-6f64).ln()];
+            let fft = expected(&theta, t, dt, &mut planner);
+            let Some(closed) = expected_closed(&theta, 1..t / 2 + 1, t, dt) else {
+                panic!("ω {omega}, γ {gamma}: no closed form");
+            };
+            let worst = closed
+                .iter()
+                .zip(&fft[1..])
+                .map(|(a, b)| ((a - b) / b).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-9, "ω {omega}, γ {gamma}: {worst:e}");
+        }
+    }
 
     /// The recurrence is the direct formula up to rounding: over 5000 lags of an
     /// underdamped, a critically damped and an overdamped oscillator the two agree to
