@@ -41,7 +41,7 @@
 //! ```
 
 mod equipartition;
-mod finite;
+pub mod finite;
 mod optimise;
 mod pencil;
 mod periodogram;
