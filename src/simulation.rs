@@ -217,10 +217,7 @@ impl Simulation {
         let evals = match s.method.evals_per_step() {
             Some(e) => e as f64 * s.steps_per_sample() as f64 * s.samples as f64,
             None => {
-                let pair = match s.method {
-                    Method::Dopri5 | Method::OdeSolversDopri5 => dormand_prince::Pair::Dopri5,
-                    _ => dormand_prince::Pair::Dop853,
-                };
+                let pair = s.method.pair().unwrap_or(dormand_prince::Pair::Dop853);
                 let amplitude = pilot_amplitude(&self.initial, self.omega_max);
                 analysis::pilot_run(pair, self.omega_max, amplitude, duration, s.tolerance)
                     .map_or(12.0 * s.samples as f64, |(_, n)| {
@@ -389,8 +386,9 @@ pub fn choose_settings(
             } else {
                 &PAIRS[..]
             };
-            for &(m, pair) in pairs {
-                let amplitude = pilot_amplitude(initial, omega_max);
+            let amplitude = pilot_amplitude(initial, omega_max);
+            for &m in pairs {
+                let Some(pair) = m.pair() else { continue };
                 if let Some(p) = analysis::adaptive_pilot(
                     pair,
                     omega_max,
@@ -447,10 +445,7 @@ fn pilot_amplitude(s: &State, omega_max: f64) -> f64 {
 }
 
 /// The in-place pairs `auto` considers.
-const PAIRS: [(Method, dormand_prince::Pair); 2] = [
-    (Method::Dopri5, dormand_prince::Pair::Dopri5),
-    (Method::Dop853, dormand_prince::Pair::Dop853),
-];
+const PAIRS: [Method; 2] = [Method::Dopri5, Method::Dop853];
 
 /// Evaluations of a run of `pair` whose steps take `stepping` evaluations and hold
 /// `samples` samples: DOP853's dense output costs 3 more in every step that holds one

@@ -53,31 +53,49 @@ sample_hz = 16.0
 
 #[test]
 fn both_ratios_come_back_with_calibrated_errors() {
-    let k1 = (std::f64::consts::PI * 2.0).powi(2);
-    let (mut z1, mut zr) = (Vec::new(), Vec::new());
+    let mut z = Vec::new();
     for ratio in [0.1, 0.37, 0.8] {
         for seed in 0..6 {
             let r = fit_springs(&thermal(ratio, seed)).unwrap();
-            let est = r.ratio.expect("a thermal record resolves k2");
-            println!(
-                "k2/k1 = {ratio}, seed {seed}: k1/m = {:.3} ± {:.3} (truth {k1:.3}), k2/k1 = {:.4} ± {:.4}, {} modes, χ²/dof {:.2}",
-                r.k1_over_m.value, r.k1_over_m.stderr, est.value, est.stderr, r.points.len(), r.k1_over_m.chi2_dof
-            );
-            assert!(
-                (r.k1_over_m.value - k1).abs() < 3.0 * r.k1_over_m.stderr,
-                "k1/m off by more than 3σ"
-            );
-            assert!(
-                (est.value - ratio).abs() < 3.0 * est.stderr,
-                "k2/k1 off by more than 3σ"
-            );
-            assert!(!r.disagree, "equipartition disagrees");
-            z1.push((r.k1_over_m.value - k1) / r.k1_over_m.stderr);
-            zr.push((est.value - ratio) / est.stderr);
+            z.push(within_three_sigma(
+                &r,
+                ratio,
+                &format!("k2/k1 = {ratio}, seed {seed}"),
+            ));
         }
     }
-    // Calibration: the z-scores' spread is 1 within the factor 1.5.
-    for (name, z) in [("k1/m", &z1), ("k2/k1", &zr)] {
+    assert_calibrated(&z);
+}
+
+/// k1/m = (2π)² s⁻² (f_BZ = 2 Hz) and k2/k1 = `ratio` within 3 standard errors of the
+/// fit `r`, and equipartition agreeing; returns the two z-scores (estimate − truth)/σ.
+fn within_three_sigma(r: &granlat::fit::SpringFit, ratio: f64, what: &str) -> [f64; 2] {
+    let k1 = (std::f64::consts::PI * 2.0).powi(2);
+    let est = r.ratio.expect("a thermal record resolves k2");
+    println!(
+        "{what}: modes at {:?}, k1/m = {:.3} ± {:.3} (truth {k1:.3}), k2/k1 = {:.4} ± {:.4}, {} modes, χ²/dof {:.2}",
+        r.trial_ratio, r.k1_over_m.value, r.k1_over_m.stderr, est.value, est.stderr, r.points.len(), r.k1_over_m.chi2_dof
+    );
+    assert!(
+        (r.k1_over_m.value - k1).abs() < 3.0 * r.k1_over_m.stderr,
+        "{what}: k1/m off by more than 3σ"
+    );
+    assert!(
+        (est.value - ratio).abs() < 3.0 * est.stderr,
+        "{what}: k2/k1 off by more than 3σ"
+    );
+    assert!(!r.disagree, "{what}: equipartition disagrees");
+    [
+        (r.k1_over_m.value - k1) / r.k1_over_m.stderr,
+        (est.value - ratio) / est.stderr,
+    ]
+}
+
+/// Calibration: the z-scores of k1/m and of k2/k1 each spread with a standard deviation
+/// within a factor 1.5 of 1.
+fn assert_calibrated(z: &[[f64; 2]]) {
+    for (i, name) in ["k1/m", "k2/k1"].into_iter().enumerate() {
+        let z: Vec<f64> = z.iter().map(|p| p[i]).collect();
         let m = z.iter().sum::<f64>() / z.len() as f64;
         let sd = (z.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (z.len() - 1) as f64).sqrt();
         println!("{name}: z-scores mean {m:.2}, spread {sd:.2}");
@@ -168,40 +186,17 @@ fn a_drifting_pattern_at_one_wavevector_is_set_aside() {
 /// deviation within a factor 1.5 of 1.
 #[test]
 fn bounded_lattices_give_both_ratios_with_calibrated_errors() {
-    let k1 = (std::f64::consts::PI * 2.0).powi(2);
-    let (mut z1, mut zr) = (Vec::new(), Vec::new());
+    let mut z = Vec::new();
     for boundary in ["fixed", "free"] {
         for ratio in [0.1, 0.37, 0.8] {
             for seed in 0..3 {
                 let r = fit_springs(&thermal_on(ratio, seed, boundary, 6)).unwrap();
-                let est = r.ratio.expect("a thermal record resolves k2");
-                println!(
-                    "{boundary}, k2/k1 = {ratio}, seed {seed}: modes at {:.4}, k1/m = {:.3} ± {:.3} (truth {k1:.3}), k2/k1 = {:.4} ± {:.4}, {} modes, χ²/dof {:.2}",
-                    r.trial_ratio.unwrap_or(f64::NAN), r.k1_over_m.value, r.k1_over_m.stderr, est.value, est.stderr, r.points.len(), r.k1_over_m.chi2_dof
-                );
-                assert!(
-                    (r.k1_over_m.value - k1).abs() < 3.0 * r.k1_over_m.stderr,
-                    "{boundary}: k1/m off by more than 3σ"
-                );
-                assert!(
-                    (est.value - ratio).abs() < 3.0 * est.stderr,
-                    "{boundary}: k2/k1 off by more than 3σ"
-                );
-                assert!(!r.disagree, "{boundary}: equipartition disagrees");
-                z1.push((r.k1_over_m.value - k1) / r.k1_over_m.stderr);
-                zr.push((est.value - ratio) / est.stderr);
+                let what = format!("{boundary}, k2/k1 = {ratio}, seed {seed}");
+                z.push(within_three_sigma(&r, ratio, &what));
             }
         }
     }
-    for (name, z) in [("k1/m", &z1), ("k2/k1", &zr)] {
-        let m = z.iter().sum::<f64>() / z.len() as f64;
-        let sd = (z.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (z.len() - 1) as f64).sqrt();
-        println!("{name}: z-scores mean {m:.2}, spread {sd:.2}");
-        assert!(
-            (1.0 / 1.5..=1.5).contains(&sd),
-            "{name}: z-scores spread {sd:.2}"
-        );
-    }
+    assert_calibrated(&z);
 }
 
 /// `granlat fit` on a fixed lattice's record: no (1,1)_T Bloch branch, so both ratios

@@ -32,11 +32,10 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         // No (1,1)_T Bloch branch: both ratios from the normal modes.
         let s = granlat::fit::fit_springs(traj).map_err(|e| e.to_string())?;
         granlat::output::fit::write_bounded(traj, &s, out).map_err(|e| e.to_string())?;
+        let (f_bz, f_err) = s.f_bz_hz();
         println!(
-            "{} lattice: f_BZ = √(k1/m)/π = {:.5} ± {:.5} Hz from its normal modes (modes taken at k2/k1 = {:.4}) -> {}",
+            "{} lattice: f_BZ = √(k1/m)/π = {f_bz:.5} ± {f_err:.5} Hz from its normal modes (modes taken at k2/k1 = {:.4}) -> {}",
             traj.boundary,
-            s.k1_over_m.value.max(0.0).sqrt() / std::f64::consts::PI,
-            s.k1_over_m.stderr / (2.0 * std::f64::consts::PI * s.k1_over_m.value.max(0.0).sqrt()),
             s.trial_ratio.unwrap_or(f64::NAN),
             out.display()
         );

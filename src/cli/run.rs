@@ -115,13 +115,14 @@ pub fn run_scene(
     for p in &plans {
         eprint!("{p}");
         let start = std::time::Instant::now();
-        let skipped = |why: String| JobReport {
+        let report = |line: String, wall_seconds: Option<f64>| JobReport {
             job: p.job,
             tier: p.tier,
             estimated_seconds: p.estimated_seconds,
-            wall_seconds: None,
-            line: why,
+            wall_seconds,
+            line,
         };
+        let skipped = |why: String| report(why, None);
         match p.job {
             Job::Dispersion => super::dispersion::write(scene, out, 120).map_err(tag)?,
             Job::Excite if jobs.contains(&Job::Chart) => continue, // the chart job writes both
@@ -168,13 +169,10 @@ pub fn run_scene(
                 .map_err(tag)?
             }
         }
-        done.push(JobReport {
-            job: p.job,
-            tier: p.tier,
-            estimated_seconds: p.estimated_seconds,
-            wall_seconds: Some(start.elapsed().as_secs_f64()),
-            line: format!("{} by {}", p.job, p.tier),
-        });
+        done.push(report(
+            format!("{} by {}", p.job, p.tier),
+            Some(start.elapsed().as_secs_f64()),
+        ));
     }
     Ok(done)
 }

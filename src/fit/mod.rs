@@ -53,7 +53,7 @@ pub use pencil::pencil;
 use pencil::pencil_mode;
 pub use periodogram::{periodogram, tapered_periodogram, Taper};
 pub use springs::{
-    fit_springs, Line, ModePoint, SpringFit, CLIP_Z, MAX_CHI2_DOF, MIN_K2_MODES,
+    f_bz_of, fit_springs, Line, ModePoint, SpringFit, CLIP_Z, MAX_CHI2_DOF, MIN_K2_MODES,
     MIN_RELATIVE_VARIANCE, MIN_SNR,
 };
 use whittle::whittle_mode;

@@ -285,6 +285,19 @@ fn two_parameter_fit(rows: &[(f64, f64, f64, f64)]) -> Option<([f64; 2], [[f64; 
     Some((x, cov, chi2 / dof))
 }
 
+impl SpringFit {
+    /// f_BZ = √(k1/m)/π (Hz) and its error σ_k1/(2π² f_BZ), from the joint fit's k1/m.
+    pub fn f_bz_hz(&self) -> (f64, f64) {
+        f_bz_of(self.k1_over_m)
+    }
+}
+
+/// f_BZ = √(k1/m)/π (Hz) of a k1/m estimate and its error σ_k1/(2π² f_BZ).
+pub fn f_bz_of(k1_over_m: Estimate) -> (f64, f64) {
+    let f = k1_over_m.value.max(0.0).sqrt() / PI;
+    (f, k1_over_m.stderr / (2.0 * PI * PI * f))
+}
+
 /// Trial k2/k1 at which a fixed or free lattice's modes are first taken.
 pub const START_RATIO: f64 = 0.5;
 

@@ -401,11 +401,9 @@ pub fn run_scene(
         },
         step: sys.params.dt,
         steps,
-        // Unknown (None, corrected by `--reanalyse` from the source's summary) when a
-        // checkpoint from before this count resumed a continuation: its 0 is a default.
-        steps_before: (matches!(start, Start::From(_)) || scene.dem.run.start_from.is_some())
-            .then_some(driver.steps_before)
-            .filter(|&s| s > 0),
+        // None for a poured bed, and for a continuation resumed from a checkpoint that
+        // predates this count (its 0 is a default; `--reanalyse` corrects it).
+        steps_before: (driver.steps_before > 0).then_some(driver.steps_before),
         threads: rayon::current_num_threads() as u64,
         time_unit_s: tu,
         wall_s: wall,

@@ -91,29 +91,25 @@ impl FitRecord {
     /// The record of a fixed or free lattice's fit of both ratios: f_BZ = √(k1/m)/π
     /// (σ_f = σ_k1 / (2π² f_BZ)), the damping and the (1,1)_T keys null.
     pub fn bounded(traj: &Trajectory, s: &SpringFit) -> FitRecord {
-        let f_of = |k1: f64, sk: f64| {
-            let f = k1.max(0.0).sqrt() / std::f64::consts::PI;
-            (f, sk / (2.0 * std::f64::consts::PI.powi(2) * f))
-        };
-        let (f_bz, f_err) = f_of(s.k1_over_m.value, s.k1_over_m.stderr);
+        let (f_bz, f_err) = s.f_bz_hz();
         let (f_eq, f_eq_err) = s
             .equipartition
-            .map_or((f64::NAN, f64::NAN), |(e1, _)| f_of(e1.value, e1.stderr));
-        let ok = Ok(s.clone());
-        let mut r = FitRecord::from_springs(traj, &ok);
-        r.estimators_disagree = s.disagree;
-        r.f_bz_chi2_dof = s.k1_over_m.chi2_dof;
-        r.f_bz_equipartition_hz = f_eq;
-        r.f_bz_equipartition_stderr_hz = f_eq_err;
-        r.f_bz_hz = f_bz;
-        r.f_bz_stderr_hz = f_err;
-        r.points = s.points.len();
-        r
+            .map_or((f64::NAN, f64::NAN), |(e1, _)| crate::fit::f_bz_of(e1));
+        FitRecord {
+            estimators_disagree: s.disagree,
+            f_bz_chi2_dof: s.k1_over_m.chi2_dof,
+            f_bz_equipartition_hz: f_eq,
+            f_bz_equipartition_stderr_hz: f_eq_err,
+            f_bz_hz: f_bz,
+            f_bz_stderr_hz: f_err,
+            points: s.points.len(),
+            ..FitRecord::from_springs(traj, Ok(s))
+        }
     }
 
     /// The springs part of a record, the (1,1)_T and damping keys NaN (null in JSON).
-    fn from_springs(traj: &Trajectory, springs: &Result<SpringFit, String>) -> FitRecord {
-        let sp = springs.as_ref().ok();
+    fn from_springs(traj: &Trajectory, springs: Result<&SpringFit, &String>) -> FitRecord {
+        let sp = springs.ok();
         let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
         FitRecord {
             damping_chi2_dof: f64::NAN,
@@ -163,7 +159,7 @@ impl FitRecord {
             f_bz_hz: r.f_bz.value,
             f_bz_stderr_hz: r.f_bz.stderr,
             points: r.points.len(),
-            ..FitRecord::from_springs(traj, springs)
+            ..FitRecord::from_springs(traj, springs.as_ref())
         }
     }
 }

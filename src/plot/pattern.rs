@@ -107,9 +107,7 @@ fn draw<DB: DrawingBackend>(
     let max = map.pixels.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
     let colour = |v: f64| -> RGBColor {
         if spectrum {
-            let l = ((v.max(max * 1e-30) / max).log10() / 4.0 + 1.0).clamp(0.0, 1.0);
-            let c = plotters::style::colors::colormaps::ViridisRGB::get_color(l);
-            RGBColor(c.0, c.1, c.2)
+            super::viridis((v.max(max * 1e-30) / max).log10() / 4.0 + 1.0)
         } else {
             let g = (v / max * 255.0).round().clamp(0.0, 255.0) as u8;
             RGBColor(g, g, g)

@@ -15,9 +15,7 @@ fn colour(rate: f64, max: f64) -> RGBColor {
     if rate <= 0.0 {
         return RGBColor(235, 235, 235);
     }
-    let x = (rate / max).clamp(0.0, 1.0);
-    let c = plotters::style::colors::colormaps::ViridisRGB::get_color(x);
-    RGBColor(c.0, c.1, c.2)
+    super::viridis(rate / max)
 }
 
 /// Draw the chart; `here` is the scene's (f_mr, h).
@@ -102,31 +100,8 @@ pub fn draw<DB: DrawingBackend>(
         .label("this scene")
         .legend(|(x, y)| Cross::new((x + 12, y), 7, RGBColor(220, 30, 30).stroke_width(3)));
     super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    // Colour bar.
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(80)
-        .margin_bottom(80)
-        .margin_right(70)
-        .y_label_area_size(0)
-        .right_y_label_area_size(60)
-        .caption("σ (1/s)", (FAMILY, 18))
-        .build_cartesian_2d(0.0..1.0, 0.0..max)
-        .map_err(text)?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_label_formatter(&|y| format!("{y:.2}"))
-        .label_style((FAMILY, 16))
-        .draw()
-        .map_err(text)?;
-    let steps = 100;
-    cb.draw_series((0..steps).map(|i| {
-        let (a, b) = (
-            max * i as f64 / steps as f64,
-            max * (i + 1) as f64 / steps as f64,
-        );
-        Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b), max).filled())
-    }))
-    .map_err(text)?;
+    super::colour_bar(&bar, (0.0, max), "growth rate σ (1/s)", &|l| {
+        colour(l * max, max)
+    })?;
     root.present().map_err(text)
 }

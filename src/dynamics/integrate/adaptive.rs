@@ -22,14 +22,8 @@ use crate::dynamics::initial::State;
 use ode_solvers::OutputType;
 use ode_solvers::{DVector, Dop853, Dopri5};
 
-/// Which Dormand–Prince pair.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Pair {
-    /// 5(4).
-    Dopri5,
-    /// 8(5,3).
-    Dop853,
-}
+/// Which Dormand–Prince pair (the in-place solver's and ode_solvers' alike).
+pub use super::dormand_prince::Pair;
 
 /// The autonomous first-order system y = (u, v, τ), ẏ = (v, a(u, τ) − γ v, 1).
 struct Rhs<'a, M: Model> {
@@ -96,16 +90,12 @@ pub fn run<M: Model>(
 ) -> Result<RunStats, String> {
     let n = state.u.len();
     let system = Lattice::new(model, n);
-    let p = match pair {
-        Pair::Dopri5 => dp::Pair::Dopri5,
-        Pair::Dop853 => dp::Pair::Dop853,
-    };
     let mut y: Vec<f64> = state.u.iter().chain(&state.v).copied().collect();
     let mut view = state.clone();
     let st = dp::integrate(
-        p,
+        pair,
         &system,
-        &Control::hairer(p, tolerance),
+        &Control::hairer(pair, tolerance),
         dp::Sampling {
             t0: state.t,
             dt,

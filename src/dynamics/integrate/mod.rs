@@ -134,6 +134,15 @@ impl Method {
         }
     }
 
+    /// The Dormand–Prince pair of an adaptive method (None for fixed-step ones).
+    pub fn pair(self) -> Option<dormand_prince::Pair> {
+        match self {
+            Method::Dopri5 | Method::OdeSolversDopri5 => Some(dormand_prince::Pair::Dopri5),
+            Method::Dop853 | Method::OdeSolversDop853 => Some(dormand_prince::Pair::Dop853),
+            _ => None,
+        }
+    }
+
     /// Order of accuracy.
     pub fn order(self) -> u32 {
         match self {
@@ -320,11 +329,7 @@ pub fn run<M: Model>(
         .observe_sample(0, state)
         .map_err(DynamicsError::Observer)?;
     if !method.is_fixed_step() {
-        let pair = if matches!(method, Method::Dopri5 | Method::OdeSolversDopri5) {
-            adaptive::Pair::Dopri5
-        } else {
-            adaptive::Pair::Dop853
-        };
+        let pair = method.pair().unwrap_or(adaptive::Pair::Dop853);
         let mut last = t0;
         let each = |k: usize, s: &State| {
             if !s.is_finite() {
