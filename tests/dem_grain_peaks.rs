@@ -101,7 +101,9 @@ fn grain_centres_of_mass_give_the_sites_back() {
         ppd: 1.0,
     };
     let (g, missing) = grain_trajectory(&camera, &lattice, &peaks, &strobes, &view);
-    assert_eq!(missing, 1);
+    // One missing site-frame: site 4 in frame 2.
+    let want: Vec<usize> = (0..frames).map(|k| (k == 2) as usize).collect();
+    assert_eq!(missing, want);
     for k in 0..frames {
         for s in 0..sites {
             // The missing site-frame holds the site's last grain-based displacement.
@@ -128,4 +130,176 @@ fn strobe_grain_files_round_trip_and_damaged_ones_are_refused() {
     bad.pop();
     assert!(decode(&bad).is_err());
     assert!(decode(b"nonsense").is_err());
+}
+
+/// A 4 x 4 lattice of spacing 30 d in a periodic box of 120 d (1 px per d): frame k's
+/// height map has a Gaussian blob (σ = 4 px) at each site's true position plus the
+/// camera's offset `CAMERA_OFFSET_A` (a) in x, and its grains are a ring of 12 about the
+/// true position. Returns the frames and the strobes' grains.
+const CAMERA_OFFSET_A: f64 = 0.03;
+fn blob_lattice(frames: usize) -> (Vec<granlat::imaging::Frame>, Vec<Vec<[f64; 3]>>) {
+    let (n, a, side) = (4usize, 30.0, 120usize);
+    let truth = |s: usize, k: usize| {
+        let phase = 0.7 * k as f64 + s as f64;
+        [0.04 * phase.sin(), 0.04 * (1.3 * phase).cos()]
+    };
+    // Site s's true position in d; the blob's pixel centre (c, r) sits at (c + ½, r + ½).
+    let at = |s: usize, k: usize| {
+        let t = truth(s, k);
+        [
+            15.5 + a * ((s / n) as f64 + t[0]),
+            15.5 + a * ((s % n) as f64 + t[1]),
+        ]
+    };
+    let mut stack = Vec::new();
+    let mut strobes = Vec::new();
+    for k in 0..frames {
+        let mut pixels = vec![0.0; side * side];
+        for s in 0..n * n {
+            let c = at(s, k);
+            let (x0, y0) = (c[0] - 0.5 + a * CAMERA_OFFSET_A, c[1] - 0.5);
+            for r in 0..side {
+                for col in 0..side {
+                    let wrap = |d: f64| d - side as f64 * (d / side as f64).round();
+                    let (dx, dy) = (wrap(col as f64 - x0), wrap(r as f64 - y0));
+                    pixels[r * side + col] += 0.9 * (-(dx * dx + dy * dy) / 32.0).exp();
+                }
+            }
+        }
+        stack.push(granlat::imaging::Frame {
+            width: side,
+            height: side,
+            pixels,
+        });
+        strobes.push(
+            (0..n * n)
+                .flat_map(|s| {
+                    let c = at(s, k);
+                    (0..12).map(move |j| {
+                        let t = std::f64::consts::PI * j as f64 / 6.0;
+                        let x = (c[0] + 2.0 * t.cos()).rem_euclid(120.0);
+                        [x, (c[1] + 2.0 * t.sin()).rem_euclid(120.0), 0.5]
+                    })
+                })
+                .collect(),
+        );
+    }
+    (stack, strobes)
+}
+
+/// A DEM scene of [`blob_lattice`]'s box, with `peaks` (a line of `[dem.camera]`).
+fn scene(peaks: &str) -> granlat::dem::scene::DemScene {
+    granlat::dem::scene::DemScene::from_toml_str(
+        &format!(
+            "name = \"t\"\n[dem.grains]\ndiameter_mm = 0.17\n[dem.plate]\ngamma = 3.0\n\
+             drive_hz = 32.0\n[dem.layer]\ndepth = 4.0\nbox = 120.0\n[dem.run]\nperiods = 20\n\
+             [dem.camera]\npixels_per_diameter = 1.0\n{peaks}"
+        ),
+        "t.toml",
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_scenes_choice_of_peaks_decides_the_trajectory() {
+    use granlat::dem::analysis::analyse_frames;
+    use granlat::dem::scene::PeakSource;
+    // Law: both paths measure the same sites; the grains' centres of mass are the true
+    // positions and the blobs are drawn CAMERA_OFFSET_A further in x, so the camera path
+    // minus the grain path is (CAMERA_OFFSET_A, 0) at every site-frame, to the tracker's
+    // localization of noise-free blobs (well below 0.1 px = 0.0033 a).
+    let (frames, strobes) = blob_lattice(8);
+    let by_default = analyse_frames(&scene(""), &frames, 0.0, 0.0, Some(&strobes));
+    let t = by_default.tracked.expect("the blobs make a lattice");
+    assert_eq!(t.trajectory.sites_count(), 16);
+    assert_eq!(t.peaks_from, PeakSource::Grains);
+    assert_eq!(by_default.analysis.peaks_from.as_deref(), Some("grains"));
+    let camera = t.alternate.expect("the camera path beside it");
+    let g = by_default.analysis.grain_path.expect("the comparison");
+    assert_eq!(g.missing_fraction_grains, 0.0);
+    for k in 0..frames.len() {
+        for (ug, uc) in t
+            .trajectory
+            .sample(k)
+            .chunks(2)
+            .zip(camera.sample(k).chunks(2))
+        {
+            assert!(
+                (uc[0] - ug[0] - CAMERA_OFFSET_A).abs() < 0.0033,
+                "{uc:?} {ug:?}"
+            );
+            assert!((uc[1] - ug[1]).abs() < 0.0033, "{uc:?} {ug:?}");
+        }
+    }
+    // The rms length of the difference vectors is the offset.
+    let rms = g.rms_difference_a;
+    assert!((rms - CAMERA_OFFSET_A).abs() < 0.0033, "{rms}");
+    // Asked for the camera: trajectory/ is the camera path, the grains' beside it.
+    let cam = analyse_frames(
+        &scene("peaks = \"camera\""),
+        &frames,
+        0.0,
+        0.0,
+        Some(&strobes),
+    );
+    let tc = cam.tracked.unwrap();
+    assert_eq!(tc.peaks_from, PeakSource::Camera);
+    assert_eq!(tc.trajectory.displacements, camera.displacements);
+    assert_eq!(
+        tc.alternate.unwrap().displacements,
+        t.trajectory.displacements
+    );
+    // A run that kept no grains: the camera path, and the note says why.
+    let none = analyse_frames(&scene(""), &frames, 0.0, 0.0, None);
+    let tn = none.tracked.unwrap();
+    assert_eq!(tn.peaks_from, PeakSource::Camera);
+    assert!(tn.alternate.is_none() && none.analysis.grain_path.is_none());
+    assert!(
+        none.analysis.note.contains("kept no grains"),
+        "{}",
+        none.analysis.note
+    );
+}
+
+#[test]
+fn a_run_folder_holds_one_trajectory_of_each_kind() {
+    // The folder a run's analysis leaves: trajectory/ from the grains and the camera's
+    // beside it; a stale trajectory_grains/ of an earlier analysis is removed; without
+    // the strobes' grains, trajectory/ is the camera's and nothing else is left.
+    let dir = std::env::temp_dir().join(format!("granlat-grain-folders-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (frames, strobes) = blob_lattice(8);
+    for sub in ["frames", "grains"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    for (k, (f, g)) in frames.iter().zip(&strobes).enumerate() {
+        let png = granlat::imaging::encode_png(f, true);
+        std::fs::write(dir.join(format!("frames/frame_{k:05}.png")), png).unwrap();
+        std::fs::write(dir.join(format!("grains/strobe_{k:05}.bin")), encode(g)).unwrap();
+    }
+    let meta = |sub: &str| std::fs::read_to_string(dir.join(sub).join("meta.json")).ok();
+    let sc = scene("");
+    granlat::output::dem::analyse(&sc, &dir, 0.0, 0.0).unwrap();
+    // An earlier layout's folder, as a run before the choice wrote it.
+    std::fs::rename(dir.join("trajectory_camera"), dir.join("trajectory_grains")).unwrap();
+    let a = granlat::output::dem::analyse(&sc, &dir, 0.0, 0.0).unwrap();
+    assert_eq!(a.peaks_from.as_deref(), Some("grains"));
+    assert!(meta("trajectory")
+        .unwrap()
+        .contains("grain centres of mass"));
+    assert!(!meta("trajectory_camera")
+        .unwrap()
+        .contains("grain centres of mass"));
+    assert!(
+        meta("trajectory_grains").is_none(),
+        "stale trajectory_grains/ left"
+    );
+    std::fs::remove_dir_all(dir.join("grains")).unwrap();
+    let a = granlat::output::dem::analyse(&sc, &dir, 0.0, 0.0).unwrap();
+    assert_eq!(a.peaks_from.as_deref(), Some("camera"));
+    assert!(!meta("trajectory")
+        .unwrap()
+        .contains("grain centres of mass"));
+    assert!(meta("trajectory_camera").is_none() && meta("trajectory_grains").is_none());
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,7 +5,7 @@
 //! writes the files.
 
 use crate::dem::camera;
-use crate::dem::scene::{wavelength_over_depth, DemScene, Sides};
+use crate::dem::scene::{wavelength_over_depth, DemScene, PeakSource, Sides};
 use crate::fit::FitReport;
 use crate::imaging::Frame;
 use crate::scene::Boundary;
@@ -43,11 +43,15 @@ pub struct DemAnalysis {
     /// Lengths of the tracked lattice's two vectors (grain diameters).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lattice_sides_d: Option<[f64; 2]>,
-    /// Site-frames without a peak.
+    /// Site-frames without a camera peak.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missing_site_frames: Option<u64>,
     /// One line saying what the analysis found.
     pub note: String,
+    /// What trajectory/ (and melting.csv's γ_M, the fit) is measured on: "grains" or
+    /// "camera" (absent in runs analysed before the choice existed: the camera).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peaks_from: Option<String>,
     /// Time of the friction switch (s since the drive started).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub switch_time_s: Option<f64>,
@@ -89,8 +93,8 @@ pub struct GrainPathRecord {
     pub missing_fraction_camera: f64,
     /// Fraction of site-frames with too few elevated grains.
     pub missing_fraction_grains: f64,
-    /// rms difference of the two paths' displacements (a) over all sites, frames and both
-    /// components (missing site-frames hold their last values in both).
+    /// rms length of the difference of the two paths' displacement vectors (a) over all
+    /// site-frames (missing site-frames hold their last values in both).
     pub rms_difference_a: f64,
 }
 
@@ -107,22 +111,51 @@ impl DemAnalysis {
 /// The tracked lattice of a run, on the run's clock (s since the drive started).
 #[derive(Debug, Clone)]
 pub struct TrackedLattice {
-    /// The lattice trajectory (units of a).
+    /// The lattice trajectory (units of a), measured as `peaks_from` says.
     pub trajectory: Trajectory,
+    /// Where its positions come from.
+    pub peaks_from: PeakSource,
     /// Strobe times (s since the drive started).
     pub times: Vec<f64>,
     /// γ_M per frame.
     pub lindemann: Vec<f64>,
     /// ξ and Ψ₄ per frame, at `times`.
     pub structure: Vec<StructurePoint>,
-    /// Fraction of the sites without a linked peak, per frame.
+    /// Fraction of the sites missing in `trajectory`, per frame.
     pub missing_fraction: Vec<f64>,
     /// The fit of the trajectory, or why there is none.
     pub fit: Result<FitReport, String>,
     /// The fit of both spring ratios, or why there is none.
     pub springs: Result<crate::fit::SpringFit, String>,
-    /// The lattice measured on the grains, when their strobes were given.
-    pub grains: Option<Trajectory>,
+    /// The same sites measured the other way (the camera's when `trajectory` is the
+    /// grains', the grains' when the strobes' grains were given and the camera's peaks
+    /// were chosen).
+    pub alternate: Option<Trajectory>,
+}
+
+/// One measurement of the tracked sites: the trajectory, each frame's missing sites and
+/// its f_BZ fit.
+struct SitePath {
+    trajectory: Trajectory,
+    missing: Vec<usize>,
+    fit: Result<FitReport, String>,
+}
+
+impl SitePath {
+    fn new(trajectory: Trajectory, missing: Vec<usize>) -> SitePath {
+        let fit = crate::fit::fit(&trajectory).map_err(|e| e.to_string());
+        SitePath {
+            trajectory,
+            missing,
+            fit,
+        }
+    }
+
+    /// Fraction of all site-frames missing.
+    fn missing_fraction(&self) -> f64 {
+        let site_frames = self.trajectory.sites_count() * self.missing.len();
+        self.missing.iter().sum::<usize>() as f64 / site_frames.max(1) as f64
+    }
 }
 
 /// What [`analyse_frames`] finds.
@@ -174,7 +207,6 @@ pub fn analyse_frames(
     let lead = format!("λ = {lambda:.2} d (predicted {predicted:.2} d)");
     let tracked = match crate::imaging::track::track(frames, None, boundary(scene), sample_hz) {
         Ok(t) => {
-            let lindemann = crate::observe::lindemann_series(&t.trajectory);
             let a_px = t.lattice.spacing_px();
             let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
             let mut linked = vec![0usize; frames.len()];
@@ -200,19 +232,9 @@ pub fn analyse_frames(
                 .zip(&times)
                 .map(|(p, &time)| StructurePoint { time, ..*p })
                 .collect();
-            let missing_fraction = (0..st.len())
-                .map(|k| 1.0 - linked.get(k).copied().unwrap_or(0) as f64 / sites.max(1) as f64)
+            let camera_missing: Vec<usize> = (0..st.len())
+                .map(|k| sites.saturating_sub(linked.get(k).copied().unwrap_or(0)))
                 .collect();
-            let fit = crate::fit::fit(&t.trajectory).map_err(|e| e.to_string());
-            let springs = crate::fit::fit_springs(&t.trajectory).map_err(|e| e.to_string());
-            match &fit {
-                Ok(r) => {
-                    a.f_bz_hz = Some(r.f_bz.value);
-                    a.f_bz_stderr_hz = Some(r.f_bz.stderr);
-                    a.damping_rate = Some(r.damping.value);
-                }
-                Err(err) => a.fit = Some(format!("no fit: {err}")),
-            }
             a.tracked_sites = Some(sites as u64);
             a.switch_time_s = scene
                 .dem
@@ -231,43 +253,72 @@ pub fn analyse_frames(
                     .to_degrees(),
             );
             a.missing_site_frames = Some(t.missing as u64);
+            let camera = SitePath::new(t.trajectory, camera_missing);
             let grains = strobes.filter(|g| g.len() >= frames.len()).map(|g| {
                 let view = crate::dem::grain_peaks::GrainView {
                     lx: side,
                     ly: side,
                     periodic: scene.dem.layer.sides == Sides::Periodic,
-                    ppd: scene.dem.camera.pixels_per_diameter,
+                    ppd,
                 };
                 let (gt, gmiss) = crate::dem::grain_peaks::grain_trajectory(
-                    &t.trajectory,
+                    &camera.trajectory,
                     &t.lattice,
                     &t.peaks,
                     g,
                     &view,
                 );
-                let site_frames = (sites * frames.len()).max(1) as f64;
-                let gfit = crate::fit::fit(&gt).ok();
-                a.grain_path = Some(GrainPathRecord {
-                    f_bz_camera_hz: fit.as_ref().ok().map(|r| r.f_bz.value),
-                    f_bz_camera_stderr_hz: fit.as_ref().ok().map(|r| r.f_bz.stderr),
-                    f_bz_grains_hz: gfit.as_ref().map(|r| r.f_bz.value),
-                    f_bz_grains_stderr_hz: gfit.as_ref().map(|r| r.f_bz.stderr),
-                    missing_fraction_camera: t.missing as f64 / site_frames,
-                    missing_fraction_grains: gmiss as f64 / site_frames,
-                    rms_difference_a: rms_difference(&t.trajectory, &gt),
-                });
-                gt
+                SitePath::new(gt, gmiss)
             });
-            a.note = format!("{lead}; tracked {sites} sites → trajectory/, melting.csv");
+            if let Some(g) = &grains {
+                a.grain_path = Some(GrainPathRecord {
+                    f_bz_camera_hz: camera.fit.as_ref().ok().map(|r| r.f_bz.value),
+                    f_bz_camera_stderr_hz: camera.fit.as_ref().ok().map(|r| r.f_bz.stderr),
+                    f_bz_grains_hz: g.fit.as_ref().ok().map(|r| r.f_bz.value),
+                    f_bz_grains_stderr_hz: g.fit.as_ref().ok().map(|r| r.f_bz.stderr),
+                    missing_fraction_camera: camera.missing_fraction(),
+                    missing_fraction_grains: g.missing_fraction(),
+                    rms_difference_a: rms_difference(&camera.trajectory, &g.trajectory),
+                });
+            }
+            // The scene's choice for trajectory/; the camera's when the grains were not kept.
+            let wanted = scene.dem.camera.peaks;
+            let (main, alternate, peaks_from) = match (wanted, grains) {
+                (PeakSource::Grains, Some(g)) => (g, Some(camera), PeakSource::Grains),
+                (_, g) => (camera, g, PeakSource::Camera),
+            };
+            a.peaks_from = Some(peaks_from.name().to_string());
+            let lindemann = crate::observe::lindemann_series(&main.trajectory);
+            let springs = crate::fit::fit_springs(&main.trajectory).map_err(|e| e.to_string());
+            match &main.fit {
+                Ok(r) => {
+                    a.f_bz_hz = Some(r.f_bz.value);
+                    a.f_bz_stderr_hz = Some(r.f_bz.stderr);
+                    a.damping_rate = Some(r.damping.value);
+                }
+                Err(err) => a.fit = Some(format!("no fit: {err}")),
+            }
+            let missing_fraction = main
+                .missing
+                .iter()
+                .map(|&m| m as f64 / sites.max(1) as f64)
+                .collect();
+            let from = if peaks_from == wanted {
+                format!("peaks from the {}", peaks_from.name())
+            } else {
+                "peaks from the camera: the run kept no grains/".to_string()
+            };
+            a.note = format!("{lead}; tracked {sites} sites ({from}) → trajectory/, melting.csv");
             Some(TrackedLattice {
-                trajectory: t.trajectory,
+                trajectory: main.trajectory,
+                peaks_from,
                 times,
                 lindemann,
                 structure,
                 missing_fraction,
-                fit,
+                fit: main.fit,
                 springs,
-                grains,
+                alternate: alternate.map(|p| p.trajectory),
             })
         }
         Err(err) => {
@@ -283,8 +334,8 @@ pub fn analyse_frames(
     }
 }
 
-/// rms difference of the displacements of two trajectories of the same sites over
-/// their common samples, both components (a).
+/// rms length of the difference of the displacement vectors of two trajectories of the
+/// same sites over their common samples (a): √(Σ |u_a − u_b|² / (sites · samples)).
 pub fn rms_difference(a: &Trajectory, b: &Trajectory) -> f64 {
     let (n, t) = (a.sites_count(), a.samples().min(b.samples()));
     if n == 0 || t == 0 {

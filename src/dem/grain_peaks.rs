@@ -112,7 +112,7 @@ impl GrainView {
 /// The grain-based lattice trajectory of a tracked run: `camera` (the tracker's
 /// trajectory), its image `lattice` and linked `peaks`, and each frame's elevated
 /// grains (`strobes[k]`, as [`elevated`] gives them). Returns the trajectory (same sites,
-/// samples and metadata) and the number of missing site-frames (those keep the site's
+/// samples and metadata) and each frame's number of missing sites (those keep the site's
 /// last grain-based displacement, the camera's where there is none yet).
 pub fn grain_trajectory(
     camera: &Trajectory,
@@ -120,7 +120,7 @@ pub fn grain_trajectory(
     peaks: &[TrackedPeak],
     strobes: &[Vec<[f64; 3]>],
     view: &GrainView,
-) -> (Trajectory, usize) {
+) -> (Trajectory, Vec<usize>) {
     let nsites = camera.sites_count();
     // Each site's own fractional position: a linked peak's minus its displacement.
     let mut base: Vec<Option<[f64; 2]>> = vec![None; nsites];
@@ -139,13 +139,13 @@ pub fn grain_trajectory(
     let samples = camera.samples().min(strobes.len());
     let mut disp = Vec::with_capacity(samples * 2 * nsites);
     let mut last: Vec<Option<[f64; 2]>> = vec![None; nsites];
-    let mut missing = 0;
+    let mut missing = vec![0; samples];
     for (k, grains) in strobes.iter().enumerate().take(samples) {
         let u = camera.sample(k);
         for s in 0..nsites {
             let cam = [u[2 * s], u[2 * s + 1]];
             let Some(b) = base[s] else {
-                missing += 1;
+                missing[k] += 1;
                 disp.extend_from_slice(&cam);
                 continue;
             };
@@ -154,7 +154,7 @@ pub fn grain_trajectory(
             let (c1, _) = view.centre(grains, c0, radius);
             let (c2, n) = view.centre(grains, c1, radius);
             if n < MIN_GRAINS {
-                missing += 1;
+                missing[k] += 1;
                 disp.extend_from_slice(&last[s].unwrap_or(cam));
                 continue;
             }

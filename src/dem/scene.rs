@@ -319,6 +319,10 @@ pub struct DemCamera {
     /// thickness).
     #[serde(default)]
     pub height: HeightEstimate,
+    /// Which measurement of the tracked sites is the run's trajectory/ ([`PeakSource`],
+    /// default the grains'); the other goes to trajectory_camera/ or trajectory_grains/.
+    #[serde(default)]
+    pub peaks: PeakSource,
 }
 
 impl Default for DemCamera {
@@ -327,6 +331,34 @@ impl Default for DemCamera {
             pixels_per_diameter: default_ppd(),
             full_scale: None,
             height: HeightEstimate::default(),
+            peaks: PeakSource::default(),
+        }
+    }
+}
+
+/// Where the positions of a DEM run's tracked sites come from (`[dem.camera] peaks`).
+/// Both need the camera: it finds the lattice and links its sites.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PeakSource {
+    /// The height-weighted centre of mass of the grains above the bed within a/2 of
+    /// each site ([`crate::dem::grain_peaks`]); the camera's where the run did not keep
+    /// its strobes' grains. The default: on the Fig. 5 runs (results/dem_status.md) it
+    /// misses 0–12 % of the site-frames where the camera misses 20–40 %, and gives f_BZ
+    /// with the same or a smaller relative error.
+    #[default]
+    Grains,
+    /// The camera's peaks: the centroids of the height maps' maxima, as the
+    /// experiment sees them.
+    Camera,
+}
+
+impl PeakSource {
+    /// The name a scene file and summary.json use.
+    pub fn name(self) -> &'static str {
+        match self {
+            PeakSource::Grains => "grains",
+            PeakSource::Camera => "camera",
         }
     }
 }

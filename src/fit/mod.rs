@@ -50,7 +50,7 @@ mod whittle;
 
 use equipartition::{equipartition_differences, equipartition_velocity};
 pub use pencil::pencil;
-use pencil::pencil_mode;
+use pencil::{pencil_mode, pooled_errors, PencilEstimate};
 pub use periodogram::{periodogram, tapered_periodogram, Taper};
 pub use springs::{
     f_bz_of, fit_springs, Line, ModePoint, SpringFit, CLIP_Z, MAX_CHI2_DOF, MIN_K2_MODES,
@@ -152,6 +152,16 @@ pub enum FitError {
     /// Nothing fitted.
     #[error("no wavenumber could be fitted (all modes flat or below the noise)")]
     Nothing,
+    /// Only short-record (pencil) points, too few estimates to give their errors.
+    #[error("every mode has fewer than {periods} periods in the {record_s:.2} s record and their {estimates} matrix-pencil estimates are too few to give an error: record longer (at least {periods} periods of the slowest mode) or a larger lattice")]
+    TooFewEstimates {
+        /// Periods below which a mode goes to the pencil.
+        periods: f64,
+        /// Record length (s).
+        record_s: f64,
+        /// Independent pencil estimates in the record.
+        estimates: usize,
+    },
     /// The normal modes of a fixed or free record could not be formed.
     #[error("the normal modes of this lattice: {0}")]
     Modes(String),
@@ -200,7 +210,12 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
     });
     let record = t as f64 * dt;
     // Every wavenumber independently, in parallel (results in j order).
-    let per_k: Vec<(Option<EquipartitionPoint>, Option<DispersionPoint>)> = (1..=n / 2)
+    type PerK = (
+        Option<EquipartitionPoint>,
+        Option<DispersionPoint>,
+        Option<PencilEstimate>,
+    );
+    let per_k: Vec<PerK> = (1..=n / 2)
         .into_par_iter()
         .map(|j| {
             let k = crate::modes::path::k_11t(j, n, traj.spacing);
@@ -218,8 +233,13 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
             // unlike the equipartition value).
             let guess = peak_omega(&series, dt);
             let short = guess > 0.0 && record * guess / (2.0 * PI) < SHORT_PERIODS;
-            let est = if short {
+            let pencil = if short {
                 pencil_mode(&series, dt, j == n / 2)
+            } else {
+                None
+            };
+            let est = if short {
+                pencil.map(|p| (p.omega, 0.0, p.gamma, 0.0))
             } else {
                 whittle_mode(&series, dt, j == n / 2)
             };
@@ -236,13 +256,34 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
                     Estimator::Whittle
                 },
             });
-            (eq_point, point)
+            (eq_point, point, pencil)
         })
         .collect();
     let equipartition: Vec<EquipartitionPoint> = per_k.iter().filter_map(|p| p.0).collect();
-    let points: Vec<DispersionPoint> = per_k.iter().filter_map(|p| p.1).collect();
+    // The pencil points' errors, pooled over the record (none without enough estimates).
+    let pencils: Vec<PencilEstimate> = per_k.iter().filter_map(|p| p.2).collect();
+    let mut pencil_errors = pooled_errors(&pencils).unwrap_or_default().into_iter();
+    let points: Vec<DispersionPoint> = per_k
+        .iter()
+        .filter_map(|p| match (p.1, p.2) {
+            (Some(point), Some(_)) => pencil_errors.next().map(|(sw, sg)| DispersionPoint {
+                frequency_stderr_hz: sw / (2.0 * PI),
+                damping_stderr: sg,
+                ..point
+            }),
+            (point, _) => point,
+        })
+        .collect();
     if points.is_empty() {
-        return Err(FitError::Nothing);
+        return Err(if pencils.is_empty() {
+            FitError::Nothing
+        } else {
+            FitError::TooFewEstimates {
+                periods: SHORT_PERIODS,
+                record_s: record,
+                estimates: pencils.iter().map(|p| p.count).sum(),
+            }
+        });
     }
     let sines = |j: usize| (PI * j as f64 / n as f64).sin();
     let f_bz = weighted_slope(

@@ -3,12 +3,31 @@
 
 use rustfft::num_complex::Complex64;
 
-/// Matrix pencil on the four real series of one wavenumber: (ω₀, σ, γ, σ_γ).
+/// The matrix pencil's estimates of one wavenumber: the means over its independent
+/// real series and their sample scatter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PencilEstimate {
+    /// Mean ω₀ (rad/s).
+    pub omega: f64,
+    /// Sample standard deviation of the ω₀ estimates (rad/s).
+    pub omega_scatter: f64,
+    /// Mean γ (s⁻¹).
+    pub gamma: f64,
+    /// Sample standard deviation of the γ estimates (s⁻¹).
+    pub gamma_scatter: f64,
+    /// Independent estimates averaged (at least 2).
+    pub count: usize,
+}
+
+/// Fewest degrees of freedom of the pooled scatter for pencil points to be given.
+pub const MIN_POOLED_DOF: usize = 3;
+
+/// Matrix pencil on the four real series of one wavenumber.
 pub(super) fn pencil_mode(
     series: &[&Vec<Complex64>],
     dt: f64,
     edge: bool,
-) -> Option<(f64, f64, f64, f64)> {
+) -> Option<PencilEstimate> {
     let mut ests = Vec::new();
     for s in series {
         let parts: [Vec<f64>; 2] = [
@@ -30,9 +49,54 @@ pub(super) fn pencil_mode(
     let k = ests.len() as f64;
     let mw = ests.iter().map(|e| e.0).sum::<f64>() / k;
     let mg = ests.iter().map(|e| e.1).sum::<f64>() / k;
-    let sw = (ests.iter().map(|e| (e.0 - mw).powi(2)).sum::<f64>() / (k - 1.0) / k).sqrt();
-    let sg = (ests.iter().map(|e| (e.1 - mg).powi(2)).sum::<f64>() / (k - 1.0) / k).sqrt();
-    Some((mw, sw, mg, sg))
+    let sw = (ests.iter().map(|e| (e.0 - mw).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
+    let sg = (ests.iter().map(|e| (e.1 - mg).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
+    Some(PencilEstimate {
+        omega: mw,
+        omega_scatter: sw,
+        gamma: mg,
+        gamma_scatter: sg,
+        count: ests.len(),
+    })
+}
+
+/// Standard errors of the pencil points of one record, (σ_ω, σ_γ) each, or None when
+/// the record has too few independent estimates to say how good they are.
+///
+/// A point's scatter rests on 2–4 estimates, and by chance it can come out far too
+/// small (two of them agreeing to 10⁻⁴ gave an f_BZ of 0.0003 Hz error from 21
+/// frames). So the scatter is pooled over the record's pencil points — the relative
+/// scatter of ω₀, s²_pool = Σ (k_j − 1) s_j²/ω_j² / Σ (k_j − 1), and the absolute one
+/// of γ — and each point's standard error is max(s_j, pooled)/√k_j. Without
+/// [`MIN_POOLED_DOF`] degrees of freedom in the pool there are no pencil errors.
+pub(super) fn pooled_errors(points: &[PencilEstimate]) -> Option<Vec<(f64, f64)>> {
+    let dof: usize = points.iter().map(|p| p.count - 1).sum();
+    if dof < MIN_POOLED_DOF {
+        return None;
+    }
+    let weight = |p: &PencilEstimate| (p.count - 1) as f64;
+    let rel = points
+        .iter()
+        .map(|p| weight(p) * (p.omega_scatter / p.omega).powi(2))
+        .sum::<f64>()
+        / dof as f64;
+    let gam = points
+        .iter()
+        .map(|p| weight(p) * p.gamma_scatter.powi(2))
+        .sum::<f64>()
+        / dof as f64;
+    Some(
+        points
+            .iter()
+            .map(|p| {
+                let k = (p.count as f64).sqrt();
+                (
+                    p.omega_scatter.max(p.omega * rel.sqrt()) / k,
+                    p.gamma_scatter.max(gam.sqrt()) / k,
+                )
+            })
+            .collect(),
+    )
 }
 
 /// Matrix pencil of order 2 on a real series: the conjugate pair z = e^{(−γ/2 ± iω_d)Δ};

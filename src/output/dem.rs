@@ -3,9 +3,10 @@
 //! the strobed height maps `frames/` with each strobe's grains above the bed `grains/`
 //! (raw, git-ignored), `trace.csv`, `summary.json` ([`DemSummary`]), the final
 //! `state.bin` another run may start from, and the analysis of the frames ([`analyse`]:
-//! pattern.png, structure_factor.png and, with a lattice, trajectory/ (the camera path),
-//! trajectory_grains/ (the same sites measured on the grains), melting.csv, the Fig. 5
-//! figures and the fit).
+//! pattern.png, structure_factor.png and, with a lattice, trajectory/ (the sites measured
+//! as `[dem.camera] peaks` says: by default on the grains), the other measurement beside
+//! it (trajectory_camera/ or trajectory_grains/), melting.csv, the Fig. 5 figures and the
+//! fit of trajectory/).
 //!
 //! ```no_run
 //! use granlat::dem::scene::DemScene;
@@ -24,9 +25,11 @@
 use super::OutputError;
 use crate::dem::analysis::{analyse_frames, DemAnalysis, FrameAnalysis};
 use crate::dem::driver::{Driver, Event};
-use crate::dem::{camera, checkpoint, grain_peaks, scene::DemScene, Bed};
+use crate::dem::scene::{DemScene, PeakSource};
+use crate::dem::{camera, checkpoint, grain_peaks, Bed};
 use crate::imaging::{self, CameraMeta, Frame, CAMERA_FILE};
 use crate::io::{self, num, Csv};
+use crate::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -484,8 +487,16 @@ pub fn analyse(
         return Ok(analysis);
     };
     t.trajectory.write(&out.join("trajectory"))?;
-    if let Some(g) = &t.grains {
-        g.write(&out.join("trajectory_grains"))?;
+    // The other measurement of the same sites beside it; a folder of the other kind
+    // left by an earlier analysis no longer belongs to the run.
+    let (other, stale) = match t.peaks_from {
+        PeakSource::Grains => ("trajectory_camera", "trajectory_grains"),
+        PeakSource::Camera => ("trajectory_grains", "trajectory_camera"),
+    };
+    Trajectory::remove_written(&out.join(stale))?;
+    match &t.alternate {
+        Some(alt) => alt.write(&out.join(other))?,
+        None => Trajectory::remove_written(&out.join(other))?,
     }
     let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4", "missing_fraction"]);
     for (k, p) in t.structure.iter().enumerate() {

@@ -325,6 +325,170 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), OutputError> {
             status.verdict_text()
         );
     }
+    md += &grain_path_section(&files, results)?;
+    md += &f_bz_section(&files, results)?;
     io::write_atomic(&results.join("dem_status.md"), md.as_bytes())?;
     Ok(())
+}
+
+/// An optional number with `digits` decimals, "—" without it.
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.filter(|v| v.is_finite())
+        .map_or("—".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The runs that kept their strobes' grains: the lattice measured on the grains
+/// against the camera's on the same run (`analysis.grain_path`), and which one each
+/// run's trajectory/ holds.
+fn grain_path_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError> {
+    let mut rows = String::new();
+    // Runs where the grains miss fewer site-frames; give f_BZ the smaller error; the
+    // camera does.
+    let (mut runs, mut tally) = (0, [0usize; 3]);
+    for f in files {
+        let scene = load(f)?;
+        let Some(sum) = DemSummary::read(&results.join(&scene.name)) else {
+            continue;
+        };
+        let Some(g) = &sum.analysis.grain_path else {
+            continue;
+        };
+        let err = |v: Option<f64>, e: Option<f64>| match (v, e) {
+            (Some(v), Some(e)) => format!("{v:.2} ± {e:.2} ({:.0} %)", 100.0 * e / v.abs()),
+            _ => "no fit".into(),
+        };
+        // Which path misses fewer site-frames, which gives f_BZ the smaller relative
+        // error (within EQUAL_WITHIN of each other: equal).
+        let rel =
+            |v: Option<f64>, e: Option<f64>| v.zip(e).map_or(f64::INFINITY, |(v, e)| e / v.abs());
+        let which = |grains: f64, camera: f64| {
+            if grains.is_infinite() && camera.is_infinite() {
+                "—"
+            } else if (grains - camera).abs() <= EQUAL_WITHIN * grains.min(camera) {
+                "equal"
+            } else if grains < camera {
+                "grains"
+            } else {
+                "camera"
+            }
+        };
+        let fewer = which(g.missing_fraction_grains, g.missing_fraction_camera);
+        let precise = which(
+            rel(g.f_bz_grains_hz, g.f_bz_grains_stderr_hz),
+            rel(g.f_bz_camera_hz, g.f_bz_camera_stderr_hz),
+        );
+        runs += 1;
+        tally[0] += (fewer == "grains") as usize;
+        tally[1] += (precise == "grains") as usize;
+        tally[2] += (precise == "camera") as usize;
+        rows += &format!(
+            "| `{}` | {} | {:.3} | {:.0} % / {:.0} % | {} | {} | {fewer} | {precise} |\n",
+            scene.name,
+            sum.analysis.peaks_from.as_deref().unwrap_or("camera"),
+            g.rms_difference_a,
+            100.0 * g.missing_fraction_camera,
+            100.0 * g.missing_fraction_grains,
+            err(g.f_bz_camera_hz, g.f_bz_camera_stderr_hz),
+            err(g.f_bz_grains_hz, g.f_bz_grains_stderr_hz),
+        );
+    }
+    if runs == 0 {
+        return Ok(String::new());
+    }
+    Ok(format!(
+        "\n## Peaks from the grains against the camera\n\n\
+         The same tracked sites measured two ways on each run that kept its strobes' grains \
+         (`analysis.grain_path` of summary.json): the camera's peaks in the height maps, and \
+         the height-weighted centre of mass of the grains above the bed within a/2 of each \
+         site. Compared: which misses fewer site-frames (a missing one holds the site's last \
+         value, which biases γ_M and the spectra), and which gives f_BZ the smaller relative \
+         standard error (\"equal\" within {:.0} % of each other). Of {runs} runs, the grains \
+         miss fewer site-frames in {}; f_BZ is more precise from the grains in {} and from \
+         the camera in {}. `[dem.camera] peaks` chooses what trajectory/ holds (default \
+         \"grains\", the other path beside it in trajectory_camera/ or trajectory_grains/; \
+         runs analysed before the choice existed hold the camera's).\n\n\
+         | scene | trajectory/ from | rms difference (a) | site-frames missing: camera / grains | f_BZ from the camera (Hz) | f_BZ from the grains (Hz) | fewer missing | more precise f_BZ |\n|---|---|---|---|---|---|---|---|\n{rows}",
+        100.0 * EQUAL_WITHIN,
+        tally[0],
+        tally[1],
+        tally[2]
+    ))
+}
+
+/// Relative difference within which two paths' missing fractions or f_BZ errors count
+/// as equal.
+const EQUAL_WITHIN: f64 = 0.1;
+
+/// Relative standard error of f_BZ below which a DEM run's f_BZ counts as measured.
+pub const F_BZ_TARGET: f64 = 0.1;
+/// Fewest (1,1)_T dispersion points for a measured f_BZ.
+pub const F_BZ_POINTS: u64 = 3;
+/// The paper's f_BZ range (Hz): its experiment, as Γ and f_d vary over the squares.
+pub const PAPER_F_BZ_HZ: [f64; 2] = [1.5, 2.5];
+
+/// f_BZ fitted to every DEM run's trajectory/ (its fit.json), judged against the
+/// target of a measured f_BZ and the paper's range.
+fn f_bz_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError> {
+    let mut rows = String::new();
+    for f in files {
+        let scene = load(f)?;
+        let dir = results.join(&scene.name);
+        let Some(sum) = DemSummary::read(&dir) else {
+            continue;
+        };
+        let Some(fit) = std::fs::read_to_string(dir.join("fit.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        else {
+            continue;
+        };
+        let get = |k: &str| fit.get(k).and_then(|v| v.as_f64());
+        let points = fit.get("points").and_then(|v| v.as_u64()).unwrap_or(0);
+        let (f_bz, e) = (get("f_bz_hz"), get("f_bz_stderr_hz"));
+        let rel = f_bz.zip(e).map(|(v, e)| e / v.abs());
+        let measured = points >= F_BZ_POINTS && rel.is_some_and(|r| r < F_BZ_TARGET);
+        let verdict = match (measured, f_bz) {
+            (true, Some(v)) => {
+                let [lo, hi] = PAPER_F_BZ_HZ;
+                let e = e.unwrap_or(0.0);
+                format!(
+                    "measured; {} the paper's {lo}–{hi} Hz",
+                    if v + 3.0 * e < lo || v - 3.0 * e > hi {
+                        "outside (by more than 3 σ)"
+                    } else {
+                        "consistent with"
+                    }
+                )
+            }
+            _ => format!(
+                "NOT measured (needs ≥ {F_BZ_POINTS} points and < {:.0} %)",
+                100.0 * F_BZ_TARGET
+            ),
+        };
+        rows += &format!(
+            "| `{}` | {} | {} | {} | {} ± {} | {} | {} |\n",
+            scene.name,
+            sum.analysis.peaks_from.as_deref().unwrap_or("camera"),
+            opt(get("record_seconds"), 2),
+            points,
+            opt(f_bz, 2),
+            opt(e, 2),
+            rel.map_or("—".into(), |r| format!("{:.0} %", 100.0 * r)),
+            verdict
+        );
+    }
+    if rows.is_empty() {
+        return Ok(String::new());
+    }
+    Ok(format!(
+        "\n## f_BZ from the DEM\n\n\
+         `granlat fit` on each run's trajectory/ (its fit.json): f_BZ from the (1,1)_T \
+         dispersion points the record resolves. Measured when at least {F_BZ_POINTS} points \
+         give f_BZ to better than {:.0} %; then compared with the paper's {}–{} Hz (its \
+         experiment, over the range of Γ and f_d where squares form). Runs with a friction switch mix two states.\n\n\
+         | scene | trajectory/ from | record (s) | (1,1)_T points | f_BZ (Hz) | relative error | verdict |\n|---|---|---|---|---|---|---|\n{rows}",
+        100.0 * F_BZ_TARGET,
+        PAPER_F_BZ_HZ[0],
+        PAPER_F_BZ_HZ[1]
+    ))
 }
