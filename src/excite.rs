@@ -220,9 +220,9 @@ pub fn analyse_scene(scene: &crate::scene::Scene) -> Result<SceneAnalysis, Strin
         return Err(format!(
             "forcing.rate_hz = {} is too slow for the Floquet analysis: the highest mode ({} Hz) is {:.0} times faster, above {MAX_PERIOD_RATIO} (the cost grows with that ratio; the modulation is then adiabatic): raise forcing.rate_hz above {} Hz",
             crate::io::num(f_mr),
-            crate::io::num(f_max),
+            crate::io::sig(f_max, 4),
             f_max / f_mr,
-            crate::io::num(f_max / MAX_PERIOD_RATIO)
+            crate::io::sig(f_max / MAX_PERIOD_RATIO, 3)
         ));
     }
     let u0 = scene

@@ -246,6 +246,43 @@ pub fn num(x: f64) -> String {
     }
 }
 
+/// Format a derived quantity for a message with `digits` significant digits (plain
+/// notation in 1e-3 ≤ |x| < 1e6, scientific outside), trailing zeros dropped:
+///
+/// ```
+/// use granlat::io::sig;
+/// assert_eq!(sig(2.3409399821, 4), "2.341");
+/// assert_eq!(sig(0.0625, 6), "0.0625");
+/// assert_eq!(sig(2.34e-9, 3), "2.34e-9");
+/// assert_eq!(sig(1e300, 4), "1e300");
+/// assert_eq!(sig(16.0, 4), "16");
+/// ```
+pub fn sig(x: f64, digits: usize) -> String {
+    let a = x.abs();
+    let d = digits.max(1);
+    if !x.is_finite() || a == 0.0 {
+        return format!("{x}");
+    }
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (d as i32 - 1 - a.log10().floor() as i32).max(0) as usize;
+        let t = format!("{x:.decimals$}");
+        // Trailing zeros of the fraction say nothing.
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    } else {
+        let t = format!("{x:.prec$e}", prec = d - 1);
+        match t.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => t,
+        }
+    }
+}
+
 /// Write a JSON value atomically, pretty-printed.
 pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), WriteError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| WriteError {

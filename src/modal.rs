@@ -174,7 +174,8 @@ impl Modal {
         expm(&[[0.0, dt], [-omega * omega * dt, -self.gamma * dt]])
     }
 
-    /// Propagator of a mode from t0 to t0 + dt (forced: Magnus from the phase of t0).
+    /// Propagator of a mode from t0 to t0 + dt (forced: Magnus from the phase of t0;
+    /// an interval longer than a modulation period goes by [`Self::to_time`]).
     fn interval(&self, omega: f64, t0: f64, dt: f64) -> Mat2 {
         match self.forcing {
             None => self.free(omega, dt),
@@ -185,6 +186,11 @@ impl Modal {
                     depth: f.depth,
                     drive: f.omega,
                 };
+                // Over more than a modulation period: the period's monodromy powered,
+                // at a cost independent of how many periods the interval spans.
+                if dt > hill.period() {
+                    return self.to_time(omega, t0, dt);
+                }
                 let steps = ((4 * hill.steps(ACCURATE_STEPS)) as f64 * dt / hill.period())
                     .ceil()
                     .max(4.0) as usize;

@@ -39,6 +39,17 @@ fn modal_equals_dop853_on_linear_scenes() {
             }),
         ),
         (Boundary::Periodic, 0.0, None),
+        // f_mr = 37.3 Hz sampled at 4 Hz: each interval spans 9.3 modulation periods,
+        // propagated as the period's monodromy powered (cost independent of the count).
+        (
+            Boundary::Periodic,
+            0.2,
+            Some(Forcing {
+                depth: 0.4,
+                omega: 2.0 * std::f64::consts::PI * 37.3,
+                phase: 0.1,
+            }),
+        ),
         // f_mr = 2 Hz sampled at 4 Hz: the phase repeats every second interval, so the
         // run reuses its first two propagators (the cached path).
         (

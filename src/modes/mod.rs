@@ -137,10 +137,10 @@ pub fn warnings(lattice: &Lattice, omega_sq: Option<&[f64]>) -> Vec<String> {
     if k2 < SOFT_RATIO * k1 {
         let f_x = (k2 / lattice.mass).sqrt() / std::f64::consts::PI;
         out.push(format!(
-            "(1,0)_T branch is soft: coupling.next_nearest_ratio = {} gives f_X = {:.4} Hz for (1,0)_T at the zone edge (f_BZ = {:.4} Hz); the lattice has little or no shear rigidity",
-            k2 / k1,
-            f_x,
-            lattice.f_bz_hz()
+            "(1,0)_T branch is soft: coupling.next_nearest_ratio = {} gives f_X = {} Hz for (1,0)_T at the zone edge (f_BZ = {} Hz); the lattice has little or no shear rigidity",
+            crate::io::sig(k2 / k1, 6),
+            crate::io::sig(f_x, 4),
+            crate::io::sig(lattice.f_bz_hz(), 4)
         ));
     }
     if let Some(w) = omega_sq {

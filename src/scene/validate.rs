@@ -3,7 +3,7 @@
 //! violation is the error, one line naming the key, the value and the range.
 
 use super::{Boundary, Scene, SceneError, MAX_SIZE};
-use crate::io::num;
+use crate::io::{num, sig};
 
 impl Scene {
     /// Check every value against its range; the first violation is the error.
@@ -45,7 +45,11 @@ impl Scene {
                     let (h, _) = f.depth_and_phase();
                     v.check(
                         "forcing.span_hz",
-                        &format!("{} (h = 2 S f_ms/f_d = {h})", f.span_hz.unwrap_or(0.0)),
+                        &format!(
+                            "{} (h = 2 S f_ms/f_d = {})",
+                            num(f.span_hz.unwrap_or(0.0)),
+                            sig(h, 4)
+                        ),
                         h <= 1.0,
                         "small enough that the depth h = 2 |S| f_ms / f_d <= 1",
                     );
@@ -99,11 +103,11 @@ impl Scene {
                 if r.sample_hz.is_finite() && r.sample_hz > 0.0 {
                     v.check(
                         "run.step",
-                        &format!("{h} s (step rate {} Hz)", 1.0 / h),
+                        &format!("{} s (step rate {} Hz)", num(h), sig(1.0 / h, 4)),
                         h <= 1.0 / r.sample_hz * (1.0 + 1e-12),
                         &format!(
                             "at most the sampling interval 1/run.sample_hz = {} s: the sample rate cannot exceed the step rate",
-                            1.0 / r.sample_hz
+                            sig(1.0 / r.sample_hz, 6)
                         ),
                     );
                 }
@@ -316,7 +320,7 @@ impl Validator<'_> {
             key,
             &num(x),
             x.is_finite() && (lo..=hi).contains(&x),
-            &format!("a number {lo} <= x <= {hi}"),
+            &format!("a number {} <= x <= {}", num(lo), num(hi)),
         );
     }
 }
