@@ -19,6 +19,21 @@ pub struct Args {
     /// Seconds a scene may be estimated to take and still count as fast.
     #[arg(long, default_value_t = 120.0)]
     pub budget: f64,
+    /// Run nothing: only rewrite the tables and figures over the DEM runs already in
+    /// the results folder (dem_status.md, dem_wavelength.*, the Fig. 5 and imprint
+    /// figures), e.g. after `granlat dem` finished a long scene.
+    #[arg(long, conflicts_with_all = ["all", "budget"])]
+    pub tables: bool,
+}
+
+/// The tables and figures over the DEM runs in the results folder.
+fn dem_tables(args: &Args) -> Result<(), String> {
+    use granlat::output::dem_tables;
+    let e = |e: granlat::output::OutputError| e.to_string();
+    io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
+    dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
+    dem_tables::status_table(&args.models, &args.results).map_err(e)?;
+    dem_tables::group_figures(&args.models, &args.results).map_err(e)
 }
 
 /// One scene's outcome.
@@ -37,6 +52,14 @@ const PLAN_FACTOR: f64 = 3.0;
 
 /// Run every scene; a failing scene is reported and the others still run.
 pub fn run(args: &Args) -> Result<(), String> {
+    if args.tables {
+        dem_tables(args)?;
+        println!(
+            "rewrote the DEM tables in {} from its runs",
+            args.results.display()
+        );
+        return Ok(());
+    }
     let mut files: Vec<PathBuf> = std::fs::read_dir(&args.models)
         .map_err(|e| format!("cannot list scenes in {}: {e}", args.models.display()))?
         .filter_map(|entry| entry.ok().map(|e| e.path()))
@@ -158,12 +181,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
     }
     md += &plan_table(&outcomes);
-    io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
-    use granlat::output::dem_tables;
-    let e = |e: granlat::output::OutputError| e.to_string();
-    dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
-    dem_tables::status_table(&args.models, &args.results).map_err(e)?;
-    dem_tables::group_figures(&args.models, &args.results).map_err(e)?;
+    dem_tables(args)?;
     io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
         .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
