@@ -13,6 +13,12 @@ use crate::lattice::Lattice;
 use crate::scene::Boundary;
 use std::path::Path;
 
+/// Largest displacement a trajectory may hold (units of a): its square summed over
+/// 10⁸ values stays far inside f64.
+pub const MAX_DISPLACEMENT: f64 = 1e100;
+/// Largest sample rate of a trajectory (Hz).
+pub const MAX_SAMPLE_HZ: f64 = 1e9;
+
 /// Strobed displacements of every site.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -154,7 +160,9 @@ impl Trajectory {
         io::write_json(&dir.join("meta.json"), &serde_json::Value::Object(meta))
     }
 
-    /// Read a trajectory directory, checking that the files agree with each other.
+    /// Read a trajectory directory, checking that the files agree with each other and
+    /// that the numbers are finite and within what the spectra can square and sum
+    /// (|u| ≤ [`MAX_DISPLACEMENT`] a, sample rate ≤ [`MAX_SAMPLE_HZ`]).
     pub fn read(dir: &Path) -> Result<Trajectory, TrajectoryError> {
         let fail = |reason: String| TrajectoryError {
             dir: dir.display().to_string(),
@@ -176,6 +184,15 @@ impl Trajectory {
             return Err(fail(
                 "meta.json: size, spacing and sample_hz must be positive".into(),
             ));
+        }
+        // What the spectra and fits downstream can hold (the scene's own ranges).
+        if !((1e-100..=1e100).contains(&spacing) && sample_hz <= MAX_SAMPLE_HZ) {
+            return Err(fail(format!(
+                "meta.json: spacing = {} and sample_hz = {} Hz must lie in 1e-100 ..= 1e100 and 0 < f <= {} Hz",
+                io::num(spacing),
+                io::num(sample_hz),
+                io::sig(MAX_SAMPLE_HZ, 3)
+            )));
         }
         let boundary = match meta.get("boundary").and_then(|v| v.as_str()) {
             Some("periodic") => Boundary::Periodic,
@@ -234,6 +251,28 @@ impl Trajectory {
                     "{file} holds a non-finite value (sample {}, site {}): clean the data first",
                     i / per_sample,
                     (i % per_sample) / 2
+                )));
+            }
+            let limit = if file == "velocities.npy" {
+                MAX_DISPLACEMENT * sample_hz
+            } else {
+                MAX_DISPLACEMENT
+            };
+            if let Some(i) = data.and_then(|d| d.iter().position(|x| x.abs() > limit)) {
+                let bound = if file == "velocities.npy" {
+                    format!(
+                        "{} a/s ({} a per sample interval)",
+                        io::sig(limit, 3),
+                        io::sig(MAX_DISPLACEMENT, 3)
+                    )
+                } else {
+                    format!("{} a", io::sig(limit, 3))
+                };
+                return Err(fail(format!(
+                    "{file} holds {} (sample {}, site {}), beyond {bound}: its power would overflow the spectra (the values are in units of the lattice constant a)",
+                    io::num(data.map_or(0.0, |d| d[i])),
+                    i / per_sample,
+                    (i % per_sample) / 2,
                 )));
             }
         }

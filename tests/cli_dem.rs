@@ -342,3 +342,81 @@ fn a_bad_start_is_one_line_and_writes_nothing() {
     assert!(e.contains("contact law"), "{e}");
     assert!(!p.join("out").exists());
 }
+
+/// A run that cannot finish in time ends at its checkpoint with `--finish`. Law: the
+/// schedule only reads the state, so a 40-period run stopped at its checkpoint after P
+/// periods and a run scheduled for P periods took the same steps: the same final
+/// grains to the last bit, the same trace and frames, the same counts in summary.json.
+#[test]
+fn a_run_finished_at_its_checkpoint_is_the_shorter_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let long = TINY.replace("periods = 6", "periods = 40");
+    std::fs::write(p.join("long.toml"), &long).unwrap();
+    // Kill the long run once a checkpoint past the drive's start exists.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granlat"))
+        .args(["dem", "long.toml", "--out", "part", "--quiet"])
+        .current_dir(p)
+        .spawn()
+        .unwrap();
+    let ckpt = p.join("part/checkpoint.bin");
+    let t0 = std::time::Instant::now();
+    let mut at = None;
+    while at.is_none() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        if let Ok(bytes) = std::fs::read(&ckpt) {
+            let sc = granlat::dem::scene::DemScene::from_toml_str(&long, "long.toml").unwrap();
+            let mut s = sc.pour().unwrap();
+            if granlat::dem::checkpoint::continue_from(&mut s, &bytes).is_ok() && s.time > 0.0 {
+                at = Some(s.time);
+            }
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    let period = {
+        let sc = granlat::dem::scene::DemScene::from_toml_str(&long, "long.toml").unwrap();
+        2.0 * std::f64::consts::PI / sc.params().omega
+    };
+    let periods = (at.expect("a checkpoint in the drive") / period).round() as usize;
+    assert!(
+        periods >= 2 && periods < 40,
+        "checkpoint after {periods} periods"
+    );
+    let r = granlat(
+        p,
+        &["dem", "long.toml", "--out", "part", "--finish", "--quiet"],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(!ckpt.exists(), "a finished run keeps no checkpoint");
+    let short = TINY.replace("periods = 6", &format!("periods = {periods}"));
+    std::fs::write(p.join("short.toml"), &short).unwrap();
+    let r = granlat(p, &["dem", "short.toml", "--out", "short", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let a = saved_state(&short, &p.join("short/state.bin"));
+    let b = saved_state(&short, &p.join("part/state.bin"));
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.positions(), b.positions(), "final grains differ");
+    let file = |d: &str, f: &str| std::fs::read(p.join(d).join(f)).unwrap();
+    let text = |d: &str| String::from_utf8(file(d, "trace.csv")).unwrap();
+    let (ts, tp) = (text("short"), text("part"));
+    let diff: Vec<(&str, &str)> = ts.lines().zip(tp.lines()).filter(|(a, b)| a != b).collect();
+    assert!(
+        diff.is_empty() && ts.lines().count() == tp.lines().count(),
+        "trace.csv: {} against {} rows, first differences {:?}",
+        ts.lines().count(),
+        tp.lines().count(),
+        &diff[..diff.len().min(3)]
+    );
+    let frames = periods / 2 + 1;
+    for k in 0..frames {
+        let f = format!("frames/frame_{k:05}.png");
+        assert_eq!(file("short", &f), file("part", &f), "{f}");
+    }
+    let summary = |d: &str| -> serde_json::Value {
+        serde_json::from_slice(&file(d, "summary.json")).unwrap()
+    };
+    for key in ["frames", "steps", "grains"] {
+        assert_eq!(summary("short")[key], summary("part")[key], "{key}");
+    }
+}

@@ -344,3 +344,39 @@ fn every_reader_refuses_non_finite_data() {
         assert!(!p.join("o").exists(), "{args:?} wrote output");
     }
 }
+
+/// Finite but unrepresentable data are refused as well: a displacement of 1e300 a
+/// (its power overflows every spectrum; one of them panicked) and a sample rate of
+/// 1e308 Hz (the spectrum's frequency axis hung), each in one line naming the file
+/// and the bound, with nothing written.
+#[test]
+fn every_reader_refuses_data_the_spectra_cannot_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let n = 6;
+    let samples = 32;
+    let traj = |u: f64, hz: f64| granlat::trajectory::Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: granlat::scene::Boundary::Periodic,
+        sample_hz: hz,
+        source: "test".into(),
+        sites: (0..n * n)
+            .map(|s| [(s / n) as f64, (s % n) as f64])
+            .collect(),
+        displacements: (0..samples * n * n * 2)
+            .map(|i| if i == 2 * n * n * 3 { u } else { 0.001 })
+            .collect(),
+        velocities: None,
+        extra: Default::default(),
+    };
+    traj(1e300, 8.0).write(&p.join("huge")).unwrap();
+    traj(0.001, 1e308).write(&p.join("fast")).unwrap();
+    for (dir, want) in [("huge", "beyond 1e100 a"), ("fast", "sample_hz = 1e308")] {
+        for cmd in ["fit", "spectrum", "render"] {
+            let e = one_line(&granlat(p, &[cmd, dir, "--out", "o"]));
+            assert!(e.contains(want), "{cmd} {dir}: {e}");
+            assert!(!p.join("o").exists(), "{cmd} {dir} wrote output");
+        }
+    }
+}

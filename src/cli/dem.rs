@@ -21,6 +21,11 @@ pub struct Args {
     /// Continue from the output directory's checkpoint.bin.
     #[arg(long)]
     pub resume: bool,
+    /// End the run at its checkpoint.bin: write the outputs of a finished run of the
+    /// periods it has run (the analysis of the frames strobed so far), for a run that
+    /// cannot finish in the time there is.
+    #[arg(long, conflicts_with_all = ["resume", "reanalyse", "export_lammps", "start_from"])]
+    pub finish: bool,
     /// Write an equivalent LAMMPS deck (in.granlat, grains.data) into DIR and stop.
     #[arg(long, value_name = "DIR")]
     pub export_lammps: Option<PathBuf>,
@@ -75,7 +80,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let start = if args.resume {
+    let start = if args.finish {
+        Start::Finish
+    } else if args.resume {
         Start::Resume
     } else if let Some(f) = &args.start_from {
         Start::From(f.clone())

@@ -153,7 +153,7 @@ pub enum FitError {
     #[error("no wavenumber could be fitted (all modes flat or below the noise)")]
     Nothing,
     /// Only short-record (pencil) points, too few estimates to give their errors.
-    #[error("every mode has fewer than {periods} periods in the {record_s:.2} s record and their {estimates} matrix-pencil estimates are too few to give an error: record longer (at least {periods} periods of the slowest mode) or a larger lattice")]
+    #[error("every mode has fewer than {periods} periods in the {} s record and their {estimates} matrix-pencil estimates are too few to give an error: record longer (at least {periods} periods of the slowest mode) or a larger lattice", crate::io::sig(*record_s, 3))]
     TooFewEstimates {
         /// Periods below which a mode goes to the pencil.
         periods: f64,

@@ -69,6 +69,10 @@ pub enum Start {
     Poured,
     /// From the output directory's checkpoint.
     Resume,
+    /// From the output directory's checkpoint, ending there: the outputs of a finished
+    /// run that stopped at the checkpoint (its summary records the periods run). For a
+    /// run that would not finish in time: what it strobed so far is analysed as a whole.
+    Finish,
     /// From another run's saved state, with this scene's schedule after it.
     From(PathBuf),
 }
@@ -248,7 +252,7 @@ fn start_driver(
 ) -> Result<Driver, DemRunError> {
     match start {
         Start::Poured => Ok(Driver::new(scene, sys.params.dt)),
-        Start::Resume => {
+        Start::Resume | Start::Finish => {
             let bytes = std::fs::read(ckpt).map_err(|source| DemRunError::NoCheckpoint {
                 path: ckpt.into(),
                 source,
@@ -258,7 +262,14 @@ fn start_driver(
                 reason,
             };
             let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
-            serde_json::from_slice(&state).map_err(|e| bad(format!("damaged runner state ({e})")))
+            let mut d: Driver = serde_json::from_slice(&state)
+                .map_err(|e| bad(format!("damaged runner state ({e})")))?;
+            if *start == Start::Finish {
+                // Half a step on: the strobe count is then robust to rounding when a
+                // strobe falls on the checkpoint (taken already).
+                d.end = d.end.min(sys.time + 0.5 * sys.params.dt);
+            }
+            Ok(d)
         }
         Start::From(src) => {
             let bytes = std::fs::read(src).map_err(|source| DemRunError::NoSource {

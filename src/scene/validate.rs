@@ -91,7 +91,13 @@ impl Scene {
         }
         if let Some(r) = &self.run {
             v.positive("run.duration", r.duration);
-            v.positive("run.sample_hz", r.sample_hz);
+            let max_hz = crate::trajectory::MAX_SAMPLE_HZ;
+            v.check(
+                "run.sample_hz",
+                &num(r.sample_hz),
+                r.sample_hz > 0.0 && r.sample_hz <= max_hz,
+                &format!("a number 0 < x <= {}", num(max_hz)),
+            );
             v.check(
                 "run.tolerance",
                 &num(r.tolerance),
