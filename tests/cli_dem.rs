@@ -380,7 +380,7 @@ fn a_run_finished_at_its_checkpoint_is_the_shorter_run() {
     };
     let periods = (at.expect("a checkpoint in the drive") / period).round() as usize;
     assert!(
-        periods >= 2 && periods < 40,
+        (2..40).contains(&periods),
         "checkpoint after {periods} periods"
     );
     let r = granlat(
