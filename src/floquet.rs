@@ -27,6 +27,10 @@
 
 use std::f64::consts::PI;
 
+/// Largest γT/2 for which tr M is taken through the undamped y = e^{γt/2} x (whose
+/// growth e^{γT/2} must stay representable).
+pub const MAX_DAMPING_EXPONENT: f64 = 300.0;
+
 /// One mode's forced, damped oscillator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hill {
@@ -63,11 +67,18 @@ impl Hill {
         per_unit * (1.0 + 2.0 * oscillations).ceil().min(1e6) as usize
     }
 
-    /// tr M over one period by the half-period symmetry: with x = e^{−γt/2} y the mode
+    /// tr M over one period by the half-period symmetry (for γT/2 above
+    /// [`MAX_DAMPING_EXPONENT`], where e^{γT/2} overflows, the damped monodromy's trace): with x = e^{−γt/2} y the mode
     /// obeys ÿ + p(t) y = 0, p = ω²(1 + h cos Ωt) − γ²/4 even in t, so for the
     /// fundamental solutions y₁ (1, 0), y₂ (0, 1) at T/2, tr M_y = 2(y₁ẏ₂ + ẏ₁y₂) and
     /// tr M = e^{−γT/2} tr M_y. `steps` counts steps per full period (half are taken).
     pub fn trace(&self, steps: usize) -> f64 {
+        if 0.5 * self.gamma * self.period() > MAX_DAMPING_EXPONENT {
+            // e^{γT/2} tr M_y would be ∞ · 0: the damped monodromy itself, whose entries
+            // decay.
+            let m = self.monodromy(steps.max(1));
+            return m[0][0] + m[1][1];
+        }
         let half = (steps / 2).max(1);
         let dt = 0.5 * self.period() / half as f64;
         let shift = 0.25 * self.gamma * self.gamma;
@@ -175,7 +186,13 @@ impl Hill {
         FloquetResult {
             trace,
             multiplier,
-            growth_rate: multiplier.ln() / t,
+            // Complex multipliers have |μ| = √det = e^{−γT/2} exactly (also where
+            // √det underflows).
+            growth_rate: if disc > 0.0 {
+                multiplier.ln() / t
+            } else {
+                -0.5 * self.gamma
+            },
             response_hz,
             unstable: trace.abs() > 1.0 + det,
         }

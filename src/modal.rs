@@ -10,7 +10,8 @@
 //!   intervals only and reuses them;
 //! - bath (unforced only): the exact Ornstein–Uhlenbeck update, mean Φ(Δ)X and
 //!   covariance Σ_Δ = ∫₀^Δ Φ(s) diag(0, 2γk_BT/m) Φ(s)ᵀ ds (32-point Gauss–Legendre
-//!   on subintervals of at most 1/(4 max(ω, γ)), exact to rounding for this integrand).
+//!   on subintervals of at most 1/(4 max(ω, γ)), exact to rounding for this integrand;
+//!   past 64 subintervals, Σ_Δ = Σ_∞ − Φ Σ_∞ Φᵀ or the free Brownian form, in closed form).
 //!
 //! Bases: Fourier modes for periodic lattices (2D FFT of u and u̇, then the two
 //! polarizations of D(q); any n), dense eigenmodes of [`crate::modes`] otherwise (n ≤ 64).
@@ -236,12 +237,24 @@ impl Modal {
 
     /// Exact OU covariance of an unforced mode over dt (see the module docs).
     fn noise(&self, omega: f64, dt: f64) -> Mat2 {
-        let d = 2.0 * self.gamma * self.temperature / self.mass;
-        if d == 0.0 {
+        if self.gamma * self.temperature == 0.0 {
             return [[0.0; 2]; 2];
         }
+        let pieces = (dt * 4.0 * omega.max(self.gamma)).ceil().max(1.0);
+        if pieces > MAX_NOISE_PIECES && self.gamma * dt >= 1e-6 {
+            // A strongly damped or fast mode over the interval: the closed form, exact
+            // and as accurate here (its cancellation costs at most ε/(γΔ) relative).
+            self.noise_closed(omega, dt)
+        } else {
+            self.noise_quadrature(omega, dt, pieces as usize)
+        }
+    }
+
+    /// Σ_Δ = ∫₀^Δ Φ(s) diag(0, 2γk_BT/m) Φ(s)ᵀ ds by 32-point Gauss–Legendre on `pieces`
+    /// equal subintervals.
+    fn noise_quadrature(&self, omega: f64, dt: f64, pieces: usize) -> Mat2 {
+        let d = 2.0 * self.gamma * self.temperature / self.mass;
         let (x, w) = gauss_legendre_32();
-        let pieces = (dt * 4.0 * omega.max(self.gamma)).ceil().max(1.0) as usize;
         let h = dt / pieces as f64;
         let mut s = [[0.0; 2]; 2];
         for p in 0..pieces {
@@ -257,6 +270,28 @@ impl Modal {
         }
         s[1][0] = s[0][1];
         s
+    }
+
+    /// The same Σ_Δ in closed form. ω > 0, a stationary OU process: Σ_Δ = Σ_∞ − Φ Σ_∞ Φᵀ
+    /// with Σ_∞ = k_BT/m diag(1/ω², 1); ω = 0, a free Brownian particle: Var v = k_BT/m
+    /// (1 − e^{−2γΔ}), Cov = k_BT/(mγ) (1 − e^{−γΔ})², Var x = k_BT/(mγ²) (2γΔ − 3 +
+    /// 4e^{−γΔ} − e^{−2γΔ}).
+    fn noise_closed(&self, omega: f64, dt: f64) -> Mat2 {
+        let kt = self.temperature / self.mass;
+        if omega > 0.0 {
+            let phi = self.free(omega, dt);
+            let inf = [kt / (omega * omega), kt];
+            let e = |i: usize, j: usize| {
+                phi[i][0] * phi[j][0] * inf[0] + phi[i][1] * phi[j][1] * inf[1]
+            };
+            return [[inf[0] - e(0, 0), -e(0, 1)], [-e(1, 0), inf[1] - e(1, 1)]];
+        }
+        let (g, e1) = (self.gamma, (-self.gamma * dt).exp());
+        let c = kt / g * (1.0 - e1).powi(2);
+        [
+            [kt / (g * g) * (2.0 * g * dt - 3.0 + 4.0 * e1 - e1 * e1), c],
+            [c, kt * (1.0 - e1 * e1)],
+        ]
     }
 
     /// The state at time `t` from `start`, without noise (exact at any t, with cost
@@ -370,6 +405,10 @@ impl Modal {
 }
 
 /// Lower Cholesky factor [l11, l21, l22] of a 2 x 2 covariance (semi-definite safe).
+/// Most Gauss–Legendre subintervals of a mode's noise covariance over one interval;
+/// beyond, the closed forms ([`Modal`]'s bath update).
+const MAX_NOISE_PIECES: f64 = 64.0;
+
 /// Most propagators (phases × distinct frequencies) a forced run keeps (32 MB).
 const MAX_CACHED_PROPAGATORS: usize = 1 << 20;
 
@@ -432,4 +471,75 @@ fn gauss_legendre_32() -> ([f64; 32], [f64; 32]) {
         w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
     }
     (x, w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Bath;
+    use crate::lattice::{Lattice, Springs};
+
+    fn modal(gamma: f64) -> Modal {
+        let lattice = Lattice {
+            size: 4,
+            spacing: 1.0,
+            mass: 1.3,
+            boundary: Boundary::Periodic,
+            springs: Springs {
+                k1: 20.0,
+                k2: 7.0,
+                quartic: 0.0,
+            },
+        };
+        let bath = Bath {
+            temperature: 0.02,
+            seed: 1,
+        };
+        Modal::new(&System::new(lattice, gamma, None, Some(bath))).unwrap()
+    }
+
+    /// Law: the covariance an interval adds to an OU mode is Σ_∞ − ΦΣ_∞Φᵀ (stationary
+    /// mode) or the free Brownian one (ω = 0); both closed forms must equal the
+    /// quadrature of its integral where the quadrature is exact (few subintervals).
+    #[test]
+    fn closed_form_noise_equals_the_quadrature() {
+        for (gamma, omega, dt) in [
+            (3.0, 5.0, 1.5),
+            (0.7, 2.0, 3.0),
+            (2.0, 0.0, 2.5),
+            (9.0, 0.0, 0.7),
+        ] {
+            let m = modal(gamma);
+            let pieces = (dt * 4.0 * f64::max(omega, gamma)).ceil() as usize;
+            let (q, c) = (
+                m.noise_quadrature(omega, dt, pieces),
+                m.noise_closed(omega, dt),
+            );
+            let scale = q[0][0].abs().max(q[1][1].abs());
+            for (a, b) in q.iter().flatten().zip(c.iter().flatten()) {
+                assert!(
+                    (a - b).abs() < 1e-12 * scale,
+                    "γ {gamma} ω {omega}: {q:?} {c:?}"
+                );
+            }
+        }
+    }
+
+    /// An overdamped mode (γΔ = 6e7) takes the closed form and stays finite: its
+    /// velocity variance is k_BT/m, its position creeps by 2 k_BT Δ/(mγ) at ω = 0.
+    #[test]
+    fn strongly_damped_noise_is_finite() {
+        let (gamma, dt) = (1e9, 0.0625);
+        let m = modal(gamma);
+        let kt = 0.02 / 1.3;
+        let free = m.noise(0.0, dt);
+        assert!((free[1][1] / kt - 1.0).abs() < 1e-12, "{free:?}");
+        assert!(
+            (free[0][0] / (2.0 * kt * dt / gamma) - 1.0).abs() < 1e-6,
+            "{free:?}"
+        );
+        let bound = m.noise(10.0, dt);
+        assert!(bound.iter().flatten().all(|x| x.is_finite()), "{bound:?}");
+        assert!((bound[1][1] / kt - 1.0).abs() < 1e-9, "{bound:?}");
+    }
 }

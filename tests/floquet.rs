@@ -268,3 +268,30 @@ fn extreme_inputs_give_finite_documented_results() {
     .analyse();
     assert!((z.multiplier - 1.0).abs() < 1e-12 && z.growth_rate.abs() < 1e-12);
 }
+
+/// Law: a strongly overdamped mode, γẋ ≈ −ω²(1 + h cos Ωt) x, creeps with multiplier
+/// exp(−∫ω²(t)dt/γ) = exp(−ω²T/γ) per period (the cosine averages out), so its growth
+/// rate is −ω²/γ (1 + O(ω²/γ²)); at γT/2 ≫ 700 the undamped transform of tr M would
+/// overflow (it gave −∞ and NaN before).
+#[test]
+fn an_overdamped_mode_creeps_at_omega_squared_over_gamma() {
+    for gamma in [3e3, 1e5, 1e6] {
+        let hill = granlat::floquet::Hill {
+            omega: 3.0,
+            gamma,
+            depth: 0.5,
+            drive: 2.0 * std::f64::consts::PI * 4.0,
+        };
+        let r = hill.analyse();
+        let want = -9.0 / gamma;
+        assert!(
+            r.growth_rate.is_finite() && r.response_hz.is_finite(),
+            "γ {gamma}: {r:?}"
+        );
+        assert!(
+            (r.growth_rate / want - 1.0).abs() < 1e-3,
+            "γ {gamma}: {} against {want}",
+            r.growth_rate
+        );
+    }
+}

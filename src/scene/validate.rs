@@ -23,7 +23,9 @@ impl Scene {
         v.positive("coupling.f_bz_hz", c.f_bz_hz);
         v.non_negative("coupling.next_nearest_ratio", c.next_nearest_ratio);
         v.non_negative("coupling.quartic", c.quartic);
-        v.non_negative("damping.rate", self.damping.rate);
+        // Above 1e6 s⁻¹ (γ T beyond 10⁵ per modulation period) the Magnus steps of the
+        // Floquet analysis no longer converge; the frequencies have the same ceiling.
+        v.range("damping.rate", self.damping.rate, 0.0, 1e6);
         if let Some(f) = &self.forcing {
             v.positive("forcing.rate_hz", f.rate_hz);
             v.finite("forcing.phase", f.phase);
