@@ -350,8 +350,33 @@ fn grain_path_section(files: &[PathBuf], results: &Path) -> Result<String, Outpu
         let Some(sum) = DemSummary::read(&results.join(&scene.name)) else {
             continue;
         };
-        let Some(g) = &sum.analysis.grain_path else {
+        let Some(recorded) = &sum.analysis.grain_path else {
             continue;
+        };
+        // Both paths fitted now, by this version's `fit`, from the committed
+        // trajectories; the missing fractions as the run's analysis counted them.
+        let dir = results.join(&scene.name);
+        let grains_from = sum.analysis.peaks_from.as_deref() == Some("grains");
+        let (gdir, cdir) = if grains_from {
+            ("trajectory", "trajectory_camera")
+        } else {
+            ("trajectory_grains", "trajectory")
+        };
+        let read = |d: &str| crate::trajectory::Trajectory::read(&dir.join(d)).ok();
+        let (Some(gt), Some(ct)) = (read(gdir), read(cdir)) else {
+            continue;
+        };
+        let fitted = |t: &crate::trajectory::Trajectory| {
+            crate::fit::fit(t).map_or((None, None), |r| (Some(r.f_bz.value), Some(r.f_bz.stderr)))
+        };
+        let ((fg, eg), (fc, ec)) = (fitted(&gt), fitted(&ct));
+        let g = crate::dem::analysis::GrainPathRecord {
+            f_bz_camera_hz: fc,
+            f_bz_camera_stderr_hz: ec,
+            f_bz_grains_hz: fg,
+            f_bz_grains_stderr_hz: eg,
+            rms_difference_a: crate::dem::analysis::rms_difference(&ct, &gt),
+            ..recorded.clone()
         };
         let err = |v: Option<f64>, e: Option<f64>| match (v, e) {
             (Some(v), Some(e)) => format!("{v:.2} ± {e:.2} ({:.0} %)", 100.0 * e / v.abs()),
@@ -398,7 +423,9 @@ fn grain_path_section(files: &[PathBuf], results: &Path) -> Result<String, Outpu
     Ok(format!(
         "\n## Peaks from the grains against the camera\n\n\
          The same tracked sites measured two ways on each run that kept its strobes' grains \
-         (`analysis.grain_path` of summary.json): the camera's peaks in the height maps, and \
+         (its trajectory/ and trajectory_grains/ or trajectory_camera/, both fitted by this \
+         version; the missing fractions from `analysis.grain_path` of summary.json): the \
+         camera's peaks in the height maps, and \
          the height-weighted centre of mass of the grains above the bed within a/2 of each \
          site. Compared: which misses fewer site-frames (a missing one holds the site's last \
          value, which biases γ_M and the spectra), and which gives f_BZ the smaller relative \
@@ -426,8 +453,8 @@ pub const F_BZ_POINTS: u64 = 3;
 /// The paper's f_BZ range (Hz): its experiment, as Γ and f_d vary over the squares.
 pub const PAPER_F_BZ_HZ: [f64; 2] = [1.5, 2.5];
 
-/// f_BZ fitted to every DEM run's trajectory/ (its fit.json), judged against the
-/// target of a measured f_BZ and the paper's range.
+/// f_BZ fitted now to every DEM run's trajectory/, judged against the target of a
+/// measured f_BZ and the paper's range.
 fn f_bz_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError> {
     let mut rows = String::new();
     for f in files {
@@ -436,19 +463,25 @@ fn f_bz_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError
         let Some(sum) = DemSummary::read(&dir) else {
             continue;
         };
-        let Some(fit) = std::fs::read_to_string(dir.join("fit.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        else {
+        // Fitted now, by this version's `fit`, from the committed trajectory.
+        let Ok(traj) = crate::trajectory::Trajectory::read(&dir.join("trajectory")) else {
             continue;
         };
-        let get = |k: &str| fit.get(k).and_then(|v| v.as_f64());
-        let points = fit.get("points").and_then(|v| v.as_u64()).unwrap_or(0);
-        let (f_bz, e) = (get("f_bz_hz"), get("f_bz_stderr_hz"));
+        let record = traj.samples() as f64 / traj.sample_hz;
+        let fit = crate::fit::fit(&traj);
+        let (points, f_bz, e) = match &fit {
+            Ok(r) => (
+                r.points.len() as u64,
+                Some(r.f_bz.value),
+                Some(r.f_bz.stderr),
+            ),
+            Err(_) => (0, None, None),
+        };
         let rel = f_bz.zip(e).map(|(v, e)| e / v.abs());
         let measured = points >= F_BZ_POINTS && rel.is_some_and(|r| r < F_BZ_TARGET);
-        let verdict = match (measured, f_bz) {
-            (true, Some(v)) => {
+        let verdict = match (measured, f_bz, &fit) {
+            (_, _, Err(why)) => format!("no fit: {why}"),
+            (true, Some(v), _) => {
                 let [lo, hi] = PAPER_F_BZ_HZ;
                 let e = e.unwrap_or(0.0);
                 format!(
@@ -469,7 +502,7 @@ fn f_bz_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError
             "| `{}` | {} | {} | {} | {} ± {} | {} | {} |\n",
             scene.name,
             sum.analysis.peaks_from.as_deref().unwrap_or("camera"),
-            opt(get("record_seconds"), 2),
+            opt(Some(record), 2),
             points,
             opt(f_bz, 2),
             opt(e, 2),
@@ -482,8 +515,9 @@ fn f_bz_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError
     }
     Ok(format!(
         "\n## f_BZ from the DEM\n\n\
-         `granlat fit` on each run's trajectory/ (its fit.json): f_BZ from the (1,1)_T \
-         dispersion points the record resolves. Measured when at least {F_BZ_POINTS} points \
+         `granlat fit` on each run's trajectory/, by this version (a run's own fit.json is \
+         from the version that analysed it): f_BZ from the (1,1)_T dispersion points the \
+         record resolves. Measured when at least {F_BZ_POINTS} points \
          give f_BZ to better than {:.0} %; then compared with the paper's {}–{} Hz (its \
          experiment, over the range of Γ and f_d where squares form). Runs with a friction switch mix two states.\n\n\
          | scene | trajectory/ from | record (s) | (1,1)_T points | f_BZ (Hz) | relative error | verdict |\n|---|---|---|---|---|---|---|\n{rows}",
