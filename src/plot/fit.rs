@@ -21,7 +21,8 @@ pub fn draw<DB: DrawingBackend>(
     let top = r
         .points
         .iter()
-        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz)
+        // An error bar past the point's own size does not set the axis (clipped).
+        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz))
         .fold(r.f_bz.value, f64::max)
         * 1.15;
     let mut chart = ChartBuilder::on(&root)
@@ -35,7 +36,7 @@ pub fn draw<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("k  (units of 4π/(√2 a N))")
         .y_desc("frequency f_L (Hz)")
-        .x_label_formatter(&|k| format!("{k:.0}"))
+        .x_label_formatter(&|k| crate::io::sig(*k, 3))
         .label_style((FAMILY, 18))
         .axis_desc_style((FAMILY, 20))
         .draw()
@@ -140,7 +141,8 @@ pub fn draw_both<DB: DrawingBackend>(
     let top = s
         .points
         .iter()
-        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz)
+        // An error bar past the point's own size does not set the axis (clipped).
+        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz))
         .fold(0.0, f64::max)
         * 1.15;
     let mut chart = ChartBuilder::on(&right)
@@ -267,7 +269,7 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
     points.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     let top = points
         .iter()
-        .map(|p| (p.frequency_hz + 2.0 * p.frequency_stderr_hz).max(model(p)))
+        .map(|p| (p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz)).max(model(p)))
         .fold(0.0, f64::max)
         .max(1e-9)
         * 1.1;
@@ -283,7 +285,7 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("normal mode, in ascending measured frequency")
         .y_desc("frequency f (Hz)")
-        .x_label_formatter(&|k| format!("{k:.0}"))
+        .x_label_formatter(&|k| crate::io::sig(*k, 3))
         .label_style((FAMILY, 18))
         .axis_desc_style((FAMILY, 20))
         .draw()
