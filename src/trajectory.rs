@@ -242,9 +242,24 @@ impl Trajectory {
         // Non-finite data are refused here, for every command that reads a trajectory:
         // no table or figure is ever made of NaN.
         let per_sample = 2 * n.max(1);
-        for (file, data) in [
-            ("displacements.npy", Some(&displacements)),
-            ("velocities.npy", velocities.as_ref()),
+        // Velocities are bounded per sample interval: MAX_DISPLACEMENT a over 1/f.
+        for (file, data, limit, bound) in [
+            (
+                "displacements.npy",
+                Some(&displacements),
+                MAX_DISPLACEMENT,
+                format!("{} a", io::sig(MAX_DISPLACEMENT, 3)),
+            ),
+            (
+                "velocities.npy",
+                velocities.as_ref(),
+                MAX_DISPLACEMENT * sample_hz,
+                format!(
+                    "{} a/s ({} a per sample interval)",
+                    io::sig(MAX_DISPLACEMENT * sample_hz, 3),
+                    io::sig(MAX_DISPLACEMENT, 3)
+                ),
+            ),
         ] {
             if let Some(i) = data.and_then(|d| d.iter().position(|x| !x.is_finite())) {
                 return Err(fail(format!(
@@ -253,21 +268,7 @@ impl Trajectory {
                     (i % per_sample) / 2
                 )));
             }
-            let limit = if file == "velocities.npy" {
-                MAX_DISPLACEMENT * sample_hz
-            } else {
-                MAX_DISPLACEMENT
-            };
             if let Some(i) = data.and_then(|d| d.iter().position(|x| x.abs() > limit)) {
-                let bound = if file == "velocities.npy" {
-                    format!(
-                        "{} a/s ({} a per sample interval)",
-                        io::sig(limit, 3),
-                        io::sig(MAX_DISPLACEMENT, 3)
-                    )
-                } else {
-                    format!("{} a", io::sig(limit, 3))
-                };
                 return Err(fail(format!(
                     "{file} holds {} (sample {}, site {}), beyond {bound}: its power would overflow the spectra (the values are in units of the lattice constant a)",
                     io::num(data.map_or(0.0, |d| d[i])),

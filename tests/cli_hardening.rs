@@ -307,6 +307,23 @@ fn auto_steps_for_the_anharmonic_frequency() {
     }
 }
 
+/// A periodic n x n trajectory at `hz` with the given displacements (T x n² x 2).
+fn periodic_record(n: usize, hz: f64, displacements: Vec<f64>) -> granlat::trajectory::Trajectory {
+    granlat::trajectory::Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: granlat::scene::Boundary::Periodic,
+        sample_hz: hz,
+        source: "test".into(),
+        sites: (0..n * n)
+            .map(|s| [(s / n) as f64, (s % n) as f64])
+            .collect(),
+        displacements,
+        velocities: None,
+        extra: Default::default(),
+    }
+}
+
 /// Non-finite data are refused by every command that reads a trajectory, in one line,
 /// with nothing written.
 #[test]
@@ -317,20 +334,9 @@ fn every_reader_refuses_non_finite_data() {
     let samples = 32;
     let mut displacements = vec![0.001; samples * n * n * 2];
     displacements[2 * n * n * 5 + 7] = f64::NAN;
-    let traj = granlat::trajectory::Trajectory {
-        size: n,
-        spacing: 1.0,
-        boundary: granlat::scene::Boundary::Periodic,
-        sample_hz: 8.0,
-        source: "test".into(),
-        sites: (0..n * n)
-            .map(|s| [(s / n) as f64, (s % n) as f64])
-            .collect(),
-        displacements,
-        velocities: None,
-        extra: Default::default(),
-    };
-    traj.write(&p.join("traj")).unwrap();
+    periodic_record(n, 8.0, displacements)
+        .write(&p.join("traj"))
+        .unwrap();
     for args in [
         vec!["fit", "traj", "--out", "o"],
         vec!["spectrum", "traj", "--out", "o"],
@@ -355,20 +361,11 @@ fn every_reader_refuses_data_the_spectra_cannot_hold() {
     let p = dir.path();
     let n = 6;
     let samples = 32;
-    let traj = |u: f64, hz: f64| granlat::trajectory::Trajectory {
-        size: n,
-        spacing: 1.0,
-        boundary: granlat::scene::Boundary::Periodic,
-        sample_hz: hz,
-        source: "test".into(),
-        sites: (0..n * n)
-            .map(|s| [(s / n) as f64, (s % n) as f64])
-            .collect(),
-        displacements: (0..samples * n * n * 2)
+    let traj = |u: f64, hz: f64| {
+        let d = (0..samples * n * n * 2)
             .map(|i| if i == 2 * n * n * 3 { u } else { 0.001 })
-            .collect(),
-        velocities: None,
-        extra: Default::default(),
+            .collect();
+        periodic_record(n, hz, d)
     };
     traj(1e300, 8.0).write(&p.join("huge")).unwrap();
     traj(0.001, 1e308).write(&p.join("fast")).unwrap();

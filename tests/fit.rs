@@ -8,39 +8,19 @@
 mod common;
 use common::granlat;
 use granlat::fit::{fit, Estimator, FitError};
-use granlat::scene::Scene;
-use granlat::simulation::Simulation;
 use granlat::trajectory::Trajectory;
 
 fn thermal(duration: f64, seed: u64) -> Trajectory {
-    let text = format!(
-        r#"
-name = "fit"
-[lattice]
-size = 34
-boundary = "periodic"
-[coupling]
-f_bz_hz = 2.0
-next_nearest_ratio = 0.37
-[damping]
-rate = 0.3
-[bath]
-temperature = 1e-3
-seed = {seed}
-[initial]
-thermal = true
-seed = {}
-[run]
-duration = {duration}
-sample_hz = 16.0
-"#,
-        seed + 100
-    );
-    let scene = Scene::from_toml_str(&text, "fit").unwrap();
-    let sim = Simulation::from_scene(&scene).unwrap();
-    sim.run(&mut granlat::dynamics::integrate::Recorder::default())
-        .unwrap()
-        .trajectory
+    common::Thermal {
+        size: 34,
+        boundary: "periodic",
+        f_bz: 2.0,
+        ratio: 0.37,
+        seed,
+        start_seed: seed + 100,
+        duration,
+    }
+    .record(false)
 }
 
 #[test]

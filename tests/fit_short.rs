@@ -4,39 +4,20 @@
 //! too few independent estimates is sometimes far too small (a chance coincidence),
 //! which shows as |z| ≫ 3.
 
+mod common;
 use granlat::fit::fit;
-use granlat::scene::Scene;
-use granlat::simulation::Simulation;
 
 fn short_record(seed: u64) -> granlat::trajectory::Trajectory {
-    let text = format!(
-        r#"
-name = "short"
-[lattice]
-size = 4
-boundary = "periodic"
-[coupling]
-f_bz_hz = 1.0
-next_nearest_ratio = 0.37
-[damping]
-rate = 0.3
-[bath]
-temperature = 1e-3
-seed = {seed}
-[initial]
-thermal = true
-seed = {}
-[run]
-duration = 1.5
-sample_hz = 16.0
-"#,
-        seed + 1000
-    );
-    let scene = Scene::from_toml_str(&text, "short").unwrap();
-    let sim = Simulation::from_scene(&scene).unwrap();
-    sim.run(&mut granlat::dynamics::integrate::Recorder::default())
-        .unwrap()
-        .trajectory
+    common::Thermal {
+        size: 4,
+        boundary: "periodic",
+        f_bz: 1.0,
+        ratio: 0.37,
+        seed,
+        start_seed: seed + 1000,
+        duration: 1.5,
+    }
+    .record(false)
 }
 
 #[test]

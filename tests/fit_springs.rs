@@ -8,6 +8,7 @@
 //! is ±17 %, so 1.5 is more than two of those). A record in which only one (1,1)_T mode
 //! moves does not support k2, and the fit says so.
 
+mod common;
 use granlat::fit::fit_springs;
 use granlat::scene::Scene;
 use granlat::simulation::Simulation;
@@ -18,37 +19,18 @@ fn thermal(ratio: f64, seed: u64) -> Trajectory {
 }
 
 fn thermal_on(ratio: f64, seed: u64, boundary: &str, size: usize) -> Trajectory {
-    let text = format!(
-        r#"
-name = "springs"
-[lattice]
-size = {size}
-boundary = "{boundary}"
-[coupling]
-f_bz_hz = 2.0
-next_nearest_ratio = {ratio}
-[damping]
-rate = 0.3
-[bath]
-temperature = 1e-3
-seed = {seed}
-[initial]
-thermal = true
-seed = {}
-[run]
-duration = 127.9375
-sample_hz = 16.0
-"#,
-        seed + 100
-    );
-    let scene = Scene::from_toml_str(&text, "springs").unwrap();
     // The exact modal tier: an integrator's own dispersion error would bend ω²(q) off
     // the lattice's and show as misfit.
-    let mut sim = Simulation::from_scene(&scene).unwrap();
-    sim.modal = true;
-    sim.run(&mut granlat::dynamics::integrate::Recorder::default())
-        .unwrap()
-        .trajectory
+    common::Thermal {
+        size,
+        boundary,
+        f_bz: 2.0,
+        ratio,
+        seed,
+        start_seed: seed + 100,
+        duration: 127.9375,
+    }
+    .record(true)
 }
 
 #[test]

@@ -74,3 +74,43 @@ pub fn random_field(len: usize, amp: f64, seed: u64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// A thermal lattice record for the fit tests: an n x n lattice of the given boundary,
+/// f_BZ and k2/k1, damping 0.3 s⁻¹ in a bath of k_B T = 1e-3 m a² s⁻² (noise seed
+/// `seed`), started from the bath's equilibrium (seed `start_seed`), strobed at 16 Hz.
+pub struct Thermal<'a> {
+    pub size: usize,
+    pub boundary: &'a str,
+    pub f_bz: f64,
+    pub ratio: f64,
+    pub seed: u64,
+    pub start_seed: u64,
+    pub duration: f64,
+}
+
+impl Thermal<'_> {
+    /// The record, by the tier the planner picks or, with `modal`, the exact modal tier.
+    pub fn record(&self, modal: bool) -> granlat::trajectory::Trajectory {
+        let text = format!(
+            "name = \"thermal\"\n[lattice]\nsize = {}\nboundary = \"{}\"\n[coupling]\n\
+             f_bz_hz = {}\nnext_nearest_ratio = {}\n[damping]\nrate = 0.3\n[bath]\n\
+             temperature = 1e-3\nseed = {}\n[initial]\nthermal = true\nseed = {}\n[run]\n\
+             duration = {}\nsample_hz = 16.0\n",
+            self.size,
+            self.boundary,
+            self.f_bz,
+            self.ratio,
+            self.seed,
+            self.start_seed,
+            self.duration
+        );
+        let scene = granlat::scene::Scene::from_toml_str(&text, "thermal").unwrap();
+        let mut sim = granlat::simulation::Simulation::from_scene(&scene).unwrap();
+        if modal {
+            sim.modal = true;
+        }
+        sim.run(&mut granlat::dynamics::integrate::Recorder::default())
+            .unwrap()
+            .trajectory
+    }
+}
