@@ -9,6 +9,7 @@
 mod chart;
 mod dem;
 mod eigen;
+mod fit;
 mod imaging;
 pub mod tiers;
 pub mod tradeoff;
@@ -38,6 +39,9 @@ pub enum Which {
     Tiers(tiers::Args),
     /// Time a 200 x 200 stability chart of the 34 x 34 lattice.
     Chart(chart::Args),
+    /// The joint k1/m, k2/m fit of thermal 34 x 34 x 2048-frame records, periodic,
+    /// fixed and free.
+    Fit(fit::Args),
     /// 3D FFT of a 512 x 256 x 256 stack against numpy.fft.fftn (pip install numpy).
     Fft3(imaging::Args),
     /// Peak finding + localization against trackpy.locate (pip install trackpy).
@@ -54,6 +58,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         Which::Tradeoff(a) => tradeoff::run(a),
         Which::Tiers(a) => tiers::run(a),
         Which::Chart(a) => chart::run(a),
+        Which::Fit(a) => fit::run(a),
         Which::Fft3(a) => imaging::fft3(a),
         Which::Peaks(a) => imaging::peaks(a),
         Which::Dem(a) => dem::run(a),

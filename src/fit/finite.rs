@@ -7,8 +7,8 @@
 //! ω_k² = α_k k1/m + β_k k2/m with α_k = φ_kᵀ D(1, 0) φ_k and β_k = φ_kᵀ D(0, 1) φ_k —
 //! exact when r is the true ratio, and the Rayleigh quotient is stationary in the mode
 //! shape, so a trial ratio off by δ errs only at O(δ²). The joint fit then gives a new
-//! ratio and the modes are taken again there, until the ratio moves by less than a
-//! tenth of its standard error ([`super::springs::fit_springs`]). Zero modes (a free
+//! ratio and the modes are taken again there, until the ratio moves by less than three
+//! standard errors ([`super::springs::fit_springs`]). Zero modes (a free
 //! lattice's rigid translations and rotation) carry no restoring force and are skipped.
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};

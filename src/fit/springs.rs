@@ -314,7 +314,7 @@ const MAX_RATIO: f64 = 1e6;
 
 /// Fit k1/m and k2/m to a trajectory (see the module docs): periodic from the Bloch
 /// modes on the symmetry lines, fixed and free from the normal modes, retaken at the
-/// fitted ratio until it moves by less than a tenth of its standard error
+/// fitted ratio until it moves by less than three standard errors
 /// ([`super::finite`]).
 pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
     super::check_samples(traj)?;
@@ -332,9 +332,14 @@ pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
         let Some(r) = next.filter(|&r| r > 0.0 && r < MAX_RATIO) else {
             break;
         };
-        // Settled: the modes were taken within a tenth of an error bar of the answer
-        // (or, unresolved, within 1e-3 of it).
-        let tolerance = fit.ratio.map_or(1e-3 * r, |e| 0.1 * e.stderr);
+        // Settled: the modes were taken within three error bars of the search round's
+        // answer (or, unresolved, within 1e-3 of it). Closer is neither reachable nor
+        // needed: a search round's sample of modes changes as the modes reorder with
+        // the ratio, which moves its estimate by 1–2 error bars from round to round,
+        // while the final fit barely feels the trial (the shapes' bias is O(δ²)). On a
+        // 34 x 34 fixed record (k2/k1 = 0.37, final error 0.0003) final fits with the
+        // modes taken at 0.35, 0.36, 0.367, 0.3697 and 0.39 agreed within 0.3 error bars.
+        let tolerance = fit.ratio.map_or(1e-3 * r, |e| 3.0 * e.stderr);
         if (r - trial).abs() <= tolerance {
             break;
         }

@@ -1,7 +1,7 @@
 //! The de-biased Whittle fit of one wavenumber: the expected periodogram of a thermal
 //! damped oscillator with a white floor, fitted to the averaged looks.
 
-use super::optimise::{fisher_covariance, nelder_mead};
+use super::optimise::{fisher_covariance, nelder_mead, newton};
 use super::periodogram;
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
@@ -90,62 +90,145 @@ pub(super) fn whittle(
     theta: &[f64; 4],
     ibar: &[f64],
     looks: &[f64],
-    band: std::ops::Range<usize>,
+    band: &Band,
     t: usize,
     dt: f64,
     planner: &mut FftPlanner<f64>,
 ) -> f64 {
     let term = |m: usize, e: f64| looks[m] * (e.ln() + ibar[m] / e);
-    match expected_closed(theta, band.clone(), t, dt) {
-        Some(e) => band.zip(e).map(|(m, e)| term(m, e)).sum(),
-        None => {
-            let e = expected(theta, t, dt, planner);
-            band.map(|m| term(m, e[m])).sum()
+    if let Some(line) = ClosedLine::new(theta, t, dt) {
+        let mut total = 0.0;
+        let mut closed = true;
+        for (m, &rot) in band.range.clone().zip(&band.rot) {
+            match line.bin(rot) {
+                Some(e) => total += term(m, e),
+                None => {
+                    closed = false;
+                    break;
+                }
+            }
         }
+        if closed {
+            return total;
+        }
+    }
+    let e = expected(theta, t, dt, planner);
+    band.range.clone().map(|m| term(m, e[m])).sum()
+}
+
+/// [`expected`] on the bins of `band`: in closed form where [`ClosedLine`] holds, else
+/// from the FFT.
+fn expected_band(
+    theta: &[f64; 4],
+    band: &Band,
+    t: usize,
+    dt: f64,
+    planner: &mut FftPlanner<f64>,
+) -> Vec<f64> {
+    if let Some(line) = ClosedLine::new(theta, t, dt) {
+        if let Some(e) = band.rot.iter().map(|&rot| line.bin(rot)).collect() {
+            return e;
+        }
+    }
+    let e = expected(theta, t, dt, planner);
+    band.range.clone().map(|m| e[m]).collect()
+}
+
+/// The fallback where Newton's method fails: Nelder–Mead from `start`, then restarts
+/// from its best point (a simplex can stall in a curved valley).
+fn simplex(f: &mut impl FnMut(&[f64; 4]) -> f64, start: [f64; 4]) -> Option<([f64; 4], f64)> {
+    let (mut bx, mut bf) = nelder_mead(f, start, 0.3, 4000);
+    for step in [0.1, 0.03, 0.01, 0.003] {
+        let (y, fy) = nelder_mead(f, bx, step, 4000);
+        if fy < bf {
+            (bx, bf) = (y, fy);
+        }
+    }
+    bf.is_finite().then_some((bx, bf))
+}
+
+/// The periodogram bins a fit uses, with each bin's rotation e^{−2πim/T} tabulated once
+/// per band (the optimiser evaluates the likelihood thousands of times on one band).
+pub(super) struct Band {
+    pub range: std::ops::Range<usize>,
+    rot: Vec<Complex64>,
+}
+
+impl Band {
+    pub fn new(range: std::ops::Range<usize>, t: usize) -> Band {
+        let rot = range
+            .clone()
+            .map(|m| Complex64::from_polar(1.0, -2.0 * PI * m as f64 / t as f64))
+            .collect();
+        Band { range, rot }
     }
 }
 
-/// [`expected`] at the bins of `band` only, in closed form (O(1) per bin instead of an
-/// FFT of the record per evaluation): with c(τ) = (σ²/2)[(1 − iκ) z^τ + c.c.],
-/// z = e^{(−γ/2 + iω_d)Δ}, κ = γ/(2ω_d), each bin is a pair of sums
+/// [`expected`] bin by bin in closed form (O(1) per bin instead of an FFT of the record
+/// per evaluation): with c(τ) = (σ²/2)[(1 − iκ) z^τ + c.c.], z = e^{(−γ/2 + iω_d)Δ},
+/// κ = γ/(2ω_d), each bin is a pair of sums
 /// S(w) = Σ_{τ<T} (1 − τ/T) w^τ = (1 − q)/(1 − w) − (w − Tq + (T − 1)qw)/(T(1 − w)²),
-/// w = z e^{−2πim/T}, q = w^T = z^T. None (use the FFT) when overdamped or when a bin's
-/// |1 − w| < 1e-4, where the closed form would lose digits to cancellation.
-fn expected_closed(
-    theta: &[f64; 4],
-    band: std::ops::Range<usize>,
-    t: usize,
+/// w = z e^{−2πim/T}, q = w^T = z^T. Not available ([`ClosedLine::new`] None) when
+/// overdamped; a bin is None (use the FFT) where |1 − w| < 1e-4, where the closed form
+/// would lose digits to cancellation.
+struct ClosedLine {
+    z: Complex64,
+    zt: Complex64,
+    kappa: f64,
+    var: f64,
+    floor: f64,
+    tf: f64,
     dt: f64,
-) -> Option<Vec<f64>> {
-    let (omega, gamma, floor) = (theta[0].exp(), theta[1].exp(), theta[3].exp());
-    let var = (theta[2] + theta[1]).exp();
-    let h = 0.5 * gamma;
-    let d2 = omega * omega - h * h;
-    if d2 <= 0.0 {
-        return None;
-    }
-    let wd = d2.sqrt();
-    let kappa = h / wd;
-    let tf = t as f64;
-    let z = Complex64::from_polar((-h * dt).exp(), wd * dt);
-    let zt = Complex64::from_polar((-h * dt * tf).exp(), wd * dt * tf);
-    let one = Complex64::new(1.0, 0.0);
-    let sum = |w: Complex64, q: Complex64| -> Option<Complex64> {
-        let d = one - w;
-        if d.norm() < 1e-4 {
+}
+
+impl ClosedLine {
+    fn new(theta: &[f64; 4], t: usize, dt: f64) -> Option<ClosedLine> {
+        let (omega, gamma, floor) = (theta[0].exp(), theta[1].exp(), theta[3].exp());
+        let var = (theta[2] + theta[1]).exp();
+        let h = 0.5 * gamma;
+        let d2 = omega * omega - h * h;
+        if d2 <= 0.0 {
             return None;
         }
-        Some((one - q) / d - (w - q * tf + q * w * (tf - 1.0)) / (d * d * tf))
-    };
-    band.map(|m| {
-        let rot = Complex64::from_polar(1.0, -2.0 * PI * m as f64 / tf);
+        let wd = d2.sqrt();
+        let tf = t as f64;
+        Some(ClosedLine {
+            z: Complex64::from_polar((-h * dt).exp(), wd * dt),
+            zt: Complex64::from_polar((-h * dt * tf).exp(), wd * dt * tf),
+            kappa: h / wd,
+            var,
+            floor,
+            tf,
+            dt,
+        })
+    }
+
+    /// The expected periodogram at the bin of rotation `rot` = e^{−2πim/T}.
+    fn bin(&self, rot: Complex64) -> Option<f64> {
+        let one = Complex64::new(1.0, 0.0);
+        let tf = self.tf;
+        let sum = |w: Complex64, q: Complex64| -> Option<Complex64> {
+            let d = one - w;
+            // |1 − w| < 1e-4, compared squared (no hypot in the optimiser's inner loop).
+            if d.norm_sqr() < 1e-8 {
+                return None;
+            }
+            Some((one - q) / d - (w - q * tf + q * w * (tf - 1.0)) / (d * d * tf))
+        };
         let g = 0.5
-            * var
-            * (Complex64::new(1.0, -kappa) * sum(z * rot, zt)?
-                + Complex64::new(1.0, kappa) * sum(z.conj() * rot, zt.conj())?);
-        Some((dt * (2.0 * g.re - var)).max(1e-300) + floor)
-    })
-    .collect()
+            * self.var
+            * (Complex64::new(1.0, -self.kappa) * sum(self.z * rot, self.zt)?
+                + Complex64::new(1.0, self.kappa) * sum(self.z.conj() * rot, self.zt.conj())?);
+        Some((self.dt * (2.0 * g.re - self.var)).max(1e-300) + self.floor)
+    }
+}
+
+/// [`expected`] at the bins of `band` only, by [`ClosedLine`]; None where it is not
+/// available.
+#[cfg(test)]
+fn expected_closed(theta: &[f64; 4], band: &Band, t: usize, dt: f64) -> Option<Vec<f64>> {
+    let line = ClosedLine::new(theta, t, dt)?;
+    band.rot.iter().map(|&rot| line.bin(rot)).collect()
 }
 
 /// Whittle fit of one wavenumber: (ω₀, σ_ω, γ, σ_γ).
@@ -225,8 +308,8 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
     let mut band = band_of(omega0, 0.25 * omega0 / (2.0 * PI * df));
     let mut x = [0.0; 4];
     for pass in 0..2 {
-        let mut f = |th: &[f64; 4]| whittle(th, &ibar, &looks, band.clone(), t, dt, &mut planner);
-        let mut best: Option<([f64; 4], f64)> = None;
+        let bins = Band::new(band.clone(), t);
+        let (ib, lk): (Vec<f64>, Vec<f64>) = band.clone().map(|m| (ibar[m], looks[m])).unzip();
         let starts: Vec<[f64; 4]> = if pass == 0 {
             [2.0, 8.0, 32.0]
                 .iter()
@@ -238,21 +321,18 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
         } else {
             vec![x]
         };
+        let mut best: Option<([f64; 4], f64)> = None;
         for start in starts {
-            let (y, v) = nelder_mead(&mut f, start, 0.3, 4000);
-            if best.is_none_or(|b| v < b.1) {
-                best = Some((y, v));
+            let mut e = |th: &[f64; 4]| expected_band(th, &bins, t, dt, &mut planner);
+            let y = newton(&mut e, &ib, &lk, start).or_else(|| {
+                let mut f = |th: &[f64; 4]| whittle(th, &ibar, &looks, &bins, t, dt, &mut planner);
+                simplex(&mut f, start)
+            })?;
+            if best.is_none_or(|b| y.1 < b.1) {
+                best = Some(y);
             }
         }
-        // Restarts from the best point (Nelder–Mead can stall in a curved valley).
-        let (mut bx, mut bf) = best?;
-        for step in [0.1, 0.03, 0.01, 0.003] {
-            let (y, fy) = nelder_mead(&mut f, bx, step, 4000);
-            if fy < bf {
-                (bx, bf) = (y, fy);
-            }
-        }
-        x = bx;
+        x = best?.0;
         if pass == 0 {
             band = band_of(x[0].exp(), 10.0 * x[1].exp() / (2.0 * PI * df));
         }
@@ -274,6 +354,7 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fit::optimise::FLOOR_DECREMENT;
 
     /// The closed-form bins are the FFT's (the same sums), to 1e-9 relative, over every
     /// bin of a 2048-sample record for light, moderate and strong damping.
@@ -284,7 +365,7 @@ mod tests {
         for (omega, gamma) in [(12.6f64, 0.3f64), (3.0, 0.05), (20.0, 4.0), (1.0, 1.5)] {
             let theta = [omega.ln(), gamma.ln(), (0.01f64).ln(), (1e-6f64).ln()];
             let fft = expected(&theta, t, dt, &mut planner);
-            let Some(closed) = expected_closed(&theta, 1..t / 2 + 1, t, dt) else {
+            let Some(closed) = expected_closed(&theta, &Band::new(1..t / 2 + 1, t), t, dt) else {
                 panic!("ω {omega}, γ {gamma}: no closed form");
             };
             let worst = closed
@@ -311,5 +392,78 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(worst <= 1e-13 * var, "ω {omega}, γ {gamma}: {worst:e}");
         }
+    }
+
+    /// Newton's method (the fast path) reaches the simplex's optimum (the slow, plain
+    /// twin): on averaged periodograms drawn from the model (Ī_m = E_m × Gamma(K, 1/K),
+    /// K = 2 looks), over light to strong damping, a floor near and far below the line,
+    /// and starts off by factors of 2–4 in γ, both give the same θ within 1e-2 of its
+    /// standard errors (the simplex's own spread of ℓ, 3e-9, allows ~1e-4), and Newton's
+    /// likelihood is no worse than the simplex's by more than 10 FLOOR_DECREMENT: what a
+    /// floor running off to zero may leave is of that order (it is not quadratic, so
+    /// the decrement only estimates it; 9e-5 seen), while a wrong basin costs O(1)
+    /// (1.09 seen, from a start with the floor far below the data).
+    #[test]
+    fn newton_reaches_the_simplex_optimum() {
+        use rand_distr::{Distribution, Gamma};
+        let (t, dt) = (2048, 1.0 / 16.0);
+        let mut planner = FftPlanner::<f64>::new();
+        let mut rng = crate::dynamics::initial::rng(7);
+        let looks_per_bin = 2.0;
+        let gamma_draw = Gamma::new(looks_per_bin, 1.0 / looks_per_bin).unwrap();
+        let mut compared = 0;
+        for (omega, gamma, floor) in [
+            (12.6f64, 0.3f64, 1e-6f64),
+            (12.6, 0.3, 1e-12),
+            (3.0, 0.05, 1e-5),
+            (20.0, 4.0, 1e-7),
+            (7.0, 1.0, 1e-4),
+        ] {
+            let truth = [omega.ln(), gamma.ln(), (0.01f64 / gamma).ln(), floor.ln()];
+            let df = 1.0 / (t as f64 * dt);
+            let centre = omega / (2.0 * PI * df);
+            let width = (10.0 * gamma / (2.0 * PI * df)).max(24.0);
+            let range = ((centre - width).floor().max(1.0) as usize)
+                ..((centre + width).ceil() as usize + 1).min(t / 2 + 1);
+            let band = Band::new(range.clone(), t);
+            let e = expected(&truth, t, dt, &mut planner);
+            let mut ibar = vec![0.0; t / 2 + 1];
+            for m in range.clone() {
+                ibar[m] = e[m] * gamma_draw.sample(&mut rng);
+            }
+            let looks = vec![looks_per_bin; t / 2 + 1];
+            let (ib, lk): (Vec<f64>, Vec<f64>) = range.clone().map(|m| (ibar[m], looks[m])).unzip();
+            let cov = fisher_covariance(&truth, &looks, range.clone(), t, dt, &mut planner)
+                .expect("the model's information is regular");
+            // The floor starts where whittle_fit's does: the lowest decile of the data.
+            let mut sorted = ib.clone();
+            sorted.sort_by(f64::total_cmp);
+            let floor0 = sorted[sorted.len() / 10];
+            for off in [0.5f64, 2.0, 4.0] {
+                let start = [
+                    truth[0],
+                    truth[1] + off.ln(),
+                    truth[2] - off.ln(),
+                    floor0.ln(),
+                ];
+                let mut ex = |th: &[f64; 4]| expected_band(th, &band, t, dt, &mut planner);
+                let (xn, fnew) = newton(&mut ex, &ib, &lk, start).expect("Newton converges");
+                let mut f = |th: &[f64; 4]| whittle(th, &ibar, &looks, &band, t, dt, &mut planner);
+                let (xs, fs) = simplex(&mut f, start).expect("the simplex converges");
+                assert!(
+                    fnew <= fs + 10.0 * FLOOR_DECREMENT,
+                    "ω {omega} γ {gamma} B {floor} off {off}: ℓ {fnew} > {fs}"
+                );
+                for i in 0..3 {
+                    let z = (xn[i] - xs[i]) / cov[i][i].sqrt();
+                    assert!(
+                        z.abs() < 1e-2,
+                        "ω {omega} γ {gamma} B {floor} off {off}: θ{i} differs by {z:e} σ"
+                    );
+                }
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 15);
     }
 }
