@@ -340,6 +340,7 @@ impl Modal {
         });
         let mut cached: Vec<HashMap<u64, Mat2>> = vec![HashMap::new(); cycle.unwrap_or(0)];
         let mut fresh: HashMap<u64, Mat2> = HashMap::new();
+        let mut block = Vec::with_capacity(FIELD_BLOCK);
         for s in 1..=samples {
             // Phase index j: interval s starts at the phase of interval j's start.
             let j = cycle.map_or(s - 1, |q| (s - 1) % q);
@@ -376,28 +377,80 @@ impl Modal {
                     v[k] += xi1[k] * chol[1] + xi2[k] * chol[2];
                 }
             }
-            let state = State {
-                t: start.t + s as f64 * dt,
-                u: self.field_of(&x),
-                v: self.field_of(&v),
-            };
-            if !state.is_finite() {
-                return Err(format!("non-finite modal state at t = {}", state.t));
+            block.push((x.clone(), v.clone()));
+            if block.len() == FIELD_BLOCK || s == samples {
+                let first = s + 1 - block.len();
+                for (i, (u, v)) in self.fields_of(&block).into_iter().enumerate() {
+                    let state = State {
+                        t: start.t + (first + i) as f64 * dt,
+                        u,
+                        v,
+                    };
+                    if !state.is_finite() {
+                        return Err(format!("non-finite modal state at t = {}", state.t));
+                    }
+                    sample(first + i, &state)?;
+                }
+                block.clear();
             }
-            sample(s, &state)?;
         }
         Ok(())
+    }
+
+    /// The fields (u, u̇) of a block of modal states (x, ẋ). Dense basis: one matrix
+    /// product V [x₁ … x_B] per block instead of a matrix–vector product per sample
+    /// (the eigenvectors, 43 MB at n = 34, are then read once per block, not twice per
+    /// sample), single-threaded per product so the sums do not depend on the thread
+    /// count; u and u̇ in parallel.
+    fn fields_of(&self, block: &[(Vec<Complex64>, Vec<Complex64>)]) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let Basis::Dense(vectors) = &self.basis else {
+            return block
+                .iter()
+                .map(|(x, v)| (self.field_of(x), self.field_of(v)))
+                .collect();
+        };
+        let product = |pick: fn(&(Vec<Complex64>, Vec<Complex64>)) -> &Vec<Complex64>| {
+            let coords = faer::Mat::<f64>::from_fn(vectors.ncols(), block.len(), |k, b| {
+                pick(&block[b])[k].re
+            });
+            let mut out = faer::Mat::<f64>::zeros(vectors.nrows(), block.len());
+            faer::linalg::matmul::matmul(
+                out.as_mut(),
+                faer::Accum::Replace,
+                vectors.as_ref(),
+                coords.as_ref(),
+                1.0,
+                faer::Par::Seq,
+            );
+            out
+        };
+        let (u, v) = rayon::join(|| product(|p| &p.0), || product(|p| &p.1));
+        (0..block.len())
+            .map(|b| {
+                (
+                    u.col(b).iter().copied().collect(),
+                    v.col(b).iter().copied().collect(),
+                )
+            })
+            .collect()
     }
 
     /// Two independent white-noise vectors in modal coordinates, drawn as real white
     /// fields (unit variance per component) and transformed, so they carry the Hermitian
     /// structure of real fields and the basis' own normalization (Fourier: E|c|² = N,
     /// the same as the FFT amplitudes the propagation acts on; dense: 1).
+    /// The dense basis is orthonormal, so Vᵀξ of a white ξ is white with the same law:
+    /// its coordinates are drawn directly (no transform per sample).
     fn white_pair(&self, normal: &mut impl FnMut() -> f64) -> (Vec<Complex64>, Vec<Complex64>) {
         let dof = self.omegas.len();
+        let dense = matches!(self.basis, Basis::Dense(_));
         let mut draw = || -> Vec<Complex64> {
             let field: Vec<f64> = (0..dof).map(|_| normal()).collect();
-            self.to_modal(&field)
+            if dense {
+                field.into_iter().map(|r| Complex64::new(r, 0.0)).collect()
+            } else {
+                self.to_modal(&field)
+            }
         };
         let a = draw();
         (a, draw())
@@ -408,6 +461,9 @@ impl Modal {
 /// Most Gauss–Legendre subintervals of a mode's noise covariance over one interval;
 /// beyond, the closed forms ([`Modal`]'s bath update).
 const MAX_NOISE_PIECES: f64 = 64.0;
+
+/// Samples whose fields are formed together ([`Modal::fields_of`]).
+const FIELD_BLOCK: usize = 64;
 
 /// Most propagators (phases × distinct frequencies) a forced run keeps (32 MB).
 const MAX_CACHED_PROPAGATORS: usize = 1 << 20;

@@ -194,12 +194,19 @@ impl Simulation {
     pub fn estimated_seconds(&self) -> f64 {
         let s = &self.settings;
         if self.modal {
-            // Two transforms per sample (FFT or dense) and a 2 x 2 map per mode, ~4 ns
-            // per dof·log2(dof) (0.25 s for 2401 samples of 34 x 34, measured); under
+            // Two FFTs per sample and a 2 x 2 map per mode, ~4 ns per dof·log2(dof)
+            // (0.25 s for 2401 samples of 34 x 34 periodic, measured); under
             // forcing a Magnus propagator (~10 µs) per distinct frequency per interval
             // of a phase cycle (every interval when the sampling is incommensurate).
+            // Dense basis (fixed, free): one product with the eigenvectors per block of
+            // samples, ~1.5e-10 s per dof² per sample (1.6 s for 2049 samples of 34 x 34
+            // fixed with a bath, measured on 2 cores).
             let dof = self.system.dof() as f64;
-            let transforms = 4e-9 * s.samples as f64 * dof * dof.log2().max(1.0);
+            let transforms = if self.system.lattice.boundary == crate::scene::Boundary::Periodic {
+                4e-9 * s.samples as f64 * dof * dof.log2().max(1.0)
+            } else {
+                1.5e-10 * s.samples as f64 * dof * dof
+            };
             let forced = self.system.forcing.map_or(0.0, |f| {
                 let period = 2.0 * std::f64::consts::PI / f.omega;
                 let intervals = crate::modal::commensurate(s.sample_dt(), period, s.samples)
