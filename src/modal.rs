@@ -402,14 +402,14 @@ impl Modal {
     /// (the eigenvectors, 43 MB at n = 34, are then read once per block, not twice per
     /// sample), single-threaded per product so the sums do not depend on the thread
     /// count; u and u̇ in parallel.
-    fn fields_of(&self, block: &[(Vec<Complex64>, Vec<Complex64>)]) -> Vec<(Vec<f64>, Vec<f64>)> {
+    fn fields_of(&self, block: &[ModalState]) -> Vec<(Vec<f64>, Vec<f64>)> {
         let Basis::Dense(vectors) = &self.basis else {
             return block
                 .iter()
                 .map(|(x, v)| (self.field_of(x), self.field_of(v)))
                 .collect();
         };
-        let product = |pick: fn(&(Vec<Complex64>, Vec<Complex64>)) -> &Vec<Complex64>| {
+        let product = |pick: fn(&ModalState) -> &Vec<Complex64>| {
             let coords = faer::Mat::<f64>::from_fn(vectors.ncols(), block.len(), |k, b| {
                 pick(&block[b])[k].re
             });
@@ -461,6 +461,9 @@ impl Modal {
 /// Most Gauss–Legendre subintervals of a mode's noise covariance over one interval;
 /// beyond, the closed forms ([`Modal`]'s bath update).
 const MAX_NOISE_PIECES: f64 = 64.0;
+
+/// A sample's modal coordinates and velocities (x, ẋ).
+type ModalState = (Vec<Complex64>, Vec<Complex64>);
 
 /// Samples whose fields are formed together ([`Modal::fields_of`]).
 const FIELD_BLOCK: usize = 64;

@@ -13,10 +13,10 @@ use crate::trajectory::Trajectory;
 pub struct RoundtripRow {
     /// Frames used.
     pub frames: usize,
-    /// Fit of the tracked (camera) trajectory.
-    pub camera: Option<crate::fit::FitReport>,
-    /// Fit of the true trajectory (no camera).
-    pub direct: Option<crate::fit::FitReport>,
+    /// Fit of the tracked (camera) trajectory, or why not.
+    pub camera: Result<crate::fit::FitReport, String>,
+    /// Fit of the true trajectory (no camera), or why not.
+    pub direct: Result<crate::fit::FitReport, String>,
 }
 
 /// What the round trip found.
@@ -94,12 +94,12 @@ pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, String> {
         .iter()
         .map(|&r| RoundtripRow {
             frames: r,
-            camera: crate::fit::fit(&tracked.trajectory.head(r)).ok(),
+            camera: crate::fit::fit(&tracked.trajectory.head(r)).map_err(|e| e.to_string()),
             direct: crate::fit::fit(&Trajectory {
                 velocities: None,
                 ..traj.head(r)
             })
-            .ok(),
+            .map_err(|e| e.to_string()),
         })
         .collect();
     let springs_camera = crate::fit::fit_springs(&tracked.trajectory).map_err(|e| e.to_string());

@@ -2,7 +2,8 @@
 //! the process quietly; what can be known from a scene is checked before work starts —
 //! a DEM scene given to a lattice command, a DEM run that would strobe no frame, two
 //! scenes of one name in `reproduce`; a sweep of an integer key takes whole values;
-//! refused numbers are printed as written (no 300-digit decimals).
+//! refused numbers are printed as written (no 300-digit decimals); modes holding only
+//! measurement noise give no fit points.
 
 mod common;
 use common::{granlat, GOOD_SCENE};
@@ -376,4 +377,40 @@ fn every_reader_refuses_data_the_spectra_cannot_hold() {
             assert!(!p.join("o").exists(), "{cmd} {dir} wrote output");
         }
     }
+}
+
+/// Class 4, silently wrong answers: a camera record of one excited (1,1)_T mode at rest
+/// (8 x 8, 5 s, no bath) — the other wavenumbers hold only localization noise. Their
+/// lines were fitted anyway (f_BZ 6.67 ± 0.12 Hz against the true 2); now a Whittle line
+/// must beat a flat spectrum by the likelihood ratio fit::MIN_DETECTION and a pencil
+/// series must put more of its Hankel energy in one oscillating pair than white noise
+/// of its length does. The excited mode is one real standing-wave series, a single
+/// pencil estimate without an error, so the camera record is refused with the reason;
+/// the true trajectory still gives f_BZ within 3 errors of the truth.
+#[test]
+fn modes_holding_only_camera_noise_give_no_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = "name = \"single\"\n[lattice]\nsize = 8\nboundary = \"periodic\"\n\
+                 [coupling]\nf_bz_hz = 2.0\nnext_nearest_ratio = 0.37\n[damping]\nrate = 0.3\n\
+                 [initial]\nmode_k_index = 2\nmode_amplitude = 0.05\n[run]\nduration = 5.0\n\
+                 sample_hz = 16.0\n[camera]\npixels = 64\nblob = 0.2\nnoise = 0.01\n\
+                 [ask]\ndispersion = false\nsimulate = false\ncamera = true\n";
+    std::fs::write(dir.path().join("s.toml"), scene).unwrap();
+    let r = granlat(dir.path(), &["run", "s.toml", "--out", "out"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let all = format!("{}{}", r.stdout, r.stderr);
+    assert!(all.contains("could not be fitted: no wavenumber"), "{all}");
+    let csv = std::fs::read_to_string(dir.path().join("out/camera/roundtrip.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(rows.iter().all(|l| !l.contains(",camera,")), "{csv}");
+    let direct: Vec<f64> = rows
+        .iter()
+        .find(|l| l.contains(",direct,"))
+        .expect("the true trajectory is fitted")
+        .split(',')
+        .skip(3)
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((direct[0] - 2.0).abs() < 3.0 * direct[1], "{direct:?}");
 }

@@ -13,7 +13,7 @@
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};
 use super::springs::{Line, ModePoint, MIN_SNR};
-use super::whittle::whittle_fit;
+use super::whittle::{whittle_fit, MIN_DETECTION};
 use super::FitError;
 use crate::lattice::{Lattice, Springs};
 use crate::trajectory::Trajectory;
@@ -100,7 +100,11 @@ pub(super) fn normal_mode_points(
         .filter_map(|j| {
             let s = series(&a, j);
             let fit = whittle_fit(&[&s], dt, true)?;
-            if !(fit.snr > MIN_SNR && fit.omega.is_finite() && fit.omega_stderr.is_finite()) {
+            if !(fit.snr > MIN_SNR
+                && fit.detection > MIN_DETECTION
+                && fit.omega.is_finite()
+                && fit.omega_stderr.is_finite())
+            {
                 return None;
             }
             let eq = match &adot {

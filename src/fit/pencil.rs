@@ -22,11 +22,74 @@ pub(super) struct PencilEstimate {
 /// Fewest degrees of freedom of the pooled scatter for pencil points to be given.
 pub const MIN_POOLED_DOF: usize = 3;
 
-/// Matrix pencil on the four real series of one wavenumber.
+/// Most draws of white noise behind [`white_noise_fraction`].
+const NOISE_DRAWS: usize = 200;
+
+/// Fewest draws, for long records (the draws' work is capped at [`NOISE_WORK`]).
+const MIN_NOISE_DRAWS: usize = 20;
+
+/// Cap on the draws' work, in units of rows x columns² of the Hankel matrix (~1 s).
+const NOISE_WORK: f64 = 4e9;
+
+/// The signal fraction of white noise: the largest, over [`NOISE_DRAWS`] Gaussian white
+/// series of length `t` (fewer for long records, at least [`MIN_NOISE_DRAWS`]; a fixed
+/// seed, so the same `t` always gives the same number, cached per `t`), of the share
+/// of the pencil's Hankel energy in its two leading singular values
+/// ([`signal_fraction`]). A damped oscillation puts nearly all of it there (rank 2); a
+/// series of measurement noise alone spreads it over all of them (about 2 ln c / c for
+/// c columns), and a pencil point taken on one is a frequency of the noise. A series
+/// must exceed this to be used — about one white series in [`NOISE_DRAWS`] would pass
+/// by chance.
+pub(super) fn white_noise_fraction(t: usize) -> f64 {
+    use rand_distr::{Distribution, StandardNormal};
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static CACHE: OnceLock<Mutex<HashMap<usize, f64>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(&f) = cache.lock().ok().as_ref().and_then(|c| c.get(&t)) {
+        return f;
+    }
+    let l = (t / 3).max(2) as f64;
+    let work = (t as f64 - l).max(1.0) * (l + 1.0).powi(2);
+    let draws = ((NOISE_WORK / work) as usize).clamp(MIN_NOISE_DRAWS, NOISE_DRAWS);
+    let mut rng = crate::dynamics::initial::rng(0x9e37_79b9_7f4a_7c15 ^ t as u64);
+    let fraction = (0..draws)
+        .filter_map(|_| {
+            let y: Vec<f64> = (0..t).map(|_| StandardNormal.sample(&mut rng)).collect();
+            signal_fraction(&y)
+        })
+        .fold(0.0, f64::max);
+    if let Ok(mut c) = cache.lock() {
+        c.insert(t, fraction);
+    }
+    fraction
+}
+
+/// The pencil's Hankel matrix of `y`: (t − L) x (L + 1), L = max(t/3, 2); None when
+/// the series is too short for a pencil.
+fn hankel(y: &[f64]) -> Option<faer::Mat<f64>> {
+    let t = y.len();
+    let l = (t / 3).max(2);
+    let rows = t.checked_sub(l)?;
+    (rows >= 3).then(|| faer::Mat::<f64>::from_fn(rows, l + 1, |i, j| y[i + j]))
+}
+
+/// (σ₁² + σ₂²)/Σσᵢ² of the pencil's Hankel matrix of `y`: how much of the series is one
+/// oscillating pair.
+pub(super) fn signal_fraction(y: &[f64]) -> Option<f64> {
+    let s = hankel(y)?.singular_values().ok()?;
+    let total: f64 = s.iter().map(|x| x * x).sum();
+    (total > 0.0).then(|| s.iter().take(2).map(|x| x * x).sum::<f64>() / total)
+}
+
+/// Matrix pencil on the four real series of one wavenumber; a series whose
+/// [`signal_fraction`] is not above `noise_fraction` (that of white noise of its length,
+/// [`white_noise_fraction`]) gives no estimate.
 pub(super) fn pencil_mode(
     series: &[&Vec<Complex64>],
     dt: f64,
     edge: bool,
+    noise_fraction: f64,
 ) -> Option<PencilEstimate> {
     let mut ests = Vec::new();
     for s in series {
@@ -36,6 +99,9 @@ pub(super) fn pencil_mode(
         ];
         for p in &parts {
             if edge && p.iter().all(|x| x.abs() < 1e-300) {
+                continue;
+            }
+            if signal_fraction(p).is_none_or(|f| f <= noise_fraction) {
                 continue;
             }
             if let Some(e) = pencil(p, dt) {
@@ -102,13 +168,8 @@ pub(super) fn pooled_errors(points: &[PencilEstimate]) -> Option<Vec<(f64, f64)>
 /// Matrix pencil of order 2 on a real series: the conjugate pair z = e^{(−γ/2 ± iω_d)Δ};
 /// returns (ω₀ = |ln z|/Δ, γ = −2 ln|z|/Δ).
 pub fn pencil(y: &[f64], dt: f64) -> Option<(f64, f64)> {
-    let t = y.len();
-    let l = (t / 3).max(2);
-    let rows = t - l;
-    if rows < 3 {
-        return None;
-    }
-    let hankel = faer::Mat::<f64>::from_fn(rows, l + 1, |i, j| y[i + j]);
+    let hankel = hankel(y)?;
+    let l = hankel.ncols() - 1;
     let svd = hankel.thin_svd().ok()?;
     let v = svd.V();
     // Signal subspace: the first 2 right singular vectors; V1 drops the last row, V2 the first.

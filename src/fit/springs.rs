@@ -10,7 +10,8 @@
 //! diagonal mirror on Γ–M) gives independent looks at the same frequency, as the two
 //! diagonal families do for the (1,1)_T fit. Each mode is fitted by the same de-biased
 //! Whittle likelihood as [`super::fit`] (ω₀ with its Fisher error); modes below the
-//! noise (line power under [`MIN_SNR`] floor powers within a line width) or not
+//! noise (line power under [`MIN_SNR`] floor powers within a line width, or a
+//! likelihood ratio over a flat spectrum under [`MIN_DETECTION`]) or not
 //! populated (variance under [`MIN_RELATIVE_VARIANCE`] of the strongest mode's) are
 //! dropped.
 //!
@@ -30,6 +31,7 @@
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};
 use super::whittle::whittle_fit;
+use super::whittle::MIN_DETECTION;
 use super::{Estimate, FitError};
 use crate::lattice::Lattice;
 use crate::modes::bloch::dynamical_matrix;
@@ -375,7 +377,11 @@ fn bloch_points(traj: &Trajectory) -> Vec<(f64, ModePoint)> {
                 .collect();
             let refs: Vec<&Vec<Complex64>> = series.iter().collect();
             let m = whittle_fit(&refs, dt, edge)?;
-            if !(m.snr > MIN_SNR && m.omega.is_finite() && m.omega_stderr.is_finite()) {
+            if !(m.snr > MIN_SNR
+                && m.detection > MIN_DETECTION
+                && m.omega.is_finite()
+                && m.omega_stderr.is_finite())
+            {
                 return None;
             }
             let eq = match &velocities {

@@ -231,13 +231,22 @@ fn expected_closed(theta: &[f64; 4], band: &Band, t: usize, dt: f64) -> Option<V
     band.rot.iter().map(|&rot| line.bin(rot)).collect()
 }
 
-/// Whittle fit of one wavenumber: (ω₀, σ_ω, γ, σ_γ).
+/// Smallest [`ModeFit::detection`] of a line that is used: twice the log-likelihood
+/// ratio over a flat spectrum. Lines fitted to white noise alone reach ~23 (see the
+/// test `a_line_on_white_noise_is_not_detected`); their signal-to-floor ratio does not
+/// tell them apart (a broad "line" on a vanishing floor has a large one).
+pub const MIN_DETECTION: f64 = 40.0;
+
+/// Whittle fit of one wavenumber: (ω₀, σ_ω, γ, σ_γ); None unless the line is detected
+/// above the noise ([`MIN_DETECTION`]).
 pub(super) fn whittle_mode(
     series: &[&Vec<Complex64>],
     dt: f64,
     edge: bool,
 ) -> Option<(f64, f64, f64, f64)> {
-    whittle_fit(series, dt, edge).map(|m| (m.omega, m.omega_stderr, m.gamma, m.gamma_stderr))
+    whittle_fit(series, dt, edge)
+        .filter(|m| m.detection > MIN_DETECTION)
+        .map(|m| (m.omega, m.omega_stderr, m.gamma, m.gamma_stderr))
 }
 
 /// One mode's Whittle fit.
@@ -254,6 +263,9 @@ pub(crate) struct ModeFit {
     pub snr: f64,
     /// The line's variance σ² (units of the series squared).
     pub variance: f64,
+    /// 2(ℓ_flat − ℓ_line): twice the log-likelihood ratio of the fitted line against a
+    /// flat spectrum (measurement noise alone) on the fit's band.
+    pub detection: f64,
 }
 
 /// Whittle fit of the looks `series` of one mode (complex amplitudes, each two real
@@ -306,7 +318,7 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
         ((c - w).floor().max(1.0) as usize)..((c + w).ceil() as usize + 1).min(half + 1)
     };
     let mut band = band_of(omega0, 0.25 * omega0 / (2.0 * PI * df));
-    let mut x = [0.0; 4];
+    let (mut x, mut fx) = ([0.0; 4], f64::NAN);
     for pass in 0..2 {
         let bins = Band::new(band.clone(), t);
         let (ib, lk): (Vec<f64>, Vec<f64>) = band.clone().map(|m| (ibar[m], looks[m])).unzip();
@@ -332,11 +344,17 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
                 best = Some(y);
             }
         }
-        x = best?.0;
+        (x, fx) = best?;
         if pass == 0 {
             band = band_of(x[0].exp(), 10.0 * x[1].exp() / (2.0 * PI * df));
         }
     }
+    // The likelihood ratio against a flat spectrum on the same band (the floor alone,
+    // at its maximum-likelihood level B̂ = Σ K Ī / Σ K, where ℓ = Σ K (ln B̂ + 1)).
+    let (kk, ki) = band.clone().fold((0.0, 0.0), |(k, i), m| {
+        (k + looks[m], i + looks[m] * ibar[m])
+    });
+    let flat = kk * ((ki / kk).ln() + 1.0);
     let cov = fisher_covariance(&x, &looks, band, t, dt, &mut planner)?;
     let (omega, gamma) = (x[0].exp(), x[1].exp());
     let (var, floor) = ((x[2] + x[1]).exp(), x[3].exp());
@@ -348,6 +366,7 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
         gamma_stderr: gamma * cov[1][1].sqrt(),
         snr: var / (floor * gamma / (2.0 * PI)),
         variance: var,
+        detection: 2.0 * (flat - fx),
     })
 }
 
@@ -465,5 +484,64 @@ mod tests {
             }
         }
         assert_eq!(compared, 15);
+    }
+
+    /// A line fitted to measurement noise alone (white, two complex looks, as the
+    /// diagonal families of one (1,1)_T wavenumber) has 2Δℓ below MIN_DETECTION: over
+    /// 100 records at each of 40, 256 and 2048 samples the largest seen is ~23 (the
+    /// χ²-like tail of a three-parameter line placed at the record's highest noise
+    /// peak), and the threshold is 40. The same records with a damped oscillation of
+    /// ten times the noise's variance added are detected every time (a line of the
+    /// noise's own variance in 40 samples gives 2Δℓ ≈ 40–60: the limit of detection).
+    #[test]
+    fn a_line_on_white_noise_is_not_detected() {
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = crate::dynamics::initial::rng(11);
+        let dt = 0.0625;
+        for t in [40usize, 256, 2048] {
+            let (mut worst_noise, mut weakest_line) = (0.0f64, f64::INFINITY);
+            for _ in 0..100 {
+                let mut white = || -> Vec<Complex64> {
+                    (0..t)
+                        .map(|_| {
+                            Complex64::new(
+                                StandardNormal.sample(&mut rng),
+                                StandardNormal.sample(&mut rng),
+                            )
+                        })
+                        .collect()
+                };
+                let (a, b) = (white(), white());
+                if let Some(m) = whittle_fit(&[&a, &b], dt, false) {
+                    worst_noise = worst_noise.max(m.detection);
+                }
+                // A line of ten times the noise's variance (2 per complex sample) at
+                // 3 Hz, γ = 0.5 s⁻¹, added as a rotating amplitude with its own phase.
+                let line = |s: &[Complex64], phase: f64| -> Vec<Complex64> {
+                    s.iter()
+                        .enumerate()
+                        .map(|(i, z)| {
+                            let tau = i as f64 * dt;
+                            z + Complex64::from_polar(
+                                (20.0f64).sqrt() * (-0.25 * tau).exp(),
+                                2.0 * PI * 3.0 * tau + phase,
+                            )
+                        })
+                        .collect()
+                };
+                let (la, lb) = (line(&a, 0.3), line(&b, 1.9));
+                let detected = whittle_fit(&[&la, &lb], dt, false).map_or(0.0, |m| m.detection);
+                weakest_line = weakest_line.min(detected);
+            }
+            assert!(
+                worst_noise < MIN_DETECTION,
+                "{t} samples: a line on noise alone reached 2Δℓ = {worst_noise:.1}"
+            );
+            println!("{t} samples: noise up to {worst_noise:.1}, lines from {weakest_line:.1}");
+            assert!(
+                weakest_line > MIN_DETECTION,
+                "{t} samples: a line of ten times the noise's variance gave only {weakest_line:.1}"
+            );
+        }
     }
 }

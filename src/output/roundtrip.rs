@@ -87,7 +87,7 @@ pub fn write(name: &str, rt: &Roundtrip, out: &Path) -> Result<String, OutputErr
     ]);
     for row in &rt.rows {
         for (source, r) in [("camera", &row.camera), ("direct", &row.direct)] {
-            if let Some(r) = r {
+            if let Ok(r) = r {
                 csv.row(&[
                     &row.frames,
                     &num(row.frames as f64 / rt.sample_hz),
@@ -119,7 +119,8 @@ pub fn write(name: &str, rt: &Roundtrip, out: &Path) -> Result<String, OutputErr
         &out.join("frame_00000.png"),
         &crate::imaging::encode_png(&rt.first_frame, true),
     )?;
-    let full = rows.last().and_then(|r| r.camera.as_ref());
+    let full_fit = rows.last().map(|r| r.camera.as_ref());
+    let full = full_fit.and_then(|r| r.ok());
     if let Some(full) = full {
         let t = format!("{name}: fitted from {} camera frames", rt.samples);
         let fig = crate::plot::render(
@@ -165,12 +166,13 @@ pub fn write(name: &str, rt: &Roundtrip, out: &Path) -> Result<String, OutputErr
         ),
         None => "; k2/k1 not resolved".into(),
     };
-    Ok(match full {
-        Some(r) => format!(
+    Ok(match full_fit {
+        Some(Ok(r)) => format!(
             "camera round trip: f_BZ {:.4} ± {:.4} Hz (truth {truth_f}), γ {:.4} ± {:.4} 1/s (truth {truth_g}) from {} frames{springs}",
             r.f_bz.value, r.f_bz.stderr, r.damping.value, r.damping.stderr, rt.samples
         ),
-        None => "camera round trip: the full record could not be fitted".into(),
+        Some(Err(why)) => format!("camera round trip: the full record of {} camera frames could not be fitted: {why}", rt.samples),
+        None => "camera round trip: no record was fitted".into(),
     })
 }
 

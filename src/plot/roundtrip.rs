@@ -34,7 +34,7 @@ pub fn draw<DB: DrawingBackend>(
         let mut values = Vec::new();
         for row in rows {
             for (k, fit) in [&row.camera, &row.direct].into_iter().enumerate() {
-                if let Some(fit) = fit {
+                if let Ok(fit) = fit {
                     let (v, s, t) = pick(fit);
                     values.push((
                         k,
