@@ -119,6 +119,11 @@ fn seconds(s: f64) -> String {
     }
 }
 
+/// What every job costs besides its numerics: start-up, reading the scene, writing the
+/// tables and figures (0.065 s measured for the analytic dispersion jobs, whose
+/// numerics take under a millisecond).
+const BASE_SECONDS: f64 = 0.06;
+
 /// Cost of dense modes of n x n (mirror blocks, measured 0.05 s at n = 34).
 fn dense_seconds(n: usize) -> f64 {
     0.05 * ((n * n) as f64 / 1156.0).powi(3)
@@ -135,8 +140,9 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                 Job::Dispersion => 1e-7,
                 // Floquet analysis of each mode: 0.14–0.29 s for 2312 modes (measured).
                 Job::Excite => 8e-5,
-                // 200 x 200 points, ~1/8 of the modes distinct, ~0.7 µs per trace, 2 cores.
-                _ => 40_000.0 * 0.7e-6 / 8.0 / 2.0,
+                // 200 x 200 points, ~1/8 of the modes distinct, ~2.2 µs per trace on 2
+                // cores (tongues_fd32: 12.6 s measured, AMD EPYC; 0.7 µs on a Xeon).
+                _ => 40_000.0 * 2.2e-6 / 8.0 / 2.0,
             };
             if periodic {
                 (
@@ -166,9 +172,25 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             let sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
             let frames = sim.settings.samples as f64 + 1.0;
             let pixels = scene.camera.as_ref().map_or(256, |c| c.pixels) as f64;
-            // Render, track and the spectra ≈ 150 ns per pixel per frame on 2 cores, plus
-            // ~10 s of fits (calibrated on camera_roundtrip: 256 px, 2001 frames, 33.5 s).
-            let cost = sim.estimated_seconds() + 150e-9 * pixels * pixels * frames + 10.0;
+            // The fits: the (1,1)_T fit of every record length, camera and true
+            // trajectory, and the spring fit of both full records, ~1.7e-7 s per degree
+            // of freedom per frame fitted (4.6 s of camera_roundtrip's 24 s, measured).
+            let full = sim.settings.samples + 1;
+            let records: usize = scene
+                .camera
+                .as_ref()
+                .map(|c| &c.records[..])
+                .filter(|r| !r.is_empty())
+                .unwrap_or(&[125, 250, 500, 1000])
+                .iter()
+                .filter(|&&r| r < full)
+                .sum::<usize>()
+                + full;
+            let fitted = (2 * (records + full)) as f64 * sim.system.dof() as f64;
+            // Render, track and the spectra ≈ 150 ns per pixel per frame on 2 cores
+            // (calibrated on camera_roundtrip: 256 px, 2001 frames).
+            let cost =
+                sim.estimated_seconds() + 150e-9 * pixels * pixels * frames + 1.7e-7 * fitted;
             let tier = if sim.modal {
                 Tier::Modal
             } else {
@@ -257,7 +279,7 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
         tier,
         ruled_out,
         how,
-        estimated_seconds: cost * runs as f64,
+        estimated_seconds: cost * runs as f64 + BASE_SECONDS,
     })
 }
 
