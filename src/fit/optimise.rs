@@ -120,9 +120,10 @@ const NEWTON_MAX_STEP: f64 = 2.0;
 /// over a band by Newton's method: θ ← θ − α H⁻¹g with the gradient
 /// g_i = Σ K_m (1 − Ī_m/E_m) ∂_i L_m and the observed Hessian
 /// H_ij = Σ K_m [(Ī_m/E_m) ∂_i L_m ∂_j L_m + (1 − Ī_m/E_m) ∂_i∂_j L_m] (derivatives of L
-/// by finite differences, h = 1e-4), or the expected information
-/// F_ij = Σ K_m ∂_i L_m ∂_j L_m (Fisher scoring, positive definite) where H is not
-/// positive definite; α halved until ℓ decreases. Scoring alone converges only
+/// by finite differences, h = 1e-4) with its eigenvalues λ replaced by
+/// max(|λ|, 1e-9 λ_max), or the expected information F_ij = Σ K_m ∂_i L_m ∂_j L_m
+/// (Fisher scoring, positive definite) where H has no positive curvature at all; α
+/// halved until ℓ decreases. Scoring alone converges only
 /// linearly where the line fits the data loosely (a third per iteration was seen);
 /// Newton, quadratically near the optimum. `expected` gives E_m on the band; `ibar` and
 /// `looks` are on the band too. Returns (θ, ℓ) at convergence, None when both
