@@ -231,7 +231,7 @@ fn expected_closed(theta: &[f64; 4], band: &Band, t: usize, dt: f64) -> Option<V
     band.rot.iter().map(|&rot| line.bin(rot)).collect()
 }
 
-/// Smallest [`ModeFit::detection`] of a line that is used: twice the log-likelihood
+/// Smallest detection statistic of a line that is used: twice the log-likelihood
 /// ratio over a flat spectrum. Lines fitted to white noise alone reach ~23 (see the
 /// test `a_line_on_white_noise_is_not_detected`); their signal-to-floor ratio does not
 /// tell them apart (a broad "line" on a vanishing floor has a large one).
