@@ -99,9 +99,9 @@ pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Convert any plotters error to text.
-pub fn text<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
+/// Convert any plotters error to text (its own message, not its Rust form).
+pub fn text<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
 }
 
 /// Colours used for branches and data, chosen to be distinguishable in grey scale too.
