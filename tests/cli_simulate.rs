@@ -89,6 +89,41 @@ fn bit_identical_whatever_the_thread_count() {
 }
 
 #[test]
+fn bounded_modal_records_and_their_spring_fits_are_bit_identical_whatever_the_thread_count() {
+    // A fixed 16 x 16 thermal lattice: the modal tier's dense basis forms its fields in
+    // blocks of 64 samples (here 2 full and 1 partial) by matrix products, and the
+    // spring fit projects the record on the normal modes and fits every mode in parallel.
+    let dir = tempfile::tempdir().unwrap();
+    let text = GOOD_SCENE
+        .replace("size = 6", "size = 16")
+        .replace("boundary = \"periodic\"", "boundary = \"fixed\"")
+        + "[damping]\nrate = 0.5\n[bath]\ntemperature = 1e-3\nseed = 5\n[initial]\nthermal = true\nseed = 6\n[run]\nduration = 10.0\nsample_hz = 16.0\n";
+    write(dir.path(), "s.toml", &text);
+    let mut files = Vec::new();
+    for threads in ["1", "2"] {
+        let out = format!("o{threads}");
+        let env = [("RAYON_NUM_THREADS", threads)];
+        let r = granlat_env(
+            dir.path(),
+            &["simulate", "s.toml", "--out", &out, "--quiet"],
+            &env,
+        );
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let traj = format!("{out}/trajectory");
+        let fit = format!("{out}/fit");
+        let r = granlat_env(dir.path(), &["fit", &traj, "--out", &fit], &env);
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let o = dir.path().join(&out);
+        files.push((
+            std::fs::read(o.join("trajectory/displacements.npy")).unwrap(),
+            std::fs::read(o.join("fit/fit.json")).unwrap(),
+        ));
+    }
+    assert!(files[0].0 == files[1].0, "the trajectories differ");
+    assert!(files[0].1 == files[1].1, "the fits differ");
+}
+
+#[test]
 fn smallest_and_large_lattices_run() {
     for (n, duration) in [(2, "2.0"), (256, "0.25")] {
         let dir = tempfile::tempdir().unwrap();
