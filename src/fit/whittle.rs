@@ -95,25 +95,11 @@ pub(super) fn whittle(
     dt: f64,
     planner: &mut FftPlanner<f64>,
 ) -> f64 {
-    let term = |m: usize, e: f64| looks[m] * (e.ln() + ibar[m] / e);
-    if let Some(line) = ClosedLine::new(theta, t, dt) {
-        let mut total = 0.0;
-        let mut closed = true;
-        for (m, &rot) in band.range.clone().zip(&band.rot) {
-            match line.bin(rot) {
-                Some(e) => total += term(m, e),
-                None => {
-                    closed = false;
-                    break;
-                }
-            }
-        }
-        if closed {
-            return total;
-        }
-    }
-    let e = expected(theta, t, dt, planner);
-    band.range.clone().map(|m| term(m, e[m])).sum()
+    band.range
+        .clone()
+        .zip(expected_band(theta, band, t, dt, planner))
+        .map(|(m, e)| looks[m] * (e.ln() + ibar[m] / e))
+        .sum()
 }
 
 /// [`expected`] on the bins of `band`: in closed form where [`ClosedLine`] holds, else
