@@ -176,16 +176,8 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             // trajectory, and the spring fit of both full records, ~1.7e-7 s per degree
             // of freedom per frame fitted (4.6 s of camera_roundtrip's 24 s, measured).
             let full = sim.settings.samples + 1;
-            let records: usize = scene
-                .camera
-                .as_ref()
-                .map(|c| &c.records[..])
-                .filter(|r| !r.is_empty())
-                .unwrap_or(&[125, 250, 500, 1000])
-                .iter()
-                .filter(|&&r| r < full)
-                .sum::<usize>()
-                + full;
+            let given = scene.camera.as_ref().map_or(&[][..], |c| &c.records[..]);
+            let records: usize = crate::roundtrip::record_lengths(given, full).iter().sum();
             let fitted = (2 * (records + full)) as f64 * sim.system.dof() as f64;
             // Render, track and the spectra ≈ 150 ns per pixel per frame on 2 cores
             // (calibrated on camera_roundtrip: 256 px, 2001 frames).

@@ -52,6 +52,25 @@ pub struct Roundtrip {
     pub springs_direct: Result<crate::fit::SpringFit, String>,
 }
 
+/// Record lengths (frames) fitted when the scene's `[camera] records` is empty.
+pub const DEFAULT_RECORDS: [usize; 4] = [125, 250, 500, 1000];
+
+/// The record lengths a round trip of `frames` frames fits: `records` (or
+/// [`DEFAULT_RECORDS`] when empty) up to `frames`, and the whole record; ascending,
+/// each once.
+pub fn record_lengths(records: &[usize], frames: usize) -> Vec<usize> {
+    let mut lengths: Vec<usize> = if records.is_empty() {
+        DEFAULT_RECORDS.to_vec()
+    } else {
+        records.to_vec()
+    };
+    lengths.push(frames);
+    lengths.retain(|&r| r <= frames);
+    lengths.sort_unstable();
+    lengths.dedup();
+    lengths
+}
+
 /// The camera round trip of a scene: simulate, draw every sample as a frame, track,
 /// fit — at several record lengths (the scene's `[camera] records`, default 125, 250,
 /// 500 and 1000 frames, and the whole record) — against the known truth.
@@ -81,15 +100,7 @@ pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, String> {
             tracked.trajectory.size, traj.size
         ));
     }
-    let mut records: Vec<usize> = if c.records.is_empty() {
-        vec![125, 250, 500, 1000]
-    } else {
-        c.records.clone()
-    };
-    records.push(traj.samples());
-    records.retain(|&r| r <= traj.samples());
-    records.sort_unstable();
-    records.dedup();
+    let records = record_lengths(&c.records, traj.samples());
     let rows: Vec<RoundtripRow> = records
         .iter()
         .map(|&r| RoundtripRow {

@@ -338,17 +338,16 @@ fn every_reader_refuses_non_finite_data() {
     periodic_record(n, 8.0, displacements)
         .write(&p.join("traj"))
         .unwrap();
-    for args in [
-        vec!["fit", "traj", "--out", "o"],
-        vec!["spectrum", "traj", "--out", "o"],
-        vec!["render", "traj", "--out", "o"],
-    ] {
-        let e = one_line(&granlat(p, &args));
-        assert!(
-            e.contains("non-finite") && e.contains("sample 5"),
-            "{args:?}: {e}"
-        );
-        assert!(!p.join("o").exists(), "{args:?} wrote output");
+    refused_by_every_reader(p, "traj", &["non-finite", "sample 5"]);
+}
+
+/// `fit`, `spectrum` and `render` of the trajectory `traj` in `p` each refuse in one
+/// line containing every one of `want`, and write nothing.
+fn refused_by_every_reader(p: &std::path::Path, traj: &str, want: &[&str]) {
+    for cmd in ["fit", "spectrum", "render"] {
+        let e = one_line(&granlat(p, &[cmd, traj, "--out", "o"]));
+        assert!(want.iter().all(|w| e.contains(w)), "{cmd} {traj}: {e}");
+        assert!(!p.join("o").exists(), "{cmd} {traj} wrote output");
     }
 }
 
@@ -370,13 +369,8 @@ fn every_reader_refuses_data_the_spectra_cannot_hold() {
     };
     traj(1e300, 8.0).write(&p.join("huge")).unwrap();
     traj(0.001, 1e308).write(&p.join("fast")).unwrap();
-    for (dir, want) in [("huge", "beyond 1e100 a"), ("fast", "sample_hz = 1e308")] {
-        for cmd in ["fit", "spectrum", "render"] {
-            let e = one_line(&granlat(p, &[cmd, dir, "--out", "o"]));
-            assert!(e.contains(want), "{cmd} {dir}: {e}");
-            assert!(!p.join("o").exists(), "{cmd} {dir} wrote output");
-        }
-    }
+    refused_by_every_reader(p, "huge", &["beyond 1e100 a"]);
+    refused_by_every_reader(p, "fast", &["sample_hz = 1e308"]);
 }
 
 /// Class 4, silently wrong answers: a camera record of one excited (1,1)_T mode at rest

@@ -12,8 +12,8 @@
 //! lattice's rigid translations and rotation) carry no restoring force and are skipped.
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};
-use super::springs::{Line, ModePoint, MIN_SNR};
-use super::whittle::{whittle_fit, MIN_DETECTION};
+use super::springs::{resolved, Line, ModePoint};
+use super::whittle::whittle_fit;
 use super::FitError;
 use crate::lattice::{Lattice, Springs};
 use crate::trajectory::Trajectory;
@@ -100,11 +100,7 @@ pub(super) fn normal_mode_points(
         .filter_map(|j| {
             let s = series(&a, j);
             let fit = whittle_fit(&[&s], dt, true)?;
-            if !(fit.snr > MIN_SNR
-                && fit.detection > MIN_DETECTION
-                && fit.omega.is_finite()
-                && fit.omega_stderr.is_finite())
-            {
+            if !resolved(&fit) {
                 return None;
             }
             let eq = match &adot {

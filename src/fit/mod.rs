@@ -210,9 +210,6 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
         )
     });
     let record = t as f64 * dt;
-    // What white noise of this length puts in a pencil's signal subspace (the pencil
-    // takes only series above it); computed once, and only if a mode is short.
-    let noise_fraction = std::sync::OnceLock::new();
     // Every wavenumber independently, in parallel (results in j order).
     type PerK = (
         Option<EquipartitionPoint>,
@@ -238,12 +235,7 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
             let guess = peak_omega(&series, dt);
             let short = guess > 0.0 && record * guess / (2.0 * PI) < SHORT_PERIODS;
             let pencil = if short {
-                pencil_mode(
-                    &series,
-                    dt,
-                    j == n / 2,
-                    *noise_fraction.get_or_init(|| pencil::white_noise_fraction(t)),
-                )
+                pencil_mode(&series, dt, j == n / 2, pencil::white_noise_fraction(t))
             } else {
                 None
             };

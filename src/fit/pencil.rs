@@ -45,24 +45,24 @@ pub(super) fn white_noise_fraction(t: usize) -> f64 {
     use std::collections::HashMap;
     use std::sync::{Mutex, OnceLock};
     static CACHE: OnceLock<Mutex<HashMap<usize, f64>>> = OnceLock::new();
-    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
-    if let Some(&f) = cache.lock().ok().as_ref().and_then(|c| c.get(&t)) {
-        return f;
-    }
-    let l = (t / 3).max(2) as f64;
-    let work = (t as f64 - l).max(1.0) * (l + 1.0).powi(2);
-    let draws = ((NOISE_WORK / work) as usize).clamp(MIN_NOISE_DRAWS, NOISE_DRAWS);
-    let mut rng = crate::dynamics::initial::rng(0x9e37_79b9_7f4a_7c15 ^ t as u64);
-    let fraction = (0..draws)
-        .filter_map(|_| {
-            let y: Vec<f64> = (0..t).map(|_| StandardNormal.sample(&mut rng)).collect();
-            signal_fraction(&y)
-        })
-        .fold(0.0, f64::max);
-    if let Ok(mut c) = cache.lock() {
-        c.insert(t, fraction);
-    }
-    fraction
+    // Computed under the lock: the modes of one record ask in parallel, and one of
+    // them draws while the others wait for its answer.
+    let mut cache = CACHE
+        .get_or_init(|| Mutex::new(HashMap::new()))
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    *cache.entry(t).or_insert_with(|| {
+        let l = (t / 3).max(2) as f64;
+        let work = (t as f64 - l).max(1.0) * (l + 1.0).powi(2);
+        let draws = ((NOISE_WORK / work) as usize).clamp(MIN_NOISE_DRAWS, NOISE_DRAWS);
+        let mut rng = crate::dynamics::initial::rng(0x9e37_79b9_7f4a_7c15 ^ t as u64);
+        (0..draws)
+            .filter_map(|_| {
+                let y: Vec<f64> = (0..t).map(|_| StandardNormal.sample(&mut rng)).collect();
+                signal_fraction(&y)
+            })
+            .fold(0.0, f64::max)
+    })
 }
 
 /// The pencil's Hankel matrix of `y`: (t − L) x (L + 1), L = max(t/3, 2); None when

@@ -11,7 +11,7 @@
 //! diagonal families do for the (1,1)_T fit. Each mode is fitted by the same de-biased
 //! Whittle likelihood as [`super::fit`] (ω₀ with its Fisher error); modes below the
 //! noise (line power under [`MIN_SNR`] floor powers within a line width, or a
-//! likelihood ratio over a flat spectrum under [`MIN_DETECTION`]) or not
+//! likelihood ratio over a flat spectrum under [`super::MIN_DETECTION`]) or not
 //! populated (variance under [`MIN_RELATIVE_VARIANCE`] of the strongest mode's) are
 //! dropped.
 //!
@@ -31,7 +31,7 @@
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};
 use super::whittle::whittle_fit;
-use super::whittle::MIN_DETECTION;
+use super::whittle::ModeFit;
 use super::{Estimate, FitError};
 use crate::lattice::Lattice;
 use crate::modes::bloch::dynamical_matrix;
@@ -43,6 +43,13 @@ use std::f64::consts::PI;
 
 /// Smallest line-over-floor ratio σ²/(B γ/2π) of a mode that is used.
 pub const MIN_SNR: f64 = 10.0;
+
+/// Whether a mode's Whittle fit is used by the spring fit: its line stands above the
+/// floor ([`MIN_SNR`]) and above a flat spectrum ([`ModeFit::detected`]), with a finite
+/// frequency and error.
+pub(super) fn resolved(m: &ModeFit) -> bool {
+    m.snr > MIN_SNR && m.detected() && m.omega.is_finite() && m.omega_stderr.is_finite()
+}
 
 /// Fewest resolved modes that feel k2 (|β| > 0.1 max |α|) for k2 to be given.
 pub const MIN_K2_MODES: usize = 3;
@@ -377,11 +384,7 @@ fn bloch_points(traj: &Trajectory) -> Vec<(f64, ModePoint)> {
                 .collect();
             let refs: Vec<&Vec<Complex64>> = series.iter().collect();
             let m = whittle_fit(&refs, dt, edge)?;
-            if !(m.snr > MIN_SNR
-                && m.detection > MIN_DETECTION
-                && m.omega.is_finite()
-                && m.omega_stderr.is_finite())
-            {
+            if !resolved(&m) {
                 return None;
             }
             let eq = match &velocities {

@@ -231,7 +231,7 @@ pub(super) fn whittle_mode(
     edge: bool,
 ) -> Option<(f64, f64, f64, f64)> {
     whittle_fit(series, dt, edge)
-        .filter(|m| m.detection > MIN_DETECTION)
+        .filter(ModeFit::detected)
         .map(|m| (m.omega, m.omega_stderr, m.gamma, m.gamma_stderr))
 }
 
@@ -252,6 +252,14 @@ pub(crate) struct ModeFit {
     /// 2(ℓ_flat − ℓ_line): twice the log-likelihood ratio of the fitted line against a
     /// flat spectrum (measurement noise alone) on the fit's band.
     pub detection: f64,
+}
+
+impl ModeFit {
+    /// Whether the line is detected above measurement noise: its
+    /// [`detection`](Self::detection) exceeds [`MIN_DETECTION`].
+    pub fn detected(&self) -> bool {
+        self.detection > MIN_DETECTION
+    }
 }
 
 /// Whittle fit of the looks `series` of one mode (complex amplitudes, each two real
