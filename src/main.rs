@@ -5,8 +5,6 @@
 mod bench;
 mod cli;
 
-use clap::Parser;
-
 fn main() -> std::process::ExitCode {
     // A reader that closes the pipe early (`granlat plan S | head -2`) ends the process
     // the way it ends any Unix tool, instead of a panic on the next print.
@@ -17,7 +15,10 @@ fn main() -> std::process::ExitCode {
     }
     #[cfg(unix)]
     signal_guard();
-    let cli = cli::Cli::parse();
+    let cli = match cli::parse() {
+        Ok(cli) => cli,
+        Err(e) => return cli::refuse_arguments(e),
+    };
     match cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(message) => {

@@ -31,7 +31,7 @@ use std::collections::HashMap;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModalError {
     /// Anharmonic springs couple the modes.
-    #[error("the modal tier needs a linear lattice, but coupling.quartic = {0}: anharmonic springs couple the modes; use an integrator")]
+    #[error("the modal tier needs a linear lattice, but coupling.quartic = {}: anharmonic springs couple the modes; use an integrator", crate::io::num(*.0))]
     Nonlinear(f64),
     /// Forcing and bath together.
     #[error("the modal tier does not propagate a bath under parametric forcing (the noise covariance is then time-dependent); use integrator = \"verlet\"")]

@@ -35,7 +35,9 @@ pub enum SimulationError {
     Modal(#[from] crate::modal::ModalError),
     /// Fewer than one sample interval.
     #[error(
-        "run.duration = {duration} s is shorter than one sample interval 1/run.sample_hz = {dt} s"
+        "run.duration = {} s is shorter than one sample interval 1/run.sample_hz = {} s",
+        crate::io::num(*duration),
+        crate::io::num(*dt)
     )]
     TooShort {
         /// Duration.
@@ -44,7 +46,7 @@ pub enum SimulationError {
         dt: f64,
     },
     /// No step meets the tolerance within reason.
-    #[error("no step of {method} meets run.tolerance = {tolerance} over {duration} s: loosen run.tolerance or use integrator = \"dop853\"")]
+    #[error("no step of {method} meets run.tolerance = {} over {} s: loosen run.tolerance or use integrator = \"dop853\"", crate::io::num(*tolerance), crate::io::num(*duration))]
     NoStep {
         /// Method name.
         method: &'static str,
@@ -484,8 +486,15 @@ pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
         Method::Dop853 => 2.5,
         Method::OdeSolversDopri5 | Method::OdeSolversDop853 => 14.0,
     };
-    1e-9 * (forces + stage) * system.dof() as f64
+    // A Langevin bath draws one Gaussian per velocity per step (BAOAB; ~5.5 ns each).
+    let bath = if system.bath.is_some() { 5.5 } else { 0.0 };
+    EVALUATION_OVERHEAD + 1e-9 * (forces + stage + bath) * system.dof() as f64
 }
+
+/// Fixed cost (s) of one evaluation besides its per-dof work: the step's bookkeeping and
+/// the stencil's row set-up (measured on 6 x 6 to 64 x 64 verlet runs on this machine:
+/// 0.8 µs per step at 72 dof, 28 µs at 8 192).
+const EVALUATION_OVERHEAD: f64 = 0.4e-6;
 
 /// Fewest steps per modulation period of a fixed-step run under forcing.
 const MODULATION_STEPS: f64 = 20.0;

@@ -22,10 +22,10 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(8..=8192))]
     pub pixels: u32,
     /// Blob width σ in lattice constants.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, value_parser = super::positive)]
     pub blob: f64,
     /// Read noise, rms, as a fraction of full scale.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = super::non_negative)]
     pub noise: f64,
     /// Bits per pixel: 8 or 16.
     #[arg(long, default_value = "16", value_parser = ["8", "16"])]
@@ -50,10 +50,10 @@ pub struct TrackArgs {
     #[arg(long, value_name = "FILE")]
     pub lammps_dump: Option<PathBuf>,
     /// Height-map pixels per grain diameter (with --lammps-dump).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, value_parser = super::positive)]
     pub pixels_per_diameter: f64,
     /// Height of full scale above the lowest grain, in diameters (with --lammps-dump).
-    #[arg(long, default_value_t = 12.0)]
+    #[arg(long, default_value_t = 12.0, value_parser = super::positive)]
     pub full_scale: f64,
     /// What a height-map pixel measures (with --lammps-dump): the column's solid
     /// thickness or the top surface, as the DEM's `[dem.camera] height`.
@@ -63,7 +63,7 @@ pub struct TrackArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Strobe rate of the frames in Hz [default: from a render's camera file; else required].
-    #[arg(long)]
+    #[arg(long, value_parser = super::strobe_hz)]
     pub sample_hz: Option<f64>,
     /// Boundary of the pattern for later analyses (periodic: the frames show a torus).
     #[arg(long, default_value = "free", value_parser = ["periodic", "fixed", "free"])]
@@ -80,7 +80,8 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
     if !(args.blob > 0.0 && args.blob < 2.0 && (0.0..0.5).contains(&args.noise)) {
         return Err(format!(
             "--blob {} must be in (0, 2) and --noise {} in [0, 0.5)",
-            args.blob, args.noise
+            granlat::io::num(args.blob),
+            granlat::io::num(args.noise)
         ));
     }
     let cam = Camera {
@@ -171,7 +172,10 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         }
     };
     if !(sample_hz > 0.0 && sample_hz.is_finite()) {
-        return Err(format!("--sample-hz {sample_hz} must be a positive number"));
+        return Err(format!(
+            "--sample-hz {} must be a positive number",
+            granlat::io::num(sample_hz)
+        ));
     }
     let boundary = match args.boundary.as_str() {
         "periodic" => Boundary::Periodic,

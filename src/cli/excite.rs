@@ -18,16 +18,16 @@ pub struct Args {
     #[arg(long)]
     pub chart: bool,
     /// Chart: lowest modulation rate f_mr in Hz [default: 0.05 × 2 f_max].
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive)]
     pub rate_min: Option<f64>,
     /// Chart: highest modulation rate f_mr in Hz [default: 1.2 × 2 f_max].
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive)]
     pub rate_max: Option<f64>,
     /// Chart: number of f_mr columns.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000))]
     pub rate_steps: u32,
     /// Chart: largest depth h (the smallest is 0).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = super::depth)]
     pub depth_max: f64,
     /// Chart: number of depth rows.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000))]
@@ -89,13 +89,14 @@ pub(crate) fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String
         if !(grid.rate.lo > 0.0 && grid.rate.hi > grid.rate.lo && grid.rate.hi.is_finite()) {
             return Err(format!(
                 "--rate-min {} and --rate-max {} must satisfy 0 < min < max",
-                grid.rate.lo, grid.rate.hi
+                granlat::io::num(grid.rate.lo),
+                granlat::io::num(grid.rate.hi)
             ));
         }
         if f_max / grid.rate.lo > excite::MAX_PERIOD_RATIO {
             return Err(format!(
                 "--rate-min {} Hz is too slow: the highest mode ({f_max:.4} Hz) would be more than {} times faster (the chart's cost grows with that ratio): give --rate-min above {:.3e} Hz",
-                grid.rate.lo,
+                granlat::io::num(grid.rate.lo),
                 excite::MAX_PERIOD_RATIO,
                 f_max / excite::MAX_PERIOD_RATIO
             ));

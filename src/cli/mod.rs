@@ -19,7 +19,13 @@ use std::path::{Path, PathBuf};
 /// granlat — the square pattern of a vibrated granular layer as a crystal of harmonically
 /// coupled peaks (Goldman et al., PRL 90, 104302, 2003).
 #[derive(Debug, Parser)]
-#[command(name = "granlat", version, about, long_about = None, propagate_version = true)]
+#[command(
+    name = "granlat",
+    version,
+    about,
+    long_about = None,
+    propagate_version = true
+)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -71,6 +77,119 @@ pub struct TemplateArgs {
     /// Print a DEM scene (for `granlat dem`) instead of a lattice scene.
     #[arg(long)]
     pub dem: bool,
+}
+
+/// Parse the process's command line. Every subcommand takes negative numbers as values
+/// (`--rate-min -1` reaches the range check, not clap's "unexpected argument").
+pub fn parse() -> Result<Cli, clap::Error> {
+    use clap::{CommandFactory, FromArgMatches};
+    let command = Cli::command().mut_subcommands(|c| {
+        c.allow_negative_numbers(true)
+            .mut_subcommands(|c| c.allow_negative_numbers(true))
+    });
+    Cli::from_arg_matches(&command.try_get_matches_from(joined_negatives(std::env::args_os()))?)
+}
+
+/// `--opt -1e-3` as `--opt=-1e-3`: clap takes a negative number as a value only without
+/// a signed exponent, so a value that reads as a float is joined to its option.
+fn joined_negatives(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    for arg in args {
+        let negative = arg
+            .to_str()
+            .is_some_and(|a| a.starts_with('-') && a.parse::<f64>().is_ok());
+        let joinable = out
+            .last()
+            .and_then(|o| o.to_str())
+            .is_some_and(|o| o.starts_with("--") && o.len() > 2 && !o.contains('='));
+        match out.last_mut() {
+            Some(last) if negative && joinable => {
+                last.push("=");
+                last.push(&arg);
+            }
+            _ => out.push(arg),
+        }
+    }
+    out
+}
+
+/// A command line clap cannot take: help and version as clap prints them, anything
+/// else as one line (`granlat: error: ...; see --help`) with exit status 2.
+pub fn refuse_arguments(e: clap::Error) -> std::process::ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        e.exit()
+    }
+    eprintln!("granlat: {}", one_paragraph(&e.render().to_string()));
+    std::process::ExitCode::from(2)
+}
+
+/// The first paragraph of clap's message on one line, pointing to --help.
+fn one_paragraph(message: &str) -> String {
+    let first = message.trim().split("\n\n").next().unwrap_or_default();
+    let words: Vec<&str> = first
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    format!("{}; see --help", words.join(" "))
+}
+
+/// A command-line number that must be finite and positive (a rate, a scale, a width).
+pub fn positive(text: &str) -> Result<f64, String> {
+    let x = finite(text)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err("it must be a positive number".into())
+    }
+}
+
+/// A command-line number that must be finite and at least 0 (a frequency, a noise level).
+pub fn non_negative(text: &str) -> Result<f64, String> {
+    let x = finite(text)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err("it must be a number >= 0".into())
+    }
+}
+
+/// A strobe rate in Hz, 1e-6 ..= 1e6 (the range of the scene's rates).
+pub fn strobe_hz(text: &str) -> Result<f64, String> {
+    let x = finite(text)?;
+    if (1e-6..=1e6).contains(&x) {
+        Ok(x)
+    } else {
+        Err("it must be a rate in 1e-6 ..= 1e6 Hz".into())
+    }
+}
+
+/// A modulation depth h in (0, 1].
+pub fn depth(text: &str) -> Result<f64, String> {
+    let x = finite(text)?;
+    if x > 0.0 && x <= 1.0 {
+        Ok(x)
+    } else {
+        Err("it must be a depth in (0, 1]".into())
+    }
+}
+
+fn finite(text: &str) -> Result<f64, String> {
+    let x: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| "it is not a number".to_string())?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err("it must be a finite number".into())
+    }
 }
 
 /// Run a parsed command line; the error is one line for the user.

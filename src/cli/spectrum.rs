@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Frequencies (Hz) of the power maps, comma-separated [default: 0.5 and 0.95 f_BZ].
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = super::non_negative)]
     pub frequencies: Vec<f64>,
     /// Frames used for the 3D transform (from the start).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(8..=8192))]
@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(16..=1024))]
     pub pixels: u32,
     /// Strobe rate of the frames in Hz (frame folders without a render camera file).
-    #[arg(long)]
+    #[arg(long, value_parser = super::strobe_hz)]
     pub sample_hz: Option<f64>,
     /// Data taper of the (k, f) spectra.
     #[arg(long, value_enum, default_value = "multitaper")]

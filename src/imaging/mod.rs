@@ -288,10 +288,13 @@ pub struct CameraMeta {
 }
 
 impl CameraMeta {
-    /// The metadata of the frames folder `dir`, None when it has none or it does not
-    /// parse.
+    /// The metadata of the frames folder `dir`, None when it has none, it does not
+    /// parse, or its strobe rate is not a positive number (the commands then ask for
+    /// `--sample-hz`).
     pub fn read(dir: &std::path::Path) -> Option<CameraMeta> {
         let text = std::fs::read_to_string(dir.join(CAMERA_FILE)).ok()?;
-        serde_json::from_str(&text).ok()
+        serde_json::from_str(&text)
+            .ok()
+            .filter(|c: &CameraMeta| c.sample_hz.is_finite() && c.sample_hz > 0.0)
     }
 }

@@ -158,7 +158,7 @@ pub fn simulate_scene(
             if d > tol && !sim.modal {
                 hooks.warning(&format!(
                     "{label}: the energy of this conservative run drifted by {} (relative), more than run.tolerance = {}: tighten run.tolerance or give a smaller run.step",
-                    crate::io::num(d),
+                    crate::io::sig(d, 3),
                     crate::io::num(tol)
                 ));
             }

@@ -22,6 +22,14 @@ pub fn write(
     out: &Path,
 ) -> Result<Vec<String>, OutputError> {
     let (fs, n, t) = (traj.sample_hz, traj.size, traj.samples());
+    if let Some(f) = freqs.iter().find(|f| !(0.0..=0.5 * fs).contains(*f)) {
+        return Err(OutputError::Input(format!(
+            "--frequencies {} Hz is outside 0 ..= {} Hz, the Nyquist frequency of {} Hz sampling: give power-map frequencies in that range",
+            num(*f),
+            num(0.5 * fs),
+            num(fs)
+        )));
+    }
     let kf = kf_power_11t(traj, taper).map_err(OutputError::Input)?;
     let f_bz = crate::fit::fit(traj)
         .ok()
@@ -64,9 +72,22 @@ pub fn write(
             |r| crate::plot::spectrum::draw_map(r, &map.kx, &map.ky, &map.values, &bragg, &title),
             |r| crate::plot::spectrum::draw_map(r, &map.kx, &map.ky, &map.values, &bragg, &title),
         )?;
-        let name = format!("power_map_{:.3}Hz.png", map.frequency_hz);
+        let name = map_name(map.frequency_hz);
+        if written.contains(&name) {
+            continue; // two targets on one frequency bin
+        }
         io::write_atomic(&out.join(&name), &fig.png)?;
         written.push(name);
     }
     Ok(written)
+}
+
+/// `power_map_F.FFFHz.png` (three decimals from 1e-3 Hz to below 1e6 Hz, else
+/// `power_map_F.FFFeEHz.png`).
+fn map_name(f: f64) -> String {
+    if f == 0.0 || (1e-3..1e6).contains(&f) {
+        format!("power_map_{f:.3}Hz.png")
+    } else {
+        format!("power_map_{f:.3e}Hz.png")
+    }
 }

@@ -125,9 +125,15 @@ pub mod palette {
     ];
 }
 
-/// The Viridis colour of l = 0…1 (clamped), the house heat-map scale.
+/// The Viridis colour of l = 0…1 (clamped; a non-finite l is drawn as 0), the house
+/// heat-map scale.
 pub fn viridis(l: f64) -> RGBColor {
-    let c = plotters::style::colors::colormaps::ViridisRGB::get_color(l.clamp(0.0, 1.0));
+    let l = if l.is_finite() {
+        l.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = plotters::style::colors::colormaps::ViridisRGB::get_color(l);
     RGBColor(c.0, c.1, c.2)
 }
 

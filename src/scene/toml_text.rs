@@ -136,8 +136,17 @@ fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> usize {
         + 1
 }
 
+/// The parser's message on one line, a number it quotes (`` `0.000…01` ``) written
+/// the way a user writes it (`1e-300`).
 fn one_line(message: &str) -> String {
-    message.split_whitespace().collect::<Vec<_>>().join(" ")
+    let words = message.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut parts: Vec<String> = words.split('`').map(str::to_string).collect();
+    for quoted in parts.iter_mut().skip(1).step_by(2) {
+        if let Ok(x) = quoted.parse::<f64>() {
+            *quoted = crate::io::num(x);
+        }
+    }
+    parts.join("`")
 }
 
 fn io_reason(e: &std::io::Error, path: &Path) -> String {

@@ -215,7 +215,7 @@ pub struct RunStats {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DynamicsError {
     /// The fixed step is beyond the method's stability limit.
-    #[error("{method} with step {step:.4e} s is unstable for the fastest mode (ω = {omega:.4} s⁻¹, γ = {gamma} s⁻¹): its stability limit is {limit:.4e} s; set run.step = {suggest:.3e} or less, or use integrator = \"dop853\"")]
+    #[error("{method} with step {step:.4e} s is unstable for the fastest mode (ω = {omega:.4} s⁻¹, γ = {} s⁻¹): its stability limit is {limit:.4e} s; set run.step = {suggest:.3e} or less, or use integrator = \"dop853\"", crate::io::num(*gamma))]
     Unstable {
         /// Method name.
         method: &'static str,
@@ -247,7 +247,7 @@ pub enum DynamicsError {
         suggest: f64,
     },
     /// The 4th-order composition cannot follow damping faster than its step.
-    #[error("yoshida4 with step {step:.3e} s and damping γ = {gamma} s⁻¹ (γh = {gh:.2}) is not accurate: its middle substep (weight w₀ = −1.70) runs the exact damping backwards, so for γh > 1 the 4th-order error terms grow like e^(1.7 γh); use integrator = \"verlet\" (exact damping, correct at any γh) or run.step <= {suggest:.3e}")]
+    #[error("yoshida4 with step {step:.3e} s and damping γ = {} s⁻¹ (γh = {gh:.2}) is not accurate: its middle substep (weight w₀ = −1.70) runs the exact damping backwards, so for γh > 1 the 4th-order error terms grow like e^(1.7 γh); use integrator = \"verlet\" (exact damping, correct at any γh) or run.step <= {suggest:.3e}", crate::io::num(*gamma))]
     StiffDamping {
         /// Step.
         step: f64,
