@@ -5,7 +5,8 @@
 //! that found faults: `spectrum --sample-hz 0` panicked in the colour map, `nan` wrote
 //! NaN tables, `inf` hung; `--frequencies 1e300` built a file name of 300 digits; `plan`
 //! printed `quartic = 0.000…0001`; clap's refusals took four lines and `-1` was read as
-//! an unknown flag.
+//! an unknown flag; DEM scenes with 1e300 mm grains, a 1e300 Hz drive or 1e300 periods
+//! ran for ever.
 
 mod common;
 use common::granlat;
@@ -259,4 +260,47 @@ fn command_line_numbers_are_checked_before_work() {
         })
         .count();
     assert_eq!(maps, 1);
+}
+
+const DEM: &str = "name = \"d\"\n[dem.grains]\ndiameter_mm = 1.0\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 4\nsettle = 2.0\nstrobe_start = 1\n";
+
+/// Law: a DEM run's cost is bounded before it starts — a drive period spans at least 20
+/// steps and the whole run at most 1e10 — so the extremes that ran for ever (grains of
+/// 1e300 mm or a 1e300 Hz drive: a period far below one step; 1e300 periods or settling
+/// times) are refused in one line naming the key to change.
+#[test]
+fn dem_runs_that_cannot_end_are_refused_up_front() {
+    let base = granlat::dem::scene::DemScene::from_toml_str(DEM, "d.toml");
+    assert!(base.is_ok(), "{:?}", base.err());
+    for (from, to, key) in [
+        (
+            "diameter_mm = 1.0",
+            "diameter_mm = 1e300",
+            "dem.plate.drive_hz",
+        ),
+        ("drive_hz = 20.0", "drive_hz = 1e300", "dem.plate.drive_hz"),
+        (
+            "drive_hz = 20.0",
+            "drive_hz = 18446744073709551615",
+            "dem.plate.drive_hz",
+        ),
+        ("periods = 4", "periods = 1e300", "dem.run.periods"),
+        ("periods = 4", "periods = 3e6", "dem.run.periods"),
+        ("settle = 2.0", "settle = 1e300", "dem.run.settle"),
+        (
+            "diameter_mm = 1.0",
+            "diameter_mm = 1e-300",
+            "dem.run.periods",
+        ),
+    ] {
+        let text = DEM.replace(from, to);
+        assert_ne!(text, DEM);
+        let e = granlat::dem::scene::DemScene::from_toml_str(&text, "d.toml")
+            .err()
+            .unwrap_or_else(|| panic!("{to} accepted"))
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.contains(key), "{to}: {e}");
+        assert!(!e.contains("000000000000"), "{e}");
+    }
 }

@@ -6,8 +6,10 @@
 //! - both: F = −∇V, checked by central differences (error O(ε²) ≈ 1e-10 relative at
 //!   ε = 1e-5 a, plus rounding ≈ 1e-16 V/ε; tolerance 1e-7);
 //! - the geometric law tends to the linear one as u → 0 (difference O(|u|²));
-//! - the periodic row stencil (baseline and wide-vector builds, one thread or many)
-//!   does the table gather's arithmetic: equal to the last bit.
+//! - the periodic row stencil (baseline and wide-vector builds, one thread or many):
+//!   the wide build equal to the baseline to the last bit; the geometric law equal to
+//!   the table gather to the last bit, the linear law (which sums each bond line's
+//!   second difference once) within the rounding of the two orderings.
 
 mod common;
 use common::{lattice, random_field};
@@ -146,7 +148,7 @@ fn geometric_law_tends_to_the_linear_one() {
 }
 
 #[test]
-fn periodic_stencil_equals_the_gather_bit_for_bit() {
+fn periodic_stencil_equals_the_gather() {
     // Sizes below 3 (a row's neighbours are all ghosts of itself), small, the 34 of the
     // benches, and one large enough (256² = 2¹⁶ sites) for the row blocks to run on
     // several threads.
@@ -163,12 +165,32 @@ fn periodic_stencil_equals_the_gather_bit_for_bit() {
                 out.iter().map(|x| x.to_bits()).collect::<Vec<u64>>()
             };
             let gather = run(Kernel::Gather);
-            assert_eq!(run(Kernel::Auto), gather, "n = {n}, β = {quartic}: stencil");
+            let baseline = run(Kernel::StencilBaseline);
             assert_eq!(
-                run(Kernel::StencilBaseline),
-                gather,
-                "n = {n}, β = {quartic}: baseline stencil"
+                run(Kernel::Auto),
+                baseline,
+                "n = {n}, β = {quartic}: wide build"
             );
+            if quartic > 0.0 {
+                assert_eq!(baseline, gather, "n = {n}, β = {quartic}: stencil");
+            } else {
+                // The linear stencil sums each bond line's second difference (u₊ + u₋ −
+                // 2u) once: the gather's terms in another order. Each force is a sum
+                // of 16 terms of size ≤ t = k_max·2|u|_max·scale (|u| ≤ 0.2 here), and
+                // a recursive sum of m terms errs by at most (m − 1)ε Σ|terms| ≤
+                // 16·16 ε t, for either ordering.
+                let t = l.springs.k1.max(l.springs.k2) * 2.0 * 0.2 * 0.83;
+                let bound = 2.0 * 16.0 * 16.0 * f64::EPSILON * t;
+                let worst = baseline
+                    .iter()
+                    .zip(&gather)
+                    .map(|(a, b)| (f64::from_bits(*a) - f64::from_bits(*b)).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst <= bound,
+                    "n = {n}: stencil vs gather {worst:e} > {bound:e}"
+                );
+            }
         }
     }
 }

@@ -42,6 +42,13 @@ pub const DEPTH_PACKING: f64 = 0.6;
 /// Fraction of the contact time t_c above which a step is refused.
 pub const STEP_LIMIT: f64 = 0.2;
 
+/// Most steps a DEM run may take (settling and driven periods), as for a lattice run's
+/// `run.step`; a scene beyond it is refused before any work.
+pub const MAX_STEPS: f64 = 1e10;
+
+/// Fewest steps a drive period may span (the plate's motion resolved).
+pub const MIN_PERIOD_STEPS: f64 = 20.0;
+
 /// Default step as a fraction of t_c.
 pub const STEP_DEFAULT: f64 = 1.0 / 30.0;
 
@@ -600,6 +607,35 @@ impl DemScene {
             &format!("1 to {MAX_GRAINS} grains (depth · 0.6 · box² / V)"),
         );
         let tc = self.contact_time();
+        let period_steps = 1.0 / (d.plate.drive_hz * self.time_unit_s()) / self.step();
+        v.check(
+            "dem.plate.drive_hz",
+            &format!(
+                "{} Hz (a drive period of {} steps for {} mm grains)",
+                num(d.plate.drive_hz),
+                crate::io::sig(period_steps, 3),
+                num(d.grains.diameter_mm)
+            ),
+            period_steps >= MIN_PERIOD_STEPS,
+            "slow enough that a drive period spans at least 20 steps (lower dem.plate.drive_hz or dem.grains.diameter_mm)",
+        );
+        let (settle_steps, run_steps) = (d.run.settle / self.step(), d.run.periods * period_steps);
+        let (key, value) = if settle_steps > run_steps {
+            ("dem.run.settle", d.run.settle)
+        } else {
+            ("dem.run.periods", d.run.periods)
+        };
+        v.check(
+            key,
+            &format!(
+                "{} ({} steps of {} √(d/g), settling included)",
+                num(value),
+                crate::io::sig(settle_steps + run_steps, 3),
+                crate::io::sig(self.step(), 3)
+            ),
+            settle_steps + run_steps <= MAX_STEPS,
+            "small enough that the run (dem.run.settle and dem.run.periods) takes at most 1e10 steps",
+        );
         if let Some(step) = d.run.step {
             v.check(
                 "dem.run.step",

@@ -17,7 +17,8 @@
 //! [`Lattice::bonds`] (geometric), held equal in the tests.
 //!
 //! Periodic lattices take the row stencil of [`super::stencil`] instead of the tables
-//! (same arithmetic, equal to the last bit, no gathers); [`Kernel`] selects either.
+//! (no gathers; the geometric law equal to the tables to the last bit, the linear law
+//! within rounding); [`Kernel`] selects either.
 //!
 //! Forces are in units of m a s⁻²; energies in m a² s⁻² (with the lattice's own m, a).
 

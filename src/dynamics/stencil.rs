@@ -8,10 +8,14 @@
 //! its n sites with 8 shifted slices (no index tables, no gathers, no wrapping, one
 //! vector lane per site).
 //!
-//! Per site it does exactly the arithmetic of the table gather of
+//! Per site the geometric law does exactly the arithmetic of the table gather of
 //! [`ForceModel`](super::forces::ForceModel) — the same 8 directions in the same order,
 //! the same operations on the same operands — so the two are equal to the last bit
-//! (tested), and the choice between them never changes an answer.
+//! (tested). The linear law instead sums each bond line's second difference
+//! u₊ + u₋ − 2u once, with the square lattice's structure (axis bonds on one component,
+//! diagonals on x ± y): a third of the gather's operations, equal to it within the
+//! rounding of the two orderings (tested). Periodic lattices always take the stencil,
+//! so the answer of a scene never depends on the choice.
 //!
 //! On x86-64 the same kernel is also compiled for AVX-512 and AVX2 and picked at run
 //! time. Rust never contracts a·b + c into a fused multiply-add nor reorders sums, so
@@ -35,8 +39,13 @@ const OFFSETS: [(isize, isize); 8] = [
 /// The constants of one force law, per direction.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Law {
-    /// Linearized: k e eᵀ as [xx, xy, yy].
-    Linear([[f64; 3]; 8]),
+    /// Linearized: k e eᵀ as [xx, xy, yy] of the directions 0..4 (each shared with its
+    /// reverse d + 4).
+    Linear([[f64; 3]; 4]),
+    /// Linearized with the square lattice's structure: the axis bonds stiff along their
+    /// axis only (k₁ on xx of (1, 0) and on yy of (0, 1)), the diagonals c = k₂/2 on
+    /// every entry, with the sign of e_x e_y: [k₁, c].
+    Square(f64, f64),
     /// Geometric: rest vector, rest length, k; and β/a².
     Geometric([([f64; 2], f64, f64); 8], f64),
 }
@@ -44,7 +53,18 @@ pub(crate) enum Law {
 impl Law {
     pub(crate) fn new(directions: &[Direction; 8], beta_a2: f64) -> Law {
         if beta_a2 == 0.0 {
-            Law::Linear(directions.map(|d| d.stiffness))
+            let k = directions.map(|d| d.stiffness);
+            debug_assert!((0..4).all(|d| k[d] == k[d + 4]), "reverse bonds differ");
+            let (k1, c) = (k[0][0], k[2][0]);
+            if k[0] == [k1, 0.0, 0.0]
+                && k[1] == [0.0, 0.0, k1]
+                && k[2] == [c, c, c]
+                && k[3] == [c, -c, c]
+            {
+                Law::Square(k1, c)
+            } else {
+                Law::Linear([k[0], k[1], k[2], k[3]])
+            }
         } else {
             Law::Geometric(directions.map(|d| (d.rest, d.rest_len, d.k)), beta_a2)
         }
@@ -86,15 +106,33 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
         let ny = offsets.map(|off| &py[(base as isize + off) as usize..][..n]);
         match law {
             Law::Linear(k) => {
+                // Bond d and its reverse d + 4 share k e eᵀ: one product per pair, on
+                // the second difference u₊ + u₋ − 2u.
                 for c in 0..n {
-                    let (ux, uy) = (cx[c], cy[c]);
+                    let (ux2, uy2) = (cx[c] + cx[c], cy[c] + cy[c]);
                     let (mut fx, mut fy) = (0.0, 0.0);
-                    for d in 0..8 {
-                        let (dux, duy) = (nx[d][c] - ux, ny[d][c] - uy);
-                        fx += k[d][0] * dux + k[d][1] * duy;
-                        fy += k[d][1] * dux + k[d][2] * duy;
+                    for d in 0..4 {
+                        let sx = (nx[d][c] + nx[d + 4][c]) - ux2;
+                        let sy = (ny[d][c] + ny[d + 4][c]) - uy2;
+                        fx += k[d][0] * sx + k[d][1] * sy;
+                        fy += k[d][1] * sx + k[d][2] * sy;
                     }
                     o[c] = [scale * fx, scale * fy];
+                }
+            }
+            Law::Square(k1, c) => {
+                // Second differences along the 4 bond lines (offsets d and d + 4): the
+                // axis ones enter one component, the diagonals both, as x ± y.
+                let second = |p: &[&[f64]; 8], centre: &[f64], d: usize, i: usize| {
+                    (p[d][i] + p[d + 4][i]) - (centre[i] + centre[i])
+                };
+                for c_ in 0..n {
+                    let (sxx, syy) = (second(&nx, cx, 0, c_), second(&ny, cy, 1, c_));
+                    let t = second(&nx, cx, 2, c_) + second(&ny, cy, 2, c_);
+                    let t_ = second(&nx, cx, 3, c_) - second(&ny, cy, 3, c_);
+                    let fx = k1 * sxx + c * (t + t_);
+                    let fy = k1 * syy + c * (t - t_);
+                    o[c_] = [scale * fx, scale * fy];
                 }
             }
             Law::Geometric(dirs, beta_a2) => {
@@ -168,4 +206,31 @@ pub(crate) fn rows(
     }
     let _ = force_baseline;
     rows_generic(law, n, pad, scale, row0, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::{Lattice, Springs};
+
+    /// The square lattice's linear law takes the structured kernel (the one the benches
+    /// and every harmonic periodic run use), whatever its spacing and springs.
+    #[test]
+    fn a_square_lattice_takes_the_structured_linear_kernel() {
+        for (a, k1, k2) in [(1.0, 39.48, 14.6), (1.3, 7.1, 0.0), (0.2, 1e3, 2e3)] {
+            let l = Lattice {
+                size: 5,
+                spacing: a,
+                mass: 1.0,
+                boundary: crate::scene::Boundary::Periodic,
+                springs: Springs {
+                    k1,
+                    k2,
+                    quartic: 0.0,
+                },
+            };
+            let f = super::super::forces::ForceModel::new(&l);
+            assert!(matches!(Law::new(&f.directions, 0.0), Law::Square(..)));
+        }
+    }
 }
