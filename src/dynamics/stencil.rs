@@ -126,13 +126,13 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
                 let second = |p: &[&[f64]; 8], centre: &[f64], d: usize, i: usize| {
                     (p[d][i] + p[d + 4][i]) - (centre[i] + centre[i])
                 };
-                for c_ in 0..n {
-                    let (sxx, syy) = (second(&nx, cx, 0, c_), second(&ny, cy, 1, c_));
-                    let t = second(&nx, cx, 2, c_) + second(&ny, cy, 2, c_);
-                    let t_ = second(&nx, cx, 3, c_) - second(&ny, cy, 3, c_);
+                for (i, oi) in o.iter_mut().enumerate() {
+                    let (sxx, syy) = (second(&nx, cx, 0, i), second(&ny, cy, 1, i));
+                    let t = second(&nx, cx, 2, i) + second(&ny, cy, 2, i);
+                    let t_ = second(&nx, cx, 3, i) - second(&ny, cy, 3, i);
                     let fx = k1 * sxx + c * (t + t_);
                     let fy = k1 * syy + c * (t - t_);
-                    o[c_] = [scale * fx, scale * fy];
+                    *oi = [scale * fx, scale * fy];
                 }
             }
             Law::Geometric(dirs, beta_a2) => {
