@@ -190,6 +190,32 @@ impl Simulation {
         }
     }
 
+    /// A warning when an adaptive pair's tolerance, absolute below unit size (rtol =
+    /// atol, in a and a·ω_max), exceeds 1 % of the state's amplitude A (largest |u|, or
+    /// |u̇|/ω_max, in a): the error is then of order the tolerance itself, a large part
+    /// of A, not the tolerance relative to A. None for other methods and at rest.
+    pub fn coarse_tolerance_warning(&self) -> Option<String> {
+        if self.modal || self.settings.method.pair().is_none() {
+            return None;
+        }
+        let s = &self.initial;
+        let a =
+            s.u.iter()
+                .map(|x| x.abs())
+                .chain(s.v.iter().map(|v| v.abs() / self.omega_max))
+                .fold(0.0, f64::max);
+        let tol = self.settings.tolerance;
+        (a > 0.0 && tol > COARSE_TOLERANCE * a).then(|| {
+            format!(
+                "run.tolerance = {} of {} is absolute below 1 a and more than 1 % of the initial amplitude {} a: the answer may be off by about the tolerance; give run.tolerance <= {}",
+                crate::io::num(tol),
+                self.settings.method.name(),
+                crate::io::sig(a, 3),
+                crate::io::sig(1e-6 * a, 2)
+            )
+        })
+    }
+
     /// Wall-time estimate in seconds: the modal tier from its transforms; an integrator
     /// as its evaluations (fixed step: per step × steps; a pair: the pilot of
     /// [`analysis::pilot_run`] at its rtol) × [`evaluation_seconds`].
@@ -452,6 +478,10 @@ fn pilot_amplitude(s: &State, omega_max: f64) -> f64 {
         1.0
     }
 }
+
+/// Largest ratio of an adaptive pair's tolerance to the state's amplitude without a
+/// warning.
+const COARSE_TOLERANCE: f64 = 0.01;
 
 /// The in-place pairs `auto` considers.
 const PAIRS: [Method; 2] = [Method::Dopri5, Method::Dop853];

@@ -304,3 +304,52 @@ fn dem_runs_that_cannot_end_are_refused_up_front() {
         assert!(!e.contains("000000000000"), "{e}");
     }
 }
+
+/// Largest |a − b| over two records' displacements, relative to b's largest |u|.
+fn record_error(a: &granlat::trajectory::Trajectory, b: &granlat::trajectory::Trajectory) -> f64 {
+    let scale = b.displacements.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a
+        .displacements
+        .iter()
+        .zip(&b.displacements)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    worst / scale
+}
+
+/// Law: an adaptive pair holds its error to the tolerance in absolute terms below unit
+/// size (rtol = atol), so a state of amplitude A ≪ tolerance is integrated to an error
+/// of order the tolerance — most of A. Accepted, such a run warns; at the tolerance the
+/// warning gives it meets the exact (modal) record to 1e-3 of A.
+#[test]
+fn a_tolerance_coarser_than_the_state_warns() {
+    let text = |tol: &str| {
+        format!(
+            "{}[damping]\nrate = 0.05\n[forcing]\nrate_hz = 2.0\ndepth = 0.1\n[initial]\nmode_k_index = 2\nmode_amplitude = 1e-12\n[run]\nduration = 5.0\nsample_hz = 8.0\nintegrator = \"dopri5\"\ntolerance = {tol}\n",
+            common::GOOD_SCENE
+        )
+    };
+    let run = |tol: &str, modal: bool| {
+        let scene = granlat::scene::Scene::from_toml_str(&text(tol), "s.toml").unwrap();
+        let mut sim = granlat::simulation::Simulation::from_scene(&scene).unwrap();
+        sim.modal = modal;
+        let warning = sim.coarse_tolerance_warning();
+        let record = sim
+            .run(&mut granlat::dynamics::integrate::Recorder::default())
+            .unwrap()
+            .trajectory;
+        (warning, record)
+    };
+    let (_, exact) = run("1e-6", true);
+    let (warning, coarse) = run("1e-6", false);
+    let warning = warning.expect("a warning for a tolerance 1e6 times the amplitude");
+    assert!(warning.contains("run.tolerance"), "{warning}");
+    assert!(
+        record_error(&coarse, &exact) > 0.01,
+        "the warning is warranted"
+    );
+    let suggested = warning.rsplit("<= ").next().unwrap().trim().to_string();
+    let (none, fine) = run(&suggested, false);
+    assert!(none.is_none(), "{none:?}");
+    let e = record_error(&fine, &exact);
+    assert!(e < 1e-3, "at run.tolerance = {suggested}: {e}");
+}

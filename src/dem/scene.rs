@@ -607,6 +607,18 @@ impl DemScene {
             &format!("1 to {MAX_GRAINS} grains (depth · 0.6 · box² / V)"),
         );
         let tc = self.contact_time();
+        if let Some(step) = d.run.step {
+            v.check(
+                "dem.run.step",
+                &num(step),
+                step.is_finite() && step > 0.0 && step <= STEP_LIMIT * tc,
+                &format!(
+                    "0 < step <= the stable limit {:.3e} (0.2 t_c, t_c = {tc:.3e} √(d/g) for stiffness {}): lower the step or the stiffness",
+                    STEP_LIMIT * tc,
+                    d.grains.stiffness
+                ),
+            );
+        }
         let period_steps = 1.0 / (d.plate.drive_hz * self.time_unit_s()) / self.step();
         v.check(
             "dem.plate.drive_hz",
@@ -617,7 +629,7 @@ impl DemScene {
                 num(d.grains.diameter_mm)
             ),
             period_steps >= MIN_PERIOD_STEPS,
-            "slow enough that a drive period spans at least 20 steps (lower dem.plate.drive_hz or dem.grains.diameter_mm)",
+            "slow enough that a drive period spans at least 20 steps (lower dem.plate.drive_hz, dem.grains.diameter_mm or dem.run.step)",
         );
         let (settle_steps, run_steps) = (d.run.settle / self.step(), d.run.periods * period_steps);
         let (key, value) = if settle_steps > run_steps {
@@ -636,18 +648,6 @@ impl DemScene {
             settle_steps + run_steps <= MAX_STEPS,
             "small enough that the run (dem.run.settle and dem.run.periods) takes at most 1e10 steps",
         );
-        if let Some(step) = d.run.step {
-            v.check(
-                "dem.run.step",
-                &num(step),
-                step.is_finite() && step > 0.0 && step <= STEP_LIMIT * tc,
-                &format!(
-                    "0 < step <= the stable limit {:.3e} (0.2 t_c, t_c = {tc:.3e} √(d/g) for stiffness {}): lower the step or the stiffness",
-                    STEP_LIMIT * tc,
-                    d.grains.stiffness
-                ),
-            );
-        }
         v.first.map_or(Ok(()), Err)
     }
 

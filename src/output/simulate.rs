@@ -147,6 +147,9 @@ pub fn simulate_scene(
     for (label, dir, sim) in &runs {
         let mut observer = hooks.observer(label, sim.settings.samples);
         let start = Instant::now();
+        if let Some(w) = sim.coarse_tolerance_warning() {
+            hooks.warning(&format!("{label}: {w}"));
+        }
         let outcome = sim
             .run(observer.as_mut())
             .map_err(|e| OutputError::Input(e.to_string()))?;
