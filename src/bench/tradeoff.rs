@@ -558,9 +558,10 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
         );
     }
     s += "\nPhysical limit (the issue's estimate): ~40 flops per site for the harmonic law, ~46 000 for n = 34, \
-          a few µs at this machine's vector width; the stencil does the gather's exact arithmetic (8 directions, \
-          ~80 flops per site, so its bits equal the gather's) and the geometric law adds a square root and a \
-          division per bond.\n";
+          a few µs at this machine's vector width. The harmonic stencil sums each bond line's second difference \
+          once with the square lattice's structure (~24 operations per site against the gather's ~80; equal to it \
+          within rounding); the geometric stencil does the gather's exact arithmetic (its bits equal the gather's) \
+          and adds a square root and a division per bond.\n";
     let (mut all_ratios, mut answer_ratios) = (Vec::new(), Vec::new());
     for r in runs {
         s += &format!("\n### Work–precision, {} law\n\n", r.law.name());
@@ -660,6 +661,16 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
             } else {
                 "no"
             }
+        );
+    }
+    if let Some(z) = sizes.iter().find(|z| z.n == 34) {
+        let per = 1e6 * z.seconds / z.stats.rhs_evaluations.max(1) as f64;
+        s += &format!(
+            "\nAt n = 34 a dop853 evaluation costs {per:.1} µs, the stencil {:.1} µs of it: the rest ({:.1} µs) is \
+             the first-order copy, the stage sums, the error norm and the dense output over 12 k-vectors of 4 624 \
+             values (444 KB, beyond L1), the remaining bound of the harmonic integrators at SciPy's evaluations.\n",
+            z.stencil_one,
+            per - z.stencil_one
         );
     }
     s
