@@ -198,12 +198,7 @@ impl Simulation {
         if self.modal || self.settings.method.pair().is_none() {
             return None;
         }
-        let s = &self.initial;
-        let a =
-            s.u.iter()
-                .map(|x| x.abs())
-                .chain(s.v.iter().map(|v| v.abs() / self.omega_max))
-                .fold(0.0, f64::max);
+        let a = state_amplitude(&self.initial, self.omega_max);
         let tol = self.settings.tolerance;
         (a > 0.0 && tol > COARSE_TOLERANCE * a).then(|| {
             format!(
@@ -467,16 +462,20 @@ pub fn choose_settings(
 /// The amplitude of a pair's pilot: the state's largest displacement or velocity/ω_max
 /// (1 for a state at rest, which the springs alone never leave).
 fn pilot_amplitude(s: &State, omega_max: f64) -> f64 {
-    let a =
-        s.u.iter()
-            .map(|x| x.abs())
-            .chain(s.v.iter().map(|v| v.abs() / omega_max))
-            .fold(0.0, f64::max);
+    let a = state_amplitude(s, omega_max);
     if a > 0.0 && a.is_finite() {
         a
     } else {
         1.0
     }
+}
+
+/// The largest |u| or |u̇|/ω_max of a state (a; 0 at rest).
+fn state_amplitude(s: &State, omega_max: f64) -> f64 {
+    s.u.iter()
+        .map(|x| x.abs())
+        .chain(s.v.iter().map(|v| v.abs() / omega_max))
+        .fold(0.0, f64::max)
 }
 
 /// Largest ratio of an adaptive pair's tolerance to the state's amplitude without a
@@ -497,8 +496,9 @@ fn pair_evals(pair: dormand_prince::Pair, stepping: f64, samples: usize) -> f64 
 }
 
 /// Seconds of one right-hand side evaluation of `method` on `system`, stage work
-/// included: (method overhead + force law) × degrees of freedom, in ns per degree of
-/// freedom measured by `granlat bench tradeoff` on the 34 x 34 lattice (one thread):
+/// included: a fixed [`EVALUATION_OVERHEAD`] plus (method overhead + force law + the
+/// bath's draws) × degrees of freedom, in ns per degree of freedom measured by
+/// `granlat bench tradeoff` on the 34 x 34 lattice (one thread):
 /// forces 1.85 (harmonic stencil), 7.1 (geometric stencil), 5.2 and 12 (the bond-table
 /// gather of fixed and free lattices); the step's own work 0.8 (the splittings), 2.3
 /// (rk4, dopri5), 2.5 (dop853), 14 (ode_solvers, which allocates every stage).
