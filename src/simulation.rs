@@ -524,7 +524,7 @@ pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
 /// Fixed cost (s) of one evaluation besides its per-dof work: the step's bookkeeping and
 /// the stencil's row set-up (measured on 6 x 6 to 64 x 64 verlet runs on this machine:
 /// 0.8 µs per step at 72 dof, 28 µs at 8 192).
-const EVALUATION_OVERHEAD: f64 = 0.4e-6;
+pub const EVALUATION_OVERHEAD: f64 = 0.4e-6;
 
 /// Fewest steps per modulation period of a fixed-step run under forcing.
 const MODULATION_STEPS: f64 = 20.0;
