@@ -140,10 +140,11 @@ fn every_key_at_every_extreme_is_planned_or_refused_in_one_line() {
     assert!(refused > 150, "{refused} refusals");
 }
 
-/// A small record and its frames in `p`: sim/trajectory and frames/.
+/// A small record of one excited (1,1)_T mode and its frames in `p`: sim/trajectory
+/// and frames/.
 fn record(p: &Path) {
     let scene = format!(
-        "{}[run]\nduration = 4.0\nsample_hz = 8.0\n",
+        "{}[initial]\nmode_k_index = 1\nmode_amplitude = 0.05\n[run]\nduration = 4.0\nsample_hz = 8.0\n",
         common::GOOD_SCENE
     );
     std::fs::write(p.join("s.toml"), scene).unwrap();
@@ -352,4 +353,26 @@ fn a_tolerance_coarser_than_the_state_warns() {
     assert!(none.is_none(), "{none:?}");
     let e = record_error(&fine, &exact);
     assert!(e < 1e-3, "at run.tolerance = {suggested}: {e}");
+}
+
+/// Law: a record without motion (every site at rest for the whole run) holds no
+/// spectrum and no frequency: `fit` and `spectrum` refuse it in one line, instead of an
+/// empty power plot whose curve claims a fitted f_BZ (the scene's f_BZ was drawn).
+#[test]
+fn a_record_at_rest_has_no_spectrum_and_no_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let scene = format!(
+        "{}[run]\nduration = 4.0\nsample_hz = 8.0\n",
+        common::GOOD_SCENE
+    );
+    std::fs::write(p.join("s.toml"), scene).unwrap();
+    let r = granlat(p, &["simulate", "s.toml", "--out", "sim", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    for command in ["fit", "spectrum"] {
+        let r = granlat(p, &[command, "sim/trajectory", "--out", "out"]);
+        check(&r, command);
+        assert_eq!(r.code, Some(1), "{command} accepted a record at rest");
+        assert!(!p.join("out").exists(), "{command} wrote before refusing");
+    }
 }

@@ -31,10 +31,20 @@ pub fn write(
         )));
     }
     let kf = kf_power_11t(traj, taper).map_err(OutputError::Input)?;
+    if kf.power.iter().flatten().all(|p| *p == 0.0) {
+        return Err(OutputError::Input(
+            "the trajectory holds no motion (every (1,1)_T power is 0): there is no spectrum to draw; record a moving lattice (an initial mode, a bath or forcing)".into(),
+        ));
+    }
+    // The curve over the power: the fit's f_BZ, else the one the record was made with,
+    // labelled as such.
     let f_bz = crate::fit::fit(traj)
         .ok()
-        .map(|r| r.f_bz.value)
-        .or_else(|| traj.extra.get("f_bz_hz").and_then(|v| v.as_f64()));
+        .map(|r| (r.f_bz.value, "fitted"))
+        .or_else(|| {
+            let f = traj.extra.get("f_bz_hz").and_then(|v| v.as_f64())?;
+            Some((f, "the scene's"))
+        });
     io::ensure_dir(out)?;
     let mut csv = Csv::new(&["k_index", "k", "frequency_hz", "power"]);
     for (j, row) in kf.power.iter().enumerate() {
@@ -54,7 +64,7 @@ pub fn write(
     )?;
     io::write_atomic(&out.join("kf_power.png"), &fig.png)?;
     let targets: Vec<f64> = if freqs.is_empty() {
-        f_bz.map_or(vec![0.25 * fs], |f| vec![0.5 * f, 0.95 * f])
+        f_bz.map_or(vec![0.25 * fs], |(f, _)| vec![0.5 * f, 0.95 * f])
     } else {
         freqs.to_vec()
     };

@@ -90,13 +90,14 @@ pub fn draw_map<DB: DrawingBackend>(
 }
 
 /// The (k, f) power: `power[j][m]` for k index j = 0..=n/2 and frequency `f[m]` (Hz), log
-/// colours over three decades per k column; `f_bz` overlays f_BZ |sin(π j/n)|.
+/// colours over three decades per k column; `f_bz` = (f_BZ, its source: "fitted" or "the
+/// scene's") overlays f_BZ |sin(π j/n)|, labelled with the source.
 pub fn draw_kf<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     n: usize,
     freqs: &[f64],
     power: &[Vec<f64>],
-    f_bz: Option<f64>,
+    f_bz: Option<(f64, &str)>,
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
@@ -109,7 +110,7 @@ pub fn draw_kf<DB: DrawingBackend>(
         1.0
     };
     let nyquist = freqs.last().copied().unwrap_or(1.0);
-    let fmax = f_bz.map_or(nyquist, |f| (1.5 * f).min(nyquist));
+    let fmax = f_bz.map_or(nyquist, |(f, _)| (1.5 * f).min(nyquist));
     // Each k column is scaled to its own maximum (thermal power falls as 1/ω², which
     // would hide the high-k modes); j = 0 (uniform translation) is left out.
     let col_max: Vec<f64> = power
@@ -151,7 +152,7 @@ pub fn draw_kf<DB: DrawingBackend>(
                 })
         }))
         .map_err(text)?;
-    if let Some(f_bz) = f_bz {
+    if let Some((f_bz, source)) = f_bz {
         let curve: Vec<(f64, f64)> = (0..=200)
             .map(|i| {
                 let j = edge * i as f64 / 200.0;
@@ -161,7 +162,9 @@ pub fn draw_kf<DB: DrawingBackend>(
         chart
             .draw_series(LineSeries::new(curve, palette::RED.stroke_width(2)))
             .map_err(text)?
-            .label(format!("fitted f_BZ |sin(k a/(2√2))|, f_BZ = {f_bz:.4} Hz"))
+            .label(format!(
+                "{source} f_BZ |sin(k a/(2√2))|, f_BZ = {f_bz:.4} Hz"
+            ))
             .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], palette::RED.stroke_width(2)));
         super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     }
