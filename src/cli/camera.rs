@@ -21,10 +21,10 @@ pub struct RenderArgs {
     /// Frame size in px (square).
     #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(8..=8192))]
     pub pixels: u32,
-    /// Blob width σ in lattice constants.
+    /// Blob width σ in lattice constants, 0 < σ < 2.
     #[arg(long, default_value_t = 0.2, value_parser = super::positive)]
     pub blob: f64,
-    /// Read noise, rms, as a fraction of full scale.
+    /// Read noise, rms, as a fraction of full scale, 0 ..< 0.5.
     #[arg(long, default_value_t = 0.01, value_parser = super::non_negative)]
     pub noise: f64,
     /// Bits per pixel: 8 or 16.
@@ -62,7 +62,8 @@ pub struct TrackArgs {
     /// Output directory [default: the frame folder's parent].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Strobe rate of the frames in Hz [default: from a render's camera file; else required].
+    /// Strobe rate of the frames in Hz, 1e-6 ..= 1e6 [default: from a render's camera file;
+    /// else required].
     #[arg(long, value_parser = super::strobe_hz)]
     pub sample_hz: Option<f64>,
     /// Boundary of the pattern for later analyses (periodic: the frames show a torus).

@@ -26,7 +26,7 @@ pub struct Args {
     /// Chart: number of f_mr columns.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000))]
     pub rate_steps: u32,
-    /// Chart: largest depth h (the smallest is 0).
+    /// Chart: largest depth h, in (0, 1] (the smallest is 0).
     #[arg(long, default_value_t = 1.0, value_parser = super::depth)]
     pub depth_max: f64,
     /// Chart: number of depth rows.

@@ -14,7 +14,8 @@ pub struct Args {
     /// Output directory [default: spectrum/ next to PATH].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Frequencies (Hz) of the power maps, comma-separated [default: 0.5 and 0.95 f_BZ].
+    /// Frequencies (Hz) of the power maps, comma-separated, each in 0 ..= the Nyquist
+    /// frequency [default: 0.5 and 0.95 f_BZ].
     #[arg(long, value_delimiter = ',', value_parser = super::non_negative)]
     pub frequencies: Vec<f64>,
     /// Frames used for the 3D transform (from the start).
@@ -23,7 +24,8 @@ pub struct Args {
     /// Frame size when a trajectory is drawn for the power maps.
     #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(16..=1024))]
     pub pixels: u32,
-    /// Strobe rate of the frames in Hz (frame folders without a render camera file).
+    /// Strobe rate of the frames in Hz, 1e-6 ..= 1e6 (frame folders without a render camera
+    /// file).
     #[arg(long, value_parser = super::strobe_hz)]
     pub sample_hz: Option<f64>,
     /// Data taper of the (k, f) spectra.
