@@ -321,14 +321,29 @@ fn error_sums_avx512(
     error_sums_lanes::<8>(c, y, w, e, f)
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn error_sums_avx2(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
+    error_sums_lanes::<8>(c, y, w, e, f)
+}
+
+/// [`error_sums_lanes`] with 8 partial sums on the widest vector unit (the same bits on
+/// every build: the lanes, not the vector width, fix the order of the sums), or with
+/// one for [`Control::sequential_norm`].
 fn error_sums(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
     if c.sequential_norm {
         return error_sums_lanes::<1>(c, y, w, e, f);
     }
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the CPU has AVX-512F (checked just above).
-        return unsafe { error_sums_avx512(c, y, w, e, f) };
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            return unsafe { error_sums_avx512(c, y, w, e, f) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { error_sums_avx2(c, y, w, e, f) };
+        }
     }
     error_sums_lanes::<8>(c, y, w, e, f)
 }
