@@ -143,13 +143,10 @@ fn every_key_at_every_extreme_is_planned_or_refused_in_one_line() {
 /// A small record of one excited (1,1)_T mode and its frames in `p`: sim/trajectory
 /// and frames/.
 fn record(p: &Path) {
-    let scene = format!(
-        "{}[initial]\nmode_k_index = 1\nmode_amplitude = 0.05\n[run]\nduration = 4.0\nsample_hz = 8.0\n",
-        common::GOOD_SCENE
+    common::simulated(
+        p,
+        "[initial]\nmode_k_index = 1\nmode_amplitude = 0.05\n[run]\nduration = 4.0\nsample_hz = 8.0\n",
     );
-    std::fs::write(p.join("s.toml"), scene).unwrap();
-    let r = granlat(p, &["simulate", "s.toml", "--out", "sim", "--quiet"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
     let r = granlat(
         p,
         &[
@@ -362,13 +359,7 @@ fn a_tolerance_coarser_than_the_state_warns() {
 fn a_record_at_rest_has_no_spectrum_and_no_fit() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
-    let scene = format!(
-        "{}[run]\nduration = 4.0\nsample_hz = 8.0\n",
-        common::GOOD_SCENE
-    );
-    std::fs::write(p.join("s.toml"), scene).unwrap();
-    let r = granlat(p, &["simulate", "s.toml", "--out", "sim", "--quiet"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    common::simulated(p, "[run]\nduration = 4.0\nsample_hz = 8.0\n");
     for command in ["fit", "spectrum"] {
         let r = granlat(p, &[command, "sim/trajectory", "--out", "out"]);
         check(&r, command);

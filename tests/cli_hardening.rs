@@ -165,10 +165,7 @@ fn every_bundled_scene_passes_the_derived_checks() {
 fn outputs_are_replaced_as_a_set() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
-    let scene = format!("{GOOD_SCENE}[run]\nduration = 2.0\nsample_hz = 8.0\n");
-    std::fs::write(p.join("s.toml"), scene).unwrap();
-    let r = granlat(p, &["simulate", "s.toml", "--out", "sim", "--quiet"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    common::simulated(p, "[run]\nduration = 2.0\nsample_hz = 8.0\n");
     assert!(p.join("sim/trajectory/meta.json").exists());
     let frames = |args: &[&str]| {
         let mut a = vec![

@@ -22,10 +22,10 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(8..=8192))]
     pub pixels: u32,
     /// Blob width σ in lattice constants, 0 < σ < 2.
-    #[arg(long, default_value_t = 0.2, value_parser = super::positive)]
+    #[arg(long, default_value_t = 0.2, value_parser = super::blob)]
     pub blob: f64,
     /// Read noise, rms, as a fraction of full scale, 0 ..< 0.5.
-    #[arg(long, default_value_t = 0.01, value_parser = super::non_negative)]
+    #[arg(long, default_value_t = 0.01, value_parser = super::noise)]
     pub noise: f64,
     /// Bits per pixel: 8 or 16.
     #[arg(long, default_value = "16", value_parser = ["8", "16"])]
@@ -78,13 +78,6 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         .out
         .clone()
         .unwrap_or_else(|| parent(&args.trajectory).join("frames"));
-    if !(args.blob > 0.0 && args.blob < 2.0 && (0.0..0.5).contains(&args.noise)) {
-        return Err(format!(
-            "--blob {} must be in (0, 2) and --noise {} in [0, 0.5)",
-            granlat::io::num(args.blob),
-            granlat::io::num(args.noise)
-        ));
-    }
     let cam = Camera {
         pixels: args.pixels as usize,
         blob: args.blob,
@@ -172,12 +165,6 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
             ))
         }
     };
-    if !(sample_hz > 0.0 && sample_hz.is_finite()) {
-        return Err(format!(
-            "--sample-hz {} must be a positive number",
-            granlat::io::num(sample_hz)
-        ));
-    }
     let boundary = match args.boundary.as_str() {
         "periodic" => Boundary::Periodic,
         "fixed" => Boundary::Fixed,

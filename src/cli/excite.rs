@@ -101,9 +101,6 @@ pub(crate) fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String
                 f_max / excite::MAX_PERIOD_RATIO
             ));
         }
-        if !(args.depth_max > 0.0 && args.depth_max <= 1.0) {
-            return Err(format!("--depth-max {} must be in (0, 1]", args.depth_max));
-        }
         let start = std::time::Instant::now();
         let points = excite::chart(&a.modes, a.drive.gamma, &grid);
         eprintln!(

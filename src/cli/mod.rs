@@ -142,53 +142,54 @@ fn one_paragraph(message: &str) -> String {
 
 /// A command-line number that must be finite and positive (a rate, a scale, a width).
 pub fn positive(text: &str) -> Result<f64, String> {
-    let x = finite(text)?;
-    if x > 0.0 {
-        Ok(x)
-    } else {
-        Err("it must be a positive number".into())
-    }
+    checked(text, |x| x > 0.0, "a positive number")
 }
 
-/// A command-line number that must be finite and at least 0 (a frequency, a noise level).
+/// A command-line number that must be finite and at least 0 (a frequency).
 pub fn non_negative(text: &str) -> Result<f64, String> {
-    let x = finite(text)?;
-    if x >= 0.0 {
-        Ok(x)
-    } else {
-        Err("it must be a number >= 0".into())
-    }
+    checked(text, |x| x >= 0.0, "a number >= 0")
 }
 
 /// A strobe rate in Hz, 1e-6 ..= 1e6 (the range of the scene's rates).
 pub fn strobe_hz(text: &str) -> Result<f64, String> {
-    let x = finite(text)?;
-    if (1e-6..=1e6).contains(&x) {
-        Ok(x)
-    } else {
-        Err("it must be a rate in 1e-6 ..= 1e6 Hz".into())
-    }
+    checked(
+        text,
+        |x| (1e-6..=1e6).contains(&x),
+        "a rate in 1e-6 ..= 1e6 Hz",
+    )
 }
 
 /// A modulation depth h in (0, 1].
 pub fn depth(text: &str) -> Result<f64, String> {
-    let x = finite(text)?;
-    if x > 0.0 && x <= 1.0 {
-        Ok(x)
-    } else {
-        Err("it must be a depth in (0, 1]".into())
-    }
+    checked(text, |x| x > 0.0 && x <= 1.0, "a depth in (0, 1]")
 }
 
-fn finite(text: &str) -> Result<f64, String> {
+/// A camera blob width σ in lattice constants, 0 < σ < 2.
+pub fn blob(text: &str) -> Result<f64, String> {
+    checked(
+        text,
+        |x| x > 0.0 && x < 2.0,
+        "a width in (0, 2) lattice constants",
+    )
+}
+
+/// A read-noise level, a fraction of full scale in [0, 0.5).
+pub fn noise(text: &str) -> Result<f64, String> {
+    checked(text, |x| (0.0..0.5).contains(&x), "a fraction in [0, 0.5)")
+}
+
+/// `text` as a finite number for which `ok` holds, else why not ("it must be `must`").
+fn checked(text: &str, ok: impl Fn(f64) -> bool, must: &str) -> Result<f64, String> {
     let x: f64 = text
         .trim()
         .parse()
         .map_err(|_| "it is not a number".to_string())?;
-    if x.is_finite() {
+    if !x.is_finite() {
+        Err("it must be a finite number".into())
+    } else if ok(x) {
         Ok(x)
     } else {
-        Err("it must be a finite number".into())
+        Err(format!("it must be {must}"))
     }
 }
 

@@ -38,10 +38,9 @@ const OFFSETS: [(isize, isize); 8] = [
 
 /// The constants of one force law, per direction.
 #[derive(Debug, Clone, Copy)]
+// One per force model, passed by reference: the size difference costs nothing.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum Law {
-    /// Linearized: k e eᵀ as [xx, xy, yy] of the directions 0..4 (each shared with its
-    /// reverse d + 4).
-    Linear([[f64; 3]; 4]),
     /// Linearized with the square lattice's structure: the axis bonds stiff along their
     /// axis only (k₁ on xx of (1, 0) and on yy of (0, 1)), the diagonals c = k₂/2 on
     /// every entry, with the sign of e_x e_y: [k₁, c].
@@ -53,18 +52,14 @@ pub(crate) enum Law {
 impl Law {
     pub(crate) fn new(directions: &[Direction; 8], beta_a2: f64) -> Law {
         if beta_a2 == 0.0 {
+            // k e eᵀ of a square lattice's bonds has this structure exactly (e along an
+            // axis has a zero component; a diagonal's |e_x| = |e_y|, tested).
             let k = directions.map(|d| d.stiffness);
-            debug_assert!((0..4).all(|d| k[d] == k[d + 4]), "reverse bonds differ");
-            let (k1, c) = (k[0][0], k[2][0]);
-            if k[0] == [k1, 0.0, 0.0]
-                && k[1] == [0.0, 0.0, k1]
-                && k[2] == [c, c, c]
-                && k[3] == [c, -c, c]
-            {
-                Law::Square(k1, c)
-            } else {
-                Law::Linear([k[0], k[1], k[2], k[3]])
-            }
+            debug_assert!(
+                square_structure(&k).is_some(),
+                "not a square lattice's bonds"
+            );
+            Law::Square(k[0][0], k[2][0])
         } else {
             Law::Geometric(directions.map(|d| (d.rest, d.rest_len, d.k)), beta_a2)
         }
@@ -91,6 +86,19 @@ pub(crate) fn split_padded(n: usize, u: &[[f64; 2]], pad: &mut [f64]) {
     }
 }
 
+/// (k₁, c) when the 8 directions' k e eᵀ, as [xx, xy, yy], are those of a square
+/// lattice: each direction's equal to its reverse's, [k₁, 0, 0] and [0, 0, k₁] on the
+/// axes, [c, c, c] and [c, −c, c] on the diagonals.
+fn square_structure(k: &[[f64; 3]; 8]) -> Option<(f64, f64)> {
+    let (k1, c) = (k[0][0], k[2][0]);
+    let ok = (0..4).all(|d| k[d] == k[d + 4])
+        && k[0] == [k1, 0.0, 0.0]
+        && k[1] == [0.0, 0.0, k1]
+        && k[2] == [c, c, c]
+        && k[3] == [c, -c, c];
+    ok.then_some((k1, c))
+}
+
 /// Forces on the rows `row0..row0 + out.len()/n` of the periodic n x n lattice whose
 /// padded split displacements are `pad` (from [`split_padded`]): per row one loop over
 /// its n sites, the 8 directions in order per site (the gather's arithmetic).
@@ -105,21 +113,6 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
         let nx = offsets.map(|off| &px[(base as isize + off) as usize..][..n]);
         let ny = offsets.map(|off| &py[(base as isize + off) as usize..][..n]);
         match law {
-            Law::Linear(k) => {
-                // Bond d and its reverse d + 4 share k e eᵀ: one product per pair, on
-                // the second difference u₊ + u₋ − 2u.
-                for c in 0..n {
-                    let (ux2, uy2) = (cx[c] + cx[c], cy[c] + cy[c]);
-                    let (mut fx, mut fy) = (0.0, 0.0);
-                    for d in 0..4 {
-                        let sx = (nx[d][c] + nx[d + 4][c]) - ux2;
-                        let sy = (ny[d][c] + ny[d + 4][c]) - uy2;
-                        fx += k[d][0] * sx + k[d][1] * sy;
-                        fy += k[d][1] * sx + k[d][2] * sy;
-                    }
-                    o[c] = [scale * fx, scale * fy];
-                }
-            }
             Law::Square(k1, c) => {
                 // Second differences along the 4 bond lines (offsets d and d + 4): the
                 // axis ones enter one component, the diagonals both, as x ± y.
@@ -213,8 +206,8 @@ mod tests {
     use super::*;
     use crate::lattice::{Lattice, Springs};
 
-    /// The square lattice's linear law takes the structured kernel (the one the benches
-    /// and every harmonic periodic run use), whatever its spacing and springs.
+    /// A square lattice's bonds have the structure the linear kernel assumes (the one
+    /// the benches and every harmonic periodic run use), whatever its spacing and springs.
     #[test]
     fn a_square_lattice_takes_the_structured_linear_kernel() {
         for (a, k1, k2) in [(1.0, 39.48, 14.6), (1.3, 7.1, 0.0), (0.2, 1e3, 2e3)] {
@@ -230,7 +223,7 @@ mod tests {
                 },
             };
             let f = super::super::forces::ForceModel::new(&l);
-            assert!(matches!(Law::new(&f.directions, 0.0), Law::Square(..)));
+            assert!(square_structure(&f.directions.map(|d| d.stiffness)).is_some());
         }
     }
 }

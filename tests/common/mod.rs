@@ -62,6 +62,14 @@ f_bz_hz = 2.0
 next_nearest_ratio = 0.37
 "#;
 
+/// [`GOOD_SCENE`] followed by `sections` (e.g. an `[initial]` and a `[run]`) as s.toml in
+/// `dir`, simulated into dir/sim (the run must succeed).
+pub fn simulated(dir: &Path, sections: &str) {
+    std::fs::write(dir.join("s.toml"), format!("{GOOD_SCENE}{sections}")).unwrap();
+    let r = granlat(dir, &["simulate", "s.toml", "--out", "sim", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+}
+
 /// `len` values uniform in [−amp/2, amp/2) from a xorshift stream seeded by `seed`.
 pub fn random_field(len: usize, amp: f64, seed: u64) -> Vec<f64> {
     let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
