@@ -514,6 +514,7 @@ pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
         Method::Verlet | Method::Yoshida4 => 0.8,
         Method::Rk4 | Method::Dopri5 => 2.3,
         Method::Dop853 => 2.5,
+        Method::Dop853Nystrom => 1.3,
         Method::OdeSolversDopri5 | Method::OdeSolversDop853 => 14.0,
     };
     // A Langevin bath draws one Gaussian per velocity per step (BAOAB; ~5.5 ns each).

@@ -359,6 +359,9 @@ pub enum IntegratorChoice {
     Dopri5,
     /// Adaptive Dormand–Prince 8(5,3), in place.
     Dop853,
+    /// Dormand–Prince 8(5,3) in Nyström form, the damping transformed away per step.
+    #[serde(rename = "dop853_nystrom")]
+    Dop853Nystrom,
     /// Dormand–Prince 5(4) of the ode_solvers crate (the reference).
     #[serde(rename = "ode_solvers_dopri5")]
     OdeSolversDopri5,

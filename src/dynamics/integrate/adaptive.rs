@@ -2,7 +2,7 @@
 //! `dop853` (order 8(5,3)), with their dense output giving the samples.
 //!
 //! [`run`] uses the in-place solver of [`super::dormand_prince`] on y = (u, v), with
-//! exact stage times. [`run_ode_solvers`] is the same pair from the ode_solvers crate,
+//! exact stage times, or DOP853 in the Nyström form of [`super::nystrom`]. [`run_ode_solvers`] is the same pair from the ode_solvers crate,
 //! kept as the reference (`ode_solvers_dopri5`, `ode_solvers_dop853`):
 //!
 //! The system is made autonomous before it is handed over: time rides along as an extra
@@ -17,7 +17,7 @@
 //! chunk starts from the dense-output sample that ended the previous one.
 
 use super::dormand_prince::{self as dp, Control, FirstOrder};
-use super::{Model, RunStats};
+use super::{nystrom, Model, RunStats};
 use crate::dynamics::initial::State;
 use ode_solvers::OutputType;
 use ode_solvers::{DVector, Dop853, Dopri5};
@@ -76,12 +76,24 @@ impl<M: Model> FirstOrder for Lattice<'_, M> {
     }
 }
 
+/// How the in-place solver sees the lattice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// The first-order system y = (u, v) ([`Lattice`], any pair).
+    FirstOrder,
+    /// DOP853 in Nyström form on the damping-free transform ([`super::nystrom`]; the
+    /// pair is DOP853's).
+    Nystrom,
+}
+
 /// Integrate from `state` through `samples` further sample intervals of `dt` with the
-/// in-place solver, calling `sample(k, state)` for k = 1..=samples. Returns the
-/// statistics, or a message.
+/// in-place solver in `form`, calling `sample(k, state)` for k = 1..=samples. Returns
+/// the statistics, or a message.
+#[allow(clippy::too_many_arguments)]
 pub fn run<M: Model>(
     model: &M,
     pair: Pair,
+    form: Form,
     tolerance: f64,
     state: &mut State,
     dt: f64,
@@ -92,23 +104,22 @@ pub fn run<M: Model>(
     let system = Lattice::new(model, n);
     let mut y: Vec<f64> = state.u.iter().chain(&state.v).copied().collect();
     let mut view = state.clone();
-    let st = dp::integrate(
-        pair,
-        &system,
-        &Control::hairer(pair, tolerance),
-        dp::Sampling {
-            t0: state.t,
-            dt,
-            samples,
-        },
-        &mut y,
-        |k, t, yk| {
-            view.u.copy_from_slice(&yk[..n]);
-            view.v.copy_from_slice(&yk[n..]);
-            view.t = t;
-            sample(k, &view)
-        },
-    )
+    let at = dp::Sampling {
+        t0: state.t,
+        dt,
+        samples,
+    };
+    let each = |k, t, yk: &[f64]| {
+        view.u.copy_from_slice(&yk[..n]);
+        view.v.copy_from_slice(&yk[n..]);
+        view.t = t;
+        sample(k, &view)
+    };
+    let control = Control::hairer(pair, tolerance);
+    let st = match form {
+        Form::FirstOrder => dp::integrate(pair, &system, &control, at, &mut y, each),
+        Form::Nystrom => nystrom::integrate(model, &control, at, &mut y, each),
+    }
     .map_err(|stop| match stop {
         dp::Stop::Underflow { t } => format!("step size underflow at t = {t} s"),
         dp::Stop::Stiff { t } => format!(

@@ -121,7 +121,7 @@ pub enum Stop {
 /// the last stage is compared with the stability boundary along the negative real axis
 /// (3.25 for DOPRI5, 6.1 for DOP853).
 #[derive(Debug, Default)]
-struct StiffnessTest {
+pub(super) struct StiffnessTest {
     fired: u32,
     quiet: u32,
 }
@@ -131,12 +131,12 @@ impl StiffnessTest {
     const FIRINGS: u32 = 15;
     const QUIET: u32 = 6;
 
-    fn due(&self, accepted: u64) -> bool {
+    pub(super) fn due(&self, accepted: u64) -> bool {
         accepted.is_multiple_of(Self::EVERY) || self.fired > 0
     }
 
     /// Record one test of h|λ| against `boundary`; true when the run is stiff.
-    fn record(&mut self, h_lambda: f64, boundary: f64) -> bool {
+    pub(super) fn record(&mut self, h_lambda: f64, boundary: f64) -> bool {
         if h_lambda > boundary {
             self.quiet = 0;
             self.fired += 1;
@@ -164,8 +164,8 @@ fn h_lambda(h: f64, a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
 
 /// Stage combination out = base + Σ c_j x_j (or Σ c_j x_j without a base), per element
 /// left to right. With `pre = Some(h)` each term is (x_j·h)·c_j instead (DOPRI5's
-/// grouping in Hairer's code). One pass with the sum in a register, for 1 to 16 terms
-/// (every combination here: a stage has at most 15, and [`Terms`] holds 16).
+/// grouping in Hairer's code). One pass with the sum in a register, for 1 to 18 terms
+/// (a stage has at most 15, and [`Terms`] holds 16; the Nyström form adds its two bases).
 #[inline(always)]
 fn combine_generic(
     out: &mut [f64],
@@ -177,11 +177,11 @@ fn combine_generic(
         ($($n:literal)*) => {
             match terms.len() {
                 $($n => combine_fixed::<$n>(out, base, terms, pre),)*
-                n => unreachable!("{n} terms: a combination has 1 to 16"),
+                n => unreachable!("{n} terms: a combination has 1 to 18"),
             }
         };
     }
-    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18)
 }
 
 /// [`combine_generic`] for exactly N terms: one pass, the running sum in a register.
@@ -254,7 +254,7 @@ fn combine_avx2(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])], 
     combine_generic(out, base, terms, pre)
 }
 
-fn combine(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])]) {
+pub(super) fn combine(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])]) {
     combine_pre(out, base, terms, None)
 }
 
@@ -273,9 +273,11 @@ fn combine_pre(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])], p
     combine_generic(out, base, terms, pre)
 }
 
-/// Σ_i (e_i/sc_i)² and Σ_i (f_i/sc_i)² with sc_i = atol + rtol·max(|y_i|, |w_i|), in 8
+/// Σ_i (e_i/sc_i)² and Σ_i (f_i/sc_i)² with sc_i = atol + rtol·max(|y_i|, |w_i|), in L
 /// interleaved partial sums added in a fixed order at the end (deterministic, and a
-/// loop the compiler vectorizes; `f` may be absent, its sum is then 0).
+/// loop the compiler vectorizes: chunks of L lanes, the larger of |y_i| and |w_i| by a
+/// comparison, which for finite values is `f64::max` without its NaN branch; `f` may
+/// be absent, its sum is then 0).
 #[inline(always)]
 fn error_sums_lanes<const L: usize>(
     c: &Control,
@@ -286,24 +288,42 @@ fn error_sums_lanes<const L: usize>(
 ) -> (f64, f64) {
     let (mut se, mut sf) = ([0.0; L], [0.0; L]);
     let n = y.len();
+    let (w, e) = (&w[..n], &e[..n]);
     let full = n / L * L;
-    let sc = |i: usize| c.atol + y[i].abs().max(w[i].abs()) * c.rtol;
+    let sc = |i: usize| {
+        let (a, b) = (y[i].abs(), w[i].abs());
+        c.atol + if a > b { a } else { b } * c.rtol
+    };
     let mut i = 0;
-    while i < full {
-        for l in 0..L {
-            let s = sc(i + l);
-            se[l] += (e[i + l] / s) * (e[i + l] / s);
-            if let Some(f) = f {
-                sf[l] += (f[i + l] / s) * (f[i + l] / s);
+    match f {
+        Some(f) => {
+            let f = &f[..n];
+            while i < full {
+                for l in 0..L {
+                    let s = sc(i + l);
+                    se[l] += (e[i + l] / s) * (e[i + l] / s);
+                    sf[l] += (f[i + l] / s) * (f[i + l] / s);
+                }
+                i += L;
+            }
+            for j in full..n {
+                let s = sc(j);
+                se[j - full] += (e[j] / s) * (e[j] / s);
+                sf[j - full] += (f[j] / s) * (f[j] / s);
             }
         }
-        i += L;
-    }
-    for j in full..n {
-        let s = sc(j);
-        se[j - full] += (e[j] / s) * (e[j] / s);
-        if let Some(f) = f {
-            sf[j - full] += (f[j] / s) * (f[j] / s);
+        None => {
+            while i < full {
+                for l in 0..L {
+                    let s = sc(i + l);
+                    se[l] += (e[i + l] / s) * (e[i + l] / s);
+                }
+                i += L;
+            }
+            for j in full..n {
+                let s = sc(j);
+                se[j - full] += (e[j] / s) * (e[j] / s);
+            }
         }
     }
     (se.iter().sum(), sf.iter().sum())
@@ -330,7 +350,13 @@ fn error_sums_avx2(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64
 /// [`error_sums_lanes`] with 8 partial sums on the widest vector unit (the same bits on
 /// every build: the lanes, not the vector width, fix the order of the sums), or with
 /// one for [`Control::sequential_norm`].
-fn error_sums(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
+pub(super) fn error_sums(
+    c: &Control,
+    y: &[f64],
+    w: &[f64],
+    e: &[f64],
+    f: Option<&[f64]>,
+) -> (f64, f64) {
     if c.sequential_norm {
         return error_sums_lanes::<1>(c, y, w, e, f);
     }
@@ -348,35 +374,45 @@ fn error_sums(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -
     error_sums_lanes::<8>(c, y, w, e, f)
 }
 
-/// At most 16 terms of a stage combination, on the stack.
-struct Terms<'a> {
-    buf: [(f64, &'a [f64]); 16],
+/// At most 18 terms of a stage combination, on the stack.
+pub(super) struct Terms<'a> {
+    buf: [(f64, &'a [f64]); 18],
     len: usize,
 }
 
 impl<'a> Terms<'a> {
+    /// No terms.
+    pub(super) fn new() -> Terms<'a> {
+        Terms {
+            buf: [(0.0, &[]); 18],
+            len: 0,
+        }
+    }
+
     /// The nonzero terms (scale · w_j, k_j), j in order.
     fn of(w: &[f64], scale: f64, k: &'a [Vec<f64>]) -> Terms<'a> {
-        let mut t = Terms {
-            buf: [(0.0, &[]); 16],
-            len: 0,
-        };
+        let mut t = Terms::new();
         for (a, kj) in w.iter().zip(k) {
-            if *a != 0.0 {
-                t.buf[t.len] = (scale * a, kj);
-                t.len += 1;
-            }
+            t.push(scale * a, kj);
         }
         t
     }
 
-    fn get(&self) -> &[(f64, &'a [f64])] {
+    /// Append c·x unless c is 0.
+    pub(super) fn push(&mut self, c: f64, x: &'a [f64]) {
+        if c != 0.0 {
+            self.buf[self.len] = (c, x);
+            self.len += 1;
+        }
+    }
+
+    pub(super) fn get(&self) -> &[(f64, &'a [f64])] {
         &self.buf[..self.len]
     }
 }
 
 /// Hairer's PI step-size controller.
-struct Controller {
+pub(super) struct Controller {
     alpha: f64,
     beta: f64,
     inv_fac_min: f64,
@@ -388,7 +424,7 @@ struct Controller {
 }
 
 impl Controller {
-    fn new(pair: Pair, c: &Control, h_max: f64) -> Controller {
+    pub(super) fn new(pair: Pair, c: &Control, h_max: f64) -> Controller {
         let alpha = match pair {
             Pair::Dopri5 => 0.2 - 0.75 * c.beta,
             Pair::Dop853 => 0.125 - 0.2 * c.beta,
@@ -406,7 +442,7 @@ impl Controller {
     }
 
     /// Accept or reject a step of size h with error norm err; returns (accepted, h_new).
-    fn judge(&mut self, err: f64, h: f64) -> (bool, f64) {
+    pub(super) fn judge(&mut self, err: f64, h: f64) -> (bool, f64) {
         let fac11 = err.powf(self.alpha);
         let fac = fac11 * self.err_old.powf(-self.beta);
         let fac = self
@@ -431,7 +467,7 @@ impl Controller {
 /// Hairer's initial step, with the norms of ode_solvers 0.6.2 (see the module docs);
 /// `y1`, `f1` are scratch.
 #[allow(clippy::too_many_arguments)]
-fn initial_step<F: FirstOrder>(
+pub(super) fn initial_step<F: FirstOrder>(
     f: &F,
     order: f64,
     c: &Control,
@@ -715,7 +751,7 @@ fn dense_coefficients<F: FirstOrder>(
 }
 
 /// y(x + θh) from the dense-output coefficients, into `out`.
-fn dense_eval(rcont: &[Vec<f64>], theta: f64, out: &mut [f64]) {
+pub(super) fn dense_eval(rcont: &[Vec<f64>], theta: f64, out: &mut [f64]) {
     let t1 = 1.0 - theta;
     // Horner in alternating θ, 1 − θ from the highest coefficient down.
     let m = rcont.len();

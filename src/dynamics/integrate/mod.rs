@@ -8,6 +8,7 @@
 //! | `rk4` | classical Runge–Kutta | 4 | 4 per step | no |
 //! | `dopri5` | adaptive Dormand–Prince 5(4), in place | 5 | adaptive | no |
 //! | `dop853` | adaptive Dormand–Prince 8(5,3), in place | 8 | adaptive | no |
+//! | `dop853_nystrom` | the same pair in Nyström form, damping transformed away per step | 8 | adaptive | no |
 //! | `ode_solvers_dopri5`, `ode_solvers_dop853` | the same pairs from ode_solvers (reference) | 5, 8 | adaptive | no |
 //!
 //! Fixed steps are h = (1/f_s)/m with m an integer, so samples fall on steps. Before a
@@ -20,6 +21,7 @@
 pub mod adaptive;
 pub mod analysis;
 pub mod dormand_prince;
+pub mod nystrom;
 pub mod rk4;
 pub mod splitting;
 pub mod tableau;
@@ -88,6 +90,8 @@ pub enum Method {
     Dopri5,
     /// Dormand–Prince 8(5,3).
     Dop853,
+    /// Dormand–Prince 8(5,3) in Nyström form on the damping-free transform.
+    Dop853Nystrom,
     /// Dormand–Prince 5(4) from ode_solvers (reference).
     OdeSolversDopri5,
     /// Dormand–Prince 8(5,3) from ode_solvers (reference).
@@ -96,12 +100,13 @@ pub enum Method {
 
 impl Method {
     /// All methods.
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 8] = [
         Method::Verlet,
         Method::Yoshida4,
         Method::Rk4,
         Method::Dopri5,
         Method::Dop853,
+        Method::Dop853Nystrom,
         Method::OdeSolversDopri5,
         Method::OdeSolversDop853,
     ];
@@ -114,6 +119,7 @@ impl Method {
             Method::Rk4 => "rk4",
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
+            Method::Dop853Nystrom => "dop853_nystrom",
             Method::OdeSolversDopri5 => "ode_solvers_dopri5",
             Method::OdeSolversDop853 => "ode_solvers_dop853",
         }
@@ -138,7 +144,9 @@ impl Method {
     pub fn pair(self) -> Option<dormand_prince::Pair> {
         match self {
             Method::Dopri5 | Method::OdeSolversDopri5 => Some(dormand_prince::Pair::Dopri5),
-            Method::Dop853 | Method::OdeSolversDop853 => Some(dormand_prince::Pair::Dop853),
+            Method::Dop853 | Method::Dop853Nystrom | Method::OdeSolversDop853 => {
+                Some(dormand_prince::Pair::Dop853)
+            }
             _ => None,
         }
     }
@@ -149,7 +157,7 @@ impl Method {
             Method::Verlet => 2,
             Method::Yoshida4 | Method::Rk4 => 4,
             Method::Dopri5 | Method::OdeSolversDopri5 => 5,
-            Method::Dop853 | Method::OdeSolversDop853 => 8,
+            Method::Dop853 | Method::Dop853Nystrom | Method::OdeSolversDop853 => 8,
         }
     }
 
@@ -161,6 +169,7 @@ impl Method {
             IntegratorChoice::Rk4 => Some(Method::Rk4),
             IntegratorChoice::Dopri5 => Some(Method::Dopri5),
             IntegratorChoice::Dop853 => Some(Method::Dop853),
+            IntegratorChoice::Dop853Nystrom => Some(Method::Dop853Nystrom),
             IntegratorChoice::OdeSolversDopri5 => Some(Method::OdeSolversDopri5),
             IntegratorChoice::OdeSolversDop853 => Some(Method::OdeSolversDop853),
             IntegratorChoice::Auto | IntegratorChoice::Modal => None,
@@ -339,10 +348,14 @@ pub fn run<M: Model>(
             observer.observe_sample(k, s)
         };
         let (tol, samples) = (settings.tolerance, settings.samples);
-        let result = if matches!(method, Method::Dopri5 | Method::Dop853) {
-            adaptive::run(model, pair, tol, state, dt, samples, each)
-        } else {
-            adaptive::run_ode_solvers(model, pair, tol, state, dt, samples, each)
+        let form = match method {
+            Method::Dop853Nystrom => Some(adaptive::Form::Nystrom),
+            Method::Dopri5 | Method::Dop853 => Some(adaptive::Form::FirstOrder),
+            _ => None,
+        };
+        let result = match form {
+            Some(form) => adaptive::run(model, pair, form, tol, state, dt, samples, each),
+            None => adaptive::run_ode_solvers(model, pair, tol, state, dt, samples, each),
         };
         return result.map_err(|message| {
             if message.starts_with("non-finite") {
