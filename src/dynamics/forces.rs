@@ -170,7 +170,7 @@ impl ForceModel {
             // rayon nests on this thread (work stealing) finds it empty, not borrowed.
             let mut pad = PADDED.take();
             pad.resize(2 * (n + 2) * (n + 2), 0.0);
-            stencil::split_padded(n, u2, &mut pad);
+            stencil::pad(&self.law, n, u2, &mut pad);
             // Whole rows per work item, about CHUNK sites each.
             let rows_per = CHUNK.div_ceil(n).max(1);
             let block = |c: usize, o: &mut [[f64; 2]]| {

@@ -86,6 +86,30 @@ pub(crate) fn split_padded(n: usize, u: &[[f64; 2]], pad: &mut [f64]) {
     }
 }
 
+/// Components of the whole lattice on a grid with a ghost ring, as the kernel of `law`
+/// reads them: interleaved (x, y) per cell for the linear law ([`pad_interleaved`]),
+/// split x and y arrays for the geometric one ([`split_padded`]). Either holds
+/// 2 (n + 2)² values.
+pub(crate) fn pad(law: &Law, n: usize, u: &[[f64; 2]], pad: &mut [f64]) {
+    match law {
+        Law::Square(..) => pad_interleaved(n, u, pad),
+        Law::Geometric(..) => split_padded(n, u, pad),
+    }
+}
+
+/// The displacements on a grid with a ghost ring, interleaved: padded cell (R, C) holds
+/// site ((R − 1) mod n, (C − 1) mod n)'s (x, y) at 2 ((n + 2) R + C). A row's interior
+/// is one copy of the site row.
+pub(crate) fn pad_interleaved(n: usize, u: &[[f64; 2]], pad: &mut [f64]) {
+    let w = n + 2;
+    for (r, row) in pad.chunks_exact_mut(2 * w).take(w).enumerate() {
+        let src = &u[((r + n - 1) % n) * n..][..n];
+        row[2..2 * n + 2].copy_from_slice(src.as_flattened());
+        row[..2].copy_from_slice(&src[n - 1]);
+        row[2 * n + 2..].copy_from_slice(&src[0]);
+    }
+}
+
 /// (k₁, c) when the 8 directions' k e eᵀ, as [xx, xy, yy], are those of a square
 /// lattice: each direction's equal to its reverse's, [k₁, 0, 0] and [0, 0, k₁] on the
 /// axes, [c, c, c] and [c, −c, c] on the diagonals.
@@ -104,6 +128,9 @@ fn square_structure(k: &[[f64; 3]; 8]) -> Option<(f64, f64)> {
 /// its n sites, the 8 directions in order per site (the gather's arithmetic).
 #[inline(always)]
 fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: &mut [[f64; 2]]) {
+    if let Law::Square(k1, c) = *law {
+        return rows_square(n, pad, [k1, c, scale], row0, out);
+    }
     let w = n + 2;
     let (px, py) = pad.split_at(w * w);
     let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + dc);
@@ -113,21 +140,7 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
         let nx = offsets.map(|off| &px[(base as isize + off) as usize..][..n]);
         let ny = offsets.map(|off| &py[(base as isize + off) as usize..][..n]);
         match law {
-            Law::Square(k1, c) => {
-                // Second differences along the 4 bond lines (offsets d and d + 4): the
-                // axis ones enter one component, the diagonals both, as x ± y.
-                let second = |p: &[&[f64]; 8], centre: &[f64], d: usize, i: usize| {
-                    (p[d][i] + p[d + 4][i]) - (centre[i] + centre[i])
-                };
-                for (i, oi) in o.iter_mut().enumerate() {
-                    let (sxx, syy) = (second(&nx, cx, 0, i), second(&ny, cy, 1, i));
-                    let t = second(&nx, cx, 2, i) + second(&ny, cy, 2, i);
-                    let t_ = second(&nx, cx, 3, i) - second(&ny, cy, 3, i);
-                    let fx = k1 * sxx + c * (t + t_);
-                    let fy = k1 * syy + c * (t - t_);
-                    *oi = [scale * fx, scale * fy];
-                }
-            }
+            Law::Square(..) => unreachable!("the linear law has its own kernel"),
             Law::Geometric(dirs, beta_a2) => {
                 for c in 0..n {
                     let (ux, uy) = (cx[c], cy[c]);
@@ -144,6 +157,112 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
                     o[c] = [scale * fx, scale * fy];
                 }
             }
+        }
+    }
+}
+
+/// The linear law's forces on rows `row0..` from the interleaved padded displacements
+/// of [`pad_interleaved`], `kcs` = [k₁, c, scale]: per site the second differences
+/// u₊ + u₋ − 2u of both components along the 4 bond lines, then the axis bonds' k₁ on
+/// their own component and the diagonals' c on x ± y,
+///
+/// ```text
+/// f_x = k₁ Δ₁₀x + c ((Δ₁₁x + Δ₁₁y) + (Δ₁₋₁x − Δ₁₋₁y)),
+/// f_y = k₁ Δ₀₁y + c ((Δ₁₁x + Δ₁₁y) − (Δ₁₋₁x − Δ₁₋₁y)),
+/// ```
+///
+/// in lanes of 4 values (2 sites): x and y lanes side by side, the partner component
+/// one lane over (so no shuffles between the x and y arrays), which gives both f_y
+/// terms exactly (a + b = b + a, a + (−b) = a − b).
+#[inline(always)]
+fn rows_square(n: usize, pad: &[f64], kcs: [f64; 3], row0: usize, out: &mut [[f64; 2]]) {
+    let w = 2 * (n + 2);
+    let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
+    for (local, o) in out.chunks_exact_mut(n).enumerate() {
+        let base = (row0 + local + 1) * w + 2;
+        let centre = &pad[base..][..2 * n];
+        let nb: [&[f64]; 8] = offsets.map(|off| &pad[(base as isize + off) as usize..][..2 * n]);
+        let o = o.as_flattened_mut();
+        let full = 2 * n / 4 * 4;
+        for i in (0..full).step_by(4) {
+            square_lanes::<4>(&nb, centre, kcs, i, &mut o[i..i + 4]);
+        }
+        if full < 2 * n {
+            square_lanes::<2>(&nb, centre, kcs, full, &mut o[full..]);
+        }
+    }
+}
+
+/// [`rows_square`] on the L values (L/2 sites) from `i`.
+#[inline(always)]
+fn square_lanes<const L: usize>(
+    nb: &[&[f64]; 8],
+    centre: &[f64],
+    kcs: [f64; 3],
+    i: usize,
+    o: &mut [f64],
+) {
+    let [k1, c, scale] = kcs;
+    let lanes = |x: &[f64]| -> [f64; L] { std::array::from_fn(|l| x[l]) };
+    let u = lanes(&centre[i..i + L]);
+    let mut second = [[0.0; L]; 4];
+    for (d, sd) in second.iter_mut().enumerate() {
+        let (a, b) = (lanes(&nb[d][i..i + L]), lanes(&nb[d + 4][i..i + L]));
+        for l in 0..L {
+            sd[l] = (a[l] + b[l]) - (u[l] + u[l]);
+        }
+    }
+    // The partner lane of each (x ↔ y of the same site), and the axis bonds' term.
+    let swap = |a: &[f64; L]| -> [f64; L] { std::array::from_fn(|l| a[l ^ 1]) };
+    let axis: [f64; L] = std::array::from_fn(|l| second[l % 2][l]);
+    let (s2, s3) = (swap(&second[2]), swap(&second[3]));
+    let mut f = [0.0; L];
+    for l in 0..L {
+        let t = second[2][l] + s2[l];
+        let t_ = second[3][l] - s3[l];
+        f[l] = scale * (k1 * axis[l] + c * (t + t_));
+    }
+    o[..L].copy_from_slice(&f);
+}
+
+/// [`rows_square`] in AVX registers of 4 values (2 sites): the same operations in the
+/// same order per value (IEEE additions, subtractions and products, no fused
+/// multiply-add), so the same bits as the portable kernel; the x ↔ y partner by an
+/// in-lane permute, the axis term by a blend.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn rows_square_avx(n: usize, pad: &[f64], kcs: [f64; 3], row0: usize, out: &mut [[f64; 2]]) {
+    use std::arch::x86_64::*;
+    let w = 2 * (n + 2);
+    let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
+    let [k1, c, scale] = kcs.map(|v| _mm256_set1_pd(v));
+    for (local, o) in out.chunks_exact_mut(n).enumerate() {
+        let base = (row0 + local + 1) * w + 2;
+        let centre = &pad[base..][..2 * n];
+        let nb: [&[f64]; 8] = offsets.map(|off| &pad[(base as isize + off) as usize..][..2 * n]);
+        let o = o.as_flattened_mut();
+        let full = 2 * n / 4 * 4;
+        for i in (0..full).step_by(4) {
+            // SAFETY: i + 4 <= 2n, the length of `centre`, of every `nb` slice and of `o`.
+            unsafe {
+                let load = |x: &[f64]| _mm256_loadu_pd(x.as_ptr().add(i));
+                let u = load(centre);
+                let uu = _mm256_add_pd(u, u);
+                let second =
+                    |d: usize| _mm256_sub_pd(_mm256_add_pd(load(nb[d]), load(nb[d + 4])), uu);
+                let (s0, s1, s2, s3) = (second(0), second(1), second(2), second(3));
+                let axis = _mm256_blend_pd::<0b1010>(s0, s1);
+                let t = _mm256_add_pd(s2, _mm256_permute_pd::<0b0101>(s2));
+                let t_ = _mm256_sub_pd(s3, _mm256_permute_pd::<0b0101>(s3));
+                let f = _mm256_add_pd(
+                    _mm256_mul_pd(k1, axis),
+                    _mm256_mul_pd(c, _mm256_add_pd(t, t_)),
+                );
+                _mm256_storeu_pd(o.as_mut_ptr().add(i), _mm256_mul_pd(scale, f));
+            }
+        }
+        if full < 2 * n {
+            square_lanes::<2>(&nb, centre, kcs, full, &mut o[full..]);
         }
     }
 }
@@ -188,6 +307,10 @@ pub(crate) fn rows(
 ) {
     #[cfg(target_arch = "x86_64")]
     if !force_baseline {
+        if let (Law::Square(k1, c), true) = (*law, std::arch::is_x86_feature_detected!("avx")) {
+            // SAFETY: the CPU has AVX (checked just above).
+            return unsafe { rows_square_avx(n, pad, [k1, c, scale], row0, out) };
+        }
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F (checked just above).
             return unsafe { rows_avx512(law, n, pad, scale, row0, out) };
