@@ -22,7 +22,7 @@
 //!
 //! Forces are in units of m a s⁻²; energies in m a² s⁻² (with the lattice's own m, a).
 
-use super::stencil::{self, Law};
+use super::stencil::{self, Law, Scale};
 use crate::lattice::{Lattice, Partner, HALF_BONDS};
 use crate::scene::Boundary;
 use rayon::prelude::*;
@@ -160,6 +160,21 @@ impl ForceModel {
 
     /// [`ForceModel::forces`] with a chosen kernel (all give the same bits).
     pub fn forces_with(&self, kernel: Kernel, u: &[f64], scale: f64, out: &mut [f64]) {
+        let scale = Scale {
+            factor: scale,
+            diag: 0.0,
+        };
+        self.forces_scaled(kernel, u, scale, out)
+    }
+
+    /// `out = factor · F(u) + diag · u`: the forces with a restoring term of every
+    /// component, added in the stencil's own pass (periodic lattices) or after the
+    /// gather. With diag = 0 the same bits as [`ForceModel::forces`].
+    pub fn forces_affine(&self, u: &[f64], factor: f64, diag: f64, out: &mut [f64]) {
+        self.forces_scaled(Kernel::Auto, u, Scale { factor, diag }, out)
+    }
+
+    fn forces_scaled(&self, kernel: Kernel, u: &[f64], scale: Scale, out: &mut [f64]) {
         assert_eq!(u.len(), 2 * self.sites(), "displacement length");
         assert_eq!(out.len(), u.len(), "force length");
         if let (Some(n), false) = (self.periodic_side, kernel == Kernel::Gather) {
@@ -188,9 +203,14 @@ impl ForceModel {
         }
         let run = |first: usize, block: &mut [f64]| {
             if self.is_linear() {
-                self.linear_range(u, scale, first, block)
+                self.linear_range(u, scale.factor, first, block)
             } else {
-                self.geometric_range(u, scale, first, block)
+                self.geometric_range(u, scale.factor, first, block)
+            }
+            if scale.diag != 0.0 {
+                for (o, ui) in block.iter_mut().zip(&u[2 * first..]) {
+                    *o += scale.diag * ui;
+                }
             }
         };
         if self.sites() >= PARALLEL_SITES {

@@ -120,6 +120,12 @@ impl System {
             .forces(u, self.stiffness_factor(t) / self.lattice.mass, out);
     }
 
+    /// `out = factor · φ(t) F(u)/m + diag · u`, in the force kernel's own pass.
+    pub fn accelerations_affine(&self, u: &[f64], t: f64, factor: f64, diag: f64, out: &mut [f64]) {
+        let scale = factor * self.stiffness_factor(t) / self.lattice.mass;
+        self.forces.forces_affine(u, scale, diag, out);
+    }
+
     /// Kinetic ½ m Σ v² and potential φ(t) V(u) energy at time t.
     pub fn energies(&self, u: &[f64], v: &[f64], t: f64) -> (f64, f64) {
         let kinetic = 0.5 * self.lattice.mass * v.iter().map(|x| x * x).sum::<f64>();

@@ -23,6 +23,17 @@
 
 use super::forces::Direction;
 
+/// What multiplies the spring forces F(u) of a kernel: `out = factor · F(u) + diag · u`
+/// (the diagonal term only when diag ≠ 0, so that without it the bits are those of
+/// factor · F alone).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Scale {
+    /// The factor of the forces (φ(t)/m for accelerations).
+    pub factor: f64,
+    /// The coefficient of u.
+    pub diag: f64,
+}
+
 /// The 8 directions as (row offset, column offset), in the order of
 /// [`crate::lattice::HALF_BONDS`] followed by their reverses.
 const OFFSETS: [(isize, isize); 8] = [
@@ -127,10 +138,15 @@ fn square_structure(k: &[[f64; 3]; 8]) -> Option<(f64, f64)> {
 /// padded split displacements are `pad` (from [`split_padded`]): per row one loop over
 /// its n sites, the 8 directions in order per site (the gather's arithmetic).
 #[inline(always)]
-fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: &mut [[f64; 2]]) {
+fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &mut [[f64; 2]]) {
     if let Law::Square(k1, c) = *law {
-        return rows_square(n, pad, [k1, c, scale], row0, out);
+        let kcs = [k1, c, scale.factor, scale.diag];
+        return match scale.diag != 0.0 {
+            true => rows_square::<true>(n, pad, kcs, row0, out),
+            false => rows_square::<false>(n, pad, kcs, row0, out),
+        };
     }
+    let Scale { factor: scale, diag } = scale;
     let w = n + 2;
     let (px, py) = pad.split_at(w * w);
     let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + dc);
@@ -155,6 +171,9 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
                         fy += g * dy;
                     }
                     o[c] = [scale * fx, scale * fy];
+                    if diag != 0.0 {
+                        o[c] = [o[c][0] + diag * ux, o[c][1] + diag * uy];
+                    }
                 }
             }
         }
@@ -162,7 +181,7 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
 }
 
 /// The linear law's forces on rows `row0..` from the interleaved padded displacements
-/// of [`pad_interleaved`], `kcs` = [k₁, c, scale]: per site the second differences
+/// of [`pad_interleaved`], `kcs` = [k₁, c, scale, diag] (diag · u added when `A`): per site the second differences
 /// u₊ + u₋ − 2u of both components along the 4 bond lines, then the axis bonds' k₁ on
 /// their own component and the diagonals' c on x ± y,
 ///
@@ -175,7 +194,7 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: 
 /// one lane over (so no shuffles between the x and y arrays), which gives both f_y
 /// terms exactly (a + b = b + a, a + (−b) = a − b).
 #[inline(always)]
-fn rows_square(n: usize, pad: &[f64], kcs: [f64; 3], row0: usize, out: &mut [[f64; 2]]) {
+fn rows_square<const A: bool>(n: usize, pad: &[f64], kcs: [f64; 4], row0: usize, out: &mut [[f64; 2]]) {
     let w = 2 * (n + 2);
     let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
     for (local, o) in out.chunks_exact_mut(n).enumerate() {
@@ -185,24 +204,24 @@ fn rows_square(n: usize, pad: &[f64], kcs: [f64; 3], row0: usize, out: &mut [[f6
         let o = o.as_flattened_mut();
         let full = 2 * n / 4 * 4;
         for i in (0..full).step_by(4) {
-            square_lanes::<4>(&nb, centre, kcs, i, &mut o[i..i + 4]);
+            square_lanes::<4, A>(&nb, centre, kcs, i, &mut o[i..i + 4]);
         }
         if full < 2 * n {
-            square_lanes::<2>(&nb, centre, kcs, full, &mut o[full..]);
+            square_lanes::<2, A>(&nb, centre, kcs, full, &mut o[full..]);
         }
     }
 }
 
 /// [`rows_square`] on the L values (L/2 sites) from `i`.
 #[inline(always)]
-fn square_lanes<const L: usize>(
+fn square_lanes<const L: usize, const A: bool>(
     nb: &[&[f64]; 8],
     centre: &[f64],
-    kcs: [f64; 3],
+    kcs: [f64; 4],
     i: usize,
     o: &mut [f64],
 ) {
-    let [k1, c, scale] = kcs;
+    let [k1, c, scale, diag] = kcs;
     let lanes = |x: &[f64]| -> [f64; L] { std::array::from_fn(|l| x[l]) };
     let u = lanes(&centre[i..i + L]);
     let mut second = [[0.0; L]; 4];
@@ -221,6 +240,9 @@ fn square_lanes<const L: usize>(
         let t = second[2][l] + s2[l];
         let t_ = second[3][l] - s3[l];
         f[l] = scale * (k1 * axis[l] + c * (t + t_));
+        if A {
+            f[l] += diag * u[l];
+        }
     }
     o[..L].copy_from_slice(&f);
 }
@@ -231,11 +253,17 @@ fn square_lanes<const L: usize>(
 /// in-lane permute, the axis term by a blend.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-fn rows_square_avx(n: usize, pad: &[f64], kcs: [f64; 3], row0: usize, out: &mut [[f64; 2]]) {
+fn rows_square_avx<const A: bool>(
+    n: usize,
+    pad: &[f64],
+    kcs: [f64; 4],
+    row0: usize,
+    out: &mut [[f64; 2]],
+) {
     use std::arch::x86_64::*;
     let w = 2 * (n + 2);
     let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
-    let [k1, c, scale] = kcs.map(|v| _mm256_set1_pd(v));
+    let [k1, c, scale, diag] = kcs.map(|v| _mm256_set1_pd(v));
     for (local, o) in out.chunks_exact_mut(n).enumerate() {
         let base = (row0 + local + 1) * w + 2;
         let centre = &pad[base..][..2 * n];
@@ -258,24 +286,28 @@ fn rows_square_avx(n: usize, pad: &[f64], kcs: [f64; 3], row0: usize, out: &mut 
                     _mm256_mul_pd(k1, axis),
                     _mm256_mul_pd(c, _mm256_add_pd(t, t_)),
                 );
-                _mm256_storeu_pd(o.as_mut_ptr().add(i), _mm256_mul_pd(scale, f));
+                let mut f = _mm256_mul_pd(scale, f);
+                if A {
+                    f = _mm256_add_pd(f, _mm256_mul_pd(diag, u));
+                }
+                _mm256_storeu_pd(o.as_mut_ptr().add(i), f);
             }
         }
         if full < 2 * n {
-            square_lanes::<2>(&nb, centre, kcs, full, &mut o[full..]);
+            square_lanes::<2, A>(&nb, centre, kcs, full, &mut o[full..]);
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn rows_avx512(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: &mut [[f64; 2]]) {
+fn rows_avx512(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &mut [[f64; 2]]) {
     rows_generic(law, n, pad, scale, row0, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn rows_avx2(law: &Law, n: usize, pad: &[f64], scale: f64, row0: usize, out: &mut [[f64; 2]]) {
+fn rows_avx2(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &mut [[f64; 2]]) {
     rows_generic(law, n, pad, scale, row0, out)
 }
 
@@ -300,7 +332,7 @@ pub(crate) fn rows(
     law: &Law,
     n: usize,
     pad: &[f64],
-    scale: f64,
+    scale: Scale,
     row0: usize,
     out: &mut [[f64; 2]],
     force_baseline: bool,
@@ -308,8 +340,14 @@ pub(crate) fn rows(
     #[cfg(target_arch = "x86_64")]
     if !force_baseline {
         if let (Law::Square(k1, c), true) = (*law, std::arch::is_x86_feature_detected!("avx")) {
+            let kcs = [k1, c, scale.factor, scale.diag];
             // SAFETY: the CPU has AVX (checked just above).
-            return unsafe { rows_square_avx(n, pad, [k1, c, scale], row0, out) };
+            return unsafe {
+                match scale.diag != 0.0 {
+                    true => rows_square_avx::<true>(n, pad, kcs, row0, out),
+                    false => rows_square_avx::<false>(n, pad, kcs, row0, out),
+                }
+            };
         }
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F (checked just above).

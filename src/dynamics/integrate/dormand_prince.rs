@@ -277,7 +277,9 @@ fn combine_pre(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])], p
 /// interleaved partial sums added in a fixed order at the end (deterministic, and a
 /// loop the compiler vectorizes: chunks of L lanes, the larger of |y_i| and |w_i| by a
 /// comparison, which for finite values is `f64::max` without its NaN branch; `f` may
-/// be absent, its sum is then 0).
+/// be absent, its sum is then 0). With one lane (Hairer's order) each term divides by
+/// sc_i as Hairer's code does; with more, by one reciprocal 1/sc_i per element (a
+/// division is the slowest vector operation; the sums differ in the last bits).
 #[inline(always)]
 fn error_sums_lanes<const L: usize>(
     c: &Control,
@@ -288,68 +290,107 @@ fn error_sums_lanes<const L: usize>(
 ) -> (f64, f64) {
     let (mut se, mut sf) = ([0.0; L], [0.0; L]);
     let n = y.len();
-    let (w, e) = (&w[..n], &e[..n]);
+    let (w, e, f) = (&w[..n], &e[..n], f.map(|f| &f[..n]));
     let full = n / L * L;
     let sc = |i: usize| {
         let (a, b) = (y[i].abs(), w[i].abs());
-        c.atol + if a > b { a } else { b } * c.rtol
+        c.atol + (if a > b { a } else { b }) * c.rtol
     };
+    // x/sc_i from sc_i: a division (one lane) or a product with 1/sc_i (more lanes).
+    let by = |x: f64, s: f64, r: f64| if L == 1 { x / s } else { x * r };
+    // One operation over the L lanes at a time, in plain loops (so the lanes, not the
+    // e, f pair, fill the vector registers).
+    let (mut s, mut r, mut p) = ([0.0; L], [0.0; L], [0.0; L]);
     let mut i = 0;
-    match f {
-        Some(f) => {
-            let f = &f[..n];
-            while i < full {
-                for l in 0..L {
-                    let s = sc(i + l);
-                    se[l] += (e[i + l] / s) * (e[i + l] / s);
-                    sf[l] += (f[i + l] / s) * (f[i + l] / s);
-                }
-                i += L;
+    while i < full {
+        for l in 0..L {
+            s[l] = sc(i + l);
+        }
+        for l in 0..L {
+            r[l] = 1.0 / s[l];
+        }
+        for l in 0..L {
+            p[l] = by(e[i + l], s[l], r[l]);
+        }
+        for l in 0..L {
+            se[l] += p[l] * p[l];
+        }
+        if let Some(f) = f {
+            for l in 0..L {
+                p[l] = by(f[i + l], s[l], r[l]);
             }
-            for j in full..n {
-                let s = sc(j);
-                se[j - full] += (e[j] / s) * (e[j] / s);
-                sf[j - full] += (f[j] / s) * (f[j] / s);
+            for l in 0..L {
+                sf[l] += p[l] * p[l];
             }
         }
-        None => {
-            while i < full {
-                for l in 0..L {
-                    let s = sc(i + l);
-                    se[l] += (e[i + l] / s) * (e[i + l] / s);
-                }
-                i += L;
-            }
-            for j in full..n {
-                let s = sc(j);
-                se[j - full] += (e[j] / s) * (e[j] / s);
-            }
+        i += L;
+    }
+    for j in full..n {
+        let s = sc(j);
+        let p = by(e[j], s, 1.0 / s);
+        se[j - full] += p * p;
+        if let Some(f) = f {
+            let q = by(f[j], s, 1.0 / s);
+            sf[j - full] += q * q;
         }
     }
     (se.iter().sum(), sf.iter().sum())
 }
 
+/// [`error_sums_lanes`] with 8 lanes in two AVX registers per sum: per lane the same
+/// operations in the same order (|x| by clearing the sign bit, the larger by
+/// `max_pd`, which is `a > b ? a : b`), the tail and the final sum as there, so the
+/// same bits.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn error_sums_avx512(
-    c: &Control,
-    y: &[f64],
-    w: &[f64],
-    e: &[f64],
-    f: Option<&[f64]>,
-) -> (f64, f64) {
-    error_sums_lanes::<8>(c, y, w, e, f)
+#[target_feature(enable = "avx")]
+fn error_sums_avx(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
+    use std::arch::x86_64::*;
+    let n = y.len();
+    let (w, e, f) = (&w[..n], &e[..n], f.map(|f| &f[..n]));
+    let full = n / 8 * 8;
+    let (atol, rtol, one) = (_mm256_set1_pd(c.atol), _mm256_set1_pd(c.rtol), _mm256_set1_pd(1.0));
+    let sign = _mm256_set1_pd(-0.0);
+    let mut acc = [_mm256_setzero_pd(); 4];
+    for i in (0..full).step_by(4) {
+        // SAFETY: i + 4 <= full <= n, the length of y, w, e and f.
+        unsafe {
+            let load = |x: &[f64]| _mm256_loadu_pd(x.as_ptr().add(i));
+            let (a, b) = (_mm256_andnot_pd(sign, load(y)), _mm256_andnot_pd(sign, load(w)));
+            let s = _mm256_add_pd(atol, _mm256_mul_pd(_mm256_max_pd(a, b), rtol));
+            let r = _mm256_div_pd(one, s);
+            let half = (i / 4) % 2;
+            let p = _mm256_mul_pd(load(e), r);
+            acc[half] = _mm256_add_pd(acc[half], _mm256_mul_pd(p, p));
+            if let Some(f) = f {
+                let q = _mm256_mul_pd(load(f), r);
+                acc[2 + half] = _mm256_add_pd(acc[2 + half], _mm256_mul_pd(q, q));
+            }
+        }
+    }
+    let (mut se, mut sf) = ([0.0; 8], [0.0; 8]);
+    // SAFETY: each array holds 8 values, two registers of 4.
+    unsafe {
+        _mm256_storeu_pd(se.as_mut_ptr(), acc[0]);
+        _mm256_storeu_pd(se.as_mut_ptr().add(4), acc[1]);
+        _mm256_storeu_pd(sf.as_mut_ptr(), acc[2]);
+        _mm256_storeu_pd(sf.as_mut_ptr().add(4), acc[3]);
+    }
+    for j in full..n {
+        let (a, b) = (y[j].abs(), w[j].abs());
+        let r = 1.0 / (c.atol + (if a > b { a } else { b }) * c.rtol);
+        let p = e[j] * r;
+        se[j - full] += p * p;
+        if let Some(f) = f {
+            let q = f[j] * r;
+            sf[j - full] += q * q;
+        }
+    }
+    (se.iter().sum(), sf.iter().sum())
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn error_sums_avx2(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]>) -> (f64, f64) {
-    error_sums_lanes::<8>(c, y, w, e, f)
-}
-
-/// [`error_sums_lanes`] with 8 partial sums on the widest vector unit (the same bits on
-/// every build: the lanes, not the vector width, fix the order of the sums), or with
-/// one for [`Control::sequential_norm`].
+/// [`error_sums_lanes`] with 8 partial sums, in AVX registers where the CPU has them (the
+/// same bits on every build: the lanes, not the vector width, fix the order of the
+/// sums), or with one for [`Control::sequential_norm`].
 pub(super) fn error_sums(
     c: &Control,
     y: &[f64],
@@ -361,15 +402,9 @@ pub(super) fn error_sums(
         return error_sums_lanes::<1>(c, y, w, e, f);
     }
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked just above).
-            return unsafe { error_sums_avx512(c, y, w, e, f) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { error_sums_avx2(c, y, w, e, f) };
-        }
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { error_sums_avx(c, y, w, e, f) };
     }
     error_sums_lanes::<8>(c, y, w, e, f)
 }

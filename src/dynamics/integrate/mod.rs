@@ -35,6 +35,14 @@ use crate::scene::IntegratorChoice;
 pub trait Model: Sync {
     /// Spring accelerations a(u, t) into `out`.
     fn accelerations(&self, u: &[f64], t: f64, out: &mut [f64]);
+    /// `out = factor · a(u, t) + diag · u` (the accelerations of the Nyström form's
+    /// transformed system); by default a second pass after [`Model::accelerations`].
+    fn accelerations_affine(&self, u: &[f64], t: f64, factor: f64, diag: f64, out: &mut [f64]) {
+        self.accelerations(u, t, out);
+        for (o, ui) in out.iter_mut().zip(u) {
+            *o = factor * *o + diag * ui;
+        }
+    }
     /// γ in s⁻¹.
     fn damping(&self) -> f64;
     /// k_B T (0 without a bath).
@@ -50,6 +58,9 @@ pub trait Model: Sync {
 impl Model for System {
     fn accelerations(&self, u: &[f64], t: f64, out: &mut [f64]) {
         System::accelerations(self, u, t, out)
+    }
+    fn accelerations_affine(&self, u: &[f64], t: f64, factor: f64, diag: f64, out: &mut [f64]) {
+        System::accelerations_affine(self, u, t, factor, diag, out)
     }
     fn damping(&self) -> f64 {
         self.damping

@@ -93,13 +93,11 @@ impl Tableau {
 /// The transformed accelerations g(τ, U) = e^{qτ}(a(U, t) + q² U) of the stage whose
 /// displacement is U = e^{−qτ} W, into `g`.
 fn accelerations<M: Model>(model: &M, q: f64, tau: f64, t: f64, u: &[f64], g: &mut [f64]) {
-    model.accelerations(u, t, g);
-    if q != 0.0 {
-        let (scale, q2) = ((q * tau).exp(), q * q);
-        for (gi, ui) in g.iter_mut().zip(u) {
-            *gi = scale * (*gi + q2 * ui);
-        }
+    if q == 0.0 {
+        return model.accelerations(u, t, g);
     }
+    let scale = (q * tau).exp();
+    model.accelerations_affine(u, t, scale, scale * q * q, g);
 }
 
 /// Integrate the lattice model from y = (u, v) (2N + 2N values, advanced in place to
