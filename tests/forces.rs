@@ -194,3 +194,27 @@ fn periodic_stencil_equals_the_gather() {
         }
     }
 }
+
+/// Law: the affine forces factor · F(u) + diag · u of the Nyström form's transformed
+/// system, summed in the stencil's own pass, are the forces and then the restoring term
+/// (one product and one sum per component, in that order, so equal to the bit), on
+/// every boundary and law; and diag = 0 gives the bits of the plain forces.
+#[test]
+fn affine_forces_are_the_forces_plus_the_restoring_term() {
+    for mut l in lattices() {
+        for beta in [0.0, 20.0] {
+            l.springs.quartic = beta;
+            let f = ForceModel::new(&l);
+            let u = random_field(l.dof(), 0.1, 7);
+            let (factor, diag) = (0.73, 0.0419);
+            let mut plain = vec![0.0; u.len()];
+            f.forces(&u, factor, &mut plain);
+            let mut affine = vec![0.0; u.len()];
+            f.forces_affine(&u, factor, diag, &mut affine);
+            let twin: Vec<f64> = plain.iter().zip(&u).map(|(p, x)| p + diag * x).collect();
+            assert_eq!(affine, twin, "{:?} β {beta}", l.boundary);
+            f.forces_affine(&u, factor, 0.0, &mut affine);
+            assert_eq!(affine, plain, "{:?} β {beta}, diag = 0", l.boundary);
+        }
+    }
+}

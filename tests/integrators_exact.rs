@@ -113,6 +113,7 @@ fn adaptive_methods_agree_and_converge() {
         (Method::Dop853, 8.0),
         (Method::OdeSolversDopri5, 5.0),
         (Method::OdeSolversDop853, 8.0),
+        (Method::Dop853Nystrom, 8.0),
     ] {
         let tols = [1e-6, 1e-8, 1e-10];
         let runs: Vec<(f64, u64)> = tols.iter().map(|&t| error(method, 0.0, t, 10.0)).collect();
@@ -135,7 +136,8 @@ fn adaptive_methods_agree_and_converge() {
     }
     // The in-place pairs and ode_solvers' (the reference, with τ in its state, so its
     // error norm averages over one more component) give the same errors within 5 %.
-    for (mine, theirs) in [(0, 2), (1, 3)] {
+    // Undamped, the Nyström form is DOP853 itself (its transform is the identity).
+    for (mine, theirs) in [(0, 2), (1, 3), (4, 1)] {
         for (a, b) in all[mine].iter().zip(&all[theirs]) {
             assert!(
                 (a.0 / b.0 - 1.0).abs() < 0.05,
@@ -185,6 +187,7 @@ fn adaptive_methods_handle_time_dependent_forcing() {
         Method::Dop853,
         Method::OdeSolversDopri5,
         Method::OdeSolversDop853,
+        Method::Dop853Nystrom,
     ] {
         let (s, stats) = run(&forced, method, 0.0, 1e-10);
         let (_, unforced) = run(&plain, method, 0.0, 1e-10);
@@ -277,6 +280,7 @@ fn adaptive_methods_refuse_stiff_damping() {
         Method::Dop853,
         Method::OdeSolversDopri5,
         Method::OdeSolversDop853,
+        Method::Dop853Nystrom,
     ] {
         let settings = Settings {
             method,
@@ -300,5 +304,51 @@ fn adaptive_methods_refuse_stiff_damping() {
             "{}: {text}",
             method.name()
         );
+    }
+}
+
+/// Law: the damped standing wave u₀ e^{−γt/2} (cos ω_d t + γ/(2ω_d) sin ω_d t),
+/// ω_d = √(ω² − γ²/4), which the Nyström form integrates through its per-step
+/// transform w = e^{γτ/2} u (exact for the damping): its error must stay within the
+/// bound the undamped runs meet (10³ × tolerance), as the first-order DOP853's does,
+/// from light to near-critical damping (γ/2 up to 0.9 ω).
+#[test]
+fn the_nystrom_form_follows_the_damped_wave() {
+    let (sys0, s0, omega) = setup();
+    for gamma in [0.05, 1.0, 1.8 * omega] {
+        let sys = System::new(sys0.lattice.clone(), gamma, None, None);
+        let wd = (omega * omega - 0.25 * gamma * gamma).sqrt();
+        for tol in [1e-6, 1e-9] {
+            for method in [Method::Dop853, Method::Dop853Nystrom] {
+                let settings = Settings {
+                    method,
+                    step: 0.0,
+                    tolerance: tol,
+                    sample_hz: 8.0,
+                    samples: 40,
+                };
+                let mut s = s0.clone();
+                let mut rec = Recorder::default();
+                integrate::run(&sys, sys.omega_max(), &settings, &mut s, &mut rec).unwrap();
+                let dof = s0.u.len();
+                let mut err: f64 = 0.0;
+                for (k, t) in rec.times.iter().enumerate() {
+                    let c = (-0.5 * gamma * t).exp()
+                        * ((wd * t).cos() + 0.5 * gamma / wd * (wd * t).sin());
+                    for (u, u0) in rec.displacements[k * dof..(k + 1) * dof].iter().zip(&s0.u) {
+                        err = err.max((u - u0 * c).abs() / A);
+                    }
+                }
+                println!(
+                    "γ {gamma:.3}, tol {tol:e}, {}: error {err:.2e}",
+                    method.name()
+                );
+                assert!(
+                    err < 1e3 * tol,
+                    "γ {gamma}, tol {tol}, {}: {err}",
+                    method.name()
+                );
+            }
+        }
     }
 }

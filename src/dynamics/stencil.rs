@@ -146,7 +146,10 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out
             false => rows_square::<false>(n, pad, kcs, row0, out),
         };
     }
-    let Scale { factor: scale, diag } = scale;
+    let Scale {
+        factor: scale,
+        diag,
+    } = scale;
     let w = n + 2;
     let (px, py) = pad.split_at(w * w);
     let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + dc);
@@ -194,7 +197,13 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out
 /// one lane over (so no shuffles between the x and y arrays), which gives both f_y
 /// terms exactly (a + b = b + a, a + (−b) = a − b).
 #[inline(always)]
-fn rows_square<const A: bool>(n: usize, pad: &[f64], kcs: [f64; 4], row0: usize, out: &mut [[f64; 2]]) {
+fn rows_square<const A: bool>(
+    n: usize,
+    pad: &[f64],
+    kcs: [f64; 4],
+    row0: usize,
+    out: &mut [[f64; 2]],
+) {
     let w = 2 * (n + 2);
     let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
     for (local, o) in out.chunks_exact_mut(n).enumerate() {

@@ -348,14 +348,21 @@ fn error_sums_avx(c: &Control, y: &[f64], w: &[f64], e: &[f64], f: Option<&[f64]
     let n = y.len();
     let (w, e, f) = (&w[..n], &e[..n], f.map(|f| &f[..n]));
     let full = n / 8 * 8;
-    let (atol, rtol, one) = (_mm256_set1_pd(c.atol), _mm256_set1_pd(c.rtol), _mm256_set1_pd(1.0));
+    let (atol, rtol, one) = (
+        _mm256_set1_pd(c.atol),
+        _mm256_set1_pd(c.rtol),
+        _mm256_set1_pd(1.0),
+    );
     let sign = _mm256_set1_pd(-0.0);
     let mut acc = [_mm256_setzero_pd(); 4];
     for i in (0..full).step_by(4) {
         // SAFETY: i + 4 <= full <= n, the length of y, w, e and f.
         unsafe {
             let load = |x: &[f64]| _mm256_loadu_pd(x.as_ptr().add(i));
-            let (a, b) = (_mm256_andnot_pd(sign, load(y)), _mm256_andnot_pd(sign, load(w)));
+            let (a, b) = (
+                _mm256_andnot_pd(sign, load(y)),
+                _mm256_andnot_pd(sign, load(w)),
+            );
             let s = _mm256_add_pd(atol, _mm256_mul_pd(_mm256_max_pd(a, b), rtol));
             let r = _mm256_div_pd(one, s);
             let half = (i / 4) % 2;
@@ -797,5 +804,35 @@ pub(super) fn dense_eval(rcont: &[Vec<f64>], theta: f64, out: &mut [f64]) {
             acc = r[i] + acc * w;
         }
         *o = acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The error norm's AVX sums are the portable 8-lane sums to the bit (lengths with
+    /// and without a tail, with and without the second estimate).
+    #[test]
+    fn the_vector_error_sums_equal_the_portable_ones() {
+        let c = Control::hairer(Pair::Dop853, 1e-7);
+        let mut s = 0x2545f4914f6cdd1du64;
+        let mut draw = |len: usize| -> Vec<f64> {
+            (0..len)
+                .map(|_| {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                })
+                .collect()
+        };
+        for len in [1, 7, 8, 13, 64, 4625] {
+            let (y, w, e, f) = (draw(len), draw(len), draw(len), draw(len));
+            for f in [None, Some(f.as_slice())] {
+                let portable = error_sums_lanes::<8>(&c, &y, &w, &e, f);
+                assert_eq!(error_sums(&c, &y, &w, &e, f), portable, "length {len}");
+            }
+        }
     }
 }

@@ -328,6 +328,12 @@ impl Observer for Recorder {
     }
 }
 
+/// Largest γ/(2 ω_max) `dop853_nystrom` takes: beyond it the e^(γτ/2) growth of its
+/// transform within a step, not the oscillations, sets the step (γ h/2 of order 1 where
+/// the oscillations would allow ω_max h ~ 1), at least 10 times more steps than an
+/// undamped run; the first-order pairs' stiffness test refuses such runs too.
+pub const NYSTROM_STIFF: f64 = 10.0;
+
 /// Integrate `system` from `state` (which is advanced in place), calling `observer`
 /// at every sample, including the initial one.
 pub fn run<M: Model>(
@@ -348,6 +354,17 @@ pub fn run<M: Model>(
     observer
         .observe_sample(0, state)
         .map_err(DynamicsError::Observer)?;
+    if method == Method::Dop853Nystrom && 0.5 * model.damping() > NYSTROM_STIFF * omega_max {
+        return Err(DynamicsError::Adaptive {
+            method: method.name(),
+            message: format!(
+                "the damping rate γ = {} s⁻¹ is over {} times the fastest mode's ω_max = {} s⁻¹: the damping-free transform grows like e^(γt/2) within a step, so the steps would be held by the damping time 2/γ, not by the oscillations (the scene is stiff)",
+                crate::io::num(model.damping()),
+                2.0 * NYSTROM_STIFF,
+                crate::io::num(omega_max)
+            ),
+        });
+    }
     if !method.is_fixed_step() {
         let pair = method.pair().unwrap_or(adaptive::Pair::Dop853);
         let mut last = t0;
