@@ -292,46 +292,24 @@ fn error_sums_lanes<const L: usize>(
     let n = y.len();
     let (w, e, f) = (&w[..n], &e[..n], f.map(|f| &f[..n]));
     let full = n / L * L;
-    let sc = |i: usize| {
+    // Element i's terms (e_i/sc_i, f_i/sc_i): by a division (one lane, Hairer's) or by
+    // a product with 1/sc_i (more lanes).
+    let terms = |i: usize| {
         let (a, b) = (y[i].abs(), w[i].abs());
-        c.atol + (if a > b { a } else { b }) * c.rtol
+        let s = c.atol + (if a > b { a } else { b }) * c.rtol;
+        let (r, fi) = (1.0 / s, f.map_or(0.0, |f| f[i]));
+        match L {
+            1 => (e[i] / s, fi / s),
+            _ => (e[i] * r, fi * r),
+        }
     };
-    // x/sc_i from sc_i: a division (one lane) or a product with 1/sc_i (more lanes).
-    let by = |x: f64, s: f64, r: f64| if L == 1 { x / s } else { x * r };
-    // One operation over the L lanes at a time, in plain loops (so the lanes, not the
-    // e, f pair, fill the vector registers).
-    let (mut s, mut r, mut p) = ([0.0; L], [0.0; L], [0.0; L]);
-    let mut i = 0;
-    while i < full {
-        for l in 0..L {
-            s[l] = sc(i + l);
-        }
-        for l in 0..L {
-            r[l] = 1.0 / s[l];
-        }
-        for l in 0..L {
-            p[l] = by(e[i + l], s[l], r[l]);
-        }
-        for l in 0..L {
-            se[l] += p[l] * p[l];
-        }
-        if let Some(f) = f {
-            for l in 0..L {
-                p[l] = by(f[i + l], s[l], r[l]);
-            }
-            for l in 0..L {
-                sf[l] += p[l] * p[l];
-            }
-        }
-        i += L;
-    }
-    for j in full..n {
-        let s = sc(j);
-        let p = by(e[j], s, 1.0 / s);
-        se[j - full] += p * p;
-        if let Some(f) = f {
-            let q = by(f[j], s, 1.0 / s);
-            sf[j - full] += q * q;
+    for i in 0..n {
+        // Lane i mod L for the whole chunks, then lanes 0, 1, ... for the tail.
+        let l = if i < full { i % L } else { i - full };
+        let (p, q) = terms(i);
+        se[l] += p * p;
+        if f.is_some() {
+            sf[l] += q * q;
         }
     }
     (se.iter().sum(), sf.iter().sum())
