@@ -419,6 +419,10 @@ pub fn choose_settings(
             let amplitude = pilot_amplitude(initial, omega_max);
             for &m in pairs {
                 let Some(pair) = m.pair() else { continue };
+                if m == Method::Dop853Nystrom && 0.5 * gamma > integrate::NYSTROM_STIFF * omega_max
+                {
+                    continue;
+                }
                 if let Some(p) = analysis::adaptive_pilot(
                     pair,
                     omega_max,
@@ -482,8 +486,9 @@ fn state_amplitude(s: &State, omega_max: f64) -> f64 {
 /// warning.
 const COARSE_TOLERANCE: f64 = 0.01;
 
-/// The in-place pairs `auto` considers.
-const PAIRS: [Method; 2] = [Method::Dopri5, Method::Dop853];
+/// The in-place pairs `auto` considers (the Nyström form of DOP853 takes DOP853's steps
+/// at a lower cost per evaluation, so it replaces it wherever it applies).
+const PAIRS: [Method; 3] = [Method::Dopri5, Method::Dop853, Method::Dop853Nystrom];
 
 /// Evaluations of a run of `pair` whose steps take `stepping` evaluations and hold
 /// `samples` samples: DOP853's dense output costs 3 more in every step that holds one
@@ -499,13 +504,14 @@ fn pair_evals(pair: dormand_prince::Pair, stepping: f64, samples: usize) -> f64 
 /// included: a fixed [`EVALUATION_OVERHEAD`] plus (method overhead + force law + the
 /// bath's draws) × degrees of freedom, in ns per degree of freedom measured by
 /// `granlat bench tradeoff` on the 34 x 34 lattice (one thread):
-/// forces 1.85 (harmonic stencil), 7.1 (geometric stencil), 5.2 and 12 (the bond-table
+/// forces 1.3 (harmonic stencil), 7.1 (geometric stencil), 5.2 and 12 (the bond-table
 /// gather of fixed and free lattices); the step's own work 0.8 (the splittings), 2.3
-/// (rk4, dopri5), 2.5 (dop853), 14 (ode_solvers, which allocates every stage).
+/// (rk4, dopri5), 2.2 (dop853), 1.4 (dop853_nystrom: one sum of N-vectors per stage),
+/// 14 (ode_solvers, which allocates every stage).
 pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
     let periodic = system.lattice.boundary == crate::scene::Boundary::Periodic;
     let forces = match (system.forces.is_linear(), periodic) {
-        (true, true) => 1.85,
+        (true, true) => 1.3,
         (false, true) => 7.1,
         (true, false) => 5.2,
         (false, false) => 12.0,
@@ -513,8 +519,8 @@ pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
     let stage = match method {
         Method::Verlet | Method::Yoshida4 => 0.8,
         Method::Rk4 | Method::Dopri5 => 2.3,
-        Method::Dop853 => 2.5,
-        Method::Dop853Nystrom => 1.3,
+        Method::Dop853 => 2.2,
+        Method::Dop853Nystrom => 1.4,
         Method::OdeSolversDopri5 | Method::OdeSolversDop853 => 14.0,
     };
     // A Langevin bath draws one Gaussian per velocity per step (BAOAB; ~5.5 ns each).

@@ -89,6 +89,30 @@ fn bit_identical_whatever_the_thread_count() {
 }
 
 #[test]
+fn the_nystrom_pair_is_bit_identical_whatever_the_thread_count() {
+    // n = 256 (65 536 sites) splits the stencil's rows over threads; the Nyström form's
+    // stage sums run on one.
+    let dir = tempfile::tempdir().unwrap();
+    let text = GOOD_SCENE.replace("size = 6", "size = 256")
+        + "[damping]\nrate = 0.5\n[initial]\nthermal = true\ntemperature = 1e-3\nseed = 6\n[run]\nduration = 0.25\nsample_hz = 8.0\nintegrator = \"dop853_nystrom\"\ntolerance = 1e-6\n";
+    write(dir.path(), "s.toml", &text);
+    let mut files = Vec::new();
+    for threads in ["1", "2"] {
+        let out = format!("o{threads}");
+        let r = granlat_env(
+            dir.path(),
+            &["simulate", "s.toml", "--out", &out, "--quiet"],
+            &[("RAYON_NUM_THREADS", threads)],
+        );
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        files.push(
+            std::fs::read(dir.path().join(out).join("trajectory/displacements.npy")).unwrap(),
+        );
+    }
+    assert_eq!(files[0], files[1]);
+}
+
+#[test]
 fn bounded_modal_records_and_their_spring_fits_are_bit_identical_whatever_the_thread_count() {
     // A fixed 16 x 16 thermal lattice: the modal tier's dense basis forms its fields in
     // blocks of 64 samples (here 2 full and 1 partial) by matrix products, and the

@@ -151,6 +151,9 @@ struct RhsCost {
     baseline: f64,
     /// The whole first-order right-hand side (u̇ = v, v̇ = a − γ v) with the stencil.
     first_order: f64,
+    /// The Nyström form's right-hand side e^{qτ}(a + q² u): the stencil with its
+    /// restoring term, on the N-vector u alone.
+    nystrom: f64,
 }
 
 /// Time `f` per call in µs: median over `repeats` batches of calls lasting ≳ 50 ms.
@@ -187,11 +190,16 @@ fn rhs_cost(system: &System, s0: &State, repeats: usize) -> RhsCost {
     let y: Vec<f64> = s0.u.iter().chain(&s0.v).copied().collect();
     let mut dy = vec![0.0; y.len()];
     let first_order = micros_per_call(repeats, || rhs.rhs(0.3, std::hint::black_box(&y), &mut dy));
+    let q = 0.5 * system.damping;
+    let nystrom = micros_per_call(repeats, || {
+        system.accelerations_affine(std::hint::black_box(&s0.u), 0.3, 1.1, 1.1 * q * q, &mut out)
+    });
     RhsCost {
         gather,
         stencil,
         baseline,
         first_order,
+        nystrom,
     }
 }
 
@@ -206,6 +214,10 @@ fn ladder() -> Vec<(Method, &'static [f64])> {
         (Method::Rk4, &[0.04, 0.02, 0.01, 0.005, 0.0025]),
         (Method::Dopri5, &[1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]),
         (Method::Dop853, &[1e-4, 1e-6, 1e-8, 1e-10, 1e-11, 1e-12]),
+        (
+            Method::Dop853Nystrom,
+            &[1e-4, 1e-6, 1e-8, 1e-10, 1e-11, 1e-12],
+        ),
         (Method::OdeSolversDop853, &[1e-4, 1e-6, 1e-8, 1e-10]),
     ]
 }
@@ -270,11 +282,14 @@ fn measure_law(args: &Args, law: Law) -> Result<LawRun, String> {
     })
 }
 
-/// One row of the cost-against-size table.
+/// The methods of the cost-against-size table.
+const SIZE_METHODS: [Method; 2] = [Method::Dop853, Method::Dop853Nystrom];
+
+/// One row of the cost-against-size table: per method of [`SIZE_METHODS`] the median
+/// wall time and the work, then the stencil alone.
 struct SizeRow {
     n: usize,
-    seconds: f64,
-    stats: RunStats,
+    runs: Vec<(f64, RunStats)>,
     stencil_one: f64,
     stencil_all: f64,
 }
@@ -283,13 +298,21 @@ fn measure_sizes(args: &Args) -> Result<Vec<SizeRow>, String> {
     let duration = 10.0;
     let mut rows = Vec::new();
     for &n in &args.sizes {
-        eprintln!("bench tradeoff: dop853 at 1e-8 on {n}x{n}, {duration} s ...");
         let (system, s0, mut settings) = problem(n, duration, Law::Harmonic);
         settings.tolerance = 1e-8;
-        let (_, stats) = final_state(&system, &s0, &settings)?;
-        let seconds = median_seconds(args.repeats as usize, || {
-            final_state(&system, &s0, &settings)
-        });
+        let mut runs = Vec::new();
+        for method in SIZE_METHODS {
+            eprintln!(
+                "bench tradeoff: {} at 1e-8 on {n}x{n}, {duration} s ...",
+                method.name()
+            );
+            let settings = Settings { method, ..settings };
+            let (_, stats) = final_state(&system, &s0, &settings)?;
+            let seconds = median_seconds(args.repeats as usize, || {
+                final_state(&system, &s0, &settings)
+            });
+            runs.push((seconds, stats));
+        }
         let mut out = vec![0.0; system.dof()];
         let mut on = |threads: usize| -> Result<f64, String> {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -306,8 +329,7 @@ fn measure_sizes(args: &Args) -> Result<Vec<SizeRow>, String> {
         let stencil_all = on(std::thread::available_parallelism().map_or(1, |c| c.get()))?;
         rows.push(SizeRow {
             n,
-            seconds,
-            stats,
+            runs,
             stencil_one,
             stencil_all,
         });
@@ -469,6 +491,12 @@ fn best_time_at(points: &[Point], err: f64) -> Option<(f64, String)> {
             .iter()
             .filter(|p| p.integrator == name && p.error > 0.0)
             .collect();
+        // A point already at or below the error (an upper bound on the time needed).
+        for p in curve.iter().filter(|p| p.error <= err) {
+            if best.as_ref().is_none_or(|(bt, _)| p.seconds < *bt) {
+                best = Some((p.seconds, name.to_string()));
+            }
+        }
         curve.sort_by(|a, b| b.error.total_cmp(&a.error));
         for w in curve.windows(2) {
             let (a, b) = (w[0], w[1]);
@@ -538,29 +566,31 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
         args.repeats
     );
     s += "### µs per right-hand-side evaluation (34 x 34, one thread)\n\n\
-          | law | granlat gather (bond tables) | granlat stencil | stencil, baseline SSE2 build | granlat first-order RHS (stencil + v, −γv) | SciPy RHS | SciPy / granlat first-order |\n|---|---|---|---|---|---|---|\n";
+          | law | granlat gather (bond tables) | granlat stencil | stencil, baseline SSE2 build | granlat first-order RHS (stencil + v, −γv) | granlat Nyström-form RHS (stencil + q²u, one pass) | SciPy RHS | SciPy / granlat first-order | SciPy / granlat Nyström |\n|---|---|---|---|---|---|---|---|---|\n";
     for r in runs {
         let c = r.rhs;
-        let (sc, ratio) = match r.scipy_rhs_us {
+        let (sc, ratio, ratio_n) = match r.scipy_rhs_us {
             Some(us) => (
                 format!("{us:.1}"),
                 format!("**{:.0}x**", us / c.first_order),
+                format!("**{:.0}x**", us / c.nystrom),
             ),
-            None => ("—".into(), "—".into()),
+            None => ("—".into(), "—".into(), "—".into()),
         };
         s += &format!(
-            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {sc} | {ratio} |\n",
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {sc} | {ratio} | {ratio_n} |\n",
             r.law.name(),
             c.gather,
             c.stencil,
             c.baseline,
-            c.first_order
+            c.first_order,
+            c.nystrom
         );
     }
     s += "\nPhysical limit (the issue's estimate): ~40 flops per site for the harmonic law, ~46 000 for n = 34, \
           a few µs at this machine's vector width. The harmonic stencil sums each bond line's second difference \
           once with the square lattice's structure (~24 operations per site against the gather's ~80; equal to it \
-          within rounding); the geometric stencil does the gather's exact arithmetic (its bits equal the gather's) \
+          within rounding), on interleaved (x, y) in AVX registers (the x ↔ y partner by an in-lane permute); the geometric stencil does the gather's exact arithmetic (its bits equal the gather's) \
           and adds a square root and a division per bond.\n";
     let (mut all_ratios, mut answer_ratios) = (Vec::new(), Vec::new());
     for r in runs {
@@ -636,24 +666,30 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
                     .map(|p| 1e6 * p.seconds / p.rhs_evaluations.max(1) as f64)
                     .fold(f64::INFINITY, f64::min);
                 s += &format!(
-                    "\nWhat bounds the harmonic integrators: at equal error they take about SciPy's evaluations, so the ratio is SciPy's cost per evaluation ({scipy_eval:.0} µs, its RHS {us:.0} µs) over granlat's ({:.1} µs for the first-order RHS alone, plus the stage sums): {:.0}x even with free stage sums.\n",
+                    "\nWhat bounds the harmonic integrators: at equal error they take about SciPy's evaluations, so the ratio is SciPy's cost per evaluation ({scipy_eval:.0} µs, its RHS {us:.0} µs) over granlat's: {:.1} µs for dop853's first-order RHS alone ({:.0}x with free stage sums), {:.1} µs for the Nyström form's ({:.0}x with free stage sums).\n",
                     h.rhs.first_order,
-                    scipy_eval / h.rhs.first_order
+                    scipy_eval / h.rhs.first_order,
+                    h.rhs.nystrom,
+                    scipy_eval / h.rhs.nystrom
                 );
             }
         }
     }
-    s += "\n### dop853 against lattice size (harmonic, 1e-8, 10 s)\n\n\
-          | n | sites | wall (s) | evaluations | µs per evaluation | ns per site-evaluation | stencil µs, 1 thread | stencil µs, all threads | threads pay |\n|---|---|---|---|---|---|---|---|---|\n";
+    s += "\n### Cost against lattice size (harmonic, 1e-8, 10 s)\n\n\
+          | n | sites | dop853: wall (s), evaluations, µs each | dop853_nystrom: wall (s), evaluations, µs each | ns per site-evaluation (nystrom) | stencil µs, 1 thread | stencil µs, all threads | threads pay |\n|---|---|---|---|---|---|---|---|\n";
+    let per_eval =
+        |(seconds, stats): &(f64, RunStats)| 1e6 * seconds / stats.rhs_evaluations.max(1) as f64;
     for z in sizes {
         let sites = z.n * z.n;
-        let per = 1e6 * z.seconds / z.stats.rhs_evaluations.max(1) as f64;
+        let cell = |r: &(f64, RunStats)| {
+            format!("{:.3}, {}, {:.1}", r.0, r.1.rhs_evaluations, per_eval(r))
+        };
         s += &format!(
-            "| {} | {sites} | {:.3} | {} | {per:.1} | {:.1} | {:.1} | {:.1} | {} |\n",
+            "| {} | {sites} | {} | {} | {:.1} | {:.1} | {:.1} | {} |\n",
             z.n,
-            z.seconds,
-            z.stats.rhs_evaluations,
-            1e3 * per / sites as f64,
+            cell(&z.runs[0]),
+            cell(&z.runs[1]),
+            1e3 * per_eval(&z.runs[1]) / sites as f64,
             z.stencil_one,
             z.stencil_all,
             if z.stencil_all < 0.9 * z.stencil_one {
@@ -663,14 +699,20 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
             }
         );
     }
-    if let Some(z) = sizes.iter().find(|z| z.n == 34) {
-        let per = 1e6 * z.seconds / z.stats.rhs_evaluations.max(1) as f64;
+    if let (Some(z), Some(h)) = (
+        sizes.iter().find(|z| z.n == 34),
+        runs.iter().find(|r| r.law == Law::Harmonic),
+    ) {
+        let (first, nys) = (per_eval(&z.runs[0]), per_eval(&z.runs[1]));
         s += &format!(
-            "\nAt n = 34 a dop853 evaluation costs {per:.1} µs, the stencil {:.1} µs of it: the rest ({:.1} µs) is \
-             the first-order copy, the stage sums, the error norm and the dense output over 12 k-vectors of 4 624 \
-             values (444 KB, beyond L1), the remaining bound of the harmonic integrators at SciPy's evaluations.\n",
-            z.stencil_one,
-            per - z.stencil_one
+            "\nAt n = 34 a dop853 evaluation costs {first:.1} µs, of which the first-order right-hand side is {:.1} µs; \
+             a dop853_nystrom evaluation {nys:.1} µs, of which its right-hand side (the stencil on u alone, with its \
+             restoring term) is {:.1} µs. The rest ({:.1} µs) is the stage sums, the error norm and the dense output: \
+             one sum of N-vectors per stage over up to 15 stored accelerations (16 x 18.5 KB, beyond L1), read from L2. \
+             That, and the stencil's stores, bound the harmonic integrators at SciPy's evaluations.\n",
+            h.rhs.first_order,
+            h.rhs.nystrom,
+            nys - h.rhs.nystrom
         );
     }
     s

@@ -174,8 +174,12 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out
                         fy += g * dy;
                     }
                     o[c] = [scale * fx, scale * fy];
-                    if diag != 0.0 {
-                        o[c] = [o[c][0] + diag * ux, o[c][1] + diag * uy];
+                }
+                // The restoring term in a pass of its own (a branch in the loop above
+                // would keep it from vectorizing).
+                if diag != 0.0 {
+                    for (c, oc) in o.iter_mut().enumerate() {
+                        *oc = [oc[0] + diag * cx[c], oc[1] + diag * cy[c]];
                     }
                 }
             }

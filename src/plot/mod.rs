@@ -114,7 +114,7 @@ pub mod palette {
     /// Guides (zone edges).
     pub const GREY: RGBColor = RGBColor(120, 120, 120);
     /// Colours for several series, in order.
-    pub const SERIES: [RGBColor; 7] = [
+    pub const SERIES: [RGBColor; 9] = [
         BLUE,
         RED,
         RGBColor(40, 150, 60),
@@ -122,6 +122,8 @@ pub mod palette {
         RGBColor(220, 140, 20),
         RGBColor(0, 0, 0),
         GREY,
+        RGBColor(0, 150, 160),
+        RGBColor(140, 90, 40),
     ];
 }
 
