@@ -506,7 +506,7 @@ fn pair_evals(pair: dormand_prince::Pair, stepping: f64, samples: usize) -> f64 
 /// `granlat bench tradeoff` on the 34 x 34 lattice (one thread):
 /// forces 1.3 (harmonic stencil), 7.1 (geometric stencil), 5.2 and 12 (the bond-table
 /// gather of fixed and free lattices); the step's own work 0.8 (the splittings), 2.3
-/// (rk4, dopri5), 2.2 (dop853), 1.4 (dop853_nystrom: one sum of N-vectors per stage),
+/// (rk4, dopri5), 2.2 (dop853), 1.4 (dop853_nystrom: one sum of displacement-sized vectors per stage),
 /// 14 (ode_solvers, which allocates every stage).
 pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
     let periodic = system.lattice.boundary == crate::scene::Boundary::Periodic;

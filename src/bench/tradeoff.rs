@@ -152,7 +152,7 @@ struct RhsCost {
     /// The whole first-order right-hand side (u̇ = v, v̇ = a − γ v) with the stencil.
     first_order: f64,
     /// The Nyström form's right-hand side e^{qτ}(a + q² u): the stencil with its
-    /// restoring term, on the N-vector u alone.
+    /// restoring term, on the displacements u alone.
     nystrom: f64,
 }
 
@@ -708,7 +708,7 @@ fn report(args: &Args, runs: &[LawRun], sizes: &[SizeRow]) -> String {
             "\nAt n = 34 a dop853 evaluation costs {first:.1} µs, of which the first-order right-hand side is {:.1} µs; \
              a dop853_nystrom evaluation {nys:.1} µs, of which its right-hand side (the stencil on u alone, with its \
              restoring term) is {:.1} µs. The rest ({:.1} µs) is the stage sums, the error norm and the dense output: \
-             one sum of N-vectors per stage over up to 15 stored accelerations (16 x 18.5 KB, beyond L1), read from L2. \
+             one sum of displacement-sized vectors (2N values) per stage over up to 15 stored accelerations (16 x 18.5 KB, beyond L1), read from L2. \
              That, and the stencil's stores, bound the harmonic integrators at SciPy's evaluations.\n",
             h.rhs.first_order,
             h.rhs.nystrom,

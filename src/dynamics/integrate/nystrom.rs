@@ -22,8 +22,8 @@
 //! so it has DOP853's order, error estimate, step control (Hairer's, from
 //! [`super::dormand_prince`], with the error measured on (u, v) as the first-order
 //! solver does) and stability; what changes is the work of a stage: one sum over
-//! N-vectors (the 2N displacement components) instead of two, on half the stored
-//! vectors, and no first-order copy. The slow twin in the tests runs the first-order
+//! displacement-sized vectors (the 2N components of u) instead of two sums over (u, v),
+//! on half the stored vectors, and no first-order copy. The slow twin in the tests runs the first-order
 //! in-place DOP853 on the transformed system, one step at a time.
 //!
 //! Hairer's stiffness test becomes h·(‖g₁₃ − g₁₂‖/‖W₁₃ − W₁₂‖)^{1/2} (stages 12 and 13
