@@ -361,7 +361,7 @@ pub fn run<M: Model>(
                 "the damping rate γ = {} s⁻¹ is over {} times the fastest mode's ω_max = {} s⁻¹: the damping-free transform grows like e^(γt/2) within a step, so the steps would be held by the damping time 2/γ, not by the oscillations (the scene is stiff)",
                 crate::io::num(model.damping()),
                 2.0 * NYSTROM_STIFF,
-                crate::io::num(omega_max)
+                crate::io::sig(omega_max, 4)
             ),
         });
     }
