@@ -38,7 +38,7 @@ const CHUNK: usize = 4096;
 const PARALLEL_SITES: usize = 1 << 16;
 
 thread_local! {
-    /// The padded split displacements of the stencil (one per calling thread, kept
+    /// The ghost-ring grid of the stencil (one per calling thread, kept
     /// between calls so that evaluations allocate nothing).
     static PADDED: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
 }

@@ -2,11 +2,12 @@
 //!
 //! Site (ix, iy) has index ix·n + iy, so a lattice row ix is one contiguous run of n
 //! sites and every neighbour of the sites of row ix lies in rows ix − 1, ix, ix + 1 at
-//! column offsets −1, 0, +1. The displacements are first split into x and y arrays
-//! (structure of arrays) on a grid with a ghost ring (copies of the wrapped rows and
-//! columns), so that every neighbour sits at a fixed offset; then one loop per row walks
-//! its n sites with 8 shifted slices (no index tables, no gathers, no wrapping, one
-//! vector lane per site).
+//! column offsets −1, 0, +1. The displacements are first copied onto a grid with a
+//! ghost ring (copies of the wrapped rows and columns), so that every neighbour sits at
+//! a fixed offset; then one loop per row walks its n sites with 8 shifted slices (no
+//! index tables, no gathers, no wrapping). The geometric law reads the grid split into
+//! x and y arrays (one vector lane per site); the linear law reads it interleaved, as
+//! the state is stored (a lane per component, the partner component one lane over).
 //!
 //! Per site the geometric law does exactly the arithmetic of the table gather of
 //! [`ForceModel`](super::forces::ForceModel) — the same 8 directions in the same order,
@@ -17,9 +18,10 @@
 //! rounding of the two orderings (tested). Periodic lattices always take the stencil,
 //! so the answer of a scene never depends on the choice.
 //!
-//! On x86-64 the same kernel is also compiled for AVX-512 and AVX2 and picked at run
-//! time. Rust never contracts a·b + c into a fused multiply-add nor reorders sums, so
-//! the wider vectors compute the same bits as the SSE2 build.
+//! On x86-64 the geometric kernel is also compiled for AVX-512 and AVX2, and the linear
+//! one written in AVX registers, picked at run time. Rust never contracts a·b + c into a
+//! fused multiply-add nor reorders sums (and the AVX kernel uses none), so the wider
+//! vectors compute the same bits as the SSE2 build (tested).
 
 use super::forces::Direction;
 
@@ -135,8 +137,9 @@ fn square_structure(k: &[[f64; 3]; 8]) -> Option<(f64, f64)> {
 }
 
 /// Forces on the rows `row0..row0 + out.len()/n` of the periodic n x n lattice whose
-/// padded split displacements are `pad` (from [`split_padded`]): per row one loop over
-/// its n sites, the 8 directions in order per site (the gather's arithmetic).
+/// padded displacements are `pad` (from [`pad`]): the linear law by [`rows_square`], the
+/// geometric one per row in one loop over its n sites, the 8 directions in order per
+/// site (the gather's arithmetic).
 #[inline(always)]
 fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &mut [[f64; 2]]) {
     if let Law::Square(k1, c) = *law {
@@ -188,9 +191,9 @@ fn rows_generic(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out
 }
 
 /// The linear law's forces on rows `row0..` from the interleaved padded displacements
-/// of [`pad_interleaved`], `kcs` = [k₁, c, scale, diag] (diag · u added when `A`): per site the second differences
-/// u₊ + u₋ − 2u of both components along the 4 bond lines, then the axis bonds' k₁ on
-/// their own component and the diagonals' c on x ± y,
+/// of [`pad_interleaved`], `kcs` = [k₁, c, scale, diag] (diag · u added when `A`): per
+/// site the second differences u₊ + u₋ − 2u of both components along the 4 bond lines,
+/// then the axis bonds' k₁ on their own component and the diagonals' c on x ± y,
 ///
 /// ```text
 /// f_x = k₁ Δ₁₀x + c ((Δ₁₁x + Δ₁₁y) + (Δ₁₋₁x − Δ₁₋₁y)),
