@@ -341,9 +341,9 @@ pub fn instruction_set() -> &'static str {
     "baseline"
 }
 
-/// Forces `out` (sites of rows `row0..`) of the periodic n x n lattice with padded
-/// split displacements `pad`, on the widest vector unit the CPU has; `force_baseline`
-/// selects the portable build (for tests).
+/// Forces `out` (sites of rows `row0..`) of the periodic n x n lattice with the padded
+/// displacements `pad` of [`pad`], on the widest vector unit the CPU has;
+/// `force_baseline` selects the portable build (for tests).
 pub(crate) fn rows(
     law: &Law,
     n: usize,
