@@ -211,12 +211,9 @@ fn rows_square<const A: bool>(
     row0: usize,
     out: &mut [[f64; 2]],
 ) {
-    let w = 2 * (n + 2);
-    let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
+    let offsets = interleaved_offsets(n);
     for (local, o) in out.chunks_exact_mut(n).enumerate() {
-        let base = (row0 + local + 1) * w + 2;
-        let centre = &pad[base..][..2 * n];
-        let nb: [&[f64]; 8] = offsets.map(|off| &pad[(base as isize + off) as usize..][..2 * n]);
+        let (centre, nb) = interleaved_row(n, pad, &offsets, row0 + local);
         let o = o.as_flattened_mut();
         let full = 2 * n / 4 * 4;
         for i in (0..full).step_by(4) {
@@ -226,6 +223,27 @@ fn rows_square<const A: bool>(
             square_lanes::<2, A>(&nb, centre, kcs, full, &mut o[full..]);
         }
     }
+}
+
+/// The 8 directions' offsets in the interleaved padded grid (2 values per cell).
+#[inline(always)]
+fn interleaved_offsets(n: usize) -> [isize; 8] {
+    let w = 2 * (n + 2);
+    OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc)
+}
+
+/// Lattice row `row`'s 2n values in the interleaved padded grid and those of its
+/// neighbours in the 8 directions (`offsets` from [`interleaved_offsets`]).
+#[inline(always)]
+fn interleaved_row<'a>(
+    n: usize,
+    pad: &'a [f64],
+    offsets: &[isize; 8],
+    row: usize,
+) -> (&'a [f64], [&'a [f64]; 8]) {
+    let base = (row + 1) * 2 * (n + 2) + 2;
+    let nb = offsets.map(|off| &pad[(base as isize + off) as usize..][..2 * n]);
+    (&pad[base..][..2 * n], nb)
 }
 
 /// [`rows_square`] on the L values (L/2 sites) from `i`.
@@ -277,13 +295,10 @@ fn rows_square_avx<const A: bool>(
     out: &mut [[f64; 2]],
 ) {
     use std::arch::x86_64::*;
-    let w = 2 * (n + 2);
-    let offsets = OFFSETS.map(|(dr, dc)| dr * w as isize + 2 * dc);
+    let offsets = interleaved_offsets(n);
     let [k1, c, scale, diag] = kcs.map(|v| _mm256_set1_pd(v));
     for (local, o) in out.chunks_exact_mut(n).enumerate() {
-        let base = (row0 + local + 1) * w + 2;
-        let centre = &pad[base..][..2 * n];
-        let nb: [&[f64]; 8] = offsets.map(|off| &pad[(base as isize + off) as usize..][..2 * n]);
+        let (centre, nb) = interleaved_row(n, pad, &offsets, row0 + local);
         let o = o.as_flattened_mut();
         let full = 2 * n / 4 * 4;
         for i in (0..full).step_by(4) {

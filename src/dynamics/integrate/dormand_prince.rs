@@ -97,6 +97,15 @@ pub struct Stats {
     pub evaluations: u64,
 }
 
+impl Stats {
+    /// Count a rejected step (Hairer counts none before the first accepted one).
+    pub(super) fn reject(&mut self) {
+        if self.accepted >= 1 {
+            self.rejected += 1;
+        }
+    }
+}
+
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stop {
@@ -538,6 +547,68 @@ pub struct Sampling {
     pub samples: usize,
 }
 
+/// Where a run stands against its end t0 + samples·dt and its samples t_k = t0 + k·dt.
+pub(super) struct Clock {
+    at: Sampling,
+    t_end: f64,
+    next: usize,
+}
+
+impl Clock {
+    pub(super) fn new(at: Sampling) -> Clock {
+        Clock {
+            at,
+            t_end: at.t0 + at.samples as f64 * at.dt,
+            next: 1,
+        }
+    }
+
+    /// The end of the run.
+    pub(super) fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    /// Before a step of `h` from `x`: an underflow when h is below the rounding of t
+    /// (0.1 |h| ≤ ε |x|); else h clipped to end the run when the step would (nearly,
+    /// 1.01 h) reach it, and whether it does.
+    pub(super) fn clip(&self, x: f64, h: &mut f64) -> Result<bool, Stop> {
+        if 0.1 * h.abs() <= f64::EPSILON * x.abs() {
+            return Err(Stop::Underflow { t: x });
+        }
+        let last = x + 1.01 * *h - self.t_end > 0.0;
+        if last {
+            *h = self.t_end - x;
+        }
+        Ok(last)
+    }
+
+    /// The next sample (k, t_k) if it falls at or before `x_new`.
+    pub(super) fn due(&self, x_new: f64) -> Option<(usize, f64)> {
+        let t = self.at.t0 + self.next as f64 * self.at.dt;
+        (self.next <= self.at.samples && t <= x_new).then_some((self.next, t))
+    }
+
+    /// The sample of [`Clock::due`] is taken.
+    pub(super) fn take(&mut self) {
+        self.next += 1;
+    }
+
+    /// Whether sample k is the run's last (taken from the final step itself).
+    pub(super) fn is_final(&self, k: usize) -> bool {
+        k == self.at.samples
+    }
+}
+
+/// DOP853's error norm from the sums of [`error_sums`] over `len` components:
+/// err = |h| s₅ / √((s₅ + 0.01 s₃) len), the denominator taken as len when not positive.
+pub(super) fn dop853_error(s5: f64, s3: f64, h: f64, len: usize) -> f64 {
+    let mut deno = s5 + 0.01 * s3;
+    if deno <= 0.0 {
+        deno = 1.0;
+    }
+    h.abs() * s5 * (1.0 / (deno * len as f64)).sqrt()
+}
+
 /// Integrate ẏ = f(t, y) from `at.t0` (y is advanced in place to t0 + samples·dt),
 /// calling `sample(k, t_k, y(t_k))` at every t_k of `at` from the dense output (the last
 /// from the final step itself).
@@ -549,14 +620,15 @@ pub fn integrate<F: FirstOrder>(
     y: &mut [f64],
     mut sample: impl FnMut(usize, f64, &[f64]) -> Result<(), String>,
 ) -> Result<Stats, Stop> {
-    let Sampling { t0, dt, samples } = at;
+    let Sampling { t0, samples, .. } = at;
     let n = f.dim();
     assert_eq!(y.len(), n, "state length");
     let mut stats = Stats::default();
     if samples == 0 {
         return Ok(stats);
     }
-    let t_end = t0 + samples as f64 * dt;
+    let mut clock = Clock::new(at);
+    let t_end = clock.t_end();
     let h_max = control.h_max.min(t_end - t0);
     let stages = match pair {
         Pair::Dopri5 => 7,
@@ -585,16 +657,9 @@ pub fn integrate<F: FirstOrder>(
     let mut ctl = Controller::new(pair, control, h_max);
     let mut stiffness = StiffnessTest::default();
     let mut x = t0;
-    let mut next = 1usize;
     let mut last = false;
     while !last {
-        if 0.1 * h.abs() <= f64::EPSILON * x.abs() {
-            return Err(Stop::Underflow { t: x });
-        }
-        if x + 1.01 * h - t_end > 0.0 {
-            h = t_end - x;
-            last = true;
-        }
+        last = clock.clip(x, &mut h)?;
         // Stages 2..=12 (DOP853) or 2..=7 (DOPRI5; the 7th is the FSAL one at t + h).
         let explicit = match pair {
             Pair::Dopri5 => 7,
@@ -640,19 +705,13 @@ pub fn integrate<F: FirstOrder>(
                     ],
                 );
                 let (s5, s3) = error_sums(control, y, &ynew, &e5, Some(&e3));
-                let mut deno = s5 + 0.01 * s3;
-                if deno <= 0.0 {
-                    deno = 1.0;
-                }
-                h.abs() * s5 * (1.0 / (deno * n as f64)).sqrt()
+                dop853_error(s5, s3, h, n)
             }
         };
         let (accepted, h_new) = ctl.judge(err, h);
         if !accepted {
             last = false;
-            if stats.accepted >= 1 {
-                stats.rejected += 1;
-            }
+            stats.reject();
             h = h_new;
             continue;
         }
@@ -685,22 +744,20 @@ pub fn integrate<F: FirstOrder>(
         }
         let x_new = if last { t_end } else { x + h };
         // Samples in (x, x_new]: dense output, built only when one falls in this step.
-        let t_of = |k: usize| t0 + k as f64 * dt;
-        if next <= samples && t_of(next) <= x_new {
+        if clock.due(x_new).is_some() {
             dense_coefficients(pair, h, x, f, y, &ynew, &mut k, fsal, &mut rcont, &mut ys);
             if pair == Pair::Dop853 {
                 stats.evaluations += 3;
             }
-            while next <= samples && t_of(next) <= x_new {
-                let t = t_of(next);
-                let yk: &[f64] = if last && next == samples {
+            while let Some((i, t)) = clock.due(x_new) {
+                let yk: &[f64] = if last && clock.is_final(i) {
                     &ynew
                 } else {
                     dense_eval(&rcont, (t - x) / h, &mut out);
                     &out
                 };
-                sample(next, t, yk).map_err(Stop::Sample)?;
-                next += 1;
+                sample(i, t, yk).map_err(Stop::Sample)?;
+                clock.take();
             }
         }
         y.copy_from_slice(&ynew);

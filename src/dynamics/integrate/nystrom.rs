@@ -32,8 +32,8 @@
 
 use super::adaptive::Lattice;
 use super::dormand_prince::{
-    self as dp, combine, error_sums, Control, Controller, Pair, Sampling, Stats, StiffnessTest,
-    Stop, Terms,
+    self as dp, combine, dop853_error, error_sums, Clock, Control, Controller, Pair, Sampling,
+    Stats, StiffnessTest, Stop, Terms,
 };
 use super::tableau::dop853 as t8;
 use super::Model;
@@ -110,7 +110,7 @@ pub fn integrate<M: Model>(
     y: &mut [f64],
     mut sample: impl FnMut(usize, f64, &[f64]) -> Result<(), String>,
 ) -> Result<Stats, Stop> {
-    let Sampling { t0, dt, samples } = at;
+    let Sampling { t0, samples, .. } = at;
     let n = y.len() / 2;
     let mut stats = Stats::default();
     if samples == 0 {
@@ -118,7 +118,8 @@ pub fn integrate<M: Model>(
     }
     let tab = Tableau::new();
     let q = 0.5 * model.damping();
-    let t_end = t0 + samples as f64 * dt;
+    let mut clock = Clock::new(at);
+    let t_end = clock.t_end();
     let h_max = control.h_max.min(t_end - t0);
     let zeros = |len: usize| vec![0.0; len];
     let mut g: Vec<Vec<f64>> = (0..S).map(|_| zeros(n)).collect();
@@ -163,29 +164,14 @@ pub fn integrate<M: Model>(
     momentum(y, &mut p0);
     let mut ctl = Controller::new(Pair::Dop853, control, h_max);
     let mut stiffness = StiffnessTest::default();
-    let (mut x, mut next, mut last) = (t0, 1usize, false);
+    let (mut x, mut last) = (t0, false);
     while !last {
-        if 0.1 * h.abs() <= f64::EPSILON * x.abs() {
-            return Err(Stop::Underflow { t: x });
-        }
-        if x + 1.01 * h - t_end > 0.0 {
-            h = t_end - x;
-            last = true;
-        }
+        last = clock.clip(x, &mut h)?;
         let h2 = h * h;
-        // Stages 1..=11: U_s = e^{−q c_s h} (w₀ + c_s h p₀ + h² Σ ā_sj g_j).
+        // Stages 1..=11 (g₁₂, the FSAL slot, is not among their terms).
+        let st = Step { h, q, x };
         for s in 1..12 {
-            let tau = t8::C[s] * h;
-            let sig = (-q * tau).exp();
-            let (done, rest) = g.split_at_mut(s);
-            let mut t = Terms::new();
-            t.push(sig, &y[..n]);
-            t.push(sig * tau, &p0);
-            for (j, gj) in done.iter().enumerate() {
-                t.push(sig * h2 * tab.abar[s][j], gj);
-            }
-            combine(&mut us, None, t.get());
-            accelerations(model, q, tau, x + tau, &us, &mut rest[0]);
+            stage(&tab, model, st, s, y, &p0, &mut g, 1.0, &mut us);
         }
         stats.evaluations += 11;
         let sig = (-q * h).exp();
@@ -218,17 +204,10 @@ pub fn integrate<M: Model>(
             }
         }
         let (s5, s3) = error_sums(control, y, &ynew, &e5, Some(&e3));
-        let deno = match s5 + 0.01 * s3 {
-            d if d > 0.0 => d,
-            _ => 1.0,
-        };
-        let err = h.abs() * s5 * (1.0 / (deno * (2 * n) as f64)).sqrt();
-        let (accepted, h_new) = ctl.judge(err, h);
+        let (accepted, h_new) = ctl.judge(dop853_error(s5, s3, h, 2 * n), h);
         if !accepted {
             last = false;
-            if stats.accepted >= 1 {
-                stats.rejected += 1;
-            }
+            stats.reject();
             h = h_new;
             continue;
         }
@@ -253,15 +232,13 @@ pub fn integrate<M: Model>(
             }
         }
         let x_new = if last { t_end } else { x + h };
-        let t_of = |k: usize| t0 + k as f64 * dt;
-        if next <= samples && t_of(next) <= x_new {
+        if clock.due(x_new).is_some() {
             dense(
-                &tab, model, q, x, h, y, &p0, &w1, &p1, &mut g, &mut rcont, &mut us,
+                &tab, model, st, y, &p0, &w1, &p1, &mut g, &mut rcont, &mut us,
             );
             stats.evaluations += 3;
-            while next <= samples && t_of(next) <= x_new {
-                let t = t_of(next);
-                let yk: &[f64] = if last && next == samples {
+            while let Some((i, t)) = clock.due(x_new) {
+                let yk: &[f64] = if last && clock.is_final(i) {
                     &ynew
                 } else {
                     let theta = (t - x) / h;
@@ -275,8 +252,8 @@ pub fn integrate<M: Model>(
                     }
                     &out
                 };
-                sample(next, t, yk).map_err(Stop::Sample)?;
-                next += 1;
+                sample(i, t, yk).map_err(Stop::Sample)?;
+                clock.take();
             }
         }
         y.copy_from_slice(&ynew);
@@ -288,6 +265,44 @@ pub fn integrate<M: Model>(
     Ok(stats)
 }
 
+/// h, q = γ/2 and the start x of a step.
+#[derive(Clone, Copy)]
+struct Step {
+    h: f64,
+    q: f64,
+    x: f64,
+}
+
+/// Stage `s` of the step: its displacement U_s = e^{−q c_s h}(w₀ + c_s h p₀ +
+/// h² Σ_j ā_sj g_j) into `us`, then its g_s = g(c_s h, U_s) into g[s]; `fsal` is the
+/// weight of g[12] (the next step's g₀, which is this step's g₁₃ over e^{qh}).
+#[allow(clippy::too_many_arguments)]
+fn stage<M: Model>(
+    tab: &Tableau,
+    model: &M,
+    st: Step,
+    s: usize,
+    y: &[f64],
+    p0: &[f64],
+    g: &mut [Vec<f64>],
+    fsal: f64,
+    us: &mut [f64],
+) {
+    let Step { h, q, x } = st;
+    let (tau, h2) = (t8::C[s] * h, h * h);
+    let sig = (-q * tau).exp();
+    let (done, rest) = g.split_at_mut(s);
+    let mut t = Terms::new();
+    t.push(sig, &y[..p0.len()]);
+    t.push(sig * tau, p0);
+    for (j, gj) in done.iter().enumerate() {
+        let w = if j == 12 { fsal } else { 1.0 };
+        t.push(sig * h2 * tab.abar[s][j] * w, gj);
+    }
+    combine(us, None, t.get());
+    accelerations(model, q, tau, x + tau, us, &mut rest[0]);
+}
+
 /// DOP853's dense-output coefficients on (w, p) for the accepted step x → x + h, after
 /// its stages 14–16 (into g[13..16]; `us` is scratch). g[12] holds the next step's g₀,
 /// so this step's g₁₃ is e^{qh}·g[12].
@@ -295,9 +310,7 @@ pub fn integrate<M: Model>(
 fn dense<M: Model>(
     tab: &Tableau,
     model: &M,
-    q: f64,
-    x: f64,
-    h: f64,
+    st: Step,
     y: &[f64],
     p0: &[f64],
     w1: &[f64],
@@ -306,22 +319,14 @@ fn dense<M: Model>(
     rcont: &mut [Vec<f64>],
     us: &mut [f64],
 ) {
+    let Step { h, q, .. } = st;
     let n = p0.len();
     let (w0, h2) = (&y[..n], h * h);
     // The weight of g[j] in a sum of this step's g's: e^{qh} for the FSAL slot.
-    let fac = |j: usize| if j == 12 { (q * h).exp() } else { 1.0 };
+    let e_qh = (q * h).exp();
+    let fac = |j: usize| if j == 12 { e_qh } else { 1.0 };
     for s in 13..S {
-        let tau = t8::C[s] * h;
-        let sig = (-q * tau).exp();
-        let (done, rest) = g.split_at_mut(s);
-        let mut t = Terms::new();
-        t.push(sig, w0);
-        t.push(sig * tau, p0);
-        for (j, gj) in done.iter().enumerate() {
-            t.push(sig * h2 * tab.abar[s][j] * fac(j), gj);
-        }
-        combine(us, None, t.get());
-        accelerations(model, q, tau, x + tau, us, &mut rest[0]);
+        stage(tab, model, st, s, y, p0, g, e_qh, us);
     }
     let (r01, rest) = rcont.split_at_mut(2);
     let (r0, r1) = r01.split_at_mut(1);
