@@ -147,17 +147,7 @@ fn record(p: &Path) {
         p,
         "[initial]\nmode_k_index = 1\nmode_amplitude = 0.05\n[run]\nduration = 4.0\nsample_hz = 8.0\n",
     );
-    let r = granlat(
-        p,
-        &[
-            "render",
-            "sim/trajectory",
-            "--out",
-            "frames",
-            "--pixels",
-            "48",
-        ],
-    );
+    let r = common::render_frames(p, "48", &[]);
     assert_eq!(r.code, Some(0), "{}", r.stderr);
 }
 

@@ -168,16 +168,7 @@ fn outputs_are_replaced_as_a_set() {
     common::simulated(p, "[run]\nduration = 2.0\nsample_hz = 8.0\n");
     assert!(p.join("sim/trajectory/meta.json").exists());
     let frames = |args: &[&str]| {
-        let mut a = vec![
-            "render",
-            "sim/trajectory",
-            "--out",
-            "frames",
-            "--pixels",
-            "32",
-        ];
-        a.extend_from_slice(args);
-        let r = granlat(p, &a);
+        let r = common::render_frames(p, "32", args);
         assert_eq!(r.code, Some(0), "{}", r.stderr);
         let mut names: Vec<String> = std::fs::read_dir(p.join("frames"))
             .unwrap()
@@ -200,17 +191,7 @@ fn outputs_are_replaced_as_a_set() {
     assert!(hidden.is_empty(), "{hidden:?}");
     // A user's file in the folder: refused in one line, the file kept.
     std::fs::write(p.join("frames/notes.txt"), "mine").unwrap();
-    let r = granlat(
-        p,
-        &[
-            "render",
-            "sim/trajectory",
-            "--out",
-            "frames",
-            "--pixels",
-            "32",
-        ],
-    );
+    let r = common::render_frames(p, "32", &[]);
     let e = one_line(&r);
     assert!(e.contains("notes.txt"), "{e}");
     assert!(p.join("frames/notes.txt").exists());

@@ -64,27 +64,31 @@ fn writes_trajectory_observables_summary_and_plot() {
     );
 }
 
+/// The displacements `granlat simulate` writes for `scene` on 1 and on 2 threads.
+fn displacements_on_1_and_2_threads(scene: &str) -> Vec<Vec<u8>> {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "s.toml", scene);
+    ["1", "2"]
+        .map(|threads| {
+            let out = format!("o{threads}");
+            let r = granlat_env(
+                dir.path(),
+                &["simulate", "s.toml", "--out", &out, "--quiet"],
+                &[("RAYON_NUM_THREADS", threads)],
+            );
+            assert_eq!(r.code, Some(0), "{}", r.stderr);
+            std::fs::read(dir.path().join(out).join("trajectory/displacements.npy")).unwrap()
+        })
+        .into()
+}
+
 #[test]
 fn bit_identical_whatever_the_thread_count() {
-    // n = 64 (4096 sites) takes the parallel force path; the bath noise is drawn in one
-    // sequential stream.
-    let dir = tempfile::tempdir().unwrap();
+    // verlet with a bath on n = 64 (4096 sites, below the parallel forces' 65 536): the
+    // bath noise is drawn in one sequential stream whatever the pool.
     let text = GOOD_SCENE.replace("size = 6", "size = 64")
         + "[damping]\nrate = 0.5\n[bath]\ntemperature = 1e-3\nseed = 5\n[initial]\nthermal = true\nseed = 6\n[run]\nduration = 0.5\nsample_hz = 8.0\ntolerance = 1e-3\n";
-    write(dir.path(), "s.toml", &text);
-    let mut files = Vec::new();
-    for threads in ["1", "2"] {
-        let out = format!("o{threads}");
-        let r = granlat_env(
-            dir.path(),
-            &["simulate", "s.toml", "--out", &out, "--quiet"],
-            &[("RAYON_NUM_THREADS", threads)],
-        );
-        assert_eq!(r.code, Some(0), "{}", r.stderr);
-        files.push(
-            std::fs::read(dir.path().join(out).join("trajectory/displacements.npy")).unwrap(),
-        );
-    }
+    let files = displacements_on_1_and_2_threads(&text);
     assert_eq!(files[0], files[1]);
 }
 
@@ -92,23 +96,9 @@ fn bit_identical_whatever_the_thread_count() {
 fn the_nystrom_pair_is_bit_identical_whatever_the_thread_count() {
     // n = 256 (65 536 sites) splits the stencil's rows over threads; the Nyström form's
     // stage sums run on one.
-    let dir = tempfile::tempdir().unwrap();
     let text = GOOD_SCENE.replace("size = 6", "size = 256")
         + "[damping]\nrate = 0.5\n[initial]\nthermal = true\ntemperature = 1e-3\nseed = 6\n[run]\nduration = 0.25\nsample_hz = 8.0\nintegrator = \"dop853_nystrom\"\ntolerance = 1e-6\n";
-    write(dir.path(), "s.toml", &text);
-    let mut files = Vec::new();
-    for threads in ["1", "2"] {
-        let out = format!("o{threads}");
-        let r = granlat_env(
-            dir.path(),
-            &["simulate", "s.toml", "--out", &out, "--quiet"],
-            &[("RAYON_NUM_THREADS", threads)],
-        );
-        assert_eq!(r.code, Some(0), "{}", r.stderr);
-        files.push(
-            std::fs::read(dir.path().join(out).join("trajectory/displacements.npy")).unwrap(),
-        );
-    }
+    let files = displacements_on_1_and_2_threads(&text);
     assert_eq!(files[0], files[1]);
 }
 

@@ -70,6 +70,20 @@ pub fn simulated(dir: &Path, sections: &str) {
     assert_eq!(r.code, Some(0), "{}", r.stderr);
 }
 
+/// `granlat render sim/trajectory --out frames --pixels <pixels>` and `extra`, in `dir`.
+pub fn render_frames(dir: &Path, pixels: &str, extra: &[&str]) -> Run {
+    let mut args = vec![
+        "render",
+        "sim/trajectory",
+        "--out",
+        "frames",
+        "--pixels",
+        pixels,
+    ];
+    args.extend_from_slice(extra);
+    granlat(dir, &args)
+}
+
 /// `len` values uniform in [−amp/2, amp/2) from a xorshift stream seeded by `seed`.
 pub fn random_field(len: usize, amp: f64, seed: u64) -> Vec<f64> {
     let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) | 1;
