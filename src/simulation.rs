@@ -419,8 +419,7 @@ pub fn choose_settings(
             let amplitude = pilot_amplitude(initial, omega_max);
             for &m in pairs {
                 let Some(pair) = m.pair() else { continue };
-                if m == Method::Dop853Nystrom && 0.5 * gamma > integrate::NYSTROM_STIFF * omega_max
-                {
+                if m == Method::Dop853Nystrom && !integrate::nystrom_applies(gamma, omega_max) {
                     continue;
                 }
                 if let Some(p) = analysis::adaptive_pilot(

@@ -334,6 +334,12 @@ impl Observer for Recorder {
 /// undamped run; the first-order pairs' stiffness test refuses such runs too.
 pub const NYSTROM_STIFF: f64 = 10.0;
 
+/// Whether `dop853_nystrom` takes a lattice of damping γ and fastest mode ω_max
+/// (γ/2 ≤ [`NYSTROM_STIFF`] ω_max).
+pub fn nystrom_applies(gamma: f64, omega_max: f64) -> bool {
+    0.5 * gamma <= NYSTROM_STIFF * omega_max
+}
+
 /// Integrate `system` from `state` (which is advanced in place), calling `observer`
 /// at every sample, including the initial one.
 pub fn run<M: Model>(
@@ -354,7 +360,7 @@ pub fn run<M: Model>(
     observer
         .observe_sample(0, state)
         .map_err(DynamicsError::Observer)?;
-    if method == Method::Dop853Nystrom && 0.5 * model.damping() > NYSTROM_STIFF * omega_max {
+    if method == Method::Dop853Nystrom && !nystrom_applies(model.damping(), omega_max) {
         return Err(DynamicsError::Adaptive {
             method: method.name(),
             message: format!(

@@ -195,7 +195,7 @@ pub fn integrate<M: Model>(
         }
         // Error estimates on (u, v): e_u = e^{−qh} e_w, e_v = e^{−qh} e_p − q e_u, with
         // e_w = Σw·p₀ + h Σ (w·A) g and e_p = Σ w g for DOP853's two error weights w.
-        for ((w, wsum, wa), e) in [(&tab.e5, &mut e5), (&tab.e3, &mut e3)].map(|(t, e)| (*t, e)) {
+        for (&(w, wsum, wa), e) in [(&tab.e5, &mut e5), (&tab.e3, &mut e3)] {
             let (eu, ev) = e.split_at_mut(n);
             sum(&[(sig * wsum, &p0)], &wa, sig * h, eu);
             sum(&[], &w, sig, ev);
