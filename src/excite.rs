@@ -197,6 +197,8 @@ pub struct SceneAnalysis {
     pub temperature: f64,
     /// Predicted time (s) at which ⟨γ_M⟩ reaches [`MELTING_LINDEMANN`], None if never.
     pub melting: Option<f64>,
+    /// Why there is no melting time, in words (None when there is one).
+    pub melting_note: Option<String>,
     /// Index into `modes` of the fastest-growing oscillating mode.
     pub dominant: usize,
 }
@@ -249,6 +251,20 @@ pub fn analyse_scene(scene: &crate::scene::Scene) -> Result<SceneAnalysis, Strin
         scene.bath.is_some(),
         lattice.mass,
     );
+    let melting_note = melting.is_none().then(|| {
+        let growing = modes
+            .iter()
+            .zip(&results)
+            .filter(|(m, r)| r.unstable && m.weight != 0.0);
+        let seeded = growing.clone().any(|(m, _)| m.x0 != 0.0);
+        if growing.count() == 0 {
+            "no mode grows at this forcing: γ_M stays at its initial level".to_string()
+        } else if temperature == 0.0 && !seeded {
+            "a mode grows, but from nothing: the scene has no temperature and no initial mode amplitude; give [bath] temperature (or [initial] thermal = true with a bath) or [initial] mode_k_index and mode_amplitude".to_string()
+        } else {
+            format!("γ_M does not reach {MELTING_LINDEMANN} within 2^40 forcing periods")
+        }
+    });
     // Rigid motions (zero modes) neither oscillate nor grow: they are not candidates.
     let max_omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
     let dominant = (0..modes.len())
@@ -268,6 +284,7 @@ pub fn analyse_scene(scene: &crate::scene::Scene) -> Result<SceneAnalysis, Strin
         threshold,
         temperature,
         melting,
+        melting_note,
         dominant,
     })
 }
@@ -283,7 +300,23 @@ pub fn growth(modes: &[ModeInfo], drive: &Drive) -> Vec<FloquetResult> {
         .map(|&b| drive.hill(f64::from_bits(b)).analyse())
         .collect();
     let table: HashMap<u64, FloquetResult> = distinct.into_iter().zip(results).collect();
-    modes.iter().map(|m| table[&m.omega.to_bits()]).collect()
+    let max_w2 = modes.iter().fold(0.0f64, |a, m| a.max(m.omega * m.omega));
+    modes
+        .iter()
+        .map(|m| {
+            let r = table[&m.omega.to_bits()];
+            if m.omega * m.omega <= modes::ZERO_TOL * max_w2 {
+                // A rigid motion (zero mode): nothing restores it, so nothing pumps it.
+                FloquetResult {
+                    unstable: false,
+                    growth_rate: r.growth_rate.min(0.0),
+                    ..r
+                }
+            } else {
+                r
+            }
+        })
+        .collect()
 }
 
 /// The smallest depth h ≤ 1 at which any mode is unstable at this f_mr and damping.
@@ -605,14 +638,16 @@ pub fn chart(modes: &[ModeInfo], gamma: f64, grid: &ChartGrid) -> Vec<ChartPoint
                         depth,
                         drive,
                     };
-                    let steps = h.steps(crate::floquet::CHART_STEPS);
-                    let r = h.analyse_with(steps);
+                    use crate::floquet::{grows, CHART_STEPS, CHART_TRACE_ACCURACY};
+                    let steps = h.steps(CHART_STEPS);
+                    let r = h.analyse_with(steps, CHART_TRACE_ACCURACY);
                     if r.growth_rate > best.0 {
                         best = (r.growth_rate, omega);
                     }
                     // Damping only shrinks the tongues: damped-unstable implies undamped-unstable.
                     if !undamped {
-                        undamped = r.unstable || Hill { gamma: 0.0, ..h }.trace(steps).abs() > 2.0;
+                        undamped = r.unstable
+                            || grows(Hill { gamma: 0.0, ..h }.trace(steps), 1.0, CHART_TRACE_ACCURACY);
                     }
                 }
                 ChartPoint {

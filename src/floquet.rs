@@ -16,7 +16,10 @@
 //!
 //! **Multipliers.** μ₁ μ₂ = e^{−γT}, μ₁ + μ₂ = tr M. The mode is unstable when
 //! |tr M| > 1 + e^{−γT} (its largest |μ| exceeds 1); growth rate σ = ln max|μ| / T
-//! (s⁻¹; −γ/2 inside the stable regions). In the standard form x'' + (a − 2q cos 2τ)x = 0
+//! (s⁻¹; −γ/2 inside the stable regions). A computed excess of |tr M| over 1 + e^{−γT}
+//! smaller than the accuracy of tr M ([`TRACE_ACCURACY`], [`CHART_TRACE_ACCURACY`],
+//! relative) is not resolved: such a mode is reported stable with σ ≤ 0 — so rounding
+//! never makes an unforced (h = 0) or a rigid (ω = 0) mode grow. In the standard form x'' + (a − 2q cos 2τ)x = 0
 //! (τ = Ωt/2): a = 4ω²/Ω², q = −2hω²/Ω².
 //!
 //! **Response frequency.** Inside a tongue the multipliers are real: tr M < 0 means the
@@ -52,6 +55,19 @@ pub const ACCURATE_STEPS: usize = 64;
 
 /// The same for stability charts: 6.4x fewer steps, tr M to ≲ 1e-5 relative.
 pub const CHART_STEPS: usize = 10;
+
+/// Relative accuracy of tr M with [`ACCURATE_STEPS`]: a smaller excess of |tr M| over
+/// 1 + e^{−γT} is not taken as growth.
+pub const TRACE_ACCURACY: f64 = 1e-9;
+
+/// Relative accuracy of tr M with [`CHART_STEPS`].
+pub const CHART_TRACE_ACCURACY: f64 = 1e-5;
+
+/// Whether a monodromy of trace `trace` and determinant `det` = e^{−γT} grows, beyond
+/// the relative accuracy `accuracy` of the trace: |tr M| > (1 + det)(1 + accuracy).
+pub fn grows(trace: f64, det: f64, accuracy: f64) -> bool {
+    trace.abs() > (1.0 + det) * (1.0 + accuracy)
+}
 
 use crate::mat2::{expm, mul, Mat2, IDENTITY};
 
@@ -147,11 +163,12 @@ impl Hill {
 
     /// Floquet analysis to ≲ 1e-9 in tr M ([`ACCURATE_STEPS`]).
     pub fn analyse(&self) -> FloquetResult {
-        self.analyse_with(self.steps(ACCURATE_STEPS))
+        self.analyse_with(self.steps(ACCURATE_STEPS), TRACE_ACCURACY)
     }
 
-    /// Floquet analysis with `steps` Magnus steps per period.
-    pub fn analyse_with(&self, steps: usize) -> FloquetResult {
+    /// Floquet analysis with `steps` Magnus steps per period, tr M taken to relative
+    /// `accuracy` (see [`grows`]).
+    pub fn analyse_with(&self, steps: usize, accuracy: f64) -> FloquetResult {
         let trace = self.trace(steps);
         let det = (-self.gamma * self.period()).exp();
         let disc = 0.25 * trace * trace - det;
@@ -183,35 +200,43 @@ impl Hill {
                 .min_by(|a, b| (a - f_q).abs().total_cmp(&(b - f_q).abs()))
                 .unwrap_or(f_q)
         };
+        let unstable = grows(trace, det, accuracy);
         FloquetResult {
             trace,
             multiplier,
             // Complex multipliers have |μ| = √det = e^{−γT/2} exactly (also where
-            // √det underflows).
+            // √det underflows); an unresolved excess is no growth.
             growth_rate: if disc > 0.0 {
-                multiplier.ln() / t
+                let sigma = multiplier.ln() / t;
+                if unstable {
+                    sigma
+                } else {
+                    sigma.min(0.0)
+                }
             } else {
                 -0.5 * self.gamma
             },
             response_hz,
-            unstable: trace.abs() > 1.0 + det,
+            unstable,
         }
     }
 
-    /// The smallest depth h in [0, h_max] at which the mode is unstable, by scanning
-    /// `scan` equal intervals and bisecting the first sign change of
-    /// |tr M(h)| − (1 + e^{−γT}) to 1e-12 in h; None if it stays stable.
+    /// The smallest depth h in [0, h_max] at which the mode is unstable ([`grows`] with
+    /// [`TRACE_ACCURACY`]), by scanning `scan` equal intervals and bisecting the first
+    /// change to 1e-12 in h; None if it stays stable. Without forcing (h = 0) nothing grows,
+    /// so the scan starts above 0.
     pub fn threshold_depth(&self, h_max: f64, scan: usize) -> Option<f64> {
         let steps = self.steps(ACCURATE_STEPS);
+        let det = (-self.gamma * self.period()).exp();
         let g = |h: f64| {
-            Hill { depth: h, ..*self }.trace(steps).abs()
-                - 1.0
-                - (-self.gamma * self.period()).exp()
+            let t = Hill { depth: h, ..*self }.trace(steps);
+            if grows(t, det, TRACE_ACCURACY) {
+                1.0
+            } else {
+                -1.0
+            }
         };
         let mut lo = 0.0;
-        if g(lo) > 0.0 {
-            return Some(0.0);
-        }
         for i in 1..=scan.max(1) {
             let hi = h_max * i as f64 / scan.max(1) as f64;
             if g(hi) > 0.0 {

@@ -177,7 +177,14 @@ impl Trajectory {
                 .and_then(|v| v.as_f64())
                 .ok_or_else(|| fail(format!("meta.json has no number `{k}`")))
         };
-        let size = num("size")? as usize;
+        let size_value = num("size")?;
+        if !(size_value.fract() == 0.0 && (1.0..=1e6).contains(&size_value)) {
+            return Err(fail(format!(
+                "meta.json: size = {} must be a whole number of sites per side, 1 ..= 1e6 (n of the n x n lattice)",
+                io::num(size_value)
+            )));
+        }
+        let size = size_value as usize;
         let spacing = num("spacing")?;
         let sample_hz = num("sample_hz")?;
         if !(spacing > 0.0 && sample_hz > 0.0 && size >= 1) {
@@ -280,6 +287,15 @@ impl Trajectory {
         if sites.iter().any(|x| !x.is_finite()) {
             return Err(fail("sites.npy holds a non-finite position".into()));
         }
+        if let Some(d) = neighbour_distance(&sites, size) {
+            if (d / spacing - 1.0).abs() > 0.1 {
+                return Err(fail(format!(
+                    "neighbouring sites of sites.npy (index ix * n + iy) lie {} apart (median), but meta.json says spacing = {}: give the sites in the unit of spacing, ordered ix * n + iy, or the spacing they have",
+                    io::sig(d, 4),
+                    io::num(spacing)
+                )));
+            }
+        }
         let mut extra = meta.clone();
         for k in [
             "size",
@@ -304,4 +320,32 @@ impl Trajectory {
             extra,
         })
     }
+}
+
+/// The median distance between index neighbours ((ix, iy)–(ix, iy + 1) and
+/// (ix, iy)–(ix + 1, iy)) of flat `sites` (x, y pairs, index ix * n + iy); None below
+/// 2 x 2 sites.
+fn neighbour_distance(sites: &[f64], n: usize) -> Option<f64> {
+    if n < 2 {
+        return None;
+    }
+    let at = |i: usize| [sites[2 * i], sites[2 * i + 1]];
+    let dist = |i: usize, j: usize| {
+        let (a, b) = (at(i), at(j));
+        (a[0] - b[0]).hypot(a[1] - b[1])
+    };
+    let mut d: Vec<f64> = Vec::with_capacity(2 * n * n);
+    for ix in 0..n {
+        for iy in 0..n {
+            let i = ix * n + iy;
+            if iy + 1 < n {
+                d.push(dist(i, i + 1));
+            }
+            if ix + 1 < n {
+                d.push(dist(i, i + n));
+            }
+        }
+    }
+    d.sort_by(f64::total_cmp);
+    Some(d[d.len() / 2])
 }

@@ -10,6 +10,12 @@ use std::path::{Path, PathBuf};
 /// Name of the hidden file render leaves in the frame folder (sampling rate, camera).
 pub use granlat::imaging::CAMERA_FILE;
 
+/// What `granlat render` writes into its frame folder.
+const RENDER_FILES: &[&str] = &["frame_*.png", "frame_*.tif", CAMERA_FILE];
+
+/// What `granlat track` writes into its output folder.
+const TRACK_FILES: &[&str] = &["trajectory", "peaks.csv", "structure.csv"];
+
 /// Arguments of `granlat render`.
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
@@ -98,12 +104,13 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         spacing_px: Some(cam.pixels as f64 / traj.size as f64),
         ..Default::default()
     };
+    // Frames (and a camera file) that this render did not write are refused, never
+    // replaced: a folder of camera frames is a user's data.
+    let claimed = super::claim(&out, RENDER_FILES, "render", &args.trajectory)?;
     // The frame folder is replaced as a set: no frame of an earlier render stays.
-    let owned = |n: &str| {
-        (n.starts_with("frame_") && (n.ends_with(".png") || n.ends_with(".tif")))
-            || n.starts_with('.')
-    };
+    let owned = |n: &str| n.starts_with("frame_") || n.starts_with('.');
     io::replace_dir(&out, owned, |dir| -> Result<(), io::WriteError> {
+        claimed.record_into(dir)?;
         let frames: Vec<Vec<u8>> = {
             use rayon::prelude::*;
             (0..count)
@@ -170,12 +177,12 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         "fixed" => Boundary::Fixed,
         _ => Boundary::Free,
     };
+    let out = args.out.clone().unwrap_or_else(|| parent(&frames_path));
     let frames = imaging::read_stack(&frames_path).map_err(|e| e.to_string())?;
     let tracked = imaging::track::track(&frames, None::<PeakParams>, boundary, sample_hz)
         .map_err(|e| format!("{}: {e}", frames_path.display()))?;
-    let out = args.out.clone().unwrap_or_else(|| parent(&frames_path));
+    super::claim(&out, TRACK_FILES, "track", &frames_path)?;
     let e = |e: io::WriteError| e.to_string();
-    io::ensure_dir(&out).map_err(e)?;
     tracked
         .trajectory
         .write(&out.join("trajectory"))
@@ -251,8 +258,8 @@ fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), S
         .map_err(|e| format!("cannot read the LAMMPS dump {}: {e}", dump.display()))?;
     let frames = granlat::dem::lammps::height_maps(&text, ppd, args.full_scale, args.height)
         .map_err(|e| format!("LAMMPS dump {}: {e}", dump.display()))?;
+    super::claim(dir, &["frame_*.png"], "track", dump)?;
     let e = |e: io::WriteError| e.to_string();
-    io::ensure_dir(dir).map_err(e)?;
     for (k, f) in frames.iter().enumerate() {
         io::write_atomic(
             &dir.join(format!("frame_{k:05}.png")),

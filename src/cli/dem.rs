@@ -51,6 +51,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&scene.name));
     if args.reanalyse {
+        super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
         let fail = |e: DemRunError| message(&e, &args.scene);
         return match granlat::output::dem::reanalyse(&scene, &out).map_err(fail)? {
             Some(s) => {
@@ -70,7 +71,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             eprintln!("warning: {n}");
         }
         let e = |e: io::WriteError| e.to_string();
-        io::ensure_dir(dir).map_err(e)?;
+        super::claim(dir, &["grains.data", "in.granlat"], "dem", &args.scene)?;
         io::write_atomic(&dir.join("grains.data"), deck.data.as_bytes()).map_err(e)?;
         io::write_atomic(&dir.join("in.granlat"), deck.input.as_bytes()).map_err(e)?;
         println!(
@@ -122,6 +123,14 @@ pub fn run_scene(
     progress: bool,
 ) -> Result<String, String> {
     let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let ckpt = out.join(granlat::output::dem::CHECKPOINT);
+    if ckpt.exists() && matches!(start, Start::Poured | Start::From(_)) && !super::overwrite() {
+        return Err(format!(
+            "{}: an interrupted run of this folder can be continued: give --resume to continue it, --finish to end it there, or --overwrite to start again",
+            ckpt.display()
+        ));
+    }
+    super::claim(out, &granlat::output::dem::files(), "dem", file)?;
     let bar = progress_bar(progress, &scene.name);
     let mut show = |steps: u64, total: u64| {
         bar.set_length(total);

@@ -17,17 +17,30 @@ pub struct Args {
     pub points: u32,
 }
 
-/// Compute and write; returns the output directory.
+/// Compute and write (a sweep: every variant into its own folder); returns the output
+/// directory.
 pub fn run(args: &Args) -> Result<PathBuf, String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
-    write(&scene, &out, args.points as usize)
+    write(&scene, &args.scene, &out, args.points as usize)
         .map_err(|e| format!("scene {}: {e}", args.scene.display()))?;
     Ok(out)
 }
 
-/// Compute the dispersion of `scene`, write every file into `out` and print one line.
-pub fn write(scene: &Scene, out: &Path, points: usize) -> Result<(), String> {
+/// Compute the dispersion of `scene` (read from `file`; with a `[sweep]`, of each
+/// variant into `out/SLUG/`), write every file into `out` and print one line per lattice.
+pub fn write(scene: &Scene, file: &Path, out: &Path, points: usize) -> Result<(), String> {
+    let runs = super::variants(scene, out);
+    for (_, dir) in &runs {
+        super::claim(dir, granlat::output::dispersion::FILES, "dispersion", file)?;
+    }
+    for (scene, dir) in &runs {
+        write_one(scene, dir, points)?;
+    }
+    Ok(())
+}
+
+fn write_one(scene: &Scene, out: &Path, points: usize) -> Result<(), String> {
     let (d, lattice) =
         granlat::output::dispersion::write(scene, out, points).map_err(|e| e.to_string())?;
     for w in &d.warnings {

@@ -55,19 +55,24 @@ pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
     let fail = |e: String| format!("scene {}: {e}", args.scene.display());
-    if scene.variants.is_empty() {
-        return write(&scene, &out, args).map_err(fail);
+    write_all(&scene, &out, args).map_err(fail)
+}
+
+/// Analyse `scene` (a sweep: every variant into its own folder) into `out` with the
+/// chart options of `args` (its scene file owns the outputs; its out is not used).
+pub(crate) fn write_all(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
+    let runs = super::variants(scene, out);
+    for (_, dir) in &runs {
+        super::claim(dir, granlat::output::excite::FILES, "excite", &args.scene)?;
     }
-    // A sweep: every variant into its own folder.
-    for v in &scene.variants {
-        write(&v.scene, &out.join(&v.slug), args).map_err(fail)?;
+    for (scene, dir) in &runs {
+        write(scene, dir, args)?;
     }
     Ok(())
 }
 
-/// Analyse `scene` into `out` with the chart options of `args` (its scene and out are
-/// not used).
-pub(crate) fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
+/// Analyse one scene into `out`.
+fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String> {
     if scene.coupling.quartic != 0.0 {
         super::warn("coupling.quartic is ignored: the Floquet analysis is the linear stability of the lattice");
     }
@@ -127,7 +132,11 @@ pub(crate) fn write(scene: &Scene, out: &Path, args: &Args) -> Result<(), String
         s.growth_rate,
         s.response_frequency_hz,
         s.threshold_depth.map_or("none below 1".into(), |h| format!("{h:.4}")),
-        s.predicted_melting_time.map_or("never".into(), |t| format!("{t:.2} s")),
+        match (s.predicted_melting_time, &s.predicted_melting_note) {
+            (Some(t), _) => format!("{t:.2} s"),
+            (None, Some(why)) => format!("none ({why})"),
+            (None, None) => "none".into(),
+        },
         out.display()
     );
     Ok(())

@@ -23,6 +23,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             .map_or(PathBuf::from("."), Path::to_path_buf)
     });
     let fail = |e: String| format!("trajectory {}: {e}", args.trajectory.display());
+    super::claim(&out, granlat::output::fit::FILES, "fit", &args.trajectory)?;
     write(&traj, &out).map_err(fail)
 }
 
@@ -31,7 +32,8 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
     if traj.boundary != granlat::scene::Boundary::Periodic {
         // No (1,1)_T Bloch branch: both ratios from the normal modes.
         let s = granlat::fit::fit_springs(traj).map_err(|e| e.to_string())?;
-        granlat::output::fit::write_bounded(traj, &s, out).map_err(|e| e.to_string())?;
+        let caveats = granlat::fit::caveats::caveats(traj, None, Some(&s));
+        granlat::output::fit::write_bounded(traj, &s, &caveats, out).map_err(|e| e.to_string())?;
         let (f_bz, f_err) = s.f_bz_hz();
         println!(
             "{} lattice: f_BZ = √(k1/m)/π = {f_bz:.5} ± {f_err:.5} Hz from its normal modes (modes taken at k2/k1 = {:.4}) -> {}",
@@ -40,13 +42,15 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
             out.display()
         );
         springs_lines(&Ok(s));
+        caveat_lines(&caveats);
         return Ok(());
     }
     let r = granlat::fit::fit(traj).map_err(|e| e.to_string())?;
     let springs = granlat::fit::fit_springs(traj).map_err(|e| e.to_string());
-    granlat::output::fit::write(traj, &r, &springs, out).map_err(|e| e.to_string())?;
+    let caveats = granlat::fit::caveats::caveats(traj, Some(&r), springs.as_ref().ok());
+    granlat::output::fit::write(traj, &r, &springs, &caveats, out).map_err(|e| e.to_string())?;
     println!(
-        "f_BZ = {:.5} ± {:.5} Hz ({}{}), damping {} from {} wavenumbers -> {}",
+        "f_BZ = {:.5} ± {:.5} Hz ({}), damping {} from {} wavenumbers -> {}",
         r.f_bz.value,
         r.f_bz.stderr,
         if r.f_bz_equipartition.value.is_finite() {
@@ -57,11 +61,6 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         } else {
             "no equipartition estimate".to_string()
         },
-        if r.disagree {
-            ", DISAGREE: the fluctuations may not be thermal"
-        } else {
-            ""
-        },
         if r.damping.value.is_finite() {
             format!("{:.4} ± {:.4} 1/s", r.damping.value, r.damping.stderr)
         } else {
@@ -71,7 +70,15 @@ pub fn write(traj: &Trajectory, out: &Path) -> Result<(), String> {
         out.display()
     );
     springs_lines(&springs);
+    caveat_lines(&caveats);
     Ok(())
+}
+
+/// Print the caveats of a fit, one warning line each.
+fn caveat_lines(caveats: &[String]) {
+    for c in caveats {
+        super::warn(c);
+    }
 }
 
 /// Print the joint fit's lines: both ratios (or why k2 is not given) and the modes set
@@ -89,7 +96,7 @@ fn springs_lines(springs: &Result<granlat::fit::SpringFit, String>) {
                 q.stderr,
                 s.points.len() - s.set_aside.len(),
                 if s.trial_ratio.is_some() { "normal modes" } else { "modes on the symmetry lines" },
-                if s.disagree { " (equipartition DISAGREES)" } else { "" }
+                if s.disagree { " (equipartition disagrees)" } else { "" }
             ),
             (None, reason) => println!(
                 "{} from {} modes; k2 not given: {}",

@@ -27,6 +27,10 @@ use std::path::{Path, PathBuf};
     propagate_version = true
 )]
 pub struct Cli {
+    /// Replace outputs that another command, another input or you wrote (by default a
+    /// command replaces only what it wrote itself from the same input, and refuses the rest).
+    #[arg(long, global = true)]
+    pub overwrite: bool,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
@@ -193,8 +197,34 @@ fn checked(text: &str, ok: impl Fn(f64) -> bool, must: &str) -> Result<f64, Stri
     }
 }
 
+/// `--overwrite` of this process's command line.
+static OVERWRITE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Claim `outputs` (names or `*` patterns) of the folder `dir` for `job` run on `input`:
+/// refused in one line if one of them exists and was written by anything else, unless
+/// `--overwrite` was given (see [`granlat::io::claim`]).
+pub(crate) fn claim(
+    dir: &Path,
+    outputs: &[&str],
+    job: &str,
+    input: &Path,
+) -> Result<granlat::io::claim::Claimed, String> {
+    let overwrite = OVERWRITE.load(std::sync::atomic::Ordering::Relaxed);
+    granlat::io::claim::claim(dir, outputs, job, input, overwrite).map_err(|e| e.to_string())
+}
+
+/// Whether `--overwrite` was given.
+pub(crate) fn overwrite() -> bool {
+    OVERWRITE.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Run a parsed command line; the error is one line for the user.
 pub fn run(cli: Cli) -> Result<(), String> {
+    OVERWRITE.store(cli.overwrite, std::sync::atomic::Ordering::Relaxed);
+    if !matches!(cli.command, Command::Bench(_) | Command::Template(_)) {
+        // Every command writes only the outputs it claimed.
+        granlat::io::claim::enforce();
+    }
     match cli.command {
         Command::Dispersion(a) => dispersion::run(&a).map(|_| ()),
         Command::Simulate(a) => simulate::run(&a),
@@ -228,6 +258,20 @@ pub(crate) fn load_scene(path: &Path) -> Result<Scene, String> {
 pub(crate) fn out_dir(out: &Option<PathBuf>, scene: &Scene) -> PathBuf {
     out.clone()
         .unwrap_or_else(|| Path::new("results").join(&scene.name))
+}
+
+/// The scenes a job runs and their folders: `scene` into `out`, or, with a `[sweep]`,
+/// every variant into `out/SLUG/`.
+pub(crate) fn variants<'a>(scene: &'a Scene, out: &Path) -> Vec<(&'a Scene, PathBuf)> {
+    if scene.variants.is_empty() {
+        vec![(scene, out.to_path_buf())]
+    } else {
+        scene
+            .variants
+            .iter()
+            .map(|v| (&v.scene, out.join(&v.slug)))
+            .collect()
+    }
 }
 
 /// Print a warning line on stderr.

@@ -16,8 +16,8 @@ pub struct Args {
     /// Also run scenes estimated to take longer than --budget seconds.
     #[arg(long)]
     pub all: bool,
-    /// Seconds a scene may be estimated to take and still count as fast.
-    #[arg(long, default_value_t = 120.0)]
+    /// Seconds a scene may be estimated to take and still count as fast (a number >= 0).
+    #[arg(long, default_value_t = 120.0, value_parser = super::non_negative)]
     pub budget: f64,
     /// Run nothing: only rewrite the tables and figures over the DEM runs already in
     /// the results folder (dem_status.md, dem_wavelength.*, the Fig. 5 and imprint
@@ -26,14 +26,29 @@ pub struct Args {
     pub tables: bool,
 }
 
+/// The summary of a reproduce run, in the results folder.
+const REPRODUCE_MD: &str = "reproduce.md";
+
 /// The tables and figures over the DEM runs in the results folder.
 fn dem_tables(args: &Args) -> Result<(), String> {
     use granlat::output::dem_tables;
     let e = |e: granlat::output::OutputError| e.to_string();
-    io::ensure_dir(&args.results).map_err(|e| e.to_string())?;
     dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
     dem_tables::status_table(&args.models, &args.results).map_err(e)?;
     dem_tables::group_figures(&args.models, &args.results).map_err(e)
+}
+
+/// Claim the tables and figures reproduce writes over the results folder.
+fn claim_tables(args: &Args) -> Result<(), String> {
+    use granlat::output::dem_tables;
+    let mut tables = dem_tables::TABLES.to_vec();
+    tables.push(REPRODUCE_MD);
+    super::claim(&args.results, &tables, "reproduce", &args.models)?;
+    for (dir, files) in dem_tables::group_files() {
+        let files: Vec<&str> = files.iter().map(String::as_str).collect();
+        super::claim(&args.results.join(dir), &files, "reproduce", &args.models)?;
+    }
+    Ok(())
 }
 
 /// One scene's outcome.
@@ -52,6 +67,7 @@ const PLAN_FACTOR: f64 = 3.0;
 
 /// Run every scene; a failing scene is reported and the others still run.
 pub fn run(args: &Args) -> Result<(), String> {
+    claim_tables(args)?;
     if args.tables {
         dem_tables(args)?;
         println!(
@@ -182,7 +198,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     md += &plan_table(&outcomes);
     dem_tables(args)?;
-    io::write_atomic(&args.results.join("reproduce.md"), md.as_bytes())
+    io::write_atomic(&args.results.join(REPRODUCE_MD), md.as_bytes())
         .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     if failed > 0 {

@@ -124,17 +124,12 @@ pub fn run_scene(
         };
         let skipped = |why: String| report(why, None);
         match p.job {
-            Job::Dispersion => super::dispersion::write(scene, out, 120).map_err(tag)?,
+            Job::Dispersion => super::dispersion::write(scene, file, out, 120).map_err(tag)?,
             Job::Excite if jobs.contains(&Job::Chart) => continue, // the chart job writes both
             Job::Excite | Job::Chart => {
                 let a = super::excite::Args::defaults(file.to_path_buf(), p.job == Job::Chart);
-                if scene.variants.is_empty() {
-                    super::excite::write(scene, &out.join("excite"), &a).map_err(tag)?
-                } else {
-                    for v in &scene.variants {
-                        super::excite::write(&v.scene, &out.join(&v.slug).join("excite"), &a)
-                            .map_err(tag)?;
-                    }
+                for (scene, dir) in super::variants(scene, out) {
+                    super::excite::write_all(scene, &dir.join("excite"), &a).map_err(tag)?;
                 }
             }
             Job::Camera => {
@@ -147,8 +142,10 @@ pub fn run_scene(
                         continue;
                     }
                 }
+                let camera = out.join("camera");
+                super::claim(&camera, granlat::output::roundtrip::FILES, "run", file).map_err(tag)?;
                 let rt = granlat::roundtrip::roundtrip(scene).map_err(tag)?;
-                let line = granlat::output::roundtrip::write(&scene.name, &rt, &out.join("camera"))
+                let line = granlat::output::roundtrip::write(&scene.name, &rt, &camera)
                     .map_err(|e| tag(e.to_string()))?;
                 eprintln!("{line}");
             }
@@ -161,6 +158,7 @@ pub fn run_scene(
                 }
                 super::simulate::simulate_scene(
                     scene,
+                    file,
                     out,
                     opts.progress,
                     opts.trajectory,

@@ -32,13 +32,14 @@ pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
     let fail = |e: String| format!("scene {}: {e}", args.scene.display());
-    simulate_scene(&scene, &out, !args.quiet, !args.no_trajectory, args.tier).map_err(fail)
+    simulate_scene(&scene, &args.scene, &out, !args.quiet, !args.no_trajectory, args.tier).map_err(fail)
 }
 
-/// Simulate `scene` into `out` with progress bars (see
+/// Simulate `scene` (read from `file`) into `out` with progress bars (see
 /// [`granlat::output::simulate::simulate_scene`]) and print one line per run.
 pub fn simulate_scene(
     scene: &Scene,
+    file: &Path,
     out: &Path,
     progress: bool,
     trajectory: bool,
@@ -72,6 +73,11 @@ pub fn simulate_scene(
         fn warning(&mut self, message: &str) {
             super::warn(message);
         }
+    }
+    use granlat::output::simulate::{FIGURES, RUN_FILES};
+    super::claim(out, FIGURES, "simulate", file)?;
+    for (_, dir) in super::variants(scene, out) {
+        super::claim(&dir, RUN_FILES, "simulate", file)?;
     }
     granlat::output::simulate::simulate_scene(scene, out, trajectory, tier, &mut Bars { progress })
         .map(|_| ())

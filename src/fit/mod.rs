@@ -40,6 +40,7 @@
 //! println!("f_BZ = {} ± {} Hz, γ = {} ± {} 1/s", r.f_bz.value, r.f_bz.stderr, r.damping.value, r.damping.stderr);
 //! ```
 
+pub mod caveats;
 mod equipartition;
 pub mod finite;
 mod optimise;
@@ -131,8 +132,8 @@ pub struct FitReport {
     pub equipartition: Vec<EquipartitionPoint>,
     /// f_BZ from them.
     pub f_bz_equipartition: Estimate,
-    /// The two f_BZ differ by more than 3 combined standard errors, the equipartition one
-    /// cannot be formed, or the spectral points misfit the sine law (χ²/dof > 3).
+    /// The two f_BZ differ by more than 3 combined standard errors (false when the
+    /// equipartition one cannot be formed; [`caveats::caveats`] says what else to doubt).
     pub disagree: bool,
 }
 
@@ -147,6 +148,18 @@ pub enum FitError {
         "the trajectory holds non-finite displacements (first at sample {0}): clean the data first"
     )]
     NotFinite(usize),
+    /// A displacement beyond half the lattice.
+    #[error("displacements.npy holds u = {} a at sample {sample}, site {site}, more than half the lattice ({half} a): the coordinates look wrapped into a periodic box (give unwrapped ones, e.g. a LAMMPS dump's xu yu) or are not displacements from the sites", crate::io::sig(*value, 4))]
+    BeyondLattice {
+        /// Sample index.
+        sample: usize,
+        /// Site index.
+        site: usize,
+        /// The displacement component (units of a).
+        value: f64,
+        /// n/2 (units of a).
+        half: f64,
+    },
     /// Not periodic.
     #[error("boundary = {0}: the (1,1)_T wavenumbers k_j are Fourier modes of a periodic lattice; fit needs a periodic trajectory")]
     NotPeriodic(String),
@@ -176,6 +189,19 @@ pub(crate) fn check_samples(traj: &Trajectory) -> Result<(), FitError> {
     }
     if let Some(k) = (0..t).find(|&k| traj.sample(k).iter().any(|x| !x.is_finite())) {
         return Err(FitError::NotFinite(k));
+    }
+    // A site displaced by more than half the lattice is nearer another site (or, in a
+    // periodic box, its own image): such a record holds wrapped coordinates or
+    // displacements not measured from the sites.
+    let half = 0.5 * traj.size as f64;
+    if let Some(i) = traj.displacements.iter().position(|x| x.abs() > half) {
+        let w = 2 * traj.sites_count();
+        return Err(FitError::BeyondLattice {
+            sample: i / w,
+            site: (i % w) / 2,
+            value: traj.displacements[i],
+            half,
+        });
     }
     Ok(())
 }
@@ -315,10 +341,10 @@ pub fn fit(traj: &Trajectory) -> Result<FitReport, FitError> {
     // formed at all (no damped oscillator fits the lags: not thermal fluctuations).
     // Also when the thermal-oscillator model itself fails: the spectral frequencies
     // scatter about the sine law by more than χ²/dof = 3 (p < 1e-4 for 16 points).
-    let disagree = !(f_bz_equipartition.value.is_finite() && f_bz.value.is_finite())
-        || (f_bz.value - f_bz_equipartition.value).abs()
-            > 3.0 * f_bz.stderr.hypot(f_bz_equipartition.stderr)
-        || f_bz.chi2_dof > 3.0;
+    let disagree = f_bz_equipartition.value.is_finite()
+        && f_bz.value.is_finite()
+        && (f_bz.value - f_bz_equipartition.value).abs()
+            > 3.0 * f_bz.stderr.hypot(f_bz_equipartition.stderr);
     Ok(FitReport {
         points,
         f_bz,

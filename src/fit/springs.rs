@@ -127,7 +127,8 @@ pub struct SpringFit {
     pub k2_reason: Option<String>,
     /// The equipartition k1/m and k2/m, when they can be formed.
     pub equipartition: Option<(Estimate, Estimate)>,
-    /// The spectral and equipartition estimates differ by more than 3 combined errors.
+    /// The spectral and equipartition estimates differ by more than 3 combined errors
+    /// (false when the equipartition ones cannot be formed).
     pub disagree: bool,
     /// Modes set aside from the joint fit as outliers (residual beyond [`CLIP_Z`]
     /// standard errors), with their residual in standard errors.
@@ -551,7 +552,8 @@ fn joint_fit(fitted: Vec<(f64, ModePoint)>) -> Result<(SpringFit, Option<f64>), 
     let disagree = match (&equipartition, &k2_over_m) {
         (Some((e1, e2)), Some(k2)) => differs(&k1_over_m, e1) || differs(k2, e2),
         (Some((e1, _)), None) => differs(&k1_over_m, e1),
-        (None, _) => true,
+        // No independent estimate, nothing to disagree with (a caveat says so).
+        (None, _) => false,
     };
     Ok((
         SpringFit {

@@ -48,13 +48,18 @@ pub enum ImageError {
     /// Not grayscale 8/16 bit.
     #[error("frame {0} is {1}: frames must be 8- or 16-bit grayscale")]
     Format(String, String),
+    /// File names that do not give one time order.
+    #[error("{0}: {1}")]
+    Order(String, String),
     /// Frames of different sizes.
     #[error("frame {0} is {1} x {2} px but the first frame is {3} x {4} px: all frames must have one size")]
     Size(String, usize, usize, usize, usize),
 }
 
-/// The frame files of a folder, sorted by name (hidden files are skipped; any other
-/// non-PNG/TIFF file is an error, so nothing is silently left out).
+/// The frame files of a folder in time order (hidden files are skipped; any other
+/// non-PNG/TIFF file is an error, so nothing is silently left out). The order is that of
+/// the frame numbers in the names ([`time_order`]: `frame_2.png` before `frame_10.png`),
+/// and names that do not give one order are refused.
 pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, ImageError> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| ImageError::Folder(dir.display().to_string(), e.to_string()))?;
@@ -79,11 +84,78 @@ pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, ImageError> {
         }
         files.push(path);
     }
-    files.sort();
     if files.is_empty() {
         return Err(ImageError::Empty(dir.display().to_string()));
     }
-    Ok(files)
+    let names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
+        .collect();
+    let order = time_order(&names).map_err(|why| ImageError::Order(dir.display().to_string(), why))?;
+    Ok(order.into_iter().map(|i| files[i].clone()).collect())
+}
+
+/// The time order of frame file names: each name's last run of digits is its frame
+/// number, the rest of the name (prefix and suffix) must be the same for every file, the
+/// numbers distinct and evenly spaced (every frame, or every k-th, with none missing).
+/// Returns the indices of `names` by frame number. A lone file needs no number.
+///
+/// ```
+/// use granlat::imaging::time_order;
+/// let names = ["frame_10.png", "frame_9.png", "frame_11.png"].map(String::from);
+/// assert_eq!(time_order(&names).unwrap(), vec![1, 0, 2]);
+/// assert!(time_order(&["a_1.png", "b_2.png"].map(String::from)).is_err()); // two series
+/// assert!(time_order(&["f_1.png", "f_01.png"].map(String::from)).is_err()); // one number twice
+/// assert!(time_order(&["f_1.png", "f_2.png", "f_4.png"].map(String::from)).is_err()); // a gap
+/// ```
+pub fn time_order(names: &[String]) -> Result<Vec<usize>, String> {
+    if names.len() == 1 {
+        return Ok(vec![0]);
+    }
+    // (prefix, number, suffix) of each name, split at its last run of digits.
+    let mut parts = Vec::with_capacity(names.len());
+    for name in names {
+        let bytes = name.as_bytes();
+        let Some(end) = bytes.iter().rposition(u8::is_ascii_digit).map(|e| e + 1) else {
+            return Err(format!(
+                "{name} has no frame number: name the frames by their strobe index (frame_00000.png, frame_00001.png, ...)"
+            ));
+        };
+        let start = bytes[..end]
+            .iter()
+            .rposition(|b| !b.is_ascii_digit())
+            .map_or(0, |s| s + 1);
+        let number: u128 = name[start..end].parse().map_err(|_| {
+            format!("{name}: its frame number {} is too long", &name[start..end])
+        })?;
+        parts.push((&name[..start], number, &name[end..]));
+    }
+    let (p0, _, s0) = parts[0];
+    if let Some(i) = parts.iter().position(|&(p, _, s)| (p, s) != (p0, s0)) {
+        return Err(format!(
+            "{} and {} are frames of two series (their names differ outside the frame number): give a folder of one series",
+            names[0], names[i]
+        ));
+    }
+    let mut order: Vec<usize> = (0..names.len()).collect();
+    order.sort_by_key(|&i| parts[i].1);
+    let step = parts[order[1]].1 - parts[order[0]].1;
+    for w in order.windows(2) {
+        let (a, b) = (parts[w[0]].1, parts[w[1]].1);
+        if a == b {
+            return Err(format!(
+                "{} and {} carry one frame number: remove one",
+                names[w[0]], names[w[1]]
+            ));
+        }
+        if b - a != step {
+            return Err(format!(
+                "the frame numbers jump from {a} ({}) to {b} ({}) where the others step by {step}: the frames are taken as evenly strobed, so give the missing frames or renumber them",
+                names[w[0]], names[w[1]]
+            ));
+        }
+    }
+    Ok(order)
 }
 
 /// Read one frame (PNG or TIFF by extension).

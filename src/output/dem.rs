@@ -46,6 +46,31 @@ pub const FAILED_CHECKPOINT: &str = "checkpoint.failed.bin";
 /// kept out of version control).
 pub const GRAINS: &str = "grains";
 
+/// summary.json's `units`.
+pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd in m g d; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a";
+
+/// Everything a DEM run (and its analysis) writes into its folder.
+pub fn files() -> Vec<&'static str> {
+    let mut f = vec![
+        "frames",
+        GRAINS,
+        CHECKPOINT,
+        FAILED_CHECKPOINT,
+        STATE,
+        "trace.csv",
+        "summary.json",
+        "trajectory",
+        "trajectory_camera",
+        "trajectory_grains",
+        "melting.csv",
+        "pattern.png",
+        "structure_factor.png",
+    ];
+    f.extend(super::simulate::FIGURES);
+    f.extend(super::fit::FILES);
+    f
+}
+
 /// File name of strobe `k`'s elevated grains.
 fn strobe_grains_name(k: usize) -> String {
     format!("strobe_{k:05}.bin")
@@ -178,6 +203,9 @@ pub struct DemSummary {
     pub threads: u64,
     /// √(d/g) in s.
     pub time_unit_s: f64,
+    /// Units of this record and of trace.csv and melting.csv.
+    #[serde(default)]
+    pub units: String,
     /// Wall time (s), over all resumed parts.
     pub wall_s: f64,
 }
@@ -312,6 +340,12 @@ pub fn run_scene(
     let ckpt = out.join(CHECKPOINT);
     let mut driver = start_driver(scene, sys, start, &fp, &ckpt)?;
     let grains_dir = out.join(GRAINS);
+    if matches!(start, Start::Poured | Start::From(_)) {
+        // A new run: no frame of an earlier run of this folder may join its record.
+        for dir in [&frames_dir, &grains_dir] {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
     io::ensure_dir(&frames_dir)?;
     io::ensure_dir(&grains_dir)?;
     let fd = scene.dem.plate.drive_hz;
@@ -420,6 +454,7 @@ pub fn run_scene(
         steps_before: (driver.steps_before > 0).then_some(driver.steps_before),
         threads: rayon::current_num_threads() as u64,
         time_unit_s: tu,
+        units: UNITS.into(),
         wall_s: wall,
     };
     // The final state, for runs that continue this one (`dem.run.start_from`).
@@ -464,6 +499,7 @@ pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, Dem
         d.strobe_time(0) * scene.time_unit_s() + origin_s,
         origin_s,
     )?;
+    summary.units = UNITS.into();
     io::write_json(&out.join("summary.json"), &summary)?;
     Ok(Some(summary))
 }
@@ -550,7 +586,8 @@ pub fn analyse(
     // Close the loop: f_BZ and the damping of the tracked lattice (fit.json,
     // dispersion_points.csv, fit.png), when the record allows a fit.
     if let Ok(r) = &t.fit {
-        if let Err(err) = super::fit::write(&t.trajectory, r, &t.springs, out) {
+        let caveats = crate::fit::caveats::caveats(&t.trajectory, Some(r), t.springs.as_ref().ok());
+        if let Err(err) = super::fit::write(&t.trajectory, r, &t.springs, &caveats, out) {
             analysis.fit = Some(format!("no fit: {err}"));
             (
                 analysis.f_bz_hz,

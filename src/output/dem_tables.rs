@@ -161,6 +161,26 @@ const GROUPS: [Group; 2] = [
     },
 ];
 
+/// The tables [`wavelength_table`] and [`status_table`] write into the results folder.
+pub const TABLES: &[&str] = &[
+    "dem_wavelength.csv",
+    "dem_wavelength.md",
+    "dem_wavelength.png",
+    "dem_status.md",
+];
+
+/// The folders of [`group_figures`] under the results folder, each with what it writes.
+pub fn group_files() -> Vec<(&'static str, Vec<String>)> {
+    GROUPS
+        .iter()
+        .map(|g| {
+            let mut f: Vec<String> = super::simulate::FIGURES.iter().map(|s| s.to_string()).collect();
+            f.push(format!("{}.md", g.out));
+            (g.out, f)
+        })
+        .collect()
+}
+
 /// Row `k`'s value of column `col` (NaN when absent).
 fn melting_value(s: &Series, col: &str, k: usize) -> f64 {
     s.column(col)

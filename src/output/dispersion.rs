@@ -13,6 +13,16 @@ use std::path::Path;
 pub const UNITS: &str =
     "frequencies in Hz; k, kx, ky, path_position in 1/(length unit of lattice.spacing)";
 
+/// The files [`write`] writes.
+pub const FILES: &[&str] = &[
+    "modes.csv",
+    "branch_11T.csv",
+    "dispersion.csv",
+    "dispersion.json",
+    "dispersion.png",
+    "dispersion.svg",
+];
+
 /// dispersion.json. Fields in alphabetical order, the order of the file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DispersionSummary {

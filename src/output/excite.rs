@@ -36,6 +36,8 @@ pub struct ExciteSummary {
     pub notes: String,
     /// Predicted melting time (s), null if never.
     pub predicted_melting_time: Option<f64>,
+    /// Why there is no predicted melting time (null when there is one).
+    pub predicted_melting_note: Option<String>,
     /// Modulation rate f_mr (Hz).
     pub rate_hz: f64,
     /// Frequency at which the dominant mode responds (Hz).
@@ -48,7 +50,12 @@ pub struct ExciteSummary {
     pub threshold_depth: Option<f64>,
     /// Modes that grow.
     pub unstable_modes: usize,
+    /// Units of this record and of growth.csv / tongues.csv.
+    pub units: String,
 }
+
+/// excite.json's `units`.
+pub const UNITS: &str = "frequency_hz, response_frequency_hz, dominant_frequency_hz, rate_hz in Hz; growth_rate, max_growth_rate, damping_rate in 1/s; predicted_melting_time in s; temperature in m a^2 s^-2; multiplier, depth, lindemann_weight, melting_lindemann dimensionless";
 
 impl ExciteSummary {
     /// The record of analysis `a` of scene `name`.
@@ -66,15 +73,26 @@ impl ExciteSummary {
             multiplier: dr.multiplier,
             notes: NOTES.into(),
             predicted_melting_time: a.melting,
+            predicted_melting_note: a.melting_note.clone(),
             rate_hz: a.drive.forcing.omega / (2.0 * PI),
             response_frequency_hz: dr.response_hz,
             scene: name.into(),
             temperature: a.temperature,
             threshold_depth: a.threshold,
             unstable_modes: a.results.iter().filter(|r| r.unstable).count(),
+            units: UNITS.into(),
         }
     }
 }
+
+/// The files [`write`] writes (tongues.* with a chart).
+pub const FILES: &[&str] = &[
+    "growth.csv",
+    "excite.json",
+    "summary.json",
+    "tongues.csv",
+    "tongues.png",
+];
 
 /// Write analysis `a` of scene `name` (and its stability chart, if computed) into `out`.
 pub fn write(

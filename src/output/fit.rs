@@ -21,6 +21,15 @@ const DISPERSION_COLUMNS: [&str; 7] = [
     "method",
 ];
 
+/// The files a fit writes ([`write`], [`write_bounded`]).
+pub const FILES: &[&str] = &[
+    "fit.json",
+    "fit.png",
+    "fit.svg",
+    "dispersion_points.csv",
+    "modes_fitted.csv",
+];
+
 /// What the fit was, in words (fit.json's `method`).
 pub const METHOD: &str = "de-biased Whittle fit per k (band of ±10 line widths), f_BZ by weighted least squares; equipartition as an independent check; matrix pencil for modes with fewer than 8 periods in the record";
 
@@ -39,6 +48,9 @@ pub struct ModelTruth {
 /// fit.json. Fields in alphabetical order, the order of the file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FitRecord {
+    /// What the fit should be read with ([`crate::fit::caveats::caveats`]), one sentence
+    /// each; empty when every check of the record passed.
+    pub caveats: Vec<String>,
     /// χ² per degree of freedom of the damping fit.
     pub damping_chi2_dof: f64,
     /// Fitted damping rate γ (s⁻¹).
@@ -85,12 +97,32 @@ pub struct FitRecord {
     pub samples: usize,
     /// Where the trajectory came from.
     pub source: String,
+    /// The unit of every quantity (a key's `_stderr` has its key's unit).
+    pub units: std::collections::BTreeMap<String, String>,
+}
+
+/// fit.json's `units`.
+fn units() -> std::collections::BTreeMap<String, String> {
+    [
+        ("damping_rate", "1/s"),
+        ("f_bz_hz", "Hz"),
+        ("f_bz_equipartition_hz", "Hz"),
+        ("k1_over_m", "1/s^2"),
+        ("k2_over_m", "1/s^2"),
+        ("next_nearest_ratio", "1 (k2/k1)"),
+        ("record_seconds", "s"),
+        ("sample_hz", "Hz"),
+        ("chi2_dof", "1"),
+    ]
+    .into_iter()
+    .map(|(k, u)| (k.to_string(), u.to_string()))
+    .collect()
 }
 
 impl FitRecord {
     /// The record of a fixed or free lattice's fit of both ratios: f_BZ = √(k1/m)/π
     /// (σ_f = σ_k1 / (2π² f_BZ)), the damping and the (1,1)_T keys null.
-    pub fn bounded(traj: &Trajectory, s: &SpringFit) -> FitRecord {
+    pub fn bounded(traj: &Trajectory, s: &SpringFit, caveats: &[String]) -> FitRecord {
         let (f_bz, f_err) = s.f_bz_hz();
         let (f_eq, f_eq_err) = s
             .equipartition
@@ -103,6 +135,7 @@ impl FitRecord {
             f_bz_hz: f_bz,
             f_bz_stderr_hz: f_err,
             points: s.points.len(),
+            caveats: caveats.to_vec(),
             ..FitRecord::from_springs(traj, Ok(s))
         }
     }
@@ -112,6 +145,7 @@ impl FitRecord {
         let sp = springs.ok();
         let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
         FitRecord {
+            caveats: Vec::new(),
             damping_chi2_dof: f64::NAN,
             damping_rate: f64::NAN,
             damping_rate_stderr: f64::NAN,
@@ -142,13 +176,20 @@ impl FitRecord {
             sample_hz: traj.sample_hz,
             samples: traj.samples(),
             source: traj.source.clone(),
+            units: units(),
         }
     }
 
     /// The record of fit `r` (and of the springs fit `springs`, or why it failed) of
     /// trajectory `traj`.
-    pub fn new(traj: &Trajectory, r: &FitReport, springs: &Result<SpringFit, String>) -> FitRecord {
+    pub fn new(
+        traj: &Trajectory,
+        r: &FitReport,
+        springs: &Result<SpringFit, String>,
+        caveats: &[String],
+    ) -> FitRecord {
         FitRecord {
+            caveats: caveats.to_vec(),
             damping_chi2_dof: r.damping.chi2_dof,
             damping_rate: r.damping.value,
             damping_rate_stderr: r.damping.stderr,
@@ -170,6 +211,7 @@ pub fn write(
     traj: &Trajectory,
     r: &FitReport,
     springs: &Result<SpringFit, String>,
+    caveats: &[String],
     out: &Path,
 ) -> Result<(), OutputError> {
     let title = format!(
@@ -218,7 +260,7 @@ pub fn write(
     if let Ok(s) = springs {
         modes_csv(s).write(&out.join("modes_fitted.csv"))?;
     }
-    io::write_json(&out.join("fit.json"), &FitRecord::new(traj, r, springs))?;
+    io::write_json(&out.join("fit.json"), &FitRecord::new(traj, r, springs, caveats))?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
     Ok(())
@@ -271,7 +313,12 @@ fn modes_csv(s: &SpringFit) -> Csv {
 /// the damping keys null), modes_fitted.csv and fit.png/svg (every mode against the
 /// fitted model), and dispersion_points.csv with its header only (a bounded lattice has
 /// no (1,1)_T Bloch points; the file keeps the interface and replaces a stale one).
-pub fn write_bounded(traj: &Trajectory, s: &SpringFit, out: &Path) -> Result<(), OutputError> {
+pub fn write_bounded(
+    traj: &Trajectory,
+    s: &SpringFit,
+    caveats: &[String],
+    out: &Path,
+) -> Result<(), OutputError> {
     let title = format!(
         "{}: normal modes of the {} lattice, {} samples at {} Hz",
         traj.extra
@@ -290,7 +337,7 @@ pub fn write_bounded(traj: &Trajectory, s: &SpringFit, out: &Path) -> Result<(),
     )?;
     io::ensure_dir(out)?;
     modes_csv(s).write(&out.join("modes_fitted.csv"))?;
-    io::write_json(&out.join("fit.json"), &FitRecord::bounded(traj, s))?;
+    io::write_json(&out.join("fit.json"), &FitRecord::bounded(traj, s, caveats))?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
     Csv::new(&DISPERSION_COLUMNS).write(&out.join("dispersion_points.csv"))?;

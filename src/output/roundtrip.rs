@@ -69,6 +69,15 @@ pub struct RoundtripRecord {
     pub truth: Truth,
 }
 
+/// The files [`write`] writes.
+pub const FILES: &[&str] = &[
+    "roundtrip.csv",
+    "roundtrip.png",
+    "roundtrip.json",
+    "frame_00000.png",
+    "fit.png",
+];
+
 /// Write round trip `rt` of scene `name` into `out`; returns the one-line report.
 pub fn write(name: &str, rt: &Roundtrip, out: &Path) -> Result<String, OutputError> {
     let (truth_f, truth_g) = (rt.truth_f, rt.truth_g);

@@ -118,6 +118,22 @@ pub struct RunReport {
     pub line: String,
 }
 
+/// The files of one run [`simulate_scene`] writes (into its folder, or each variant's).
+pub const RUN_FILES: &[&str] = &[
+    "trajectory",
+    "structure.csv",
+    "observables.csv",
+    "summary.json",
+];
+
+/// The figures [`simulate_scene`] writes into its folder (a sweep: over every variant).
+pub const FIGURES: &[&str] = &[
+    "lindemann.png",
+    "lindemann.svg",
+    "structure.png",
+    "structure.svg",
+];
+
 /// Simulate `scene` into `out`; every simulation is built (and so checked) before the
 /// first one runs. `trajectory` = false skips writing trajectory/; `tier` forces the
 /// planner's choice (see [`crate::plan`]).
@@ -272,7 +288,7 @@ fn write_run(
         step_s: fixed.then(|| s.effective_step()),
         steps: o.stats.steps,
         tolerance: s.tolerance,
-        units: "time s, lengths a, energies m a^2 s^-2, power_11T_j in a^2".into(),
+        units: "time in s; lindemann (γ_M) and psi4 dimensionless; lengths and xi in a; energy, kinetic, potential in m a^2 s^-2; power_11T_j in a^2".into(),
         wall_seconds: wall,
     };
     let structure = crate::structure::trajectory_series(traj, crate::structure::SERIES_POINTS);

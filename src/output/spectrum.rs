@@ -10,6 +10,9 @@ use crate::spectral::{image_power_maps, kf_power_11t};
 use crate::trajectory::Trajectory;
 use std::path::Path;
 
+/// The files [`write`] writes.
+pub const FILES: &[&str] = &["kf_power.csv", "kf_power.png", "power_map_*.png"];
+
 /// Write the spectra of `traj` and of `frames` (lattice constant `a_px` pixels) into
 /// `out`, power maps at `freqs` (Hz; default 0.5 and 0.95 f_BZ of the fit, else f_s/4);
 /// returns the power maps' file names.

@@ -36,6 +36,7 @@ pub fn draw<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("k  (units of 4π/(√2 a N))")
         .y_desc("frequency f_L (Hz)")
+        .x_labels((edge as usize + 2).min(12))
         .x_label_formatter(&|k| crate::io::sig(*k, 3))
         .label_style((FAMILY, 18))
         .axis_desc_style((FAMILY, 20))
@@ -191,33 +192,33 @@ pub fn draw_both<DB: DrawingBackend>(
                 [f * pi, f * pi]
             }
         };
-        for branch in 0..2 {
+        // Coloured by polarization as in dispersion.png: L (∥ q) blue, T (⊥ q) red.
+        let fitted = format!(
+            "fitted k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
+            s.k1_over_m.value,
+            s.k1_over_m.stderr,
+            s.ratio
+                .map_or("–".into(), |r| format!("{:.4} ± {:.4}", r.value, r.stderr))
+        );
+        for (longitudinal, c, label) in [
+            (true, palette::BLUE, format!("L (polarization ∥ q), {fitted}")),
+            (false, palette::RED, "T (polarization ⊥ q)".to_string()),
+        ] {
             let curve: Vec<(f64, f64)> = (0..=400)
                 .map(|i| {
                     let x = end * i as f64 / 400.0;
-                    let w2 = crate::modes::bloch::modes_at(&lattice, q_at(x)).omega_sq[branch];
+                    let q = q_at(x);
+                    let m = crate::modes::bloch::modes_at(&lattice, q);
+                    let l = m.longitudinal(q);
+                    let w2 = m.omega_sq[if longitudinal { l } else { 1 - l }];
                     (x, w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
                 })
                 .collect();
-            let c = palette::SERIES[branch];
-            let series = chart
+            chart
                 .draw_series(LineSeries::new(curve, c.stroke_width(3)))
-                .map_err(text)?;
-            if branch == 0 {
-                series
-                    .label(format!(
-                        "fitted: k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
-                        s.k1_over_m.value,
-                        s.k1_over_m.stderr,
-                        s.ratio.map_or("–".into(), |r| format!(
-                            "{:.4} ± {:.4}",
-                            r.value, r.stderr
-                        ))
-                    ))
-                    .legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 24, y)], c.stroke_width(3))
-                    });
-            }
+                .map_err(text)?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], c.stroke_width(3)));
         }
     }
     let black = palette::SERIES[5];
@@ -243,13 +244,37 @@ pub fn draw_both<DB: DrawingBackend>(
             ))
         }))
         .map_err(text)?
-        .label(match &s.k2_reason {
-            Some(why) => format!("modes (Whittle, ±1σ); k2 not given: {why}"),
-            None => "modes (Whittle fit, ±1σ)".into(),
-        })
+        .label("modes (Whittle fit, ±1σ)")
         .legend(move |(x, y)| Circle::new((x + 12, y), 4, black.stroke_width(2)));
     super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    if let Some(why) = &s.k2_reason {
+        note(&right, &format!("k2 not given: {why}"))?;
+    }
     root.present().map_err(text)
+}
+
+/// A note in small type under a panel's caption, wrapped to the panel's width.
+fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text_line: &str) -> Result<(), String> {
+    let width = area.dim_in_pixel().0 as usize;
+    // DejaVu Sans at 15 px averages about 8 px per character.
+    let per_line = (width.saturating_sub(140) / 8).max(20);
+    let mut lines = vec![String::new()];
+    for word in text_line.split_whitespace() {
+        let last = lines.last_mut().expect("lines starts non-empty");
+        if !last.is_empty() && last.len() + 1 + word.len() > per_line {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    for (i, l) in lines.iter().enumerate() {
+        area.draw(&Text::new(l.as_str(), (110, 62 + 18 * i as i32), (FAMILY, 15)))
+            .map_err(text)?;
+    }
+    Ok(())
 }
 
 /// A fixed or free lattice's fit of both ratios: every fitted normal mode's frequency
@@ -322,13 +347,13 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
             )
         }))
         .map_err(text)?
-        .label(match &s.k2_reason {
-            Some(why) => format!("modes (Whittle, ±1σ); k2 not given: {why}"),
-            None => "modes (Whittle fit, ±1σ)".into(),
-        })
+        .label("modes (Whittle fit, ±1σ)")
         .legend(move |(x, y)| {
             PathElement::new([(x + 12, y - 6), (x + 12, y + 6)], black.stroke_width(2))
         });
     super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    if let Some(why) = &s.k2_reason {
+        note(&root, &format!("k2 not given: {why}"))?;
+    }
     root.present().map_err(text)
 }

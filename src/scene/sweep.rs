@@ -18,6 +18,17 @@ pub(super) fn variants(
         return Err(key_err("sweep.values", "give at least one value".into()));
     }
     if let Some(l) = &sweep.labels {
+        // A label names a folder inside the output folder: never a path out of it.
+        if let Some(bad) = l.iter().find(|l| {
+            l.contains(['/', '\\']) || slug(l).starts_with('.')
+        }) {
+            return Err(key_err(
+                "sweep.labels",
+                format!(
+                    "{bad:?} would not be a folder inside the output folder: give labels without '/' or '\\' that do not start with '.'"
+                ),
+            ));
+        }
         if l.len() != sweep.values.len() {
             return Err(key_err(
                 "sweep.labels",

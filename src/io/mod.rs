@@ -9,6 +9,8 @@
 //! or `.NAME.new-PID` folder behind, and a folder caught between its old and new
 //! contents gets the old ones back.
 
+pub mod claim;
+
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -102,7 +104,17 @@ pub fn ensure_dir(dir: &Path) -> Result<(), WriteError> {
 }
 
 /// Write `bytes` to `path` atomically (temporary file in the same directory + rename).
+/// Where claims are enforced ([`claim::enforce`]), a path outside every claimed output
+/// is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    if !claim::permitted(path) {
+        return Err(WriteError {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(
+                "it is not among the outputs this command declared (a granlat bug: please report it)",
+            ),
+        });
+    }
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -166,6 +178,11 @@ pub fn replace_dir<E: From<WriteError>>(
         let _ = std::fs::remove_dir_all(&new);
         end(&fresh);
         return Err(e);
+    }
+    // The folder's record of who wrote it travels with it.
+    let marker = dir.join(claim::MARKER);
+    if marker.exists() && !new.join(claim::MARKER).exists() {
+        let _ = std::fs::copy(&marker, new.join(claim::MARKER));
     }
     let restore = Undo::Restore {
         from: old.clone(),
