@@ -647,7 +647,11 @@ pub fn chart(modes: &[ModeInfo], gamma: f64, grid: &ChartGrid) -> Vec<ChartPoint
                     // Damping only shrinks the tongues: damped-unstable implies undamped-unstable.
                     if !undamped {
                         undamped = r.unstable
-                            || grows(Hill { gamma: 0.0, ..h }.trace(steps), 1.0, CHART_TRACE_ACCURACY);
+                            || grows(
+                                Hill { gamma: 0.0, ..h }.trace(steps),
+                                1.0,
+                                CHART_TRACE_ACCURACY,
+                            );
                     }
                 }
                 ChartPoint {

@@ -98,6 +98,18 @@ fn runs_resumes_bit_identically_and_guards_its_checkpoint() {
         "the checkpoint was touched"
     );
     std::fs::write(&ckpt, &good).unwrap();
+    // A run of the folder without --resume would start over: refused, the checkpoint kept.
+    let r = granlat(dir.path(), &["dem", "t.toml", "--out", "part", "--quiet"]);
+    let line = one_line_error(&r);
+    assert!(
+        line.contains("--resume") && line.contains("--overwrite"),
+        "{line}"
+    );
+    assert_eq!(
+        std::fs::read(&ckpt).unwrap(),
+        good,
+        "the checkpoint was touched"
+    );
     let r = granlat(
         dir.path(),
         &["dem", "t.toml", "--out", "part", "--resume", "--quiet"],

@@ -70,10 +70,14 @@ fn bundled_fd25_scene_writes_the_interface_files() {
     );
     let json: serde_json::Value = serde_json::from_str(&read(&o.join("dispersion.json"))).unwrap();
     assert_eq!(json["zero_modes"], 2);
-    // Atomic writes leave no temporary files behind.
+    // Atomic writes leave no temporary files behind (the hidden file beside the outputs
+    // is the record of who wrote them).
     for e in std::fs::read_dir(&o).unwrap() {
         let name = e.unwrap().file_name().into_string().unwrap();
-        assert!(!name.starts_with('.'), "leftover {name}");
+        assert!(
+            !name.starts_with('.') || name == granlat::io::claim::MARKER,
+            "leftover {name}"
+        );
     }
 }
 

@@ -136,8 +136,8 @@ fn from_modes(
 #[test]
 fn a_coloured_bath_is_flagged_as_not_thermal() {
     // Oscillators driven by strongly coloured noise (an OU force with correlation time
-    // 1/ω₀): the spectrum is no longer a thermal oscillator's and the lag relation fails
-    // to match the spectral peaks.
+    // 1/ω₀): the spectrum is no longer a thermal oscillator's, so the Whittle points scatter
+    // about the sine law far beyond their errors (χ²/dof ≫ 3), whatever the lag relation says.
     let (n, samples, fs) = (12, 4000, 16.0);
     let dt = 1.0 / fs;
     let mut s: u64 = 3;
@@ -178,7 +178,12 @@ fn a_coloured_bath_is_flagged_as_not_thermal() {
         r.f_bz_equipartition.value,
         r.f_bz_equipartition.stderr
     );
-    assert!(r.disagree, "flagged");
+    // Not a thermal lattice: its caveats say so (the spectral points misfit the sine law).
+    let c = granlat::fit::caveats::caveats(&traj, Some(&r), None);
+    assert!(
+        c.iter().any(|c| c.contains("not a thermal lattice")),
+        "flagged: {c:?}"
+    );
 }
 
 #[test]

@@ -201,8 +201,16 @@ fn png_and_tiff_frames_read_back() {
         height: 3,
         pixels: (0..15).map(|i| i as f64 / 14.0).collect(),
     };
-    std::fs::write(dir.path().join("a.png"), imaging::encode_png(&frame, true)).unwrap();
-    std::fs::write(dir.path().join("b.png"), imaging::encode_png(&frame, false)).unwrap();
+    std::fs::write(
+        dir.path().join("frame_0.png"),
+        imaging::encode_png(&frame, true),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("frame_1.png"),
+        imaging::encode_png(&frame, false),
+    )
+    .unwrap();
     let mut tif = Vec::new();
     {
         let mut enc = tiff::encoder::TiffEncoder::new(std::io::Cursor::new(&mut tif)).unwrap();
@@ -214,7 +222,7 @@ fn png_and_tiff_frames_read_back() {
         enc.write_image::<tiff::encoder::colortype::Gray16>(5, 3, &data)
             .unwrap();
     }
-    std::fs::write(dir.path().join("c.tif"), tif).unwrap();
+    std::fs::write(dir.path().join("frame_2.tif"), tif).unwrap();
     let stack = imaging::read_stack(dir.path()).unwrap();
     assert_eq!(stack.len(), 3);
     for (f, tol) in stack

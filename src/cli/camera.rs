@@ -106,11 +106,10 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
     };
     // Frames (and a camera file) that this render did not write are refused, never
     // replaced: a folder of camera frames is a user's data.
-    let claimed = super::claim(&out, RENDER_FILES, "render", &args.trajectory)?;
+    super::claim(&out, RENDER_FILES, "render", &args.trajectory)?;
     // The frame folder is replaced as a set: no frame of an earlier render stays.
     let owned = |n: &str| n.starts_with("frame_") || n.starts_with('.');
     io::replace_dir(&out, owned, |dir| -> Result<(), io::WriteError> {
-        claimed.record_into(dir)?;
         let frames: Vec<Vec<u8>> = {
             use rayon::prelude::*;
             (0..count)

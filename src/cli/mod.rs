@@ -31,6 +31,10 @@ pub struct Cli {
     /// command replaces only what it wrote itself from the same input, and refuses the rest).
     #[arg(long, global = true)]
     pub overwrite: bool,
+    /// Scale the type of every figure (and the room its labels take), 0.25 ..= 8: e.g. 2.5
+    /// for a figure printed one journal column wide.
+    #[arg(long, global = true, default_value_t = 1.0, value_parser = font_scale)]
+    pub font_scale: f64,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
@@ -163,6 +167,11 @@ pub fn strobe_hz(text: &str) -> Result<f64, String> {
     )
 }
 
+/// A figure's type scale, 0.25 ..= 8.
+pub fn font_scale(text: &str) -> Result<f64, String> {
+    checked(text, |x| (0.25..=8.0).contains(&x), "a scale in 0.25 ..= 8")
+}
+
 /// A modulation depth h in (0, 1].
 pub fn depth(text: &str) -> Result<f64, String> {
     checked(text, |x| x > 0.0 && x <= 1.0, "a depth in (0, 1]")
@@ -203,12 +212,7 @@ static OVERWRITE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool:
 /// Claim `outputs` (names or `*` patterns) of the folder `dir` for `job` run on `input`:
 /// refused in one line if one of them exists and was written by anything else, unless
 /// `--overwrite` was given (see [`granlat::io::claim`]).
-pub(crate) fn claim(
-    dir: &Path,
-    outputs: &[&str],
-    job: &str,
-    input: &Path,
-) -> Result<granlat::io::claim::Claimed, String> {
+pub(crate) fn claim(dir: &Path, outputs: &[&str], job: &str, input: &Path) -> Result<(), String> {
     let overwrite = OVERWRITE.load(std::sync::atomic::Ordering::Relaxed);
     granlat::io::claim::claim(dir, outputs, job, input, overwrite).map_err(|e| e.to_string())
 }
@@ -221,6 +225,7 @@ pub(crate) fn overwrite() -> bool {
 /// Run a parsed command line; the error is one line for the user.
 pub fn run(cli: Cli) -> Result<(), String> {
     OVERWRITE.store(cli.overwrite, std::sync::atomic::Ordering::Relaxed);
+    granlat::plot::set_font_scale(cli.font_scale);
     if !matches!(cli.command, Command::Bench(_) | Command::Template(_)) {
         // Every command writes only the outputs it claimed.
         granlat::io::claim::enforce();

@@ -198,8 +198,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     md += &plan_table(&outcomes);
     dem_tables(args)?;
-    io::write_atomic(&args.results.join(REPRODUCE_MD), md.as_bytes())
-        .map_err(|e| e.to_string())?;
+    io::write_atomic(&args.results.join(REPRODUCE_MD), md.as_bytes()).map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     if failed > 0 {
         return Err(format!(

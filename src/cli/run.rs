@@ -143,7 +143,8 @@ pub fn run_scene(
                     }
                 }
                 let camera = out.join("camera");
-                super::claim(&camera, granlat::output::roundtrip::FILES, "run", file).map_err(tag)?;
+                super::claim(&camera, granlat::output::roundtrip::FILES, "run", file)
+                    .map_err(tag)?;
                 let rt = granlat::roundtrip::roundtrip(scene).map_err(tag)?;
                 let line = granlat::output::roundtrip::write(&scene.name, &rt, &camera)
                     .map_err(|e| tag(e.to_string()))?;

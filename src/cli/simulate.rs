@@ -32,7 +32,15 @@ pub fn run(args: &Args) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
     let out = super::out_dir(&args.out, &scene);
     let fail = |e: String| format!("scene {}: {e}", args.scene.display());
-    simulate_scene(&scene, &args.scene, &out, !args.quiet, !args.no_trajectory, args.tier).map_err(fail)
+    simulate_scene(
+        &scene,
+        &args.scene,
+        &out,
+        !args.quiet,
+        !args.no_trajectory,
+        args.tier,
+    )
+    .map_err(fail)
 }
 
 /// Simulate `scene` (read from `file`) into `out` with progress bars (see

@@ -74,7 +74,12 @@ pub fn run(args: &Args) -> Result<(), String> {
             .map_or(PathBuf::from("."), Path::to_path_buf)
             .join("spectrum")
     });
-    super::claim(&out, granlat::output::spectrum::FILES, "spectrum", &args.path)?;
+    super::claim(
+        &out,
+        granlat::output::spectrum::FILES,
+        "spectrum",
+        &args.path,
+    )?;
     write(&traj, &frames, a_px, &args.frequencies, args.taper, &out)
         .map_err(|e| format!("{}: {e}", args.path.display()))
 }

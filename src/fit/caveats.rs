@@ -104,10 +104,43 @@ pub fn caveats(
         }
         _ => fit.map(|r| r.f_bz.value).filter(|f| f.is_finite()),
     };
-    if let Some(f) = f_max.filter(|&f| f > nyquist) {
+    // Aliasing folds a mode above Nyquist back below it, so the fitted lattice alone
+    // cannot show it: also a measured mode near Nyquist, or a (1,1)_T branch that falls
+    // with k where the sine rises (the fold), names an under-sampled record.
+    let measured = fit
+        .iter()
+        .flat_map(|r| r.points.iter().map(|p| p.frequency_hz))
+        .chain(
+            springs
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.frequency_hz)),
+        )
+        .fold(0.0, f64::max);
+    let folds = fit.is_some_and(|r| {
+        r.points.windows(2).any(|w| {
+            w[1].k_index > w[0].k_index
+                && w[0].frequency_hz - w[1].frequency_hz
+                    > 3.0 * w[0].frequency_stderr_hz.hypot(w[1].frequency_stderr_hz)
+        })
+    });
+    let why = if let Some(f) = f_max.filter(|&f| f > nyquist) {
+        Some(format!(
+            "the fastest mode of the fitted lattice ({} Hz) lies above",
+            sig(f, 4)
+        ))
+    } else if folds {
+        Some("the (1,1)_T frequencies fall with k where f_BZ |sin(k a/(2√2))| rises, as a branch folded at".to_string())
+    } else if measured > 0.9 * nyquist {
+        Some(format!(
+            "modes are measured up to {} Hz, within 10 % of",
+            sig(measured, 4)
+        ))
+    } else {
+        None
+    };
+    if let Some(why) = why {
         out.push(format!(
-            "under-sampled: the fastest mode of the fitted lattice ({} Hz) lies above the Nyquist frequency ({} Hz at {} Hz sampling), so its power aliases onto slower modes: strobe faster",
-            sig(f, 4),
+            "under-sampled: {why} the Nyquist frequency ({} Hz at {} Hz sampling), so faster modes alias onto slower ones: strobe faster",
             sig(nyquist, 4),
             sig(traj.sample_hz, 4)
         ));
@@ -115,7 +148,7 @@ pub fn caveats(
     if let Some(r) = fit {
         if r.f_bz.chi2_dof > MAX_SINE_CHI2_DOF {
             out.push(format!(
-                "the (1,1)_T frequencies scatter about f_BZ |sin(k a/(2√2))| by χ²/dof = {} > {MAX_SINE_CHI2_DOF}: the branch is not the model's sine, or the points' errors are too small",
+                "the (1,1)_T frequencies scatter about f_BZ |sin(k a/(2√2))| by χ²/dof = {} > {MAX_SINE_CHI2_DOF}: the fluctuations are not a thermal lattice's (driven, or a coloured bath), the branch is not the model's sine, or the points' errors are too small",
                 sig(r.f_bz.chi2_dof, 3)
             ));
         }

@@ -89,14 +89,20 @@ pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, ImageError> {
     }
     let names: Vec<String> = files
         .iter()
-        .map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
+        .map(|p| {
+            p.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        })
         .collect();
-    let order = time_order(&names).map_err(|why| ImageError::Order(dir.display().to_string(), why))?;
+    let order =
+        time_order(&names).map_err(|why| ImageError::Order(dir.display().to_string(), why))?;
     Ok(order.into_iter().map(|i| files[i].clone()).collect())
 }
 
-/// The time order of frame file names: each name's last run of digits is its frame
-/// number, the rest of the name (prefix and suffix) must be the same for every file, the
+/// The time order of frame file names: each name's last run of digits before its
+/// extension is its frame number, the rest of the name (prefix and suffix; the extension
+/// aside) must be the same for every file, the
 /// numbers distinct and evenly spaced (every frame, or every k-th, with none missing).
 /// Returns the indices of `names` by frame number. A lone file needs no number.
 ///
@@ -115,6 +121,11 @@ pub fn time_order(names: &[String]) -> Result<Vec<usize>, String> {
     // (prefix, number, suffix) of each name, split at its last run of digits.
     let mut parts = Vec::with_capacity(names.len());
     for name in names {
+        // The extension is not part of the series name: a stack may mix PNG and TIFF.
+        let name = match name.rfind('.') {
+            Some(dot) if dot > 0 => &name[..dot],
+            _ => name.as_str(),
+        };
         let bytes = name.as_bytes();
         let Some(end) = bytes.iter().rposition(u8::is_ascii_digit).map(|e| e + 1) else {
             return Err(format!(
@@ -125,9 +136,9 @@ pub fn time_order(names: &[String]) -> Result<Vec<usize>, String> {
             .iter()
             .rposition(|b| !b.is_ascii_digit())
             .map_or(0, |s| s + 1);
-        let number: u128 = name[start..end].parse().map_err(|_| {
-            format!("{name}: its frame number {} is too long", &name[start..end])
-        })?;
+        let number: u128 = name[start..end]
+            .parse()
+            .map_err(|_| format!("{name}: its frame number {} is too long", &name[start..end]))?;
         parts.push((&name[..start], number, &name[end..]));
     }
     let (p0, _, s0) = parts[0];

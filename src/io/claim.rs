@@ -63,22 +63,28 @@ pub enum ClaimError {
     Write(#[from] WriteError),
 }
 
-/// The outputs `job` will write into `dir` from `input`: checked against what is there,
-/// then recorded (before any of them is written, so an interrupted job still owns what
-/// it left). `outputs` are names or patterns with one `*`; `dir` is created. Returns the
-/// folder's record entries this claim made, for [`Claimed::record_into`].
+/// The outputs `job` will write into `dir` from `input`: checked against what is there
+/// (nothing is written), then permitted and queued in the folder's record, which is
+/// written just before the first of them ([`super::write_atomic`]), so a job refused
+/// later, before it writes, leaves no trace. `outputs` are names or patterns with one
+/// `*`.
 pub fn claim(
     dir: &Path,
     outputs: &[&str],
     job: &str,
     input: &Path,
     overwrite: bool,
-) -> Result<Claimed, ClaimError> {
+) -> Result<(), ClaimError> {
     let writer = Writer {
         job: job.to_string(),
         input: relative_to(&normal(dir), &normal(input)),
     };
-    let mut record = read_record(dir);
+    let key = normal(dir);
+    let mut pending = PENDING.lock().unwrap_or_else(|p| p.into_inner());
+    let mut record = match pending.iter().position(|(d, _)| *d == key) {
+        Some(i) => pending.remove(i).1,
+        None => read_record(dir),
+    };
     if let Ok(entries) = std::fs::read_dir(dir) {
         let mut names: Vec<String> = entries
             .flatten()
@@ -115,25 +121,34 @@ pub fn claim(
     for p in outputs {
         record.outputs.insert(p.to_string(), writer.clone());
     }
-    super::ensure_dir(dir)?;
+    pending.push((key, record));
+    drop(pending);
     declare(dir, outputs);
-    let text = serde_json::to_string_pretty(&record).unwrap_or_default() + "\n";
-    super::write_atomic(&dir.join(MARKER), text.as_bytes())?;
-    Ok(Claimed { text })
+    Ok(())
 }
 
-/// A claim made: the folder's record as it now reads.
-#[derive(Debug, Clone)]
-pub struct Claimed {
-    text: String,
-}
+/// Records claimed but not yet written, by folder.
+static PENDING: Mutex<Vec<(PathBuf, Record)>> = Mutex::new(Vec::new());
 
-impl Claimed {
-    /// Write the record into `dir` too: for a folder that is about to be replaced as a
-    /// whole by `dir` (see [`super::replace_dir`]), whose record must travel with it.
-    pub fn record_into(&self, dir: &Path) -> Result<(), WriteError> {
-        super::write_atomic(&dir.join(MARKER), self.text.as_bytes())
+/// Write the record of every claimed folder that holds `path` and has not been written
+/// yet (called by [`super::write_atomic`] before it writes `path`). A replaced folder's
+/// fresh sibling (`.NAME.new-PID`) stands for NAME.
+pub(super) fn flush(path: &Path) -> Result<(), WriteError> {
+    let target = unsibling(path);
+    let due: Vec<(PathBuf, Record)> = {
+        let mut pending = PENDING.lock().unwrap_or_else(|p| p.into_inner());
+        let (due, keep) = std::mem::take(&mut *pending)
+            .into_iter()
+            .partition(|(d, _)| target.starts_with(d));
+        *pending = keep;
+        due
+    };
+    for (dir, record) in due {
+        super::ensure_dir(&dir)?;
+        let text = serde_json::to_string_pretty(&record).unwrap_or_default() + "\n";
+        super::write_atomic(&dir.join(MARKER), text.as_bytes())?;
     }
+    Ok(())
 }
 
 fn read_record(dir: &Path) -> Record {
@@ -182,18 +197,7 @@ pub(super) fn permitted(path: &Path) -> bool {
     let Some(list) = g.as_ref() else {
         return true;
     };
-    let pid = format!("-{}", std::process::id());
-    let parts: Vec<String> = normal(path)
-        .components()
-        .map(|c| {
-            let s = c.as_os_str().to_string_lossy().into_owned();
-            s.strip_prefix('.')
-                .and_then(|r| r.strip_suffix(&pid))
-                .and_then(|r| r.strip_suffix(".new"))
-                .map_or(s.clone(), str::to_string)
-        })
-        .collect();
-    let path: PathBuf = parts.iter().collect();
+    let path = unsibling(path);
     list.iter().any(|(dir, pattern)| {
         path.strip_prefix(dir)
             .ok()
@@ -211,6 +215,21 @@ fn shown(p: &Path) -> String {
         Ok(r) => r.display().to_string(),
         Err(_) => p.display().to_string(),
     }
+}
+
+/// `path` normal, with a replaced folder's fresh sibling `.NAME.new-PID` read as NAME.
+fn unsibling(path: &Path) -> PathBuf {
+    let pid = format!("-{}", std::process::id());
+    normal(path)
+        .components()
+        .map(|c| {
+            let s = c.as_os_str().to_string_lossy().into_owned();
+            s.strip_prefix('.')
+                .and_then(|r| r.strip_suffix(&pid))
+                .and_then(|r| r.strip_suffix(".new"))
+                .map_or(s.clone(), str::to_string)
+        })
+        .collect()
 }
 
 /// `p` absolute, with `.` and `..` resolved lexically (symbolic links are not followed:

@@ -115,6 +115,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
             ),
         });
     }
+    claim::flush(path)?;
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -174,7 +174,10 @@ pub fn group_files() -> Vec<(&'static str, Vec<String>)> {
     GROUPS
         .iter()
         .map(|g| {
-            let mut f: Vec<String> = super::simulate::FIGURES.iter().map(|s| s.to_string()).collect();
+            let mut f: Vec<String> = super::simulate::FIGURES
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
             f.push(format!("{}.md", g.out));
             (g.out, f)
         })

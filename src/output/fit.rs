@@ -260,7 +260,10 @@ pub fn write(
     if let Ok(s) = springs {
         modes_csv(s).write(&out.join("modes_fitted.csv"))?;
     }
-    io::write_json(&out.join("fit.json"), &FitRecord::new(traj, r, springs, caveats))?;
+    io::write_json(
+        &out.join("fit.json"),
+        &FitRecord::new(traj, r, springs, caveats),
+    )?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
     Ok(())

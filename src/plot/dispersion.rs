@@ -2,7 +2,7 @@
 //! lattices, the (1,1)_T branch in the paper's units as in its Fig. 2(a) (right); for
 //! fixed and free lattices the right panel is the spectrum of the finite lattice's modes.
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use crate::dispersion::{Branch, Dispersion};
 use crate::modes::path;
 use plotters::coord::Shift;
@@ -18,7 +18,9 @@ pub fn draw<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
-    let root = root.titled(title, (FAMILY, 26).into_font()).map_err(text)?;
+    let root = root
+        .titled(title, super::fitting(title, 26, root.dim_in_pixel().0))
+        .map_err(text)?;
     let (left, right) = root.split_horizontally(SIZE.0 * 55 / 100);
     bands(&left, d)?;
     match &d.branch_11t {
@@ -40,24 +42,24 @@ fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> R
     let labels = path::symmetry_points(a).map(|p| p.label);
     let x_end = corners[3];
     let top = f_max(d);
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            "Bloch bands of the infinite lattice, path Γ–X–M–Γ",
-            (FAMILY, 22),
-        )
-        .margin(18)
-        .x_label_area_size(75)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.0..x_end, 0.0..top)
-        .map_err(text)?;
+    let mut chart = super::chart_on(
+        area,
+        "Bloch bands of the infinite lattice, path Γ–X–M–Γ",
+        22,
+    )
+    .margin(18)
+    .x_label_area_size(super::px(75))
+    .y_label_area_size(super::px(80))
+    .build_cartesian_2d(0.0..x_end, 0.0..top)
+    .map_err(text)?;
     chart
         .configure_mesh()
         .disable_x_mesh()
         .x_desc("wavevector q along the path (zone-boundary points X, M)")
         .y_desc("frequency f (Hz)")
         .x_labels(0)
-        .label_style((FAMILY, 20))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(20))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     // Tick labels Γ, X, M, Γ under the corners, drawn in pixel coordinates.
@@ -65,11 +67,12 @@ fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> R
         let (px, py) = chart.backend_coord(&(c, 0.0));
         let (bx, by) = area.get_base_pixel();
         let (px, py) = (px - bx, py - by);
-        let style =
-            TextStyle::from((FAMILY, 24).into_font()).pos(plotters::style::text_anchor::Pos::new(
+        let style = TextStyle::from(super::font(24).into_font()).pos(
+            plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Center,
                 plotters::style::text_anchor::VPos::Top,
-            ));
+            ),
+        );
         area.draw(&Text::new(label, (px, py + 8), style))
             .map_err(text)?;
     }
@@ -112,23 +115,23 @@ fn branch_11t<DB: DrawingBackend>(
     let k_edge = n as f64 / 2.0;
     let f_bz = d.lattice.f_bz_hz();
     let top = 1.15 * f_bz;
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            format!("(1,1)_T branch, N = {n} rows (as the paper's Fig. 2(a))"),
-            (FAMILY, 22),
-        )
-        .margin(18)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.0..1.08 * k_edge, 0.0..top)
-        .map_err(text)?;
+    let mut chart = super::chart_on(
+        area,
+        format!("(1,1)_T branch, N = {n} rows (as the paper's Fig. 2(a))"),
+        22,
+    )
+    .margin(18)
+    .x_label_area_size(super::px(60))
+    .y_label_area_size(super::px(80))
+    .build_cartesian_2d(0.0..1.08 * k_edge, 0.0..top)
+    .map_err(text)?;
     chart
         .configure_mesh()
         .x_desc("k  (units of 4π/(√2 a N))")
         .x_label_formatter(&|k| format!("{k:.0}"))
         .y_desc("frequency f_L (Hz)")
-        .label_style((FAMILY, 20))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(20))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     chart
@@ -183,29 +186,29 @@ fn spectrum<DB: DrawingBackend>(
         counts[((f / width) as usize).min(bins - 1)] += 1;
     }
     let c_max = counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            format!(
-                "{} normal modes of the {} {}x{} lattice",
-                d.modes_hz.len(),
-                d.lattice.boundary,
-                d.lattice.size,
-                d.lattice.size
-            ),
-            (FAMILY, 22),
-        )
-        .margin(18)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.0..top, 0.0..c_max)
-        .map_err(text)?;
+    let mut chart = super::chart_on(
+        area,
+        format!(
+            "{} normal modes of the {} {}x{} lattice",
+            d.modes_hz.len(),
+            d.lattice.boundary,
+            d.lattice.size,
+            d.lattice.size
+        ),
+        22,
+    )
+    .margin(18)
+    .x_label_area_size(super::px(60))
+    .y_label_area_size(super::px(80))
+    .build_cartesian_2d(0.0..top, 0.0..c_max)
+    .map_err(text)?;
     chart
         .configure_mesh()
         .x_desc("frequency f (Hz)")
         .y_desc(format!("modes per {:.3} Hz bin", width))
         .y_label_formatter(&|c| format!("{c:.0}"))
-        .label_style((FAMILY, 20))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(20))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     chart

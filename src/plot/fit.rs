@@ -1,7 +1,7 @@
 //! The fitted dispersion (the paper's Fig. 2(a) from data): points with error bars,
 //! the fitted f_BZ |sin(k a/(2√2))|, the equipartition estimates, the zone edge dashed.
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use crate::fit::FitReport;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -25,11 +25,10 @@ pub fn draw<DB: DrawingBackend>(
         .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz))
         .fold(r.f_bz.value, f64::max)
         * 1.15;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 22))
+    let mut chart = super::chart_on(&root, title, 22)
         .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(80))
         .build_cartesian_2d(0.0..1.08 * edge, 0.0..top)
         .map_err(text)?;
     chart
@@ -38,8 +37,8 @@ pub fn draw<DB: DrawingBackend>(
         .y_desc("frequency f_L (Hz)")
         .x_labels((edge as usize + 2).min(12))
         .x_label_formatter(&|k| crate::io::sig(*k, 3))
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     chart
@@ -146,19 +145,18 @@ pub fn draw_both<DB: DrawingBackend>(
         .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz))
         .fold(0.0, f64::max)
         * 1.15;
-    let mut chart = ChartBuilder::on(&right)
-        .caption("both branches along Γ–X–M–Γ", (FAMILY, 22))
+    let mut chart = super::chart_on(&right, "both branches along Γ–X–M–Γ", 22)
         .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(80))
         .build_cartesian_2d(0.0..end, 0.0..top.max(1e-9))
         .map_err(text)?;
     chart
         .configure_mesh()
         .x_desc("path Γ (0) – X (1) – M (2) – Γ (2 + √2), units of π/a")
         .y_desc("frequency (Hz)")
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     for x in [1.0, 2.0] {
@@ -197,11 +195,17 @@ pub fn draw_both<DB: DrawingBackend>(
             "fitted k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
             s.k1_over_m.value,
             s.k1_over_m.stderr,
-            s.ratio
-                .map_or("–".into(), |r| format!("{:.4} ± {:.4}", r.value, r.stderr))
+            s.ratio.map_or("–".into(), |r| format!(
+                "{:.4} ± {:.4}",
+                r.value, r.stderr
+            ))
         );
         for (longitudinal, c, label) in [
-            (true, palette::BLUE, format!("L (polarization ∥ q), {fitted}")),
+            (
+                true,
+                palette::BLUE,
+                format!("L (polarization ∥ q), {fitted}"),
+            ),
             (false, palette::RED, "T (polarization ⊥ q)".to_string()),
         ] {
             let curve: Vec<(f64, f64)> = (0..=400)
@@ -271,8 +275,12 @@ fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text_line: &str) -> R
         }
     }
     for (i, l) in lines.iter().enumerate() {
-        area.draw(&Text::new(l.as_str(), (110, 62 + 18 * i as i32), (FAMILY, 15)))
-            .map_err(text)?;
+        area.draw(&Text::new(
+            l.as_str(),
+            (110, 62 + 18 * i as i32),
+            super::font(15),
+        ))
+        .map_err(text)?;
     }
     Ok(())
 }
@@ -299,11 +307,10 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
         .max(1e-9)
         * 1.1;
     let n = points.len().max(1) as f64;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 22))
+    let mut chart = super::chart_on(&root, title, 22)
         .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(80))
         .build_cartesian_2d(-1.0..n, 0.0..top)
         .map_err(text)?;
     chart
@@ -311,8 +318,8 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
         .x_desc("normal mode, in ascending measured frequency")
         .y_desc("frequency f (Hz)")
         .x_label_formatter(&|k| crate::io::sig(*k, 3))
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     let red = palette::RED;

@@ -1,7 +1,7 @@
 //! γ_M(t) on a log scale with the melting line γ_M = 0.1 (the paper's Fig. 5), one
 //! curve per run of a sweep.
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use crate::excite::MELTING_LINDEMANN;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -48,11 +48,10 @@ pub fn draw<DB: DrawingBackend>(
         Some(fd) => format!("time t (s)    (f_d = {fd} Hz: {fd} plate oscillations per second)"),
         None => "time t (s)".to_string(),
     };
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 24))
+    let mut chart = super::chart_on(&root, title, 24)
         .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(90)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(90))
         .build_cartesian_2d(t_start..t_end, (lo..hi).log_scale())
         .map_err(text)?;
     chart
@@ -60,8 +59,8 @@ pub fn draw<DB: DrawingBackend>(
         .x_desc(x_desc)
         .y_desc("Lindemann ratio γ_M = ⟨|u_m − u_n|²⟩ / a²")
         .y_label_formatter(&|y| format!("{y:.0e}"))
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     chart

@@ -26,6 +26,63 @@ static REGISTER: Once = Once::new();
 /// Font family name used by the figures.
 pub const FAMILY: &str = "sans-serif";
 
+/// The scale of every figure's type and of the label areas that hold it, as bits of an
+/// f64 (1 by default).
+static FONT_SCALE: std::sync::atomic::AtomicU64 =
+    std::sync::atomic::AtomicU64::new(0x3ff0_0000_0000_0000);
+
+/// Scale every figure's type (and the label areas) by `scale` from now on, e.g. 2.5 for a
+/// figure printed at one column's width (3.4 in), where the default 18 px labels of a
+/// 1000 px figure come out near 4 pt. Values outside 0.25..=8 are clamped.
+pub fn set_font_scale(scale: f64) {
+    let s = if scale.is_finite() {
+        scale.clamp(0.25, 8.0)
+    } else {
+        1.0
+    };
+    FONT_SCALE.store(s.to_bits(), std::sync::atomic::Ordering::Relaxed);
+}
+
+/// The current type scale ([`set_font_scale`]).
+pub fn font_scale() -> f64 {
+    f64::from_bits(FONT_SCALE.load(std::sync::atomic::Ordering::Relaxed))
+}
+
+/// The house font at `size` px, times the type scale.
+pub fn font(size: u32) -> (&'static str, f64) {
+    (FAMILY, size as f64 * font_scale())
+}
+
+/// A label area of `size` px at the default type, scaled with it.
+pub fn px(size: u32) -> u32 {
+    (size as f64 * font_scale()).round() as u32
+}
+
+/// The house font at `size` px times the type scale, shrunk if need be so that `text`
+/// fits in `width` px (95 % of it): a title never runs off its figure.
+pub fn fitting(text: &str, size: u32, width: u32) -> (&'static str, f64) {
+    register_font();
+    let (family, px) = font(size);
+    let room = 0.95 * width as f64;
+    match FontDesc::new(FontFamily::Name(family), px, FontStyle::Normal).box_size(text) {
+        Ok((w, _)) if w as f64 > room && w > 0 => (family, px * room / w as f64),
+        _ => (family, px),
+    }
+}
+
+/// A chart builder on `area` with `caption` at `size` px (scaled, and fitted to the
+/// area's width by [`fitting`]).
+pub fn chart_on<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: impl AsRef<str>,
+    size: u32,
+) -> ChartBuilder<'a, 'b, DB> {
+    let caption = caption.as_ref();
+    let mut builder = ChartBuilder::on(area);
+    builder.caption(caption, fitting(caption, size, area.dim_in_pixel().0));
+    builder
+}
+
 /// Register the shipped font with plotters (idempotent).
 pub fn register_font() {
     REGISTER.call_once(|| {
@@ -151,7 +208,7 @@ pub fn colour_bar<DB: DrawingBackend>(
         .margin_top(45)
         .margin_bottom(65)
         .margin_right(10)
-        .y_label_area_size(70)
+        .y_label_area_size(px(70))
         .build_cartesian_2d(0.0..1.0, lo..hi)
         .map_err(text)?;
     chart
@@ -159,8 +216,8 @@ pub fn colour_bar<DB: DrawingBackend>(
         .disable_mesh()
         .disable_x_axis()
         .y_desc(label)
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 16))
+        .label_style(font(14))
+        .axis_desc_style(font(16))
         .draw()
         .map_err(text)?;
     let steps = 128;
@@ -190,7 +247,7 @@ where
         .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font((FAMILY, 18))
+        .label_font(font(18))
         .draw()
         .map_err(text)
 }

@@ -1,7 +1,7 @@
 //! Pictures of a DEM pattern: a height map (linear grey scale, heights above the plate)
 //! and its structure factor (log colour scale over four decades, k = 0 at the centre).
 
-use super::{text, FAMILY};
+use super::text;
 use crate::imaging::Frame;
 use plotters::prelude::*;
 
@@ -86,11 +86,10 @@ fn draw<DB: DrawingBackend>(
     } else {
         (0.0, extent)
     };
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 18))
+    let mut chart = super::chart_on(&root, title, 18)
         .margin(15)
-        .x_label_area_size(50)
-        .y_label_area_size(60)
+        .x_label_area_size(super::px(50))
+        .y_label_area_size(super::px(60))
         .build_cartesian_2d(lo..hi, lo..hi)
         .map_err(text)?;
     chart
@@ -98,8 +97,8 @@ fn draw<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc(xlabel)
         .y_desc(ylabel)
-        .label_style((FAMILY, 16))
-        .axis_desc_style((FAMILY, 18))
+        .label_style(super::font(16))
+        .axis_desc_style(super::font(18))
         .draw()
         .map_err(text)?;
     let (w, h) = (map.width, map.height);
@@ -131,19 +130,18 @@ pub fn wavelength_plot(points: &[(f64, f64, f64)]) -> Result<Vec<u8>, super::Plo
     raster("dem_wavelength.png", (800, 600), |root| {
         root.fill(&WHITE).map_err(text)?;
         let ymax = points.iter().map(|p| p.1).fold(13.5f64, f64::max) * 1.1;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FAMILY, 20))
+        let mut chart = super::chart_on(&root, title, 20)
             .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(60)
+            .x_label_area_size(super::px(50))
+            .y_label_area_size(super::px(60))
             .build_cartesian_2d(0.15f64..0.5, 0.0..ymax)
             .map_err(text)?;
         chart
             .configure_mesh()
             .x_desc("f* = f_d √(H/g)")
             .y_desc("λ / H")
-            .label_style((FAMILY, 16))
-            .axis_desc_style((FAMILY, 18))
+            .label_style(super::font(16))
+            .axis_desc_style(super::font(18))
             .draw()
             .map_err(text)?;
         chart
@@ -176,7 +174,7 @@ pub fn wavelength_plot(points: &[(f64, f64, f64)]) -> Result<Vec<u8>, super::Plo
             .configure_series_labels()
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
-            .label_font((FAMILY, 16))
+            .label_font(super::font(16))
             .draw()
             .map_err(text)?;
         root.present().map_err(text)

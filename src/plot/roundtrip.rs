@@ -1,7 +1,7 @@
 //! The round trip's trade of error against record length: relative errors of f_BZ and γ
 //! (with ±1σ bars) from camera frames and from the true trajectory, log-log.
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use crate::roundtrip::RoundtripRow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -19,7 +19,9 @@ pub fn draw<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
-    let root = root.titled(title, (FAMILY, 20)).map_err(text)?;
+    let root = root
+        .titled(title, super::fitting(title, 20, root.dim_in_pixel().0))
+        .map_err(text)?;
     let (left, right) = root.split_horizontally(SIZE.0 / 2);
     let t0 = rows.first().map_or(1.0, |r| r.frames as f64 / fs) / 1.5;
     let t1 = rows.last().map_or(10.0, |r| r.frames as f64 / fs) * 1.5;
@@ -47,11 +49,10 @@ pub fn draw<DB: DrawingBackend>(
         }
         let lo = values.iter().map(|v| v.2.min(v.3)).fold(1.0, f64::min) / 30.0;
         let hi = values.iter().map(|v| v.2.max(v.3)).fold(1e-3, f64::max) * 3.0;
-        let mut chart = ChartBuilder::on(area)
+        let mut chart = super::chart_on(area, if panel == 0 { "f_BZ" } else { "damping γ" }, 18)
             .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .caption(if panel == 0 { "f_BZ" } else { "damping γ" }, (FAMILY, 18))
+            .x_label_area_size(super::px(50))
+            .y_label_area_size(super::px(80))
             .build_cartesian_2d((t0..t1).log_scale(), (lo..hi).log_scale())
             .map_err(text)?;
         chart
@@ -61,8 +62,8 @@ pub fn draw<DB: DrawingBackend>(
             .y_label_formatter(&|y| format!("{y:.0e}"))
             .x_label_formatter(&|x| format!("{x:.0}"))
             .x_labels(5)
-            .label_style((FAMILY, 16))
-            .axis_desc_style((FAMILY, 17))
+            .label_style(super::font(16))
+            .axis_desc_style(super::font(17))
             .draw()
             .map_err(text)?;
         for (k, name, colour) in [

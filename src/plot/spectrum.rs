@@ -2,7 +2,7 @@
 //! Fig. 2(b)(c): Bragg peaks and (1,1)_T sidebands), and the (k, f) power of the
 //! (1,1)_T modes as a heat map with the fitted dispersion on top.
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -46,11 +46,10 @@ pub fn draw_map<DB: DrawingBackend>(
         .flatten()
         .copied()
         .fold(f64::MIN_POSITIVE, f64::max);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 20))
+    let mut chart = super::chart_on(&root, title, 20)
         .margin(15)
-        .x_label_area_size(50)
-        .y_label_area_size(60)
+        .x_label_area_size(super::px(50))
+        .y_label_area_size(super::px(60))
         .build_cartesian_2d(x0 - dx / 2.0..x1 + dx / 2.0, y0 - dy / 2.0..y1 + dy / 2.0)
         .map_err(text)?;
     chart
@@ -58,8 +57,8 @@ pub fn draw_map<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc("k_x a / 2π")
         .y_desc("k_y a / 2π")
-        .label_style((FAMILY, 16))
-        .axis_desc_style((FAMILY, 18))
+        .label_style(super::font(16))
+        .axis_desc_style(super::font(18))
         .draw()
         .map_err(text)?;
     chart
@@ -118,11 +117,10 @@ pub fn draw_kf<DB: DrawingBackend>(
         .map(|row| row.iter().copied().fold(f64::MIN_POSITIVE, f64::max))
         .collect();
     let edge = n as f64 / 2.0;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 20))
+    let mut chart = super::chart_on(&root, title, 20)
         .margin(15)
-        .x_label_area_size(50)
-        .y_label_area_size(70)
+        .x_label_area_size(super::px(50))
+        .y_label_area_size(super::px(70))
         .build_cartesian_2d(-0.5..edge + 0.5, 0.0..fmax)
         .map_err(text)?;
     chart
@@ -130,8 +128,8 @@ pub fn draw_kf<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc("k  (units of 4π/(√2 a N))")
         .y_desc("frequency f (Hz)")
-        .label_style((FAMILY, 16))
-        .axis_desc_style((FAMILY, 18))
+        .label_style(super::font(16))
+        .axis_desc_style(super::font(18))
         .draw()
         .map_err(text)?;
     chart

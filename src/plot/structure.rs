@@ -1,6 +1,6 @@
 //! ξ(t) and Ψ₄(t), one curve per run (the paper's Fig. 5 inset).
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use crate::structure::StructurePoint;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -15,7 +15,9 @@ pub fn draw<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
-    let root = root.titled(title, (FAMILY, 22)).map_err(text)?;
+    let root = root
+        .titled(title, super::fitting(title, 22, root.dim_in_pixel().0))
+        .map_err(text)?;
     let (left, right) = root.split_horizontally(SIZE.0 / 2);
     let t_end = runs
         .iter()
@@ -42,16 +44,16 @@ pub fn draw<DB: DrawingBackend>(
     {
         let mut chart = ChartBuilder::on(area)
             .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
+            .x_label_area_size(super::px(50))
+            .y_label_area_size(super::px(70))
             .build_cartesian_2d(t_start..t_end, 0.0..top)
             .map_err(text)?;
         chart
             .configure_mesh()
             .x_desc("time t (s)")
             .y_desc(ylabel)
-            .label_style((FAMILY, 16))
-            .axis_desc_style((FAMILY, 18))
+            .label_style(super::font(16))
+            .axis_desc_style(super::font(18))
             .draw()
             .map_err(text)?;
         for (i, (label, pts)) in runs.iter().enumerate() {

@@ -2,7 +2,7 @@
 //! depth as a heat map, the γ = 0 tongue boundaries in black, the scene's operating
 //! point as a cross — the analytic counterpart of the paper's Fig. 3.
 
-use super::{text, FAMILY};
+use super::text;
 use crate::excite::{ChartGrid, ChartPoint};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -45,11 +45,10 @@ pub fn draw<DB: DrawingBackend>(
         .map(|p| p.max_growth_rate)
         .fold(0.0, f64::max)
         .max(1e-12);
-    let mut chart = ChartBuilder::on(&main)
-        .caption(title, (FAMILY, 22))
+    let mut chart = super::chart_on(&main, title, 22)
         .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(80))
         .build_cartesian_2d(r0 - dr / 2.0..r1 + dr / 2.0, d0 - dd / 2.0..d1 + dd / 2.0)
         .map_err(text)?;
     chart
@@ -57,8 +56,8 @@ pub fn draw<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc("modulation rate f_mr (Hz)")
         .y_desc("modulation depth h (springs × (1 + h cos 2π f_mr t))")
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     chart

@@ -1,7 +1,7 @@
 //! Work-precision plot: wall time against error, both logarithmic, one line per
 //! integrator (`granlat bench tradeoff`).
 
-use super::{palette, text, FAMILY};
+use super::{palette, text};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -44,11 +44,10 @@ pub fn draw<DB: DrawingBackend>(
     if ok.is_empty() {
         (e0, e1, t0, t1) = (1e-12, 1.0, 1e-3, 1.0);
     }
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 22))
+    let mut chart = super::chart_on(&root, title, 22)
         .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(90)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(90))
         .build_cartesian_2d(
             (e0 / 3.0..e1 * 3.0).log_scale(),
             (t0 / 2.0..t1 * 2.0).log_scale(),
@@ -60,8 +59,8 @@ pub fn draw<DB: DrawingBackend>(
         .y_desc("wall time, s (log; median of repeats)")
         .x_label_formatter(&|x| format!("{x:.0e}"))
         .y_label_formatter(&|y| format!("{y:.0e}"))
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
     let mut names: Vec<&str> = ok.iter().map(|p| p.integrator.as_str()).collect();

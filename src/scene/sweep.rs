@@ -19,9 +19,10 @@ pub(super) fn variants(
     }
     if let Some(l) = &sweep.labels {
         // A label names a folder inside the output folder: never a path out of it.
-        if let Some(bad) = l.iter().find(|l| {
-            l.contains(['/', '\\']) || slug(l).starts_with('.')
-        }) {
+        if let Some(bad) = l
+            .iter()
+            .find(|l| l.contains(['/', '\\']) || slug(l).starts_with('.'))
+        {
             return Err(key_err(
                 "sweep.labels",
                 format!(
