@@ -638,20 +638,17 @@ pub fn chart(modes: &[ModeInfo], gamma: f64, grid: &ChartGrid) -> Vec<ChartPoint
                         depth,
                         drive,
                     };
-                    use crate::floquet::{grows, CHART_STEPS, CHART_TRACE_ACCURACY};
+                    use crate::floquet::{grows, CHART_STEPS};
                     let steps = h.steps(CHART_STEPS);
-                    let r = h.analyse_with(steps, CHART_TRACE_ACCURACY);
+                    let r = h.analyse_with(steps);
                     if r.growth_rate > best.0 {
                         best = (r.growth_rate, omega);
                     }
                     // Damping only shrinks the tongues: damped-unstable implies undamped-unstable.
                     if !undamped {
                         undamped = r.unstable
-                            || grows(
-                                Hill { gamma: 0.0, ..h }.trace(steps),
-                                1.0,
-                                CHART_TRACE_ACCURACY,
-                            );
+                            || (depth != 0.0
+                                && grows(Hill { gamma: 0.0, ..h }.trace(steps), 1.0));
                     }
                 }
                 ChartPoint {

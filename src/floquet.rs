@@ -16,10 +16,11 @@
 //!
 //! **Multipliers.** μ₁ μ₂ = e^{−γT}, μ₁ + μ₂ = tr M. The mode is unstable when
 //! |tr M| > 1 + e^{−γT} (its largest |μ| exceeds 1); growth rate σ = ln max|μ| / T
-//! (s⁻¹; −γ/2 inside the stable regions). A computed excess of |tr M| over 1 + e^{−γT}
-//! smaller than the accuracy of tr M ([`TRACE_ACCURACY`], [`CHART_TRACE_ACCURACY`],
-//! relative) is not resolved: such a mode is reported stable with σ ≤ 0 — so rounding
-//! never makes an unforced (h = 0) or a rigid (ω = 0) mode grow. In the standard form x'' + (a − 2q cos 2τ)x = 0
+//! (s⁻¹; −γ/2 inside the stable regions). An unforced mode (h = 0) never grows (exactly:
+//! constant coefficients), and a computed excess of |tr M| over 1 + e^{−γT} within the
+//! rounding of the period's product of steps ([`ROUNDING_MARGIN`], relative) is not
+//! taken as growth: such a mode is reported stable with σ ≤ 0. (A tongue's excess grows
+//! as h², so growth is resolved from h ~ 1e-6 on.) In the standard form x'' + (a − 2q cos 2τ)x = 0
 //! (τ = Ωt/2): a = 4ω²/Ω², q = −2hω²/Ω².
 //!
 //! **Response frequency.** Inside a tongue the multipliers are real: tr M < 0 means the
@@ -56,17 +57,15 @@ pub const ACCURATE_STEPS: usize = 64;
 /// The same for stability charts: 6.4x fewer steps, tr M to ≲ 1e-5 relative.
 pub const CHART_STEPS: usize = 10;
 
-/// Relative accuracy of tr M with [`ACCURATE_STEPS`]: a smaller excess of |tr M| over
-/// 1 + e^{−γT} is not taken as growth.
-pub const TRACE_ACCURACY: f64 = 1e-9;
+/// Relative rounding of tr M over a period's product of up to ~10⁵ 2 x 2 steps (each
+/// ~1e-16, in coordinates whose condition grows with ω): a smaller excess of |tr M|
+/// over 1 + e^{−γT} is not taken as growth.
+pub const ROUNDING_MARGIN: f64 = 1e-12;
 
-/// Relative accuracy of tr M with [`CHART_STEPS`].
-pub const CHART_TRACE_ACCURACY: f64 = 1e-5;
-
-/// Whether a monodromy of trace `trace` and determinant `det` = e^{−γT} grows, beyond
-/// the relative accuracy `accuracy` of the trace: |tr M| > (1 + det)(1 + accuracy).
-pub fn grows(trace: f64, det: f64, accuracy: f64) -> bool {
-    trace.abs() > (1.0 + det) * (1.0 + accuracy)
+/// Whether a monodromy of trace `trace` and determinant `det` = e^{−γT} grows beyond
+/// rounding: |tr M| > (1 + det)(1 + [`ROUNDING_MARGIN`]).
+pub fn grows(trace: f64, det: f64) -> bool {
+    trace.abs() > (1.0 + det) * (1.0 + ROUNDING_MARGIN)
 }
 
 use crate::mat2::{expm, mul, Mat2, IDENTITY};
@@ -163,12 +162,11 @@ impl Hill {
 
     /// Floquet analysis to ≲ 1e-9 in tr M ([`ACCURATE_STEPS`]).
     pub fn analyse(&self) -> FloquetResult {
-        self.analyse_with(self.steps(ACCURATE_STEPS), TRACE_ACCURACY)
+        self.analyse_with(self.steps(ACCURATE_STEPS))
     }
 
-    /// Floquet analysis with `steps` Magnus steps per period, tr M taken to relative
-    /// `accuracy` (see [`grows`]).
-    pub fn analyse_with(&self, steps: usize, accuracy: f64) -> FloquetResult {
+    /// Floquet analysis with `steps` Magnus steps per period.
+    pub fn analyse_with(&self, steps: usize) -> FloquetResult {
         let trace = self.trace(steps);
         let det = (-self.gamma * self.period()).exp();
         let disc = 0.25 * trace * trace - det;
@@ -200,7 +198,7 @@ impl Hill {
                 .min_by(|a, b| (a - f_q).abs().total_cmp(&(b - f_q).abs()))
                 .unwrap_or(f_q)
         };
-        let unstable = grows(trace, det, accuracy);
+        let unstable = self.depth != 0.0 && grows(trace, det);
         FloquetResult {
             trace,
             multiplier,
@@ -221,16 +219,15 @@ impl Hill {
         }
     }
 
-    /// The smallest depth h in [0, h_max] at which the mode is unstable ([`grows`] with
-    /// [`TRACE_ACCURACY`]), by scanning `scan` equal intervals and bisecting the first
-    /// change to 1e-12 in h; None if it stays stable. Without forcing (h = 0) nothing grows,
-    /// so the scan starts above 0.
+    /// The smallest depth h in [0, h_max] at which the mode is unstable ([`grows`]), by
+    /// scanning `scan` equal intervals and bisecting the first change to 1e-12 in h; None
+    /// if it stays stable. Without forcing (h = 0) nothing grows, so the scan starts above 0.
     pub fn threshold_depth(&self, h_max: f64, scan: usize) -> Option<f64> {
         let steps = self.steps(ACCURATE_STEPS);
         let det = (-self.gamma * self.period()).exp();
         let g = |h: f64| {
             let t = Hill { depth: h, ..*self }.trace(steps);
-            if grows(t, det, TRACE_ACCURACY) {
+            if grows(t, det) {
                 1.0
             } else {
                 -1.0
