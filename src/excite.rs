@@ -647,8 +647,7 @@ pub fn chart(modes: &[ModeInfo], gamma: f64, grid: &ChartGrid) -> Vec<ChartPoint
                     // Damping only shrinks the tongues: damped-unstable implies undamped-unstable.
                     if !undamped {
                         undamped = r.unstable
-                            || (depth != 0.0
-                                && grows(Hill { gamma: 0.0, ..h }.trace(steps), 1.0));
+                            || (depth != 0.0 && grows(Hill { gamma: 0.0, ..h }.trace(steps), 1.0));
                     }
                 }
                 ChartPoint {

@@ -209,7 +209,7 @@ fn sweep_labels_stay_inside_the_output_folder() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
     std::fs::create_dir(p.join("w")).unwrap();
-    for label in ["..", "a/b", ".hidden", "a\\\\b"] {
+    for label in ["..", "a/b", ".hidden", "a\\\\b", ""] {
         let text = format!(
             "{GOOD_SCENE}{RUN}[sweep]\nkey = \"damping.rate\"\nvalues = [0.1, 0.2]\nlabels = [\"x\", \"{label}\"]\n"
         );
@@ -348,4 +348,57 @@ fn excite_counts_only_resolved_growth_and_says_what_melting_needs() {
             "a zero mode does not grow: {row}"
         );
     }
+}
+
+/// Found by the second new-user pass: a command's output folder is never inside another
+/// job's output (fit into simulate's trajectory/), nor a file; render --frames 0 is refused;
+/// a spectrum re-run at other frequencies leaves no power map of the earlier run; the
+/// template scene runs as printed.
+#[test]
+fn the_second_pass_findings_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    simulated(p, RUN);
+    let before = contents(&p.join("sim/trajectory"));
+    for out in ["sim/trajectory", "sim/trajectory/sub"] {
+        let r = granlat(p, &["fit", "sim/trajectory", "--out", out]);
+        refused(
+            &r,
+            1,
+            &[
+                "sim/trajectory",
+                "`granlat simulate` of s.toml",
+                "folder of its own",
+            ],
+        );
+    }
+    assert_eq!(contents(&p.join("sim/trajectory")), before);
+    std::fs::write(p.join("afile"), "x").unwrap();
+    let r = granlat(p, &["dispersion", "s.toml", "--out", "afile"]);
+    refused(&r, 1, &["afile is a file"]);
+    let r = granlat(p, &["render", "sim/trajectory", "--frames", "0"]);
+    refused(&r, 2, &["--frames"]);
+    for f in ["1", "2"] {
+        let r = granlat(
+            p,
+            &[
+                "spectrum",
+                "sim/trajectory",
+                "--out",
+                "sp",
+                "--frequencies",
+                f,
+            ],
+        );
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+    }
+    let maps: Vec<String> = contents(&p.join("sp"))
+        .into_iter()
+        .map(|(n, _)| n)
+        .filter(|n| n.starts_with("power_map_"))
+        .collect();
+    assert_eq!(maps.len(), 1, "only this run's power map: {maps:?}");
+    std::fs::write(p.join("template.toml"), granlat::scene::TEMPLATE).unwrap();
+    let r = granlat(p, &["plan", "template.toml"]);
+    assert_eq!(r.code, Some(0), "the template plans: {}", r.stderr);
 }

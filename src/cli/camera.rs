@@ -39,9 +39,9 @@ pub struct RenderArgs {
     /// Noise seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Render at most this many samples (from the start).
-    #[arg(long)]
-    pub frames: Option<usize>,
+    /// Render at most this many samples (from the start), at least 1.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    pub frames: Option<u64>,
 }
 
 /// Arguments of `granlat track`.
@@ -92,7 +92,10 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         ..Camera::default()
     };
     let bits16 = args.bits != "8";
-    let count = args.frames.unwrap_or(usize::MAX).min(traj.samples());
+    let count = args
+        .frames
+        .map_or(usize::MAX, |f| usize::try_from(f).unwrap_or(usize::MAX))
+        .min(traj.samples());
     let meta = granlat::imaging::CameraMeta {
         bits: Some(if bits16 { 16 } else { 8 }),
         blob_a: Some(cam.blob),

@@ -101,7 +101,9 @@ pub fn run(args: &Args) -> Result<(), String> {
 /// line's hint.
 pub fn message(e: &DemRunError, file: &Path) -> String {
     match e {
-        DemRunError::NoCheckpoint { .. } => format!("{e}: run without --resume to start"),
+        DemRunError::NoCheckpoint { .. } => format!(
+            "{e}: there is no interrupted run here to continue or end (--resume, --finish): run without them to start"
+        ),
         DemRunError::BadCheckpoint { reason, .. }
             if !reason.starts_with("damaged runner state") =>
         {

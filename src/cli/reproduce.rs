@@ -67,6 +67,12 @@ const PLAN_FACTOR: f64 = 3.0;
 
 /// Run every scene; a failing scene is reported and the others still run.
 pub fn run(args: &Args) -> Result<(), String> {
+    if args.results.exists() && !args.results.is_dir() {
+        return Err(format!(
+            "--results {} is not a folder: give the folder the results go to",
+            args.results.display()
+        ));
+    }
     claim_tables(args)?;
     if args.tables {
         dem_tables(args)?;

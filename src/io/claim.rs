@@ -58,6 +58,19 @@ pub enum ClaimError {
         /// Who wrote it, in words.
         by: String,
     },
+    /// The output folder lies inside an output of another job.
+    #[error("{} {}, an output of {by}: give --out a folder of its own", if dir == entry { "--out is".to_string() } else { format!("{} lies inside", dir.display()) }, entry.display())]
+    Inside {
+        /// The folder asked for.
+        dir: PathBuf,
+        /// The other job's output that holds it.
+        entry: PathBuf,
+        /// Who wrote that, in words.
+        by: String,
+    },
+    /// The output folder is a file.
+    #[error("{0} is a file: give --out a folder")]
+    NotAFolder(PathBuf),
     /// The folder could not be read or the record written.
     #[error(transparent)]
     Write(#[from] WriteError),
@@ -80,6 +93,25 @@ pub fn claim(
         input: relative_to(&normal(dir), &normal(input)),
     };
     let key = normal(dir);
+    if key.is_file() {
+        return Err(ClaimError::NotAFolder(dir.to_path_buf()));
+    }
+    // A folder inside another job's output (a trajectory folder, say) is that job's.
+    if !overwrite {
+        if let Some((entry, by)) = inside_output(&key) {
+            if by != writer_of(&entry, job, input) {
+                return Err(ClaimError::Inside {
+                    dir: PathBuf::from(shown(&key)),
+                    entry: PathBuf::from(shown(&entry)),
+                    by: format!(
+                        "`granlat {}` of {}",
+                        by.job,
+                        shown(&normal(&entry.parent().unwrap_or(&entry).join(&by.input)))
+                    ),
+                });
+            }
+        }
+    }
     let mut pending = PENDING.lock().unwrap_or_else(|p| p.into_inner());
     let mut record = match pending.iter().position(|(d, _)| *d == key) {
         Some(i) => pending.remove(i).1,
@@ -149,6 +181,30 @@ pub(super) fn flush(path: &Path) -> Result<(), WriteError> {
         super::write_atomic(&dir.join(MARKER), text.as_bytes())?;
     }
     Ok(())
+}
+
+/// The writer `job` of `input` as a record beside `entry` would name it.
+fn writer_of(entry: &Path, job: &str, input: &Path) -> Writer {
+    let parent = entry.parent().unwrap_or(entry);
+    Writer {
+        job: job.to_string(),
+        input: relative_to(parent, &normal(input)),
+    }
+}
+
+/// The nearest output entry (a folder another job claimed) that holds the normal path
+/// `dir`, with its writer: read from the records of `dir`'s ancestors.
+fn inside_output(dir: &Path) -> Option<(PathBuf, Writer)> {
+    let mut child = dir;
+    while let Some(parent) = child.parent() {
+        let record = read_record(parent);
+        let name = child.file_name()?.to_string_lossy().into_owned();
+        if let Some((_, w)) = record.outputs.iter().find(|(p, _)| matches(p, &name)) {
+            return Some((child.to_path_buf(), w.clone()));
+        }
+        child = parent;
+    }
+    None
 }
 
 fn read_record(dir: &Path) -> Record {

@@ -361,7 +361,14 @@ pub fn read_npy_f64(path: &Path) -> Result<(Vec<usize>, Vec<f64>), String> {
         .and_then(|h| std::str::from_utf8(h).ok())
         .ok_or_else(|| bad("truncated header"))?;
     if !header.contains("'descr': '<f8'") {
-        return Err(bad("dtype is not '<f8'"));
+        let found = header
+            .split("'descr':")
+            .nth(1)
+            .and_then(|r| r.split('\'').nth(1))
+            .unwrap_or("unknown");
+        return Err(bad(&format!(
+            "its dtype is '{found}', not '<f8': save it as float64, e.g. np.save(path, a.astype(np.float64))"
+        )));
     }
     if header.contains("'fortran_order': True") {
         return Err(bad("Fortran order"));

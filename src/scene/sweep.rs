@@ -21,12 +21,12 @@ pub(super) fn variants(
         // A label names a folder inside the output folder: never a path out of it.
         if let Some(bad) = l
             .iter()
-            .find(|l| l.contains(['/', '\\']) || slug(l).starts_with('.'))
+            .find(|l| l.trim().is_empty() || l.contains(['/', '\\']) || slug(l).starts_with('.'))
         {
             return Err(key_err(
                 "sweep.labels",
                 format!(
-                    "{bad:?} would not be a folder inside the output folder: give labels without '/' or '\\' that do not start with '.'"
+                    "{bad:?} would not be a folder inside the output folder: give non-empty labels without '/' or '\\' that do not start with '.'"
                 ),
             ));
         }
