@@ -47,7 +47,9 @@ pub struct RenderArgs {
 /// Arguments of `granlat track`.
 #[derive(Debug, clap::Args)]
 pub struct TrackArgs {
-    /// Folder of 8/16-bit grayscale PNG or TIFF frames, sorted by name.
+    /// Folder of 8/16-bit grayscale PNG or TIFF frames, read in the order of the frame
+    /// number in their names (frame_2.png before frame_10.png; names that do not give one
+    /// order are refused).
     #[arg(required_unless_present = "lammps_dump")]
     pub frames: Option<PathBuf>,
     /// Read a LAMMPS text dump (columns id type x y z radius, lengths in grain diameters)
