@@ -3,7 +3,7 @@
 //! the fastest mode, the declared boundary, thermal fluctuations, a plausible k2/k1.
 //! Each failed check is one sentence for fit.json's `caveats` and the command line.
 //! (A record that cannot be a lattice's at all — displacements beyond half the lattice,
-//! the sign of wrapped periodic coordinates — is refused by [`super::check_samples`].)
+//! the sign of wrapped periodic coordinates — is refused before any fit runs.)
 
 use super::{FitReport, SpringFit};
 use crate::io::sig;

@@ -13,7 +13,7 @@ use std::path::Path;
 pub const UNITS: &str =
     "frequencies in Hz; k, kx, ky, path_position in 1/(length unit of lattice.spacing)";
 
-/// The files [`write`] writes.
+/// The files [`write()`] writes.
 pub const FILES: &[&str] = &[
     "modes.csv",
     "branch_11T.csv",

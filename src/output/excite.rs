@@ -85,7 +85,7 @@ impl ExciteSummary {
     }
 }
 
-/// The files [`write`] writes (tongues.* with a chart).
+/// The files [`write()`] writes (tongues.* with a chart).
 pub const FILES: &[&str] = &[
     "growth.csv",
     "excite.json",

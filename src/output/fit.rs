@@ -21,7 +21,7 @@ const DISPERSION_COLUMNS: [&str; 7] = [
     "method",
 ];
 
-/// The files a fit writes ([`write`], [`write_bounded`]).
+/// The files a fit writes ([`write()`], [`write_bounded`]).
 pub const FILES: &[&str] = &[
     "fit.json",
     "fit.png",

@@ -69,7 +69,7 @@ pub struct RoundtripRecord {
     pub truth: Truth,
 }
 
-/// The files [`write`] writes.
+/// The files [`write()`] writes.
 pub const FILES: &[&str] = &[
     "roundtrip.csv",
     "roundtrip.png",

@@ -10,7 +10,7 @@ use crate::spectral::{image_power_maps, kf_power_11t};
 use crate::trajectory::Trajectory;
 use std::path::Path;
 
-/// The files [`write`] writes.
+/// The files [`write()`] writes.
 pub const FILES: &[&str] = &["kf_power.csv", "kf_power.png", "power_map_*.png"];
 
 /// Write the spectra of `traj` and of `frames` (lattice constant `a_px` pixels) into
