@@ -140,6 +140,12 @@ pub enum DemRunError {
     /// The scene's imprint names a run without a measured wavelength.
     #[error("{0}")]
     Imprint(String),
+    /// A reanalysis would lose the grain path: the run's grains/ are not here.
+    #[error("{}: not in this folder (each strobe's grains are git-ignored and stay where the run ran), so reanalysing would replace the grain-path trajectory/ with the camera's: rerun the scene, or reanalyse where it ran", path.display())]
+    NoGrains {
+        /// The missing folder.
+        path: PathBuf,
+    },
     /// The integration failed (a blow-up).
     #[error("{0}")]
     Step(#[from] crate::dem::DemError),
@@ -473,6 +479,12 @@ pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, Dem
     let Some(mut summary) = DemSummary::read(out) else {
         return Ok(None);
     };
+    let grains = out.join(GRAINS);
+    if summary.analysis.peaks_from.as_deref() == Some("grains")
+        && read_strobe_grains(&grains, summary.frames as usize).is_none()
+    {
+        return Err(DemRunError::NoGrains { path: grains });
+    }
     // A continuation resumed from its checkpoint once lost its source: the scene names it.
     if summary.start_from.is_none() {
         summary.start_from = scene.dem.run.start_from.clone();
