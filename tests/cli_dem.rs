@@ -432,3 +432,27 @@ fn a_run_finished_at_its_checkpoint_is_the_shorter_run() {
         assert_eq!(summary("short")[key], summary("part")[key], "{key}");
     }
 }
+
+/// A run whose trajectory/ was measured on the grains cannot be reanalysed without its
+/// grains/ (git-ignored, absent from a fresh checkout): refused in one line, nothing
+/// replaced, rather than silently falling back to the camera path.
+#[test]
+fn a_reanalysis_without_the_grains_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::write(p.join("t.toml"), TINY).unwrap();
+    let r = granlat(p, &["dem", "t.toml", "--out", "run", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    // As a grain-path run checked out elsewhere: the summary says grains, grains/ is gone.
+    let path = p.join("run/summary.json");
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    s["analysis"]["peaks_from"] = "grains".into();
+    std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+    std::fs::remove_dir_all(p.join("run/grains")).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    let r = granlat(p, &["dem", "t.toml", "--out", "run", "--reanalyse"]);
+    let e = one_line_error(&r);
+    assert!(e.contains("grains") && e.contains("camera"), "{e}");
+    assert_eq!(std::fs::read(&path).unwrap(), before, "summary untouched");
+}
