@@ -241,10 +241,13 @@ fn layer_takes_off_at_sin_phi_one_over_gamma() {
     }
     s.start_drive();
     assert!(s.plate_contacts() > 0);
+    // The layer has left when the plate carries less than a tenth of its weight (the
+    // last single grain to leave is a rattle, not the layer).
+    let weight: f64 = s.masses().iter().sum();
     let mut phase = None;
     while s.time < 0.75 * 2.0 * PI / p.omega {
         s.step().unwrap();
-        if s.plate_contacts() == 0 {
+        if s.time > 0.0 && s.plate_load() < 0.1 * weight {
             phase = Some((p.omega * s.time).to_degrees());
             break;
         }

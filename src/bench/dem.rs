@@ -195,7 +195,8 @@ fn theirs(sc: &DemScene, sys: &Bed, np: usize) -> Result<Theirs, String> {
     })
 }
 
-/// Take-off phase (degrees after the upward zero crossing) of a small layer at Γ = 2.5.
+/// Take-off phase (degrees after the upward zero crossing) of a small settled layer at
+/// Γ = 2.5: when the plate's load falls below a tenth of the layer's weight.
 fn takeoff(kn: f64) -> Result<f64, String> {
     let sc = DemScene::from_toml_str(
         &format!(
@@ -211,9 +212,11 @@ fn takeoff(kn: f64) -> Result<f64, String> {
         s.step().map_err(|e| e.to_string())?;
     }
     s.start_drive();
+    // Taken off when the plate carries less than a tenth of the layer's weight.
+    let weight: f64 = s.masses().iter().sum();
     while s.time < 0.75 * 2.0 * std::f64::consts::PI / p.omega {
         s.step().map_err(|e| e.to_string())?;
-        if s.plate_contacts() == 0 {
+        if s.time > 0.0 && s.plate_load() < 0.1 * weight {
             return Ok((p.omega * s.time).to_degrees());
         }
     }

@@ -12,8 +12,10 @@
 //! - torque on i: −r_i n × F_t; on j: −r_j n × F_t.
 //!
 //! k_t = 2k_n/7 (LAMMPS's default; any ratio k_t/k_n may be set) and γ_t = γ_n/2. γ_n
-//! follows from the restitution e at the reference effective mass:
-//! γ_n = 2|ln e|√(k_n/m_eff)/√(π² + ln² e).
+//! follows from the restitution e at the reference effective mass: for the continuous
+//! equation γ_n = 2|ln e|√(k_n/m_eff)/√(π² + ln² e) ([`damping_rate`]); for the step the
+//! engine takes, the rate at which its velocity Verlet gives e ([`damping_rate_at`]),
+//! so that the restitution stays on the law at steps of a few per contact.
 //!
 //! The restitution is either constant or Bizon et al.'s (PRL 80, 57, 1998)
 //! velocity-dependent law e(v_n) = 1 − B (v_n/√(g d))^(3/4) for v_n < √(g d) and
@@ -56,6 +58,50 @@ pub fn damping_rate(kn: f64, e: f64, meff: f64) -> f64 {
     2.0 * l * (kn / meff).sqrt() / (PI * PI + l * l).sqrt()
 }
 
+/// The normal damping rate at which a linear contact k_n of effective mass `meff`,
+/// integrated by this engine's velocity Verlet at step `dt` (half kick, drift, force at
+/// the half-step velocity, half kick: LAMMPS's `nve/sphere`), rebounds with restitution
+/// `e` (0 < e ≤ 1); `dt` = 0 gives the continuous [`damping_rate`].
+///
+/// In contact, one step maps (δ, v_½) by M = [[1, Δt], [−ω₀²Δt, 1 − γΔt − ω₀²Δt²]]
+/// (ω₀² = k_n/m_eff), so det M = 1 − γΔt and the overlap runs as ρ^k sin kθ with
+/// ρ = √(1 − γΔt), cos θ = (2 − γΔt − ω₀²Δt²)/(2ρ): a collision lasts π/θ steps and
+/// returns e = ρ^(π/θ). That is solved for γ by Newton's method from the continuous rate
+/// (its Δt² correction makes it converge in two or three iterations; five are taken, the
+/// same for every call, so the rate is a fixed function of its inputs). The entry and
+/// exit of a contact between steps spread single collisions about this e; over the
+/// phase of the contact relative to the steps their mean is e (`tests/dem_step.rs`).
+pub fn damping_rate_at(kn: f64, e: f64, meff: f64, dt: f64) -> f64 {
+    let g0 = damping_rate(kn, e, meff);
+    if dt == 0.0 || e >= 1.0 {
+        return g0;
+    }
+    let w2dt2 = kn / meff * dt * dt;
+    // ln e of the discrete map at rate γ: (π/θ) ln ρ.
+    let log_e = |g: f64| {
+        let u = (1.0 - g * dt).max(f64::MIN_POSITIVE);
+        let c = ((1.0 + u - w2dt2) / (2.0 * u.sqrt())).clamp(-1.0, 1.0);
+        let theta = c.acos().max(f64::MIN_POSITIVE);
+        0.5 * PI / theta * u.ln()
+    };
+    let target = e.max(1e-12).ln();
+    let mut g = g0;
+    for _ in 0..5 {
+        let h = 1e-6 * g.max(1e-12);
+        let (f, f1) = (log_e(g) - target, log_e(g + h) - target);
+        let slope = (f1 - f) / h;
+        if !(slope.is_finite() && slope != 0.0) {
+            break;
+        }
+        let next = g - f / slope;
+        if !(next.is_finite() && next > 0.0 && next * dt < 1.0) {
+            break;
+        }
+        g = next;
+    }
+    g
+}
+
 /// One contact law (grain–grain or grain–wall).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Law {
@@ -71,12 +117,22 @@ pub struct Law {
     pub mu: f64,
     /// Constant restitution (γ_n above) or Bizon's.
     pub restitution: Restitution,
+    /// The step to which γ_n is calibrated ([`damping_rate_at`]; 0: the continuous
+    /// equation's [`damping_rate`]). Bizon's law calibrates each contact's rate to it.
+    pub step: f64,
 }
 
 impl Law {
-    /// The law with restitution `e` for a collision of effective mass `meff`.
+    /// The law with restitution `e` for a collision of effective mass `meff` (the
+    /// continuous equation's γ_n; [`Law::at_step`] calibrates it to a step).
     pub fn from_restitution(kn: f64, e: f64, meff: f64, mu: f64) -> Law {
-        let gamma_n = damping_rate(kn, e, meff);
+        Law::from_restitution_at(kn, e, meff, mu, 0.0)
+    }
+
+    /// The law with restitution `e` at effective mass `meff` for the step `dt`
+    /// ([`damping_rate_at`]; 0: continuous).
+    pub fn from_restitution_at(kn: f64, e: f64, meff: f64, mu: f64, dt: f64) -> Law {
+        let gamma_n = damping_rate_at(kn, e, meff, dt);
         Law {
             kn,
             kt: 2.0 / 7.0 * kn,
@@ -84,6 +140,7 @@ impl Law {
             gamma_t: 0.5 * gamma_n,
             mu,
             restitution: Restitution::Constant,
+            step: dt,
         }
     }
 
@@ -93,6 +150,19 @@ impl Law {
         Law {
             restitution: Restitution::Bizon { slope, meff },
             ..Law::from_restitution(kn, 1.0 - slope, meff, mu)
+        }
+    }
+
+    /// The same law with its damping calibrated to the step `dt` (0: continuous): the
+    /// restitution then holds at that step ([`damping_rate_at`]). The constant law's
+    /// γ_n is recomputed from its e₀ at the reference mass `meff`.
+    pub fn at_step(self, e: f64, meff: f64, dt: f64) -> Law {
+        let gamma_n = damping_rate_at(self.kn, e, meff, dt);
+        Law {
+            gamma_n,
+            gamma_t: 0.5 * gamma_n,
+            step: dt,
+            ..self
         }
     }
 
@@ -160,7 +230,7 @@ pub fn force(law: &Law, touch: &Touch, xi: &mut History, dt: f64) -> ([f64; 3], 
                 // The first step of overlap: the approach speed is −v·n. A contact
                 // closing at rest (e = 1) keeps the smallest positive rate as its mark.
                 let e = bizon_restitution(slope, -vn);
-                xi[3] = damping_rate(law.kn, e, mref).max(f64::MIN_POSITIVE);
+                xi[3] = damping_rate_at(law.kn, e, mref, law.step).max(f64::MIN_POSITIVE);
             }
             (xi[3], 0.5 * xi[3])
         }

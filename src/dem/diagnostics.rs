@@ -57,6 +57,21 @@ impl Bed {
             .count()
     }
 
+    /// The plate's normal spring force on the grains, Σ k_n δ over the grains touching it
+    /// (Hooke; m g per unit): the layer has left the plate when it falls well below the
+    /// layer's weight, whatever single grains still rattle on it.
+    pub fn plate_load(&self) -> f64 {
+        let zp = self.plate_z();
+        self.pos
+            .iter()
+            .map(|&i| {
+                let i = i as usize;
+                (self.r[i] - (self.x[i][2] - zp)).max(0.0)
+            })
+            .map(|d| self.params.plate.kn * d)
+            .sum()
+    }
+
     /// Elastic energy of the plate contacts, ½ k_n δ² summed (Hooke).
     pub fn plate_elastic(&self) -> f64 {
         let zp = self.plate_z();

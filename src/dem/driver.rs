@@ -123,9 +123,9 @@ impl Driver {
     /// phase stay those of the scene.
     pub fn continued(scene: &DemScene, dt: f64, time: f64) -> Driver {
         let mut d = Driver::new(scene, dt);
-        // Whole periods: a state saved at the end of a period (within rounding) starts
-        // there, not one period later.
-        d.origin = d.period * (time / d.period - 1e-6).ceil();
+        // Whole periods: a state saved at the end of a period starts there, not one
+        // period later — a run ends within half a step of its end time, either side.
+        d.origin = d.period * ((time - 0.5 * dt) / d.period - 1e-9).ceil();
         d.settle_left = 0;
         d.end += d.origin;
         d.strobe0 += d.origin;

@@ -49,8 +49,33 @@ pub const MAX_STEPS: f64 = 1e10;
 /// Fewest steps a drive period may span (the plate's motion resolved).
 pub const MIN_PERIOD_STEPS: f64 = 20.0;
 
-/// Default step as a fraction of t_c.
-pub const STEP_DEFAULT: f64 = 1.0 / 30.0;
+/// Default steps per contact time t_c (the step t_c/8) of the linear (Hooke) law, whose
+/// dashpot is then calibrated to the step ([`Dashpot::Calibrated`]; tests/dem_step.rs
+/// holds the restitution and the take-off phase of a layer to their t_c/30 values).
+pub const STEPS_PER_CONTACT: f64 = 8.0;
+
+/// Default steps per contact time of the Hertz law (whose dashpot is the continuous
+/// equation's).
+pub const STEPS_PER_CONTACT_HERTZ: f64 = 30.0;
+
+/// How the normal dashpot γ_n is set from the restitution.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Dashpot {
+    /// For the step the run takes: the discrete integrator's collision returns e
+    /// ([`super::contact::damping_rate_at`]; Hooke contacts only).
+    #[default]
+    Calibrated,
+    /// The continuous equation's γ_n = 2|ln e|√(k/m)/√(π² + ln² e) (exact as the step
+    /// goes to 0; the versions before the calibrated default, and the Hertz law).
+    Continuous,
+}
+
+/// Verlet-list skin (d): pairs are listed within r_i + r_j + SKIN and the list is rebuilt
+/// when two grains may have approached by it. 0.4 d balances the rebuilds (each a sort
+/// and a cell scan) against the listed pairs the pair sweep visits at the default step
+/// (results/performance.md).
+pub const SKIN: f64 = 0.4;
 
 /// Largest accepted grain count.
 pub const MAX_GRAINS: usize = 2_000_000;
@@ -217,14 +242,16 @@ impl RestitutionKeys<'_> {
         }
     }
 
-    /// The contact law with stiffness `kn`, reference effective mass `meff`, friction `mu`.
-    fn law(&self, kn: f64, meff: f64, mu: f64) -> super::contact::Law {
+    /// The contact law with stiffness `kn`, reference effective mass `meff`, friction
+    /// `mu`, its dashpot calibrated to the step `dt` (0: continuous).
+    fn law(&self, kn: f64, meff: f64, mu: f64, dt: f64) -> super::contact::Law {
         use super::contact::Law;
         let law = match self.law {
             RestitutionLaw::Constant => Law::from_restitution(kn, self.e0(), meff, mu),
             RestitutionLaw::Bizon => Law::bizon(kn, 1.0 - self.e0(), meff, mu),
         };
         law.with_tangential_ratio(self.ratio)
+            .at_step(self.e0(), meff, dt)
     }
 }
 
@@ -293,8 +320,14 @@ pub struct DemRun {
     /// Settling time before the drive starts, in √(d/g).
     #[serde(default = "default_settle")]
     pub settle: f64,
-    /// Time step in √(d/g) [default t_c/30; refused above 0.2 t_c].
+    /// Time step in √(d/g) [default t_c / steps_per_contact; refused above 0.2 t_c].
     pub step: Option<f64>,
+    /// Steps per contact time t_c [default 8 for Hooke contacts, 30 for Hertz; at least
+    /// 5]: the step when `step` is not given.
+    pub steps_per_contact: Option<f64>,
+    /// `"calibrated"` (default for Hooke contacts: γ_n such that the step's collisions
+    /// return e) or `"continuous"` (γ_n of the continuous equation; the Hertz law's).
+    pub dashpot: Option<Dashpot>,
     /// Strobe phase of the plate, degrees (0: z_p = 0 going up).
     #[serde(default)]
     pub strobe_phase_deg: f64,
@@ -607,6 +640,33 @@ impl DemScene {
             &format!("1 to {MAX_GRAINS} grains (depth · 0.6 · box² / V)"),
         );
         let tc = self.contact_time();
+        if let Some(k) = d.run.steps_per_contact {
+            v.check(
+                "dem.run.steps_per_contact",
+                &num(k),
+                k.is_finite() && (1.0 / STEP_LIMIT..=1e6).contains(&k),
+                &format!(
+                    "a number of steps per contact time from {} (the stable limit 0.2 t_c) to 1e6",
+                    1.0 / STEP_LIMIT
+                ),
+            );
+            if d.run.step.is_some() {
+                v.check(
+                    "dem.run.steps_per_contact",
+                    &num(k),
+                    false,
+                    "either dem.run.step or dem.run.steps_per_contact, not both",
+                );
+            }
+        }
+        if d.grains.contact == ContactModel::Hertz && d.run.dashpot == Some(Dashpot::Calibrated) {
+            v.check(
+                "dem.run.dashpot",
+                "\"calibrated\"",
+                false,
+                "\"continuous\" with contact = \"hertz\" (the calibration is that of the linear law)",
+            );
+        }
         if let Some(step) = d.run.step {
             v.check(
                 "dem.run.step",
@@ -700,12 +760,37 @@ impl DemScene {
             .sqrt()
     }
 
-    /// The step in √(d/g): the scene's, or t_c/30.
+    /// The step in √(d/g): the scene's, or t_c / [`DemScene::steps_per_contact`].
     pub fn step(&self) -> f64 {
         self.dem
             .run
             .step
-            .unwrap_or(STEP_DEFAULT * self.contact_time())
+            .unwrap_or(self.contact_time() / self.steps_per_contact())
+    }
+
+    /// Steps per contact time when no step is given: the scene's, else
+    /// [`STEPS_PER_CONTACT`] (Hooke) or [`STEPS_PER_CONTACT_HERTZ`].
+    pub fn steps_per_contact(&self) -> f64 {
+        self.dem.run.steps_per_contact.unwrap_or(
+            if self.dem.grains.contact == ContactModel::Hertz {
+                STEPS_PER_CONTACT_HERTZ
+            } else {
+                STEPS_PER_CONTACT
+            },
+        )
+    }
+
+    /// The dashpot: the scene's, else calibrated for Hooke contacts and continuous for
+    /// Hertz.
+    pub fn dashpot(&self) -> Dashpot {
+        self.dem
+            .run
+            .dashpot
+            .unwrap_or(if self.dem.grains.contact == ContactModel::Hertz {
+                Dashpot::Continuous
+            } else {
+                Dashpot::Calibrated
+            })
     }
 
     /// Settling steps of step `dt` (the plate at rest for `dem.run.settle` √(d/g)).
@@ -756,12 +841,17 @@ impl DemScene {
     pub fn params(&self) -> super::Params {
         let d = &self.dem;
         let omega = 2.0 * PI * d.plate.drive_hz * self.time_unit_s();
+        let dt = self.step();
+        let calibrated = match self.dashpot() {
+            Dashpot::Calibrated => dt,
+            Dashpot::Continuous => 0.0,
+        };
         let grain = self
             .grain_keys()
-            .law(d.grains.stiffness, 0.5, d.grains.friction);
+            .law(d.grains.stiffness, 0.5, d.grains.friction, calibrated);
         let plate = self
             .plate_keys()
-            .law(d.grains.stiffness, 1.0, d.plate.friction);
+            .law(d.grains.stiffness, 1.0, d.plate.friction, calibrated);
         let side = self.box_side();
         super::Params {
             lx: side,
@@ -773,8 +863,8 @@ impl DemScene {
             amplitude: d.plate.acceleration / (omega * omega),
             omega,
             gravity: 1.0,
-            dt: self.step(),
-            skin: 0.15,
+            dt,
+            skin: SKIN,
         }
     }
 }
