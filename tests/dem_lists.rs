@@ -209,7 +209,8 @@ fn the_constant_law_is_the_engine_it_was() {
     // Regression against the engine before the sort by cell and Bizon's law (commit
     // 463efd3, one array order, no per-contact damping): the same shaken bed, 1500
     // steps, gives the same bits. FNV-1a of every grain's x, v, ω (id order), recorded
-    // by that engine on this machine's x86-64 (IEEE double, the same libm sin/cos).
+    // by that engine on this machine's x86-64 (IEEE double, the same libm sin/cos); at
+    // that engine's step and dashpot (t_c/30, continuous), which the scene pins.
     use granlat::dem::Layout;
     let fnv = |s: &Bed| {
         let mut h = 0xcbf2_9ce4_8422_2325u64;
@@ -233,7 +234,7 @@ fn the_constant_law_is_the_engine_it_was() {
         let sc = DemScene::from_toml_str(
             &format!(
                 "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
-                 [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\nsides = \"{sides}\"\n[dem.run]\nperiods = 1\n"
+                 [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\nsides = \"{sides}\"\n[dem.run]\nperiods = 1\nsteps_per_contact = 30\ndashpot = \"continuous\"\n"
             ),
             "lists",
         )

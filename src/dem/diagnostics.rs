@@ -47,6 +47,15 @@ impl Bed {
             .collect()
     }
 
+    /// The histories that are not zero (pairs in contact, or just parted this step), with
+    /// their grain ids (id i < id j), in id order: the contact state, whatever pairs the
+    /// list holds besides.
+    pub fn touching_histories(&self) -> Vec<(u32, u32, History)> {
+        let mut h = self.contact_histories();
+        h.retain(|c| c.2 != [0.0; 4]);
+        h
+    }
+
     /// Grains touching the plate now.
     pub fn plate_contacts(&self) -> usize {
         let zp = self.plate_z();

@@ -119,14 +119,20 @@ impl Driver {
 
     /// The schedule of `scene` continuing a state at drive time `time` (another run's
     /// end or checkpoint): no settling, and every time of the schedule counted from the
-    /// first whole drive period at or after `time`, so the strobe phase and the plate's
-    /// phase stay those of the scene.
+    /// first whole drive period at or after `time` (within half a step), so the strobe
+    /// phase and the plate's phase stay those of the scene.
     pub fn continued(scene: &DemScene, dt: f64, time: f64) -> Driver {
         let mut d = Driver::new(scene, dt);
         // Whole periods: a state saved at the end of a period starts there, not one
         // period later — a run ends within half a step of its end time, either side.
         d.origin = d.period * ((time - 0.5 * dt) / d.period - 1e-9).ceil();
         d.settle_left = 0;
+        // A state saved at its run's end carries that instant's trace sample in the
+        // source's trace.csv, and its velocities (a snapshot's, half a kick on) do not
+        // give that instant's kinetic energy: the trace starts one sample later.
+        if (time - d.origin).abs() <= 0.5 * dt {
+            d.next_trace = 1;
+        }
         d.end += d.origin;
         d.strobe0 += d.origin;
         if let Some(sw) = &mut d.switch {

@@ -227,7 +227,11 @@ fn pair_force(
     let (ri, rj) = (r[i], r[j]);
     let rs = ri + rj;
     if rsq >= rs * rs {
-        *h = [0.0; 4];
+        // Most listed pairs do not touch: a cleared history (all bits zero, so a −0.0
+        // is still cleared to +0.0, as an unconditional store would) is not stored again.
+        if h.iter().any(|x| x.to_bits() != 0) {
+            *h = [0.0; 4];
+        }
         return None;
     }
     let dist = rsq.sqrt();

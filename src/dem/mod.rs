@@ -191,6 +191,9 @@ pub struct Bed {
     slots: Vec<[f64; 6]>,
     /// Where the wall time went (a cost diagnostic; not part of the state).
     cost: StepCost,
+    /// The velocities already carry the next step's first half kick (a bed read from a
+    /// snapshot, whose forces are not kept): that step skips it.
+    pre_kicked: bool,
 }
 
 /// Wall time spent in each part of [`Bed::step`] since the system was made, and
@@ -211,14 +214,16 @@ pub struct StepCost {
 
 impl PartialEq for Bed {
     /// The same physical state: parameters, clock, and every grain's and contact's
-    /// state compared by grain id, whatever the memory order.
+    /// state compared by grain id, whatever the memory order and whenever the pair list
+    /// was last built (the list's bookkeeping — positions at the build, pairs listed but
+    /// apart — is not state).
     fn eq(&self, o: &Bed) -> bool {
         self.params == o.params
             && self.time == o.time
             && self.steps == o.steps
             && self.plate_mu == o.plate_mu
             && self.driven == o.driven
-            && self.shift == o.shift
+            && self.pre_kicked == o.pre_kicked
             && self.positions() == o.positions()
             && self.velocities() == o.velocities()
             && self.spins() == o.spins()
@@ -228,8 +233,7 @@ impl PartialEq for Bed {
             && self.by_id(&self.tq) == o.by_id(&o.tq)
             && self.by_id(&self.plate_hist) == o.by_id(&o.plate_hist)
             && self.by_id(&self.side_hist) == o.by_id(&o.side_hist)
-            && self.by_id(&self.x_at_build) == o.by_id(&o.x_at_build)
-            && self.contact_histories() == o.contact_histories()
+            && self.touching_histories() == o.touching_histories()
     }
 }
 
@@ -335,6 +339,7 @@ impl Bed {
             shift: [0.0; 3],
             slots: Vec::new(),
             cost: StepCost::default(),
+            pre_kicked: false,
         };
         s.set_kick();
         s.rebuild();

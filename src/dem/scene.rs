@@ -765,7 +765,9 @@ impl DemScene {
         self.dem
             .run
             .step
-            .unwrap_or(self.contact_time() / self.steps_per_contact())
+            // t_c times the fraction (not divided by the count): the rounding of the
+            // versions whose t_c/30 default the bundled scenes pin.
+            .unwrap_or((1.0 / self.steps_per_contact()) * self.contact_time())
     }
 
     /// Steps per contact time when no step is given: the scene's, else

@@ -105,17 +105,6 @@ fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
     }
 }
 
-/// The common displacement since the last list build that [`Bed::step`] keeps:
-/// the midrange of the displacements x − x_at_build.
-pub(super) fn shift_since_build(s: &Bed) -> [f64; 3] {
-    let geo = s.params.geometry();
-    let mut acc = Reach::EMPTY;
-    for (a, b) in s.x.iter().zip(&s.x_at_build) {
-        acc.add(geo.separation(*a, *b), [0.0; 3]);
-    }
-    midrange(acc.lo, acc.hi)
-}
-
 impl Bed {
     /// Advance one step of velocity Verlet: half kick and drift, pair forces, the
     /// per-grain sums and the second half kick.
@@ -175,6 +164,8 @@ impl Bed {
             &self.slots,
         );
         let (f, tq, kick, x0) = (&self.f, &self.tq, &self.kick, &self.x_at_build);
+        // A bed read from a snapshot carries the first half kick in its velocities.
+        let skip_kick = !GATHER && self.pre_kicked;
         // Plain loops over chunks keep the accumulators in registers.
         let parts: Vec<Reach> = self
             .x
@@ -202,9 +193,13 @@ impl Bed {
                     } else {
                         (f[i], tq[i])
                     };
+                    if !skip_kick {
+                        for k in 0..3 {
+                            vi[k] += a * fi[k];
+                            wi[k] += b * ti[k];
+                        }
+                    }
                     for k in 0..3 {
-                        vi[k] += a * fi[k];
-                        wi[k] += b * ti[k];
                         xi[k] += dt * vi[k];
                     }
                     if periodic {
@@ -218,6 +213,7 @@ impl Bed {
             })
             .collect();
         let Reach { lo, hi, top, sum } = parts.iter().fold(Reach::EMPTY, |a, b| a.merge(b));
+        self.pre_kicked = false;
         self.time += dt;
         self.steps += 1;
         self.shift = midrange(lo, hi);
