@@ -124,20 +124,20 @@ fn the_calibrated_step_keeps_bizons_restitution() {
 }
 
 /// Phase (degrees after the plate's upward zero crossing) at which a settled 2 d layer in
-/// a 5 d box at Γ = 2.5 first takes off: the plate's load on it falls below a tenth of
+/// an 8 d box at Γ = 2.5 first takes off: the plate's load on it falls below a tenth of
 /// its weight (an aggregate of every grain's contact, so no single grain's last bounce
 /// decides it; the inelastic-ball model's asin(1/Γ) = 23.6°), with the scene's
-/// [dem.run] keys `run`.
-fn takeoff(run: &str) -> f64 {
+/// [dem.run] keys `run`, the bed poured with `seed`.
+fn takeoff(run: &str, seed: u64) -> f64 {
     let sc = DemScene::from_toml_str(
         &format!(
-            "name = \"t\"\n[dem.grains]\ndiameter_mm = 1.0\nrestitution = 0.3\nstiffness = {KN}\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\nrestitution = 0.3\n[dem.layer]\ndepth = 2.0\nbox = 5.0\n[dem.run]\nperiods = 1\n{run}"
+            "name = \"t\"\n[dem.grains]\ndiameter_mm = 1.0\nrestitution = 0.3\nstiffness = {KN}\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\nrestitution = 0.3\n[dem.layer]\ndepth = 2.0\nbox = 8.0\n[dem.run]\nperiods = 1\n{run}"
         ),
         "t",
     )
     .unwrap();
     let p = sc.params();
-    let mut s = Bed::poured(p, sc.grain_count(), 0.0, 4).unwrap();
+    let mut s = Bed::poured(p, sc.grain_count(), 0.05, seed).unwrap();
     let weight: f64 = s.masses().iter().sum();
     s.stop_drive();
     for _ in 0..(10.0 / p.dt) as usize {
@@ -153,15 +153,24 @@ fn takeoff(run: &str) -> f64 {
     f64::NAN
 }
 
+/// Mean and standard error of the take-off phase over beds poured with seeds 1..=`n`.
+fn takeoff_mean(run: &str, n: u64) -> (f64, f64) {
+    let phases: Vec<f64> = (1..=n).map(|seed| takeoff(run, seed)).collect();
+    let mean = phases.iter().sum::<f64>() / n as f64;
+    let var = phases.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (mean, (var / n as f64).sqrt())
+}
+
 #[test]
 fn the_layer_takes_off_at_the_reference_phase() {
-    let reference = takeoff("steps_per_contact = 30\ndashpot = \"continuous\"\n");
-    let default = takeoff("");
+    // The take-off of one settled bed scatters by about 2° with its packing: compare the
+    // means over 12 beds, whose difference is then known to a few tenths of a degree.
+    let (reference, se_r) = takeoff_mean("steps_per_contact = 30\ndashpot = \"continuous\"\n", 12);
+    let (default, se_d) = takeoff_mean("", 12);
+    let se = se_r.hypot(se_d);
     eprintln!(
-        "take-off: t_c/30 continuous {reference:.3}°, default (t_c/8 calibrated) {default:.3}°"
+        "take-off over 12 beds: t_c/30 continuous {reference:.3} ± {se_r:.3}°, default (t_c/8 calibrated) {default:.3} ± {se_d:.3}°"
     );
-    assert!(
-        (default - reference).abs() < 1.0,
-        "{default}° against {reference}°"
-    );
+    assert!(se < 1.0 / 3.0, "the comparison cannot resolve 1°: standard error {se}°");
+    assert!((default - reference).abs() < 1.0, "{default}° against {reference}°");
 }
