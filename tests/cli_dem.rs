@@ -456,3 +456,79 @@ fn a_reanalysis_without_the_grains_is_refused() {
     assert!(e.contains("grains") && e.contains("camera"), "{e}");
     assert_eq!(std::fs::read(&path).unwrap(), before, "summary untouched");
 }
+
+/// A finished run extended by N periods (`--extend N`, from its state.bin) is the run N
+/// periods longer: the same final state to the last bit, the same trace and frames, and
+/// the summary says so — a long record built a session at a time.
+#[test]
+fn an_extended_run_is_the_longer_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::write(p.join("six.toml"), TINY).unwrap();
+    let three = TINY.replace("periods = 6", "periods = 3");
+    std::fs::write(p.join("three.toml"), &three).unwrap();
+    for (scene, out) in [("six.toml", "six"), ("three.toml", "grown")] {
+        let r = granlat(p, &["dem", scene, "--out", out, "--quiet"]);
+        assert_eq!(r.code, Some(0), "{scene}: {}", r.stderr);
+    }
+    let r = granlat(
+        p,
+        &[
+            "dem",
+            "three.toml",
+            "--out",
+            "grown",
+            "--extend",
+            "3",
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let (six, grown) = (
+        saved_state(TINY, &p.join("six/state.bin")),
+        saved_state(&three, &p.join("grown/state.bin")),
+    );
+    assert!(
+        six.steps > 0 && six == grown,
+        "the extended run ends elsewhere"
+    );
+    for f in [
+        "trace.csv",
+        "frames/frame_00000.png",
+        "frames/frame_00002.png",
+    ] {
+        let (a, b) = (
+            std::fs::read(p.join("six").join(f)).unwrap(),
+            std::fs::read(p.join("grown").join(f)).unwrap(),
+        );
+        assert_eq!(a, b, "{f} differs");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("grown/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["extended_periods"], 3.0);
+    let full: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("six/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["frames"], full["frames"]);
+    assert_eq!(s["steps"], full["steps"]);
+    // Without a finished run there is nothing to extend: one line, nothing written.
+    let r = granlat(
+        p,
+        &[
+            "dem",
+            "three.toml",
+            "--out",
+            "empty",
+            "--extend",
+            "3",
+            "--quiet",
+        ],
+    );
+    assert!(
+        one_line_error(&r).contains("no finished run"),
+        "{}",
+        r.stderr
+    );
+    assert!(!p.join("empty").exists());
+}

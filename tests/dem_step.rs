@@ -171,6 +171,12 @@ fn the_layer_takes_off_at_the_reference_phase() {
     eprintln!(
         "take-off over 12 beds: t_c/30 continuous {reference:.3} ± {se_r:.3}°, default (t_c/8 calibrated) {default:.3} ± {se_d:.3}°"
     );
-    assert!(se < 1.0 / 3.0, "the comparison cannot resolve 1°: standard error {se}°");
-    assert!((default - reference).abs() < 1.0, "{default}° against {reference}°");
+    assert!(
+        se < 1.0 / 3.0,
+        "the comparison cannot resolve 1°: standard error {se}°"
+    );
+    assert!(
+        (default - reference).abs() < 1.0,
+        "{default}° against {reference}°"
+    );
 }

@@ -36,6 +36,11 @@ pub struct Args {
     /// finished run's frames in the output directory, without running the DEM.
     #[arg(long, conflicts_with_all = ["resume", "export_lammps"])]
     pub reanalyse: bool,
+    /// Extend the finished run in the output directory (its state.bin) by N more drive
+    /// periods: frames, trace, trajectory and analysis then cover the whole record, as an
+    /// uninterrupted run that much longer (a long record built a session at a time).
+    #[arg(long, value_name = "N", value_parser = super::positive, conflicts_with_all = ["resume", "finish", "reanalyse", "export_lammps", "start_from"])]
+    pub extend: Option<f64>,
     /// Start from another run's saved state (its state.bin, or a checkpoint.bin): its
     /// grains, velocities, contacts and drive phase, then this scene's schedule
     /// [default: the scene's dem.run.start_from].
@@ -81,7 +86,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let start = if args.finish {
+    let start = if let Some(n) = args.extend {
+        Start::Extend(n)
+    } else if args.finish {
         Start::Finish
     } else if args.resume {
         Start::Resume
@@ -126,7 +133,10 @@ pub fn run_scene(
 ) -> Result<String, String> {
     let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
     let ckpt = out.join(granlat::output::dem::CHECKPOINT);
-    if ckpt.exists() && matches!(start, Start::Poured | Start::From(_)) && !super::overwrite() {
+    if ckpt.exists()
+        && matches!(start, Start::Poured | Start::From(_) | Start::Extend(_))
+        && !super::overwrite()
+    {
         return Err(format!(
             "{}: an interrupted run of this folder can be continued: give --resume to continue it, --finish to end it there, or --overwrite to start again",
             ckpt.display()

@@ -87,6 +87,10 @@ pub struct Driver {
     /// the summary counts this run's steps only.
     #[serde(default)]
     pub steps_before: u64,
+    /// Drive periods added to the scene's by `granlat dem --extend` (0 for a run as the
+    /// scene gives it).
+    #[serde(default)]
+    pub extended_periods: f64,
 }
 
 impl Driver {
@@ -114,7 +118,16 @@ impl Driver {
             wall_before: 0.0,
             origin: 0.0,
             steps_before: 0,
+            extended_periods: 0.0,
         }
+    }
+
+    /// The same schedule `periods` drive periods longer: a finished run's record extended
+    /// (its trace, strobes and checkpoints go on as an uninterrupted run of that length
+    /// would take them).
+    pub fn extend(&mut self, periods: f64) {
+        self.end += periods * self.period;
+        self.extended_periods += periods;
     }
 
     /// The schedule of `scene` continuing a state at drive time `time` (another run's

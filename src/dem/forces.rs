@@ -22,6 +22,7 @@ pub(super) struct Gather<'a> {
     m: &'a [f64],
     pairs: &'a PairList,
     slots: &'a [[f64; 6]],
+    touching: &'a [bool],
 }
 
 impl<'a> Gather<'a> {
@@ -37,6 +38,7 @@ impl<'a> Gather<'a> {
         m: &'a [f64],
         pairs: &'a PairList,
         slots: &'a [[f64; 6]],
+        touching: &'a [bool],
     ) -> Gather<'a> {
         Gather {
             p,
@@ -55,6 +57,7 @@ impl<'a> Gather<'a> {
             m,
             pairs,
             slots,
+            touching,
         }
     }
 
@@ -72,18 +75,28 @@ impl<'a> Gather<'a> {
         ph: &mut History,
         sh: &mut [History; 4],
     ) -> ([f64; 3], [f64; 3]) {
-        let (p, pairs, slots) = (self.p, self.pairs, self.slots);
+        let (p, pairs, slots, touching) = (self.p, self.pairs, self.slots, self.touching);
         let (ri, mi) = (self.r[i], self.m[i]);
         let mut fi = [0.0, 0.0, -p.gravity * mi];
-        // Torque per unit radius: every contact's torque is −r_i n × F_t.
+        // Torque per unit radius: every contact's torque is −r_i n × F_t. A pair apart
+        // adds nothing, and its slot (not written this step) is not read: the sums
+        // never hold −0.0, so leaving out a +0.0 term changes no bit.
         let mut ti = [0.0; 3];
-        for s in &slots[pairs.start[i]..pairs.start[i + 1]] {
+        let row = pairs.start[i]..pairs.start[i + 1];
+        for (s, _) in slots[row.clone()]
+            .iter()
+            .zip(&touching[row])
+            .filter(|t| *t.1)
+        {
             for c in 0..3 {
                 fi[c] += s[c];
                 ti[c] += s[3 + c];
             }
         }
         for &pj in pairs.reverse(i) {
+            if !touching[pj as usize] {
+                continue;
+            }
             let s = &slots[pj as usize];
             for c in 0..3 {
                 fi[c] -= s[c];
@@ -132,21 +145,30 @@ impl Bed {
             pairs,
             hist,
             slots,
+            touching,
             ..
         } = self;
         let (x, v, w, r, m, pairs) = (&*x, &*v, &*w, &*r, &*m, &*pairs);
         // Flat over pairs (short rows would cost a mispredicted loop exit each).
         let plen = task_len(pairs.len());
         hist.par_chunks_mut(plen)
-            .zip(slots.par_chunks_mut(plen))
+            .zip(
+                slots
+                    .par_chunks_mut(plen)
+                    .zip(touching.par_chunks_mut(plen)),
+            )
             .enumerate()
-            .for_each(|(k, (hs, ss))| {
+            .for_each(|(k, (hs, (ss, ts)))| {
                 let o = k * plen;
-                for (q, (h, slot)) in hs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                for (q, ((h, slot), t)) in hs.iter_mut().zip(ss.iter_mut()).zip(ts).enumerate() {
                     let (i, j) = (pairs.first[o + q] as usize, pairs.second[o + q] as usize);
-                    *slot = match pair_force(p, &geo, [x, v, w], r, m, i, j, h) {
-                        Some((fc, tc)) => [fc[0], fc[1], fc[2], tc[0], tc[1], tc[2]],
-                        None => [0.0; 6],
+                    // A pair apart writes only its flag (most listed pairs are apart).
+                    *t = match pair_force(p, &geo, [x, v, w], r, m, i, j, h) {
+                        Some((fc, tc)) => {
+                            *slot = [fc[0], fc[1], fc[2], tc[0], tc[1], tc[2]];
+                            true
+                        }
+                        None => false,
                     };
                 }
             });
@@ -175,6 +197,7 @@ impl Bed {
             &self.m,
             &self.pairs,
             &self.slots,
+            &self.touching,
         );
         let (x, half) = (&self.x, &self.kick);
         self.f

@@ -189,6 +189,8 @@ pub struct Bed {
     /// Per pair: the force on the first grain and its torque per unit radius
     /// (overwritten every step before it is read).
     slots: Vec<[f64; 6]>,
+    /// Per pair: whether it touched at the last pair sweep (its slot is read only then).
+    touching: Vec<bool>,
     /// Where the wall time went (a cost diagnostic; not part of the state).
     cost: StepCost,
     /// The velocities already carry the next step's first half kick (a bed read from a
@@ -338,6 +340,7 @@ impl Bed {
             side_hist: vec![[[0.0; 4]; 4]; n],
             shift: [0.0; 3],
             slots: Vec::new(),
+            touching: Vec::new(),
             cost: StepCost::default(),
             pre_kicked: false,
         };

@@ -162,6 +162,7 @@ impl Bed {
             &self.m,
             &self.pairs,
             &self.slots,
+            &self.touching,
         );
         let (f, tq, kick, x0) = (&self.f, &self.tq, &self.kick, &self.x_at_build);
         // A bed read from a snapshot carries the first half kick in its velocities.
@@ -266,6 +267,7 @@ impl Bed {
         self.hist = new.carry(&self.pairs, &self.hist, moved.as_deref());
         self.pairs = new;
         self.slots.resize(self.pairs.len(), [0.0; 6]);
+        self.touching.resize(self.pairs.len(), false);
         self.x_at_build.clone_from(&self.x);
         self.shift = [0.0; 3];
         self.cost.builds += 1;
@@ -318,5 +320,6 @@ impl Bed {
         self.hist = new.carry(&self.pairs, &self.hist, order);
         self.pairs = new;
         self.slots.resize(self.pairs.len(), [0.0; 6]);
+        self.touching.resize(self.pairs.len(), false);
     }
 }

@@ -100,11 +100,22 @@ pub enum Start {
     Finish,
     /// From another run's saved state, with this scene's schedule after it.
     From(PathBuf),
+    /// From the output directory's finished run (its state.bin), that many drive periods
+    /// more: the record grows as if the run had been that much longer.
+    Extend(f64),
 }
 
 /// Why a DEM run could not start or finish.
 #[derive(Debug, thiserror::Error)]
 pub enum DemRunError {
+    /// There is no finished run to extend.
+    #[error("{}: no finished run of this scene here to extend ({source}): run the scene first, or check out the results that hold its state.bin", path.display())]
+    NoState {
+        /// The state's path.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
     /// There is no checkpoint to resume from.
     #[error("{}: {source}", path.display())]
     NoCheckpoint {
@@ -182,6 +193,8 @@ pub struct DemSummary {
     pub contact_time: f64,
     /// f* = f_d √(H/g).
     pub f_star: f64,
+    /// Drive periods added to the scene's by `granlat dem --extend`.
+    pub extended_periods: f64,
     /// Strobed frames written.
     pub frames: u64,
     /// Grains.
@@ -286,6 +299,22 @@ fn start_driver(
 ) -> Result<Driver, DemRunError> {
     match start {
         Start::Poured => Ok(Driver::new(scene, sys.params.dt)),
+        Start::Extend(periods) => {
+            let path = ckpt.with_file_name(STATE);
+            let bytes = std::fs::read(&path).map_err(|source| DemRunError::NoState {
+                path: path.clone(),
+                source,
+            })?;
+            let bad = |reason: String| DemRunError::BadCheckpoint {
+                path: path.clone(),
+                reason,
+            };
+            let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
+            let mut d: Driver = serde_json::from_slice(&state)
+                .map_err(|e| bad(format!("damaged runner state ({e})")))?;
+            d.extend(*periods);
+            Ok(d)
+        }
         Start::Resume | Start::Finish => {
             let bytes = std::fs::read(ckpt).map_err(|source| DemRunError::NoCheckpoint {
                 path: ckpt.into(),
@@ -438,6 +467,7 @@ pub fn run_scene(
         analysis,
         box_d: sys.params.lx,
         contact_time: scene.contact_time(),
+        extended_periods: driver.extended_periods,
         f_star: scene.f_star(),
         frames: driver.strobe_count() as u64,
         grains: sys.len() as u64,
@@ -463,8 +493,11 @@ pub fn run_scene(
         units: UNITS.into(),
         wall_s: wall,
     };
-    // The final state, for runs that continue this one (`dem.run.start_from`).
-    let state = serde_json::to_vec(&driver).unwrap_or_default();
+    // The final state, for runs that continue this one (`dem.run.start_from`) and for
+    // extending this one (`--extend`), with the wall time of the whole record.
+    let mut done = driver.clone();
+    done.wall_before = wall;
+    let state = serde_json::to_vec(&done).unwrap_or_default();
     io::write_atomic(&out.join(STATE), &checkpoint::to_bytes(sys, &fp, &state))?;
     io::write_json(&out.join("summary.json"), &summary)?;
     // The run is complete and its outputs are written: the checkpoint has nothing left
