@@ -273,7 +273,6 @@ fn dem_runs_that_cannot_end_are_refused_up_front() {
             "dem.plate.drive_hz",
         ),
         ("periods = 4", "periods = 1e300", "dem.run.periods"),
-        ("periods = 4", "periods = 3e6", "dem.run.periods"),
         ("settle = 2.0", "settle = 1e300", "dem.run.settle"),
         (
             "diameter_mm = 1.0",
@@ -290,6 +289,20 @@ fn dem_runs_that_cannot_end_are_refused_up_front() {
         assert!(!e.contains('\n'), "{e}");
         assert!(e.contains(key), "{to}: {e}");
         assert!(!e.contains("000000000000"), "{e}");
+    }
+    // The bound itself, at the scene's own step: 1 % more periods than 1e10 steps hold is
+    // refused, 1 % fewer accepted (the settling adds 2 √(d/g), far below 1 % of the run).
+    let scene = base.unwrap();
+    let period_steps = 1.0 / (20.0 * scene.time_unit_s()) / scene.step();
+    let limit = granlat::dem::scene::MAX_STEPS / period_steps;
+    for (factor, accepted) in [(1.01, false), (0.99, true)] {
+        let periods = (limit * factor).round();
+        let text = DEM.replace("periods = 4", &format!("periods = {periods:e}"));
+        let got = granlat::dem::scene::DemScene::from_toml_str(&text, "d.toml");
+        assert_eq!(got.is_ok(), accepted, "periods = {periods:e}: {:?}", got.err());
+        if let Err(e) = got {
+            assert!(e.to_string().contains("dem.run.periods"), "{e}");
+        }
     }
 }
 

@@ -152,7 +152,7 @@ pub enum DemRunError {
     #[error("{0}")]
     Imprint(String),
     /// A reanalysis would lose the grain path: the run's grains/ are not here.
-    #[error("{}: not in this folder (each strobe's grains are git-ignored and stay where the run ran), so reanalysing would replace the grain-path trajectory/ with the camera's: rerun the scene, or reanalyse where it ran", path.display())]
+    #[error("{}: not in this folder (each strobe's grains are git-ignored and stay where the run ran), so a new analysis would replace the grain-path trajectory/ with the camera's: rerun the scene, or reanalyse or extend it where it ran", path.display())]
     NoGrains {
         /// The missing folder.
         path: PathBuf,
@@ -372,6 +372,11 @@ pub fn run_scene(
 ) -> Result<DemSummary, DemRunError> {
     let fp = fingerprint(scene_text);
     let frames_dir = out.join("frames");
+    if matches!(start, Start::Extend(_)) {
+        // The whole record is analysed again at the end: a grain-path record needs the
+        // grains of every strobe so far.
+        grains_kept(out)?;
+    }
     let ckpt = out.join(CHECKPOINT);
     let mut driver = start_driver(scene, sys, start, &fp, &ckpt)?;
     let grains_dir = out.join(GRAINS);
@@ -506,11 +511,12 @@ pub fn run_scene(
     Ok(summary)
 }
 
-/// Redo the analysis of the finished run in `out` (its frames/) and rewrite its
-/// summary.json; returns the new summary.
-pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, DemRunError> {
-    let Some(mut summary) = DemSummary::read(out) else {
-        return Ok(None);
+/// Refused when the finished run in `out` measured its trajectory on the grains and the
+/// grains of its strobes are not all there (they are git-ignored: a fresh checkout lacks
+/// them), so that a new analysis cannot silently fall back to the camera's peaks.
+fn grains_kept(out: &Path) -> Result<(), DemRunError> {
+    let Some(summary) = DemSummary::read(out) else {
+        return Ok(());
     };
     let grains = out.join(GRAINS);
     if summary.analysis.peaks_from.as_deref() == Some("grains")
@@ -518,6 +524,16 @@ pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, Dem
     {
         return Err(DemRunError::NoGrains { path: grains });
     }
+    Ok(())
+}
+
+/// Redo the analysis of the finished run in `out` (its frames/) and rewrite its
+/// summary.json; returns the new summary.
+pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, DemRunError> {
+    let Some(mut summary) = DemSummary::read(out) else {
+        return Ok(None);
+    };
+    grains_kept(out)?;
     // A continuation resumed from its checkpoint once lost its source: the scene names it.
     if summary.start_from.is_none() {
         summary.start_from = scene.dem.run.start_from.clone();
