@@ -4,9 +4,9 @@
 //! Pure numerics: [`Dispersion::compute`] returns the tables; `crate::cli` writes them
 //! (modes.csv, branch_11T.csv, dispersion.csv) and `crate::plot` draws them.
 
+use crate::lattice::Boundary;
 use crate::lattice::Lattice;
 use crate::modes::{self, bloch, path, ModesError};
-use crate::scene::Boundary;
 
 /// Which Bloch branch a path sample belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -40,11 +40,11 @@
 
 use crate::dynamics::Forcing;
 use crate::floquet::{FloquetResult, Hill, ACCURATE_STEPS};
+use crate::lattice::Boundary;
 use crate::lattice::Lattice;
 use crate::mat2::{expm, mul, Mat2, IDENTITY};
 use crate::modes::{self, bloch, path, ModesError};
 use crate::observe;
-use crate::scene::Boundary;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::f64::consts::PI;

@@ -30,7 +30,31 @@
 //! assert!((l.f_bz_hz() - 2.0).abs() < 1e-12); // k1 = m (π f_BZ)²
 //! ```
 
-use crate::scene::{Boundary, Scene};
+use serde::Deserialize;
+use std::fmt;
+
+/// Boundary of the n x n block of sites.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Boundary {
+    /// Sites wrap around: site (n, iy) is site (0, iy).
+    Periodic,
+    /// One extra ring of sites around the block is held at rest; every nearest and
+    /// next-nearest bond to it is kept.
+    Fixed,
+    /// Bonds leaving the block are dropped.
+    Free,
+}
+
+impl fmt::Display for Boundary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Boundary::Periodic => "periodic",
+            Boundary::Fixed => "fixed",
+            Boundary::Free => "free",
+        })
+    }
+}
 
 /// Which kind of spring a bond is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,22 +141,6 @@ pub struct Lattice {
 }
 
 impl Lattice {
-    /// The lattice a validated scene describes (k1 = m (π f_BZ)², k2 = ratio · k1).
-    pub fn from_scene(scene: &Scene) -> Lattice {
-        let (k1, k2) = scene.spring_constants();
-        Lattice {
-            size: scene.lattice.size,
-            spacing: scene.lattice.spacing,
-            mass: scene.lattice.mass,
-            boundary: scene.lattice.boundary,
-            springs: Springs {
-                k1,
-                k2,
-                quartic: scene.coupling.quartic,
-            },
-        }
-    }
-
     /// The geometry of an n x n lattice without springs (k1 = k2 = 0, unit mass), for
     /// analyses that need only sites and bonds.
     pub fn geometry(size: usize, spacing: f64, boundary: Boundary) -> Lattice {

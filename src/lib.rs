@@ -10,6 +10,7 @@
 //! | module | concept |
 //! |---|---|
 //! | [`scene`] | a scene file (TOML): lattice, coupling, damping, forcing, bath, run |
+//! | [`schema`] | what both scene schemas share: reading, TOML errors, range checks |
 //! | [`lattice`] | sites, nearest/next-nearest bonds, boundaries, displacement fields |
 //! | [`modes`] | normal modes: analytic Bloch, dense faer, mirror blocks, the 1D row chain |
 //! | [`dispersion`] | the dispersion relation a scene's lattice has (Fig. 2(a)) |
@@ -21,6 +22,7 @@
 //! | [`modal`] | tier 1: exact mode-by-mode propagation of a linear lattice |
 //! | [`plan`] | the tier planner: the cheapest model that answers a job |
 //! | [`trajectory`] | the hub type every source produces and every analysis reads |
+//! | [`rng`] | the one random stream (xoshiro256++): a seed means the same numbers everywhere |
 //! | [`observe`] | Lindemann ratio, energies, (1,1)_T mode power, exact thermal γ_M |
 //! | [`spectral`] | n-D FFTs of fields and image stacks; (1,1)_T mode amplitudes |
 //! | [`fit`] | f_BZ, damping, k1/m and k2/m from a trajectory (Whittle, equipartition, pencil) |
@@ -59,8 +61,10 @@ pub mod output;
 pub mod plan;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod rng;
 pub mod roundtrip;
 pub mod scene;
+pub mod schema;
 pub mod simulation;
 pub mod spectral;
 pub mod structure;

@@ -16,12 +16,13 @@
 //! Bases: Fourier modes for periodic lattices (2D FFT of u and u̇, then the two
 //! polarizations of D(q); any n), dense eigenmodes of [`crate::modes`] otherwise (n ≤ 64).
 
-use crate::dynamics::initial::{rng, State};
+use crate::dynamics::State;
 use crate::dynamics::System;
 use crate::floquet::{Hill, ACCURATE_STEPS};
+use crate::lattice::Boundary;
 use crate::mat2::{expm, mul, Mat2, IDENTITY};
 use crate::modes::{self, bloch, ModesError};
-use crate::scene::Boundary;
+use crate::rng::rng;
 use rand_distr::{Distribution, StandardNormal};
 use rustfft::num_complex::Complex64;
 use rustfft::FftDirection;

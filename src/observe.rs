@@ -14,9 +14,9 @@
 //! u_i = A p cos(q_j·R_i) has P_j = A²/2 (A²: j = 0, n/2).
 
 use crate::dynamics::System;
+use crate::lattice::Boundary;
 use crate::lattice::{BondKind, Lattice, Partner};
 use crate::modes::{self, bloch, ModesError};
-use crate::scene::Boundary;
 use crate::trajectory::Trajectory;
 
 /// The definition printed with every γ_M.

@@ -16,8 +16,9 @@
 //! [`plan`] says which tier answers one job of a scene, why each cheaper tier cannot,
 //! and the estimated cost; a forced tier is honoured when it can answer, else refused.
 
+use crate::lattice::Boundary;
 use crate::modes;
-use crate::scene::{Boundary, Scene};
+use crate::scene::Scene;
 use crate::simulation::Simulation;
 use std::fmt;
 

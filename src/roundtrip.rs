@@ -5,7 +5,8 @@
 //! roundtrip.csv, roundtrip.png, fit.png, frame_00000.png and roundtrip.json.
 
 use crate::imaging::{render::Camera, Frame};
-use crate::scene::{Boundary, Scene};
+use crate::lattice::Boundary;
+use crate::scene::Scene;
 use crate::trajectory::Trajectory;
 
 /// One record length of the round trip.

@@ -16,10 +16,11 @@
 //!
 //! A fixed step without `run.step` comes from the same prediction for the chosen method.
 
-use crate::dynamics::initial::{self, InitialError, State};
+use crate::dynamics::initial::InitialError;
 use crate::dynamics::integrate::{
     self, analysis, dormand_prince, DynamicsError, Method, Observer, Recorder, RunStats, Settings,
 };
+use crate::dynamics::State;
 use crate::dynamics::System;
 use crate::scene::{IntegratorChoice, RunSection, Scene};
 use crate::trajectory::Trajectory;
@@ -124,7 +125,7 @@ impl Simulation {
     pub fn from_scene(scene: &Scene) -> Result<Simulation, SimulationError> {
         let run = scene.run.as_ref().ok_or(SimulationError::NoRun)?;
         let system = System::from_scene(scene);
-        let initial = initial::from_scene(scene, &system)?;
+        let initial = scene.initial_state(&system)?;
         // The fastest frequency the run will see: harmonic ω_max, raised by the forcing's
         // peak stiffness and by the quartic term at the initial amplitude.
         let omega_max = system.omega_max_at(&initial);
@@ -225,7 +226,7 @@ impl Simulation {
             // samples, ~1.5e-10 s per dof² per sample (1.6 s for 2049 samples of 34 x 34
             // fixed with a bath, measured on 2 cores).
             let dof = self.system.dof() as f64;
-            let transforms = if self.system.lattice.boundary == crate::scene::Boundary::Periodic {
+            let transforms = if self.system.lattice.boundary == crate::lattice::Boundary::Periodic {
                 4e-9 * s.samples as f64 * dof * dof.log2().max(1.0)
             } else {
                 1.5e-10 * s.samples as f64 * dof * dof
@@ -237,7 +238,7 @@ impl Simulation {
                     .min(s.samples);
                 // Distinct frequencies: the square's symmetry leaves about an eighth of
                 // the Bloch modes distinct; dense modes are all distinct.
-                let periodic = self.system.lattice.boundary == crate::scene::Boundary::Periodic;
+                let periodic = self.system.lattice.boundary == crate::lattice::Boundary::Periodic;
                 let distinct = if periodic { dof / 8.0 } else { dof };
                 1e-5 * intervals as f64 * distinct
             });
@@ -508,7 +509,7 @@ fn pair_evals(pair: dormand_prince::Pair, stepping: f64, samples: usize) -> f64 
 /// (rk4, dopri5), 2.2 (dop853), 1.4 (dop853_nystrom: one sum of displacement-sized vectors per stage),
 /// 14 (ode_solvers, which allocates every stage).
 pub fn evaluation_seconds(system: &System, method: Method) -> f64 {
-    let periodic = system.lattice.boundary == crate::scene::Boundary::Periodic;
+    let periodic = system.lattice.boundary == crate::lattice::Boundary::Periodic;
     let forces = match (system.forces.is_linear(), periodic) {
         (true, true) => 1.3,
         (false, true) => 7.1,

@@ -223,7 +223,7 @@ pub fn trajectory_series(
         noise: 0.0,
         ..Default::default()
     };
-    let period = (traj.boundary == crate::scene::Boundary::Periodic).then_some(traj.size as f64);
+    let period = (traj.boundary == crate::lattice::Boundary::Periodic).then_some(traj.size as f64);
     stride(traj.samples(), max_points)
         .into_par_iter()
         .map(|k| {

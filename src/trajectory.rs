@@ -9,8 +9,8 @@
 //! - `velocities.npy` (optional, model sources): float64 (T, N, 2), u̇ in a s⁻¹.
 
 use crate::io::{self, npy_f64, read_npy_f64};
+use crate::lattice::Boundary;
 use crate::lattice::Lattice;
-use crate::scene::Boundary;
 use std::path::Path;
 
 /// Largest displacement a trajectory may hold (units of a): its square summed over

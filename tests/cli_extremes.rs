@@ -299,7 +299,12 @@ fn dem_runs_that_cannot_end_are_refused_up_front() {
         let periods = (limit * factor).round();
         let text = DEM.replace("periods = 4", &format!("periods = {periods:e}"));
         let got = granlat::dem::scene::DemScene::from_toml_str(&text, "d.toml");
-        assert_eq!(got.is_ok(), accepted, "periods = {periods:e}: {:?}", got.err());
+        assert_eq!(
+            got.is_ok(),
+            accepted,
+            "periods = {periods:e}: {:?}",
+            got.err()
+        );
         if let Err(e) = got {
             assert!(e.to_string().contains("dem.run.periods"), "{e}");
         }

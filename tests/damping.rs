@@ -12,8 +12,8 @@
 
 mod common;
 use common::lattice;
-use granlat::dynamics::initial::State;
 use granlat::dynamics::integrate::{self, Method, Recorder, Settings};
+use granlat::dynamics::State;
 use granlat::dynamics::System;
 use granlat::lattice::{DisplacementField, Lattice};
 use granlat::scene::Boundary;

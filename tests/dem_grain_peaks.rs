@@ -4,7 +4,9 @@
 //! the site elsewhere, across a periodic side, and after a frame the camera missed —
 //! to the f32 resolution of the stored grains; a disc with too few grains is missing.
 
-use granlat::dem::grain_peaks::{decode, encode, grain_trajectory, GrainView, MIN_GRAINS};
+use granlat::dem::grain_peaks::{
+    decode, encode, grain_trajectory, GrainView, StrobeGrains, MIN_GRAINS,
+};
 use granlat::imaging::peaks::Peak;
 use granlat::imaging::track::{ImageLattice, TrackedPeak};
 use granlat::scene::Boundary;
@@ -31,8 +33,23 @@ fn ring(c: [f64; 2], count: usize) -> Vec<[f64; 3]> {
         .collect()
 }
 
-#[test]
-fn grain_centres_of_mass_give_the_sites_back() {
+/// A tracked run of `frames` frames: the camera's trajectory (0.05 a off in x), its
+/// lattice and frame 0's linked peaks, and rings of grains about the true positions, with
+/// too few grains for site 4 in frame 2 (and in frame 1 when `gap`).
+struct Fixture {
+    camera: Trajectory,
+    lattice: ImageLattice,
+    peaks: Vec<TrackedPeak>,
+    strobes: Vec<Vec<[f64; 3]>>,
+    view: GrainView,
+}
+
+/// The true displacement (units of a) of site s in frame k.
+fn truth(s: usize, k: usize) -> [f64; 2] {
+    [0.02 * s as f64 - 0.1 * k as f64, 0.01 * k as f64]
+}
+
+fn fixture(frames: usize, gap: bool) -> Fixture {
     // Pixel centre (c, r) sits at ((c + ½), (r + ½)) d: the lattice origin at px (8.5, 4.5).
     let lattice = ImageLattice {
         origin: [8.5, 4.5],
@@ -40,10 +57,7 @@ fn grain_centres_of_mass_give_the_sites_back() {
         a2: [0.0, A],
     };
     let sites = N * N;
-    let frames = 3;
-    // The true displacement (units of a) of site s in frame k, and the camera's, off by
-    // 0.05 a in x.
-    let truth = |s: usize, k: usize| [0.02 * s as f64 - 0.1 * k as f64, 0.01 * k as f64];
+    // The camera's displacements (units of a), off the true ones by 0.05 a in x.
     let mut cam = Vec::new();
     for k in 0..frames {
         for s in 0..sites {
@@ -81,13 +95,14 @@ fn grain_centres_of_mass_give_the_sites_back() {
             }
         })
         .collect();
-    // Rings about the true positions; in frame 2 site 4 has too few grains.
+    // Rings about the true positions, some too thin.
     let strobes: Vec<Vec<[f64; 3]>> = (0..frames)
         .map(|k| {
             (0..sites)
                 .flat_map(|s| {
                     let (b, t) = (base_d(s), truth(s, k));
-                    let count = if (k, s) == (2, 4) { MIN_GRAINS - 2 } else { 12 };
+                    let thin = (k, s) == (2, 4) || (gap && (k, s) == (1, 4));
+                    let count = if thin { MIN_GRAINS - 2 } else { 12 };
                     ring([b[0] + A * t[0], b[1] + A * t[1]], count)
                 })
                 .collect()
@@ -100,7 +115,34 @@ fn grain_centres_of_mass_give_the_sites_back() {
         periodic: true,
         ppd: 1.0,
     };
-    let (g, missing) = grain_trajectory(&camera, &lattice, &peaks, &strobes, &view);
+    Fixture {
+        camera,
+        lattice,
+        peaks,
+        strobes,
+        view,
+    }
+}
+
+#[test]
+fn grain_centres_of_mass_give_the_sites_back() {
+    let frames = 3;
+    let sites = N * N;
+    let Fixture {
+        camera,
+        lattice,
+        peaks,
+        strobes,
+        view,
+    } = fixture(frames, false);
+    let (g, missing) = grain_trajectory(
+        &camera,
+        &lattice,
+        &peaks,
+        &StrobeGrains::all(strobes),
+        &view,
+    )
+    .unwrap();
     // One missing site-frame: site 4 in frame 2.
     let want: Vec<usize> = (0..frames).map(|k| (k == 2) as usize).collect();
     assert_eq!(missing, want);
@@ -120,6 +162,62 @@ fn grain_centres_of_mass_give_the_sites_back() {
             );
         }
     }
+}
+
+fn bits(t: &Trajectory) -> Vec<u64> {
+    t.displacements.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Law: the grain path is causal — a frame depends on its own grains and on what the
+/// frames before it left (each site's last grain-based position) — so a record measured
+/// in two parts, the first K frames taken from an earlier measurement (their grains gone,
+/// as in a fresh checkout of a committed record) and the rest on their grains, is the
+/// record measured at once on all its grains, to the last bit and with the same missing
+/// site-frames, at every K; a frame with neither grains nor an earlier measurement, or
+/// an earlier measurement of other sites, gives no grain path.
+#[test]
+fn a_record_measured_in_two_parts_is_the_record_measured_at_once() {
+    let frames = 5;
+    // Site 4 is missing in frames 1 and 2: the kept position crosses the split.
+    let f = fixture(frames, true);
+    let measure = |camera: &Trajectory, grains: &StrobeGrains| {
+        grain_trajectory(camera, &f.lattice, &f.peaks, grains, &f.view)
+    };
+    let (whole, whole_missing) = measure(&f.camera, &StrobeGrains::all(f.strobes.clone())).unwrap();
+    assert_eq!(whole_missing, [0, 1, 1, 0, 0]);
+    let per_frame = 2 * N * N;
+    for split in 1..frames {
+        let first = Trajectory {
+            displacements: f.camera.displacements[..split * per_frame].to_vec(),
+            ..f.camera.clone()
+        };
+        let (early, _) = measure(&first, &StrobeGrains::all(f.strobes[..split].to_vec())).unwrap();
+        let parts = StrobeGrains {
+            strobes: (0..frames)
+                .map(|k| (k >= split).then(|| f.strobes[k].clone()))
+                .collect(),
+            earlier: Some(early),
+        };
+        assert!(parts.covers(frames));
+        let (got, missing) = measure(&f.camera, &parts).unwrap();
+        assert_eq!(bits(&got), bits(&whole), "split at frame {split}");
+        assert_eq!(missing, whole_missing, "split at frame {split}");
+    }
+    let hole = StrobeGrains {
+        strobes: (0..frames)
+            .map(|k| (k != 3).then(|| f.strobes[k].clone()))
+            .collect(),
+        earlier: None,
+    };
+    assert!(!hole.covers(frames) && measure(&f.camera, &hole).is_none());
+    let other = StrobeGrains {
+        strobes: vec![None; frames],
+        earlier: Some(Trajectory {
+            sites: vec![[0.5, 0.5]; N * N],
+            ..whole.clone()
+        }),
+    };
+    assert!(other.covers(frames) && measure(&f.camera, &other).is_none());
 }
 
 #[test]
@@ -209,6 +307,7 @@ fn the_scenes_choice_of_peaks_decides_the_trajectory() {
     // minus the grain path is (CAMERA_OFFSET_A, 0) at every site-frame, to the tracker's
     // localization of noise-free blobs (well below 0.1 px = 0.0033 a).
     let (frames, strobes) = blob_lattice(8);
+    let strobes = StrobeGrains::all(strobes);
     let by_default = analyse_frames(&scene(""), &frames, 0.0, 0.0, Some(&strobes));
     let t = by_default.tracked.expect("the blobs make a lattice");
     assert_eq!(t.trajectory.sites_count(), 16);
@@ -265,7 +364,9 @@ fn the_scenes_choice_of_peaks_decides_the_trajectory() {
 fn a_run_folder_holds_one_trajectory_of_each_kind() {
     // The folder a run's analysis leaves: trajectory/ from the grains and the camera's
     // beside it; a stale trajectory_grains/ of an earlier analysis is removed; without
-    // the strobes' grains, trajectory/ is the camera's and nothing else is left.
+    // the strobes' grains (a fresh checkout) the grain path trajectory/ measured is
+    // kept, to the bit; without either, trajectory/ is the camera's and nothing else is
+    // left.
     let dir = std::env::temp_dir().join(format!("granlat-grain-folders-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let (frames, strobes) = blob_lattice(8);
@@ -294,7 +395,13 @@ fn a_run_folder_holds_one_trajectory_of_each_kind() {
         meta("trajectory_grains").is_none(),
         "stale trajectory_grains/ left"
     );
+    let measured = std::fs::read(dir.join("trajectory/displacements.npy")).unwrap();
     std::fs::remove_dir_all(dir.join("grains")).unwrap();
+    let a = granlat::output::dem::analyse(&sc, &dir, 0.0, 0.0).unwrap();
+    assert_eq!(a.peaks_from.as_deref(), Some("grains"));
+    let again = std::fs::read(dir.join("trajectory/displacements.npy")).unwrap();
+    assert_eq!(again, measured, "the grain path changed without its grains");
+    std::fs::remove_dir_all(dir.join("trajectory")).unwrap();
     let a = granlat::output::dem::analyse(&sc, &dir, 0.0, 0.0).unwrap();
     assert_eq!(a.peaks_from.as_deref(), Some("camera"));
     assert!(!meta("trajectory")

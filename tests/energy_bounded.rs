@@ -8,8 +8,8 @@
 
 mod common;
 use common::lattice;
-use granlat::dynamics::initial::State;
 use granlat::dynamics::integrate::{self, Method, Observer, Settings};
+use granlat::dynamics::State;
 use granlat::dynamics::System;
 use granlat::lattice::DisplacementField;
 use granlat::scene::Boundary;

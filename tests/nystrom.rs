@@ -11,11 +11,11 @@
 
 mod common;
 use common::{lattice, random_field};
-use granlat::dynamics::initial::State;
 use granlat::dynamics::integrate::dormand_prince::{
     self as dp, Control, FirstOrder, Pair, Sampling,
 };
 use granlat::dynamics::integrate::{nystrom, Model};
+use granlat::dynamics::State;
 use granlat::dynamics::{Forcing, System};
 use granlat::scene::Boundary;
 

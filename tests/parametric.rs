@@ -9,8 +9,8 @@
 
 mod common;
 use common::lattice;
-use granlat::dynamics::initial::State;
 use granlat::dynamics::integrate::{self, Method, Recorder, Settings};
+use granlat::dynamics::State;
 use granlat::dynamics::{Forcing, System};
 use granlat::lattice::DisplacementField;
 use granlat::observe;

@@ -123,7 +123,7 @@ fn diagonal_amplitudes_of_a_standing_wave() {
 /// leakage is below 1e-3 of the rectangular one.
 #[test]
 fn tapers_keep_noise_level_and_cut_leakage() {
-    use granlat::fit::{tapered_periodogram, Taper};
+    use granlat::spectral::{tapered_periodogram, Taper};
     let t = 4096;
     let dt = 0.05;
     // random() is uniform on (-0.5, 0.5) per component: σ² = 2/12 per complex sample.
@@ -159,8 +159,8 @@ fn tapers_keep_noise_level_and_cut_leakage() {
 /// power at (j = 4, f₀) is T Δ A²/8, and every other cell is zero to rounding.
 #[test]
 fn kf_power_of_a_tone_sits_in_its_cell() {
-    use granlat::fit::Taper;
     use granlat::spectral::kf_power_11t;
+    use granlat::spectral::Taper;
     let (n, t, fs, m0) = (12, 256, 8.0, 37);
     let f0 = m0 as f64 * fs / t as f64;
     let l = lattice(n, Boundary::Periodic, 2.0, 0.37, 1.0);

@@ -2,8 +2,8 @@
 
 use super::{machine, update_section};
 use granlat::excite::{self, ChartGrid};
+use granlat::lattice::Boundary;
 use granlat::lattice::{Lattice, Springs};
-use granlat::scene::Boundary;
 use std::path::PathBuf;
 
 /// Arguments of `granlat bench chart`.

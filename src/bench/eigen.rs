@@ -2,9 +2,9 @@
 
 use super::{machine, median_seconds, update_section, Scratch};
 use faer::Par;
+use granlat::lattice::Boundary;
 use granlat::lattice::{Lattice, Springs};
 use granlat::modes::{bloch, dense, symmetry};
-use granlat::scene::Boundary;
 use std::path::PathBuf;
 use std::process::Command;
 

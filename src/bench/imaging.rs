@@ -3,8 +3,8 @@
 
 use super::{machine, median_seconds, update_section, Scratch};
 use granlat::imaging::{self, peaks, render};
+use granlat::lattice::Boundary;
 use granlat::lattice::Lattice;
-use granlat::scene::Boundary;
 use granlat::trajectory::Trajectory;
 use rustfft::num_complex::Complex64;
 use std::path::PathBuf;

@@ -8,11 +8,11 @@
 
 use super::tradeoff::{modal_line, Point};
 use super::{machine, median_seconds, update_section};
-use granlat::dynamics::initial::{self, State};
 use granlat::dynamics::integrate::{self, Method, Recorder, Settings};
+use granlat::dynamics::{initial, State};
 use granlat::dynamics::{Forcing, System};
+use granlat::lattice::Boundary;
 use granlat::lattice::{Lattice, Springs};
-use granlat::scene::Boundary;
 use std::path::PathBuf;
 
 /// Arguments of `granlat bench tiers`.

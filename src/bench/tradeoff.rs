@@ -15,14 +15,14 @@
 
 use super::{machine, median_seconds, update_section, Scratch};
 use granlat::dynamics::forces::Kernel;
-use granlat::dynamics::initial::{self, State};
 use granlat::dynamics::integrate::dormand_prince::FirstOrder;
 use granlat::dynamics::integrate::{self, adaptive, Method, Recorder, RunStats, Settings};
+use granlat::dynamics::{initial, State};
 use granlat::dynamics::{stencil, Forcing, System};
 use granlat::io::{self, num, Csv};
+use granlat::lattice::Boundary;
 use granlat::lattice::{Lattice, Springs};
 use granlat::modes::dense::stiffness_entries;
-use granlat::scene::Boundary;
 use std::path::PathBuf;
 use std::process::Command;
 

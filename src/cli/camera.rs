@@ -3,7 +3,7 @@
 
 use granlat::imaging::{self, peaks::PeakParams, render::Camera};
 use granlat::io::{self, num, Csv};
-use granlat::scene::Boundary;
+use granlat::lattice::Boundary;
 use granlat::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 

@@ -2,8 +2,8 @@
 //! observables, a summary and the γ_M(t) plot. A scene with `[sweep]` runs every
 //! variant into its own sub-folder and draws all of them in one plot.
 
-use granlat::dynamics::initial::State;
 use granlat::dynamics::integrate::Observer;
+use granlat::dynamics::State;
 use granlat::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -30,7 +30,7 @@ pub struct Args {
     pub sample_hz: Option<f64>,
     /// Data taper of the (k, f) spectra.
     #[arg(long, value_enum, default_value = "multitaper")]
-    pub taper: granlat::fit::Taper,
+    pub taper: granlat::spectral::Taper,
 }
 
 /// Run.
@@ -89,7 +89,7 @@ fn write(
     frames: &[Frame],
     a_px: f64,
     freqs: &[f64],
-    taper: granlat::fit::Taper,
+    taper: granlat::spectral::Taper,
     out: &Path,
 ) -> Result<(), String> {
     let written = granlat::output::spectrum::write(traj, frames, a_px, freqs, taper, out)

@@ -5,10 +5,11 @@
 //! writes the files.
 
 use crate::dem::camera;
+use crate::dem::grain_peaks::StrobeGrains;
 use crate::dem::scene::{wavelength_over_depth, DemScene, PeakSource, Sides};
 use crate::fit::FitReport;
 use crate::imaging::Frame;
-use crate::scene::Boundary;
+use crate::lattice::Boundary;
 use crate::structure::StructurePoint;
 use crate::trajectory::Trajectory;
 
@@ -181,14 +182,15 @@ pub fn boundary(scene: &DemScene) -> Boundary {
 
 /// Analyse a run's strobed frames (at least one). `first_strobe_s` is the time of the
 /// first frame and `origin_s` the run's origin, both in s since the drive started;
-/// `strobes`, each frame's elevated grains ([`crate::dem::grain_peaks::elevated`]), adds
-/// the grain path and its comparison with the camera's.
+/// `strobes`, each frame's elevated grains ([`crate::dem::grain_peaks::elevated`]) or
+/// its earlier grain-path measurement, adds the grain path and its comparison with the
+/// camera's (when they cover every frame).
 pub fn analyse_frames(
     scene: &DemScene,
     frames: &[Frame],
     first_strobe_s: f64,
     origin_s: f64,
-    strobes: Option<&[Vec<[f64; 3]>]>,
+    strobes: Option<&StrobeGrains>,
 ) -> FrameAnalysis {
     let side = scene.box_side();
     let s = camera::structure_factor(frames);
@@ -254,7 +256,7 @@ pub fn analyse_frames(
             );
             a.missing_site_frames = Some(t.missing as u64);
             let camera = SitePath::new(t.trajectory, camera_missing);
-            let grains = strobes.filter(|g| g.len() >= frames.len()).map(|g| {
+            let grains = strobes.and_then(|g| {
                 let view = crate::dem::grain_peaks::GrainView {
                     lx: side,
                     ly: side,
@@ -267,8 +269,8 @@ pub fn analyse_frames(
                     &t.peaks,
                     g,
                     &view,
-                );
-                SitePath::new(gt, gmiss)
+                )?;
+                Some(SitePath::new(gt, gmiss))
             });
             if let Some(g) = &grains {
                 a.grain_path = Some(GrainPathRecord {

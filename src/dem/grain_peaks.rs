@@ -109,18 +109,60 @@ impl GrainView {
     }
 }
 
+/// What the grain path reads: each strobe's elevated grains where they are kept, and the
+/// grain path an earlier analysis of the same run measured, for the strobes whose grains
+/// are not (grains/ is git-ignored, so a fresh checkout of a committed record has its
+/// trajectory/ but none of its grains).
+///
+/// The path is causal — frame k depends on the grains of frame k and on what frames
+/// before it left (each site's last grain-based position) — so taking the first K frames
+/// from the earlier measurement and measuring the rest on their grains gives the
+/// measurement of the whole record on all its grains, to the last bit.
+#[derive(Debug, Clone, Default)]
+pub struct StrobeGrains {
+    /// The elevated grains of strobe k, where kept.
+    pub strobes: Vec<Option<Vec<[f64; 3]>>>,
+    /// The grain path measured earlier on the first frames of the same run.
+    pub earlier: Option<Trajectory>,
+}
+
+impl StrobeGrains {
+    /// Every strobe's grains (none measured earlier).
+    pub fn all(strobes: Vec<Vec<[f64; 3]>>) -> StrobeGrains {
+        StrobeGrains {
+            strobes: strobes.into_iter().map(Some).collect(),
+            earlier: None,
+        }
+    }
+
+    /// Whether each of the first `frames` strobes has its grains or an earlier
+    /// measurement.
+    pub fn covers(&self, frames: usize) -> bool {
+        let measured = self.earlier.as_ref().map_or(0, Trajectory::samples);
+        (0..frames).all(|k| k < measured || matches!(self.strobes.get(k), Some(Some(_))))
+    }
+}
+
 /// The grain-based lattice trajectory of a tracked run: `camera` (the tracker's
 /// trajectory), its image `lattice` and linked `peaks`, and each frame's elevated
-/// grains (`strobes[k]`, as [`elevated`] gives them). Returns the trajectory (same sites,
-/// samples and metadata) and each frame's number of missing sites (those keep the site's
-/// last grain-based displacement, the camera's where there is none yet).
+/// grains (`strobes`, as [`elevated`] gives them) or its earlier measurement. Returns
+/// the trajectory (same sites, samples and metadata) and each frame's number of missing
+/// sites (those keep the site's last grain-based displacement, the camera's where there
+/// is none yet); None when a frame has neither grains nor an earlier measurement, or
+/// the earlier measurement is of other sites.
+///
+/// A frame taken from the earlier measurement restores what the frame left: a site
+/// whose displacement there is exactly what a missing site keeps (its last grain-based
+/// one, or the camera's) was missing; any other value is its new grain-based position.
+/// (A centre of mass landing on the kept value to the last bit would be counted missing
+/// — with the same displacement — at probability zero.)
 pub fn grain_trajectory(
     camera: &Trajectory,
     lattice: &ImageLattice,
     peaks: &[TrackedPeak],
-    strobes: &[Vec<[f64; 3]>],
+    strobes: &StrobeGrains,
     view: &GrainView,
-) -> (Trajectory, Vec<usize>) {
+) -> Option<(Trajectory, Vec<usize>)> {
     let nsites = camera.sites_count();
     // Each site's own fractional position: a linked peak's minus its displacement.
     let mut base: Vec<Option<[f64; 2]>> = vec![None; nsites];
@@ -136,26 +178,45 @@ pub fn grain_trajectory(
     let radius = 0.5 * lattice.spacing_px() / view.ppd;
     let to_d = |px: [f64; 2]| [(px[0] + 0.5) / view.ppd, (px[1] + 0.5) / view.ppd];
     let to_px = |d: [f64; 2]| [d[0] * view.ppd - 0.5, d[1] * view.ppd - 0.5];
-    let samples = camera.samples().min(strobes.len());
+    let samples = camera.samples();
+    let earlier = strobes.earlier.as_ref();
+    if !strobes.covers(samples)
+        || earlier.is_some_and(|e| e.size != camera.size || e.sites != camera.sites)
+    {
+        return None;
+    }
     let mut disp = Vec::with_capacity(samples * 2 * nsites);
     let mut last: Vec<Option<[f64; 2]>> = vec![None; nsites];
     let mut missing = vec![0; samples];
-    for (k, grains) in strobes.iter().enumerate().take(samples) {
+    for (k, miss) in missing.iter_mut().enumerate() {
         let u = camera.sample(k);
+        let grains = strobes.strobes.get(k).and_then(Option::as_ref);
         for s in 0..nsites {
             let cam = [u[2 * s], u[2 * s + 1]];
             let Some(b) = base[s] else {
-                missing[k] += 1;
+                *miss += 1;
                 disp.extend_from_slice(&cam);
                 continue;
             };
             let start = last[s].unwrap_or(cam);
+            let Some(grains) = grains else {
+                // `covers` holds: the frame was measured earlier.
+                let e = earlier?.sample(k);
+                let ug = [e[2 * s], e[2 * s + 1]];
+                if ug == start {
+                    *miss += 1;
+                } else {
+                    last[s] = Some(ug);
+                }
+                disp.extend_from_slice(&ug);
+                continue;
+            };
             let c0 = to_d(lattice.position([b[0] + start[0], b[1] + start[1]]));
             let (c1, _) = view.centre(grains, c0, radius);
             let (c2, n) = view.centre(grains, c1, radius);
             if n < MIN_GRAINS {
-                missing[k] += 1;
-                disp.extend_from_slice(&last[s].unwrap_or(cam));
+                *miss += 1;
+                disp.extend_from_slice(&start);
                 continue;
             }
             let f = lattice.fractional(to_px(c2));
@@ -172,5 +233,5 @@ pub fn grain_trajectory(
     };
     traj.extra
         .insert("peaks_from".into(), serde_json::Value::from("grains"));
-    (traj, missing)
+    Some((traj, missing))
 }

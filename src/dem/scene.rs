@@ -23,7 +23,7 @@
 //! ```
 
 use crate::io::num;
-use crate::scene::{parse_toml, read_text, SceneError, Validator};
+use crate::schema::{parse_toml, read_text, SceneError, Validator};
 use serde::Deserialize;
 use std::f64::consts::PI;
 use std::path::Path;

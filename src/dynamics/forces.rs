@@ -22,9 +22,10 @@
 //!
 //! Forces are in units of m a s⁻²; energies in m a² s⁻² (with the lattice's own m, a).
 
+pub use super::stencil::Direction;
 use super::stencil::{self, Law, Scale};
+use crate::lattice::Boundary;
 use crate::lattice::{Lattice, Partner, HALF_BONDS};
-use crate::scene::Boundary;
 use rayon::prelude::*;
 
 /// Sites per parallel work item.
@@ -47,22 +48,6 @@ thread_local! {
 pub const NONE: u32 = u32::MAX;
 /// Partner value: the bond goes to a fixed-ring site held at rest.
 pub const ANCHOR: u32 = u32::MAX - 1;
-
-/// One of the 8 bond directions.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Direction {
-    /// Rest vector R_j − R_i (length units).
-    pub rest: [f64; 2],
-    /// Rest length L₀.
-    pub rest_len: f64,
-    /// Spring constant k.
-    pub k: f64,
-    /// k e eᵀ as [xx, xy, yy].
-    pub stiffness: [f64; 3],
-    /// Whether this is one of the 4 half-bond directions (each bond between two block
-    /// sites is counted once, from its half-bond end).
-    pub half: bool,
-}
 
 /// The force model of one lattice.
 #[derive(Debug, Clone)]

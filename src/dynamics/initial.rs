@@ -8,41 +8,13 @@
 //! the lattice translate. Periodic lattices: white noise → 2D FFT → multiply by
 //! √(k_B T/m) D(q)^(−1/2) → inverse FFT (any n). Fixed and free: the dense modes.
 
-use super::System;
-use crate::lattice::DisplacementField;
+use super::{State, System};
+use crate::lattice::Boundary;
 use crate::modes::{self, bloch, ModesError};
-use crate::scene::{Boundary, Scene};
-use rand::SeedableRng;
+use crate::rng::rng;
 use rand_distr::{Distribution, StandardNormal};
 use rustfft::num_complex::Complex64;
 use rustfft::FftDirection;
-
-/// A state of the lattice: time, displacements and velocities (interleaved, 2N).
-#[derive(Debug, Clone, PartialEq)]
-pub struct State {
-    /// Time t in s.
-    pub t: f64,
-    /// Displacements u (length units of a).
-    pub u: Vec<f64>,
-    /// Velocities u̇.
-    pub v: Vec<f64>,
-}
-
-impl State {
-    /// Every site at rest on its lattice site at t = 0.
-    pub fn rest(dof: usize) -> State {
-        State {
-            t: 0.0,
-            u: vec![0.0; dof],
-            v: vec![0.0; dof],
-        }
-    }
-
-    /// Whether every component is finite.
-    pub fn is_finite(&self) -> bool {
-        self.u.iter().chain(&self.v).all(|x| x.is_finite())
-    }
-}
 
 /// Why an initial state cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,30 +25,6 @@ pub enum InitialError {
     /// The dense modes of a fixed or free lattice are out of reach.
     #[error(transparent)]
     Modes(#[from] ModesError),
-}
-
-/// The random stream used for thermal draws with seed `seed` (xoshiro256++, stable
-/// across platforms and thread counts).
-pub fn rng(seed: u64) -> rand::rngs::Xoshiro256PlusPlus {
-    rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed)
-}
-
-/// The initial state a scene asks for (`[initial]`; default at rest).
-pub fn from_scene(scene: &Scene, system: &System) -> Result<State, InitialError> {
-    let mut state = State::rest(system.dof());
-    let Some(init) = &scene.initial else {
-        return Ok(state);
-    };
-    if init.thermal {
-        state = thermal(system, scene.initial_temperature(), init.seed)?;
-    }
-    if let (Some(j), Some(a)) = (init.mode_k_index, init.mode_amplitude) {
-        let wave = DisplacementField::mode_11t(&system.lattice, j, a);
-        for (u, w) in state.u.iter_mut().zip(wave.u) {
-            *u += w;
-        }
-    }
-    Ok(state)
 }
 
 /// An exact equilibrium draw of the harmonic lattice at k_B T = `temperature`.

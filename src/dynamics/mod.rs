@@ -15,12 +15,14 @@
 pub mod forces;
 pub mod initial;
 pub mod integrate;
+pub mod state;
 pub mod stencil;
+
+pub use state::State;
 
 use crate::lattice as forces_partner;
 use crate::lattice::Lattice;
 use crate::modes::bloch;
-use crate::scene::Scene;
 use forces::ForceModel;
 
 /// Parametric modulation of every spring: φ(t) = 1 + h cos(Ω t + ϕ).
@@ -70,24 +72,6 @@ pub struct System {
 }
 
 impl System {
-    /// The system a validated scene describes.
-    pub fn from_scene(scene: &Scene) -> System {
-        let lattice = Lattice::from_scene(scene);
-        let forcing = scene.forcing.as_ref().map(|f| {
-            let (depth, phase) = f.depth_and_phase();
-            Forcing {
-                depth,
-                omega: 2.0 * std::f64::consts::PI * f.rate_hz,
-                phase,
-            }
-        });
-        let bath = scene.bath.as_ref().map(|b| Bath {
-            temperature: b.temperature,
-            seed: b.seed,
-        });
-        System::new(lattice, scene.damping.rate, forcing, bath)
-    }
-
     /// Assemble a system.
     pub fn new(
         lattice: Lattice,
@@ -159,7 +143,7 @@ impl System {
     /// estimated as the largest of the state's |Δu| + |Δu̇|/ω_max over the bonds, and
     /// never above the bound of the total energy E, s² ≤ 2E/k_min. An
     /// estimate, not a bound: a conservative run's energy drift is still checked.
-    pub fn omega_max_at(&self, state: &initial::State) -> f64 {
+    pub fn omega_max_at(&self, state: &State) -> f64 {
         // ω_max from its zone search once; the forced value is √(1 + h) times it.
         let w0 = self.omega_max();
         let w = self.with_peak_forcing(w0);

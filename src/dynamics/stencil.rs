@@ -23,7 +23,21 @@
 //! fused multiply-add nor reorders sums (and the AVX kernel uses none), so the wider
 //! vectors compute the same bits as the SSE2 build (tested).
 
-use super::forces::Direction;
+/// One of the 8 bond directions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Direction {
+    /// Rest vector R_j − R_i (length units).
+    pub rest: [f64; 2],
+    /// Rest length L₀.
+    pub rest_len: f64,
+    /// Spring constant k.
+    pub k: f64,
+    /// k e eᵀ as [xx, xy, yy].
+    pub stiffness: [f64; 3],
+    /// Whether this is one of the 4 half-bond directions (each bond between two block
+    /// sites is counted once, from its half-bond end).
+    pub half: bool,
+}
 
 /// What multiplies the spring forces F(u) of a kernel: `out = factor · F(u) + diag · u`
 /// (the diagonal term only when diag ≠ 0, so that without it the bits are those of
@@ -407,7 +421,7 @@ mod tests {
                 size: 5,
                 spacing: a,
                 mass: 1.0,
-                boundary: crate::scene::Boundary::Periodic,
+                boundary: crate::lattice::Boundary::Periodic,
                 springs: Springs {
                     k1,
                     k2,

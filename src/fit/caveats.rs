@@ -7,8 +7,8 @@
 
 use super::{FitReport, SpringFit};
 use crate::io::sig;
+use crate::lattice::Boundary;
 use crate::lattice::{Lattice, Springs};
-use crate::scene::Boundary;
 use crate::trajectory::Trajectory;
 
 /// Fraction of site-frames displaced by more than a/2 (each then nearer another site than

@@ -12,7 +12,7 @@
 //! lattice's rigid translations and rotation) carry no restoring force and are skipped.
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};
-use super::springs::{resolved, Line, ModePoint};
+use super::mode_point::{resolved, Line, ModePoint};
 use super::whittle::whittle_fit;
 use super::FitError;
 use crate::lattice::{Lattice, Springs};

@@ -43,16 +43,15 @@
 pub mod caveats;
 mod equipartition;
 pub mod finite;
+mod mode_point;
 mod optimise;
 mod pencil;
-mod periodogram;
 mod springs;
 mod whittle;
 
 use equipartition::{equipartition_differences, equipartition_velocity};
 pub use pencil::pencil;
 use pencil::{pencil_mode, pooled_errors, PencilEstimate};
-pub use periodogram::{periodogram, tapered_periodogram, Taper};
 pub use springs::{
     f_bz_of, fit_springs, Line, ModePoint, SpringFit, CLIP_Z, MAX_CHI2_DOF, MIN_K2_MODES,
     MIN_RELATIVE_VARIANCE, MIN_SNR,
@@ -60,7 +59,7 @@ pub use springs::{
 use whittle::whittle_mode;
 pub use whittle::MIN_DETECTION;
 
-use crate::spectral::{diagonal_amplitudes, Diagonal};
+use crate::spectral::{diagonal_amplitudes, periodogram, Diagonal};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
@@ -210,7 +209,7 @@ pub(crate) fn check_samples(traj: &Trajectory) -> Result<(), FitError> {
 /// modes are its Fourier modes).
 pub(crate) fn check_record(traj: &Trajectory) -> Result<(), FitError> {
     check_samples(traj)?;
-    if traj.boundary != crate::scene::Boundary::Periodic {
+    if traj.boundary != crate::lattice::Boundary::Periodic {
         return Err(FitError::NotPeriodic(traj.boundary.to_string()));
     }
     Ok(())

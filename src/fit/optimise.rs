@@ -2,9 +2,6 @@
 //! dimensions and the covariance from the observed Fisher information (numerical
 //! Hessian).
 
-use super::whittle::expected;
-use rustfft::FftPlanner;
-
 /// Nelder–Mead minimization in 4 dimensions from `x0` with initial step `step`.
 pub(super) fn nelder_mead(
     f: &mut impl FnMut(&[f64; 4]) -> f64,
@@ -58,7 +55,8 @@ pub(super) fn nelder_mead(
 }
 
 /// Inverse of the expected (Whittle) Fisher information at θ,
-/// `F_ij = Σ_band K_m ∂_i ln E_m ∂_j ln E_m` (derivatives by central differences):
+/// `F_ij = Σ_band K_m ∂_i ln E_m ∂_j ln E_m` (derivatives by central differences;
+/// `expected` gives the model's E_m for m = 0..=T/2):
 /// the asymptotic covariance of the estimate, positive definite by construction (unlike
 /// a numerical Hessian of the observed likelihood, which a not-quite-converged simplex
 /// can spoil). None if singular.
@@ -66,9 +64,7 @@ pub(super) fn fisher_covariance(
     theta: &[f64; 4],
     looks: &[f64],
     band: std::ops::Range<usize>,
-    t: usize,
-    dt: f64,
-    planner: &mut FftPlanner<f64>,
+    expected: &mut impl FnMut(&[f64; 4]) -> Vec<f64>,
 ) -> Option<[[f64; 4]; 4]> {
     let h = 1e-4;
     let grads: Vec<Vec<f64>> = (0..4)
@@ -76,7 +72,7 @@ pub(super) fn fisher_covariance(
             let (mut a, mut b) = (*theta, *theta);
             a[i] += h;
             b[i] -= h;
-            let (ea, eb) = (expected(&a, t, dt, planner), expected(&b, t, dt, planner));
+            let (ea, eb) = (expected(&a), expected(&b));
             band.clone()
                 .map(|m| (ea[m].ln() - eb[m].ln()) / (2.0 * h))
                 .collect()

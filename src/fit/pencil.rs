@@ -55,7 +55,7 @@ pub(super) fn white_noise_fraction(t: usize) -> f64 {
         let l = (t / 3).max(2) as f64;
         let work = (t as f64 - l).max(1.0) * (l + 1.0).powi(2);
         let draws = ((NOISE_WORK / work) as usize).clamp(MIN_NOISE_DRAWS, NOISE_DRAWS);
-        let mut rng = crate::dynamics::initial::rng(0x9e37_79b9_7f4a_7c15 ^ t as u64);
+        let mut rng = crate::rng::rng(0x9e37_79b9_7f4a_7c15 ^ t as u64);
         (0..draws)
             .filter_map(|_| {
                 let y: Vec<f64> = (0..t).map(|_| StandardNormal.sample(&mut rng)).collect();

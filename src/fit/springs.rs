@@ -30,8 +30,9 @@
 //! standard errors.
 
 use super::equipartition::{equipartition_differences, equipartition_velocity};
+use super::mode_point::resolved;
+pub use super::mode_point::{Line, ModePoint, MIN_SNR};
 use super::whittle::whittle_fit;
-use super::whittle::ModeFit;
 use super::{Estimate, FitError};
 use crate::lattice::Lattice;
 use crate::modes::bloch::dynamical_matrix;
@@ -40,16 +41,6 @@ use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
-
-/// Smallest line-over-floor ratio σ²/(B γ/2π) of a mode that is used.
-pub const MIN_SNR: f64 = 10.0;
-
-/// Whether a mode's Whittle fit is used by the spring fit: its line stands above the
-/// floor ([`MIN_SNR`]) and above a flat spectrum ([`ModeFit::detected`]), with a finite
-/// frequency and error.
-pub(super) fn resolved(m: &ModeFit) -> bool {
-    m.snr > MIN_SNR && m.detected() && m.omega.is_finite() && m.omega_stderr.is_finite()
-}
 
 /// Fewest resolved modes that feel k2 (|β| > 0.1 max |α|) for k2 to be given.
 pub const MIN_K2_MODES: usize = 3;
@@ -62,55 +53,6 @@ pub const MAX_CHI2_DOF: f64 = 3.0;
 /// Smallest line variance of a used mode relative to the strongest mode's: a mode the
 /// record does not populate (rounding noise under one excited mode) is not a mode.
 pub const MIN_RELATIVE_VARIANCE: f64 = 1e-6;
-
-/// Which symmetry line a mode lies on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Line {
-    /// Γ–X, q = (q, 0).
-    GammaX,
-    /// X–M, q = (π/a, q).
-    XM,
-    /// Γ–M, q = (q, q).
-    GammaM,
-    /// A normal mode of a fixed or free lattice ([`super::finite`]).
-    Normal,
-}
-
-impl Line {
-    /// Short name as in modes_fitted.csv: `G-X`, `X-M`, `M-G`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Line::GammaX => "G-X",
-            Line::XM => "X-M",
-            Line::GammaM => "M-G",
-            Line::Normal => "mode",
-        }
-    }
-}
-
-/// One fitted mode.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModePoint {
-    /// The symmetry line.
-    pub line: Line,
-    /// Wavevector (1/length).
-    pub q: [f64; 2],
-    /// Polarization (unit vector).
-    pub polarization: [f64; 2],
-    /// The normal mode's index (ascending frequency at the trial ratio) of a fixed or
-    /// free lattice, whose modes have no q; None for Bloch modes.
-    pub mode: Option<usize>,
-    /// ω² = α k1/m + β k2/m: the coefficient α (s⁰, 1/length⁰: pᵀDp per unit k1/m).
-    pub alpha: f64,
-    /// The coefficient β of k2/m.
-    pub beta: f64,
-    /// ω₀/2π (Hz) and its standard error.
-    pub frequency_hz: f64,
-    /// Standard error of `frequency_hz`.
-    pub frequency_stderr_hz: f64,
-    /// The equipartition ω/2π (Hz) and its error, when it could be formed.
-    pub equipartition_hz: Option<(f64, f64)>,
-}
 
 /// The fit of both ratios.
 #[derive(Debug, Clone, PartialEq)]
@@ -328,7 +270,7 @@ const MAX_RATIO: f64 = 1e6;
 /// ([`super::finite`]).
 pub fn fit_springs(traj: &Trajectory) -> Result<SpringFit, FitError> {
     super::check_samples(traj)?;
-    if traj.boundary == crate::scene::Boundary::Periodic {
+    if traj.boundary == crate::lattice::Boundary::Periodic {
         return joint_fit(bloch_points(traj)).map(|f| f.0);
     }
     // The rounds that move the trial ratio use a sample of at most ~SEARCH_MODES modes

@@ -2,7 +2,7 @@
 //! damped oscillator with a white floor, fitted to the averaged looks.
 
 use super::optimise::{fisher_covariance, nelder_mead, newton};
-use super::periodogram;
+use crate::spectral::periodogram;
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
@@ -349,7 +349,9 @@ pub(crate) fn whittle_fit(series: &[&Vec<Complex64>], dt: f64, edge: bool) -> Op
         (k + looks[m], i + looks[m] * ibar[m])
     });
     let flat = kk * ((ki / kk).ln() + 1.0);
-    let cov = fisher_covariance(&x, &looks, band, t, dt, &mut planner)?;
+    let cov = fisher_covariance(&x, &looks, band, &mut |th| {
+        expected(th, t, dt, &mut planner)
+    })?;
     let (omega, gamma) = (x[0].exp(), x[1].exp());
     let (var, floor) = ((x[2] + x[1]).exp(), x[3].exp());
     // Delta method: σ(e^x) = e^x σ(x).
@@ -421,7 +423,7 @@ mod tests {
         use rand_distr::{Distribution, Gamma};
         let (t, dt) = (2048, 1.0 / 16.0);
         let mut planner = FftPlanner::<f64>::new();
-        let mut rng = crate::dynamics::initial::rng(7);
+        let mut rng = crate::rng::rng(7);
         let looks_per_bin = 2.0;
         let gamma_draw = Gamma::new(looks_per_bin, 1.0 / looks_per_bin).unwrap();
         let mut compared = 0;
@@ -446,8 +448,10 @@ mod tests {
             }
             let looks = vec![looks_per_bin; t / 2 + 1];
             let (ib, lk): (Vec<f64>, Vec<f64>) = range.clone().map(|m| (ibar[m], looks[m])).unzip();
-            let cov = fisher_covariance(&truth, &looks, range.clone(), t, dt, &mut planner)
-                .expect("the model's information is regular");
+            let cov = fisher_covariance(&truth, &looks, range.clone(), &mut |th| {
+                expected(th, t, dt, &mut planner)
+            })
+            .expect("the model's information is regular");
             // The floor starts where whittle_fit's does: the lowest decile of the data.
             let mut sorted = ib.clone();
             sorted.sort_by(f64::total_cmp);
@@ -490,7 +494,7 @@ mod tests {
     #[test]
     fn a_line_on_white_noise_is_not_detected() {
         use rand_distr::{Distribution, StandardNormal};
-        let mut rng = crate::dynamics::initial::rng(11);
+        let mut rng = crate::rng::rng(11);
         let dt = 0.0625;
         for t in [40usize, 256, 2048] {
             let (mut worst_noise, mut weakest_line) = (0.0f64, f64::INFINITY);

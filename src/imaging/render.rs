@@ -7,7 +7,7 @@
 //! y_px = (iy + ½ + u_y) a_px − ½ (pixel centres at integers). Periodic lattices wrap.
 
 use super::Frame;
-use crate::scene::Boundary;
+use crate::lattice::Boundary;
 use crate::trajectory::Trajectory;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -133,8 +133,7 @@ pub fn render_frame(traj: &Trajectory, k: usize, cam: &Camera) -> Frame {
             }
         }
     }
-    let mut rng =
-        crate::dynamics::initial::rng(cam.seed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let mut rng = crate::rng::rng(cam.seed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
     for v in &mut img {
         let z: f64 = StandardNormal.sample(&mut rng);
         *v = (*v + cam.noise * z).clamp(0.0, 1.0);

@@ -16,7 +16,7 @@
 
 use super::peaks::{find_peaks, Peak, PeakParams};
 use super::Frame;
-use crate::scene::Boundary;
+use crate::lattice::Boundary;
 use crate::trajectory::Trajectory;
 use rustfft::num_complex::Complex64;
 

@@ -10,7 +10,7 @@
 //! - free (no rows beyond the ends): ω_j = ω_BZ sin(π j / (2N)), j = 0..N−1.
 
 use super::ModesError;
-use crate::scene::Boundary;
+use crate::lattice::Boundary;
 use faer::{Mat, Par};
 use std::f64::consts::{PI, SQRT_2};
 

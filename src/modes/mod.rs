@@ -15,8 +15,8 @@ pub mod dense;
 pub mod path;
 pub mod symmetry;
 
+use crate::lattice::Boundary;
 use crate::lattice::Lattice;
-use crate::scene::Boundary;
 
 /// Largest n accepted by the dense (non-periodic) path: 2 n² = 8192 modes.
 pub const MAX_DENSE_SIZE: usize = 64;

@@ -25,6 +25,7 @@
 use super::OutputError;
 use crate::dem::analysis::{analyse_frames, DemAnalysis, FrameAnalysis};
 use crate::dem::driver::{Driver, Event};
+use crate::dem::grain_peaks::StrobeGrains;
 use crate::dem::scene::{DemScene, PeakSource};
 use crate::dem::{camera, checkpoint, grain_peaks, Bed};
 use crate::imaging::{self, CameraMeta, Frame, CAMERA_FILE};
@@ -76,15 +77,30 @@ fn strobe_grains_name(k: usize) -> String {
     format!("strobe_{k:05}.bin")
 }
 
-/// The elevated grains of the first `frames` strobes in `dir`, None unless every one is
-/// there and readable (runs of older versions kept none).
-fn read_strobe_grains(dir: &Path, frames: usize) -> Option<Vec<Vec<[f64; 3]>>> {
-    (0..frames)
+/// What the grain path of the run in `out` can read for its first `frames` strobes: the
+/// elevated grains kept in grains/ and, where some are not (a fresh checkout; runs of
+/// older versions kept none), the grain path measured by the run's earlier analysis
+/// (trajectory/ or trajectory_grains/, whichever was measured on the grains). None
+/// unless together they cover every strobe.
+fn read_strobe_grains(out: &Path, frames: usize) -> Option<StrobeGrains> {
+    let dir = out.join(GRAINS);
+    let strobes: Vec<Option<Vec<[f64; 3]>>> = (0..frames)
         .map(|k| {
             let bytes = std::fs::read(dir.join(strobe_grains_name(k))).ok()?;
             grain_peaks::decode(&bytes).ok()
         })
-        .collect()
+        .collect();
+    let earlier = strobes.iter().any(Option::is_none).then(|| {
+        ["trajectory", "trajectory_grains"].iter().find_map(|d| {
+            let t = Trajectory::read(&out.join(d)).ok()?;
+            (t.extra.get("peaks_from").and_then(|v| v.as_str()) == Some("grains")).then_some(t)
+        })
+    });
+    let grains = StrobeGrains {
+        strobes,
+        earlier: earlier.flatten(),
+    };
+    grains.covers(frames).then_some(grains)
 }
 
 /// Where a run starts.
@@ -152,7 +168,7 @@ pub enum DemRunError {
     #[error("{0}")]
     Imprint(String),
     /// A reanalysis would lose the grain path: the run's grains/ are not here.
-    #[error("{}: not in this folder (each strobe's grains are git-ignored and stay where the run ran), so a new analysis would replace the grain-path trajectory/ with the camera's: rerun the scene, or reanalyse or extend it where it ran", path.display())]
+    #[error("{}: not in this folder and the run's grain-path trajectory/ does not cover the strobes missing there (each strobe's grains are git-ignored), so a new analysis would replace the grain-path trajectory/ with the camera's: restore trajectory/ from the repository, rerun the scene, or reanalyse or extend it where it ran", path.display())]
     NoGrains {
         /// The missing folder.
         path: PathBuf,
@@ -512,17 +528,19 @@ pub fn run_scene(
 }
 
 /// Refused when the finished run in `out` measured its trajectory on the grains and the
-/// grains of its strobes are not all there (they are git-ignored: a fresh checkout lacks
-/// them), so that a new analysis cannot silently fall back to the camera's peaks.
+/// grains of its strobes are neither there nor measured in its trajectory/ (grains/ is
+/// git-ignored; a committed record carries the grain path it measured), so that a new
+/// analysis cannot silently fall back to the camera's peaks.
 fn grains_kept(out: &Path) -> Result<(), DemRunError> {
     let Some(summary) = DemSummary::read(out) else {
         return Ok(());
     };
-    let grains = out.join(GRAINS);
     if summary.analysis.peaks_from.as_deref() == Some("grains")
-        && read_strobe_grains(&grains, summary.frames as usize).is_none()
+        && read_strobe_grains(out, summary.frames as usize).is_none()
     {
-        return Err(DemRunError::NoGrains { path: grains });
+        return Err(DemRunError::NoGrains {
+            path: out.join(GRAINS),
+        });
     }
     Ok(())
 }
@@ -587,7 +605,7 @@ pub fn analyse(
         &frames,
         first_strobe_s,
         origin_s,
-        read_strobe_grains(&out.join(GRAINS), frames.len()).as_deref(),
+        read_strobe_grains(out, frames.len()).as_ref(),
     );
     let lambda = analysis.wavelength_d.unwrap_or(f64::NAN);
     write_images(out, &frames, &structure_factor, scene, lambda)?;

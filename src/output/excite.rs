@@ -5,7 +5,7 @@
 use super::OutputError;
 use crate::excite::{nearest_11t_index, ChartGrid, ChartPoint, SceneAnalysis, MELTING_LINDEMANN};
 use crate::io::{self, num, Csv};
-use crate::scene::Boundary;
+use crate::lattice::Boundary;
 use std::f64::consts::PI;
 use std::path::Path;
 

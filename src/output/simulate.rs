@@ -37,11 +37,7 @@ impl SimulateHooks for () {}
 struct Silent;
 
 impl Observer for Silent {
-    fn observe_sample(
-        &mut self,
-        _: usize,
-        _: &crate::dynamics::initial::State,
-    ) -> Result<(), String> {
+    fn observe_sample(&mut self, _: usize, _: &crate::dynamics::State) -> Result<(), String> {
         Ok(())
     }
 }

@@ -3,9 +3,9 @@
 //! power_map_F.FFFHz.png per frequency (|Ĩ(k_x, k_y, f)| with the Bragg positions).
 
 use super::OutputError;
-use crate::fit::Taper;
 use crate::imaging::Frame;
 use crate::io::{self, num, Csv};
+use crate::spectral::Taper;
 use crate::spectral::{image_power_maps, kf_power_11t};
 use crate::trajectory::Trajectory;
 use std::path::Path;

@@ -172,7 +172,7 @@ pub fn draw_both<DB: DrawingBackend>(
             size: n,
             spacing: a,
             mass: 1.0,
-            boundary: crate::scene::Boundary::Periodic,
+            boundary: crate::lattice::Boundary::Periodic,
             springs: crate::lattice::Springs {
                 k1: s.k1_over_m.value,
                 k2: k2.value,

@@ -22,15 +22,15 @@
 //! assert_eq!(scene.lattice.mass, 1.0); // default
 //! ```
 
+mod build;
 mod sweep;
-mod toml_text;
 mod validate;
 
-pub(crate) use toml_text::{parse_toml, read_text};
-pub(crate) use validate::Validator;
+pub use crate::schema::SceneError;
+use crate::schema::{parse_toml, read_text};
 
+pub use crate::lattice::Boundary;
 use serde::Deserialize;
-use std::fmt;
 use std::path::Path;
 use sweep::variants;
 
@@ -206,29 +206,6 @@ pub struct Variant {
     pub slug: String,
     /// The scene with the swept key set (and no `[sweep]`).
     pub scene: Scene,
-}
-
-/// Boundary of the n x n block of sites.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Boundary {
-    /// Sites wrap around: site (n, iy) is site (0, iy).
-    Periodic,
-    /// One extra ring of sites around the block is held at rest; every nearest and
-    /// next-nearest bond to it is kept.
-    Fixed,
-    /// Bonds leaving the block are dropped.
-    Free,
-}
-
-impl fmt::Display for Boundary {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Boundary::Periodic => "periodic",
-            Boundary::Fixed => "fixed",
-            Boundary::Free => "free",
-        })
-    }
 }
 
 /// `[lattice]`.
@@ -409,66 +386,6 @@ fn auto() -> IntegratorChoice {
 }
 fn default_tolerance() -> f64 {
     1e-8
-}
-
-/// Why a scene could not be used. Every variant displays as one line naming the file,
-/// the key and what to change.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SceneError {
-    /// The file could not be read (missing, a directory, no permission).
-    #[error("cannot read scene {file}: {reason}")]
-    Read {
-        /// The scene file as given.
-        file: String,
-        /// The operating system's reason.
-        reason: String,
-    },
-    /// The file holds nothing but white space.
-    #[error("scene {file} is empty: a scene needs at least `name`, [lattice] and [coupling] (`granlat template` prints every key)")]
-    Empty {
-        /// The scene file as given.
-        file: String,
-    },
-    /// The file is not UTF-8 text or contains NUL bytes.
-    #[error("scene {file} is not a text file ({reason}): give a TOML scene such as models/dispersion_fd25.toml")]
-    NotText {
-        /// The scene file as given.
-        file: String,
-        /// What gave it away.
-        reason: String,
-    },
-    /// TOML syntax error.
-    #[error("scene {file}, line {line}: {message}")]
-    Syntax {
-        /// The scene file as given.
-        file: String,
-        /// 1-based line of the error.
-        line: usize,
-        /// The parser's message.
-        message: String,
-    },
-    /// A key is unknown, missing or of the wrong type.
-    #[error("scene {file}: {key}: {message}")]
-    Key {
-        /// The scene file as given.
-        file: String,
-        /// Dotted key path, e.g. `coupling.f_bz_hz`.
-        key: String,
-        /// What is wrong and, where possible, what is allowed.
-        message: String,
-    },
-    /// A value is outside its allowed range.
-    #[error("scene {file}: {key} = {value} is not allowed: it must be {allowed}")]
-    Range {
-        /// The scene file as given.
-        file: String,
-        /// Dotted key path.
-        key: String,
-        /// The offending value as written.
-        value: String,
-        /// The allowed range.
-        allowed: String,
-    },
 }
 
 impl Scene {

@@ -18,7 +18,7 @@
 
 use super::dormand_prince::{self as dp, Control, FirstOrder};
 use super::{nystrom, Model, RunStats};
-use crate::dynamics::initial::State;
+use crate::dynamics::State;
 use ode_solvers::OutputType;
 use ode_solvers::{DVector, Dop853, Dopri5};
 

@@ -12,7 +12,7 @@
 
 use super::splitting::{Verlet, Yoshida4};
 use super::{rk4::Rk4, Method, Model, Stepper};
-use crate::dynamics::initial::State;
+use crate::dynamics::State;
 use crate::mat2::Mat2;
 
 /// One oscillator ẍ = −ω² φ(t) x − γ ẋ, unit mass; φ = 1 without forcing, else the

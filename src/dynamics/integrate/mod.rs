@@ -26,7 +26,7 @@ pub mod rk4;
 pub mod splitting;
 pub mod tableau;
 
-use super::initial::State;
+use super::State;
 use super::System;
 use crate::scene::IntegratorChoice;
 

@@ -2,7 +2,7 @@
 //! step, four force evaluations per step, all buffers allocated once.
 
 use super::{Model, Stepper};
-use crate::dynamics::initial::State;
+use crate::dynamics::State;
 
 /// RK4 with caller-sized buffers.
 pub struct Rk4 {

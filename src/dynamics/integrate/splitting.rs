@@ -19,8 +19,8 @@
 //! w₀ = 1 − 2w₁; fourth order because S is symmetric (Φ(−h) = Φ(h)⁻¹).
 //! One force evaluation per S (the last kick's force is reused by the next step).
 
-use super::super::initial::State;
 use super::{Model, Stepper};
+use crate::dynamics::State;
 use rand_distr::{Distribution, StandardNormal};
 
 /// The bath-free Strang step and BAOAB (when the model has a temperature).
@@ -36,7 +36,7 @@ impl Verlet {
     pub fn new(dof: usize, seed: u64) -> Verlet {
         Verlet {
             acc: vec![0.0; dof],
-            rng: super::super::initial::rng(seed ^ 0x5eed_ba7b_0000_0001),
+            rng: crate::rng::rng(seed ^ 0x5eed_ba7b_0000_0001),
             force_baoab: false,
         }
     }

@@ -7,6 +7,10 @@
 //! For an image stack the axes are (time, row y, column x), so the 3D transform is
 //! Ĩ(f, k_y, k_x) with f in cycles per sample interval, k in cycles per pixel.
 
+pub mod periodogram;
+
+pub use periodogram::{periodogram, tapered_periodogram, Taper};
+
 use crate::modes::path;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -158,7 +162,7 @@ pub struct KfPower {
 /// ([`diagonal_amplitudes`]), each one's tapered periodogram (sampling interval
 /// 1/f_s), summed, the negative frequencies folded onto the positive ones (bins 0 and
 /// T/2 once). At least 8 samples.
-pub fn kf_power_11t(traj: &Trajectory, taper: crate::fit::Taper) -> Result<KfPower, String> {
+pub fn kf_power_11t(traj: &Trajectory, taper: Taper) -> Result<KfPower, String> {
     let (fs, n, t) = (traj.sample_hz, traj.size, traj.samples());
     if t < 8 {
         return Err(format!("{t} samples: a spectrum needs at least 8"));
@@ -171,7 +175,7 @@ pub fn kf_power_11t(traj: &Trajectory, taper: crate::fit::Taper) -> Result<KfPow
         .map(|j| {
             let p: Vec<Vec<f64>> = [&plus[j], &minus[j]]
                 .iter()
-                .map(|s| crate::fit::tapered_periodogram(s, 1.0 / fs, taper))
+                .map(|s| tapered_periodogram(s, 1.0 / fs, taper))
                 .collect();
             (0..=half)
                 .map(|m| {
