@@ -12,10 +12,25 @@
 //! grains' density): a grain in flight adds its own chord, not the height it flies at,
 //! so the map has none of the top surface's salt-and-pepper pixels.
 
-pub use super::scene::HeightEstimate;
 use super::Bed;
 use crate::imaging::Frame;
 use rustfft::num_complex::Complex64;
+use serde::Deserialize;
+
+/// What a pixel of the DEM's height map measures (`[dem.camera] height`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum HeightEstimate {
+    /// The solid thickness of the column above the pixel, Σ over grains of the chord
+    /// 2 √(r² − ρ²): the local mass per area, which a grain in flight changes by its own
+    /// chord only (no salt-and-pepper pixels).
+    #[default]
+    Column,
+    /// The highest grain surface above the pixel, z + √(r² − ρ²) − z_plate: what a camera
+    /// looking down sees, including every grain in flight.
+    Top,
+}
 
 /// Height map of `sys` with `ppd` pixels per d, heights over `full_scale` d above the
 /// plate. Periodic sides wrap the grains' footprints.
@@ -45,7 +60,7 @@ fn view_of(sys: &Bed) -> View {
     View {
         lx: p.lx,
         ly: p.ly,
-        periodic: p.sides == super::scene::Sides::Periodic,
+        periodic: p.sides == super::Sides::Periodic,
         z_ref: sys.plate_z(),
     }
 }

@@ -23,8 +23,8 @@
 //! rename) is the caller's.
 
 use super::contact::{History, Law, Restitution};
-use super::scene::Sides;
 use super::Bed;
+use super::Sides;
 use serde::{Deserialize, Serialize};
 
 const MAGIC: &[u8] = b"GRANLAT-DEM-SNAPSHOT-4\n";

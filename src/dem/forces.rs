@@ -4,7 +4,7 @@
 
 use super::contact::{self, cross, dot, History, Law};
 use super::neighbor::{Geometry, PairList};
-use super::scene::Sides;
+use super::Sides;
 use super::{task_len, Bed, Params};
 use rayon::prelude::*;
 use std::time::Instant;

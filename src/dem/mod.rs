@@ -57,8 +57,19 @@ use contact::{History, Law};
 use neighbor::{Geometry, PairList};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use scene::Sides;
+use serde::Deserialize;
 use std::f64::consts::PI;
+
+/// Side boundary of the box (`[dem.layer] sides`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sides {
+    /// Periodic in x and y.
+    #[default]
+    Periodic,
+    /// Flat walls at x = 0, L and y = 0, L.
+    Walls,
+}
 
 /// Smallest number of grains (or pairs) a parallel task takes: below it loops run on
 /// one thread (the split would cost more than it saves).

@@ -22,6 +22,8 @@
 //! assert_eq!(s.dem.grains.friction, 0.5); // default
 //! ```
 
+pub use super::camera::HeightEstimate;
+pub use super::Sides;
 use crate::io::num;
 use crate::schema::{parse_toml, read_text, SceneError, Validator};
 use serde::Deserialize;
@@ -300,17 +302,6 @@ pub struct Layer {
     pub seed: u64,
 }
 
-/// Side boundary.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Sides {
-    /// Periodic in x and y.
-    #[default]
-    Periodic,
-    /// Flat walls at x = 0, L and y = 0, L.
-    Walls,
-}
-
 /// `[dem.run]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -401,21 +392,6 @@ impl PeakSource {
             PeakSource::Camera => "camera",
         }
     }
-}
-
-/// What a pixel of the DEM's height map measures (`[dem.camera] height`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum HeightEstimate {
-    /// The solid thickness of the column above the pixel, Σ over grains of the chord
-    /// 2 √(r² − ρ²): the local mass per area, which a grain in flight changes by its own
-    /// chord only (no salt-and-pepper pixels).
-    #[default]
-    Column,
-    /// The highest grain surface above the pixel, z + √(r² − ρ²) − z_plate: what a camera
-    /// looking down sees, including every grain in flight.
-    Top,
 }
 
 /// `[dem.schedule]`: μ_plate switched at a chosen time (the paper's Fig. 4c/5).

@@ -4,8 +4,8 @@
 use super::contact::dot;
 use super::forces::Gather;
 use super::neighbor::{Cells, PairList};
-use super::scene::Sides;
 use super::DemError;
+use super::Sides;
 use super::{task_len, Bed, Layout};
 use rayon::prelude::*;
 use std::time::Instant;

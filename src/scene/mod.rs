@@ -29,6 +29,7 @@ mod validate;
 pub use crate::schema::SceneError;
 use crate::schema::{parse_toml, read_text};
 
+pub use crate::dynamics::integrate::IntegratorChoice;
 pub use crate::lattice::Boundary;
 use serde::Deserialize;
 use std::path::Path;
@@ -318,35 +319,6 @@ pub struct InitialSection {
     /// Seed of the thermal draw (default 0).
     #[serde(default)]
     pub seed: u64,
-}
-
-/// Time integrator named by `run.integrator`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum IntegratorChoice {
-    /// Let the planner choose one that meets `run.tolerance`.
-    Auto,
-    /// Strang splitting (velocity Verlet with exact damping; BAOAB with a bath).
-    Verlet,
-    /// Fourth-order Yoshida composition of the Verlet step.
-    Yoshida4,
-    /// Classical fixed-step Runge–Kutta.
-    Rk4,
-    /// Adaptive Dormand–Prince 5(4), in place.
-    Dopri5,
-    /// Adaptive Dormand–Prince 8(5,3), in place.
-    Dop853,
-    /// Dormand–Prince 8(5,3) in Nyström form, the damping transformed away per step.
-    #[serde(rename = "dop853_nystrom")]
-    Dop853Nystrom,
-    /// Dormand–Prince 5(4) of the ode_solvers crate (the reference).
-    #[serde(rename = "ode_solvers_dopri5")]
-    OdeSolversDopri5,
-    /// Dormand–Prince 8(5,3) of the ode_solvers crate (the reference).
-    #[serde(rename = "ode_solvers_dop853")]
-    OdeSolversDop853,
-    /// Exact mode-by-mode propagation of a linear lattice.
-    Modal,
 }
 
 /// `[run]`.

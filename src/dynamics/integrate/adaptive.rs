@@ -16,7 +16,8 @@
 //! which costs a few extra evaluations to pick its first step) to bound memory. Each
 //! chunk starts from the dense-output sample that ended the previous one.
 
-use super::dormand_prince::{self as dp, Control, FirstOrder};
+use super::dormand_prince::{self as dp, Control};
+pub use super::first_order::Lattice;
 use super::{nystrom, Model, RunStats};
 use crate::dynamics::State;
 use ode_solvers::OutputType;
@@ -43,35 +44,6 @@ impl<M: Model> ode_solvers::System<f64, DVector<f64>> for Rhs<'_, M> {
         for i in 0..self.n {
             dy_u[i] = y[self.n + i];
             dy_v[i] -= gamma * y[self.n + i];
-        }
-    }
-}
-
-/// The lattice as a first-order system y = (u, v): ẏ = (v, a(u, t) − γ v).
-pub struct Lattice<'a, M: Model> {
-    model: &'a M,
-    n: usize,
-}
-
-impl<'a, M: Model> Lattice<'a, M> {
-    /// The first-order form of `model` with `dof` = 2N displacement components.
-    pub fn new(model: &'a M, dof: usize) -> Lattice<'a, M> {
-        Lattice { model, n: dof }
-    }
-}
-
-impl<M: Model> FirstOrder for Lattice<'_, M> {
-    fn dim(&self) -> usize {
-        2 * self.n
-    }
-    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
-        let (u, v) = y.split_at(self.n);
-        let (du, dv) = dy.split_at_mut(self.n);
-        du.copy_from_slice(v);
-        self.model.accelerations(u, t, dv);
-        let gamma = self.model.damping();
-        for (a, vi) in dv.iter_mut().zip(v) {
-            *a -= gamma * vi;
         }
     }
 }

@@ -21,6 +21,7 @@
 pub mod adaptive;
 pub mod analysis;
 pub mod dormand_prince;
+pub mod first_order;
 pub mod nystrom;
 pub mod rk4;
 pub mod splitting;
@@ -28,7 +29,36 @@ pub mod tableau;
 
 use super::State;
 use super::System;
-use crate::scene::IntegratorChoice;
+use serde::Deserialize;
+
+/// Time integrator named by `run.integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorChoice {
+    /// Let the planner choose one that meets `run.tolerance`.
+    Auto,
+    /// Strang splitting (velocity Verlet with exact damping; BAOAB with a bath).
+    Verlet,
+    /// Fourth-order Yoshida composition of the Verlet step.
+    Yoshida4,
+    /// Classical fixed-step Runge–Kutta.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4), in place.
+    Dopri5,
+    /// Adaptive Dormand–Prince 8(5,3), in place.
+    Dop853,
+    /// Dormand–Prince 8(5,3) in Nyström form, the damping transformed away per step.
+    #[serde(rename = "dop853_nystrom")]
+    Dop853Nystrom,
+    /// Dormand–Prince 5(4) of the ode_solvers crate (the reference).
+    #[serde(rename = "ode_solvers_dopri5")]
+    OdeSolversDopri5,
+    /// Dormand–Prince 8(5,3) of the ode_solvers crate (the reference).
+    #[serde(rename = "ode_solvers_dop853")]
+    OdeSolversDop853,
+    /// Exact mode-by-mode propagation of a linear lattice.
+    Modal,
+}
 
 /// What an integrator needs to know about the equations of motion
 /// `ü = a(u, t) − γ u̇ + √(2γ k_B T/m) ξ`.

@@ -30,11 +30,11 @@
 //! both at τ = h): the same estimate of h|λ| (λ = ±i ω for an oscillation, whose
 //! accelerations differ by ω² times the displacements) against the same boundary.
 
-use super::adaptive::Lattice;
 use super::dormand_prince::{
     self as dp, combine, dop853_error, error_sums, Clock, Control, Controller, Pair, Sampling,
     Stats, StiffnessTest, Stop, Terms,
 };
+use super::first_order::Lattice;
 use super::tableau::dop853 as t8;
 use super::Model;
 
