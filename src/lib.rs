@@ -30,6 +30,7 @@
 //! | [`imaging`] | camera frames: reading, peak localization, tracking, rendering |
 //! | [`dem`] | the bundled DEM of the vibrated layer: grains, contacts, plate, drive, analysis |
 //! | [`roundtrip`] | the camera round trip with known truth: simulate, draw, track, fit |
+//! | [`jobs`] | one typed, I/O-free call per job: dispersion, excite, simulate, fit, track, plan, run |
 //! | [`plot`] | figures (PNG + SVG, shipped font; feature `plot`) |
 //! | [`output`] | the files a run leaves, from typed records: DEM runs, fits, tables (feature `plot`) |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
@@ -51,6 +52,7 @@ pub mod fit;
 pub mod floquet;
 pub mod imaging;
 pub mod io;
+pub mod jobs;
 pub mod lattice;
 pub mod mat2;
 pub mod modal;

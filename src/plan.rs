@@ -130,11 +130,67 @@ fn dense_seconds(n: usize) -> f64 {
     0.05 * ((n * n) as f64 / 1156.0).powi(3)
 }
 
+/// Why a job cannot be planned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// A fixed or free lattice too large for its dense modes.
+    #[error("lattice.size = {size} with boundary = {boundary}: the dense modes are limited to n <= {max}")]
+    DenseTooLarge {
+        /// Sites per side.
+        size: usize,
+        /// Its boundary.
+        boundary: Boundary,
+        /// The largest n the dense modes take.
+        max: usize,
+    },
+    /// The scene's run cannot be built.
+    #[error(transparent)]
+    Simulation(#[from] crate::simulation::SimulationError),
+    /// The modal tier was forced on a scene it cannot propagate.
+    #[error(transparent)]
+    Modal(#[from] crate::modal::ModalError),
+    /// A forced tier that does not answer this job.
+    #[error("tier {forced} cannot answer {job} for this scene: it is answered by {tier}{why}")]
+    WrongTier {
+        /// The tier asked for.
+        forced: Tier,
+        /// The job.
+        job: Job,
+        /// The tier that answers it.
+        tier: Tier,
+        /// Why the forced one cannot (" (…)"), or empty.
+        why: String,
+    },
+}
+
 /// Plan `job` for `scene`; `force` picks a tier (refused when it cannot answer).
-pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String> {
+pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, PlanError> {
+    plan_with(scene, job, force).map(|(p, _)| p)
+}
+
+/// Plan the simulate job of `scene` (one run: a sweep's variant) and keep the simulation
+/// the planner built to decide it, its tier set (`modal`), so that a run is built once.
+pub fn plan_simulation(
+    scene: &Scene,
+    force: Option<Tier>,
+) -> Result<(Plan, Simulation), PlanError> {
+    let (plan, sim) = plan_with(scene, Job::Simulate, force)?;
+    // The simulate arm always keeps its simulation; the build is only a fallback.
+    let mut sim = sim.map_or_else(|| Simulation::from_scene(scene), Ok)?;
+    sim.modal = plan.tier == Tier::Modal;
+    Ok((plan, sim))
+}
+
+/// [`plan`], with the simulation the simulate job's planning built.
+fn plan_with(
+    scene: &Scene,
+    job: Job,
+    force: Option<Tier>,
+) -> Result<(Plan, Option<Simulation>), PlanError> {
     let n = scene.lattice.size;
     let periodic = scene.lattice.boundary == Boundary::Periodic;
     let mut ruled_out = Vec::new();
+    let mut kept = None;
     let (tier, how, cost) = match job {
         Job::Dispersion | Job::Excite | Job::Chart => {
             let per_mode = match job {
@@ -160,7 +216,11 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                     ),
                 ));
                 if n > modes::MAX_DENSE_SIZE {
-                    return Err(format!("lattice.size = {n} with boundary = {}: the dense modes are limited to n <= {}", scene.lattice.boundary, modes::MAX_DENSE_SIZE));
+                    return Err(PlanError::DenseTooLarge {
+                        size: n,
+                        boundary: scene.lattice.boundary,
+                        max: modes::MAX_DENSE_SIZE,
+                    });
                 }
                 (
                     Tier::Modal,
@@ -170,7 +230,7 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             }
         }
         Job::Camera => {
-            let sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
+            let sim = Simulation::from_scene(scene)?;
             let frames = sim.settings.samples as f64 + 1.0;
             let pixels = scene.camera.as_ref().map_or(256, |c| c.pixels) as f64;
             // The fits: the (1,1)_T fit of every record length, camera and true
@@ -197,8 +257,8 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
         }
         Job::Simulate => {
             ruled_out.push((Tier::Analytic, "a trajectory is asked for: closed forms give spectra and averages, not a time series".into()));
-            let mut sim = Simulation::from_scene(scene).map_err(|e| e.to_string())?;
-            let modal_ok = crate::modal::applicable(&sim.system).map_err(|e| e.to_string());
+            let mut sim = Simulation::from_scene(scene)?;
+            let modal_ok = crate::modal::applicable(&sim.system);
             let use_modal = match force {
                 Some(Tier::Modal) => modal_ok.clone().map(|_| true)?,
                 Some(_) => false,
@@ -207,14 +267,16 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
             if use_modal {
                 let setup = if periodic { 1e-3 } else { dense_seconds(n) };
                 let basis = if periodic { "Fourier" } else { "dense" };
+                let cost = setup + sim.estimated_seconds() + sim.analysis_seconds();
+                kept = Some(sim);
                 (
                     Tier::Modal,
                     format!("exact per-mode propagation ({basis} basis)"),
-                    setup + sim.estimated_seconds() + sim.analysis_seconds(),
+                    cost,
                 )
             } else {
                 let why = match (modal_ok, force) {
-                    (Err(e), _) => e,
+                    (Err(e), _) => e.to_string(),
                     (Ok(()), Some(f)) => format!("the forced tier is {f}"),
                     (Ok(()), None) => format!(
                         "run.integrator = \"{}\" names an integrator",
@@ -243,23 +305,23 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
                         )
                     }
                 };
-                (
-                    Tier::Lattice,
-                    how,
-                    sim.estimated_seconds() + sim.analysis_seconds(),
-                )
+                let cost = sim.estimated_seconds() + sim.analysis_seconds();
+                kept = Some(sim);
+                (Tier::Lattice, how, cost)
             }
         }
     };
     if let Some(f) = force {
         if f != tier {
-            return Err(format!(
-                "tier {f} cannot answer {job} for this scene: it is answered by {tier}{}",
-                ruled_out
+            return Err(PlanError::WrongTier {
+                forced: f,
+                job,
+                tier,
+                why: ruled_out
                     .iter()
                     .find(|(t, _)| *t == f)
-                    .map_or(String::new(), |(_, w)| format!(" ({w})"))
-            ));
+                    .map_or(String::new(), |(_, w)| format!(" ({w})")),
+            });
         }
     }
     let runs = if job == Job::Simulate {
@@ -267,13 +329,14 @@ pub fn plan(scene: &Scene, job: Job, force: Option<Tier>) -> Result<Plan, String
     } else {
         1
     };
-    Ok(Plan {
+    let plan = Plan {
         job,
         tier,
         ruled_out,
         how,
         estimated_seconds: cost * runs as f64 + BASE_SECONDS,
-    })
+    };
+    Ok((plan, kept))
 }
 
 /// The jobs a scene asks for, in the order `run` does them.

@@ -72,16 +72,34 @@ pub fn record_lengths(records: &[usize], frames: usize) -> Vec<usize> {
     lengths
 }
 
+/// Why a round trip could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RoundtripError {
+    /// The scene's run cannot be built or run.
+    #[error(transparent)]
+    Simulation(#[from] crate::simulation::SimulationError),
+    /// No lattice in the drawn frames.
+    #[error(transparent)]
+    Track(#[from] crate::imaging::track::TrackError),
+    /// The tracker found another block of sites than the scene's.
+    #[error("tracking found a {found} x {found} block, the scene has {size} x {size}")]
+    Block {
+        /// Sites per side tracked.
+        found: usize,
+        /// Sites per side of the scene.
+        size: usize,
+    },
+}
+
 /// The camera round trip of a scene: simulate, draw every sample as a frame, track,
 /// fit — at several record lengths (the scene's `[camera] records`, default 125, 250,
 /// 500 and 1000 frames, and the whole record) — against the known truth.
-pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, String> {
-    let sim = crate::simulation::Simulation::from_scene(scene).map_err(|e| e.to_string())?;
+pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, RoundtripError> {
+    let sim = crate::simulation::Simulation::from_scene(scene)?;
     let truth_f = sim.system.lattice.f_bz_hz();
     let truth_g = sim.system.damping;
     let traj = sim
-        .run(&mut crate::dynamics::integrate::Recorder::default())
-        .map_err(|e| e.to_string())?
+        .run(&mut crate::dynamics::integrate::Recorder::default())?
         .trajectory;
     let c = scene.camera.clone().unwrap_or_default();
     let cam = Camera {
@@ -93,13 +111,12 @@ pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, String> {
     };
     let mut frames = crate::imaging::render::render_frames(&traj, traj.samples(), &cam);
 
-    let tracked = crate::imaging::track::track(&frames, None, Boundary::Periodic, traj.sample_hz)
-        .map_err(|e| e.to_string())?;
+    let tracked = crate::imaging::track::track(&frames, None, Boundary::Periodic, traj.sample_hz)?;
     if tracked.trajectory.size != traj.size {
-        return Err(format!(
-            "tracking found a {0} x {0} block, the scene has {1} x {1}",
-            tracked.trajectory.size, traj.size
-        ));
+        return Err(RoundtripError::Block {
+            found: tracked.trajectory.size,
+            size: traj.size,
+        });
     }
     let records = record_lengths(&c.records, traj.samples());
     let rows: Vec<RoundtripRow> = records

@@ -139,7 +139,7 @@ fn derived_quantities_are_checked_before_work() {
     // A modulation 1e4 times slower than the highest mode: refused, not hours of work.
     let scene = format!("{GOOD_SCENE}[forcing]\nrate_hz = 1e-4\ndepth = 0.1\n");
     let s = granlat::scene::Scene::from_toml_str(&scene, "s.toml").unwrap();
-    let e = granlat::excite::analyse_scene(&s).unwrap_err();
+    let e = granlat::jobs::excite(&s, None).unwrap_err().to_string();
     assert!(e.contains("forcing.rate_hz") && e.contains("raise"), "{e}");
 }
 

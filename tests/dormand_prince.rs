@@ -99,7 +99,7 @@ fn same_steps_and_samples_as_ode_solvers() {
                     &mut y,
                     |_, _, yk| {
                         samples_out.push(yk.to_vec());
-                        Ok(())
+                        Ok::<(), String>(())
                     },
                 )
                 .unwrap();

@@ -72,7 +72,10 @@ fn twin(system: &System, s: &State, h: f64, steps: usize) -> Vec<f64> {
             dt: h,
             samples: 1,
         };
-        dp::integrate(Pair::Dop853, &f, &fixed(h), at, &mut y, |_, _, _| Ok(())).unwrap();
+        dp::integrate(Pair::Dop853, &f, &fixed(h), at, &mut y, |_, _, _| {
+            Ok::<(), String>(())
+        })
+        .unwrap();
         let sig = (-q * h).exp();
         for i in 0..n {
             u[i] = sig * y[i];
@@ -89,7 +92,14 @@ fn nystrom_run(system: &System, s: &State, h: f64, steps: usize) -> Vec<f64> {
         dt: steps as f64 * h,
         samples: 1,
     };
-    let st = nystrom::integrate(system, &fixed(h), at, &mut y, |_, _, _| Ok(())).unwrap();
+    let st = nystrom::integrate(
+        system,
+        &fixed(h),
+        at,
+        &mut y,
+        |_, _, _| Ok::<(), String>(()),
+    )
+    .unwrap();
     assert_eq!(st.accepted, steps as u64, "one accepted step per h");
     y
 }

@@ -58,7 +58,7 @@ fn tiers_of_the_bundled_scenes() {
         Some(Tier::Modal),
     )
     .unwrap_err();
-    assert!(e.contains("linear lattice"), "{e}");
+    assert!(e.to_string().contains("linear lattice"), "{e}");
 }
 
 #[test]

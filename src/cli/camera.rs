@@ -1,20 +1,10 @@
 //! `granlat render TRAJECTORY_DIR` (a synthetic camera) and `granlat track FRAMES_DIR`
 //! (frames to a trajectory).
 
-use granlat::imaging::{self, peaks::PeakParams, render::Camera};
-use granlat::io::{self, num, Csv};
+use granlat::imaging::{self, render::Camera};
 use granlat::lattice::Boundary;
 use granlat::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
-
-/// Name of the hidden file render leaves in the frame folder (sampling rate, camera).
-pub use granlat::imaging::CAMERA_FILE;
-
-/// What `granlat render` writes into its frame folder.
-const RENDER_FILES: &[&str] = &["frame_*.png", "frame_*.tif", CAMERA_FILE];
-
-/// What `granlat track` writes into its output folder.
-const TRACK_FILES: &[&str] = &["trajectory", "peaks.csv", "structure.csv"];
 
 /// Arguments of `granlat render`.
 #[derive(Debug, clap::Args)]
@@ -98,38 +88,15 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         .frames
         .map_or(usize::MAX, |f| usize::try_from(f).unwrap_or(usize::MAX))
         .min(traj.samples());
-    let meta = granlat::imaging::CameraMeta {
-        bits: Some(if bits16 { 16 } else { 8 }),
-        blob_a: Some(cam.blob),
-        boundary: Some(traj.boundary.to_string()),
-        noise: Some(cam.noise),
-        pixels: Some(cam.pixels),
-        sample_hz: traj.sample_hz,
-        size: Some(traj.size),
-        spacing_px: Some(cam.pixels as f64 / traj.size as f64),
-        ..Default::default()
-    };
     // Frames (and a camera file) that this render did not write are refused, never
     // replaced: a folder of camera frames is a user's data.
-    super::claim(&out, RENDER_FILES, "render", &args.trajectory)?;
-    // The frame folder is replaced as a set: no frame of an earlier render stays.
-    let owned = |n: &str| n.starts_with("frame_") || n.starts_with('.');
-    io::replace_dir(&out, owned, |dir| -> Result<(), io::WriteError> {
-        let frames: Vec<Vec<u8>> = {
-            use rayon::prelude::*;
-            (0..count)
-                .into_par_iter()
-                .map(|k| {
-                    imaging::encode_png(&imaging::render::render_frame(&traj, k, &cam), bits16)
-                })
-                .collect()
-        };
-        for (k, png) in frames.iter().enumerate() {
-            io::write_atomic(&dir.join(format!("frame_{k:05}.png")), png)?;
-        }
-        io::write_json(&dir.join(CAMERA_FILE), &meta)
-    })
-    .map_err(|e| e.to_string())?;
+    super::claim(
+        &out,
+        granlat::output::frames::RENDER_FILES,
+        "render",
+        &args.trajectory,
+    )?;
+    granlat::output::frames::render(&traj, &cam, count, bits16, &out).map_err(|e| e.to_string())?;
     println!(
         "rendered {count} frames of {0} x {0} px -> {1}",
         cam.pixels,
@@ -155,16 +122,6 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         (None, Some(dir)) => dir.clone(),
         (None, None) => return Err("give a frame folder or --lammps-dump FILE".into()),
     };
-    let args = &TrackArgs {
-        frames: Some(frames_dir.clone()),
-        lammps_dump: None,
-        out: args.out.clone(),
-        sample_hz: args.sample_hz,
-        boundary: args.boundary.clone(),
-        pixels_per_diameter: args.pixels_per_diameter,
-        full_scale: args.full_scale,
-        height: args.height,
-    };
     let frames_path = frames_dir;
     let camera = granlat::imaging::CameraMeta::read(&frames_path);
     let sample_hz = match (args.sample_hz, camera.map(|c| c.sample_hz)) {
@@ -183,58 +140,15 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
     };
     let out = args.out.clone().unwrap_or_else(|| parent(&frames_path));
     let frames = imaging::read_stack(&frames_path).map_err(|e| e.to_string())?;
-    let tracked = imaging::track::track(&frames, None::<PeakParams>, boundary, sample_hz)
+    let options = granlat::jobs::TrackOptions {
+        boundary,
+        ..granlat::jobs::TrackOptions::new(sample_hz)
+    };
+    let job = granlat::jobs::track(&frames, &options)
         .map_err(|e| format!("{}: {e}", frames_path.display()))?;
-    super::claim(&out, TRACK_FILES, "track", &frames_path)?;
-    let e = |e: io::WriteError| e.to_string();
-    tracked
-        .trajectory
-        .write(&out.join("trajectory"))
-        .map_err(e)?;
-    let mut csv = Csv::new(&[
-        "frame",
-        "x_px",
-        "y_px",
-        "amplitude",
-        "sigma_px",
-        "error_px",
-        "site",
-    ]);
-    for tp in &tracked.peaks {
-        let (p, site) = (
-            &tp.peak,
-            tp.site.map_or("-1".to_string(), |s| s.to_string()),
-        );
-        csv.row(&[
-            &tp.frame,
-            &num(p.x),
-            &num(p.y),
-            &num(p.amplitude),
-            &num(p.sigma),
-            &num(p.error),
-            &site,
-        ]);
-    }
-    csv.write(&out.join("peaks.csv")).map_err(e)?;
-    // ξ(t) and Ψ₄(t) straight from the images.
-    let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
-    for tp in &tracked.peaks {
-        per_frame[tp.frame].push([tp.peak.x, tp.peak.y]);
-    }
-    let series = granlat::structure::frames_series(
-        &frames,
-        &per_frame,
-        tracked.lattice.spacing_px(),
-        sample_hz,
-        200,
-        // A camera's frames are open boxes (only the DEM knows its images are periodic).
-        None,
-    );
-    let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
-    for p in &series {
-        sc.row(&[&num(p.time), &num(p.xi), &p.box_limited, &num(p.psi4)]);
-    }
-    sc.write(&out.join("structure.csv")).map_err(e)?;
+    super::claim(&out, granlat::output::track::FILES, "track", &frames_path)?;
+    granlat::output::track::write(&job, &out).map_err(|e| e.to_string())?;
+    let tracked = &job.tracked;
     let l = tracked.lattice;
     println!(
         "tracked {} frames: {n} x {n} sites, a = {:.3} px, {} peaks ({} missing site-frames, {} spurious peaks) -> {}",
@@ -263,14 +177,7 @@ fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), S
     let frames = granlat::dem::lammps::height_maps(&text, ppd, args.full_scale, args.height)
         .map_err(|e| format!("LAMMPS dump {}: {e}", dump.display()))?;
     super::claim(dir, &["frame_*.png"], "track", dump)?;
-    let e = |e: io::WriteError| e.to_string();
-    for (k, f) in frames.iter().enumerate() {
-        io::write_atomic(
-            &dir.join(format!("frame_{k:05}.png")),
-            &imaging::encode_png(f, true),
-        )
-        .map_err(e)?;
-    }
+    granlat::output::frames::write_height_maps(&frames, dir).map_err(|e| e.to_string())?;
     println!(
         "{} LAMMPS dump frames -> height maps in {}",
         frames.len(),

@@ -6,7 +6,6 @@
 //! deck instead of running.
 
 use granlat::dem::{lammps, scene::DemScene};
-use granlat::io;
 use granlat::output::dem::{DemRunError, Start};
 use std::path::{Path, PathBuf};
 
@@ -75,10 +74,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         for n in &deck.notes {
             eprintln!("warning: {n}");
         }
-        let e = |e: io::WriteError| e.to_string();
-        super::claim(dir, &["grains.data", "in.granlat"], "dem", &args.scene)?;
-        io::write_atomic(&dir.join("grains.data"), deck.data.as_bytes()).map_err(e)?;
-        io::write_atomic(&dir.join("in.granlat"), deck.input.as_bytes()).map_err(e)?;
+        super::claim(dir, granlat::output::dem::LAMMPS_FILES, "dem", &args.scene)?;
+        granlat::output::dem::write_lammps(&deck, dir).map_err(|e| e.to_string())?;
         println!(
             "wrote {}/in.granlat and grains.data ({} grains): run `lmp -in in.granlat` there (mpirun -np N lmp ... on a cluster)",
             dir.display(),
@@ -111,11 +108,7 @@ pub fn message(e: &DemRunError, file: &Path) -> String {
         DemRunError::NoCheckpoint { .. } => format!(
             "{e}: there is no interrupted run here to continue or end (--resume, --finish): run without them to start"
         ),
-        DemRunError::BadCheckpoint { reason, .. }
-            if !reason.starts_with("damaged runner state") =>
-        {
-            format!("{e}: delete it and run without --resume")
-        }
+        DemRunError::BadCheckpoint { .. } => format!("{e}: delete it and run without --resume"),
         DemRunError::Imprint(_) | DemRunError::Step(_) => format!("{}: {e}", file.display()),
         _ => e.to_string(),
     }

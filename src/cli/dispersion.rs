@@ -1,5 +1,6 @@
 //! `granlat dispersion SCENE`.
 
+use granlat::jobs::{self, Job, JobOutcome};
 use granlat::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -30,35 +31,10 @@ pub fn run(args: &Args) -> Result<PathBuf, String> {
 /// Compute the dispersion of `scene` (read from `file`; with a `[sweep]`, of each
 /// variant into `out/SLUG/`), write every file into `out` and print one line per lattice.
 pub fn write(scene: &Scene, file: &Path, out: &Path, points: usize) -> Result<(), String> {
-    let runs = super::variants(scene, out);
-    for (_, dir) in &runs {
-        super::claim(dir, granlat::output::dispersion::FILES, "dispersion", file)?;
-    }
-    for (scene, dir) in &runs {
-        write_one(scene, dir, points)?;
-    }
-    Ok(())
-}
-
-fn write_one(scene: &Scene, out: &Path, points: usize) -> Result<(), String> {
-    let (d, lattice) =
-        granlat::output::dispersion::write(scene, out, points).map_err(|e| e.to_string())?;
-    for w in &d.warnings {
-        super::warn(w);
-    }
-    let c = d.corner_frequencies_hz();
-    println!(
-        "{}: {n}x{n} {} lattice, {} modes ({} zero), f_BZ = {:.4} Hz, X = {:.4} / {:.4} Hz, M = {:.4} Hz -> {}",
-        scene.name,
-        lattice.boundary,
-        d.modes_hz.len(),
-        d.zero_modes,
-        lattice.f_bz_hz(),
-        c.x_lower,
-        c.x_upper,
-        c.m,
-        out.display(),
-        n = lattice.size,
-    );
+    let claim = granlat::output::run::claim(scene, Job::Dispersion, file, out, super::overwrite());
+    claim.map_err(|e| e.to_string())?;
+    let runs = jobs::dispersion(scene, points).map_err(|e| e.to_string())?;
+    let said = granlat::output::run::write(scene, out, &JobOutcome::Dispersion(runs), false);
+    super::say(&said.map_err(|e| e.to_string())?);
     Ok(())
 }

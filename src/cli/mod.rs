@@ -265,17 +265,17 @@ pub(crate) fn out_dir(out: &Option<PathBuf>, scene: &Scene) -> PathBuf {
         .unwrap_or_else(|| Path::new("results").join(&scene.name))
 }
 
-/// The scenes a job runs and their folders: `scene` into `out`, or, with a `[sweep]`,
-/// every variant into `out/SLUG/`.
-pub(crate) fn variants<'a>(scene: &'a Scene, out: &Path) -> Vec<(&'a Scene, PathBuf)> {
-    if scene.variants.is_empty() {
-        vec![(scene, out.to_path_buf())]
-    } else {
-        scene
-            .variants
-            .iter()
-            .map(|v| (&v.scene, out.join(&v.slug)))
-            .collect()
+/// Print what a written job says: its warnings and notes on stderr, its result lines on
+/// stdout.
+pub(crate) fn say(said: &granlat::output::Said) {
+    for w in &said.warnings {
+        warn(w);
+    }
+    for n in &said.notes {
+        eprintln!("{n}");
+    }
+    for l in &said.lines {
+        println!("{l}");
     }
 }
 

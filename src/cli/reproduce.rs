@@ -1,6 +1,7 @@
 //! `granlat reproduce`: every fast scene in models/ into results/NAME/.
 
 use granlat::io;
+use granlat::output::reproduce::{self, SceneOutcome};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -51,20 +52,6 @@ fn claim_tables(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// One scene's outcome.
-struct Outcome {
-    file: String,
-    name: String,
-    ran: String,
-    seconds: f64,
-    error: Option<String>,
-    /// The planner's estimate against the wall time, per job that ran.
-    jobs: Vec<super::run::JobReport>,
-}
-
-/// Largest factor between a job's planned and measured wall time that `plan` promises.
-const PLAN_FACTOR: f64 = 3.0;
-
 /// Run every scene; a failing scene is reported and the others still run.
 pub fn run(args: &Args) -> Result<(), String> {
     if args.results.exists() && !args.results.is_dir() {
@@ -82,52 +69,11 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&args.models)
-        .map_err(|e| format!("cannot list scenes in {}: {e}", args.models.display()))?
-        .filter_map(|entry| entry.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    // Runs that continue another run's state (dem.run.start_from) go after the others,
-    // so that `--all` runs the state's source first.
-    let continues = |f: &PathBuf| {
-        std::fs::read_to_string(f).is_ok_and(|t| {
-            toml::from_str::<toml::Table>(&t).is_ok_and(|t| {
-                t.get("dem")
-                    .and_then(|d| d.get("run"))
-                    .and_then(|r| r.get("start_from"))
-                    .is_some()
-            })
-        })
-    };
-    files.sort_by_key(|f| continues(f));
-    if files.is_empty() {
-        return Err(format!(
-            "no scene files (*.toml) in {}: give --models DIR",
-            args.models.display()
-        ));
-    }
-    // Two scenes of one name would write into one folder: refuse before any work.
-    let mut names: std::collections::BTreeMap<String, &PathBuf> = Default::default();
-    for file in &files {
-        let text = std::fs::read_to_string(file).unwrap_or_default();
-        let name = toml::from_str::<toml::Table>(&text)
-            .ok()
-            .and_then(|t| t.get("name").and_then(|n| n.as_str()).map(String::from));
-        if let Some(name) = name {
-            if let Some(first) = names.insert(name.clone(), file) {
-                return Err(format!(
-                    "scenes {} and {} share the name {name:?} (both would write results/{name}/): rename one",
-                    first.display(),
-                    file.display()
-                ));
-            }
-        }
-    }
+    let files = reproduce::scene_files(&args.models).map_err(|e| e.to_string())?;
     let mut outcomes = Vec::new();
     for file in &files {
         let start = Instant::now();
-        let mut o = Outcome {
+        let mut o = SceneOutcome {
             file: file.display().to_string(),
             name: String::new(),
             ran: String::new(),
@@ -183,26 +129,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
         outcomes.push(o);
     }
-    let mut md = String::from(
-        "# Results written by `granlat reproduce`\n\n\
-         Regenerate with `cargo run --release -- reproduce` (wall times are from the last run). \
-         Trajectories are not kept here (they are megabytes); `granlat simulate models/NAME.toml` \
-         writes one with the rest.\n\n\
-         | scene file | results | ran | wall time (s) | status |\n|---|---|---|---|---|\n",
-    );
-    for o in &outcomes {
-        md += &format!(
-            "| `{}` | `{}/` | {} | {:.2} | {} |\n",
-            o.file,
-            o.name,
-            o.ran,
-            o.seconds,
-            o.error
-                .as_deref()
-                .map_or("ok".to_string(), |e| format!("FAILED: {e}"))
-        );
-    }
-    md += &plan_table(&outcomes);
+    let md = reproduce::reproduce_md(&outcomes);
     dem_tables(args)?;
     io::write_atomic(&args.results.join(REPRODUCE_MD), md.as_bytes()).map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
@@ -220,43 +147,6 @@ pub fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// `plan`'s estimates against the wall times of this run, job by job.
-fn plan_table(outcomes: &[Outcome]) -> String {
-    let mut md = format!(
-        "\n## Plan estimates against wall time\n\n\
-         `granlat plan` promises each job's wall time within a factor {PLAN_FACTOR} (jobs under 0.1 s \
-         on both sides are process noise and count as within it).\n\n\
-         | scene | job | tier | estimated (s) | wall (s) | wall / estimate | within {PLAN_FACTOR}x |\n|---|---|---|---|---|---|---|\n"
-    );
-    let (mut within, mut total) = (0, 0);
-    for o in outcomes {
-        for j in &o.jobs {
-            let Some(wall) = j.wall_seconds else { continue };
-            let ratio = wall / j.estimated_seconds.max(1e-9);
-            let ok = (wall < 0.1 && j.estimated_seconds < 0.1)
-                || (1.0 / PLAN_FACTOR..=PLAN_FACTOR).contains(&ratio);
-            total += 1;
-            within += usize::from(ok);
-            md += &format!(
-                "| `{}` | {} | {} | {:.3} | {wall:.3} | {ratio:.2} | {} |\n",
-                o.name,
-                j.job,
-                j.tier,
-                j.estimated_seconds,
-                if ok { "yes" } else { "**no**" }
-            );
-        }
-    }
-    md += &format!("\n{within} of {total} jobs within {PLAN_FACTOR}x.\n");
-    md
-}
-
-/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what
-/// `bench dem` measured on 2 threads over 8 drive periods at 7 000 – 63 000 grains
-/// (57 – 61 ns, results/performance.md, section DEM), rounded up; the 35 000-grain imprint
-/// scenes took 72 – 76 ns with other work on the machine.
-const DEM_NS_ESTIMATE: f64 = 65.0;
-
 /// Run a DEM scene unless its estimated cost exceeds the budget.
 fn dem_scene(
     file: &std::path::Path,
@@ -264,13 +154,7 @@ fn dem_scene(
     budget: Option<f64>,
 ) -> Result<(String, String), String> {
     let scene = granlat::dem::scene::DemScene::load(file).map_err(|e| e.to_string())?;
-    let d = granlat::dem::driver::Driver::new(&scene, scene.step());
-    // A run that continues another run's state neither settles nor starts at −T/4.
-    let steps = match &scene.dem.run.start_from {
-        Some(_) => d.total_steps(scene.step(), 0, 0.0),
-        None => d.steps_left(scene.step(), 0.0),
-    };
-    let estimate = DEM_NS_ESTIMATE * 1e-9 * steps as f64 * scene.grain_count() as f64;
+    let estimate = reproduce::dem_estimate_seconds(&scene);
     if let Some(b) = budget.filter(|&b| estimate > b) {
         return Ok((
             scene.name.clone(),

@@ -1,7 +1,8 @@
 //! `granlat run SCENE`: every job of the scene's `[ask]` through the planner, and
 //! `granlat plan SCENE`: what that would do, why, and what it would cost.
 
-use granlat::plan::{self, Job, Tier};
+use granlat::jobs;
+use granlat::plan::Tier;
 use granlat::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -45,14 +46,9 @@ pub struct Options {
 /// `granlat plan`.
 pub fn plan_command(args: &PlanArgs) -> Result<(), String> {
     let scene = super::load_scene(&args.scene)?;
-    for job in plan::jobs(&scene) {
-        let force = if job == Job::Simulate {
-            args.tier
-        } else {
-            None
-        };
-        let p = plan::plan(&scene, job, force)
-            .map_err(|e| format!("scene {}: {e}", args.scene.display()))?;
+    let plans = granlat::jobs::plan(&scene, args.tier)
+        .map_err(|e| format!("scene {}: {e}", args.scene.display()))?;
+    for p in plans {
         print!("{p}");
     }
     Ok(())
@@ -71,107 +67,43 @@ pub fn run(args: &Args) -> Result<(), String> {
     run_scene(&scene, &args.scene, &out, opts).map(|_| ())
 }
 
-/// What one job of [`run_scene`] did.
-#[derive(Debug, Clone)]
-pub struct JobReport {
-    /// The job.
-    pub job: Job,
-    /// The tier the planner chose.
-    pub tier: Tier,
-    /// The planner's estimate (s).
-    pub estimated_seconds: f64,
-    /// Measured wall time (s); None when the job was skipped.
-    pub wall_seconds: Option<f64>,
-    /// One line for the user.
-    pub line: String,
-}
-
-/// Plan and run every job of `scene` into `out`; returns what each job did.
+/// Plan and run every job of `scene` into `out` ([`granlat::jobs::run`]; each job's files
+/// written as soon as it is computed, every output folder claimed before any work);
+/// returns what each job did.
 pub fn run_scene(
     scene: &Scene,
     file: &Path,
     out: &Path,
     opts: Options,
-) -> Result<Vec<JobReport>, String> {
+) -> Result<Vec<jobs::JobReport>, String> {
     let tag = |e: String| format!("scene {}: {e}", file.display());
-    let jobs = plan::jobs(scene);
-    // Plan everything first: a job that cannot run is reported before any work.
-    let plans = jobs
-        .iter()
-        .map(|&job| {
-            plan::plan(
-                scene,
-                job,
-                if job == Job::Simulate {
-                    opts.tier
-                } else {
-                    None
-                },
-            )
-        })
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(tag)?;
-    let mut done = Vec::new();
+    let plans = jobs::plan(scene, opts.tier).map_err(|e| tag(e.to_string()))?;
     for p in &plans {
-        eprint!("{p}");
-        let start = std::time::Instant::now();
-        let report = |line: String, wall_seconds: Option<f64>| JobReport {
-            job: p.job,
-            tier: p.tier,
-            estimated_seconds: p.estimated_seconds,
-            wall_seconds,
-            line,
-        };
-        let skipped = |why: String| report(why, None);
-        match p.job {
-            Job::Dispersion => super::dispersion::write(scene, file, out, 120).map_err(tag)?,
-            Job::Excite if jobs.contains(&Job::Chart) => continue, // the chart job writes both
-            Job::Excite | Job::Chart => {
-                let a = super::excite::Args::defaults(file.to_path_buf(), p.job == Job::Chart);
-                for (scene, dir) in super::variants(scene, out) {
-                    super::excite::write_all(scene, &dir.join("excite"), &a).map_err(tag)?;
-                }
-            }
-            Job::Camera => {
-                if let Some(budget) = opts.budget {
-                    if p.estimated_seconds > budget {
-                        done.push(skipped(format!(
-                            "camera skipped (estimated {:.0} s > budget {budget:.0} s; use --all)",
-                            p.estimated_seconds
-                        )));
-                        continue;
-                    }
-                }
-                let camera = out.join("camera");
-                super::claim(&camera, granlat::output::roundtrip::FILES, "run", file)
-                    .map_err(tag)?;
-                let rt = granlat::roundtrip::roundtrip(scene).map_err(tag)?;
-                let line = granlat::output::roundtrip::write(&scene.name, &rt, &camera)
-                    .map_err(|e| tag(e.to_string()))?;
-                eprintln!("{line}");
-            }
-            Job::Simulate => {
-                if let Some(budget) = opts.budget {
-                    if p.estimated_seconds > budget {
-                        done.push(skipped(format!("simulate skipped (estimated {:.0} s > budget {budget:.0} s; use --all)", p.estimated_seconds)));
-                        continue;
-                    }
-                }
-                super::simulate::simulate_scene(
-                    scene,
-                    file,
-                    out,
-                    opts.progress,
-                    opts.trajectory,
-                    opts.tier,
-                )
-                .map_err(tag)?
-            }
-        }
-        done.push(report(
-            format!("{} by {}", p.job, p.tier),
-            Some(start.elapsed().as_secs_f64()),
-        ));
+        granlat::output::run::claim(scene, p.job, file, out, super::overwrite())
+            .map_err(|e| tag(e.to_string()))?;
     }
-    Ok(done)
+    let options = jobs::RunOptions {
+        simulate_tier: opts.tier,
+        budget: opts.budget,
+        ..jobs::RunOptions::default()
+    };
+    let mut hooks = super::simulate::Bars {
+        progress: opts.progress,
+    };
+    jobs::run(scene, &options, &mut hooks, |_, outcome| {
+        let said = granlat::output::run::write(scene, out, &outcome, opts.trajectory)
+            .map_err(|e| Failed(e.to_string()))?;
+        super::say(&said);
+        Ok::<(), Failed>(())
+    })
+    .map_err(|Failed(e)| tag(e))
+}
+
+/// A job's failure or its files', in one line.
+struct Failed(String);
+
+impl From<jobs::JobError> for Failed {
+    fn from(e: jobs::JobError) -> Failed {
+        Failed(e.to_string())
+    }
 }

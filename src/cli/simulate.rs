@@ -53,43 +53,52 @@ pub fn simulate_scene(
     trajectory: bool,
     tier: Option<granlat::plan::Tier>,
 ) -> Result<(), String> {
-    struct Bars {
-        progress: bool,
-    }
-    impl granlat::output::simulate::SimulateHooks for Bars {
-        fn observer(&mut self, label: &str, samples: usize) -> Box<dyn Observer> {
-            let bar = indicatif::ProgressBar::with_draw_target(
-                Some(samples as u64),
-                indicatif::ProgressDrawTarget::hidden(),
-            );
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(&format!(
-                "{label}: {{bar:40}} {{pos}}/{{len}} samples, {{elapsed}} elapsed, ~{{eta}} left"
-            ))
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            Box::new(Progress {
-                bar,
-                start: Instant::now(),
-                shown: false,
-                enabled: self.progress,
-            })
-        }
-        fn finished(&mut self, line: &str) {
-            println!("{line}");
-        }
-        fn warning(&mut self, message: &str) {
-            super::warn(message);
-        }
-    }
-    use granlat::output::simulate::{FIGURES, RUN_FILES};
-    super::claim(out, FIGURES, "simulate", file)?;
-    for (_, dir) in super::variants(scene, out) {
-        super::claim(&dir, RUN_FILES, "simulate", file)?;
-    }
+    let job = granlat::jobs::Job::Simulate;
+    granlat::output::run::claim(scene, job, file, out, super::overwrite())
+        .map_err(|e| e.to_string())?;
     granlat::output::simulate::simulate_scene(scene, out, trajectory, tier, &mut Bars { progress })
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+/// Progress bars on stderr (drawn once a run takes more than a second), warnings and
+/// the lines of finished runs.
+pub(crate) struct Bars {
+    /// Draw progress bars.
+    pub progress: bool,
+}
+impl granlat::jobs::simulate::SimulateHooks for Bars {
+    fn observer(&mut self, label: &str, samples: usize) -> Box<dyn Observer> {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(samples as u64),
+            indicatif::ProgressDrawTarget::hidden(),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!(
+                "{label}: {{bar:40}} {{pos}}/{{len}} samples, {{elapsed}} elapsed, ~{{eta}} left"
+            ))
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Box::new(Progress {
+            bar,
+            start: Instant::now(),
+            shown: false,
+            enabled: self.progress,
+        })
+    }
+    fn warning(&mut self, message: &str) {
+        super::warn(message);
+    }
+}
+impl granlat::output::simulate::WriteHooks for Bars {
+    fn finished(&mut self, line: &str) {
+        println!("{line}");
+    }
+}
+impl granlat::jobs::RunHooks for Bars {
+    fn starting(&mut self, plan: &granlat::jobs::Plan) {
+        eprint!("{plan}");
+    }
 }
 
 /// Progress on stderr, drawn only once a run has taken more than a second.

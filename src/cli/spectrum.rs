@@ -94,17 +94,6 @@ fn write(
 ) -> Result<(), String> {
     let written = granlat::output::spectrum::write(traj, frames, a_px, freqs, taper, out)
         .map_err(|e| e.to_string())?;
-    // Power maps of an earlier run at other frequencies (ours: the claim said so) are not
-    // this spectrum's: removed once the new set is written.
-    if let Ok(entries) = std::fs::read_dir(out) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with("power_map_") && name.ends_with(".png") && !written.contains(&name)
-            {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
     println!(
         "spectrum: kf_power.csv, kf_power.png, {} -> {}",
         written.join(", "),

@@ -11,7 +11,9 @@
 //! `c(τ) = σ² e^{−γτΔ/2} (cos ω_d τΔ + γ/(2ω_d) sin ω_d τΔ)`, ω_d² = ω₀² − γ²/4, and a
 //! white floor B, over the band of ±10 line widths about the line (re-centred once after a
 //! first fit). θ = (ln ω₀, ln γ, ln(σ²/γ), ln B) — σ²/γ sets the line's peak height, which
-//! decouples it from the width — minimized by Nelder–Mead from the periodogram's peak;
+//! decouples it from the width — minimized from the periodogram's peak by Newton's method
+//! on ℓ's numerical gradient and Hessian (Fisher scoring where the Hessian has no positive
+//! curvature), a Nelder–Mead simplex where Newton does not converge;
 //! standard errors from the inverse of the expected Fisher information of the Whittle
 //! likelihood, `F_ij = Σ_m K_m ∂ln E_m/∂θ_i ∂ln E_m/∂θ_j` (central differences). This
 //! accounts for the finite record (leakage) exactly; a bare argmax is never used.

@@ -1,6 +1,7 @@
-//! The optimiser and the error model of the Whittle fit: Nelder–Mead in four
-//! dimensions and the covariance from the observed Fisher information (numerical
-//! Hessian).
+//! The optimisers and the error model of the Whittle fit in four dimensions: Newton's
+//! method with Fisher scoring (`newton`, the fast path), a Nelder–Mead simplex (the
+//! fallback, and the slow twin the tests compare Newton with), and the covariance from the
+//! Fisher information.
 
 /// Nelder–Mead minimization in 4 dimensions from `x0` with initial step `step`.
 pub(super) fn nelder_mead(

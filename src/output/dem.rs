@@ -148,6 +148,14 @@ pub enum DemRunError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The checkpoint's own data is fine but the run's schedule in it cannot be read.
+    #[error("{}: damaged runner state ({reason})", path.display())]
+    DamagedRunner {
+        /// The checkpoint's (or state's) path.
+        path: PathBuf,
+        /// The decoder's reason.
+        reason: String,
+    },
     /// The state to start from cannot be read.
     #[error("start from {}: {source}: run the source scene first (a finished run leaves {STATE}) or point at a checkpoint.bin", path.display())]
     NoSource {
@@ -185,6 +193,17 @@ impl From<io::WriteError> for DemRunError {
     fn from(e: io::WriteError) -> Self {
         DemRunError::Output(e.into())
     }
+}
+
+/// What [`write_lammps`] writes into its folder.
+pub const LAMMPS_FILES: &[&str] = &["grains.data", "in.granlat"];
+
+/// Write a LAMMPS deck ([`crate::dem::lammps::deck`]) into `dir`: `in.granlat` and the
+/// `grains.data` it reads.
+pub fn write_lammps(deck: &crate::dem::lammps::Deck, dir: &Path) -> Result<(), OutputError> {
+    io::write_atomic(&dir.join("grains.data"), deck.data.as_bytes())?;
+    io::write_atomic(&dir.join("in.granlat"), deck.input.as_bytes())?;
+    Ok(())
 }
 
 /// The imprint a run was poured with (summary.json's `imprint`).
@@ -326,8 +345,11 @@ fn start_driver(
                 reason,
             };
             let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
-            let mut d: Driver = serde_json::from_slice(&state)
-                .map_err(|e| bad(format!("damaged runner state ({e})")))?;
+            let mut d: Driver =
+                serde_json::from_slice(&state).map_err(|e| DemRunError::DamagedRunner {
+                    path: path.clone(),
+                    reason: e.to_string(),
+                })?;
             d.extend(*periods);
             Ok(d)
         }
@@ -341,8 +363,11 @@ fn start_driver(
                 reason,
             };
             let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
-            let mut d: Driver = serde_json::from_slice(&state)
-                .map_err(|e| bad(format!("damaged runner state ({e})")))?;
+            let mut d: Driver =
+                serde_json::from_slice(&state).map_err(|e| DemRunError::DamagedRunner {
+                    path: ckpt.into(),
+                    reason: e.to_string(),
+                })?;
             if *start == Start::Finish {
                 // Half a step on: the strobe count is then robust to rounding when a
                 // strobe falls on the checkpoint (taken already).

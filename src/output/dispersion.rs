@@ -2,16 +2,14 @@
 //! (the (1,1)_T branch of a periodic lattice), dispersion.csv (both Bloch bands along
 //! Γ–X–M–Γ), dispersion.json ([`DispersionSummary`]) and dispersion.png/svg.
 
-use super::OutputError;
-use crate::dispersion::Dispersion;
+use super::{OutputError, Said};
 use crate::io::{self, num, Csv};
+use crate::jobs::DispersionRun;
 use crate::lattice::Lattice;
 use crate::scene::Scene;
 use std::path::Path;
 
-/// Units of the tables (dispersion.json's `units`).
-pub const UNITS: &str =
-    "frequencies in Hz; k, kx, ky, path_position in 1/(length unit of lattice.spacing)";
+pub use crate::jobs::DispersionSummary;
 
 /// The files [`write()`] writes.
 pub const FILES: &[&str] = &[
@@ -23,52 +21,17 @@ pub const FILES: &[&str] = &[
     "dispersion.svg",
 ];
 
-/// dispersion.json. Fields in alphabetical order, the order of the file.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct DispersionSummary {
-    /// Lattice boundary.
-    pub boundary: String,
-    /// f_BZ = √(k1/m)/π (Hz).
-    pub f_bz_hz: f64,
-    /// Highest normal mode (Hz).
-    pub highest_mode_hz: f64,
-    /// Nearest-neighbour spring constant k1.
-    pub k1: f64,
-    /// Next-nearest-neighbour spring constant k2.
-    pub k2: f64,
-    /// Band frequency at M (Hz).
-    pub m_point_hz: f64,
-    /// Normal modes.
-    pub modes: usize,
-    /// The scene.
-    pub scene: String,
-    /// Sites per side.
-    pub size: usize,
-    /// Units of the tables.
-    pub units: String,
-    /// What the computation warns about.
-    pub warnings: Vec<String>,
-    /// The two band frequencies at X (Hz).
-    pub x_point_hz: [f64; 2],
-    /// Zero (rigid-motion) modes.
-    pub zero_modes: usize,
-}
-
-/// Compute the dispersion of `scene` (`points` samples on the Γ–X edge) and write every
-/// file into `out`; returns the tables and the lattice.
-pub fn write(
-    scene: &Scene,
-    out: &Path,
-    points: usize,
-) -> Result<(Dispersion, Lattice), OutputError> {
-    let lattice = Lattice::from_scene(scene);
-    let d = Dispersion::compute(&lattice, points).map_err(|e| OutputError::Input(e.to_string()))?;
-    let title = title(scene, &lattice);
+/// Write every file of one lattice's dispersion (a [`DispersionRun`] of
+/// [`crate::jobs::dispersion()`], of `scene` or its variant) into `out`; says the
+/// computation's warnings and the lattice's line.
+pub fn write(scene: &Scene, run: &DispersionRun, out: &Path) -> Result<Said, OutputError> {
+    let (d, lattice) = (&run.dispersion, &run.lattice);
+    let title = title(scene, lattice);
     let figure = crate::plot::render(
         "dispersion.png",
         crate::plot::dispersion::SIZE,
-        |r| crate::plot::dispersion::draw(r, &d, &title),
-        |r| crate::plot::dispersion::draw(r, &d, &title),
+        |r| crate::plot::dispersion::draw(r, d, &title),
+        |r| crate::plot::dispersion::draw(r, d, &title),
     )?;
     io::ensure_dir(out)?;
     let mut modes = Csv::new(&["mode", "frequency_hz"]);
@@ -94,26 +57,27 @@ pub fn write(
         ]);
     }
     bands.write(&out.join("dispersion.csv"))?;
-    let c = d.corner_frequencies_hz();
-    let summary = DispersionSummary {
-        boundary: lattice.boundary.to_string(),
-        f_bz_hz: lattice.f_bz_hz(),
-        highest_mode_hz: d.modes_hz.last().copied().unwrap_or(0.0),
-        k1: lattice.springs.k1,
-        k2: lattice.springs.k2,
-        m_point_hz: c.m,
-        modes: d.modes_hz.len(),
-        scene: scene.name.clone(),
-        size: lattice.size,
-        units: UNITS.into(),
-        warnings: d.warnings.clone(),
-        x_point_hz: [c.x_lower, c.x_upper],
-        zero_modes: d.zero_modes,
-    };
-    io::write_json(&out.join("dispersion.json"), &summary)?;
+    io::write_json(&out.join("dispersion.json"), &run.summary)?;
     io::write_atomic(&out.join("dispersion.png"), &figure.png)?;
     io::write_atomic(&out.join("dispersion.svg"), figure.svg.as_bytes())?;
-    Ok((d, lattice))
+    let c = d.corner_frequencies_hz();
+    Ok(Said {
+        warnings: d.warnings.clone(),
+        lines: vec![format!(
+            "{}: {n}x{n} {} lattice, {} modes ({} zero), f_BZ = {:.4} Hz, X = {:.4} / {:.4} Hz, M = {:.4} Hz -> {}",
+            scene.name,
+            lattice.boundary,
+            d.modes_hz.len(),
+            d.zero_modes,
+            lattice.f_bz_hz(),
+            c.x_lower,
+            c.x_upper,
+            c.m,
+            out.display(),
+            n = lattice.size,
+        )],
+        ..Said::default()
+    })
 }
 
 fn title(scene: &Scene, l: &Lattice) -> String {

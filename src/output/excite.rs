@@ -1,89 +1,16 @@
-//! The files of a forcing analysis ([`crate::excite::analyse_scene`]): growth.csv (every
+//! The files of a forcing analysis ([`crate::jobs::excite()`]): growth.csv (every
 //! mode by frequency), excite.json and summary.json ([`ExciteSummary`]) and, with a
 //! stability chart, tongues.csv and tongues.png.
 
-use super::OutputError;
-use crate::excite::{nearest_11t_index, ChartGrid, ChartPoint, SceneAnalysis, MELTING_LINDEMANN};
+use super::{OutputError, Said};
+use crate::excite::nearest_11t_index;
 use crate::io::{self, num, Csv};
+use crate::jobs::ExciteRun;
 use crate::lattice::Boundary;
 use std::f64::consts::PI;
 use std::path::Path;
 
-/// What the analysis says it is (excite.json's `notes`).
-pub const NOTES: &str = "linear stability of the lattice (quartic ignored); growth_rate = ln(multiplier) f_mr; predicted_melting_time from the exact per-mode moments (see the excite module docs)";
-
-/// excite.json (and summary.json). Fields in alphabetical order, the order of the file.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ExciteSummary {
-    /// Damping rate γ (s⁻¹).
-    pub damping_rate: f64,
-    /// Modulation depth h.
-    pub depth: f64,
-    /// (1,1)_T index j nearest the dominant mode's frequency (periodic lattices).
-    #[serde(rename = "dominant_11T_k_index")]
-    pub dominant_11t_k_index: Option<usize>,
-    /// Frequency of the dominant mode (Hz).
-    pub dominant_frequency_hz: f64,
-    /// Its growth rate (s⁻¹).
-    pub growth_rate: f64,
-    /// What γ_M means.
-    pub lindemann_definition: String,
-    /// The melting line of γ_M.
-    pub melting_lindemann: f64,
-    /// Its Floquet multiplier |ρ|.
-    pub multiplier: f64,
-    /// What the analysis is.
-    pub notes: String,
-    /// Predicted melting time (s), null if never.
-    pub predicted_melting_time: Option<f64>,
-    /// Why there is no predicted melting time (null when there is one).
-    pub predicted_melting_note: Option<String>,
-    /// Modulation rate f_mr (Hz).
-    pub rate_hz: f64,
-    /// Frequency at which the dominant mode responds (Hz).
-    pub response_frequency_hz: f64,
-    /// The scene.
-    pub scene: String,
-    /// The thermal level the growth starts from.
-    pub temperature: f64,
-    /// Smallest depth at which a mode grows, null below 1.
-    pub threshold_depth: Option<f64>,
-    /// Modes that grow.
-    pub unstable_modes: usize,
-    /// Units of this record and of growth.csv / tongues.csv.
-    pub units: String,
-}
-
-/// excite.json's `units`.
-pub const UNITS: &str = "frequency_hz, response_frequency_hz, dominant_frequency_hz, rate_hz in Hz; growth_rate, max_growth_rate, damping_rate in 1/s; predicted_melting_time in s; temperature in m a^2 s^-2; multiplier, depth, lindemann_weight, melting_lindemann dimensionless";
-
-impl ExciteSummary {
-    /// The record of analysis `a` of scene `name`.
-    pub fn new(name: &str, a: &SceneAnalysis) -> ExciteSummary {
-        let (dm, dr) = (&a.modes[a.dominant], &a.results[a.dominant]);
-        ExciteSummary {
-            damping_rate: a.drive.gamma,
-            depth: a.drive.forcing.depth,
-            dominant_11t_k_index: (a.lattice.boundary == Boundary::Periodic)
-                .then(|| nearest_11t_index(&a.lattice, dm.omega)),
-            dominant_frequency_hz: dm.omega / (2.0 * PI),
-            growth_rate: dr.growth_rate,
-            lindemann_definition: crate::observe::LINDEMANN_DEFINITION.into(),
-            melting_lindemann: MELTING_LINDEMANN,
-            multiplier: dr.multiplier,
-            notes: NOTES.into(),
-            predicted_melting_time: a.melting,
-            predicted_melting_note: a.melting_note.clone(),
-            rate_hz: a.drive.forcing.omega / (2.0 * PI),
-            response_frequency_hz: dr.response_hz,
-            scene: name.into(),
-            temperature: a.temperature,
-            threshold_depth: a.threshold,
-            unstable_modes: a.results.iter().filter(|r| r.unstable).count(),
-            units: UNITS.into(),
-        }
-    }
-}
+pub use crate::jobs::excite::{ExciteSummary, NOTES, UNITS};
 
 /// The files [`write()`] writes (tongues.* with a chart).
 pub const FILES: &[&str] = &[
@@ -94,13 +21,11 @@ pub const FILES: &[&str] = &[
     "tongues.png",
 ];
 
-/// Write analysis `a` of scene `name` (and its stability chart, if computed) into `out`.
-pub fn write(
-    name: &str,
-    a: &SceneAnalysis,
-    chart: Option<(&ChartGrid, &[ChartPoint])>,
-    out: &Path,
-) -> Result<ExciteSummary, OutputError> {
+/// Write one lattice's forcing analysis (an [`ExciteRun`] of [`crate::jobs::excite()`],
+/// of scene or variant `name`) and its stability chart, if computed, into `out`; says
+/// its warnings, the chart's timing and the analysis's line.
+pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputError> {
+    let a = &run.analysis;
     let (modes, results) = (&a.modes, &a.results);
     io::ensure_dir(out)?;
     let mut order: Vec<usize> = (0..modes.len()).collect();
@@ -130,10 +55,10 @@ pub fn write(
         ]);
     }
     csv.write(&out.join("growth.csv"))?;
-    let summary = ExciteSummary::new(name, a);
-    io::write_json(&out.join("excite.json"), &summary)?;
-    io::write_json(&out.join("summary.json"), &summary)?;
-    if let Some((grid, points)) = chart {
+    io::write_json(&out.join("excite.json"), &run.summary)?;
+    io::write_json(&out.join("summary.json"), &run.summary)?;
+    if let Some(chart) = &run.chart {
+        let (grid, points) = (&chart.grid, chart.points.as_slice());
         let mut t = Csv::new(&[
             "rate_hz",
             "depth",
@@ -171,5 +96,31 @@ pub fn write(
         // PNG only: as SVG the 40 000 cells of the heat map would be megabytes.
         io::write_atomic(&out.join("tongues.png"), &fig.png)?;
     }
-    Ok(summary)
+    let s = &run.summary;
+    Ok(Said {
+        warnings: run.warnings.clone(),
+        notes: run
+            .chart
+            .iter()
+            .map(|c| {
+                format!(
+                    "chart: {} x {} points in {:.2} s",
+                    c.grid.rate.steps, c.grid.depth.steps, c.seconds
+                )
+            })
+            .collect(),
+        lines: vec![format!(
+            "{name}: dominant mode {:.4} Hz grows at {:.4} 1/s, responds at {:.4} Hz; threshold depth {}; predicted melting time {} -> {}",
+            s.dominant_frequency_hz,
+            s.growth_rate,
+            s.response_frequency_hz,
+            s.threshold_depth.map_or("none below 1".into(), |h| format!("{h:.4}")),
+            match (s.predicted_melting_time, &s.predicted_melting_note) {
+                (Some(t), _) => format!("{t:.2} s"),
+                (None, Some(why)) => format!("none ({why})"),
+                (None, None) => "none".into(),
+            },
+            out.display()
+        )],
+    })
 }

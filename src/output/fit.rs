@@ -6,8 +6,8 @@
 use super::OutputError;
 use crate::fit::{Estimator, FitReport, SpringFit};
 use crate::io::{self, num, Csv};
+use crate::jobs::FitJob;
 use crate::trajectory::Trajectory;
-use serde_json::Value;
 use std::path::Path;
 
 /// The columns of dispersion_points.csv.
@@ -30,180 +30,7 @@ pub const FILES: &[&str] = &[
     "modes_fitted.csv",
 ];
 
-/// What the fit was, in words (fit.json's `method`).
-pub const METHOD: &str = "de-biased Whittle fit per k (band of ±10 line widths), f_BZ by weighted least squares; equipartition as an independent check; matrix pencil for modes with fewer than 8 periods in the record";
-
-/// The model's true values a trajectory of a simulated lattice carries in its meta.json
-/// (null for data).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ModelTruth {
-    /// True damping rate (s⁻¹).
-    pub damping_rate: Value,
-    /// True f_BZ (Hz).
-    pub f_bz_hz: Value,
-    /// True k2/k1.
-    pub next_nearest_ratio: Value,
-}
-
-/// fit.json. Fields in alphabetical order, the order of the file.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct FitRecord {
-    /// What the fit should be read with ([`crate::fit::caveats::caveats`]), one sentence
-    /// each; empty when every check of the record passed.
-    pub caveats: Vec<String>,
-    /// χ² per degree of freedom of the damping fit.
-    pub damping_chi2_dof: f64,
-    /// Fitted damping rate γ (s⁻¹).
-    pub damping_rate: f64,
-    /// Its standard error (s⁻¹).
-    pub damping_rate_stderr: f64,
-    /// The Whittle and equipartition estimates of f_BZ differ by more than 3 σ combined.
-    pub estimators_disagree: bool,
-    /// χ² per degree of freedom of the f_BZ fit.
-    pub f_bz_chi2_dof: f64,
-    /// f_BZ from equipartition of the mode powers (Hz).
-    pub f_bz_equipartition_hz: f64,
-    /// Its standard error (Hz).
-    pub f_bz_equipartition_stderr_hz: f64,
-    /// f_BZ from the dispersion fit (Hz); k1/m = (π f_BZ)².
-    pub f_bz_hz: f64,
-    /// Its standard error (Hz).
-    pub f_bz_stderr_hz: f64,
-    /// k1/m (s⁻²) from every resolved mode (null when the joint fit could not run).
-    pub k1_over_m: Option<f64>,
-    /// Its standard error.
-    pub k1_over_m_stderr: Option<f64>,
-    /// k2/m (s⁻²), null when the record does not support it (`k2_reason`).
-    pub k2_over_m: Option<f64>,
-    /// Its standard error.
-    pub k2_over_m_stderr: Option<f64>,
-    /// Why k2 is not given (null when it is).
-    pub k2_reason: Option<String>,
-    /// The method, in words ([`METHOD`]).
-    pub method: String,
-    /// The model's true values, when the trajectory has them.
-    pub model_truth: ModelTruth,
-    /// k2/k1 (the scene key `coupling.next_nearest_ratio`), null without support.
-    pub next_nearest_ratio: Option<f64>,
-    /// Its standard error.
-    pub next_nearest_ratio_stderr: Option<f64>,
-    /// Wavenumbers fitted.
-    pub points: usize,
-    /// Record length (s).
-    pub record_seconds: f64,
-    /// Sampling rate (Hz).
-    pub sample_hz: f64,
-    /// Samples in the record.
-    pub samples: usize,
-    /// Where the trajectory came from.
-    pub source: String,
-    /// The unit of every quantity (a key's `_stderr` has its key's unit).
-    pub units: std::collections::BTreeMap<String, String>,
-}
-
-/// fit.json's `units`.
-fn units() -> std::collections::BTreeMap<String, String> {
-    [
-        ("damping_rate", "1/s"),
-        ("f_bz_hz", "Hz"),
-        ("f_bz_equipartition_hz", "Hz"),
-        ("k1_over_m", "1/s^2"),
-        ("k2_over_m", "1/s^2"),
-        ("next_nearest_ratio", "1 (k2/k1)"),
-        ("record_seconds", "s"),
-        ("sample_hz", "Hz"),
-        ("chi2_dof", "1"),
-    ]
-    .into_iter()
-    .map(|(k, u)| (k.to_string(), u.to_string()))
-    .collect()
-}
-
-impl FitRecord {
-    /// The record of a fixed or free lattice's fit of both ratios: f_BZ = √(k1/m)/π
-    /// (σ_f = σ_k1 / (2π² f_BZ)), the damping and the (1,1)_T keys null.
-    pub fn bounded(traj: &Trajectory, s: &SpringFit, caveats: &[String]) -> FitRecord {
-        let (f_bz, f_err) = s.f_bz_hz();
-        let (f_eq, f_eq_err) = s
-            .equipartition
-            .map_or((f64::NAN, f64::NAN), |(e1, _)| crate::fit::f_bz_of(e1));
-        FitRecord {
-            estimators_disagree: s.disagree,
-            f_bz_chi2_dof: s.k1_over_m.chi2_dof,
-            f_bz_equipartition_hz: f_eq,
-            f_bz_equipartition_stderr_hz: f_eq_err,
-            f_bz_hz: f_bz,
-            f_bz_stderr_hz: f_err,
-            points: s.points.len(),
-            caveats: caveats.to_vec(),
-            ..FitRecord::from_springs(traj, Ok(s))
-        }
-    }
-
-    /// The springs part of a record, the (1,1)_T and damping keys NaN (null in JSON).
-    fn from_springs(traj: &Trajectory, springs: Result<&SpringFit, &String>) -> FitRecord {
-        let sp = springs.ok();
-        let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
-        FitRecord {
-            caveats: Vec::new(),
-            damping_chi2_dof: f64::NAN,
-            damping_rate: f64::NAN,
-            damping_rate_stderr: f64::NAN,
-            estimators_disagree: false,
-            f_bz_chi2_dof: f64::NAN,
-            f_bz_equipartition_hz: f64::NAN,
-            f_bz_equipartition_stderr_hz: f64::NAN,
-            f_bz_hz: f64::NAN,
-            f_bz_stderr_hz: f64::NAN,
-            k1_over_m: sp.map(|s| s.k1_over_m.value),
-            k1_over_m_stderr: sp.map(|s| s.k1_over_m.stderr),
-            k2_over_m: sp.and_then(|s| s.k2_over_m.map(|e| e.value)),
-            k2_over_m_stderr: sp.and_then(|s| s.k2_over_m.map(|e| e.stderr)),
-            k2_reason: match springs {
-                Ok(s) => s.k2_reason.clone(),
-                Err(e) => Some(format!("no joint fit: {e}")),
-            },
-            method: METHOD.into(),
-            model_truth: ModelTruth {
-                damping_rate: truth("damping_rate"),
-                f_bz_hz: truth("f_bz_hz"),
-                next_nearest_ratio: truth("next_nearest_ratio"),
-            },
-            next_nearest_ratio: sp.and_then(|s| s.ratio.map(|e| e.value)),
-            next_nearest_ratio_stderr: sp.and_then(|s| s.ratio.map(|e| e.stderr)),
-            points: 0,
-            record_seconds: traj.samples() as f64 / traj.sample_hz,
-            sample_hz: traj.sample_hz,
-            samples: traj.samples(),
-            source: traj.source.clone(),
-            units: units(),
-        }
-    }
-
-    /// The record of fit `r` (and of the springs fit `springs`, or why it failed) of
-    /// trajectory `traj`.
-    pub fn new(
-        traj: &Trajectory,
-        r: &FitReport,
-        springs: &Result<SpringFit, String>,
-        caveats: &[String],
-    ) -> FitRecord {
-        FitRecord {
-            caveats: caveats.to_vec(),
-            damping_chi2_dof: r.damping.chi2_dof,
-            damping_rate: r.damping.value,
-            damping_rate_stderr: r.damping.stderr,
-            estimators_disagree: r.disagree,
-            f_bz_chi2_dof: r.f_bz.chi2_dof,
-            f_bz_equipartition_hz: r.f_bz_equipartition.value,
-            f_bz_equipartition_stderr_hz: r.f_bz_equipartition.stderr,
-            f_bz_hz: r.f_bz.value,
-            f_bz_stderr_hz: r.f_bz.stderr,
-            points: r.points.len(),
-            ..FitRecord::from_springs(traj, springs.as_ref())
-        }
-    }
-}
+pub use crate::jobs::fit::{FitRecord, ModelTruth, METHOD};
 
 /// Write fit `r` and springs fit `springs` of `traj` into `out`: fit.json,
 /// dispersion_points.csv, modes_fitted.csv (every mode of the joint fit), fit.png/svg.
@@ -345,4 +172,130 @@ pub fn write_bounded(
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
     Csv::new(&DISPERSION_COLUMNS).write(&out.join("dispersion_points.csv"))?;
     Ok(())
+}
+
+/// Write a fit job's files ([`crate::jobs::fit()`] of `traj`) into `out`: [`write()`]
+/// for a periodic record, [`write_bounded`] for a fixed or free one.
+pub fn write_job(traj: &Trajectory, job: &FitJob, out: &Path) -> Result<(), OutputError> {
+    match job {
+        FitJob::Periodic {
+            fit,
+            springs,
+            caveats,
+        } => write(traj, fit, springs, caveats, out),
+        FitJob::Bounded { springs, caveats } => write_bounded(traj, springs, caveats, out),
+    }
+}
+
+/// What a fit says, for the user.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitLines {
+    /// The result: f_BZ (and the damping), both ratios or why k2 is not given, the modes
+    /// set aside.
+    pub lines: Vec<String>,
+    /// What the fit should be read with, one sentence each.
+    pub caveats: Vec<String>,
+}
+
+/// The lines of fit `job` of `traj`, written into `out`.
+pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
+    let mut lines = Vec::new();
+    let caveats = match job {
+        FitJob::Bounded {
+            springs: s,
+            caveats,
+        } => {
+            let (f_bz, f_err) = s.f_bz_hz();
+            lines.push(format!(
+                "{} lattice: f_BZ = √(k1/m)/π = {f_bz:.5} ± {f_err:.5} Hz from its normal modes (modes taken at k2/k1 = {:.4}) -> {}",
+                traj.boundary,
+                s.trial_ratio.unwrap_or(f64::NAN),
+                out.display()
+            ));
+            springs_lines(Ok(s), &mut lines);
+            caveats
+        }
+        FitJob::Periodic {
+            fit: r,
+            springs,
+            caveats,
+        } => {
+            lines.push(format!(
+                "f_BZ = {:.5} ± {:.5} Hz ({}), damping {} from {} wavenumbers -> {}",
+                r.f_bz.value,
+                r.f_bz.stderr,
+                if r.f_bz_equipartition.value.is_finite() {
+                    format!(
+                        "equipartition {:.5} ± {:.5}",
+                        r.f_bz_equipartition.value, r.f_bz_equipartition.stderr
+                    )
+                } else {
+                    "no equipartition estimate".to_string()
+                },
+                if r.damping.value.is_finite() {
+                    format!("{:.4} ± {:.4} 1/s", r.damping.value, r.damping.stderr)
+                } else {
+                    "not resolved".to_string()
+                },
+                r.points.len(),
+                out.display()
+            ));
+            springs_lines(springs.as_ref(), &mut lines);
+            caveats
+        }
+    };
+    FitLines {
+        lines,
+        caveats: caveats.clone(),
+    }
+}
+
+/// The joint fit's lines: both ratios (or why k2 is not given) and the modes set aside.
+fn springs_lines(springs: Result<&SpringFit, &String>, lines: &mut Vec<String>) {
+    match springs {
+        Ok(s) => match (&s.ratio, &s.k2_reason) {
+            (Some(q), _) => lines.push(format!(
+                "k1/m = {:.4} ± {:.4} s^-2, k2/m = {:.4} ± {:.4} s^-2, k2/k1 = {:.4} ± {:.4} from {} {}{}",
+                s.k1_over_m.value,
+                s.k1_over_m.stderr,
+                s.k2_over_m.map_or(f64::NAN, |e| e.value),
+                s.k2_over_m.map_or(f64::NAN, |e| e.stderr),
+                q.value,
+                q.stderr,
+                s.points.len() - s.set_aside.len(),
+                if s.trial_ratio.is_some() { "normal modes" } else { "modes on the symmetry lines" },
+                if s.disagree { " (equipartition disagrees)" } else { "" }
+            )),
+            (None, reason) => lines.push(format!(
+                "{} from {} modes; k2 not given: {}",
+                if s.k1_over_m.value.is_finite() && s.k1_over_m.stderr.is_finite() {
+                    format!("k1/m = {:.4} ± {:.4} s^-2", s.k1_over_m.value, s.k1_over_m.stderr)
+                } else {
+                    "k1/m not resolved".to_string()
+                },
+                s.points.len() - s.set_aside.len(),
+                reason.as_deref().unwrap_or("not resolved")
+            )),
+        },
+        Err(e) => lines.push(format!("k1/m, k2/m: no joint fit ({e})")),
+    }
+    if let Ok(s) = springs {
+        for (p, z) in &s.set_aside {
+            let which = match p.mode {
+                Some(k) => format!("normal mode {k}"),
+                None => format!(
+                    "{} mode at q = ({:.3}, {:.3}) 1/a, polarization ({:.2}, {:.2})",
+                    p.line.name(),
+                    p.q[0],
+                    p.q[1],
+                    p.polarization[0],
+                    p.polarization[1]
+                ),
+            };
+            lines.push(format!(
+                "  set aside: {which}, {:.4} Hz, {z:.0} standard errors off the fit",
+                p.frequency_hz
+            ));
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! Outputs: the files a run leaves, written atomically from typed records — the layer
-//! between the numerics (which do no I/O) and the command line (which only parses and
-//! prints). A library user runs a DEM scene into a folder, analyses its frames or writes
+//! between the jobs ([`crate::jobs`], which do no I/O) and the command line (which only
+//! parses and prints). A library user runs a DEM scene into a folder, analyses its frames or writes
 //! a fit through these functions exactly as `granlat` does.
 //!
 //! - [`dem`]: a DEM scene run into `results/NAME/` (checkpoints, frames, trace,
@@ -8,10 +8,14 @@
 //!   scenes (dem_status.md, dem_wavelength.md, the imprint comparison);
 //! - [`dispersion`]: a scene's normal modes and Bloch bands;
 //! - [`excite`]: a forcing analysis (growth.csv, excite.json, the stability chart);
+//! - [`frames`]: frame folders (a rendered trajectory, a LAMMPS dump's height maps);
 //! - [`fit`]: fit.json, dispersion_points.csv and fit.png of a trajectory;
 //! - [`simulate`]: a lattice scene's runs (observables, structure, summary, trajectory);
 //! - [`spectrum`]: the (k, f) power and image power maps;
+//! - [`reproduce`]: the scenes `granlat reproduce` runs and its reproduce.md;
 //! - [`roundtrip`]: the camera round trip's tables, figures and record;
+//! - [`run`]: every job of a scene's `[ask]` (`granlat run`): the folders, the files;
+//! - [`track`]: a tracked frame stack (trajectory/, peaks.csv, structure.csv);
 //! - [`write_figure`]: every figure, as `STEM.png` and `STEM.svg`.
 
 pub mod dem;
@@ -19,9 +23,13 @@ pub mod dem_tables;
 pub mod dispersion;
 pub mod excite;
 pub mod fit;
+pub mod frames;
+pub mod reproduce;
 pub mod roundtrip;
+pub mod run;
 pub mod simulate;
 pub mod spectrum;
+pub mod track;
 
 use crate::io::{self, WriteError};
 use crate::plot::{self, PlotError};
@@ -43,6 +51,28 @@ pub enum OutputError {
     /// An input (a scene, a folder) could not be read.
     #[error("{0}")]
     Input(String),
+}
+
+/// What a written job tells its user, in the order the command line prints it: warnings
+/// (`granlat: warning: …` on stderr), notes (stderr as they are) and the result lines
+/// (stdout).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Said {
+    /// What the user must know about the result.
+    pub warnings: Vec<String>,
+    /// How it went (timings, the camera round trip's line).
+    pub notes: Vec<String>,
+    /// The results, a line per lattice or run.
+    pub lines: Vec<String>,
+}
+
+impl Said {
+    /// Everything `other` says after what this says.
+    pub fn extend(&mut self, other: Said) {
+        self.warnings.extend(other.warnings);
+        self.notes.extend(other.notes);
+        self.lines.extend(other.lines);
+    }
 }
 
 /// Render a figure and write `STEM.png` and `STEM.svg` into `out` (atomically). The two

@@ -15,7 +15,8 @@ pub const FILES: &[&str] = &["kf_power.csv", "kf_power.png", "power_map_*.png"];
 
 /// Write the spectra of `traj` and of `frames` (lattice constant `a_px` pixels) into
 /// `out`, power maps at `freqs` (Hz; default 0.5 and 0.95 f_BZ of the fit, else f_s/4);
-/// returns the power maps' file names.
+/// returns the power maps' file names (earlier power maps at other frequencies are
+/// removed).
 pub fn write(
     traj: &Trajectory,
     frames: &[Frame],
@@ -33,7 +34,7 @@ pub fn write(
             num(fs)
         )));
     }
-    let kf = kf_power_11t(traj, taper).map_err(OutputError::Input)?;
+    let kf = kf_power_11t(traj, taper).map_err(|e| OutputError::Input(e.to_string()))?;
     if kf.power.iter().flatten().all(|p| *p == 0.0) {
         return Err(OutputError::Input(
             "the trajectory holds no motion (every (1,1)_T power is 0): there is no spectrum to draw; record a moving lattice (an initial mode, a bath or forcing)".into(),
@@ -91,6 +92,17 @@ pub fn write(
         }
         io::write_atomic(&out.join(&name), &fig.png)?;
         written.push(name);
+    }
+    // Power maps of an earlier run at other frequencies (this command's: its claim said
+    // so) are not this spectrum's: removed once the new set is written.
+    if let Ok(entries) = std::fs::read_dir(out) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("power_map_") && name.ends_with(".png") && !written.contains(&name)
+            {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
     }
     Ok(written)
 }

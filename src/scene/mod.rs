@@ -43,7 +43,8 @@ pub const MAX_SIZE: usize = 1024;
 /// parses: the tests hold it to that.
 pub const TEMPLATE: &str = include_str!("scene_template.toml");
 
-/// A validated scene. Construct with [`Scene::load`] or [`Scene::from_toml_str`].
+/// A validated scene. Construct with [`Scene::load`] or [`Scene::from_toml_str`], or in
+/// code with [`Scene::new`] and [`Scene::validated`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -382,6 +383,62 @@ impl Scene {
             scene.variants = variants(text, file, &sweep)?;
         }
         Ok(scene)
+    }
+
+    /// A scene built in code: `name`, its lattice and coupling, and every optional section
+    /// absent (no damping, forcing, bath, initial displacement, run, ...). Set what the
+    /// job needs, then check it with [`Scene::validated`].
+    ///
+    /// ```
+    /// use granlat::scene::{Boundary, CouplingSection, DampingSection, LatticeSection, Scene};
+    ///
+    /// let lattice = LatticeSection { size: 8, spacing: 1.0, mass: 1.0, boundary: Boundary::Periodic };
+    /// let coupling = CouplingSection { f_bz_hz: 1.8, next_nearest_ratio: 0.1, quartic: 0.0 };
+    /// let mut scene = Scene::new("built", lattice, coupling);
+    /// scene.damping = DampingSection { rate: 0.2 };
+    /// let scene = scene.validated()?;
+    /// assert_eq!(scene.spring_constants().0, (std::f64::consts::PI * 1.8).powi(2));
+    ///
+    /// // Out of range: the same one-line message a scene file gets.
+    /// let mut bad = scene.clone();
+    /// bad.coupling.f_bz_hz = -1.0;
+    /// assert!(bad.validated().unwrap_err().to_string().contains("coupling.f_bz_hz"));
+    /// # Ok::<(), granlat::scene::SceneError>(())
+    /// ```
+    pub fn new(name: &str, lattice: LatticeSection, coupling: CouplingSection) -> Scene {
+        Scene {
+            name: name.to_string(),
+            description: String::new(),
+            lattice,
+            coupling,
+            damping: DampingSection::default(),
+            forcing: None,
+            bath: None,
+            initial: None,
+            run: None,
+            experiment: None,
+            sweep: None,
+            ask: None,
+            camera: None,
+            variants: Vec::new(),
+        }
+    }
+
+    /// Check a scene built or changed in code against every range, as a parsed scene is
+    /// checked: the first violation is the error, one line naming the key and the fix. A
+    /// `[sweep]` is expanded from scene text: a scene built in code with one is refused
+    /// (give it to [`Scene::from_toml_str`], or build each variant as its own scene).
+    pub fn validated(self) -> Result<Scene, SceneError> {
+        const SOURCE: &str = "(scene built in code)";
+        self.validate(SOURCE)?;
+        if self.sweep.is_some() && self.variants.is_empty() {
+            return Err(SceneError::Key {
+                file: SOURCE.into(),
+                key: "sweep".into(),
+                message: "a sweep is expanded from scene text: give the scene to Scene::from_toml_str, or build each variant as its own scene".into(),
+            });
+        }
+        Ok(self)
     }
 
     /// Spring constants implied by the scene: k1 = m (π f_BZ)², k2 = ratio · k1.

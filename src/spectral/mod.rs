@@ -158,14 +158,22 @@ pub struct KfPower {
     pub power: Vec<Vec<f64>>,
 }
 
+/// Why a spectrum cannot be formed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpectrumError {
+    /// Fewer samples than a spectrum needs.
+    #[error("{0} samples: a spectrum needs at least 8")]
+    TooShort(usize),
+}
+
 /// The (k, f) power of the (1,1)_T modes: both diagonal families' amplitudes
 /// ([`diagonal_amplitudes`]), each one's tapered periodogram (sampling interval
 /// 1/f_s), summed, the negative frequencies folded onto the positive ones (bins 0 and
 /// T/2 once). At least 8 samples.
-pub fn kf_power_11t(traj: &Trajectory, taper: Taper) -> Result<KfPower, String> {
+pub fn kf_power_11t(traj: &Trajectory, taper: Taper) -> Result<KfPower, SpectrumError> {
     let (fs, n, t) = (traj.sample_hz, traj.size, traj.samples());
     if t < 8 {
-        return Err(format!("{t} samples: a spectrum needs at least 8"));
+        return Err(SpectrumError::TooShort(t));
     }
     let plus = diagonal_amplitudes(traj, Diagonal::Plus);
     let minus = diagonal_amplitudes(traj, Diagonal::Minus);

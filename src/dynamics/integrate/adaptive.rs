@@ -58,11 +58,20 @@ pub enum Form {
     Nystrom,
 }
 
+/// Why an adaptive run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AdaptiveStop<E> {
+    /// The sample callback refused to go on, for its own reason.
+    Sample(E),
+    /// The solver gave up (step underflow, stiffness, ode_solvers' own error), in words.
+    Solver(String),
+}
+
 /// Integrate from `state` through `samples` further sample intervals of `dt` with the
 /// in-place solver in `form`, calling `sample(k, state)` for k = 1..=samples. Returns
-/// the statistics, or a message.
+/// the statistics, or why it stopped.
 #[allow(clippy::too_many_arguments)]
-pub fn run<M: Model>(
+pub fn run<M: Model, E>(
     model: &M,
     pair: Pair,
     form: Form,
@@ -70,8 +79,8 @@ pub fn run<M: Model>(
     state: &mut State,
     dt: f64,
     samples: usize,
-    mut sample: impl FnMut(usize, &State) -> Result<(), String>,
-) -> Result<RunStats, String> {
+    mut sample: impl FnMut(usize, &State) -> Result<(), E>,
+) -> Result<RunStats, AdaptiveStop<E>> {
     let n = state.u.len();
     let system = Lattice::new(model, n);
     let mut y: Vec<f64> = state.u.iter().chain(&state.v).copied().collect();
@@ -93,11 +102,13 @@ pub fn run<M: Model>(
         Form::Nystrom => nystrom::integrate(model, &control, at, &mut y, each),
     }
     .map_err(|stop| match stop {
-        dp::Stop::Underflow { t } => format!("step size underflow at t = {t} s"),
-        dp::Stop::Stiff { t } => format!(
+        dp::Stop::Underflow { t } => {
+            AdaptiveStop::Solver(format!("step size underflow at t = {t} s"))
+        }
+        dp::Stop::Stiff { t } => AdaptiveStop::Solver(format!(
             "the problem is stiff at t = {t:.4} s (the step is held by the method's stability, not by the tolerance)"
-        ),
-        dp::Stop::Sample(m) => m,
+        )),
+        dp::Stop::Sample(e) => AdaptiveStop::Sample(e),
     })?;
     *state = view;
     Ok(RunStats {
@@ -111,15 +122,15 @@ pub fn run<M: Model>(
 const CHUNK_BYTES: usize = 64 << 20;
 
 /// [`run`] with ode_solvers' solver (the reference; see the module docs).
-pub fn run_ode_solvers<M: Model>(
+pub fn run_ode_solvers<M: Model, E>(
     model: &M,
     pair: Pair,
     tolerance: f64,
     state: &mut State,
     dt: f64,
     samples: usize,
-    mut sample: impl FnMut(usize, &State) -> Result<(), String>,
-) -> Result<RunStats, String> {
+    mut sample: impl FnMut(usize, &State) -> Result<(), E>,
+) -> Result<RunStats, AdaptiveStop<E>> {
     let n = state.u.len();
     let per_chunk = (CHUNK_BYTES / (16 * n.max(1))).clamp(1, 4096);
     let t0 = state.t;
@@ -137,26 +148,28 @@ pub fn run_ode_solvers<M: Model>(
             state.u.iter().chain(&state.v).copied().chain([ta]),
         );
         let rhs = Rhs { model, n };
-        let mut emit = |xs: &[f64], ys: &[DVector<f64>]| -> Result<(), String> {
+        let mut emit = |xs: &[f64], ys: &[DVector<f64>]| -> Result<(), AdaptiveStop<E>> {
             // Dense output holds ta, ta + dt, ..., tb in order.
             for (k, (x, y)) in xs.iter().zip(ys).enumerate().skip(1).take(m) {
                 let want = ta + k as f64 * dt;
                 let y = Some(y.as_slice())
                     .filter(|_| (x - want).abs() <= 1e-6 * dt)
                     .ok_or_else(|| {
-                        format!("internal: ode_solvers gave no dense output at t = {want} s")
+                        AdaptiveStop::Solver(format!(
+                            "internal: ode_solvers gave no dense output at t = {want} s"
+                        ))
                     })?;
                 state.u.copy_from_slice(&y[..n]);
                 state.v.copy_from_slice(&y[n..2 * n]);
                 state.t = want;
-                sample(done + k, state)?;
+                sample(done + k, state).map_err(AdaptiveStop::Sample)?;
             }
             if xs.len() <= m {
-                return Err(format!(
+                return Err(AdaptiveStop::Solver(format!(
                     "internal: ode_solvers gave {} dense outputs, expected {}",
                     xs.len(),
                     m + 1
-                ));
+                )));
             }
             Ok(())
         };
@@ -181,7 +194,9 @@ pub fn run_ode_solvers<M: Model>(
                     1000,
                     OutputType::Dense,
                 );
-                let st = s.integrate().map_err(|e| format!("{e}"))?;
+                let st = s
+                    .integrate()
+                    .map_err(|e| AdaptiveStop::Solver(format!("{e}")))?;
                 let (xs, ys) = s.results().get();
                 emit(xs, ys)?;
                 st

@@ -285,7 +285,10 @@ pub fn pilot_run(
         samples: 1,
     };
     let control = Control::hairer(pair, rtol);
-    let stats = integrate(pair, &Osc(omega), &control, at, &mut y, |_, _, _| Ok(())).ok()?;
+    let stats = integrate(pair, &Osc(omega), &control, at, &mut y, |_, _, _| {
+        Ok::<(), std::convert::Infallible>(())
+    })
+    .ok()?;
     let (c, s) = ((omega * t_p).cos(), (omega * t_p).sin());
     let (x, v) = (y[0] / amplitude, y[1] / (omega * amplitude));
     // The state's error and the energy's: an explicit pair's energy drifts secularly

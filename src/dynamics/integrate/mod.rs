@@ -25,6 +25,7 @@ pub mod first_order;
 pub mod nystrom;
 pub mod rk4;
 pub mod splitting;
+mod stage_sums;
 pub mod tableau;
 
 use super::State;
@@ -403,13 +404,20 @@ pub fn run<M: Model>(
     }
     if !method.is_fixed_step() {
         let pair = method.pair().unwrap_or(adaptive::Pair::Dop853);
+        /// Why a sample stopped an adaptive run.
+        enum SampleStop {
+            /// The state is no longer finite.
+            NonFinite,
+            /// The observer refused to go on, for this reason.
+            Observer(String),
+        }
         let mut last = t0;
         let each = |k: usize, s: &State| {
             if !s.is_finite() {
-                return Err(format!("non-finite at t = {}", s.t));
+                return Err(SampleStop::NonFinite);
             }
             last = s.t;
-            observer.observe_sample(k, s)
+            observer.observe_sample(k, s).map_err(SampleStop::Observer)
         };
         let (tol, samples) = (settings.tolerance, settings.samples);
         let form = match method {
@@ -421,25 +429,25 @@ pub fn run<M: Model>(
             Some(form) => adaptive::run(model, pair, form, tol, state, dt, samples, each),
             None => adaptive::run_ode_solvers(model, pair, tol, state, dt, samples, each),
         };
-        return result.map_err(|message| {
-            if message.starts_with("non-finite") {
-                DynamicsError::NonFinite {
-                    method: method.name(),
-                    t: last + dt,
-                    last_good: last,
-                    step: 0.0,
-                    cause: format!(
-                        "the adaptive solver at tolerance {} lost control of the solution",
-                        settings.tolerance
-                    ),
-                    suggest: 0.1 / omega_max,
-                }
-            } else {
-                DynamicsError::Adaptive {
-                    method: method.name(),
-                    message,
-                }
+        return result.map_err(|stop| match stop {
+            adaptive::AdaptiveStop::Sample(SampleStop::NonFinite) => DynamicsError::NonFinite {
+                method: method.name(),
+                t: last + dt,
+                last_good: last,
+                step: 0.0,
+                cause: format!(
+                    "the adaptive solver at tolerance {} lost control of the solution",
+                    settings.tolerance
+                ),
+                suggest: 0.1 / omega_max,
+            },
+            adaptive::AdaptiveStop::Sample(SampleStop::Observer(why)) => {
+                DynamicsError::Observer(why)
             }
+            adaptive::AdaptiveStop::Solver(message) => DynamicsError::Adaptive {
+                method: method.name(),
+                message,
+            },
         });
     }
     let h = settings.effective_step();

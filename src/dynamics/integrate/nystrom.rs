@@ -31,10 +31,11 @@
 //! accelerations differ by ω² times the displacements) against the same boundary.
 
 use super::dormand_prince::{
-    self as dp, combine, dop853_error, error_sums, Clock, Control, Controller, Pair, Sampling,
-    Stats, StiffnessTest, Stop, Terms,
+    self as dp, dop853_error, Clock, Control, Controller, Pair, Sampling, Stats, StiffnessTest,
+    Stop,
 };
 use super::first_order::Lattice;
+use super::stage_sums::{combine, error_sums, Terms};
 use super::tableau::dop853 as t8;
 use super::Model;
 
@@ -103,13 +104,13 @@ fn accelerations<M: Model>(model: &M, q: f64, tau: f64, t: f64, u: &[f64], g: &m
 /// Integrate the lattice model from y = (u, v) (2N + 2N values, advanced in place to
 /// t0 + samples·dt), calling `sample(k, t_k, (u, v)(t_k))` at every t_k of `at`, with
 /// the step control of `control` (Hairer's DOP853 defaults from [`Control::hairer`]).
-pub fn integrate<M: Model>(
+pub fn integrate<M: Model, E>(
     model: &M,
     control: &Control,
     at: Sampling,
     y: &mut [f64],
-    mut sample: impl FnMut(usize, f64, &[f64]) -> Result<(), String>,
-) -> Result<Stats, Stop> {
+    mut sample: impl FnMut(usize, f64, &[f64]) -> Result<(), E>,
+) -> Result<Stats, Stop<E>> {
     let Sampling { t0, samples, .. } = at;
     let n = y.len() / 2;
     let mut stats = Stats::default();
@@ -203,7 +204,7 @@ pub fn integrate<M: Model>(
                 *v -= q * u;
             }
         }
-        let (s5, s3) = error_sums(control, y, &ynew, &e5, Some(&e3));
+        let (s5, s3) = error_sums(control.scale(), y, &ynew, &e5, Some(&e3));
         let (accepted, h_new) = ctl.judge(dop853_error(s5, s3, h, 2 * n), h);
         if !accepted {
             last = false;

@@ -1,0 +1,307 @@
+//! The simulate job: a scene's `[run]` integrated (or propagated mode by mode), with the
+//! observables of the paper's Fig. 5 — γ_M(t), the energies, the (1,1)_T mode powers,
+//! ξ(t) and Ψ₄(t) — and the run's summary (`granlat simulate`).
+//!
+//! The tier is chosen once per run by the planner ([`crate::plan`]); every run of a
+//! sweep is built, and so checked, before the first one starts ([`simulations`]).
+
+use super::{each, JobError};
+use crate::dynamics::integrate::{analysis, Observer};
+use crate::excite::MELTING_LINDEMANN;
+use crate::observe;
+use crate::plan::{self, Tier};
+use crate::scene::Scene;
+use crate::simulation::{Outcome, Simulation};
+use crate::structure::StructurePoint;
+use std::time::Instant;
+
+/// What a caller sees of the runs while they go: an observer per run (progress, a
+/// stop) and the warnings a run raises before it starts. `()` sees nothing.
+pub trait SimulateHooks {
+    /// The observer of run `label` of `samples` samples.
+    fn observer(&mut self, _label: &str, _samples: usize) -> Box<dyn Observer> {
+        Box::new(Silent)
+    }
+    /// Something about a run the user must know (e.g. a conservative run whose energy
+    /// drifted beyond the tolerance).
+    fn warning(&mut self, _message: &str) {}
+}
+
+impl SimulateHooks for () {}
+
+struct Silent;
+
+impl Observer for Silent {
+    fn observe_sample(&mut self, _: usize, _: &crate::dynamics::State) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// One run of a scene, built and checked, ready to go.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    /// The run's label (the scene's name, or the sweep variant's label).
+    pub label: String,
+    /// The variant's folder name (None: the scene itself).
+    pub slug: Option<String>,
+    /// The equations, initial state, method and sampling, the tier decided.
+    pub simulation: Simulation,
+}
+
+/// Every run of `scene` (with a `[sweep]`, one per variant), each planned with `tier`
+/// forced if given and built: a run that cannot go is the error before any work.
+pub fn simulations(scene: &Scene, tier: Option<Tier>) -> Result<Vec<Simulated>, JobError> {
+    each(scene)
+        .into_iter()
+        .map(|e| {
+            let (_, simulation) = plan::plan_simulation(e.scene, tier)?;
+            Ok(Simulated {
+                label: e.label.to_string(),
+                slug: e.slug.map(str::to_string),
+                simulation,
+            })
+        })
+        .collect()
+}
+
+/// The observables of a run, one row per sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observables {
+    /// γ_M per sample ([`observe::LINDEMANN_DEFINITION`]).
+    pub lindemann: Vec<f64>,
+    /// [total, kinetic, potential] energy per sample (m a² s⁻²); empty where the
+    /// trajectory has no velocities.
+    pub energy: Vec<[f64; 3]>,
+    /// Power in the (1,1)_T modes j = 0 ..= n/2 per sample (a²), row-major: sample k's
+    /// row is `power_11t[k * modes .. (k + 1) * modes]`.
+    pub power_11t: Vec<f64>,
+    /// Columns of `power_11t`: n/2 + 1.
+    pub modes: usize,
+}
+
+/// One finished run.
+#[derive(Debug, Clone)]
+pub struct SimRun {
+    /// The run's label.
+    pub label: String,
+    /// The variant's folder name (None: the scene itself).
+    pub slug: Option<String>,
+    /// The trajectory and the work done.
+    pub outcome: Outcome,
+    /// γ_M, energies and (1,1)_T powers per sample.
+    pub observables: Observables,
+    /// ξ(t), Ψ₄(t) at up to [`crate::structure::SERIES_POINTS`] times.
+    pub structure: Vec<StructurePoint>,
+    /// The run's record (summary.json).
+    pub summary: SimSummary,
+    /// What the user must be told about the finished run.
+    pub warnings: Vec<String>,
+}
+
+/// A simulation's summary.json. Fields in alphabetical order, the order of the file.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimSummary {
+    /// Index j of the (1,1)_T mode with the most power at the end (j ≥ 1).
+    #[serde(rename = "dominant_11T_k_index")]
+    pub dominant_11t_k_index: Option<usize>,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Total energy at the end (m a² s⁻²).
+    pub energy_final: Option<f64>,
+    /// Total energy at the start.
+    pub energy_initial: Option<f64>,
+    /// |E_end − E_0| / E_0 of a conservative run (no damping, bath or forcing); null
+    /// otherwise. Past the tolerance it is also a warning.
+    pub energy_relative_drift: Option<f64>,
+    /// The integrator.
+    pub integrator: String,
+    /// The run's label (the scene's name, or the sweep variant's).
+    pub label: String,
+    /// What γ_M means ([`observe::LINDEMANN_DEFINITION`]).
+    pub lindemann_definition: String,
+    /// γ_M at the end.
+    pub lindemann_final: Option<f64>,
+    /// γ_M at the start.
+    pub lindemann_initial: Option<f64>,
+    /// Largest γ_M.
+    pub lindemann_max: f64,
+    /// First time γ_M reached the melting line (s).
+    pub melting_time_s: Option<f64>,
+    /// Largest mode angular frequency (s⁻¹).
+    pub omega_max: f64,
+    /// Steps rejected by the error control.
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: u64,
+    /// Sampling rate (Hz).
+    pub sample_hz: f64,
+    /// Samples.
+    pub samples: usize,
+    /// The scene's name.
+    pub scene: String,
+    /// Bare stability limit of a fixed step (s), null for adaptive and modal runs.
+    pub stability_limit_s: Option<f64>,
+    /// The fixed step (s), null for adaptive and modal runs.
+    pub step_s: Option<f64>,
+    /// Steps taken.
+    pub steps: u64,
+    /// Tolerance of an adaptive method.
+    pub tolerance: f64,
+    /// Units of the files.
+    pub units: String,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+}
+
+/// summary.json's `units`.
+pub const UNITS: &str = "time in s; lindemann (γ_M) and psi4 dimensionless; lengths and xi in a; energy, kinetic, potential in m a^2 s^-2; power_11T_j in a^2";
+
+impl Simulated {
+    /// Run it, `observer` seeing every sample, and measure what the paper's Fig. 5
+    /// shows; the wall time counts the integration only.
+    pub fn run(&self, observer: &mut dyn Observer) -> Result<SimRun, JobError> {
+        let sim = &self.simulation;
+        let start = Instant::now();
+        let outcome = sim.run(observer)?;
+        let wall = start.elapsed().as_secs_f64();
+        let traj = &outcome.trajectory;
+        let lindemann = observe::lindemann_series(traj);
+        let energy = observe::energy_series(traj, &sim.system).unwrap_or_default();
+        let projector = observe::Power11t::new(&sim.system.lattice);
+        let modes = sim.system.lattice.size / 2 + 1;
+        let mut power_11t = Vec::with_capacity(traj.samples() * modes);
+        for k in 0..traj.samples() {
+            power_11t.extend(projector.powers(traj.sample(k)));
+        }
+        let last_power = power_11t.len().checked_sub(modes).map(|i| &power_11t[i..]);
+        let dominant = last_power.and_then(|p| {
+            p.iter()
+                .enumerate()
+                .skip(1)
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map(|(j, _)| j)
+        });
+        let crossing = lindemann
+            .iter()
+            .position(|&g| g >= MELTING_LINDEMANN)
+            .map(|k| traj.time(k));
+        let s = &sim.settings;
+        let fixed = s.method.is_fixed_step() && !sim.modal;
+        let drift = conservative(sim)
+            .then(|| energy.first().zip(energy.last()))
+            .flatten()
+            .filter(|(a, _)| a[0] > 0.0)
+            .map(|(a, b)| (b[0] - a[0]).abs() / a[0]);
+        let summary = SimSummary {
+            dominant_11t_k_index: dominant,
+            duration_s: traj.time(traj.samples().saturating_sub(1)),
+            energy_final: energy.last().map(|e| e[0]),
+            energy_initial: energy.first().map(|e| e[0]),
+            energy_relative_drift: drift,
+            integrator: sim.method_name().to_string(),
+            label: self.label.clone(),
+            lindemann_definition: observe::LINDEMANN_DEFINITION.into(),
+            lindemann_final: lindemann.last().copied(),
+            lindemann_initial: lindemann.first().copied(),
+            lindemann_max: lindemann.iter().copied().fold(0.0, f64::max),
+            melting_time_s: crossing,
+            omega_max: sim.omega_max,
+            rejected_steps: outcome.stats.rejected_steps,
+            rhs_evaluations: outcome.stats.rhs_evaluations,
+            sample_hz: s.sample_hz,
+            samples: traj.samples(),
+            scene: sim.name.clone(),
+            stability_limit_s: fixed.then(|| {
+                analysis::stability_limit(
+                    s.method,
+                    sim.omega_max,
+                    sim.system.damping,
+                    sim.system.bath.is_some(),
+                )
+            }),
+            step_s: fixed.then(|| s.effective_step()),
+            steps: outcome.stats.steps,
+            tolerance: s.tolerance,
+            units: UNITS.into(),
+            wall_seconds: wall,
+        };
+        let mut warnings = Vec::new();
+        if let Some(d) = drift {
+            let tol = sim.tolerance;
+            if d > tol && !sim.modal {
+                warnings.push(format!(
+                    "{}: the energy of this conservative run drifted by {} (relative), more than run.tolerance = {}: tighten run.tolerance or give a smaller run.step",
+                    self.label,
+                    crate::io::sig(d, 3),
+                    crate::io::num(tol)
+                ));
+            }
+        }
+        let structure = crate::structure::trajectory_series(traj, crate::structure::SERIES_POINTS);
+        Ok(SimRun {
+            label: self.label.clone(),
+            slug: self.slug.clone(),
+            observables: Observables {
+                lindemann,
+                energy,
+                power_11t,
+                modes,
+            },
+            structure,
+            summary,
+            warnings,
+            outcome,
+        })
+    }
+}
+
+/// No damping, bath or forcing: the energy is a constant of the motion.
+fn conservative(sim: &Simulation) -> bool {
+    let s = &sim.system;
+    s.damping == 0.0 && s.bath.is_none() && s.forcing.is_none()
+}
+
+/// The simulate job: every run of `scene` (with a `[sweep]`, each variant), built and
+/// checked first, then run in turn with the observers and warnings of `hooks`.
+///
+/// ```
+/// use granlat::jobs;
+/// use granlat::scene::Scene;
+///
+/// // A 6 x 6 periodic lattice started in its (1,1)_T mode j = 3 (the zone edge's
+/// // f_BZ sin(3π/6) = f_BZ), undamped: the energy is a constant of the motion.
+/// let scene = Scene::from_toml_str(
+///     "name = \"ring\"\n\
+///      [lattice]\nsize = 6\nboundary = \"periodic\"\n\
+///      [coupling]\nf_bz_hz = 2.0\nnext_nearest_ratio = 0.1\n\
+///      [initial]\nmode_k_index = 3\nmode_amplitude = 0.05\n\
+///      [run]\nduration = 5.0\nsample_hz = 40.0\n",
+///     "ring.toml",
+/// )?;
+/// let run = jobs::simulate(&scene, None, &mut ())?.remove(0);
+/// assert_eq!(run.outcome.trajectory.samples(), run.summary.samples);
+/// assert_eq!(run.summary.dominant_11t_k_index, Some(3));
+/// assert!(run.summary.energy_relative_drift.unwrap() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn simulate(
+    scene: &Scene,
+    tier: Option<Tier>,
+    hooks: &mut dyn SimulateHooks,
+) -> Result<Vec<SimRun>, JobError> {
+    let runs = simulations(scene, tier)?;
+    let mut done = Vec::with_capacity(runs.len());
+    for r in &runs {
+        if let Some(w) = r.simulation.coarse_tolerance_warning() {
+            hooks.warning(&format!("{}: {w}", r.label));
+        }
+        let mut observer = hooks.observer(&r.label, r.simulation.settings.samples);
+        let run = r.run(observer.as_mut())?;
+        drop(observer);
+        for w in &run.warnings {
+            hooks.warning(w);
+        }
+        done.push(run);
+    }
+    Ok(done)
+}

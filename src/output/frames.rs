@@ -1,0 +1,61 @@
+//! Frame folders: a trajectory drawn by the synthetic camera (`granlat render`:
+//! `frame_00000.png …` and the camera file [`CAMERA_FILE`]), and the height maps of a
+//! LAMMPS dump (`granlat track --lammps-dump`).
+
+use super::OutputError;
+use crate::imaging::{self, render::Camera, CameraMeta, Frame, CAMERA_FILE};
+use crate::io;
+use crate::trajectory::Trajectory;
+use std::path::Path;
+
+/// What [`render`] writes into its frame folder.
+pub const RENDER_FILES: &[&str] = &["frame_*.png", "frame_*.tif", CAMERA_FILE];
+
+/// Draw the first `count` samples of `traj` with `cam` as `bits16` (else 8-bit) PNG
+/// frames into `out`, with the camera file (sample rate, camera, lattice) beside them.
+/// The frame folder is replaced as a set: no frame of an earlier render stays.
+pub fn render(
+    traj: &Trajectory,
+    cam: &Camera,
+    count: usize,
+    bits16: bool,
+    out: &Path,
+) -> Result<(), OutputError> {
+    let meta = CameraMeta {
+        bits: Some(if bits16 { 16 } else { 8 }),
+        blob_a: Some(cam.blob),
+        boundary: Some(traj.boundary.to_string()),
+        noise: Some(cam.noise),
+        pixels: Some(cam.pixels),
+        sample_hz: traj.sample_hz,
+        size: Some(traj.size),
+        spacing_px: Some(cam.pixels as f64 / traj.size as f64),
+        ..Default::default()
+    };
+    let owned = |n: &str| n.starts_with("frame_") || n.starts_with('.');
+    io::replace_dir(out, owned, |dir| -> Result<(), io::WriteError> {
+        let frames: Vec<Vec<u8>> = {
+            use rayon::prelude::*;
+            (0..count)
+                .into_par_iter()
+                .map(|k| imaging::encode_png(&imaging::render::render_frame(traj, k, cam), bits16))
+                .collect()
+        };
+        for (k, png) in frames.iter().enumerate() {
+            io::write_atomic(&dir.join(format!("frame_{k:05}.png")), png)?;
+        }
+        io::write_json(&dir.join(CAMERA_FILE), &meta)
+    })?;
+    Ok(())
+}
+
+/// Write height maps as 16-bit PNG frames `frame_00000.png …` into `dir`.
+pub fn write_height_maps(frames: &[Frame], dir: &Path) -> Result<(), OutputError> {
+    for (k, f) in frames.iter().enumerate() {
+        io::write_atomic(
+            &dir.join(format!("frame_{k:05}.png")),
+            &imaging::encode_png(f, true),
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,155 @@
+//! The record of `granlat reproduce`: which scene files of a models folder it runs, in
+//! which order ([`scene_files`]), what a DEM scene is estimated to cost
+//! ([`dem_estimate_seconds`]), and reproduce.md ([`reproduce_md`]: every scene's outcome
+//! and the planner's estimates against the wall times).
+
+use super::OutputError;
+use crate::dem::driver::Driver;
+use crate::dem::scene::DemScene;
+use crate::jobs::JobReport;
+use std::path::{Path, PathBuf};
+
+/// One scene's outcome: a row of reproduce.md.
+#[derive(Debug, Clone)]
+pub struct SceneOutcome {
+    /// The scene file.
+    pub file: String,
+    /// The scene's name (its results folder).
+    pub name: String,
+    /// What ran, in words.
+    pub ran: String,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Why it failed, if it did.
+    pub error: Option<String>,
+    /// The planner's estimate against the wall time, per job that ran.
+    pub jobs: Vec<JobReport>,
+}
+
+/// Largest factor between a job's planned and measured wall time that `plan` promises.
+pub const PLAN_FACTOR: f64 = 3.0;
+
+/// The scene files (`*.toml`) of `models` in the order reproduce runs them: by name,
+/// the runs that continue another run's state (`dem.run.start_from`) last, so that
+/// `--all` runs the state's source first. Refused when there is none, or when two scenes
+/// share a name (both would write one folder).
+pub fn scene_files(models: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let input = OutputError::Input;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(models)
+        .map_err(|e| input(format!("cannot list scenes in {}: {e}", models.display())))?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    // Runs that continue another run's state (dem.run.start_from) go after the others,
+    // so that `--all` runs the state's source first.
+    let continues = |f: &PathBuf| {
+        std::fs::read_to_string(f).is_ok_and(|t| {
+            toml::from_str::<toml::Table>(&t).is_ok_and(|t| {
+                t.get("dem")
+                    .and_then(|d| d.get("run"))
+                    .and_then(|r| r.get("start_from"))
+                    .is_some()
+            })
+        })
+    };
+    files.sort_by_key(|f| continues(f));
+    if files.is_empty() {
+        return Err(input(format!(
+            "no scene files (*.toml) in {}: give --models DIR",
+            models.display()
+        )));
+    }
+    // Two scenes of one name would write into one folder: refuse before any work.
+    let mut names: std::collections::BTreeMap<String, &PathBuf> = Default::default();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap_or_default();
+        let name = toml::from_str::<toml::Table>(&text)
+            .ok()
+            .and_then(|t| t.get("name").and_then(|n| n.as_str()).map(String::from));
+        if let Some(name) = name {
+            if let Some(first) = names.insert(name.clone(), file) {
+                return Err(input(format!(
+                    "scenes {} and {} share the name {name:?} (both would write results/{name}/): rename one",
+                    first.display(),
+                    file.display()
+                )));
+            }
+        }
+    }
+    Ok(files)
+}
+
+/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what
+/// `bench dem` measured on 2 threads over 8 drive periods at 7 000 – 63 000 grains
+/// (57 – 61 ns, results/performance.md, section DEM), rounded up; the 35 000-grain imprint
+/// scenes took 72 – 76 ns with other work on the machine.
+pub const DEM_NS_ESTIMATE: f64 = 65.0;
+
+/// The estimated wall time (s) of a DEM scene's run on this machine: its steps ×
+/// grains × [`DEM_NS_ESTIMATE`] (a run that continues another run's state neither
+/// settles nor starts at −T/4).
+pub fn dem_estimate_seconds(scene: &DemScene) -> f64 {
+    let d = Driver::new(scene, scene.step());
+    let steps = match &scene.dem.run.start_from {
+        Some(_) => d.total_steps(scene.step(), 0, 0.0),
+        None => d.steps_left(scene.step(), 0.0),
+    };
+    DEM_NS_ESTIMATE * 1e-9 * steps as f64 * scene.grain_count() as f64
+}
+
+/// reproduce.md: a row per scene, then the planner's estimates against the wall times.
+pub fn reproduce_md(outcomes: &[SceneOutcome]) -> String {
+    let mut md = String::from(
+        "# Results written by `granlat reproduce`\n\n\
+         Regenerate with `cargo run --release -- reproduce` (wall times are from the last run). \
+         Trajectories are not kept here (they are megabytes); `granlat simulate models/NAME.toml` \
+         writes one with the rest.\n\n\
+         | scene file | results | ran | wall time (s) | status |\n|---|---|---|---|---|\n",
+    );
+    for o in outcomes {
+        md += &format!(
+            "| `{}` | `{}/` | {} | {:.2} | {} |\n",
+            o.file,
+            o.name,
+            o.ran,
+            o.seconds,
+            o.error
+                .as_deref()
+                .map_or("ok".to_string(), |e| format!("FAILED: {e}"))
+        );
+    }
+    md += &plan_table(outcomes);
+    md
+}
+
+/// `plan`'s estimates against the wall times of this run, job by job.
+fn plan_table(outcomes: &[SceneOutcome]) -> String {
+    let mut md = format!(
+        "\n## Plan estimates against wall time\n\n\
+         `granlat plan` promises each job's wall time within a factor {PLAN_FACTOR} (jobs under 0.1 s \
+         on both sides are process noise and count as within it).\n\n\
+         | scene | job | tier | estimated (s) | wall (s) | wall / estimate | within {PLAN_FACTOR}x |\n|---|---|---|---|---|---|---|\n"
+    );
+    let (mut within, mut total) = (0, 0);
+    for o in outcomes {
+        for j in &o.jobs {
+            let Some(wall) = j.wall_seconds else { continue };
+            let ratio = wall / j.estimated_seconds.max(1e-9);
+            let ok = (wall < 0.1 && j.estimated_seconds < 0.1)
+                || (1.0 / PLAN_FACTOR..=PLAN_FACTOR).contains(&ratio);
+            total += 1;
+            within += usize::from(ok);
+            md += &format!(
+                "| `{}` | {} | {} | {:.3} | {wall:.3} | {ratio:.2} | {} |\n",
+                o.name,
+                j.job,
+                j.tier,
+                j.estimated_seconds,
+                if ok { "yes" } else { "**no**" }
+            );
+        }
+    }
+    md += &format!("\n{within} of {total} jobs within {PLAN_FACTOR}x.\n");
+    md
+}
