@@ -118,8 +118,15 @@ impl Hill {
         self.omega * self.omega * (1.0 + self.depth * (self.drive * t).cos())
     }
 
-    /// One Magnus-4 step from t over Δ.
+    /// One Magnus-4 step from t over Δ: the exponential of [`Hill::magnus_exponent`].
     fn step(&self, t: f64, dt: f64) -> Mat2 {
+        expm(&self.magnus_exponent(t, dt))
+    }
+
+    /// The fourth-order Magnus exponent Ω₄ of the step from t over Δ (the step's
+    /// propagator is e^{Ω₄}): Ω₄ = Δ/2 (A₁ + A₂) + √3/12 Δ² [A₂, A₁] with A_i = [[0, 1],
+    /// [−p_i, −γ]] at the Gauss points t + (1/2 ∓ √3/6) Δ.
+    pub fn magnus_exponent(&self, t: f64, dt: f64) -> Mat2 {
         let r = 3f64.sqrt() / 6.0;
         let (p1, p2) = (
             self.stiffness(t + (0.5 - r) * dt),
@@ -136,7 +143,7 @@ impl Hill {
                 m[i][j] = 0.5 * dt * (a1[i][j] + a2[i][j]) + w * (x[i][j] - y[i][j]);
             }
         }
-        expm(&m)
+        m
     }
 
     /// Propagator of (x, ẋ) from t = 0 to t = `until` (0 ≤ until ≤ T typically) with

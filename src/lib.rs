@@ -33,6 +33,7 @@
 //! | [`jobs`] | one typed, I/O-free call per job: dispersion, excite, simulate, fit, track, plan, run |
 //! | [`plot`] | figures (PNG + SVG, shipped font; feature `plot`) |
 //! | [`output`] | the files a run leaves, from typed records: DEM runs, fits, tables (feature `plot`) |
+//! | [`simd`] | the CPU's vector units, detected once for every vector kernel |
 //! | [`io`] | atomic file output, CSV, JSON, NPY |
 //!
 //! The `granlat` command line and the benchmarks are the binary's (`src/main.rs`), not
@@ -67,6 +68,7 @@ pub mod rng;
 pub mod roundtrip;
 pub mod scene;
 pub mod schema;
+pub mod simd;
 pub mod simulation;
 pub mod spectral;
 pub mod structure;

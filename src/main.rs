@@ -15,6 +15,7 @@ fn main() -> std::process::ExitCode {
     }
     #[cfg(unix)]
     signal_guard();
+    fault_injection();
     let cli = match cli::parse() {
         Ok(cli) => cli,
         Err(e) => return cli::refuse_arguments(e),
@@ -69,4 +70,15 @@ fn signal_guard() {
             libc::pthread_sigmask(libc::SIG_UNBLOCK, &set, std::ptr::null_mut());
         }
     }
+}
+
+/// The tests' fault injection, from the environment: `GRANLAT_TEST_WRITE_PAUSE_MS` holds
+/// every atomic write that long before its rename (the signal tests interrupt one),
+/// `GRANLAT_TEST_DEM_FAIL_AT_STEP` makes a DEM run fail as unstable at that step.
+fn fault_injection() {
+    let number = |key: &str| std::env::var(key).ok().and_then(|v| v.parse::<u64>().ok());
+    if let Some(ms) = number("GRANLAT_TEST_WRITE_PAUSE_MS") {
+        granlat::io::set_write_pause(ms);
+    }
+    granlat::output::dem::fail_at_step(number("GRANLAT_TEST_DEM_FAIL_AT_STEP"));
 }

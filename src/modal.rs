@@ -16,6 +16,7 @@
 //! Bases: Fourier modes for periodic lattices (2D FFT of u and u̇, then the two
 //! polarizations of D(q); any n), dense eigenmodes of [`crate::modes`] otherwise (n ≤ 64).
 
+use crate::dynamics::integrate::ObserverStop;
 use crate::dynamics::State;
 use crate::dynamics::System;
 use crate::floquet::{Hill, ACCURATE_STEPS};
@@ -40,6 +41,20 @@ pub enum ModalError {
     /// Dense modes out of reach.
     #[error(transparent)]
     Modes(#[from] ModesError),
+}
+
+/// Why a modal run stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModalStop {
+    /// The propagated state stopped being finite.
+    #[error("non-finite modal state at t = {t}")]
+    NonFinite {
+        /// Time of the sample (s).
+        t: f64,
+    },
+    /// The observer stopped the run.
+    #[error(transparent)]
+    Observer(#[from] ObserverStop),
 }
 
 /// The modal coordinates of a lattice: ω per coordinate and the transforms.
@@ -322,8 +337,8 @@ impl Modal {
         start: &State,
         dt: f64,
         samples: usize,
-        mut sample: impl FnMut(usize, &State) -> Result<(), String>,
-    ) -> Result<(), String> {
+        mut sample: impl FnMut(usize, &State) -> Result<(), ObserverStop>,
+    ) -> Result<(), ModalStop> {
         sample(0, start)?;
         let mut x = self.to_modal(&start.u);
         let mut v = self.to_modal(&start.v);
@@ -388,7 +403,7 @@ impl Modal {
                         v,
                     };
                     if !state.is_finite() {
-                        return Err(format!("non-finite modal state at t = {}", state.t));
+                        return Err(ModalStop::NonFinite { t: state.t });
                     }
                     sample(first + i, &state)?;
                 }

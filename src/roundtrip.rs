@@ -15,9 +15,9 @@ pub struct RoundtripRow {
     /// Frames used.
     pub frames: usize,
     /// Fit of the tracked (camera) trajectory, or why not.
-    pub camera: Result<crate::fit::FitReport, String>,
+    pub camera: Result<crate::fit::FitReport, crate::fit::FitError>,
     /// Fit of the true trajectory (no camera), or why not.
-    pub direct: Result<crate::fit::FitReport, String>,
+    pub direct: Result<crate::fit::FitReport, crate::fit::FitError>,
 }
 
 /// What the round trip found.
@@ -48,9 +48,9 @@ pub struct Roundtrip {
     /// True k2/k1.
     pub truth_ratio: f64,
     /// Both spring ratios from the whole camera record, or why not.
-    pub springs_camera: Result<crate::fit::SpringFit, String>,
+    pub springs_camera: Result<crate::fit::SpringFit, crate::fit::FitError>,
     /// The same from the true trajectory.
-    pub springs_direct: Result<crate::fit::SpringFit, String>,
+    pub springs_direct: Result<crate::fit::SpringFit, crate::fit::FitError>,
 }
 
 /// Record lengths (frames) fitted when the scene's `[camera] records` is empty.
@@ -123,20 +123,18 @@ pub fn roundtrip(scene: &Scene) -> Result<Roundtrip, RoundtripError> {
         .iter()
         .map(|&r| RoundtripRow {
             frames: r,
-            camera: crate::fit::fit(&tracked.trajectory.head(r)).map_err(|e| e.to_string()),
+            camera: crate::fit::fit(&tracked.trajectory.head(r)),
             direct: crate::fit::fit(&Trajectory {
                 velocities: None,
                 ..traj.head(r)
-            })
-            .map_err(|e| e.to_string()),
+            }),
         })
         .collect();
-    let springs_camera = crate::fit::fit_springs(&tracked.trajectory).map_err(|e| e.to_string());
+    let springs_camera = crate::fit::fit_springs(&tracked.trajectory);
     let springs_direct = crate::fit::fit_springs(&Trajectory {
         velocities: None,
         ..traj.clone()
-    })
-    .map_err(|e| e.to_string());
+    });
     Ok(Roundtrip {
         truth_ratio: scene.coupling.next_nearest_ratio,
         springs_camera,

@@ -18,7 +18,8 @@
 
 use crate::dynamics::initial::InitialError;
 use crate::dynamics::integrate::{
-    self, analysis, dormand_prince, DynamicsError, Method, Observer, Recorder, RunStats, Settings,
+    self, analysis, dormand_prince, DynamicsError, Method, Observer, ObserverStop, Recorder,
+    RunStats, Settings,
 };
 use crate::dynamics::State;
 use crate::dynamics::System;
@@ -56,6 +57,9 @@ pub enum SimulationError {
         /// Duration.
         duration: f64,
     },
+    /// The modal propagation failed (a non-finite state).
+    #[error(transparent)]
+    ModalRun(crate::modal::ModalStop),
     /// The fixed step resonates with the spring modulation.
     #[error("run.step = {step:.3e} s of {method} resonates with the forcing (or does not resolve its period: excess growth {excess:.3e} s⁻¹ over the exact Floquet rate, a factor {factor:.2e} in amplitude over the run): use run.step = {suggest:.3e} s or less")]
     ForcedResonance {
@@ -278,7 +282,7 @@ impl Simulation {
             other: &'a mut dyn Observer,
         }
         impl Observer for Both<'_> {
-            fn observe_sample(&mut self, k: usize, s: &State) -> Result<(), String> {
+            fn observe_sample(&mut self, k: usize, s: &State) -> Result<(), ObserverStop> {
                 self.recorder.observe_sample(k, s)?;
                 self.other.observe_sample(k, s)
             }
@@ -296,7 +300,12 @@ impl Simulation {
                 self.settings.samples,
                 |k, s| both.observe_sample(k, s),
             )
-            .map_err(|e| SimulationError::Dynamics(DynamicsError::Observer(e)))?;
+            .map_err(|e| match e {
+                crate::modal::ModalStop::Observer(o) => {
+                    SimulationError::Dynamics(DynamicsError::Observer(o))
+                }
+                stop => SimulationError::ModalRun(stop),
+            })?;
             RunStats::default()
         } else {
             integrate::run(

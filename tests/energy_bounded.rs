@@ -8,7 +8,7 @@
 
 mod common;
 use common::lattice;
-use granlat::dynamics::integrate::{self, Method, Observer, Settings};
+use granlat::dynamics::integrate::{self, Method, Observer, ObserverStop, Settings};
 use granlat::dynamics::State;
 use granlat::dynamics::System;
 use granlat::lattice::DisplacementField;
@@ -21,7 +21,7 @@ struct EnergyLog<'a> {
 }
 
 impl Observer for EnergyLog<'_> {
-    fn observe_sample(&mut self, _k: usize, s: &State) -> Result<(), String> {
+    fn observe_sample(&mut self, _k: usize, s: &State) -> Result<(), ObserverStop> {
         let (k, p) = self.sys.energies(&s.u, &s.v, s.t);
         if self.rel.is_empty() {
             self.e0 = k + p;

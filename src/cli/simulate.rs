@@ -2,7 +2,7 @@
 //! observables, a summary and the γ_M(t) plot. A scene with `[sweep]` runs every
 //! variant into its own sub-folder and draws all of them in one plot.
 
-use granlat::dynamics::integrate::Observer;
+use granlat::dynamics::integrate::{Observer, ObserverStop};
 use granlat::dynamics::State;
 use granlat::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -110,7 +110,7 @@ struct Progress {
 }
 
 impl Observer for Progress {
-    fn observe_sample(&mut self, k: usize, _s: &State) -> Result<(), String> {
+    fn observe_sample(&mut self, k: usize, _s: &State) -> Result<(), ObserverStop> {
         if self.enabled && !self.shown && self.start.elapsed().as_secs_f64() > 1.0 {
             self.bar
                 .set_draw_target(indicatif::ProgressDrawTarget::stderr());

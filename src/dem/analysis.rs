@@ -7,7 +7,7 @@
 use crate::dem::camera;
 use crate::dem::grain_peaks::StrobeGrains;
 use crate::dem::scene::{wavelength_over_depth, DemScene, PeakSource, Sides};
-use crate::fit::FitReport;
+use crate::fit::{FitError, FitReport};
 use crate::imaging::Frame;
 use crate::lattice::Boundary;
 use crate::structure::StructurePoint;
@@ -125,9 +125,9 @@ pub struct TrackedLattice {
     /// Fraction of the sites missing in `trajectory`, per frame.
     pub missing_fraction: Vec<f64>,
     /// The fit of the trajectory, or why there is none.
-    pub fit: Result<FitReport, String>,
+    pub fit: Result<FitReport, FitError>,
     /// The fit of both spring ratios, or why there is none.
-    pub springs: Result<crate::fit::SpringFit, String>,
+    pub springs: Result<crate::fit::SpringFit, FitError>,
     /// The same sites measured the other way (the camera's when `trajectory` is the
     /// grains', the grains' when the strobes' grains were given and the camera's peaks
     /// were chosen).
@@ -139,12 +139,12 @@ pub struct TrackedLattice {
 struct SitePath {
     trajectory: Trajectory,
     missing: Vec<usize>,
-    fit: Result<FitReport, String>,
+    fit: Result<FitReport, FitError>,
 }
 
 impl SitePath {
     fn new(trajectory: Trajectory, missing: Vec<usize>) -> SitePath {
-        let fit = crate::fit::fit(&trajectory).map_err(|e| e.to_string());
+        let fit = crate::fit::fit(&trajectory);
         SitePath {
             trajectory,
             missing,
@@ -291,7 +291,7 @@ pub fn analyse_frames(
             };
             a.peaks_from = Some(peaks_from.name().to_string());
             let lindemann = crate::observe::lindemann_series(&main.trajectory);
-            let springs = crate::fit::fit_springs(&main.trajectory).map_err(|e| e.to_string());
+            let springs = crate::fit::fit_springs(&main.trajectory);
             match &main.fit {
                 Ok(r) => {
                     a.f_bz_hz = Some(r.f_bz.value);

@@ -358,16 +358,11 @@ fn rows_avx2(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &
 
 /// Vector width the kernel runs at on this machine (for reports).
 pub fn instruction_set() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return "avx512f";
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return "avx2";
-        }
+    match crate::simd::simd() {
+        s if s.avx512f => "avx512f",
+        s if s.avx2 => "avx2",
+        _ => "baseline",
     }
-    "baseline"
 }
 
 /// Forces `out` (sites of rows `row0..`) of the periodic n x n lattice with the padded
@@ -384,7 +379,7 @@ pub(crate) fn rows(
 ) {
     #[cfg(target_arch = "x86_64")]
     if !force_baseline {
-        if let (Law::Square(k1, c), true) = (*law, std::arch::is_x86_feature_detected!("avx")) {
+        if let (Law::Square(k1, c), true) = (*law, crate::simd::simd().avx) {
             let kcs = [k1, c, scale.factor, scale.diag];
             // SAFETY: the CPU has AVX (checked just above).
             return unsafe {
@@ -394,11 +389,11 @@ pub(crate) fn rows(
                 }
             };
         }
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::simd::simd().avx512f {
             // SAFETY: the CPU has AVX-512F (checked just above).
             return unsafe { rows_avx512(law, n, pad, scale, row0, out) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::simd::simd().avx2 {
             // SAFETY: the CPU has AVX2 (checked just above).
             return unsafe { rows_avx2(law, n, pad, scale, row0, out) };
         }

@@ -19,26 +19,14 @@ const PHASES: usize = 32;
 fn phase_maps(hill: &Hill, noise: f64) -> Vec<(Mat2, Mat2)> {
     let per_phase = (hill.steps(ACCURATE_STEPS) / PHASES).max(4);
     let dt = hill.period() / (PHASES * per_phase) as f64;
-    let (r, w) = (3f64.sqrt() / 6.0, 3f64.sqrt() / 12.0 * dt * dt);
-    let stiff = |t: f64| hill.omega * hill.omega * (1.0 + hill.depth * (hill.drive * t).cos());
     let mut phi = IDENTITY;
     let mut q = [[0.0; 2]; 2];
     let mut out = Vec::with_capacity(PHASES);
     for j in 0..PHASES {
         for s in 0..per_phase {
             let t = (j * per_phase + s) as f64 * dt;
-            let (p1, p2) = (stiff(t + (0.5 - r) * dt), stiff(t + (0.5 + r) * dt));
-            let a1 = [[0.0, 1.0], [-p1, -hill.gamma]];
-            let a2 = [[0.0, 1.0], [-p2, -hill.gamma]];
-            let (x, y) = (mul(&a2, &a1), mul(&a1, &a2));
-            let mut m = [[0.0; 2]; 2];
-            let mut mh = [[0.0; 2]; 2];
-            for i in 0..2 {
-                for k in 0..2 {
-                    m[i][k] = 0.5 * dt * (a1[i][k] + a2[i][k]) + w * (x[i][k] - y[i][k]);
-                    mh[i][k] = 0.5 * m[i][k];
-                }
-            }
+            let m = hill.magnus_exponent(t, dt);
+            let mh = scale(&m, 0.5);
             let e = expm(&m);
             // Noise over the step, midpoint rule: E_½ diag(0, noise Δ) E_½ᵀ.
             let eh = expm(&mh);

@@ -69,13 +69,20 @@ pub fn clean_up_in_flight() -> usize {
     std::mem::take(&mut g.0).len()
 }
 
-/// Test hook: `GRANLAT_TEST_WRITE_PAUSE_MS` holds every atomic write that long between
-/// creating its temporary and renaming it, so the signal tests can interrupt one.
+/// Milliseconds every atomic write holds between creating its temporary and renaming it
+/// (0: none); see [`set_write_pause`].
+static WRITE_PAUSE_MS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Hold every atomic write `ms` milliseconds between creating its temporary and renaming
+/// it (0: not at all) — fault injection for the command line's signal tests, which
+/// interrupt a write in flight (the binary sets it from `GRANLAT_TEST_WRITE_PAUSE_MS`).
+pub fn set_write_pause(ms: u64) {
+    WRITE_PAUSE_MS.store(ms, std::sync::atomic::Ordering::Relaxed);
+}
+
 fn test_pause() {
-    if let Some(ms) = std::env::var("GRANLAT_TEST_WRITE_PAUSE_MS")
-        .ok()
-        .and_then(|v| v.parse::<u64>().ok())
-    {
+    let ms = WRITE_PAUSE_MS.load(std::sync::atomic::Ordering::Relaxed);
+    if ms > 0 {
         std::thread::sleep(std::time::Duration::from_millis(ms));
     }
 }

@@ -3,7 +3,6 @@
 //! (f_mr, h) (`granlat excite [--chart]`).
 
 use super::{each, JobError};
-use crate::dynamics::Forcing;
 use crate::excite::{
     self, nearest_11t_index, ChartGrid, ChartPoint, Drive, NoMelting, SceneAnalysis,
     MAX_PERIOD_RATIO, MELTING_LINDEMANN,
@@ -200,13 +199,8 @@ pub fn no_melting_note(why: NoMelting) -> &'static str {
 /// The drive of a scene's `[forcing]` (rate and depth) and `[damping]`.
 pub fn drive(scene: &Scene) -> Result<Drive, JobError> {
     let f = scene.forcing.as_ref().ok_or(JobError::NoForcing)?;
-    let (depth, phase) = f.depth_and_phase();
     Ok(Drive {
-        forcing: Forcing {
-            depth,
-            omega: 2.0 * PI * f.rate_hz,
-            phase,
-        },
+        forcing: f.forcing(),
         gamma: scene.damping.rate,
     })
 }

@@ -2,7 +2,7 @@
 //! standard error, and what the fit should be read with (`granlat fit`).
 
 use super::JobError;
-use crate::fit::{FitReport, SpringFit};
+use crate::fit::{FitError, FitReport, SpringFit};
 use crate::lattice::Boundary;
 use crate::trajectory::Trajectory;
 use serde_json::Value;
@@ -17,7 +17,7 @@ pub enum FitJob {
         /// The (1,1)_T fit.
         fit: FitReport,
         /// The joint spring fit, or why there is none.
-        springs: Result<SpringFit, String>,
+        springs: Result<SpringFit, FitError>,
         /// What the fit should be read with, one sentence each.
         caveats: Vec<String>,
     },
@@ -76,7 +76,7 @@ pub fn fit(traj: &Trajectory) -> Result<FitJob, JobError> {
         return Ok(FitJob::Bounded { springs, caveats });
     }
     let fit = crate::fit::fit(traj)?;
-    let springs = crate::fit::fit_springs(traj).map_err(|e| e.to_string());
+    let springs = crate::fit::fit_springs(traj);
     let caveats = crate::fit::caveats::caveats(traj, Some(&fit), springs.as_ref().ok());
     Ok(FitJob::Periodic {
         fit,
@@ -196,7 +196,7 @@ impl FitRecord {
     }
 
     /// The springs part of a record, the (1,1)_T and damping keys NaN (null in JSON).
-    fn from_springs(traj: &Trajectory, springs: Result<&SpringFit, &String>) -> FitRecord {
+    fn from_springs(traj: &Trajectory, springs: Result<&SpringFit, &FitError>) -> FitRecord {
         let sp = springs.ok();
         let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
         FitRecord {
@@ -240,7 +240,7 @@ impl FitRecord {
     pub fn new(
         traj: &Trajectory,
         r: &FitReport,
-        springs: &Result<SpringFit, String>,
+        springs: &Result<SpringFit, FitError>,
         caveats: &[String],
     ) -> FitRecord {
         FitRecord {

@@ -6,7 +6,7 @@
 //! sweep is built, and so checked, before the first one starts ([`simulations`]).
 
 use super::{each, JobError};
-use crate::dynamics::integrate::{analysis, Observer};
+use crate::dynamics::integrate::{analysis, Observer, ObserverStop};
 use crate::excite::MELTING_LINDEMANN;
 use crate::observe;
 use crate::plan::{self, Tier};
@@ -32,7 +32,7 @@ impl SimulateHooks for () {}
 struct Silent;
 
 impl Observer for Silent {
-    fn observe_sample(&mut self, _: usize, _: &crate::dynamics::State) -> Result<(), String> {
+    fn observe_sample(&mut self, _: usize, _: &crate::dynamics::State) -> Result<(), ObserverStop> {
         Ok(())
     }
 }

@@ -391,12 +391,19 @@ fn start_driver(
     }
 }
 
-/// Test hook: `GRANLAT_TEST_DEM_FAIL_AT_STEP` makes a run fail as unstable once it has
-/// taken that many steps, so the tests can see what a failed run leaves behind.
+/// The step count at which every DEM run fails as unstable (0: never); see
+/// [`fail_at_step`].
+static FAIL_AT_STEP: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Make every DEM run of [`run_scene`] fail as unstable once its bed has taken `step`
+/// steps (None: never) — fault injection for the command line's tests of what a failed
+/// run leaves behind (the binary sets it from `GRANLAT_TEST_DEM_FAIL_AT_STEP`).
+pub fn fail_at_step(step: Option<u64>) {
+    FAIL_AT_STEP.store(step.unwrap_or(0), std::sync::atomic::Ordering::Relaxed);
+}
+
 fn test_failure_step() -> Option<u64> {
-    std::env::var("GRANLAT_TEST_DEM_FAIL_AT_STEP")
-        .ok()
-        .and_then(|v| v.parse().ok())
+    Some(FAIL_AT_STEP.load(std::sync::atomic::Ordering::Relaxed)).filter(|&s| s > 0)
 }
 
 /// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied

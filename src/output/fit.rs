@@ -4,7 +4,7 @@
 //! `fit.png`/`fit.svg` (the (1,1)_T dispersion beside both branches along Γ–X–M–Γ).
 
 use super::OutputError;
-use crate::fit::{Estimator, FitReport, SpringFit};
+use crate::fit::{Estimator, FitError, FitReport, SpringFit};
 use crate::io::{self, num, Csv};
 use crate::jobs::FitJob;
 use crate::trajectory::Trajectory;
@@ -37,7 +37,7 @@ pub use crate::jobs::fit::{FitRecord, ModelTruth, METHOD};
 pub fn write(
     traj: &Trajectory,
     r: &FitReport,
-    springs: &Result<SpringFit, String>,
+    springs: &Result<SpringFit, FitError>,
     caveats: &[String],
     out: &Path,
 ) -> Result<(), OutputError> {
@@ -251,7 +251,7 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
 }
 
 /// The joint fit's lines: both ratios (or why k2 is not given) and the modes set aside.
-fn springs_lines(springs: Result<&SpringFit, &String>, lines: &mut Vec<String>) {
+fn springs_lines(springs: Result<&SpringFit, &FitError>, lines: &mut Vec<String>) {
     match springs {
         Ok(s) => match (&s.ratio, &s.k2_reason) {
             (Some(q), _) => lines.push(format!(

@@ -186,6 +186,6 @@ pub fn write(name: &str, rt: &Roundtrip, out: &Path) -> Result<String, OutputErr
 }
 
 /// The k2/k1 estimate of a springs fit, if it gave one.
-fn ratio(s: &Result<crate::fit::SpringFit, String>) -> Option<crate::fit::Estimate> {
+fn ratio(s: &Result<crate::fit::SpringFit, crate::fit::FitError>) -> Option<crate::fit::Estimate> {
     s.as_ref().ok().and_then(|s| s.ratio)
 }

@@ -5,7 +5,7 @@
 
 use super::Scene;
 use crate::dynamics::initial::{thermal, InitialError};
-use crate::dynamics::{Bath, Forcing, State, System};
+use crate::dynamics::{Bath, State, System};
 use crate::lattice::{DisplacementField, Lattice, Springs};
 
 impl Lattice {
@@ -30,14 +30,7 @@ impl System {
     /// The system a validated scene describes.
     pub fn from_scene(scene: &Scene) -> System {
         let lattice = Lattice::from_scene(scene);
-        let forcing = scene.forcing.as_ref().map(|f| {
-            let (depth, phase) = f.depth_and_phase();
-            Forcing {
-                depth,
-                omega: 2.0 * std::f64::consts::PI * f.rate_hz,
-                phase,
-            }
-        });
+        let forcing = scene.forcing.as_ref().map(|f| f.forcing());
         let bath = scene.bath.as_ref().map(|b| Bath {
             temperature: b.temperature,
             seed: b.seed,

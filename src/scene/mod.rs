@@ -275,6 +275,17 @@ pub struct ForcingSection {
 }
 
 impl ForcingSection {
+    /// The lattice ODE's spring modulation this section describes: 1 + h cos(2π f_mr t +
+    /// φ) with h and φ from [`ForcingSection::depth_and_phase`].
+    pub fn forcing(&self) -> crate::dynamics::Forcing {
+        let (depth, phase) = self.depth_and_phase();
+        crate::dynamics::Forcing {
+            depth,
+            omega: 2.0 * std::f64::consts::PI * self.rate_hz,
+            phase,
+        }
+    }
+
     /// The modulation depth h ≥ 0 and phase φ this section describes.
     pub fn depth_and_phase(&self) -> (f64, f64) {
         match (self.depth, self.drive_hz, self.span_hz, self.sensitivity) {

@@ -328,15 +328,26 @@ pub enum DynamicsError {
         /// Step size.
         step: f64,
     },
-    /// An observer refused to go on (e.g. the user interrupted).
+    /// An observer stopped the run (e.g. the user interrupted).
+    #[error(transparent)]
+    Observer(#[from] ObserverStop),
+}
+
+/// Why an observer stopped a run.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ObserverStop {
+    /// The caller asked the run to stop (e.g. Ctrl-C in a notebook).
+    #[error("interrupted")]
+    Interrupted,
+    /// The observer failed, for this reason (one line).
     #[error("{0}")]
-    Observer(String),
+    Failed(String),
 }
 
 /// Called with every sample of a run (k = 0 is the initial state).
 pub trait Observer {
     /// A new sample; returning an error stops the run.
-    fn observe_sample(&mut self, k: usize, state: &State) -> Result<(), String>;
+    fn observe_sample(&mut self, k: usize, state: &State) -> Result<(), ObserverStop>;
 }
 
 /// Collects every sample in memory.
@@ -351,7 +362,7 @@ pub struct Recorder {
 }
 
 impl Observer for Recorder {
-    fn observe_sample(&mut self, _k: usize, s: &State) -> Result<(), String> {
+    fn observe_sample(&mut self, _k: usize, s: &State) -> Result<(), ObserverStop> {
         self.times.push(s.t);
         self.displacements.extend_from_slice(&s.u);
         self.velocities.extend_from_slice(&s.v);
@@ -408,8 +419,8 @@ pub fn run<M: Model>(
         enum SampleStop {
             /// The state is no longer finite.
             NonFinite,
-            /// The observer refused to go on, for this reason.
-            Observer(String),
+            /// The observer stopped the run.
+            Observer(ObserverStop),
         }
         let mut last = t0;
         let each = |k: usize, s: &State| {

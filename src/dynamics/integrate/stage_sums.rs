@@ -119,11 +119,11 @@ pub(super) fn combine_pre(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::simd::simd().avx512f {
             // SAFETY: the CPU has AVX-512F (checked just above).
             return unsafe { combine_avx512(out, base, terms, pre) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::simd::simd().avx2 {
             // SAFETY: the CPU has AVX2 (checked just above).
             return unsafe { combine_avx2(out, base, terms, pre) };
         }
@@ -245,7 +245,7 @@ pub(super) fn error_sums(
         return error_sums_lanes::<1>(c, y, w, e, f);
     }
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
+    if crate::simd::simd().avx {
         // SAFETY: the CPU has AVX (checked just above).
         return unsafe { error_sums_avx(c, y, w, e, f) };
     }
