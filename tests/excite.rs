@@ -184,3 +184,86 @@ fn excite_without_forcing_is_a_one_line_error() {
     assert!(r.stderr.contains("[forcing]"));
     assert!(!dir.path().join("o").exists());
 }
+
+/// Law: a periodic lattice's normal mode of wavevector q and polarization p is an
+/// eigenvector of the dynamical matrix, D(q) p = ω² p with
+/// D(q) = (2/m) Σ_d k_d (1 − cos q·d) d̂ d̂ᵀ over the bonds d = (a,0), (0,a) (k1) and
+/// (a,±a) (k2): every mode excite names must satisfy it to rounding (1e-9 ω_max²). The
+/// dominant mode is the fastest-growing one on any branch, and the fastest (1,1)_T mode is
+/// reported beside it under its own name, each the argmax of its rows of growth.csv.
+#[test]
+fn every_mode_is_named_by_its_wavevector_and_the_dominant_is_the_fastest_anywhere() {
+    // The new user's case: 34 x 34, f_BZ = 2 Hz, f_mr = 2 Hz (the fastest modes sit off
+    // the (1,1) line).
+    let text = SCENE
+        .replace("size = 8", "size = 34")
+        .replace("rate_hz = 2.8284271247461903", "rate_hz = 2.0")
+        .replace("rate = 0.2", "rate = 0.05")
+        .replace("depth = 0.25", "depth = 0.1");
+    let scene = Scene::from_toml_str(&text, "fm34.toml").unwrap();
+    let run = granlat::jobs::excite(&scene, None).unwrap().remove(0);
+    let a = &run.analysis;
+    let l = &a.lattice;
+    let (k1, k2, m) = (l.springs.k1, l.springs.k2, l.mass);
+    let w2_max = a
+        .modes
+        .iter()
+        .map(|x| x.omega * x.omega)
+        .fold(0.0, f64::max);
+    for (k, mode) in a.modes.iter().enumerate() {
+        let (q, p) = (mode.q.unwrap(), mode.polarization.unwrap());
+        let mut d = [[0.0; 2]; 2];
+        let s = l.spacing;
+        for (dx, dy, kb) in [(s, 0.0, k1), (0.0, s, k1), (s, s, k2), (s, -s, k2)] {
+            let c = 2.0 * kb / m * (1.0 - (q[0] * dx + q[1] * dy).cos()) / (dx * dx + dy * dy);
+            d[0][0] += c * dx * dx;
+            d[0][1] += c * dx * dy;
+            d[1][0] += c * dy * dx;
+            d[1][1] += c * dy * dy;
+        }
+        let w2 = mode.omega * mode.omega;
+        for i in 0..2 {
+            let r = d[i][0] * p[0] + d[i][1] * p[1] - w2 * p[i];
+            assert!(
+                r.abs() < 1e-9 * w2_max,
+                "mode {k}: q {q:?} p {p:?} residual {r}"
+            );
+        }
+        // Inside the first zone, and a (1,1)_T mode on the diagonal, polarized across it.
+        assert!(q
+            .iter()
+            .all(|x| x.abs() <= std::f64::consts::PI / s + 1e-12));
+        if mode.k_index.is_some() {
+            assert!((q[0] - q[1]).abs() < 1e-12 && (p[0] + p[1]).abs() < 1e-9);
+            assert_eq!(mode.branch(), granlat::excite::ModeBranch::Diagonal11T);
+        }
+    }
+    let growth = |k: usize| a.results[k].growth_rate;
+    let best = (0..a.modes.len())
+        .map(growth)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(growth(a.dominant), best);
+    let diagonal: Vec<usize> = (0..a.modes.len())
+        .filter(|&k| a.modes[k].k_index.is_some() && a.modes[k].omega > 0.0)
+        .collect();
+    let best_11t = diagonal
+        .iter()
+        .map(|&k| growth(k))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let s = &run.summary;
+    assert_eq!(s.dominant_11t_growth_rate, Some(best_11t));
+    let j = s.dominant_11t_k_index.unwrap();
+    assert!(diagonal
+        .iter()
+        .any(|&k| a.modes[k].k_index == Some(j) && growth(k) == best_11t));
+    // Here the two differ: the dominant mode is off the diagonal, named by its branch and
+    // wavevector, and faster than every (1,1)_T mode.
+    assert_ne!(s.dominant_branch, "11T", "{s:?}");
+    let q = s.dominant_wavevector.unwrap();
+    assert!((q[0].abs() - q[1].abs()).abs() > 1e-9, "{q:?}");
+    assert!(s.growth_rate > best_11t);
+    println!(
+        "dominant {} mode at q = {q:?}, {:.4} Hz, {:.4} 1/s; fastest (1,1)_T j = {j} at {best_11t:.4} 1/s",
+        s.dominant_branch, s.dominant_frequency_hz, s.growth_rate
+    );
+}

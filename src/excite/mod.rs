@@ -44,7 +44,7 @@ mod modes;
 
 pub use chart::{chart, Axis, ChartGrid, ChartPoint};
 pub use melting::{melting_time, MELTING_LINDEMANN};
-pub use modes::{distinct_frequencies, mode_set, nearest_11t_index, Drive, ModeInfo};
+pub use modes::{distinct_frequencies, mode_set, nearest_11t_index, Drive, ModeBranch, ModeInfo};
 
 use crate::floquet::FloquetResult;
 use crate::lattice::Lattice;
@@ -77,8 +77,12 @@ pub struct SceneAnalysis {
     pub melting: Option<f64>,
     /// Why there is no melting time (None when there is one).
     pub no_melting: Option<NoMelting>,
-    /// Index into `modes` of the fastest-growing oscillating mode.
+    /// Index into `modes` of the fastest-growing oscillating mode, on whatever branch
+    /// and wavevector it lies.
     pub dominant: usize,
+    /// Index into `modes` of the fastest-growing (1,1)_T mode (periodic lattices; j ≥ 1),
+    /// reported beside the dominant one: the mode the paper's Fig. 4 follows.
+    pub dominant_11t: Option<usize>,
 }
 
 impl SceneAnalysis {
@@ -150,6 +154,15 @@ pub fn analyse(
                 .then(b.cmp(&a))
         })
         .ok_or(ExciteError::NoOscillatingModes)?;
+    let fastest = |a: &usize, b: &usize| {
+        results[*a]
+            .growth_rate
+            .total_cmp(&results[*b].growth_rate)
+            .then(b.cmp(a))
+    };
+    let dominant_11t = (0..modes.len())
+        .filter(|&k| modes[k].k_index.is_some() && modes[k].omega > 1e-6 * max_omega)
+        .max_by(fastest);
     Ok(SceneAnalysis {
         lattice,
         drive,
@@ -160,6 +173,7 @@ pub fn analyse(
         melting,
         no_melting,
         dominant,
+        dominant_11t,
     })
 }
 

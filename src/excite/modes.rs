@@ -19,6 +19,71 @@ pub struct ModeInfo {
     pub x0: f64,
     /// j if this is the (1,1)_T mode k_j = j 4π/(√2 a n) of a periodic lattice.
     pub k_index: Option<usize>,
+    /// The Bloch wavevector (qx, qy) of a periodic lattice's mode, in 1/(length unit of
+    /// the spacing), folded into the first zone (−π/a, π/a]; None for a fixed or free
+    /// lattice, whose normal modes are not Bloch waves.
+    pub q: Option<[f64; 2]>,
+    /// Its unit polarization (px, py) (None as `q`).
+    pub polarization: Option<[f64; 2]>,
+}
+
+/// Which branch a mode is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModeBranch {
+    /// The (1,1)_T branch: q along the diagonal (1,1), polarization along (1,−1).
+    Diagonal11T,
+    /// Polarization more nearly along q.
+    Longitudinal,
+    /// Polarization more nearly across q.
+    Transverse,
+    /// q = 0: a rigid translation of the whole lattice.
+    Rigid,
+    /// A normal mode of a fixed or free lattice (no wavevector).
+    Normal,
+}
+
+impl ModeBranch {
+    /// The name written in growth.csv and summary.json: `11T`, `L`, `T`, `rigid`,
+    /// `normal`.
+    pub fn label(self) -> &'static str {
+        match self {
+            ModeBranch::Diagonal11T => "11T",
+            ModeBranch::Longitudinal => "L",
+            ModeBranch::Transverse => "T",
+            ModeBranch::Rigid => "rigid",
+            ModeBranch::Normal => "normal",
+        }
+    }
+}
+
+impl ModeInfo {
+    /// The branch of this mode: (1,1)_T when it is one, else longitudinal or transverse
+    /// by |p·q̂| against |p×q̂|.
+    pub fn branch(&self) -> ModeBranch {
+        match (self.k_index, self.q, self.polarization) {
+            (Some(_), ..) => ModeBranch::Diagonal11T,
+            (None, Some(q), Some(p)) => {
+                let norm = q[0].hypot(q[1]);
+                if norm == 0.0 {
+                    return ModeBranch::Rigid;
+                }
+                let along = (p[0] * q[0] + p[1] * q[1]).abs() / norm;
+                let across = (p[0] * q[1] - p[1] * q[0]).abs() / norm;
+                if along >= across {
+                    ModeBranch::Longitudinal
+                } else {
+                    ModeBranch::Transverse
+                }
+            }
+            _ => ModeBranch::Normal,
+        }
+    }
+}
+
+/// q folded into the first zone (−π/a, π/a] per component.
+fn first_zone(q: [f64; 2], a: f64) -> [f64; 2] {
+    let edge = PI / a;
+    q.map(|x| if x > edge { x - 2.0 * edge } else { x })
 }
 
 /// The normal modes of `lattice` with their γ_M weights and the projection of the
@@ -49,6 +114,8 @@ pub fn mode_set(lattice: &Lattice, u0: Option<&[f64]>) -> Result<Vec<ModeInfo>, 
                     weight,
                     x0: if transverse { x0 } else { 0.0 },
                     k_index: transverse.then_some(jx),
+                    q: Some(first_zone(q, a)),
+                    polarization: Some(p),
                 });
             }
         }
@@ -89,6 +156,8 @@ pub fn mode_set(lattice: &Lattice, u0: Option<&[f64]>) -> Result<Vec<ModeInfo>, 
                 weight,
                 x0,
                 k_index: None,
+                q: None,
+                polarization: None,
             }
         })
         .collect())

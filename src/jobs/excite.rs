@@ -4,10 +4,10 @@
 
 use super::{each, JobError};
 use crate::excite::{
-    self, nearest_11t_index, ChartGrid, ChartPoint, Drive, NoMelting, SceneAnalysis,
-    MAX_PERIOD_RATIO, MELTING_LINDEMANN,
+    self, ChartGrid, ChartPoint, Drive, NoMelting, SceneAnalysis, MAX_PERIOD_RATIO,
+    MELTING_LINDEMANN,
 };
-use crate::lattice::{Boundary, DisplacementField, Lattice};
+use crate::lattice::{DisplacementField, Lattice};
 use crate::scene::Scene;
 use std::f64::consts::PI;
 
@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 pub const NOTES: &str = "linear stability of the lattice (quartic ignored); growth_rate = ln(multiplier) f_mr; predicted_melting_time from the exact per-mode moments (see the excite module docs)";
 
 /// excite.json's `units`.
-pub const UNITS: &str = "frequency_hz, response_frequency_hz, dominant_frequency_hz, rate_hz in Hz; growth_rate, max_growth_rate, damping_rate in 1/s; predicted_melting_time in s; temperature in m a^2 s^-2; multiplier, depth, lindemann_weight, melting_lindemann dimensionless";
+pub const UNITS: &str = "frequency_hz, response_frequency_hz, dominant_frequency_hz, dominant_11T_frequency_hz, rate_hz in Hz; growth_rate, max_growth_rate, dominant_11T_growth_rate, damping_rate in 1/s; qx, qy, dominant_wavevector in 1/(length unit of lattice.spacing); px, py, dominant_polarization unit vectors; predicted_melting_time in s; temperature in m a^2 s^-2; multiplier, depth, lindemann_weight, melting_lindemann dimensionless";
 
 /// The grid of a stability chart as a caller asks for it: the modulation rates f_mr
 /// (Hz) from `rate_min` to `rate_max` in `rate_steps` columns (by default 0.1 to 2.4
@@ -123,11 +123,25 @@ pub struct ExciteSummary {
     pub damping_rate: f64,
     /// Modulation depth h.
     pub depth: f64,
-    /// (1,1)_T index j nearest the dominant mode's frequency (periodic lattices).
+    /// Frequency of the fastest-growing (1,1)_T mode (Hz; periodic lattices, else null).
+    #[serde(rename = "dominant_11T_frequency_hz")]
+    pub dominant_11t_frequency_hz: Option<f64>,
+    /// Its growth rate (s⁻¹; negative when it decays).
+    #[serde(rename = "dominant_11T_growth_rate")]
+    pub dominant_11t_growth_rate: Option<f64>,
+    /// Its index j (k_j = j 4π/(√2 a n)).
     #[serde(rename = "dominant_11T_k_index")]
     pub dominant_11t_k_index: Option<usize>,
-    /// Frequency of the dominant mode (Hz).
+    /// The dominant mode's branch: `11T`, `L`, `T` (by its polarization against its
+    /// wavevector) or `normal` (a fixed or free lattice's mode).
+    pub dominant_branch: String,
+    /// Frequency of the dominant mode: the fastest-growing one, on any branch (Hz).
     pub dominant_frequency_hz: f64,
+    /// Its unit polarization (px, py) (periodic lattices, else null).
+    pub dominant_polarization: Option<[f64; 2]>,
+    /// Its wavevector (qx, qy) in the first zone, 1/(length unit of the spacing)
+    /// (periodic lattices, else null).
+    pub dominant_wavevector: Option<[f64; 2]>,
     /// Its growth rate (s⁻¹).
     pub growth_rate: f64,
     /// What γ_M means.
@@ -162,12 +176,17 @@ impl ExciteSummary {
     /// The record of analysis `a` of scene `name`.
     pub fn new(name: &str, a: &SceneAnalysis) -> ExciteSummary {
         let (dm, dr) = (&a.modes[a.dominant], &a.results[a.dominant]);
+        let d11 = a.dominant_11t;
         ExciteSummary {
             damping_rate: a.drive.gamma,
             depth: a.drive.forcing.depth,
-            dominant_11t_k_index: (a.lattice.boundary == Boundary::Periodic)
-                .then(|| nearest_11t_index(&a.lattice, dm.omega)),
+            dominant_11t_frequency_hz: d11.map(|k| a.modes[k].omega / (2.0 * PI)),
+            dominant_11t_growth_rate: d11.map(|k| a.results[k].growth_rate),
+            dominant_11t_k_index: d11.and_then(|k| a.modes[k].k_index),
+            dominant_branch: dm.branch().label().to_string(),
             dominant_frequency_hz: dm.omega / (2.0 * PI),
+            dominant_polarization: dm.polarization,
+            dominant_wavevector: dm.q,
             growth_rate: dr.growth_rate,
             lindemann_definition: crate::observe::LINDEMANN_DEFINITION.into(),
             melting_lindemann: MELTING_LINDEMANN,

@@ -39,10 +39,20 @@ pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputErro
         "unstable",
         "lindemann_weight",
         "k_index",
+        "qx",
+        "qy",
+        "px",
+        "py",
+        "branch",
     ]);
     for (rank, &k) in order.iter().enumerate() {
         let (m, r) = (&modes[k], &results[k]);
         let j = m.k_index.map_or(String::new(), |j| j.to_string());
+        // + 0.0 writes a signed zero as 0.
+        let pair = |v: Option<[f64; 2]>| {
+            v.map_or([String::new(), String::new()], |v| v.map(|x| num(x + 0.0)))
+        };
+        let (q, p) = (pair(m.q), pair(m.polarization));
         csv.row(&[
             &rank,
             &num(m.omega / (2.0 * PI)),
@@ -52,6 +62,11 @@ pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputErro
             &r.unstable,
             &num(m.weight),
             &j,
+            &q[0],
+            &q[1],
+            &p[0],
+            &p[1],
+            &m.branch().label(),
         ]);
     }
     csv.write(&out.join("growth.csv"))?;
@@ -65,6 +80,7 @@ pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputErro
             "max_growth_rate",
             "dominant_k_index",
             "unstable_undamped",
+            "dominant_frequency_hz",
         ]);
         for p in points {
             let j = if p.dominant_omega > 0.0 && a.lattice.boundary == Boundary::Periodic {
@@ -79,7 +95,8 @@ pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputErro
                 format!("{:.5}", p.depth),
                 format!("{:.5e}", p.max_growth_rate),
             );
-            t.row(&[&r, &d, &g, &j, &p.unstable_undamped]);
+            let f = format!("{:.6e}", p.dominant_omega / (2.0 * PI));
+            t.row(&[&r, &d, &g, &j, &p.unstable_undamped, &f]);
         }
         t.write(&out.join("tongues.csv"))?;
         let title = format!(
@@ -110,10 +127,17 @@ pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputErro
             })
             .collect(),
         lines: vec![format!(
-            "{name}: dominant mode {:.4} Hz grows at {:.4} 1/s, responds at {:.4} Hz; threshold depth {}; predicted melting time {} -> {}",
+            "{name}: dominant mode {:.4} Hz{} grows at {:.4} 1/s, responds at {:.4} Hz{}; threshold depth {}; predicted melting time {} -> {}",
             s.dominant_frequency_hz,
+            mode_name(s),
             s.growth_rate,
             s.response_frequency_hz,
+            match (s.dominant_11t_k_index, s.dominant_11t_growth_rate) {
+                (Some(j), Some(g)) if s.dominant_branch != "11T" => {
+                    format!("; the fastest (1,1)_T mode, j = {j}, {}", rate(g))
+                }
+                _ => String::new(),
+            },
             s.threshold_depth.map_or("none below 1".into(), |h| format!("{h:.4}")),
             match (s.predicted_melting_time, &s.predicted_melting_note) {
                 (Some(t), _) => format!("{t:.2} s"),
@@ -123,4 +147,27 @@ pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputErro
             out.display()
         )],
     })
+}
+
+/// The dominant mode's branch and wavevector in words, e.g. " (T branch, q = (0.554,
+/// 1.663) 1/a)", or " ((1,1)_T, j = 4)".
+fn mode_name(s: &ExciteSummary) -> String {
+    match (
+        s.dominant_branch.as_str(),
+        s.dominant_11t_k_index,
+        s.dominant_wavevector,
+    ) {
+        ("11T", Some(j), _) => format!(" ((1,1)_T, j = {j})"),
+        (b, _, Some(q)) => format!(" ({b} branch, q = ({:.3}, {:.3}) 1/a)", q[0], q[1]),
+        _ => " (normal mode)".to_string(),
+    }
+}
+
+/// A growth rate in words: "grows at 0.12 1/s" or "decays at 0.05 1/s".
+fn rate(g: f64) -> String {
+    if g > 0.0 {
+        format!("grows at {g:.4} 1/s")
+    } else {
+        format!("decays at {:.4} 1/s", -g)
+    }
 }
