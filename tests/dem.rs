@@ -29,6 +29,7 @@ fn params(kn: f64, e: f64, mu: f64, gravity: f64, frac: f64) -> Params {
         gravity,
         dt: frac * contact_time(&grain, 0.5),
         skin: 0.15,
+        modulation: None,
     }
 }
 

@@ -37,6 +37,7 @@ fn params(grain: Law, plate: Law) -> Params {
         gravity: 0.0,
         dt: tc / 200.0,
         skin: 0.15,
+        modulation: None,
     }
 }
 

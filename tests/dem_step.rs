@@ -39,6 +39,7 @@ fn params(grain: Law, plate: Law, dt: f64) -> Params {
         gravity: 0.0,
         dt,
         skin: 0.4,
+        modulation: None,
     }
 }
 

@@ -70,6 +70,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     let mut sys = granlat::output::dem::pour(&scene).map_err(|e| message(&e, &args.scene))?;
     if let Some(dir) = &args.export_lammps {
+        lammps::expressible(&scene).map_err(|e| format!("{}: {e}", args.scene.display()))?;
         let deck = lammps::deck(&scene, &sys);
         for n in &deck.notes {
             eprintln!("warning: {n}");

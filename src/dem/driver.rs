@@ -38,6 +38,10 @@ pub struct TraceRow {
     pub com_z: f64,
     /// Kinetic energy per grain (m g d).
     pub kinetic_per_grain: f64,
+    /// The plate's instantaneous angular frequency dφ/dt (1/√(d/g)) of a frequency-
+    /// modulated drive (None without modulation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive_omega: Option<f64>,
 }
 
 /// A scheduled switch of the plate friction.
@@ -226,6 +230,7 @@ impl Driver {
                     plate_z: sys.plate_z(),
                     com_z: tot.com_z,
                     kinetic_per_grain: tot.kinetic / sys.len().max(1) as f64,
+                    drive_omega: sys.params.modulation.map(|_| sys.params.plate_phase(t).1),
                 });
                 self.next_trace += 1;
                 return Ok(Event::Trace);

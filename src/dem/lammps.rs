@@ -29,6 +29,23 @@ pub struct Deck {
     pub notes: Vec<String>,
 }
 
+/// Why a scene has no LAMMPS deck.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LammpsError {
+    /// A frequency-modulated plate.
+    #[error("a frequency-modulated plate (dem.plate.modulation_rate_hz) has no deck: the export moves the plate with `fix wall/gran ... wiggle`, whose period is fixed; LAMMPS could move a region plane by a variable (`region ... move`, `fix wall/gran/region`), which this export does not write: remove the modulation keys to export the unmodulated run")]
+    Modulation,
+}
+
+/// Whether `scene` can be written as a deck ([`deck`] writes one either way; the
+/// command line refuses an inexpressible scene with this reason).
+pub fn expressible(scene: &DemScene) -> Result<(), LammpsError> {
+    match scene.dem.plate.modulation_rate_hz {
+        Some(_) => Err(LammpsError::Modulation),
+        None => Ok(()),
+    }
+}
+
 /// What LAMMPS's `gran/hooke/history` cannot express of a scene, one line each.
 fn inexpressible(scene: &DemScene) -> Vec<String> {
     use super::scene::RestitutionLaw;

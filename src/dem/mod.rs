@@ -107,16 +107,80 @@ pub struct Params {
     pub dt: f64,
     /// Verlet-list skin (d).
     pub skin: f64,
+    /// Frequency modulation of the drive (None: the plate runs at ω throughout).
+    pub modulation: Option<Modulation>,
+}
+
+/// Frequency modulation of the plate (the paper's Fig. 4a): from drive time t₀ on, the
+/// plate's phase φ(t) = ω t + (Ω_s/Ω_r)(1 − cos Ω_r (t − t₀)), so its instantaneous
+/// angular frequency dφ/dt = ω + Ω_s sin Ω_r (t − t₀) swings by ±Ω_s = 2π f_ms at the
+/// rate Ω_r = 2π f_mr, continuous in phase and in frequency at t₀ (no jolt). This is the
+/// paper's signal y = A sin(2π f_d t + (f_ms/f_mr) sin 2π f_mr t) shifted by a quarter
+/// modulation period. The plate keeps its amplitude A (the paper's signal) or, with
+/// `hold_gamma`, its peak acceleration Γ: A(t) = A (ω/φ̇)².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Modulation {
+    /// Ω_r = 2π f_mr (1/√(d/g)).
+    pub rate: f64,
+    /// Ω_s = 2π f_ms (1/√(d/g)), below ω.
+    pub swing: f64,
+    /// Drive time t₀ it switches on (√(d/g)).
+    pub start: f64,
+    /// Hold Γ (A ∝ 1/φ̇²) instead of A.
+    pub hold_gamma: bool,
 }
 
 impl Params {
-    /// Plate height z_p(t) = A sin(ω t).
-    pub fn plate_z(&self, t: f64) -> f64 {
-        self.amplitude * (self.omega * t).sin()
+    /// The plate's phase φ, its rate φ̇ and φ̈ at drive time t: (ω t, ω, 0) without
+    /// modulation or before it starts.
+    pub fn plate_phase(&self, t: f64) -> (f64, f64, f64) {
+        match self.modulation {
+            Some(m) if t > m.start => {
+                let x = m.rate * (t - m.start);
+                (
+                    self.omega * t + m.swing / m.rate * (1.0 - x.cos()),
+                    self.omega + m.swing * x.sin(),
+                    m.swing * m.rate * x.cos(),
+                )
+            }
+            _ => (self.omega * t, self.omega, 0.0),
+        }
     }
-    /// Plate velocity.
+
+    /// The plate's amplitude and its rate of change at phase rate φ̇ and φ̈: A, or with Γ
+    /// held A (ω/φ̇)².
+    fn plate_amplitude(&self, dphi: f64, ddphi: f64) -> (f64, f64) {
+        match self.modulation {
+            Some(m) if m.hold_gamma => {
+                let r = self.omega / dphi;
+                let a = self.amplitude * r * r;
+                (a, -2.0 * a * ddphi / dphi)
+            }
+            _ => (self.amplitude, 0.0),
+        }
+    }
+
+    /// Plate height z_p(t) = A sin(ω t) (modulated: A(t) sin φ(t)).
+    pub fn plate_z(&self, t: f64) -> f64 {
+        match self.modulation {
+            Some(m) if t > m.start => {
+                let (phi, dphi, ddphi) = self.plate_phase(t);
+                self.plate_amplitude(dphi, ddphi).0 * phi.sin()
+            }
+            _ => self.amplitude * (self.omega * t).sin(),
+        }
+    }
+
+    /// Plate velocity (modulated: Ȧ sin φ + A φ̇ cos φ).
     pub fn plate_v(&self, t: f64) -> f64 {
-        self.amplitude * self.omega * (self.omega * t).cos()
+        match self.modulation {
+            Some(m) if t > m.start => {
+                let (phi, dphi, ddphi) = self.plate_phase(t);
+                let (a, da) = self.plate_amplitude(dphi, ddphi);
+                da * phi.sin() + a * dphi * phi.cos()
+            }
+            _ => self.amplitude * self.omega * (self.omega * t).cos(),
+        }
     }
     fn geometry(&self) -> Geometry {
         Geometry {

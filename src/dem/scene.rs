@@ -279,6 +279,29 @@ pub struct Plate {
     /// Coulomb friction μ_plate between grains and plate.
     #[serde(default = "half")]
     pub friction: f64,
+    /// Frequency modulation of the drive: its rate f_mr, Hz (with `modulation_span_hz`;
+    /// see [`super::Modulation`]).
+    pub modulation_rate_hz: Option<f64>,
+    /// Its span f_ms, Hz: the drive frequency swings f_d ± f_ms (0 ≤ f_ms < f_d).
+    pub modulation_span_hz: Option<f64>,
+    /// What the plate keeps as f_d swings: `"amplitude"` A (the paper's signal
+    /// y = A sin(…), default) or `"gamma"` Γ (A ∝ 1/f²).
+    #[serde(default)]
+    pub modulation_holds: ModulationHolds,
+    /// The drive period at which the modulation switches on [default 0: with the drive].
+    #[serde(default)]
+    pub modulation_start_period: f64,
+}
+
+/// What a frequency-modulated plate keeps as its frequency swings.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModulationHolds {
+    /// The displacement amplitude A (Γ swings as f²): the paper's y = A sin(…).
+    #[default]
+    Amplitude,
+    /// The peak acceleration Γ (A swings as 1/f²).
+    Gamma,
 }
 
 /// `[dem.layer]`: how much material, in what box.
@@ -598,6 +621,34 @@ impl DemScene {
             v.non_negative("dem.schedule.plate_friction_after", s.plate_friction_after);
             v.non_negative("dem.schedule.switch_period", s.switch_period);
         }
+        let p = &d.plate;
+        match (p.modulation_rate_hz, p.modulation_span_hz) {
+            (Some(rate), Some(span)) => {
+                v.positive("dem.plate.modulation_rate_hz", rate);
+                v.check(
+                    "dem.plate.modulation_span_hz",
+                    &num(span),
+                    span.is_finite() && span >= 0.0 && span < p.drive_hz,
+                    &format!(
+                        "a span 0 <= f_ms < dem.plate.drive_hz = {} Hz (the drive frequency f_d ± f_ms stays positive)",
+                        num(p.drive_hz)
+                    ),
+                );
+                v.check(
+                    "dem.plate.modulation_start_period",
+                    &num(p.modulation_start_period),
+                    p.modulation_start_period.is_finite()
+                        && p.modulation_start_period >= 0.0
+                        && p.modulation_start_period < d.run.periods,
+                    "a drive period 0 <= start < dem.run.periods",
+                );
+            }
+            (None, None) => {}
+            _ => v.missing(
+                "dem.plate.modulation_rate_hz",
+                "a frequency modulation needs both modulation_rate_hz (f_mr) and modulation_span_hz (f_ms)",
+            ),
+        }
         if let Some(e) = v.first.take() {
             return Err(e);
         }
@@ -843,6 +894,21 @@ impl DemScene {
             gravity: 1.0,
             dt,
             skin: SKIN,
+            modulation: self.modulation(omega),
         }
+    }
+
+    /// The plate's frequency modulation in internal units, for drive angular frequency
+    /// `omega` (1/√(d/g)); None without one.
+    fn modulation(&self, omega: f64) -> Option<super::Modulation> {
+        let p = &self.dem.plate;
+        let (rate, span) = (p.modulation_rate_hz?, p.modulation_span_hz?);
+        let per_hz = omega / p.drive_hz;
+        Some(super::Modulation {
+            rate: rate * per_hz,
+            swing: span * per_hz,
+            start: p.modulation_start_period * 2.0 * PI / omega,
+            hold_gamma: p.modulation_holds == ModulationHolds::Gamma,
+        })
     }
 }

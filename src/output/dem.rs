@@ -48,7 +48,7 @@ pub const FAILED_CHECKPOINT: &str = "checkpoint.failed.bin";
 pub const GRAINS: &str = "grains";
 
 /// summary.json's `units`.
-pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd in m g d; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a";
+pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd in m g d, drive_hz (a modulated drive's instantaneous frequency) in Hz; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a";
 
 /// Everything a DEM run (and its analysis) writes into its folder.
 pub fn files() -> Vec<&'static str> {
@@ -427,6 +427,11 @@ pub fn run_scene(
     }
     let ckpt = out.join(CHECKPOINT);
     let mut driver = start_driver(scene, sys, start, &fp, &ckpt)?;
+    // A modulation switches on at its period of this run: a continued state's run counts
+    // its periods from the driver's origin.
+    if let (Some(m), Some(base)) = (&mut sys.params.modulation, scene.params().modulation) {
+        m.start = base.start + driver.origin;
+    }
     let grains_dir = out.join(GRAINS);
     if matches!(start, Start::Poured | Start::From(_)) {
         // A new run: no frame of an earlier run of this folder may join its record.
@@ -502,14 +507,27 @@ pub fn run_scene(
         }
     }
     let wall = driver.wall_before + clock.elapsed().as_secs_f64();
-    let mut csv = Csv::new(&["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"]);
+    // A frequency-modulated drive adds its instantaneous frequency.
+    let fm = sys.params.modulation.is_some();
+    let mut columns = vec!["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"];
+    if fm {
+        columns.push("drive_hz");
+    }
+    let mut csv = Csv::new(&columns);
     for r in &driver.trace {
-        csv.row(&[
-            &num(r.time * tu),
-            &num(r.plate_z * mm),
-            &num(r.com_z * mm),
-            &num(r.kinetic_per_grain),
-        ]);
+        let mut cells = vec![
+            num(r.time * tu),
+            num(r.plate_z * mm),
+            num(r.com_z * mm),
+            num(r.kinetic_per_grain),
+        ];
+        if fm {
+            let omega = r.drive_omega.unwrap_or(sys.params.omega);
+            cells.push(num(omega / (2.0 * std::f64::consts::PI * tu)));
+        }
+        let refs: Vec<&dyn std::fmt::Display> =
+            cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
+        csv.row(&refs);
     }
     csv.write(&out.join("trace.csv"))?;
     let origin_s = driver.origin * tu;
