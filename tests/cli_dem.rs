@@ -532,3 +532,87 @@ fn an_extended_run_is_the_longer_run() {
     );
     assert!(!p.join("empty").exists());
 }
+
+/// The frequency-modulated drive through the command line. Laws: (1) a modulated run
+/// killed after a checkpoint and resumed writes the uninterrupted run's trace and frames to
+/// the bit; (2) the modulation's switch-on counts from the run's own period 0, so a plain
+/// run of 3 periods continued by a modulated one switching on at its period 1 is the
+/// 6-period modulated run switching on at period 4: the same final state to the bit and
+/// the same trace (with its `drive_hz` column) where they overlap; (3) the trace's drive
+/// frequency is f_d before the switch and f_d + f_ms sin 2π f_mr (t − t₀) after it.
+#[test]
+fn a_modulated_run_resumes_and_continues_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let fm = |start: u32| {
+        format!(
+            "gamma = 2.5\nmodulation_rate_hz = 4.0\nmodulation_span_hz = 5.0\nmodulation_start_period = {start}"
+        )
+    };
+    let full = TINY.replace("gamma = 2.5", &fm(4));
+    std::fs::write(p.join("full.toml"), &full).unwrap();
+    let r = granlat(p, &["dem", "full.toml", "--out", "full", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    // (1) Killed and resumed.
+    kill_after_checkpoint(p, "full.toml", "part");
+    let r = granlat(
+        p,
+        &["dem", "full.toml", "--out", "part", "--resume", "--quiet"],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    for f in ["trace.csv", "frames/frame_00002.png", "state.bin"] {
+        let a = std::fs::read(p.join("full").join(f)).unwrap();
+        let b = std::fs::read(p.join("part").join(f)).unwrap();
+        if f == "state.bin" {
+            // The record's wall time differs; the physics may not.
+            assert!(
+                saved_state(&full, &p.join("full").join(f))
+                    == saved_state(&full, &p.join("part").join(f))
+            );
+        } else {
+            assert_eq!(a, b, "{f} differs after resume");
+        }
+    }
+    // (2) Plain for 3 periods, then modulated from the continuation's period 1.
+    std::fs::write(
+        p.join("half.toml"),
+        TINY.replace("periods = 6", "periods = 3"),
+    )
+    .unwrap();
+    let more = full
+        .replace(
+            "periods = 6",
+            "periods = 3\nstart_from = \"half/state.bin\"",
+        )
+        .replace("modulation_start_period = 4", "modulation_start_period = 1");
+    std::fs::write(p.join("more.toml"), &more).unwrap();
+    for (scene, out) in [("half.toml", "half"), ("more.toml", "more")] {
+        let r = granlat(p, &["dem", scene, "--out", out, "--quiet"]);
+        assert_eq!(r.code, Some(0), "{scene}: {}", r.stderr);
+    }
+    assert!(
+        saved_state(&full, &p.join("full/state.bin"))
+            == saved_state(&full, &p.join("more/state.bin")),
+        "the continued modulated run ends elsewhere"
+    );
+    let trace = |d: &str| std::fs::read_to_string(p.join(d).join("trace.csv")).unwrap();
+    let (a, b) = (trace("full"), trace("more"));
+    assert!(
+        a.lines().next().unwrap().ends_with(",drive_hz"),
+        "{}",
+        a.lines().next().unwrap()
+    );
+    let tail: String = b.lines().skip(1).map(|l| format!("{l}\n")).collect();
+    assert!(tail.lines().count() > 10 && a.ends_with(&tail));
+    // (3) The drive frequency column against its closed form (t₀ = 4 periods = 0.2 s).
+    for line in a.lines().skip(1) {
+        let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        let (t, f) = (cells[0], cells[4]);
+        let want = if t > 0.2 {
+            20.0 + 5.0 * (2.0 * std::f64::consts::PI * 4.0 * (t - 0.2)).sin()
+        } else {
+            20.0
+        };
+        assert!((f - want).abs() < 1e-9 * want, "t = {t}: {f} vs {want}");
+    }
+}
