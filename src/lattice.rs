@@ -56,6 +56,19 @@ impl fmt::Display for Boundary {
     }
 }
 
+impl std::str::FromStr for Boundary {
+    type Err = String;
+    /// `periodic`, `fixed` or `free`.
+    fn from_str(text: &str) -> Result<Boundary, String> {
+        match text {
+            "periodic" => Ok(Boundary::Periodic),
+            "fixed" => Ok(Boundary::Fixed),
+            "free" => Ok(Boundary::Free),
+            _ => Err("it must be periodic, fixed or free".into()),
+        }
+    }
+}
+
 /// Which kind of spring a bond is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BondKind {

@@ -64,9 +64,10 @@ pub struct TrackArgs {
     /// else required].
     #[arg(long, value_parser = super::strobe_hz)]
     pub sample_hz: Option<f64>,
-    /// Boundary of the pattern for later analyses (periodic: the frames show a torus).
-    #[arg(long, default_value = "free", value_parser = ["periodic", "fixed", "free"])]
-    pub boundary: String,
+    /// Boundary of the pattern for later analyses: periodic (the frames show a torus),
+    /// fixed or free.
+    #[arg(long, default_value = "free", value_parser = clap::value_parser!(Boundary))]
+    pub boundary: Boundary,
 }
 
 /// `granlat render`.
@@ -133,15 +134,10 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
             ))
         }
     };
-    let boundary = match args.boundary.as_str() {
-        "periodic" => Boundary::Periodic,
-        "fixed" => Boundary::Fixed,
-        _ => Boundary::Free,
-    };
     let out = args.out.clone().unwrap_or_else(|| parent(&frames_path));
     let frames = imaging::read_stack(&frames_path).map_err(|e| e.to_string())?;
     let options = granlat::jobs::TrackOptions {
-        boundary,
+        boundary: args.boundary,
         ..granlat::jobs::TrackOptions::new(sample_hz)
     };
     let job = granlat::jobs::track(&frames, &options)
@@ -165,17 +161,9 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
 
 /// Height maps of a LAMMPS dump's frames, written as 16-bit PNG into `dir`.
 fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), String> {
-    let ppd = args.pixels_per_diameter;
-    if !(ppd.is_finite() && (0.5..=16.0).contains(&ppd)) {
-        return Err(format!("--pixels-per-diameter {ppd} must be 0.5 to 16"));
-    }
-    if !(args.full_scale.is_finite() && args.full_scale > 0.0) {
-        return Err(format!("--full-scale {} must be > 0", args.full_scale));
-    }
-    let text = std::fs::read_to_string(dump)
-        .map_err(|e| format!("cannot read the LAMMPS dump {}: {e}", dump.display()))?;
-    let frames = granlat::dem::lammps::height_maps(&text, ppd, args.full_scale, args.height)
-        .map_err(|e| format!("LAMMPS dump {}: {e}", dump.display()))?;
+    let (ppd, full) = (args.pixels_per_diameter, args.full_scale);
+    let frames = granlat::output::frames::read_lammps_dump(dump, ppd, full, args.height)
+        .map_err(|e| e.to_string())?;
     super::claim(dir, &["frame_*.png"], "track", dump)?;
     granlat::output::frames::write_height_maps(&frames, dir).map_err(|e| e.to_string())?;
     println!(

@@ -56,7 +56,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         .unwrap_or_else(|| Path::new("results").join(&scene.name));
     if args.reanalyse {
         super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
-        let fail = |e: DemRunError| message(&e, &args.scene);
+        let fail = |e: DemRunError| e.message(&args.scene);
         return match granlat::output::dem::reanalyse(&scene, &out).map_err(fail)? {
             Some(s) => {
                 println!("{}: {}", scene.name, s.analysis.note);
@@ -68,7 +68,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             )),
         };
     }
-    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| message(&e, &args.scene))?;
+    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
     if let Some(dir) = &args.export_lammps {
         lammps::expressible(&scene).map_err(|e| format!("{}: {e}", args.scene.display()))?;
         let deck = lammps::deck(&scene, &sys);
@@ -102,19 +102,6 @@ pub fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// The one-line message of a failed DEM run of scene file `file`, with the command
-/// line's hint.
-pub fn message(e: &DemRunError, file: &Path) -> String {
-    match e {
-        DemRunError::NoCheckpoint { .. } => format!(
-            "{e}: there is no interrupted run here to continue or end (--resume, --finish): run without them to start"
-        ),
-        DemRunError::BadCheckpoint { .. } => format!("{e}: delete it and run without --resume"),
-        DemRunError::Imprint(_) | DemRunError::Step(_) => format!("{}: {e}", file.display()),
-        _ => e.to_string(),
-    }
-}
-
 /// Run a DEM scene file into `out` with a progress bar (unless `progress` is false);
 /// returns the one-line report. Used by `granlat dem` and `granlat reproduce`.
 pub fn run_scene(
@@ -137,29 +124,13 @@ pub fn run_scene(
         ));
     }
     super::claim(out, &granlat::output::dem::files(), "dem", file)?;
-    let bar = progress_bar(progress, &scene.name);
+    let bar = super::progress_bar(&scene.name, "steps", None, progress);
     let mut show = |steps: u64, total: u64| {
         bar.set_length(total);
         bar.set_position(steps);
     };
     let summary = granlat::output::dem::run_scene(scene, &text, out, sys, start, &mut show)
-        .map_err(|e| message(&e, file))?;
+        .map_err(|e| e.message(file))?;
     bar.finish_and_clear();
     Ok(summary.line())
-}
-
-fn progress_bar(enabled: bool, name: &str) -> indicatif::ProgressBar {
-    let target = if enabled {
-        indicatif::ProgressDrawTarget::stderr()
-    } else {
-        indicatif::ProgressDrawTarget::hidden()
-    };
-    let bar = indicatif::ProgressBar::with_draw_target(None, target);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{name}: {{bar:40}} {{pos}}/{{len}} steps, {{elapsed}} elapsed, ~{{eta}} left"
-        ))
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar
 }

@@ -7,6 +7,7 @@ pub mod dem;
 mod dispersion;
 pub mod excite;
 pub mod fit;
+mod predict;
 mod reproduce;
 pub mod run;
 pub mod simulate;
@@ -14,6 +15,7 @@ pub mod spectrum;
 
 use clap::{Parser, Subcommand};
 use granlat::scene::Scene;
+pub use granlat::schema::numbers::*;
 use std::path::{Path, PathBuf};
 
 /// granlat — the square pattern of a vibrated granular layer as a crystal of harmonically
@@ -67,6 +69,9 @@ pub enum Command {
     /// structure_factor.png, summary.json and, when a lattice shows, trajectory/ and
     /// melting.csv; --export-lammps DIR writes an equivalent LAMMPS deck instead.
     Dem(dem::Args),
+    /// A fitted lattice's response to a frequency-modulated drive, with the fit's error
+    /// band: prediction.json, prediction.png (and the DEM scene that checks it).
+    Predict(predict::Args),
     /// Every job of the scene's `[ask]` section through the tier planner.
     Run(run::Args),
     /// Which tier answers each job of a scene, why, and the estimated cost.
@@ -148,64 +153,6 @@ fn one_paragraph(message: &str) -> String {
     format!("{}; see --help", words.join(" "))
 }
 
-/// A command-line number that must be finite and positive (a rate, a scale, a width).
-pub fn positive(text: &str) -> Result<f64, String> {
-    checked(text, |x| x > 0.0, "a positive number")
-}
-
-/// A command-line number that must be finite and at least 0 (a frequency).
-pub fn non_negative(text: &str) -> Result<f64, String> {
-    checked(text, |x| x >= 0.0, "a number >= 0")
-}
-
-/// A strobe rate in Hz, 1e-6 ..= 1e6 (the range of the scene's rates).
-pub fn strobe_hz(text: &str) -> Result<f64, String> {
-    checked(
-        text,
-        |x| (1e-6..=1e6).contains(&x),
-        "a rate in 1e-6 ..= 1e6 Hz",
-    )
-}
-
-/// A figure's type scale, 0.25 ..= 8.
-pub fn font_scale(text: &str) -> Result<f64, String> {
-    checked(text, |x| (0.25..=8.0).contains(&x), "a scale in 0.25 ..= 8")
-}
-
-/// A modulation depth h in (0, 1].
-pub fn depth(text: &str) -> Result<f64, String> {
-    checked(text, |x| x > 0.0 && x <= 1.0, "a depth in (0, 1]")
-}
-
-/// A camera blob width σ in lattice constants, 0 < σ < 2.
-pub fn blob(text: &str) -> Result<f64, String> {
-    checked(
-        text,
-        |x| x > 0.0 && x < 2.0,
-        "a width in (0, 2) lattice constants",
-    )
-}
-
-/// A read-noise level, a fraction of full scale in [0, 0.5).
-pub fn noise(text: &str) -> Result<f64, String> {
-    checked(text, |x| (0.0..0.5).contains(&x), "a fraction in [0, 0.5)")
-}
-
-/// `text` as a finite number for which `ok` holds, else why not ("it must be `must`").
-fn checked(text: &str, ok: impl Fn(f64) -> bool, must: &str) -> Result<f64, String> {
-    let x: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| "it is not a number".to_string())?;
-    if !x.is_finite() {
-        Err("it must be a finite number".into())
-    } else if ok(x) {
-        Ok(x)
-    } else {
-        Err(format!("it must be {must}"))
-    }
-}
-
 /// `--overwrite` of this process's command line.
 static OVERWRITE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
@@ -237,6 +184,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Run(a) => run::run(&a),
         Command::Dem(a) => dem::run(&a),
         Command::Fit(a) => fit::run(&a),
+        Command::Predict(a) => predict::run(&a),
         Command::Render(a) => camera::render(&a),
         Command::Spectrum(a) => spectrum::run(&a),
         Command::Track(a) => camera::track(&a),
@@ -277,6 +225,28 @@ pub(crate) fn say(said: &granlat::output::Said) {
     for l in &said.lines {
         println!("{l}");
     }
+}
+
+/// A progress bar on stderr (hidden unless `visible`) counting `unit` for `name`.
+pub(crate) fn progress_bar(
+    name: &str,
+    unit: &str,
+    len: Option<u64>,
+    visible: bool,
+) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let target = if visible {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(len, target);
+    let template =
+        format!("{name}: {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ~{{eta}} left");
+    bar.set_style(
+        ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// Print a warning line on stderr.

@@ -70,65 +70,25 @@ pub fn run(args: &Args) -> Result<(), String> {
         return Ok(());
     }
     let files = reproduce::scene_files(&args.models).map_err(|e| e.to_string())?;
-    let mut outcomes = Vec::new();
-    for file in &files {
-        let start = Instant::now();
-        let mut o = SceneOutcome {
-            file: file.display().to_string(),
-            name: String::new(),
-            ran: String::new(),
-            seconds: 0.0,
-            error: None,
-            jobs: Vec::new(),
-        };
-        let is_dem = std::fs::read_to_string(file)
-            .map(|t| granlat::dem::scene::is_dem_text(&t))
-            .unwrap_or(false);
-        if is_dem {
-            match dem_scene(file, &args.results, (!args.all).then_some(args.budget)) {
-                Ok((name, ran)) => {
-                    o.name = name;
-                    o.ran = ran;
-                }
-                Err(e) => o.error = Some(e),
-            }
-            o.seconds = start.elapsed().as_secs_f64();
+    let budget = (!args.all).then_some(args.budget);
+    let outcomes: Vec<SceneOutcome> = files
+        .iter()
+        .map(|file| {
+            let start = Instant::now();
+            let is_dem =
+                std::fs::read_to_string(file).is_ok_and(|t| granlat::dem::scene::is_dem_text(&t));
+            let (name, result) = if is_dem {
+                dem_scene(file, &args.results, budget)
+            } else {
+                lattice_scene(file, &args.results, budget)
+            };
+            let o = SceneOutcome::new(file, name, result, start.elapsed().as_secs_f64());
             if let Some(e) = &o.error {
                 eprintln!("granlat: error: {e}");
             }
-            outcomes.push(o);
-            continue;
-        }
-        match super::load_scene(file) {
-            Ok(scene) => {
-                o.name = scene.name.clone();
-                let out = args.results.join(&scene.name);
-                let opts = super::run::Options {
-                    tier: None,
-                    progress: false,
-                    trajectory: false,
-                    budget: (!args.all).then_some(args.budget),
-                };
-                match super::run::run_scene(&scene, file, &out, opts) {
-                    Ok(done) => {
-                        o.ran = done
-                            .iter()
-                            .map(|j| j.line.as_str())
-                            .collect::<Vec<_>>()
-                            .join("; ");
-                        o.jobs = done;
-                    }
-                    Err(e) => o.error = Some(e),
-                }
-            }
-            Err(e) => o.error = Some(e),
-        }
-        o.seconds = start.elapsed().as_secs_f64();
-        if let Some(e) = &o.error {
-            eprintln!("granlat: error: {e}");
-        }
-        outcomes.push(o);
-    }
+            o
+        })
+        .collect();
     let md = reproduce::reproduce_md(&outcomes);
     dem_tables(args)?;
     io::write_atomic(&args.results.join(REPRODUCE_MD), md.as_bytes()).map_err(|e| e.to_string())?;
@@ -147,30 +107,58 @@ pub fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// Run a DEM scene unless its estimated cost exceeds the budget.
-fn dem_scene(
-    file: &std::path::Path,
-    results: &std::path::Path,
-    budget: Option<f64>,
-) -> Result<(String, String), String> {
-    let scene = granlat::dem::scene::DemScene::load(file).map_err(|e| e.to_string())?;
-    let estimate = reproduce::dem_estimate_seconds(&scene);
-    if let Some(b) = budget.filter(|&b| estimate > b) {
-        return Ok((
-            scene.name.clone(),
-            format!(
-                "DEM skipped: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `reproduce --all`; results/{}/ keeps the last run)",
-                file.display(),
-                scene.name
-            ),
-        ));
-    }
-    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| super::dem::message(&e, file))?;
-    let out = results.join(&scene.name);
-    let start = match &scene.dem.run.start_from {
-        Some(f) => granlat::output::dem::Start::From(f.into()),
-        None => granlat::output::dem::Start::Poured,
+/// What a scene's run did (its name, and what ran with the jobs' reports, or why not).
+type Ran = (
+    String,
+    Result<(String, Vec<granlat::jobs::JobReport>), String>,
+);
+
+/// Run a lattice scene's `[ask]` into the results folder.
+fn lattice_scene(file: &std::path::Path, results: &std::path::Path, budget: Option<f64>) -> Ran {
+    let scene = match super::load_scene(file) {
+        Ok(s) => s,
+        Err(e) => return (String::new(), Err(e)),
     };
-    let line = super::dem::run_scene(&scene, file, &out, &mut sys, &start, false)?;
-    Ok((scene.name.clone(), format!("DEM: {line}")))
+    let opts = super::run::Options {
+        tier: None,
+        progress: false,
+        trajectory: false,
+        budget,
+    };
+    let done = super::run::run_scene(&scene, file, &results.join(&scene.name), opts);
+    let ran = |d: &[granlat::jobs::JobReport]| {
+        d.iter()
+            .map(|j| j.line.as_str())
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    (scene.name.clone(), done.map(|d| (ran(&d), d)))
+}
+
+/// Run a DEM scene unless its estimated cost exceeds the budget.
+fn dem_scene(file: &std::path::Path, results: &std::path::Path, budget: Option<f64>) -> Ran {
+    let scene = match granlat::dem::scene::DemScene::load(file) {
+        Ok(s) => s,
+        Err(e) => return (String::new(), Err(e.to_string())),
+    };
+    let name = scene.name.clone();
+    if let Some(skipped) = reproduce::dem_skipped(&scene, file, budget) {
+        return (name, Ok((skipped, Vec::new())));
+    }
+    let run = || -> Result<String, String> {
+        let mut sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(file))?;
+        let start = match &scene.dem.run.start_from {
+            Some(f) => granlat::output::dem::Start::From(f.into()),
+            None => granlat::output::dem::Start::Poured,
+        };
+        super::dem::run_scene(
+            &scene,
+            file,
+            &results.join(&scene.name),
+            &mut sys,
+            &start,
+            false,
+        )
+    };
+    (name, run().map(|line| (format!("DEM: {line}"), Vec::new())))
 }

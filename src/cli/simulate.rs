@@ -69,16 +69,7 @@ pub(crate) struct Bars {
 }
 impl granlat::jobs::simulate::SimulateHooks for Bars {
     fn observer(&mut self, label: &str, samples: usize) -> Box<dyn Observer> {
-        let bar = indicatif::ProgressBar::with_draw_target(
-            Some(samples as u64),
-            indicatif::ProgressDrawTarget::hidden(),
-        );
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(&format!(
-                "{label}: {{bar:40}} {{pos}}/{{len}} samples, {{elapsed}} elapsed, ~{{eta}} left"
-            ))
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
+        let bar = super::progress_bar(label, "samples", Some(samples as u64), false);
         Box::new(Progress {
             bar,
             start: Instant::now(),

@@ -16,6 +16,7 @@
 //! | fit | [`fit()`] | a [`FitJob`]: f_BZ, k1/m, k2/m and the damping with errors, caveats |
 //! | track | [`track()`] | a [`TrackJob`]: the trajectory of a frame stack, ξ and Ψ₄ |
 //! | roundtrip | [`roundtrip()`] | the camera round trip with known truth |
+//! | predict | [`predict()`] | a fitted lattice's response to an FM drive, with the fit's error band |
 //! | plan | [`plan()`] | one [`Plan`] per job of the scene's `[ask]`, checked up front |
 //! | run | [`run()`] | every job of the `[ask]` through the planner, as [`JobOutcome`]s |
 //!
@@ -48,6 +49,7 @@ pub mod dispersion;
 pub mod excite;
 pub mod fit;
 pub mod plan;
+pub mod predict;
 pub mod run;
 pub mod simulate;
 pub mod track;
@@ -58,6 +60,9 @@ pub use dispersion::{dispersion, DispersionRun, DispersionSummary};
 pub use excite::{excite, Chart, ChartRequest, ExciteRun, ExciteSummary};
 pub use fit::{fit, FitJob};
 pub use plan::plan;
+pub use predict::{
+    predict, Depth, FittedLattice, FmDrive, PredictOptions, Prediction, PredictionJob,
+};
 pub use run::{run, JobOutcome, JobReport, RunHooks, RunOptions};
 pub use simulate::{
     simulate, simulations, Observables, SimRun, SimSummary, SimulateHooks, Simulated,
@@ -132,6 +137,26 @@ pub enum JobError {
         rates: usize,
         /// Rows (depths).
         depths: usize,
+    },
+    /// A fit without the numbers a prediction needs.
+    #[error("a fitted lattice with k1/m = {}, k2/m = {}, γ = {}: the prediction needs k1/m > 0, k2/m >= 0 and γ >= 0 (a fit that resolved both ratios and the damping)", num(*k1_over_m), num(*k2_over_m), num(*damping))]
+    UnusableFit {
+        /// k1/m (s⁻²).
+        k1_over_m: f64,
+        /// k2/m (s⁻²).
+        k2_over_m: f64,
+        /// γ (s⁻¹).
+        damping: f64,
+    },
+    /// A drive the prediction cannot take.
+    #[error("a drive of f_d = {} Hz, f_mr = {} Hz and depth h = {}: give f_d, f_mr > 0 and a depth 0 <= h <= 1", num(*drive_hz), num(*rate_hz), num(*depth))]
+    UnusableDrive {
+        /// f_d (Hz).
+        drive_hz: f64,
+        /// f_mr (Hz).
+        rate_hz: f64,
+        /// h.
+        depth: f64,
     },
     /// A strobe rate that is not a positive number.
     #[error("a strobe rate of {} Hz: give the frames' rate in Hz, > 0 (e.g. f_d/2)", num(*.0))]

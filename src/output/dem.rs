@@ -189,6 +189,25 @@ pub enum DemRunError {
     Output(#[from] OutputError),
 }
 
+impl DemRunError {
+    /// The one-line message of a failed run of scene file `file`, with the command line's
+    /// hint.
+    pub fn message(&self, file: &Path) -> String {
+        match self {
+            DemRunError::NoCheckpoint { .. } => format!(
+                "{self}: there is no interrupted run here to continue or end (--resume, --finish): run without them to start"
+            ),
+            DemRunError::BadCheckpoint { .. } => {
+                format!("{self}: delete it and run without --resume")
+            }
+            DemRunError::Imprint(_) | DemRunError::Step(_) => {
+                format!("{}: {self}", file.display())
+            }
+            _ => self.to_string(),
+        }
+    }
+}
+
 impl From<io::WriteError> for DemRunError {
     fn from(e: io::WriteError) -> Self {
         DemRunError::Output(e.into())

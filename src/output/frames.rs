@@ -59,3 +59,33 @@ pub fn write_height_maps(frames: &[Frame], dir: &Path) -> Result<(), OutputError
     }
     Ok(())
 }
+
+/// The height maps of a LAMMPS text dump's frames (`pixels_per_diameter` 0.5 to 16
+/// px per grain diameter, `full_scale` > 0 diameters above the lowest grain; see
+/// [`crate::dem::lammps::height_maps`]).
+pub fn read_lammps_dump(
+    dump: &Path,
+    pixels_per_diameter: f64,
+    full_scale: f64,
+    height: crate::dem::camera::HeightEstimate,
+) -> Result<Vec<Frame>, OutputError> {
+    let ppd = pixels_per_diameter;
+    if !(ppd.is_finite() && (0.5..=16.0).contains(&ppd)) {
+        return Err(OutputError::Input(format!(
+            "--pixels-per-diameter {ppd} must be 0.5 to 16"
+        )));
+    }
+    if !(full_scale.is_finite() && full_scale > 0.0) {
+        return Err(OutputError::Input(format!(
+            "--full-scale {full_scale} must be > 0"
+        )));
+    }
+    let text = std::fs::read_to_string(dump).map_err(|e| {
+        OutputError::Input(format!(
+            "cannot read the LAMMPS dump {}: {e}",
+            dump.display()
+        ))
+    })?;
+    crate::dem::lammps::height_maps(&text, ppd, full_scale, height)
+        .map_err(|e| OutputError::Input(format!("LAMMPS dump {}: {e}", dump.display())))
+}

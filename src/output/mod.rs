@@ -12,6 +12,7 @@
 //! - [`fit`]: fit.json, dispersion_points.csv and fit.png of a trajectory;
 //! - [`simulate`]: a lattice scene's runs (observables, structure, summary, trajectory);
 //! - [`spectrum`]: the (k, f) power and image power maps;
+//! - [`predict`]: a prediction's record, figure and the DEM scene that checks it;
 //! - [`reproduce`]: the scenes `granlat reproduce` runs and its reproduce.md;
 //! - [`roundtrip`]: the camera round trip's tables, figures and record;
 //! - [`run`]: every job of a scene's `[ask]` (`granlat run`): the folders, the files;
@@ -24,6 +25,7 @@ pub mod dispersion;
 pub mod excite;
 pub mod fit;
 pub mod frames;
+pub mod predict;
 pub mod reproduce;
 pub mod roundtrip;
 pub mod run;

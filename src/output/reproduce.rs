@@ -26,6 +26,42 @@ pub struct SceneOutcome {
     pub jobs: Vec<JobReport>,
 }
 
+impl SceneOutcome {
+    /// The outcome of scene file `file` named `name`: what ran and the jobs' reports, or
+    /// why it failed, in `seconds`.
+    pub fn new(
+        file: &Path,
+        name: String,
+        result: Result<(String, Vec<JobReport>), String>,
+        seconds: f64,
+    ) -> SceneOutcome {
+        let (ran, jobs, error) = match result {
+            Ok((ran, jobs)) => (ran, jobs, None),
+            Err(e) => (String::new(), Vec::new(), Some(e)),
+        };
+        SceneOutcome {
+            file: file.display().to_string(),
+            name,
+            ran,
+            seconds,
+            error,
+            jobs,
+        }
+    }
+}
+
+/// Why reproduce skips DEM scene `scene` (file `file`) at `budget` seconds, or None
+/// when it runs it: its estimated cost ([`dem_estimate_seconds`]) over the budget.
+pub fn dem_skipped(scene: &DemScene, file: &Path, budget: Option<f64>) -> Option<String> {
+    let estimate = dem_estimate_seconds(scene);
+    let b = budget.filter(|&b| estimate > b)?;
+    Some(format!(
+        "DEM skipped: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `reproduce --all`; results/{}/ keeps the last run)",
+        file.display(),
+        scene.name
+    ))
+}
+
 /// Largest factor between a job's planned and measured wall time that `plan` promises.
 pub const PLAN_FACTOR: f64 = 3.0;
 

@@ -9,6 +9,7 @@ pub mod dispersion;
 pub mod fit;
 pub mod lindemann;
 pub mod pattern;
+pub mod prediction;
 pub mod roundtrip;
 pub mod spectrum;
 pub mod structure;

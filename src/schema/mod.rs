@@ -1,7 +1,9 @@
 //! What the two scene schemas — the lattice scenes ([`crate::scene`]) and the DEM scenes
 //! ([`crate::dem::scene`]) — share, and nothing of either: reading a scene file, TOML to
-//! typed sections with one-line errors, the error type, and the range checks.
+//! typed sections with one-line errors, the error type, and the range checks — also of the
+//! command line's numbers ([`numbers`]).
 
+pub mod numbers;
 mod toml_text;
 mod validator;
 
