@@ -313,12 +313,20 @@ fn excite_counts_only_resolved_growth_and_says_what_melting_needs() {
     assert_eq!(r.code, Some(0), "{}", r.stderr);
     assert_eq!(summary("h0")["unstable_modes"], 0, "nothing grows unforced");
     let tongues = std::fs::read_to_string(p.join("h0/tongues.csv")).unwrap();
+    let column = tongues
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "unstable_undamped")
+        .unwrap();
     for row in tongues
         .lines()
         .skip(1)
         .filter(|l| l.split(',').nth(1) == Some("0.00000"))
     {
-        assert!(row.ends_with(",false"), "depth-0 row stable: {row}");
+        let unstable = row.split(',').nth(column);
+        assert_eq!(unstable, Some("false"), "depth-0 row stable: {row}");
     }
     write(0.4);
     let r = granlat(p, &["excite", "f.toml", "--out", "h4"]);
