@@ -116,3 +116,36 @@ fn the_growth_under_modulation_lies_in_the_fits_band() {
         seeds.len()
     );
 }
+
+/// Law: S is the log-log slope of f_BZ(f_d). Exact power-law points give it back to
+/// rounding; two points with errors give σ_S = √((σ₁/f₁)² + (σ₂/f₂)²) / ln(f_d2/f_d1)
+/// (error propagation through the slope of a line through two points); one record, or
+/// two at one f_d, is refused.
+#[test]
+fn the_sensitivity_is_the_log_log_slope_of_f_bz() {
+    use jobs::predict::{sensitivity, Measured};
+    let at = |fd: f64, s: f64| {
+        (
+            fd,
+            Measured {
+                value: 0.7 * fd.powf(s),
+                stderr: 0.01,
+            },
+        )
+    };
+    for s in [-0.4, 0.0, 0.35, 1.2] {
+        let got = sensitivity(&[at(25.0, s), at(32.0, s), at(40.0, s)]).unwrap();
+        assert!((got.value - s).abs() < 1e-12, "{s}: {got:?}");
+    }
+    let (a, b) = (at(25.0, 0.5), at(40.0, 0.5));
+    let got = sensitivity(&[a, b]).unwrap();
+    let want = ((a.1.stderr / a.1.value).powi(2) + (b.1.stderr / b.1.value).powi(2)).sqrt()
+        / (40.0f64 / 25.0).ln();
+    assert!(
+        (got.stderr - want).abs() < 1e-12 * want,
+        "{} vs {want}",
+        got.stderr
+    );
+    assert!(sensitivity(&[a]).is_err());
+    assert!(sensitivity(&[a, a]).is_err());
+}

@@ -158,6 +158,12 @@ pub enum JobError {
         /// h.
         depth: f64,
     },
+    /// Too few records to measure S = d ln f_BZ / d ln f_d.
+    #[error("S = d ln f_BZ / d ln f_d needs records at two or more drive frequencies, each with a resolved f_BZ and its error ({records} given)")]
+    Sensitivity {
+        /// Records given.
+        records: usize,
+    },
     /// A strobe rate that is not a positive number.
     #[error("a strobe rate of {} Hz: give the frames' rate in Hz, > 0 (e.g. f_d/2)", num(*.0))]
     StrobeRate(f64),

@@ -491,3 +491,51 @@ pub fn predict(
         analysis: central,
     })
 }
+
+/// The sensitivity S = d ln f_BZ / d ln f_d — the link between a drive's span and the
+/// springs' depth — measured from quiescent records at two or more drive frequencies:
+/// `points` are (f_d in Hz, the record's fitted f_BZ with its standard error). Weighted
+/// least squares of ln f_BZ = S ln f_d + c with σ(ln f_BZ) = σ_f / f_BZ; S's standard
+/// error from the fit's covariance (scaled by √(χ²/dof) when that exceeds 1 and there
+/// are more than two points). Refused with fewer than two distinct f_d or an unresolved
+/// f_BZ.
+pub fn sensitivity(points: &[(f64, Measured)]) -> Result<Measured, JobError> {
+    let usable: Vec<(f64, f64, f64)> = points
+        .iter()
+        .filter(|(fd, f)| {
+            fd.is_finite() && *fd > 0.0 && f.value > 0.0 && f.stderr > 0.0 && f.stderr.is_finite()
+        })
+        .map(|(fd, f)| (fd.ln(), f.value.ln(), f.stderr / f.value))
+        .collect();
+    let refuse = || JobError::Sensitivity {
+        records: points.len(),
+    };
+    let (mut s0, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(x, y, s) in &usable {
+        let w = 1.0 / (s * s);
+        s0 += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    let det = s0 * sxx - sx * sx;
+    if usable.len() < 2 || !(det > 1e-12 * s0 * sxx) {
+        return Err(refuse());
+    }
+    let slope = (s0 * sxy - sx * sy) / det;
+    let intercept = (sy - slope * sx) / s0;
+    let mut variance = s0 / det;
+    if usable.len() > 2 {
+        let chi2: f64 = usable
+            .iter()
+            .map(|&(x, y, s)| ((y - slope * x - intercept) / s).powi(2))
+            .sum::<f64>()
+            / (usable.len() - 2) as f64;
+        variance *= chi2.max(1.0);
+    }
+    Ok(Measured {
+        value: slope,
+        stderr: variance.sqrt(),
+    })
+}
