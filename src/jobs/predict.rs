@@ -520,7 +520,7 @@ pub fn sensitivity(points: &[(f64, Measured)]) -> Result<Measured, JobError> {
         sxy += w * x * y;
     }
     let det = s0 * sxx - sx * sx;
-    if usable.len() < 2 || !(det > 1e-12 * s0 * sxx) {
+    if usable.len() < 2 || det.is_nan() || det <= 1e-12 * s0 * sxx {
         return Err(refuse());
     }
     let slope = (s0 * sxy - sx * sy) / det;
