@@ -126,6 +126,17 @@ pub fn analyse(
     bath: bool,
 ) -> Result<SceneAnalysis, ExciteError> {
     let modes = mode_set(&lattice, u0)?;
+    analyse_modes(lattice, drive, modes, temperature, bath)
+}
+
+/// [`analyse`] of the modes of `lattice` already computed ([`mode_set`]).
+pub fn analyse_modes(
+    lattice: Lattice,
+    drive: Drive,
+    modes: Vec<ModeInfo>,
+    temperature: f64,
+    bath: bool,
+) -> Result<SceneAnalysis, ExciteError> {
     let results = growth(&modes, &drive);
     let threshold = threshold_depth(&modes, &drive);
     let melting = melting_time(&modes, &results, &drive, temperature, bath, lattice.mass);

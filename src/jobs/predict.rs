@@ -316,9 +316,9 @@ fn analyse(
         gamma,
     };
     // The thermal level whose ⟨γ_M⟩ = Σ_k G_k k_BT/(m ω_k²) is the measured one.
+    let modes = excite::mode_set(&lattice, None)?;
     let temperature = match lindemann {
         Some(g) => {
-            let modes = excite::mode_set(&lattice, None)?;
             let w2_max = modes.iter().map(|m| m.omega * m.omega).fold(0.0, f64::max);
             let per_kt: f64 = modes
                 .iter()
@@ -331,7 +331,7 @@ fn analyse(
     };
     // A record's fluctuations are sustained as a bath's (the fit's own model).
     let bath = temperature.is_some();
-    let a = excite::analyse(lattice, d, None, temperature.unwrap_or(0.0), bath)?;
+    let a = excite::analyse_modes(lattice, d, modes, temperature.unwrap_or(0.0), bath)?;
     Ok((a, temperature))
 }
 

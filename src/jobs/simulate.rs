@@ -255,6 +255,23 @@ impl Simulated {
     }
 }
 
+impl Simulated {
+    /// [`Simulated::run`] seen through `hooks`: the tolerance warning before, the
+    /// observer `hooks` gives, the run's own warnings after.
+    pub fn run_hooked(&self, hooks: &mut dyn SimulateHooks) -> Result<SimRun, JobError> {
+        if let Some(w) = self.simulation.coarse_tolerance_warning() {
+            hooks.warning(&format!("{}: {w}", self.label));
+        }
+        let mut observer = hooks.observer(&self.label, self.simulation.settings.samples);
+        let run = self.run(observer.as_mut())?;
+        drop(observer);
+        for w in &run.warnings {
+            hooks.warning(w);
+        }
+        Ok(run)
+    }
+}
+
 /// No damping, bath or forcing: the energy is a constant of the motion.
 fn conservative(sim: &Simulation) -> bool {
     let s = &sim.system;
@@ -289,19 +306,8 @@ pub fn simulate(
     tier: Option<Tier>,
     hooks: &mut dyn SimulateHooks,
 ) -> Result<Vec<SimRun>, JobError> {
-    let runs = simulations(scene, tier)?;
-    let mut done = Vec::with_capacity(runs.len());
-    for r in &runs {
-        if let Some(w) = r.simulation.coarse_tolerance_warning() {
-            hooks.warning(&format!("{}: {w}", r.label));
-        }
-        let mut observer = hooks.observer(&r.label, r.simulation.settings.samples);
-        let run = r.run(observer.as_mut())?;
-        drop(observer);
-        for w in &run.warnings {
-            hooks.warning(w);
-        }
-        done.push(run);
-    }
-    Ok(done)
+    simulations(scene, tier)?
+        .iter()
+        .map(|r| r.run_hooked(hooks))
+        .collect()
 }

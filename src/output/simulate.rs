@@ -74,16 +74,8 @@ pub fn simulate_scene(
     let mut reports = Vec::new();
     for r in &runs {
         let dir = r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s));
-        if let Some(w) = r.simulation.coarse_tolerance_warning() {
-            hooks.warning(&format!("{}: {w}", r.label));
-        }
-        let mut observer = hooks.observer(&r.label, r.simulation.settings.samples);
-        let run = r.run(observer.as_mut()).map_err(input)?;
-        drop(observer);
+        let run = r.run_hooked(hooks).map_err(input)?;
         let report = write_run(&run, &dir, trajectory)?;
-        for w in &run.warnings {
-            hooks.warning(w);
-        }
         hooks.finished(&report.line);
         reports.push(report);
     }
