@@ -233,9 +233,11 @@ fn strobe_grain_files_round_trip_and_damaged_ones_are_refused() {
 /// A 4 x 4 lattice of spacing 30 d in a periodic box of 120 d (1 px per d): frame k's
 /// height map has a Gaussian blob (σ = 4 px) at each site's true position plus the
 /// camera's offset `CAMERA_OFFSET_A` (a) in x, and its grains are a ring of 12 about the
-/// true position. Returns the frames and the strobes' grains.
+/// true position; site (0, 0) sits at (`origin`, `origin`) d (15.5: every blob inside the
+/// frame; 0.5: the blobs of the first row and column cut by the box's edges). Returns
+/// the frames and the strobes' grains.
 const CAMERA_OFFSET_A: f64 = 0.03;
-fn blob_lattice(frames: usize) -> (Vec<granlat::imaging::Frame>, Vec<Vec<[f64; 3]>>) {
+fn blob_lattice(frames: usize, origin: f64) -> (Vec<granlat::imaging::Frame>, Vec<Vec<[f64; 3]>>) {
     let (n, a, side) = (4usize, 30.0, 120usize);
     let truth = |s: usize, k: usize| {
         let phase = 0.7 * k as f64 + s as f64;
@@ -245,8 +247,8 @@ fn blob_lattice(frames: usize) -> (Vec<granlat::imaging::Frame>, Vec<Vec<[f64; 3
     let at = |s: usize, k: usize| {
         let t = truth(s, k);
         [
-            15.5 + a * ((s / n) as f64 + t[0]),
-            15.5 + a * ((s % n) as f64 + t[1]),
+            origin + a * ((s / n) as f64 + t[0]),
+            origin + a * ((s % n) as f64 + t[1]),
         ]
     };
     let mut stack = Vec::new();
@@ -306,30 +308,44 @@ fn the_scenes_choice_of_peaks_decides_the_trajectory() {
     // positions and the blobs are drawn CAMERA_OFFSET_A further in x, so the camera path
     // minus the grain path is (CAMERA_OFFSET_A, 0) at every site-frame, to the tracker's
     // localization of noise-free blobs (well below 0.1 px = 0.0033 a).
-    let (frames, strobes) = blob_lattice(8);
+    // In a periodic box all 16 sites, also when the blobs of a row and a column are cut
+    // by the box's edges (origin 0.5 d).
+    for origin in [0.5, 15.5] {
+        let (frames, strobes) = blob_lattice(8, origin);
+        let strobes = StrobeGrains::all(strobes);
+        let by_default = analyse_frames(&scene(""), &frames, 0.0, 0.0, Some(&strobes));
+        let t = by_default.tracked.expect("the blobs make a lattice");
+        assert_eq!(t.trajectory.sites_count(), 16, "origin {origin} d");
+        let camera = t.alternate.expect("the camera path beside it");
+        let g = by_default.analysis.grain_path.expect("the comparison");
+        assert_eq!(g.missing_fraction_grains, 0.0);
+        for k in 0..frames.len() {
+            for (ug, uc) in t
+                .trajectory
+                .sample(k)
+                .chunks(2)
+                .zip(camera.sample(k).chunks(2))
+            {
+                assert!(
+                    (uc[0] - ug[0] - CAMERA_OFFSET_A).abs() < 0.0033,
+                    "origin {origin}: {uc:?} {ug:?}"
+                );
+                assert!(
+                    (uc[1] - ug[1]).abs() < 0.0033,
+                    "origin {origin}: {uc:?} {ug:?}"
+                );
+            }
+        }
+    }
+    let (frames, strobes) = blob_lattice(8, 15.5);
     let strobes = StrobeGrains::all(strobes);
     let by_default = analyse_frames(&scene(""), &frames, 0.0, 0.0, Some(&strobes));
     let t = by_default.tracked.expect("the blobs make a lattice");
-    assert_eq!(t.trajectory.sites_count(), 16);
     assert_eq!(t.peaks_from, PeakSource::Grains);
     assert_eq!(by_default.analysis.peaks_from.as_deref(), Some("grains"));
     let camera = t.alternate.expect("the camera path beside it");
     let g = by_default.analysis.grain_path.expect("the comparison");
     assert_eq!(g.missing_fraction_grains, 0.0);
-    for k in 0..frames.len() {
-        for (ug, uc) in t
-            .trajectory
-            .sample(k)
-            .chunks(2)
-            .zip(camera.sample(k).chunks(2))
-        {
-            assert!(
-                (uc[0] - ug[0] - CAMERA_OFFSET_A).abs() < 0.0033,
-                "{uc:?} {ug:?}"
-            );
-            assert!((uc[1] - ug[1]).abs() < 0.0033, "{uc:?} {ug:?}");
-        }
-    }
     // The rms length of the difference vectors is the offset.
     let rms = g.rms_difference_a;
     assert!((rms - CAMERA_OFFSET_A).abs() < 0.0033, "{rms}");
@@ -369,7 +385,7 @@ fn a_run_folder_holds_one_trajectory_of_each_kind() {
     // left.
     let dir = std::env::temp_dir().join(format!("granlat-grain-folders-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let (frames, strobes) = blob_lattice(8);
+    let (frames, strobes) = blob_lattice(8, 15.5);
     for sub in ["frames", "grains"] {
         std::fs::create_dir_all(dir.join(sub)).unwrap();
     }

@@ -423,3 +423,162 @@ fn separable_render_equals_the_per_pixel_sum() {
         );
     }
 }
+
+/// Frames of a periodic lattice (`Boundary::Periodic`) whose whole lattice drifts 1.2 a
+/// in x and 0.84 a in y over the record, so every blob crosses the frame's edges.
+fn drifting_periodic(n: usize, frames: usize, seed: u64) -> Trajectory {
+    let mut t = random_traj(n, frames, 0.1, seed);
+    for k in 0..frames {
+        for s in 0..n * n {
+            t.displacements[(k * n * n + s) * 2] += 0.1 * k as f64 + 0.45;
+            t.displacements[(k * n * n + s) * 2 + 1] += 0.07 * k as f64 + 0.45;
+        }
+    }
+    t
+}
+
+/// The periodic peak finder against the plain one (the obviously correct twin): by the
+/// translation symmetry of a periodic image, each peak the periodic finder reports —
+/// those cut by the frame's edges too — is where the plain finder puts it in the frame
+/// rolled to bring it to the centre (1e-6 px: the same pixels, fitted at other absolute
+/// coordinates). And every one of the n² blobs is found once.
+#[test]
+fn periodic_peaks_match_the_plain_finder_on_the_rolled_frame() {
+    let (n, px) = (6usize, 96usize);
+    let traj = drifting_periodic(n, 4, 11);
+    let cam = render::Camera {
+        pixels: px,
+        noise: 0.003,
+        ..render::Camera::default()
+    };
+    let params = peaks::PeakParams::for_spacing(px as f64 / n as f64);
+    let roll = |f: &Frame, dx: usize, dy: usize| Frame {
+        width: px,
+        height: px,
+        pixels: (0..px * px)
+            .map(|i| f.at((i / px + px - dy) % px, (i % px + px - dx) % px))
+            .collect(),
+    };
+    let mut at_edge = 0;
+    for k in 0..4 {
+        let frame = render::render_frame(&traj, k, &cam);
+        let found = peaks::find_peaks_periodic(&frame, &params);
+        assert_eq!(found.len(), n * n, "frame {k}: every blob once");
+        for p in &found {
+            assert!((0.0..px as f64).contains(&p.x) && (0.0..px as f64).contains(&p.y));
+            let near_edge = |v: f64| v.min(px as f64 - v) < 2.0 * params.radius as f64;
+            at_edge += (near_edge(p.x) || near_edge(p.y)) as usize;
+            let (dx, dy) = (
+                (px / 2 + px - p.x.round() as usize) % px,
+                (px / 2 + px - p.y.round() as usize) % px,
+            );
+            let twin = peaks::find_peaks(&roll(&frame, dx, dy), &params);
+            let c = twin
+                .iter()
+                .min_by(|a, b| {
+                    let d = |q: &peaks::Peak| (q.x - px as f64 / 2.0).hypot(q.y - px as f64 / 2.0);
+                    d(a).total_cmp(&d(b))
+                })
+                .expect("the rolled frame has peaks");
+            let back = |v: f64, d: usize| (v - d as f64).rem_euclid(px as f64);
+            let (ex, ey) = (back(c.x, dx) - p.x, back(c.y, dy) - p.y);
+            let err = (ex - px as f64 * (ex / px as f64).round())
+                .hypot(ey - px as f64 * (ey / px as f64).round());
+            assert!(err < 1e-6, "frame {k}: {p:?} against the twin's {c:?}");
+        }
+    }
+    assert!(
+        at_edge >= 8,
+        "the case covers blobs cut by an edge ({at_edge})"
+    );
+}
+
+/// Law: a periodic frame holds a whole n x n lattice, so tracking it finds all n² sites
+/// (none missing, none spurious), and a site's displacement is continuous when its blob
+/// crosses the frame's edge: every site's u(k) − u(0) equals the drawn one to the
+/// localization error (0.01 a at this noise), through a drift of 1.2 a.
+#[test]
+fn periodic_tracking_follows_every_site_across_the_seam() {
+    let (n, px, frames_n) = (6usize, 96usize, 13usize);
+    let traj = drifting_periodic(n, frames_n, 3);
+    let cam = render::Camera {
+        pixels: px,
+        noise: 0.003,
+        ..render::Camera::default()
+    };
+    let frames: Vec<Frame> = (0..frames_n)
+        .map(|k| render::render_frame(&traj, k, &cam))
+        .collect();
+    let t = imaging::track::track(&frames, None, Boundary::Periodic, 16.0).unwrap();
+    assert_eq!(t.trajectory.size, n);
+    assert_eq!((t.missing, t.spurious), (0, 0));
+    assert_eq!(
+        t.lattice.spacing_px(),
+        px as f64 / n as f64,
+        "a = W / n exactly"
+    );
+    let truth0 = render::positions(&traj, 0, px);
+    let a_px = px as f64 / n as f64;
+    let tr = &t.trajectory;
+    for s in 0..n * n {
+        // The drawn site under tracked site s in frame 0 (nearest by the minimum image).
+        let f = [
+            (s / n) as f64 + tr.sample(0)[2 * s],
+            (s % n) as f64 + tr.sample(0)[2 * s + 1],
+        ];
+        let p = t.lattice.position(f);
+        let wrapped = |d: f64| d - px as f64 * (d / px as f64).round();
+        let drawn = (0..n * n)
+            .min_by(|&a, &b| {
+                let d = |q: usize| wrapped(truth0[q].0 - p[0]).hypot(wrapped(truth0[q].1 - p[1]));
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let d0 = wrapped(truth0[drawn].0 - p[0]).hypot(wrapped(truth0[drawn].1 - p[1]));
+        assert!(
+            d0 < 0.05 * a_px,
+            "site {s}: no drawn blob under it ({d0} px)"
+        );
+        for k in 1..frames_n {
+            for c in 0..2 {
+                let got = tr.sample(k)[2 * s + c] - tr.sample(0)[2 * s + c];
+                let want = traj.sample(k)[2 * drawn + c] - traj.sample(0)[2 * drawn + c];
+                assert!(
+                    (got - want).abs() < 0.01,
+                    "site {s} frame {k}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+/// A periodic frame whose lattice is rotated against its sides (Bragg peaks on the bins
+/// (4, 1) and (−1, 4)) is not an n x n block of it: periodic tracking is refused in one
+/// line that names the fix, and the open block tracks it.
+#[test]
+fn a_rotated_lattice_is_not_tracked_as_periodic() {
+    use granlat::imaging::track::{track, TrackError};
+    let w = 68usize;
+    let tau = std::f64::consts::TAU;
+    let pixels = (0..w * w)
+        .map(|i| {
+            let (x, y) = ((i % w) as f64, (i / w) as f64);
+            let g = |kx: f64, ky: f64| (tau * (kx * x + ky * y) / w as f64).cos();
+            0.5 + 0.2 * (g(4.0, 1.0) + g(-1.0, 4.0))
+        })
+        .collect();
+    let frame = Frame {
+        width: w,
+        height: w,
+        pixels,
+    };
+    let frames = [frame.clone(), frame];
+    match track(&frames, None, Boundary::Periodic, 16.0) {
+        Err(e @ TrackError::Incommensurate(_)) => {
+            let m = e.to_string();
+            assert!(m.contains("--boundary free") && !m.contains('\n'), "{m}");
+        }
+        other => panic!("a rotated lattice tracked as periodic: {other:?}"),
+    }
+    assert!(track(&frames, None, Boundary::Free, 16.0).is_ok());
+}

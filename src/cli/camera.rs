@@ -64,8 +64,8 @@ pub struct TrackArgs {
     /// else required].
     #[arg(long, value_parser = super::strobe_hz)]
     pub sample_hz: Option<f64>,
-    /// Boundary of the pattern for later analyses: periodic (the frames show a torus),
-    /// fixed or free.
+    /// Boundary of the pattern: periodic (the frames show a torus, a whole n x n lattice:
+    /// every site tracked across the edges), fixed or free (the largest block of sites).
     #[arg(long, default_value = "free", value_parser = clap::value_parser!(Boundary))]
     pub boundary: Boundary,
 }

@@ -207,7 +207,21 @@ pub fn analyse_frames(
     };
     let sample_hz = scene.dem.plate.drive_hz / 2.0;
     let lead = format!("λ = {lambda:.2} d (predicted {predicted:.2} d)");
-    let tracked = match crate::imaging::track::track(frames, None, boundary(scene), sample_hz) {
+    // A periodic box whose pattern is not an n x n block of it (rotated, or not a whole
+    // number of wavelengths across) is tracked as an open block of the sites it shows.
+    let (tracked, incommensurate) = {
+        use crate::imaging::track::{track, TrackError};
+        match track(frames, None, boundary(scene), sample_hz) {
+            Err(TrackError::Incommensurate(why)) => {
+                (track(frames, None, Boundary::Free, sample_hz), Some(why))
+            }
+            other => (other, None),
+        }
+    };
+    // Pixels per d of the frames (a periodic box's camera fits a whole number of pixels
+    // to the box side, so this is the scene's `pixels_per_diameter` only nearly).
+    let ppd = w as f64 / side;
+    let tracked = match tracked {
         Ok(t) => {
             let a_px = t.lattice.spacing_px();
             let mut per_frame: Vec<Vec<[f64; 2]>> = vec![Vec::new(); frames.len()];
@@ -243,10 +257,9 @@ pub fn analyse_frames(
                 .schedule
                 .as_ref()
                 .map(|sw| origin_s + sw.switch_period / scene.dem.plate.drive_hz);
-            a.tracked_spacing_d = Some(a_px / scene.dem.camera.pixels_per_diameter);
+            a.tracked_spacing_d = Some(a_px / ppd);
             let (v1, v2) = (t.lattice.a1, t.lattice.a2);
             let (l1, l2) = (v1[0].hypot(v1[1]), v2[0].hypot(v2[1]));
-            let ppd = scene.dem.camera.pixels_per_diameter;
             a.lattice_sides_d = Some([l1 / ppd, l2 / ppd]);
             a.lattice_angle_deg = Some(
                 ((v1[0] * v2[0] + v1[1] * v2[1]) / (l1 * l2))
@@ -310,7 +323,10 @@ pub fn analyse_frames(
             } else {
                 "peaks from the camera: the run kept no grains/".to_string()
             };
-            a.note = format!("{lead}; tracked {sites} sites ({from}) → trajectory/, melting.csv");
+            let block =
+                incommensurate.map_or(String::new(), |why| format!(", an open block: {why}"));
+            a.note =
+                format!("{lead}; tracked {sites} sites ({from}{block}) → trajectory/, melting.csv");
             Some(TrackedLattice {
                 trajectory: main.trajectory,
                 peaks_from,

@@ -134,23 +134,87 @@ pub fn band_pass(frame: &Frame, radius: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Find and localize the peaks of a frame.
+/// Find and localize the peaks of a frame (edges clamped: a blob cut by the frame's
+/// edge is not localized).
 pub fn find_peaks(frame: &Frame, p: &PeakParams) -> Vec<Peak> {
     let (w, h) = (frame.width, frame.height);
     if w == 0 || h == 0 {
         return Vec::new();
     }
     let f = band_pass(frame, p.radius);
+    let h_win = (p.separation / 2).max(1);
+    let dilated = max_filter(&max_filter(&f, w, h, h_win, true), w, h, h_win, false);
+    let accepted = candidates(&f, &dilated, w, h, p, false);
+    accepted
+        .into_iter()
+        .filter_map(|(r, c)| localize(frame, c, r, p.radius))
+        .collect()
+}
+
+/// Find and localize the peaks of a periodic frame — one whose right edge continues at
+/// its left and whose bottom continues at its top (a periodic box's camera): every
+/// filter, the separation of two peaks and each localization window wrap around, so a
+/// blob cut by an edge is found once, whole. Positions are in [0, w) x [0, h).
+///
+/// Implementation: the frame padded on every side by a margin m of its own periodic
+/// continuation, m = ⌊s/2⌋ + 2r + 4 px (reach of the band-pass, 2r, plus the maximum
+/// window, plus slack), is filtered as a plain frame; inside the original frame the
+/// padded filters are then those of the periodic frame exactly.
+pub fn find_peaks_periodic(frame: &Frame, p: &PeakParams) -> Vec<Peak> {
+    let (w, h) = (frame.width, frame.height);
+    if w == 0 || h == 0 {
+        return Vec::new();
+    }
+    let h_win = (p.separation / 2).max(1);
+    let m = h_win + 2 * p.radius + 4;
+    let (pw, ph) = (w + 2 * m, h + 2 * m);
+    let wrap = |i: usize, n: usize| (i as isize - m as isize).rem_euclid(n as isize) as usize;
+    let padded = Frame {
+        width: pw,
+        height: ph,
+        pixels: (0..ph)
+            .flat_map(|r| (0..pw).map(move |c| (r, c)))
+            .map(|(r, c)| frame.at(wrap(r, h), wrap(c, w)))
+            .collect(),
+    };
+    let fp = band_pass(&padded, p.radius);
+    let dp = max_filter(&max_filter(&fp, pw, ph, h_win, true), pw, ph, h_win, false);
+    let inner = |src: &[f64]| -> Vec<f64> {
+        (0..h)
+            .flat_map(|r| (0..w).map(move |c| (r, c)))
+            .map(|(r, c)| src[(r + m) * pw + c + m])
+            .collect()
+    };
+    let accepted = candidates(&inner(&fp), &inner(&dp), w, h, p, true);
+    accepted
+        .into_iter()
+        .filter_map(|(r, c)| localize(&padded, c + m, r + m, p.radius))
+        .map(|pk| Peak {
+            x: (pk.x - m as f64).rem_euclid(w as f64),
+            y: (pk.y - m as f64).rem_euclid(h as f64),
+            ..pk
+        })
+        .collect()
+}
+
+/// The accepted peak pixels (row, column), in row-major order, of a band-passed frame
+/// `f` and its dilation: local maxima above `threshold` x the largest value, then the
+/// strongest candidate wins within `separation` px (Euclidean; by the minimum image
+/// when `periodic`) — a square window alone would also suppress diagonal neighbours at
+/// separation·√2.
+fn candidates(
+    f: &[f64],
+    dilated: &[f64],
+    w: usize,
+    h: usize,
+    p: &PeakParams,
+    periodic: bool,
+) -> Vec<(usize, usize)> {
     let max = f.iter().copied().fold(0.0, f64::max);
     if max <= 0.0 {
         return Vec::new();
     }
     let thr = p.threshold * max;
-    // Local maxima of a small square window, then a Euclidean separation: the strongest
-    // candidate wins within `separation` px (a square window alone would also suppress
-    // diagonal neighbours at separation·√2).
-    let h_win = (p.separation / 2).max(1);
-    let dilated = max_filter(&max_filter(&f, w, h, h_win, true), w, h, h_win, false);
     let mut cands: Vec<(f64, usize, usize)> = Vec::new();
     for r in 0..h {
         for c in 0..w {
@@ -162,17 +226,46 @@ pub fn find_peaks(frame: &Frame, p: &PeakParams) -> Vec<Peak> {
     }
     cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
     let cell = p.separation.max(1);
+    // Periodic: whole cells of at least `cell` px tile each side, so the neighbours of a
+    // cell (across the seam too) hold every candidate within `separation`.
+    let (ncr, ncc) = ((h / cell).max(1), (w / cell).max(1));
+    let cell_of = |r: usize, c: usize| {
+        if periodic {
+            (r * ncr / h, c * ncc / w)
+        } else {
+            (r / cell, c / cell)
+        }
+    };
+    let near_cells = |g: usize, n: usize| -> Vec<usize> {
+        if periodic {
+            let mut v: Vec<usize> = [n - 1, 0, 1].iter().map(|d| (g + d) % n).collect();
+            v.sort_unstable();
+            v.dedup();
+            v
+        } else {
+            (g.saturating_sub(1)..=g + 1).collect()
+        }
+    };
+    let delta = |a: usize, b: usize, n: usize| {
+        let d = a as isize - b as isize;
+        if periodic {
+            let n = n as isize;
+            d - n * ((2 * d + n).div_euclid(2 * n))
+        } else {
+            d
+        }
+    };
     let mut grid: std::collections::HashMap<(usize, usize), Vec<(usize, usize)>> =
         std::collections::HashMap::new();
     let sep2 = (p.separation * p.separation) as isize;
     let mut accepted: Vec<(usize, usize)> = Vec::new();
     for &(_, r, c) in &cands {
-        let (gr, gc) = (r / cell, c / cell);
-        let near = (gr.saturating_sub(1)..=gr + 1).any(|a| {
-            (gc.saturating_sub(1)..=gc + 1).any(|b| {
+        let (gr, gc) = cell_of(r, c);
+        let near = near_cells(gr, ncr).into_iter().any(|a| {
+            near_cells(gc, ncc).into_iter().any(|b| {
                 grid.get(&(a, b)).is_some_and(|list| {
                     list.iter().any(|&(rr, cc)| {
-                        let (dr, dc) = (rr as isize - r as isize, cc as isize - c as isize);
+                        let (dr, dc) = (delta(rr, r, h), delta(cc, c, w));
                         dr * dr + dc * dc < sep2
                     })
                 })
@@ -185,9 +278,6 @@ pub fn find_peaks(frame: &Frame, p: &PeakParams) -> Vec<Peak> {
     }
     accepted.sort_unstable();
     accepted
-        .into_iter()
-        .filter_map(|(r, c)| localize(frame, c, r, p.radius))
-        .collect()
 }
 
 /// Gaussian fit around pixel (c, r) over a window of half-width `radius` (damped

@@ -13,8 +13,18 @@
 //!    every site are spurious and ignored; a site without a peak keeps its previous
 //!    displacement and counts as missing.
 //! 4. Displacements u = M⁻¹(p − o) − (i, j), in units of a in the lattice frame.
+//!
+//! Periodic frames (`Boundary::Periodic`: the image of a periodic box, its right edge
+//! continuing at its left): the frame holds a whole n x n lattice, so its Bragg peaks sit
+//! on the DFT bins (±n, 0) and (0, ±n) of a square frame — anything else is refused
+//! ([`TrackError::Incommensurate`]). Then a₁ = (W/n, 0), a₂ = (0, W/n) exactly (a
+//! periodic crystal's mean spacing is the box's), only the origin is refined, peaks are
+//! found on the wrapped image ([`find_peaks_periodic`]), every one of the n² sites is
+//! tracked, and links and displacements take the minimum image: u advances by the
+//! wrapped step from the site's previous position, so it stays continuous (unwrapped)
+//! when a peak crosses the frame's edge.
 
-use super::peaks::{find_peaks, Peak, PeakParams};
+use super::peaks::{find_peaks, find_peaks_periodic, Peak, PeakParams};
 use super::Frame;
 use crate::lattice::Boundary;
 use crate::trajectory::Trajectory;
@@ -103,6 +113,11 @@ pub enum TrackError {
         "the first frame covers only a {0} x {0} block of lattice sites: at least 2 x 2 are needed"
     )]
     TooSmall(usize),
+    /// Periodic frames whose lattice is not an n x n block tiling a square frame.
+    #[error(
+        "{0}: track these frames with --boundary free (the largest block of sites the frames show)"
+    )]
+    Incommensurate(String),
 }
 
 /// Reciprocal vectors (cycles/px) of the two strongest perpendicular Fourier peaks.
@@ -221,6 +236,72 @@ fn refine(lat: &ImageLattice, peaks: &[Peak]) -> ImageLattice {
     l
 }
 
+/// The lattice of a periodic frame (w x h px) from its Bragg vectors (cycles/px): n and
+/// a₁ = (w/n, 0), a₂ = (0, h/n), when the two sit on the bins (±n, 0), (0, ±n) of a
+/// square frame.
+fn periodic_lattice(
+    k1: [f64; 2],
+    k2: [f64; 2],
+    w: usize,
+    h: usize,
+) -> Result<(usize, [f64; 2], [f64; 2]), TrackError> {
+    let bins = |k: [f64; 2]| [k[0] * w as f64, k[1] * h as f64];
+    let (b1, b2) = (bins(k1), bins(k2));
+    let on_axis = |b: [f64; 2], axis: usize| {
+        let n = b[axis].abs().round();
+        (n >= 1.0 && b[1 - axis].abs() < 0.5 && (b[axis].abs() - n).abs() < 0.5).then_some(n)
+    };
+    let n = match (on_axis(b1, 0), on_axis(b2, 1), on_axis(b1, 1), on_axis(b2, 0)) {
+        (Some(n1), Some(n2), _, _) | (_, _, Some(n2), Some(n1)) if n1 == n2 && w == h => {
+            n1 as usize
+        }
+        _ => {
+            return Err(TrackError::Incommensurate(format!(
+                "the periodic {w} x {h} px frames show Bragg peaks at ({:.1}, {:.1}) and ({:.1}, {:.1}) cycles per frame, not the bins (n, 0) and (0, n) of an n x n lattice tiling a square frame",
+                b1[0], b1[1], b2[0], b2[1]
+            )))
+        }
+    };
+    Ok((n, [w as f64 / n as f64, 0.0], [0.0, h as f64 / n as f64]))
+}
+
+/// The origin of a periodic lattice with fixed vectors: three rounds of the mean offset
+/// of the peaks from their nearest sites, then reduced into the first cell.
+fn refine_origin(lat: &ImageLattice, peaks: &[Peak]) -> ImageLattice {
+    let mut l = *lat;
+    for _ in 0..3 {
+        let (mut sx, mut sy, mut count) = (0.0, 0.0, 0usize);
+        for p in peaks {
+            let f = l.fractional([p.x, p.y]);
+            let (i, j) = (f[0].round(), f[1].round());
+            if (f[0] - i).abs() > 0.3 || (f[1] - j).abs() > 0.3 {
+                continue;
+            }
+            let q = l.position([i, j]);
+            sx += p.x - q[0];
+            sy += p.y - q[1];
+            count += 1;
+        }
+        if count == 0 {
+            break;
+        }
+        l.origin = [
+            l.origin[0] + sx / count as f64,
+            l.origin[1] + sy / count as f64,
+        ];
+    }
+    l.origin = [
+        l.origin[0].rem_euclid(l.a1[0]),
+        l.origin[1].rem_euclid(l.a2[1]),
+    ];
+    l
+}
+
+/// `d` reduced to the minimum image of a period `n` (none when `n` is None).
+fn min_image(d: f64, n: Option<f64>) -> f64 {
+    n.map_or(d, |n| d - n * (d / n).round())
+}
+
 /// Track a stack of frames.
 pub fn track(
     frames: &[Frame],
@@ -245,27 +326,43 @@ pub fn track(
         .enumerate()
         .fold(0, |best, (k, &p)| if p > strength[best] { k } else { best });
     let (k1, k2) = reciprocal(&frames[reference])?;
-    let (a1, a2) = real_space(k1, k2);
+    let periodic = match boundary {
+        Boundary::Periodic => Some(periodic_lattice(
+            k1,
+            k2,
+            frames[reference].width,
+            frames[reference].height,
+        )?),
+        Boundary::Free | Boundary::Fixed => None,
+    };
+    let (a1, a2) = periodic.map_or_else(|| real_space(k1, k2), |(_, a1, a2)| (a1, a2));
     let params = params.unwrap_or_else(|| {
         PeakParams::for_spacing(0.5 * (a1[0].hypot(a1[1]) + a2[0].hypot(a2[1])))
     });
     let all: Vec<Vec<Peak>> = {
         use rayon::prelude::*;
-        frames.par_iter().map(|f| find_peaks(f, &params)).collect()
+        let find = if periodic.is_some() {
+            find_peaks_periodic
+        } else {
+            find_peaks
+        };
+        frames.par_iter().map(|f| find(f, &params)).collect()
     };
     let p0 = &all[reference];
     let seed = p0
         .iter()
         .min_by(|a, b| (a.x + a.y).total_cmp(&(b.x + b.y)))
         .ok_or_else(|| TrackError::NoLattice("no peaks in the first frame".into()))?;
-    let lattice = refine(
-        &ImageLattice {
-            origin: [seed.x, seed.y],
-            a1,
-            a2,
-        },
-        p0,
-    );
+    let start = ImageLattice {
+        origin: [seed.x, seed.y],
+        a1,
+        a2,
+    };
+    let lattice = if periodic.is_some() {
+        refine_origin(&start, p0)
+    } else {
+        refine(&start, p0)
+    };
     // The block of integer coordinates the first frame covers.
     let coords: Vec<(i64, i64)> = p0
         .iter()
@@ -281,14 +378,24 @@ pub fn track(
         coords.iter().map(|c| c.1).min().unwrap_or(0),
         coords.iter().map(|c| c.1).max().unwrap_or(0),
     );
-    let n = ((imax - imin + 1).min(jmax - jmin + 1)).max(0) as usize;
+    let n = periodic.map_or(
+        ((imax - imin + 1).min(jmax - jmin + 1)).max(0) as usize,
+        |p| p.0,
+    );
     if n < 2 {
         return Err(TrackError::TooSmall(n));
     }
-    let (i0, j0) = (
-        imin + ((imax - imin + 1) as usize - n) as i64 / 2,
-        jmin + ((jmax - jmin + 1) as usize - n) as i64 / 2,
-    );
+    let (i0, j0) = if periodic.is_some() {
+        (0, 0)
+    } else {
+        (
+            imin + ((imax - imin + 1) as usize - n) as i64 / 2,
+            jmin + ((jmax - jmin + 1) as usize - n) as i64 / 2,
+        )
+    };
+    // The period of fractional coordinates (periodic frames), and its cell count.
+    let period = periodic.map(|_| n as f64);
+    let wrap_cell = |c: i64| periodic.map_or(c, |_| c.rem_euclid(n as i64));
     let site_frac = |s: usize| [(i0 + (s / n) as i64) as f64, (j0 + (s % n) as i64) as f64];
     let nsites = n * n;
     let mut u = vec![0.0; 2 * nsites];
@@ -314,22 +421,37 @@ pub fn track(
             std::collections::HashMap::new();
         for (pi, f) in fr.iter().enumerate() {
             by_cell
-                .entry((f[0].floor() as i64, f[1].floor() as i64))
+                .entry((
+                    wrap_cell(f[0].floor() as i64),
+                    wrap_cell(f[1].floor() as i64),
+                ))
                 .or_default()
                 .push(pi);
         }
+        // The step from a site's previous position to a peak (minimum image if periodic).
+        let step_to = |prev: [f64; 2], pi: usize| {
+            [
+                min_image(fr[pi][0] - prev[0], period),
+                min_image(fr[pi][1] - prev[1], period),
+            ]
+        };
         for s in 0..nsites {
             let base = site_frac(s);
             let prev = [base[0] + u[2 * s], base[1] + u[2 * s + 1]];
             let (ci, cj) = (prev[0].floor() as i64, prev[1].floor() as i64);
-            for di in -1..=1 {
-                for dj in -1..=1 {
-                    if let Some(list) = by_cell.get(&(ci + di, cj + dj)) {
-                        for &pi in list {
-                            let d = (fr[pi][0] - prev[0]).hypot(fr[pi][1] - prev[1]);
-                            if d < 0.4 {
-                                pairs.push((d, s, pi));
-                            }
+            let mut cells: Vec<(i64, i64)> = (-1..=1)
+                .flat_map(|di| (-1..=1).map(move |dj| (ci + di, cj + dj)))
+                .map(|(a, b)| (wrap_cell(a), wrap_cell(b)))
+                .collect();
+            cells.sort_unstable();
+            cells.dedup();
+            for cell in cells {
+                if let Some(list) = by_cell.get(&cell) {
+                    for &pi in list {
+                        let st = step_to(prev, pi);
+                        let d = st[0].hypot(st[1]);
+                        if d < 0.4 {
+                            pairs.push((d, s, pi));
                         }
                     }
                 }
@@ -343,8 +465,14 @@ pub fn track(
                 site_taken[s] = true;
                 peak_site[pi] = Some(s);
                 let base = site_frac(s);
-                u[2 * s] = fr[pi][0] - base[0];
-                u[2 * s + 1] = fr[pi][1] - base[1];
+                if period.is_some() {
+                    let st = step_to([base[0] + u[2 * s], base[1] + u[2 * s + 1]], pi);
+                    u[2 * s] += st[0];
+                    u[2 * s + 1] += st[1];
+                } else {
+                    u[2 * s] = fr[pi][0] - base[0];
+                    u[2 * s + 1] = fr[pi][1] - base[1];
+                }
             }
         }
         missing += site_taken.iter().filter(|t| !**t).count();
