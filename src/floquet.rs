@@ -68,6 +68,23 @@ pub fn grows(trace: f64, det: f64) -> bool {
     trace.abs() > (1.0 + det) * (1.0 + ROUNDING_MARGIN)
 }
 
+/// The growth rate σ (s⁻¹) of a mode of damping `gamma` under forcing of period
+/// `period` and whether it grows, from tr M and det M = e^{−γT}
+/// ([`Hill::growth_from_trace`] with det given, for loops over many traces of one mode;
+/// `forced`: h ≠ 0, without which nothing grows).
+pub fn growth(trace: f64, det: f64, gamma: f64, period: f64, forced: bool) -> (f64, bool) {
+    let disc = 0.25 * trace * trace - det;
+    let unstable = forced && grows(trace, det);
+    if disc > 0.0 {
+        let sigma = (0.5 * trace.abs() + disc.sqrt()).ln() / period;
+        (if unstable { sigma } else { sigma.min(0.0) }, unstable)
+    } else {
+        // Complex multipliers have |μ| = √det = e^{−γT/2} exactly (also where √det
+        // underflows); an unresolved excess is no growth.
+        (-0.5 * gamma, unstable)
+    }
+}
+
 use crate::mat2::{expm, mul, Mat2, IDENTITY};
 
 impl Hill {
@@ -172,6 +189,15 @@ impl Hill {
         self.analyse_with(self.steps(ACCURATE_STEPS))
     }
 
+    /// The growth rate σ (s⁻¹) and whether the mode grows, from tr M (as
+    /// [`Hill::analyse_with`] reports them): real multipliers give σ = ln(|tr|/2 +
+    /// √(tr²/4 − det))/T, capped at 0 unless the excess is resolved ([`grows`]); complex
+    /// ones |μ| = √det, σ = −γ/2.
+    pub fn growth_from_trace(&self, trace: f64) -> (f64, bool) {
+        let det = (-self.gamma * self.period()).exp();
+        growth(trace, det, self.gamma, self.period(), self.depth != 0.0)
+    }
+
     /// Floquet analysis with `steps` Magnus steps per period.
     pub fn analyse_with(&self, steps: usize) -> FloquetResult {
         let trace = self.trace(steps);
@@ -182,7 +208,6 @@ impl Hill {
         } else {
             det.sqrt()
         };
-        let t = self.period();
         let f_mr = self.drive / (2.0 * PI);
         let f_q = self.omega / (2.0 * PI);
         let response_hz = if disc > 0.0 {
@@ -205,22 +230,11 @@ impl Hill {
                 .min_by(|a, b| (a - f_q).abs().total_cmp(&(b - f_q).abs()))
                 .unwrap_or(f_q)
         };
-        let unstable = self.depth != 0.0 && grows(trace, det);
+        let (growth_rate, unstable) = self.growth_from_trace(trace);
         FloquetResult {
             trace,
             multiplier,
-            // Complex multipliers have |μ| = √det = e^{−γT/2} exactly (also where
-            // √det underflows); an unresolved excess is no growth.
-            growth_rate: if disc > 0.0 {
-                let sigma = multiplier.ln() / t;
-                if unstable {
-                    sigma
-                } else {
-                    sigma.min(0.0)
-                }
-            } else {
-                -0.5 * self.gamma
-            },
+            growth_rate,
             response_hz,
             unstable,
         }

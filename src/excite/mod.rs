@@ -41,8 +41,9 @@
 mod chart;
 mod melting;
 mod modes;
+pub mod traces;
 
-pub use chart::{chart, Axis, ChartGrid, ChartPoint};
+pub use chart::{chart, chart_point_direct, Axis, ChartGrid, ChartPoint};
 pub use melting::{melting_time, MELTING_LINDEMANN};
 pub use modes::{distinct_frequencies, mode_set, nearest_11t_index, Drive, ModeBranch, ModeInfo};
 
