@@ -96,7 +96,10 @@ fn batched_traces_are_the_hill_traces() {
         drive: 2.0 * PI,
     }
     .trace(40);
-    assert_eq!(traces_or_direct(10.0, 0.1, &cos, &[20.0; LANES]), [direct; LANES]);
+    assert_eq!(
+        traces_or_direct(10.0, 0.1, &cos, &[20.0; LANES]),
+        [direct; LANES]
+    );
 }
 
 #[test]

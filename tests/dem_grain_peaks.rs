@@ -174,7 +174,8 @@ fn bits(t: &Trajectory) -> Vec<u64> {
 /// as in a fresh checkout of a committed record) and the rest on their grains, is the
 /// record measured at once on all its grains, to the last bit and with the same missing
 /// site-frames, at every K; a frame with neither grains nor an earlier measurement, or
-/// an earlier measurement of other sites, gives no grain path.
+/// an earlier measurement of other sites or on another image lattice, gives no grain
+/// path.
 #[test]
 fn a_record_measured_in_two_parts_is_the_record_measured_at_once() {
     let frames = 5;
@@ -218,6 +219,17 @@ fn a_record_measured_in_two_parts_is_the_record_measured_at_once() {
         }),
     };
     assert!(other.covers(frames) && measure(&f.camera, &other).is_none());
+    // Measured on another image lattice (another tracker or reference frame): refused.
+    let mut moved = whole.clone();
+    moved.extra.insert(
+        "lattice_px".into(),
+        serde_json::json!({"a1": [30.0, 0.0], "a2": [0.0, 30.0], "origin": [1.0, 2.0], "spacing_px": 30.0}),
+    );
+    let shifted = StrobeGrains {
+        strobes: vec![None; frames],
+        earlier: Some(moved),
+    };
+    assert!(shifted.covers(frames) && measure(&f.camera, &shifted).is_none());
 }
 
 #[test]

@@ -149,7 +149,7 @@ impl StrobeGrains {
 /// the trajectory (same sites, samples and metadata) and each frame's number of missing
 /// sites (those keep the site's last grain-based displacement, the camera's where there
 /// is none yet); None when a frame has neither grains nor an earlier measurement, or
-/// the earlier measurement is of other sites.
+/// the earlier measurement is of other sites or of another image lattice.
 ///
 /// A frame taken from the earlier measurement restores what the frame left: a site
 /// whose displacement there is exactly what a missing site keeps (its last grain-based
@@ -180,8 +180,14 @@ pub fn grain_trajectory(
     let to_px = |d: [f64; 2]| [d[0] * view.ppd - 0.5, d[1] * view.ppd - 0.5];
     let samples = camera.samples();
     let earlier = strobes.earlier.as_ref();
+    // An earlier measurement is of these sites only if it was made on the same image
+    // lattice (the tracker's, recorded in meta.json as `lattice_px`): another tracker, or
+    // another reference frame, may label the sites differently or shift their origin.
+    let lattice_of = |t: &Trajectory| t.extra.get("lattice_px").cloned();
     if !strobes.covers(samples)
-        || earlier.is_some_and(|e| e.size != camera.size || e.sites != camera.sites)
+        || earlier.is_some_and(|e| {
+            e.size != camera.size || e.sites != camera.sites || lattice_of(e) != lattice_of(camera)
+        })
     {
         return None;
     }
