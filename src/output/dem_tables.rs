@@ -128,7 +128,7 @@ struct Group {
 }
 
 /// The comparisons `granlat reproduce` draws.
-const GROUPS: [Group; 2] = [
+const GROUPS: [Group; 3] = [
     Group {
         out: "dem_imprint",
         title: "flat vs imprinted start",
@@ -157,6 +157,23 @@ const GROUPS: [Group; 2] = [
             ("dem_melting/mu_0", "μ_plate → 0"),
             ("dem_melting/mu_0.1", "μ_plate → 0.1"),
             ("dem_melting/mu_0.5", "μ_plate → 0.5"),
+        ],
+    },
+    Group {
+        out: "dem_fm_prediction",
+        title: "frequency modulation switched on (f_ms = 5 Hz)",
+        header: "# The lattice model's FM prediction checked in the DEM\n\nWritten by `granlat reproduce` from the \
+                 runs of `models/dem_fm_*.toml`: the annealed quiescent lattice of `dem_quiescent` continued with its \
+                 drive frequency-modulated (f_d = 32 Hz, f_ms = 5 Hz) from period 4 at the f_mr the prediction tuned \
+                 (resonant, 7 Hz), off every tongue (control, 1 Hz) and the paper's Fig. 4a f_mr (2 Hz); the \
+                 \"switch\" columns are the modulation's start.",
+        paper: "What was predicted before the runs (prediction.md beside this file, from the quiescent record's \
+                fit): no mode grows in any of the three (growth −2.70, −5.42 and −4.21 s⁻¹); γ_M stays at the \
+                quiescent level, about 0.002.",
+        runs: &[
+            ("dem_fm_prediction/resonant", "resonant, f_mr = 7 Hz"),
+            ("dem_fm_prediction/control", "control, f_mr = 1 Hz"),
+            ("dem_fm_prediction/fig4a", "Fig. 4a, f_mr = 2 Hz"),
         ],
     },
 ];
@@ -247,7 +264,14 @@ fn group_figure(
             .as_ref()
             .and_then(|s| s.analysis.tracked_sites)
             .unwrap_or(0);
-        let switch = summary.as_ref().and_then(|s| s.analysis.switch_time_s);
+        // The friction switch, or else the start of a modulated drive.
+        let switch = summary.as_ref().and_then(|s| {
+            s.analysis.switch_time_s.or_else(|| {
+                let p = &scene.dem.plate;
+                p.modulation_rate_hz
+                    .map(|_| s.origin_s + p.modulation_start_period / fd)
+            })
+        });
         curves.push(crate::plot::lindemann::Curve {
             label: label.to_string(),
             points: t.iter().copied().zip(gm).collect(),
