@@ -206,3 +206,58 @@ fn kf_power_of_a_tone_sits_in_its_cell() {
     };
     assert!(kf_power_11t(&short, Taper::Rect).is_err());
 }
+
+/// One growing transverse plane wave u = p_T e^{σt} cos(q·R − 2πf t) on a 6 x 6 periodic
+/// lattice, q = 2π(1, 2)/6, f on a frequency bin, plus a weak wave elsewhere: the dominant
+/// mode is it (±q: a real field has A(−q) = A(q)*), transverse, at f, and its growth
+/// rate is σ — exactly for a pure exponential, since the mean of e^{2σt} over the second
+/// half of the record is e^{2σ Δt} times that over the first; the samples before `from`
+/// (a different wave) are left out.
+#[test]
+fn the_dominant_mode_is_the_strongest_plane_wave_with_its_growth() {
+    use granlat::spectral::dominant_mode;
+    let (n, hz, samples, skip) = (6usize, 16.0, 64usize, 8usize);
+    let geometry = granlat::lattice::Lattice::geometry(n, 1.0, Boundary::Periodic);
+    let sites = geometry.sites();
+    let (f, sigma) = (16.0 * 10.0 / (samples - skip) as f64, 0.3);
+    let q = [2.0 * PI / 6.0, 4.0 * PI / 6.0];
+    let norm = q[0].hypot(q[1]);
+    let p = [-q[1] / norm, q[0] / norm];
+    let mut d = Vec::new();
+    for k in 0..samples {
+        let t = (k as f64 - skip as f64) / hz;
+        for r in &sites {
+            let (main, other) = if k < skip {
+                (0.0, 0.5 * (2.0 * PI * r[0] / 6.0 - 9.0 * t).cos())
+            } else {
+                (
+                    0.05 * (sigma * t).exp() * (q[0] * r[0] + q[1] * r[1] - 2.0 * PI * f * t).cos(),
+                    0.002 * (2.0 * PI * r[1] / 6.0 - 5.0 * t).cos(),
+                )
+            };
+            d.push(main * p[0] + other);
+            d.push(main * p[1]);
+        }
+    }
+    let traj = Trajectory {
+        size: n,
+        spacing: 1.0,
+        boundary: Boundary::Periodic,
+        sample_hz: hz,
+        source: "t".into(),
+        sites,
+        displacements: d,
+        velocities: None,
+        extra: Default::default(),
+    };
+    let m = dominant_mode(&traj, skip).expect("a periodic record");
+    assert!(m.m == [1, 2] || m.m == [-1, -2], "{m:?}");
+    assert!(!m.longitudinal, "{m:?}");
+    assert!((m.frequency_hz - f).abs() < 1e-9, "{m:?} against {f}");
+    assert!((m.growth_rate - sigma).abs() < 0.02 * sigma, "{m:?}");
+    let open = Trajectory {
+        boundary: Boundary::Free,
+        ..traj
+    };
+    assert!(dominant_mode(&open, skip).is_none());
+}

@@ -125,6 +125,11 @@ struct Group {
     /// What the paper reports, printed after the table for comparison ("" for none).
     paper: &'static str,
     runs: &'static [(&'static str, &'static str)],
+    /// Whether to add each run's dominant mode after the switch (a second table).
+    modes: bool,
+    /// The folder (under the results folder) of each run's prediction.json, by the last
+    /// component of the run's name ("" for none).
+    predictions: &'static str,
 }
 
 /// The comparisons `granlat reproduce` draws.
@@ -140,6 +145,8 @@ const GROUPS: [Group; 3] = [
             ("dem_imprint_flat", "flat start"),
             ("dem_imprint_square", "imprinted start"),
         ],
+        modes: false,
+        predictions: "",
     },
     Group {
         out: "dem_melting",
@@ -158,6 +165,8 @@ const GROUPS: [Group; 3] = [
             ("dem_melting/mu_0.1", "μ_plate → 0.1"),
             ("dem_melting/mu_0.5", "μ_plate → 0.5"),
         ],
+        modes: false,
+        predictions: "",
     },
     Group {
         out: "dem_fm_prediction",
@@ -175,6 +184,8 @@ const GROUPS: [Group; 3] = [
             ("dem_fm_prediction/control", "control, f_mr = 1 Hz"),
             ("dem_fm_prediction/fig4a", "Fig. 4a, f_mr = 2 Hz"),
         ],
+        modes: true,
+        predictions: "dem_fm_prediction/predictions",
     },
 ];
 
@@ -239,6 +250,14 @@ fn group_figure(
         g.header
     );
     let mut drive_hz = None;
+    let mut modes = String::from(
+        "\nThe dominant mode of each record after the switch (`spectral::dominant_mode`: the strongest \
+         plane wave of the tracked lattice over every wavevector but q = 0 and both polarizations, the \
+         largest periodogram value above f = 0, and its power's growth from the first half of the \
+         record to the second; q in units of 2π/(n a), folded into the first zone):\n\n\
+         | scene | run | frames after | q | polarization | f (Hz) | f_mr/2 (Hz) | growth (1/s) | predicted: q, branch, response (Hz), growth (1/s, 1σ) |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
     for (name, label) in g.runs {
         let Some((file, scene)) = scenes.iter().find(|(_, s)| s.name == *name) else {
             continue;
@@ -304,6 +323,32 @@ fn group_figure(
                 .and_then(|ts| melting.mean(col, ts - SWITCH_WINDOW_PERIODS / fd, ts))
                 .map_or("—".to_string(), |v| format!("{v:.3}"))
         };
+        if g.modes {
+            let from = switch.map_or(0, |ts| t.iter().filter(|&&x| x < ts).count());
+            let traj = crate::trajectory::Trajectory::read(&dir.join("trajectory")).ok();
+            let half_rate = scene
+                .dem
+                .plate
+                .modulation_rate_hz
+                .map_or("—".to_string(), |r| format!("{:.2}", r / 2.0));
+            let size = traj.as_ref().map_or(0, |tr| tr.size);
+            let predicted = predicted_mode(results, g.predictions, name, size);
+            modes += &match traj.as_ref().and_then(|tr| {
+                crate::spectral::dominant_mode(tr, from).map(|m| (tr.samples() - from, m))
+            }) {
+                Some((count, m)) => format!(
+                    "| `{name}` | {label} | {count} | ({}, {}) | {} | {:.2} | {half_rate} | {:+.2} | {predicted} |\n",
+                    m.m[0],
+                    m.m[1],
+                    if m.longitudinal { "L" } else { "T" },
+                    m.frequency_hz,
+                    m.growth_rate
+                ),
+                None => format!(
+                    "| `{name}` | {label} | — | — | — | — | {half_rate} | — | {predicted} |\n"
+                ),
+            };
+        }
         md += &format!(
             "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} | {} | {} | {} → {} |\n",
             m("psi4"),
@@ -318,6 +363,9 @@ fn group_figure(
     if curves.is_empty() {
         return Ok(());
     }
+    if g.modes {
+        md += &modes;
+    }
     if !g.paper.is_empty() {
         md += &format!("\n{}\n", g.paper);
     }
@@ -325,6 +373,47 @@ fn group_figure(
     super::write_melting_figures(&out, g.title, "", &curves, &structures, drive_hz)?;
     io::write_atomic(&out.join(format!("{}.md", g.out)), md.as_bytes())?;
     Ok(())
+}
+
+/// The prediction of run `name` from `<results>/<folder>/<last component of name>/
+/// prediction.json`, as a table cell: q in units of 2π/(n a) (n = `size`), the branch,
+/// the response frequency and the growth rate with its 1σ band; "—" without one.
+fn predicted_mode(results: &Path, folder: &str, name: &str, size: usize) -> String {
+    let file = results
+        .join(folder)
+        .join(name.rsplit('/').next().unwrap_or(name))
+        .join("prediction.json");
+    let Some(v) = (!folder.is_empty())
+        .then(|| std::fs::read_to_string(&file).ok())
+        .flatten()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    else {
+        return "—".to_string();
+    };
+    let num = |path: &[&str]| {
+        path.iter()
+            .try_fold(&v, |v, k| v.get(k))
+            .and_then(serde_json::Value::as_f64)
+    };
+    let q = v["dominant"]["wavevector"]
+        .as_array()
+        .map(|q| {
+            let m = |i: usize| {
+                q.get(i).and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN) * size as f64
+                    / (2.0 * std::f64::consts::PI)
+            };
+            format!("({:.0}, {:.0})", m(0), m(1))
+        })
+        .unwrap_or_else(|| "—".into());
+    let f = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.2}"));
+    format!(
+        "{q}, {}, {}, {} ({} … {})",
+        v["dominant"]["branch"].as_str().unwrap_or("—"),
+        f(num(&["response_frequency_hz", "value"])),
+        f(num(&["growth_rate", "value"])),
+        f(num(&["growth_rate", "low"])),
+        f(num(&["growth_rate", "high"])),
+    )
 }
 
 /// results/dem_status.md: what each DEM scene's last run shows, judged by the criteria

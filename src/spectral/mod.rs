@@ -301,3 +301,92 @@ pub fn mode_amplitudes(traj: &Trajectory, q: [f64; 2], p: [f64; 2]) -> Vec<Compl
         })
         .collect()
 }
+
+/// The strongest plane-wave mode of a periodic lattice's record: its wavevector, its
+/// polarization, the frequency of its power's maximum, and how fast its power grew.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DominantMode {
+    /// (m₁, m₂): q = 2π (m₁, m₂)/(n a), folded into −n/2 < m ≤ n/2.
+    pub m: [i64; 2],
+    /// Longitudinal (p ∥ q) rather than transverse.
+    pub longitudinal: bool,
+    /// Frequency of the largest periodogram value, Hz (0 < f ≤ Nyquist).
+    pub frequency_hz: f64,
+    /// That value (a² s).
+    pub power: f64,
+    /// σ = ln(⟨|A|²⟩ over the second half / over the first half) / (2 Δt), Δt the time
+    /// between the halves' midpoints: the amplitude's growth rate (s⁻¹; negative: decay).
+    pub growth_rate: f64,
+}
+
+/// [`DominantMode`] of the samples from `from` on of a periodic trajectory (None for
+/// another boundary or fewer than four samples): every wavevector of the n x n lattice
+/// but q = 0, both polarizations (L along q, T across), the plain periodogram of the
+/// mode amplitude (its mean removed), the largest value over frequencies above 0.
+pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
+    let n = traj.size;
+    let samples = traj.samples().saturating_sub(from);
+    if traj.boundary != crate::lattice::Boundary::Periodic || samples < 4 || n < 2 {
+        return None;
+    }
+    let dt = 1.0 / traj.sample_hz;
+    let fold = |m: usize| {
+        let m = m as i64;
+        if 2 * m > n as i64 {
+            m - n as i64
+        } else {
+            m
+        }
+    };
+    let mut best: Option<DominantMode> = None;
+    for m1 in 0..n {
+        for m2 in 0..n {
+            if m1 == 0 && m2 == 0 {
+                continue;
+            }
+            let m = [fold(m1), fold(m2)];
+            let q = [
+                2.0 * std::f64::consts::PI * m[0] as f64 / (n as f64 * traj.spacing),
+                2.0 * std::f64::consts::PI * m[1] as f64 / (n as f64 * traj.spacing),
+            ];
+            let norm = q[0].hypot(q[1]);
+            for longitudinal in [true, false] {
+                let p = if longitudinal {
+                    [q[0] / norm, q[1] / norm]
+                } else {
+                    [-q[1] / norm, q[0] / norm]
+                };
+                let a = &mode_amplitudes(traj, q, p)[from..];
+                let mean = a.iter().sum::<Complex64>() / a.len() as f64;
+                let x: Vec<Complex64> = a.iter().map(|v| v - mean).collect();
+                let pg = periodogram(&x, dt);
+                // Two-sided FFT order: bins 1 ..= len/2 are the positive frequencies.
+                let Some((bin, &power)) = pg
+                    .iter()
+                    .enumerate()
+                    .take(x.len() / 2 + 1)
+                    .skip(1)
+                    .max_by(|a, b| a.1.total_cmp(b.1))
+                else {
+                    continue;
+                };
+                if best.is_some_and(|b| b.power >= power) {
+                    continue;
+                }
+                let half = x.len() / 2;
+                let mean_power =
+                    |s: &[Complex64]| s.iter().map(|v| v.norm_sqr()).sum::<f64>() / s.len() as f64;
+                let (p1, p2) = (mean_power(&x[..half]), mean_power(&x[half..]));
+                let gap = 0.5 * x.len() as f64 * dt;
+                best = Some(DominantMode {
+                    m,
+                    longitudinal,
+                    frequency_hz: bin as f64 / (x.len() as f64 * dt),
+                    power,
+                    growth_rate: (p2 / p1).ln() / (2.0 * gap),
+                });
+            }
+        }
+    }
+    best
+}
