@@ -224,3 +224,42 @@ fn modulation_keys_are_checked_and_have_no_lammps_deck() {
     assert!(g.params().modulation.unwrap().hold_gamma);
     assert!(granlat::dem::lammps::expressible(&scene("").unwrap()).is_ok());
 }
+
+/// Law: the camera is locked to the plate — strobe k fires when the plate's phase reaches
+/// ω(t₀ + 2kT), the phase the unmodulated plate has at the nominal strobe time (to 1e-12
+/// of the phase), so a modulated plate, which runs ahead (φ ≥ ωt, by at most 2Ω_s/Ω_r),
+/// is strobed earlier, never after t_k and by at most 2Ω_s/(Ω_r (ω − Ω_s));
+/// without modulation the strobes are the nominal times to the bit.
+#[test]
+fn the_camera_fires_at_the_plates_phase() {
+    use granlat::dem::driver::Driver;
+    let scene = DemScene::from_toml_str(
+        "name = \"m\"\n[dem.grains]\ndiameter_mm = 1.0\n[dem.plate]\ngamma = 3.0\n\
+         drive_hz = 20.0\n[dem.layer]\ndepth = 2.0\nbox = 5.0\n[dem.run]\nperiods = 200\n",
+        "m.toml",
+    )
+    .unwrap();
+    let mut d = Driver::new(&scene, 1e-3);
+    d.period = 1.0;
+    d.strobe0 = 0.25;
+    let (p, plain) = (modulated(false), base());
+    let mut earliest = 0.0f64;
+    for k in 0..100 {
+        let nominal = d.strobe_time(k);
+        assert_eq!(d.strobe_at(k, &plain).to_bits(), nominal.to_bits());
+        let t = d.strobe_at(k, &p);
+        let phi = p.plate_phase(t).0;
+        assert!(
+            (phi - p.omega * nominal).abs() <= 1e-12 * p.omega * nominal,
+            "strobe {k}"
+        );
+        assert!(t <= nominal + 1e-12, "strobe {k} after its nominal time");
+        earliest = earliest.max(nominal - t);
+    }
+    // The lead φ − ωt ≤ 2Ω_s/Ω_r, caught up at φ̇ ≥ ω − Ω_s.
+    let bound = 2.0 * 0.2 / 0.02 / (2.0 * PI * (1.0 - 0.2));
+    assert!(
+        earliest > 0.1 * bound && earliest <= bound,
+        "{earliest} against {bound}"
+    );
+}

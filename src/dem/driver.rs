@@ -158,9 +158,35 @@ impl Driver {
         d
     }
 
-    /// Drive time of strobe k: t₀ + 2kT.
+    /// Drive time of strobe k: t₀ + 2kT (the unmodulated plate's).
     pub fn strobe_time(&self, k: usize) -> f64 {
         self.strobe0 + 2.0 * k as f64 * self.period
+    }
+
+    /// When the camera fires strobe k: the time at which the plate's phase φ(t) reaches
+    /// ω (t₀ + 2kT) — the camera locked to the plate, every second cycle at the strobe
+    /// phase, as an experiment strobes from its drive signal. Without modulation that is
+    /// [`Driver::strobe_time`]; a modulated plate runs ahead (φ ≥ ωt), so its strobes come
+    /// earlier, by up to 2Ω_s/(Ω_r ω). (A clock-timed camera would see the period-doubled
+    /// pattern at drifting phases of its cycle — its peaks and cells swapping as the
+    /// plate's phase slips by a cycle.) Newton's iteration on φ(t) − ω t_k, monotone
+    /// with φ̇ ≥ ω − Ω_s > 0, to 1e-13 of the phase.
+    pub fn strobe_at(&self, k: usize, params: &super::Params) -> f64 {
+        let nominal = self.strobe_time(k);
+        if params.modulation.is_none() {
+            return nominal;
+        }
+        let target = params.omega * nominal;
+        let mut t = nominal;
+        for _ in 0..60 {
+            let (phi, dphi, _) = params.plate_phase(t);
+            let miss = phi - target;
+            if miss.abs() <= 1e-13 * target.abs().max(1.0) {
+                break;
+            }
+            t -= miss / dphi;
+        }
+        t
     }
 
     /// Number of strobes the whole run takes.
@@ -236,7 +262,7 @@ impl Driver {
                 return Ok(Event::Trace);
             }
             if self.next_strobe < self.strobe_count()
-                && t + half >= self.strobe_time(self.next_strobe)
+                && t + half >= self.strobe_at(self.next_strobe, &sys.params)
             {
                 self.next_strobe += 1;
                 return Ok(Event::Strobe(self.next_strobe - 1));
@@ -251,13 +277,13 @@ impl Driver {
                 return Ok(Event::Done);
             }
             // No event is due: step until the earliest one is.
-            let next = self.next_event();
+            let next = self.next_event(&sys.params);
             sys.run(|t| t + half < next)?;
         }
     }
 
     /// The drive time of the earliest pending event (the end at the latest).
-    fn next_event(&self) -> f64 {
+    fn next_event(&self, params: &super::Params) -> f64 {
         let mut next = self
             .end
             .min(self.origin + self.next_trace as f64 * self.trace_dt)
@@ -266,7 +292,7 @@ impl Driver {
             next = next.min(sw.time);
         }
         if self.next_strobe < self.strobe_count() {
-            next = next.min(self.strobe_time(self.next_strobe));
+            next = next.min(self.strobe_at(self.next_strobe, params));
         }
         next
     }

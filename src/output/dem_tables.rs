@@ -399,7 +399,10 @@ fn predicted_mode(results: &Path, folder: &str, name: &str, size: usize) -> Stri
         .as_array()
         .map(|q| {
             let m = |i: usize| {
-                q.get(i).and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN) * size as f64
+                q.get(i)
+                    .and_then(serde_json::Value::as_f64)
+                    .unwrap_or(f64::NAN)
+                    * size as f64
                     / (2.0 * std::f64::consts::PI)
             };
             format!("({:.0}, {:.0})", m(0), m(1))
