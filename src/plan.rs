@@ -197,9 +197,10 @@ fn plan_with(
                 Job::Dispersion => 1e-7,
                 // Floquet analysis of each mode: 0.14–0.29 s for 2312 modes (measured).
                 Job::Excite => 8e-5,
-                // 200 x 200 points, ~1/8 of the modes distinct, ~2.2 µs per trace on 2
-                // cores (tongues_fd32: 12.6 s measured, AMD EPYC; 0.7 µs on a Xeon).
-                _ => 40_000.0 * 2.2e-6 / 8.0 / 2.0,
+                // 200 x 200 points, ~1/8 of the modes distinct, ~0.065 µs per trace
+                // batched in lanes on 2 cores (tongues_fd32: 0.37 s measured, AMD EPYC;
+                // 2.2 µs each before the batch).
+                _ => 40_000.0 * 0.065e-6 / 8.0 / 2.0,
             };
             if periodic {
                 (
