@@ -183,6 +183,7 @@ const GROUPS: [Group; 3] = [
             ("dem_fm_prediction/resonant", "resonant, f_mr = 7 Hz"),
             ("dem_fm_prediction/control", "control, f_mr = 1 Hz"),
             ("dem_fm_prediction/fig4a", "Fig. 4a, f_mr = 2 Hz"),
+            ("dem_fm_prediction/control_gamma", "control, Γ held"),
         ],
         modes: true,
         predictions: "dem_fm_prediction/predictions",
