@@ -297,6 +297,30 @@ fn refine_origin(lat: &ImageLattice, peaks: &[Peak]) -> ImageLattice {
     l
 }
 
+/// The largest square block of integer lattice coordinates that `peaks` cover (within
+/// 0.4 of a site), centred in their range: its side n and first coordinates (i₀, j₀).
+fn open_block(lattice: &ImageLattice, peaks: &[Peak]) -> (usize, i64, i64) {
+    let coords: Vec<(i64, i64)> = peaks
+        .iter()
+        .map(|p| lattice.fractional([p.x, p.y]))
+        .filter(|f| (f[0] - f[0].round()).abs() < 0.4 && (f[1] - f[1].round()).abs() < 0.4)
+        .map(|f| (f[0].round() as i64, f[1].round() as i64))
+        .collect();
+    let range = |c: fn(&(i64, i64)) -> i64| {
+        (
+            coords.iter().map(c).min().unwrap_or(0),
+            coords.iter().map(c).max().unwrap_or(0),
+        )
+    };
+    let ((imin, imax), (jmin, jmax)) = (range(|c| c.0), range(|c| c.1));
+    let n = ((imax - imin + 1).min(jmax - jmin + 1)).max(0) as usize;
+    (
+        n,
+        imin + ((imax - imin + 1) as usize).saturating_sub(n) as i64 / 2,
+        jmin + ((jmax - jmin + 1) as usize).saturating_sub(n) as i64 / 2,
+    )
+}
+
 /// `d` reduced to the minimum image of a period `n` (none when `n` is None).
 fn min_image(d: f64, n: Option<f64>) -> f64 {
     n.map_or(d, |n| d - n * (d / n).round())
@@ -363,37 +387,16 @@ pub fn track(
     } else {
         refine(&start, p0)
     };
-    // The block of integer coordinates the first frame covers.
-    let coords: Vec<(i64, i64)> = p0
-        .iter()
-        .map(|p| lattice.fractional([p.x, p.y]))
-        .filter(|f| (f[0] - f[0].round()).abs() < 0.4 && (f[1] - f[1].round()).abs() < 0.4)
-        .map(|f| (f[0].round() as i64, f[1].round() as i64))
-        .collect();
-    let (imin, imax) = (
-        coords.iter().map(|c| c.0).min().unwrap_or(0),
-        coords.iter().map(|c| c.0).max().unwrap_or(0),
-    );
-    let (jmin, jmax) = (
-        coords.iter().map(|c| c.1).min().unwrap_or(0),
-        coords.iter().map(|c| c.1).max().unwrap_or(0),
-    );
-    let n = periodic.map_or(
-        ((imax - imin + 1).min(jmax - jmin + 1)).max(0) as usize,
-        |p| p.0,
-    );
+    // The sites: a periodic frame's whole n x n lattice from (0, 0), or the largest
+    // centred square block of integer coordinates the reference frame covers.
+    let (n, i0, j0) = match periodic {
+        Some((n, ..)) => (n, 0, 0),
+        None => open_block(&lattice, p0),
+    };
     if n < 2 {
         return Err(TrackError::TooSmall(n));
     }
-    let (i0, j0) = if periodic.is_some() {
-        (0, 0)
-    } else {
-        (
-            imin + ((imax - imin + 1) as usize - n) as i64 / 2,
-            jmin + ((jmax - jmin + 1) as usize - n) as i64 / 2,
-        )
-    };
-    // The period of fractional coordinates (periodic frames), and its cell count.
+    // The period of fractional coordinates (periodic frames), and its cells' wrap.
     let period = periodic.map(|_| n as f64);
     let wrap_cell = |c: i64| periodic.map_or(c, |_| c.rem_euclid(n as i64));
     let site_frac = |s: usize| [(i0 + (s / n) as i64) as f64, (j0 + (s % n) as i64) as f64];

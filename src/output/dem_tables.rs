@@ -384,39 +384,24 @@ fn predicted_mode(results: &Path, folder: &str, name: &str, size: usize) -> Stri
         .join(folder)
         .join(name.rsplit('/').next().unwrap_or(name))
         .join("prediction.json");
-    let Some(v) = (!folder.is_empty())
+    let Some(p) = (!folder.is_empty())
         .then(|| std::fs::read_to_string(&file).ok())
         .flatten()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|t| serde_json::from_str::<crate::jobs::predict::Prediction>(&t).ok())
     else {
         return "—".to_string();
     };
-    let num = |path: &[&str]| {
-        path.iter()
-            .try_fold(&v, |v, k| v.get(k))
-            .and_then(serde_json::Value::as_f64)
-    };
-    let q = v["dominant"]["wavevector"]
-        .as_array()
-        .map(|q| {
-            let m = |i: usize| {
-                q.get(i)
-                    .and_then(serde_json::Value::as_f64)
-                    .unwrap_or(f64::NAN)
-                    * size as f64
-                    / (2.0 * std::f64::consts::PI)
-            };
-            format!("({:.0}, {:.0})", m(0), m(1))
-        })
-        .unwrap_or_else(|| "—".into());
-    let f = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.2}"));
+    let q = p.dominant.wavevector.map_or("—".to_string(), |q| {
+        let m = |x: f64| x * size as f64 / (2.0 * std::f64::consts::PI);
+        format!("({:.0}, {:.0})", m(q[0]), m(q[1]))
+    });
     format!(
-        "{q}, {}, {}, {} ({} … {})",
-        v["dominant"]["branch"].as_str().unwrap_or("—"),
-        f(num(&["response_frequency_hz", "value"])),
-        f(num(&["growth_rate", "value"])),
-        f(num(&["growth_rate", "low"])),
-        f(num(&["growth_rate", "high"])),
+        "{q}, {}, {:.2}, {:.2} ({:.2} … {:.2})",
+        p.dominant.branch,
+        p.response_frequency_hz.value,
+        p.growth_rate.value,
+        p.growth_rate.low,
+        p.growth_rate.high,
     )
 }
 
