@@ -258,7 +258,9 @@ fn plan_with(
         }
         Job::Simulate => {
             ruled_out.push((Tier::Analytic, "a trajectory is asked for: closed forms give spectra and averages, not a time series".into()));
-            let mut sim = Simulation::from_scene(scene)?;
+            // The integrator's settings only for a run that will use them.
+            let integrator = matches!(force, Some(t) if t != Tier::Modal);
+            let mut sim = Simulation::for_tier(scene, integrator)?;
             let modal_ok = crate::modal::applicable(&sim.system);
             let use_modal = match force {
                 Some(Tier::Modal) => modal_ok.clone().map(|_| true)?,

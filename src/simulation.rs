@@ -127,6 +127,13 @@ pub struct Outcome {
 impl Simulation {
     /// Build everything a scene's `[run]` asks for, checking it before any work.
     pub fn from_scene(scene: &Scene) -> Result<Simulation, SimulationError> {
+        Simulation::for_tier(scene, true)
+    }
+
+    /// [`Simulation::from_scene`], with the integrator's settings (and the adaptive
+    /// pilot that picks them) only when `integrator` asks for them or the modal tier does
+    /// not apply: a run the modal tier takes needs its sampling, no step.
+    pub fn for_tier(scene: &Scene, integrator: bool) -> Result<Simulation, SimulationError> {
         let run = scene.run.as_ref().ok_or(SimulationError::NoRun)?;
         let system = System::from_scene(scene);
         let initial = scene.initial_state(&system)?;
@@ -147,18 +154,31 @@ impl Simulation {
         if run.integrator == IntegratorChoice::Modal {
             run.integrator = IntegratorChoice::Auto;
         }
-        let settings = match choose_settings(&system, &run, &initial, omega_max) {
-            Ok(s) => s,
-            // The modal tier takes no steps: an integrator that cannot meet the tolerance
-            // only matters if a higher tier is forced later (then it is reported there).
-            Err(SimulationError::NoStep { .. }) if modal => Settings {
-                method: Method::Dop853,
-                step: 1.0 / run.sample_hz,
-                tolerance: run.tolerance,
-                sample_hz: run.sample_hz,
-                samples: (run.duration * run.sample_hz * (1.0 + 1e-12)).floor() as usize,
-            },
-            Err(e) => return Err(e),
+        // The modal tier takes no steps: its settings carry the sampling (the method is
+        // a placeholder it never runs).
+        let sampling = || Settings {
+            method: Method::Dop853,
+            step: 1.0 / run.sample_hz,
+            tolerance: run.tolerance,
+            sample_hz: run.sample_hz,
+            samples: (run.duration * run.sample_hz * (1.0 + 1e-12)).floor() as usize,
+        };
+        let settings = if modal && !integrator {
+            if sampling().samples == 0 {
+                return Err(SimulationError::TooShort {
+                    duration: run.duration,
+                    dt: 1.0 / run.sample_hz,
+                });
+            }
+            sampling()
+        } else {
+            match choose_settings(&system, &run, &initial, omega_max) {
+                Ok(s) => s,
+                // An integrator that cannot meet the tolerance only matters if a higher
+                // tier is forced later (then it is reported there).
+                Err(SimulationError::NoStep { .. }) if modal => sampling(),
+                Err(e) => return Err(e),
+            }
         };
         let mut settings = settings;
         if let Some(f) = system.forcing {

@@ -235,6 +235,7 @@ fn auto_meets_the_tolerance_it_is_given() {
                 integrator: IntegratorChoice::Auto,
                 tolerance: tol,
                 step: None,
+                structure: Default::default(),
             };
             let settings = choose_settings(&sys, &run, &s0, sys.omega_max()).unwrap();
             let mut s = s0.clone();

@@ -10,6 +10,7 @@ use granlat::lattice::Lattice;
 use granlat::scene::Boundary;
 use granlat::structure::{correlation_length, psi4};
 use granlat::trajectory::Trajectory;
+use rustfft::num_complex::Complex64;
 
 fn traj(n: usize, disp: Vec<f64>, boundary: Boundary) -> Trajectory {
     let l = Lattice::geometry(n, 1.0, boundary);
@@ -135,4 +136,246 @@ fn psi4_of_a_periodic_frame_counts_its_images() {
     };
     let series = granlat::structure::frames_series(&[frame], &[pts], a, 1.0, 1, Some(side));
     assert!((series[0].psi4 - 1.0).abs() < 1e-12, "{}", series[0].psi4);
+}
+
+/// Gaussian displacements of rms `rms` per component (Box–Muller on `uniform`).
+fn gaussian(len: usize, rms: f64, seed: u64) -> Vec<f64> {
+    let r = uniform(len + 1, seed);
+    (0..len)
+        .map(|i| {
+            let (u1, u2) = (r[i].max(1e-300), r[(i + 1) % len]);
+            rms * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        })
+        .collect()
+}
+
+/// The slow twin of `psi4`: the implementation it replaced (a hash map of cells, every
+/// candidate's angle by atan2, all candidates sorted).
+fn psi4_reference(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
+    if points.len() < 5 {
+        return 0.0;
+    }
+    let cell = spacing.max(f64::MIN_POSITIVE);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
+    let cells = period.map(|l| ((l / cell).round() as i64).max(1));
+    let key = |p: [f64; 2]| {
+        let k = ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
+        cells.map_or(k, |c| (k.0.rem_euclid(c), k.1.rem_euclid(c)))
+    };
+    for (i, &p) in points.iter().enumerate() {
+        grid.entry(key(p)).or_default().push(i);
+    }
+    let delta = |a: f64, b: f64| {
+        let d = b - a;
+        period.map_or(d, |l| d - l * (d / l).round())
+    };
+    let mut total = Complex64::new(0.0, 0.0);
+    for &p in points {
+        let (cx, cy) = key(p);
+        let mut near: Vec<(f64, f64)> = Vec::new(); // (distance², angle)
+        for dx in -2..=2 {
+            for dy in -2..=2 {
+                let (mut kx, mut ky) = (cx + dx, cy + dy);
+                if let Some(c) = cells {
+                    kx = kx.rem_euclid(c);
+                    ky = ky.rem_euclid(c);
+                }
+                if let Some(list) = grid.get(&(kx, ky)) {
+                    for &j in list {
+                        let (ex, ey) = (delta(p[0], points[j][0]), delta(p[1], points[j][1]));
+                        let d2 = ex * ex + ey * ey;
+                        if d2 > 0.0 {
+                            near.push((d2, ey.atan2(ex)));
+                        }
+                    }
+                }
+            }
+        }
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        near.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+        if near.len() >= 4 {
+            let s: Complex64 = near[..4]
+                .iter()
+                .map(|(_, t)| Complex64::from_polar(0.25, 4.0 * t))
+                .sum();
+            total += s;
+        }
+    }
+    (total / points.len() as f64).norm()
+}
+
+#[test]
+fn psi4_matches_its_slow_twin() {
+    // The same bonds (4 nearest in the 5 x 5 cells) and the same e^{4iθ}, without trig:
+    // equal to rounding. Square, shaken, random points; open and periodic; a box of fewer
+    // than 5 cells a side (cells met twice); pixel units (spacing ≠ 1).
+    let mut cases: Vec<(Vec<[f64; 2]>, f64, Option<f64>)> = Vec::new();
+    for (n, boundary) in [
+        (20, Boundary::Periodic),
+        (17, Boundary::Free),
+        (4, Boundary::Periodic),
+    ] {
+        let sites = Lattice::geometry(n, 1.0, boundary).sites();
+        let period = (boundary == Boundary::Periodic).then_some(n as f64);
+        for rms in [0.0, 0.05, 0.2, 0.5] {
+            let g = gaussian(2 * n * n, rms, 11 + n as u64);
+            let pts = sites
+                .iter()
+                .enumerate()
+                .map(|(i, s)| [s[0] + g[2 * i], s[1] + g[2 * i + 1]])
+                .collect();
+            cases.push((pts, 1.0, period));
+        }
+        let r = uniform(2 * n * n, 5);
+        let random = (0..n * n)
+            .map(|i| [r[2 * i] * n as f64, r[2 * i + 1] * n as f64])
+            .collect();
+        cases.push((random, 1.0, period));
+    }
+    let px: Vec<[f64; 2]> = Lattice::geometry(12, 1.0, Boundary::Free)
+        .sites()
+        .iter()
+        .zip(gaussian(288, 0.1, 3).chunks(2))
+        .map(|(s, g)| [9.5 * (s[0] + g[0]) + 3.0, 9.5 * (s[1] + g[1]) + 3.0])
+        .collect();
+    cases.push((px, 9.5, None));
+    for (pts, spacing, period) in &cases {
+        let (fast, slow) = (
+            psi4(pts, *spacing, *period),
+            psi4_reference(pts, *spacing, *period),
+        );
+        assert!(
+            (fast - slow).abs() < 1e-12,
+            "{} points: {fast} against {slow}",
+            pts.len()
+        );
+    }
+}
+
+#[test]
+fn the_site_route_measures_the_image_routes_correlation() {
+    // Law: the site route is the image route's correlation, C(k) = |F(k) − μ W(k)|² with
+    // F the structure factor times the blob's form factor; it leaves out only what the
+    // render does at the frame's edges (a blob's tail clipped, or wrapped to the other
+    // side) and the clamp of piled-up blobs. So the profiles differ by at most a few times
+    // the blob mass beyond the edges, m_out (every profile value is a correlation per unit
+    // C(0), and the misplaced mass enters each blob's correlation with the rest, at most
+    // twice per pair): |ΔC(r)| ≤ 2 m_out + 1e-4
+    // (1e-4: the deposit's aliases, of order e^{−σ²π²/2} = 4e-6). ξ follows from the profile
+    // by the same fit: within 3 % (measured at most 1.3 %) where the lattice holds.
+    use granlat::imaging::render::positions;
+    use granlat::structure::sites::SiteFrame;
+    for boundary in [Boundary::Periodic, Boundary::Free] {
+        for n in [16usize, 34] {
+            let cam = granlat::structure::series_camera(n);
+            let apx = granlat::structure::series_px_per_a(n);
+            let frame = SiteFrame::new(n, apx, cam.blob, boundary == Boundary::Periodic);
+            for rms in [0.0, 0.02, 0.05, 0.1, 0.2] {
+                let t = traj(n, gaussian(2 * n * n, rms, 5 + n as u64), boundary);
+                let image = correlation_length(&render_frame(&t, 0, &cam), apx as f64);
+                let centres = positions(&t, 0, cam.pixels);
+                let sites = frame.correlation_length(&centres);
+                let m_out = mass_beyond_edges(&centres, cam.pixels as f64, cam.blob * apx as f64);
+                let worst = image
+                    .profile
+                    .iter()
+                    .zip(&sites.profile)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                let what = format!("{boundary:?} {n} x {n}, rms {rms} a");
+                println!(
+                    "{what}: ξ image {:.4} a, sites {:.4} a; profile |Δ| ≤ {worst:.2e} (bound {:.2e})",
+                    image.xi,
+                    sites.xi,
+                    2.0 * m_out + 1e-4
+                );
+                assert!(
+                    worst <= 2.0 * m_out + 1e-4,
+                    "{what}: profile off by {worst}"
+                );
+                assert_eq!(image.box_limited, sites.box_limited, "{what}");
+                assert!(
+                    (sites.xi / image.xi - 1.0).abs() < 0.03,
+                    "{what}: ξ {} against the image's {}",
+                    sites.xi,
+                    image.xi
+                );
+            }
+            // A liquid (the render clamps where blobs pile up): both see no order.
+            let t = traj(n, gaussian(2 * n * n, 1.0, 9), boundary);
+            let image = correlation_length(&render_frame(&t, 0, &cam), apx as f64);
+            let sites = frame.correlation_length(&positions(&t, 0, cam.pixels));
+            println!(
+                "{boundary:?} {n} x {n} liquid: ξ image {:.3} a, sites {:.3} a",
+                image.xi, sites.xi
+            );
+            if image.xi < 1.0 {
+                assert!(sites.xi < 1.0, "liquid: sites ξ {}", sites.xi);
+            }
+        }
+    }
+}
+
+/// The fraction of the blobs' mass the render puts elsewhere than the site route: the
+/// tails beyond the frame's edges (clipped, or wrapped), m_out = Σ (1 − inside) / N.
+fn mass_beyond_edges(centres: &[(f64, f64)], w: f64, sigma: f64) -> f64 {
+    let s2 = std::f64::consts::SQRT_2 * sigma;
+    let erf = granlat::imaging::render::erf;
+    let inside = |c: f64| {
+        let c = (c + 0.5).rem_euclid(w) - 0.5;
+        0.5 * (erf((w - 0.5 - c) / s2) - erf((-0.5 - c) / s2))
+    };
+    centres
+        .iter()
+        .map(|&(x, y)| 1.0 - inside(x) * inside(y))
+        .sum::<f64>()
+        / centres.len() as f64
+}
+
+#[test]
+fn the_site_route_follows_a_melting_trajectory_as_the_image_route_does() {
+    // Disorder growing through the record (independent displacements of rms 0.01 a to
+    // 0.3 a, a lattice melting): ξ(t) of both routes, sample by sample, within 3 % while
+    // the lattice holds (ξ ≥ 2 a), and the first sample below 2 a the same; Ψ₄ is the
+    // same computation in both.
+    use granlat::structure::{trajectory_series, Route};
+    let n = 16;
+    let samples = 24;
+    let noise = gaussian(2 * n * n * samples, 1.0, 4);
+    let disp: Vec<f64> = (0..samples)
+        .flat_map(|k| {
+            let rms = 0.01 * (k as f64 * 30.0f64.ln() / (samples - 1) as f64).exp();
+            noise[2 * n * n * k..2 * n * n * (k + 1)]
+                .iter()
+                .map(move |z| rms * z)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut t = traj(n, disp, Boundary::Periodic);
+    t.sample_hz = 4.0;
+    let image = trajectory_series(&t, samples, Route::Image);
+    let site = trajectory_series(&t, samples, Route::Sites);
+    let below = |s: &[granlat::structure::StructurePoint]| s.iter().position(|p| p.xi < 2.0);
+    for (a, b) in image.iter().zip(&site) {
+        println!(
+            "t {:.2} s: ξ image {:.3} a, sites {:.3} a, Ψ₄ {:.3}",
+            a.time, a.xi, b.xi, a.psi4
+        );
+        assert_eq!(a.psi4, b.psi4);
+        if a.xi >= 2.0 {
+            assert!(
+                (b.xi / a.xi - 1.0).abs() < 0.03,
+                "t = {}: {} against {}",
+                a.time,
+                b.xi,
+                a.xi
+            );
+        }
+    }
+    assert!(
+        below(&image).is_some(),
+        "the lattice melts within the record"
+    );
+    assert_eq!(below(&image), below(&site));
 }

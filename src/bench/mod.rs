@@ -11,6 +11,7 @@ mod dem;
 mod eigen;
 mod fit;
 mod imaging;
+mod observables;
 pub mod tiers;
 pub mod tradeoff;
 
@@ -46,6 +47,9 @@ pub enum Which {
     Fft3(imaging::Args),
     /// Peak finding + localization against trackpy.locate (pip install trackpy).
     Peaks(imaging::Args),
+    /// A lattice run's observables beside its integration: ξ, Ψ₄ by the site route and
+    /// by the image route (34 x 34, 200 s at 4 Hz).
+    Observables(observables::Args),
     /// The DEM against LAMMPS on the same input (apt-get install lammps), 1 and 2
     /// threads, and the take-off phase against the contact stiffness.
     Dem(dem::Args),
@@ -62,6 +66,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         Which::Fft3(a) => imaging::fft3(a),
         Which::Peaks(a) => imaging::peaks(a),
         Which::Dem(a) => dem::run(a),
+        Which::Observables(a) => observables::run(a),
     }
 }
 

@@ -46,6 +46,8 @@ pub struct Simulated {
     pub slug: Option<String>,
     /// The equations, initial state, method and sampling, the tier decided.
     pub simulation: Simulation,
+    /// How ξ(t) is measured (`run.structure`).
+    pub structure: crate::structure::Route,
 }
 
 /// Every run of `scene` (with a `[sweep]`, one per variant), each planned with `tier`
@@ -59,6 +61,12 @@ pub fn simulations(scene: &Scene, tier: Option<Tier>) -> Result<Vec<Simulated>, 
                 label: e.label.to_string(),
                 slug: e.slug.map(str::to_string),
                 simulation,
+                structure: e
+                    .scene
+                    .run
+                    .as_ref()
+                    .map(|r| r.structure)
+                    .unwrap_or_default(),
             })
         })
         .collect()
@@ -237,7 +245,11 @@ impl Simulated {
                 ));
             }
         }
-        let structure = crate::structure::trajectory_series(traj, crate::structure::SERIES_POINTS);
+        let structure = crate::structure::trajectory_series(
+            traj,
+            crate::structure::SERIES_POINTS,
+            self.structure,
+        );
         Ok(SimRun {
             label: self.label.clone(),
             slug: self.slug.clone(),

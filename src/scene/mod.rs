@@ -350,6 +350,10 @@ pub struct RunSection {
     /// Fixed step in s for verlet, yoshida4 and rk4 (default: chosen from `tolerance`).
     /// Must not exceed the sampling interval 1/sample_hz.
     pub step: Option<f64>,
+    /// How ξ(t) of structure.csv is measured: `sites` (default: from the site positions,
+    /// no image) or `image` (from a rendered frame per sample, the literal route).
+    #[serde(default)]
+    pub structure: crate::structure::Route,
 }
 
 /// `[experiment]`: the conditions of the granular experiment a scene stands for.

@@ -14,6 +14,8 @@
 //! **ψ₄**: for every peak, ψ₄ = ¼ Σ_{4 nearest} e^{4iθ}, θ the bond angles; the order
 //! parameter is Ψ₄ = |⟨ψ₄⟩| (1 for a square lattice, ≈ 0 for a liquid).
 
+pub mod sites;
+
 use crate::imaging::Frame;
 use rustfft::num_complex::Complex64;
 use rustfft::FftDirection;
@@ -68,6 +70,14 @@ pub fn correlation_length(frame: &Frame, a_px: f64) -> CorrelationLength {
         .zip(&count)
         .map(|(s, &n)| if n > 0 { s / n as f64 } else { 0.0 })
         .collect();
+    xi_from_profile(profile, a_px)
+}
+
+/// ξ from a ring profile C(r), r = 0, 1, ..., rmax px (normalised, C(0) = 1) of an image
+/// whose lattice constant is `a_px` px: the envelope fit of the module's method, shared by
+/// the image route ([`correlation_length`]) and the site route ([`sites`]).
+pub fn xi_from_profile(profile: Vec<f64>, a_px: f64) -> CorrelationLength {
+    let rmax = profile.len().saturating_sub(1);
     let envelope: Vec<(f64, f64)> = (1..profile.len().saturating_sub(1))
         .filter(|&r| {
             profile[r].abs() >= profile[r - 1].abs()
@@ -121,58 +131,152 @@ pub fn correlation_length(frame: &Frame, a_px: f64) -> CorrelationLength {
 
 /// Ψ₄ = |⟨ψ₄⟩| of a set of points (any length unit); `period` wraps distances for a
 /// periodic box of that side (None: open).
+///
+/// Each point's bonds are its 4 nearest among the points in the 5 x 5 cells of side
+/// `spacing` around its own (cell indices wrapped in a periodic box of round(side /
+/// spacing) cells; a point with fewer than 4 there adds nothing, but counts in the mean),
+/// e^{4iθ} = (z/|z|)⁴ of each bond z = Δx + iΔy (minimum image when periodic). Points
+/// beyond 2⁴⁰ cells from the origin (a run that blew up) have no neighbours.
 pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
     if points.len() < 5 {
         return 0.0;
     }
-    let cell = spacing.max(f64::MIN_POSITIVE);
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
-        std::collections::HashMap::new();
-    let cells = period.map(|l| ((l / cell).round() as i64).max(1));
-    let key = |p: [f64; 2]| {
-        let k = ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
-        cells.map_or(k, |c| (k.0.rem_euclid(c), k.1.rem_euclid(c)))
-    };
-    for (i, &p) in points.iter().enumerate() {
-        grid.entry(key(p)).or_default().push(i);
-    }
+    let grid = CellGrid::new(points, spacing.max(f64::MIN_POSITIVE), period);
     let delta = |a: f64, b: f64| {
         let d = b - a;
         period.map_or(d, |l| d - l * (d / l).round())
     };
     let mut total = Complex64::new(0.0, 0.0);
-    for &p in points {
-        let (cx, cy) = key(p);
-        let mut near: Vec<(f64, f64)> = Vec::new(); // (distance², angle)
+    let mut cells = Vec::with_capacity(25);
+    for (i, &p) in points.iter().enumerate() {
+        let Some(home) = grid.keys[i] else { continue };
+        grid.around(home, &mut cells);
+        // The 4 nearest, ties kept in the order they are met: (d², Δx, Δy).
+        let mut best = [(f64::INFINITY, 0.0, 0.0); 4];
+        let mut found = 0;
+        for &c in &cells {
+            for &j in grid.members(c) {
+                let (ex, ey) = (delta(p[0], points[j][0]), delta(p[1], points[j][1]));
+                let d2 = ex * ex + ey * ey;
+                if d2 > 0.0 && d2 < best[3].0 {
+                    let mut k = 3;
+                    while k > 0 && best[k - 1].0 > d2 {
+                        best[k] = best[k - 1];
+                        k -= 1;
+                    }
+                    best[k] = (d2, ex, ey);
+                    found += 1;
+                }
+            }
+        }
+        if found >= 4 {
+            for &(d2, ex, ey) in &best {
+                // (z/|z|)⁴ from z² = (Δx² − Δy²) + 2iΔxΔy.
+                let (c, s) = (ex * ex - ey * ey, 2.0 * ex * ey);
+                total += Complex64::new(c * c - s * s, 2.0 * c * s) * (0.25 / (d2 * d2));
+            }
+        }
+    }
+    (total / points.len() as f64).norm()
+}
+
+/// A cell (kx, ky) and its members' span `start..end` of [`CellGrid`]'s order.
+type Slot = ((i64, i64), usize, usize);
+
+/// Points binned in square cells (an open-addressing table of the occupied cells,
+/// members in cell order), for [`psi4`]'s neighbour search.
+struct CellGrid {
+    /// Each point's cell (None: beyond the table's reach).
+    keys: Vec<Option<(i64, i64)>>,
+    /// Cells per side of a periodic box.
+    wrap: Option<i64>,
+    /// Slots of the table: a cell and its members' span in `order`.
+    slots: Vec<Option<Slot>>,
+    order: Vec<usize>,
+}
+
+impl CellGrid {
+    fn new(points: &[[f64; 2]], cell: f64, period: Option<f64>) -> CellGrid {
+        let wrap = period.map(|l| ((l / cell).round() as i64).max(1));
+        const REACH: f64 = (1u64 << 40) as f64;
+        let keys: Vec<Option<(i64, i64)>> = points
+            .iter()
+            .map(|p| {
+                let (x, y) = ((p[0] / cell).floor(), (p[1] / cell).floor());
+                (x.abs() < REACH && y.abs() < REACH).then(|| {
+                    let k = (x as i64, y as i64);
+                    wrap.map_or(k, |c| (k.0.rem_euclid(c), k.1.rem_euclid(c)))
+                })
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..points.len()).filter(|&i| keys[i].is_some()).collect();
+        order.sort_by_key(|&i| keys[i]);
+        let mut slots = vec![None; (2 * order.len()).next_power_of_two().max(4)];
+        let mut start = 0;
+        while start < order.len() {
+            let k = keys[order[start]].unwrap_or_default();
+            let mut end = start + 1;
+            while end < order.len() && keys[order[end]] == Some(k) {
+                end += 1;
+            }
+            let mut at = Self::hash(k, slots.len());
+            while slots[at].is_some() {
+                at = (at + 1) & (slots.len() - 1);
+            }
+            slots[at] = Some((k, start, end));
+            start = end;
+        }
+        CellGrid {
+            keys,
+            wrap,
+            slots,
+            order,
+        }
+    }
+
+    /// A slot for cell `k` in a table of `len` (a power of two) slots.
+    fn hash(k: (i64, i64), len: usize) -> usize {
+        let h = (k.0 as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            ^ (k.1 as u64).wrapping_mul(0xc2b2_ae3d_27d4_eb4f);
+        (h ^ (h >> 29)) as usize & (len - 1)
+    }
+
+    /// The members' span of cell `k`, if occupied.
+    fn find(&self, k: (i64, i64)) -> Option<(usize, usize)> {
+        let mut at = Self::hash(k, self.slots.len());
+        while let Some((key, start, end)) = self.slots[at] {
+            if key == k {
+                return Some((start, end));
+            }
+            at = (at + 1) & (self.slots.len() - 1);
+        }
+        None
+    }
+
+    /// The distinct occupied cells of the 5 x 5 block around `home`, in the order
+    /// dx = −2 ..= 2, then dy = −2 ..= 2, as spans of `order`.
+    fn around(&self, home: (i64, i64), out: &mut Vec<(usize, usize)>) {
+        out.clear();
         for dx in -2..=2 {
             for dy in -2..=2 {
-                let (mut kx, mut ky) = (cx + dx, cy + dy);
-                if let Some(c) = cells {
+                let (mut kx, mut ky) = (home.0 + dx, home.1 + dy);
+                if let Some(c) = self.wrap {
                     kx = kx.rem_euclid(c);
                     ky = ky.rem_euclid(c);
                 }
-                if let Some(list) = grid.get(&(kx, ky)) {
-                    for &j in list {
-                        let (ex, ey) = (delta(p[0], points[j][0]), delta(p[1], points[j][1]));
-                        let d2 = ex * ex + ey * ey;
-                        if d2 > 0.0 {
-                            near.push((d2, ey.atan2(ex)));
-                        }
+                if let Some(span) = self.find((kx, ky)) {
+                    if !out.contains(&span) {
+                        out.push(span);
                     }
                 }
             }
         }
-        near.sort_by(|a, b| a.0.total_cmp(&b.0));
-        near.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
-        if near.len() >= 4 {
-            let s: Complex64 = near[..4]
-                .iter()
-                .map(|(_, t)| Complex64::from_polar(0.25, 4.0 * t))
-                .sum();
-            total += s;
-        }
     }
-    (total / points.len() as f64).norm()
+
+    /// The points of a span.
+    fn members(&self, (start, end): (usize, usize)) -> &[usize] {
+        &self.order[start..end]
+    }
 }
 
 /// ξ (units of a) and Ψ₄ at sample times.
@@ -210,25 +314,56 @@ pub fn stride(samples: usize, max: usize) -> Vec<usize> {
     v
 }
 
-/// ξ(t) and Ψ₄(t) of a trajectory at up to `max_points` samples: ξ from a rendered image
-/// (8 px per lattice constant, noise-free), Ψ₄ from the site positions.
+/// How `simulate` measures ξ of a trajectory (scene key `run.structure`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Route {
+    /// From the site positions ([`sites`]): the pair sum of the blobs a noise-free render
+    /// would draw, no image (the default).
+    #[default]
+    Sites,
+    /// From the rendered image ([`correlation_length`] of
+    /// [`crate::imaging::render::render_frame`]): the slow, literal route.
+    Image,
+}
+
+/// The noise-free camera ξ(t) of a trajectory is measured with: [`series_px_per_a`] px
+/// per lattice constant, the default blob.
+pub fn series_camera(n: usize) -> crate::imaging::render::Camera {
+    crate::imaging::render::Camera {
+        pixels: series_px_per_a(n) * n,
+        noise: 0.0,
+        ..Default::default()
+    }
+}
+
+/// ξ(t) and Ψ₄(t) of a trajectory at up to `max_points` samples: ξ of the noise-free
+/// image of [`series_camera`] (by `route`: from the sites, or from the rendered frame),
+/// Ψ₄ from the site positions.
 pub fn trajectory_series(
     traj: &crate::trajectory::Trajectory,
     max_points: usize,
+    route: Route,
 ) -> Vec<StructurePoint> {
     use rayon::prelude::*;
     let px_per_a = series_px_per_a(traj.size);
-    let cam = crate::imaging::render::Camera {
-        pixels: px_per_a * traj.size,
-        noise: 0.0,
-        ..Default::default()
-    };
-    let period = (traj.boundary == crate::lattice::Boundary::Periodic).then_some(traj.size as f64);
+    let cam = series_camera(traj.size);
+    let periodic = traj.boundary == crate::lattice::Boundary::Periodic;
+    let period = periodic.then_some(traj.size as f64);
+    let frame = (route == Route::Sites)
+        .then(|| sites::SiteFrame::new(traj.size, px_per_a, cam.blob, periodic));
     stride(traj.samples(), max_points)
         .into_par_iter()
         .map(|k| {
-            let frame = crate::imaging::render::render_frame(traj, k, &cam);
-            let xi = correlation_length(&frame, px_per_a as f64);
+            let xi = match &frame {
+                Some(f) => {
+                    f.correlation_length(&crate::imaging::render::positions(traj, k, cam.pixels))
+                }
+                None => correlation_length(
+                    &crate::imaging::render::render_frame(traj, k, &cam),
+                    px_per_a as f64,
+                ),
+            };
             let u = traj.sample(k);
             let pts: Vec<[f64; 2]> = traj
                 .sites

@@ -1,0 +1,102 @@
+//! `granlat bench observables`: what a lattice run's observables cost beside its
+//! integration, on the case of `observables_case.toml` (34 x 34, 200 s at 4 Hz): the
+//! integration, γ_M / energies / (1,1)_T powers, and ξ(t), Ψ₄(t) by the site route (the
+//! default) and by the image route, with the largest difference of their ξ.
+
+use super::{machine, median_seconds, update_section};
+use granlat::scene::Scene;
+use granlat::structure::{trajectory_series, Route, SERIES_POINTS};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// The case's scene text.
+pub const CASE: &str = include_str!("observables_case.toml");
+
+/// Arguments of `granlat bench observables`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Timed repeats of each part (the median is reported).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub repeats: u32,
+    /// Folder for performance.md.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+}
+
+/// Time the parts and record them.
+pub fn run(args: &Args) -> Result<(), String> {
+    let scene = Scene::from_toml_str(CASE, "observables_case.toml").map_err(|e| e.to_string())?;
+    let runs = granlat::jobs::simulations(&scene, None).map_err(|e| e.to_string())?;
+    let run = runs.first().ok_or("the case has no run")?;
+    let repeats = args.repeats as usize;
+    let mut integration = Vec::new();
+    let mut job = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let r = run.run(&mut Silent).map_err(|e| e.to_string())?;
+        job.push(start.elapsed().as_secs_f64());
+        integration.push(r.summary.wall_seconds);
+        last = Some(r);
+    }
+    let r = last.ok_or("no run")?;
+    let traj = &r.outcome.trajectory;
+    let sites = median_seconds(repeats, || {
+        trajectory_series(traj, SERIES_POINTS, Route::Sites)
+    });
+    let image = median_seconds(repeats, || {
+        trajectory_series(traj, SERIES_POINTS, Route::Image)
+    });
+    let a = trajectory_series(traj, SERIES_POINTS, Route::Sites);
+    let b = trajectory_series(traj, SERIES_POINTS, Route::Image);
+    let (mut worst, mut psi) = (0.0f64, 0.0f64);
+    for (p, q) in a.iter().zip(&b) {
+        if q.xi > 0.0 {
+            worst = worst.max((p.xi / q.xi - 1.0).abs());
+        }
+        psi = psi.max((p.psi4 - q.psi4).abs());
+    }
+    let ordered = b.iter().filter(|p| p.xi >= 2.0).count();
+    let threads = rayon::current_num_threads();
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (integ, job) = (median(&mut integration), median(&mut job));
+    let body = format!(
+        "## Observables beside the integration\n\nCommand: `cargo run --release -- bench observables`  \n\
+         Machine: {}, {threads} rayon threads\n\n\
+         Case: src/bench/observables_case.toml (34 x 34 periodic, FM-forced and damped, 200 s at 4 Hz, \
+         {} samples; the modal tier). Medians of {repeats}:\n\n\
+         | part | s |\n|---|---|\n\
+         | integration (the modal tier) | {integ:.3} |\n\
+         | the simulate job: integration + γ_M, energies, (1,1)_T powers + ξ, Ψ₄ (site route) | {job:.3} |\n\
+         | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, site route (structure factor x form factor) | {sites:.3} |\n\
+         | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, image route (render + 2W x 2W FFT) | {image:.3} |\n\n\
+         The site route is **{:.1}x** faster than the image route; its ξ within {:.1e} (relative) of the \
+         image route's at every sample ({ordered} of {} samples ordered, ξ ≥ 2 a), Ψ₄ equal to {psi:.0e}. \
+         The job is {:.2}x its integration.\n",
+        machine(),
+        traj.samples(),
+        image / sites,
+        worst,
+        b.len(),
+        job / integ,
+    );
+    update_section(&args.out.join("performance.md"), "observables", &body)?;
+    println!("{body}");
+    Ok(())
+}
+
+/// An observer that sees nothing.
+struct Silent;
+
+impl granlat::dynamics::integrate::Observer for Silent {
+    fn observe_sample(
+        &mut self,
+        _: usize,
+        _: &granlat::dynamics::State,
+    ) -> Result<(), granlat::dynamics::integrate::ObserverStop> {
+        Ok(())
+    }
+}
