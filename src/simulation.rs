@@ -284,15 +284,16 @@ impl Simulation {
     }
 
     /// Wall-time estimate (s) of the analysis `simulate` writes beside the trajectory:
-    /// ξ(t) and Ψ₄(t) at up to [`crate::structure::SERIES_POINTS`] samples, each a
-    /// rendered frame of (8n)² px and its FFT (~100 ns per pixel on 2 cores, measured on
-    /// 34 x 34), and the per-sample observables (~20 ns per degree of freedom per sample).
+    /// ξ(t) and Ψ₄(t) at up to [`crate::structure::SERIES_POINTS`] samples, each the
+    /// transforms of a frame of (8n)² px by the site route (~14 ns per pixel on 2 cores,
+    /// `bench observables` on 34 x 34; `run.structure = "image"` costs about 8x that), and
+    /// the per-sample observables (~20 ns per degree of freedom per sample).
     pub fn analysis_seconds(&self) -> f64 {
         let n = self.system.lattice.size;
         let px = crate::structure::series_px_per_a(n) * n;
         let points = (self.settings.samples + 1).min(crate::structure::SERIES_POINTS) as f64;
         let samples = (self.settings.samples + 1) as f64;
-        1e-7 * points * (px * px) as f64 + 2e-8 * samples * self.system.dof() as f64
+        1.4e-8 * points * (px * px) as f64 + 2e-8 * samples * self.system.dof() as f64
     }
 
     /// Run, feeding every sample to `observer` as well as to the recorded trajectory.

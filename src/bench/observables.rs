@@ -49,14 +49,27 @@ pub fn run(args: &Args) -> Result<(), String> {
     });
     let a = trajectory_series(traj, SERIES_POINTS, Route::Sites);
     let b = trajectory_series(traj, SERIES_POINTS, Route::Image);
-    let (mut worst, mut psi) = (0.0f64, 0.0f64);
-    for (p, q) in a.iter().zip(&b) {
+    // The render draws a periodic site displaced by at most one box: compare the routes
+    // where every site is drawn (|u| < n/2 a); past that (the lattice blown up) the site
+    // route wraps every site into the box and sees a liquid, the render loses the sites.
+    let half_box = 0.5 * traj.size as f64 * traj.spacing;
+    let drawn: Vec<bool> = granlat::structure::stride(traj.samples(), SERIES_POINTS)
+        .into_iter()
+        .map(|k| traj.sample(k).iter().all(|u| u.abs() < half_box))
+        .collect();
+    let (mut worst, mut psi, mut compared) = (0.0f64, 0.0f64, 0);
+    for ((p, q), _) in a.iter().zip(&b).zip(&drawn).filter(|(_, &d)| d) {
         if q.xi > 0.0 {
             worst = worst.max((p.xi / q.xi - 1.0).abs());
         }
         psi = psi.max((p.psi4 - q.psi4).abs());
+        compared += 1;
     }
-    let ordered = b.iter().filter(|p| p.xi >= 2.0).count();
+    let ordered = b
+        .iter()
+        .zip(&drawn)
+        .filter(|(p, &d)| d && p.xi >= 2.0)
+        .count();
     let threads = rayon::current_num_threads();
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -74,8 +87,10 @@ pub fn run(args: &Args) -> Result<(), String> {
          | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, site route (structure factor x form factor) | {sites:.3} |\n\
          | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, image route (render + 2W x 2W FFT) | {image:.3} |\n\n\
          The site route is **{:.1}x** faster than the image route; its ξ within {:.1e} (relative) of the \
-         image route's at every sample ({ordered} of {} samples ordered, ξ ≥ 2 a), Ψ₄ equal to {psi:.0e}. \
-         The job is {:.2}x its integration.\n",
+         image route's at the {compared} samples where the render draws every site (|u| < n/2 a; \
+         {ordered} of them ordered, ξ ≥ 2 a; of {} samples: past that the linear lattice has blown up, \
+         the site route wraps the sites into the box and sees a liquid, the render draws none of them), \
+         Ψ₄ equal to {psi:.0e}. The job is {:.2}x its integration.\n",
         machine(),
         traj.samples(),
         image / sites,

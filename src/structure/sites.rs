@@ -22,7 +22,9 @@
 //! What the route leaves out of the image (the twin test in tests/structure.rs bounds
 //! it): the render clips a blob at the frame's edges (or, periodic, wraps its tail to
 //! the other side), here the tail stays beyond the edge; the render clamps intensities
-//! above 1 (blobs piled onto each other in a melted lattice), here nothing is clamped.
+//! above 1 (blobs piled onto each other in a melted lattice), here nothing is clamped; the
+//! render draws a periodic site's copies one box to either side only, so a site displaced
+//! by more than a box (a run that blew up) is lost from its image, here it is wrapped in.
 
 use super::{xi_from_profile, CorrelationLength};
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
