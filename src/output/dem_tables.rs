@@ -174,16 +174,18 @@ const GROUPS: [Group; 3] = [
         header: "# The lattice model's FM prediction checked in the DEM\n\nWritten by `granlat reproduce` from the \
                  runs of `models/dem_fm_*.toml`: the annealed quiescent lattice of `dem_quiescent` continued with its \
                  drive frequency-modulated (f_d = 32 Hz, f_ms = 5 Hz) from period 4 at the f_mr the prediction tuned \
-                 (resonant, 7 Hz), off every tongue (control, 1 Hz) and the paper's Fig. 4a f_mr (2 Hz); the \
-                 \"switch\" columns are the modulation's start.",
+                 (resonant, 7 Hz), off every tongue (control, 1 Hz; the fast control, 12 Hz, above every \
+                 tongue; the control with Γ held instead of the plate's amplitude) and the paper's Fig. 4a f_mr \
+                 (2 Hz); the \"switch\" columns are the modulation's start.",
         paper: "What was predicted before the runs (prediction.md beside this file, from the quiescent record's \
-                fit): no mode grows in any of the three (growth −2.70, −5.42 and −4.21 s⁻¹); γ_M stays at the \
-                quiescent level, about 0.002.",
+                fit): no mode grows in any run (growth −2.70 s⁻¹ resonant, −4.21 Fig. 4a, −5.42 = −γ/2 in every \
+                control); γ_M stays at the quiescent level, about 0.002.",
         runs: &[
             ("dem_fm_prediction/resonant", "resonant, f_mr = 7 Hz"),
             ("dem_fm_prediction/control", "control, f_mr = 1 Hz"),
             ("dem_fm_prediction/fig4a", "Fig. 4a, f_mr = 2 Hz"),
             ("dem_fm_prediction/control_gamma", "control, Γ held"),
+            ("dem_fm_prediction/control_fast", "fast control, f_mr = 12 Hz"),
         ],
         modes: true,
         predictions: "dem_fm_prediction/predictions",
