@@ -35,8 +35,8 @@ fn dem_tables(args: &Args) -> Result<(), String> {
     use granlat::output::dem_tables;
     let e = |e: granlat::output::OutputError| e.to_string();
     dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
-    dem_tables::status_table(&args.models, &args.results).map_err(e)?;
-    dem_tables::group_figures(&args.models, &args.results).map_err(e)
+    let checked = dem_tables::group_figures(&args.models, &args.results).map_err(e)?;
+    dem_tables::status_table(&args.models, &args.results, &checked).map_err(e)
 }
 
 /// Claim the tables and figures reproduce writes over the results folder.

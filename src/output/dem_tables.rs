@@ -226,22 +226,26 @@ fn melting_value(s: &Series, col: &str, k: usize) -> f64 {
 /// (γ_M(t) of every run with the melting line), structure.png (ξ(t), Ψ₄(t)) and OUT.md
 /// (means over each record's last ten drive periods). Scenes are found by name among the
 /// DEM scenes of `models`.
-pub fn group_figures(models: &Path, results: &Path) -> Result<(), OutputError> {
+///
+/// Returns, for each group checked against a prediction, its table of predicted against
+/// measured (for results/dem_status.md).
+pub fn group_figures(models: &Path, results: &Path) -> Result<Vec<String>, OutputError> {
     let scenes: Vec<(PathBuf, DemScene)> = dem_scene_files(models)?
         .into_iter()
         .filter_map(|f| DemScene::load(&f).ok().map(|s| (f, s)))
         .collect();
+    let mut checked = Vec::new();
     for g in &GROUPS {
-        group_figure(g, &scenes, results)?;
+        checked.extend(group_figure(g, &scenes, results)?);
     }
-    Ok(())
+    Ok(checked)
 }
 
 fn group_figure(
     g: &Group,
     scenes: &[(PathBuf, DemScene)],
     results: &Path,
-) -> Result<(), OutputError> {
+) -> Result<Option<String>, OutputError> {
     let mut curves = Vec::new();
     let mut structures = Vec::new();
     let mut md = format!(
@@ -258,8 +262,8 @@ fn group_figure(
          plane wave of the tracked lattice over every wavevector but q = 0 and both polarizations, the \
          largest periodogram value above f = 0, and its power's growth from the first half of the \
          record to the second; q in units of 2π/(n a), folded into the first zone):\n\n\
-         | scene | run | frames after | q | polarization | f (Hz) | f_mr/2 (Hz) | growth (1/s) | predicted: q, branch, response (Hz), growth (1/s, 1σ) |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+         | scene | run | frames after | q | polarization | f (Hz) | f_mr/2 (Hz) | growth (1/s) | predicted: q, branch, response (Hz), growth (1/s, 1σ) | verdict |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, label) in g.runs {
         let Some((file, scene)) = scenes.iter().find(|(_, s)| s.name == *name) else {
@@ -296,7 +300,7 @@ fn group_figure(
         });
         curves.push(crate::plot::lindemann::Curve {
             label: label.to_string(),
-            points: t.iter().copied().zip(gm).collect(),
+            points: t.iter().copied().zip(gm.iter().copied()).collect(),
         });
         let points = (0..t.len())
             .map(|k| StructurePoint {
@@ -335,12 +339,25 @@ fn group_figure(
                 .modulation_rate_hz
                 .map_or("—".to_string(), |r| format!("{:.2}", r / 2.0));
             let size = traj.as_ref().map_or(0, |tr| tr.size);
-            let predicted = predicted_mode(results, g.predictions, name, size);
+            let prediction = read_prediction(results, g.predictions, name);
+            let predicted = predicted_mode(prediction.as_ref(), size);
+            let crossing = switch.and_then(|ts| {
+                (0..t.len())
+                    .find(|&k| t[k] >= ts && gm[k] >= crate::excite::MELTING_LINDEMANN)
+                    .map(|k| (t[k] - ts) * fd)
+            });
+            let span = switch.map_or(0.0, |ts| (t.last().copied().unwrap_or(ts) - ts) * fd);
+            let verdict = fm_verdict(
+                prediction.as_ref(),
+                after("lindemann", |a, b| a > b),
+                crossing,
+                span,
+            );
             modes += &match traj.as_ref().and_then(|tr| {
                 crate::spectral::dominant_mode(tr, from).map(|m| (tr.samples() - from, m))
             }) {
                 Some((count, m)) => format!(
-                    "| `{name}` | {label} | {count} | ({}, {}) | {} | {:.2} | {half_rate} | {:+.2} | {predicted} |\n",
+                    "| `{name}` | {label} | {count} | ({}, {}) | {} | {:.2} | {half_rate} | {:+.2} | {predicted} | {verdict} |\n",
                     m.m[0],
                     m.m[1],
                     if m.longitudinal { "L" } else { "T" },
@@ -348,7 +365,7 @@ fn group_figure(
                     m.growth_rate
                 ),
                 None => format!(
-                    "| `{name}` | {label} | — | — | — | — | {half_rate} | — | {predicted} |\n"
+                    "| `{name}` | {label} | — | — | — | — | {half_rate} | — | {predicted} | {verdict} |\n"
                 ),
             };
         }
@@ -364,7 +381,7 @@ fn group_figure(
         );
     }
     if curves.is_empty() {
-        return Ok(());
+        return Ok(None);
     }
     if g.modes {
         md += &modes;
@@ -375,22 +392,63 @@ fn group_figure(
     let out = results.join(g.out);
     super::write_melting_figures(&out, g.title, "", &curves, &structures, drive_hz)?;
     io::write_atomic(&out.join(format!("{}.md", g.out)), md.as_bytes())?;
-    Ok(())
+    Ok((g.modes && !g.predictions.is_empty()).then(|| {
+        format!(
+            "\n## {}: predicted against measured\n\nFrom `{}/` (its .md and figures beside; the prediction committed before the runs: `{}/`).\n{modes}",
+            g.title, g.out, g.predictions
+        )
+    }))
 }
 
-/// The prediction of run `name` from `<results>/<folder>/<last component of name>/
-/// prediction.json`, as a table cell: q in units of 2π/(n a) (n = `size`), the branch,
-/// the response frequency and the growth rate with its 1σ band; "—" without one.
-fn predicted_mode(results: &Path, folder: &str, name: &str, size: usize) -> String {
+/// The verdict of one run against its prediction, on what the record can judge: whether
+/// the lattice melts (`crossing`: the drive periods after the switch at which γ_M first
+/// reaches 0.1; `largest`: the largest γ_M after it, with its periods; `span`: the
+/// periods recorded after the switch) where the prediction says it does or does not.
+fn fm_verdict(
+    prediction: Option<&crate::jobs::predict::Prediction>,
+    largest: Option<(f64, f64)>,
+    crossing: Option<f64>,
+    span: f64,
+) -> String {
+    let (Some(p), Some((gm, _))) = (prediction, largest) else {
+        return "—".to_string();
+    };
+    let melts = crossing.is_some();
+    let predicted = p.melting_time_s.is_some() || p.growth_rate.value > 0.0;
+    let seen = match crossing {
+        Some(c) => format!("melts (γ_M through 0.1 {c:.0} periods in, largest {gm:.3})"),
+        None => format!("stays below 0.1 over {span:.0} periods (largest γ_M {gm:.3})"),
+    };
+    let said = if predicted { "growth" } else { "decay" };
+    let agree = if melts == predicted {
+        "agrees"
+    } else {
+        "**disagrees**"
+    };
+    format!("{agree}: {seen}; predicted {said}")
+}
+
+/// The prediction of run `name`: `<results>/<folder>/<last component of name>/
+/// prediction.json` (None without one).
+fn read_prediction(
+    results: &Path,
+    folder: &str,
+    name: &str,
+) -> Option<crate::jobs::predict::Prediction> {
     let file = results
         .join(folder)
         .join(name.rsplit('/').next().unwrap_or(name))
         .join("prediction.json");
-    let Some(p) = (!folder.is_empty())
+    (!folder.is_empty())
         .then(|| std::fs::read_to_string(&file).ok())
         .flatten()
-        .and_then(|t| serde_json::from_str::<crate::jobs::predict::Prediction>(&t).ok())
-    else {
+        .and_then(|t| serde_json::from_str(&t).ok())
+}
+
+/// A prediction as a table cell: q in units of 2π/(n a) (n = `size`), the branch, the
+/// response frequency and the growth rate with its 1σ band; "—" without one.
+fn predicted_mode(p: Option<&crate::jobs::predict::Prediction>, size: usize) -> String {
+    let Some(p) = p else {
         return "—".to_string();
     };
     let q = p.dominant.wavevector.map_or("—".to_string(), |q| {
@@ -409,7 +467,10 @@ fn predicted_mode(results: &Path, folder: &str, name: &str, size: usize) -> Stri
 
 /// results/dem_status.md: what each DEM scene's last run shows, judged by the criteria
 /// of [`crate::dem::verdict`].
-pub fn status_table(models: &Path, results: &Path) -> Result<(), OutputError> {
+///
+/// `checked` are the groups' tables of predicted against measured ([`group_figures`]),
+/// appended at the end.
+pub fn status_table(models: &Path, results: &Path, checked: &[String]) -> Result<(), OutputError> {
     let files = dem_scene_files(models)?;
     if files.is_empty() {
         return Ok(());
@@ -454,6 +515,9 @@ pub fn status_table(models: &Path, results: &Path) -> Result<(), OutputError> {
     }
     md += &grain_path_section(&files, results)?;
     md += &f_bz_section(&files, results)?;
+    for c in checked {
+        md += c;
+    }
     io::write_atomic(&results.join("dem_status.md"), md.as_bytes())?;
     Ok(())
 }
