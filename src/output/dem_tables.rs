@@ -133,7 +133,7 @@ struct Group {
 }
 
 /// The comparisons `granlat reproduce` draws.
-const GROUPS: [Group; 3] = [
+const GROUPS: [Group; 4] = [
     Group {
         out: "dem_imprint",
         title: "flat vs imprinted start",
@@ -164,6 +164,24 @@ const GROUPS: [Group; 3] = [
             ("dem_melting/mu_0", "μ_plate → 0"),
             ("dem_melting/mu_0.1", "μ_plate → 0.1"),
             ("dem_melting/mu_0.5", "μ_plate → 0.5"),
+        ],
+        modes: false,
+        predictions: "",
+    },
+    Group {
+        out: "dem_melting_study",
+        title: "melting study: plate friction switched from 0.5",
+        header: "# Why the DEM lattice does not melt: the study's runs\n\nWritten by `granlat reproduce` from the \
+                 runs of `models/dem_melting_study_*.toml` (plan.md beside this file: the factors, one at a time, and \
+                 what was expected before each run), each pair started from an imprinted square state of its own \
+                 configuration, μ_plate switched from 0.5 to 0 or kept at 0.5 (the control).",
+        paper: "The paper (Goldman et al. 2003, Fig. 5, MD): after the switch to μ = 0 γ_M rises through 0.1 and ξ \
+                falls from about 5a to 2a, a minimum about 30 plate oscillations after the switch; at μ = 0.5 the \
+                pattern weakly oscillates. The study's pass: μ → 0 crosses 0.1 within 60 periods after the switch \
+                while μ = 0.5 stays below it.",
+        runs: &[
+            ("dem_melting_study/walls_mu_0", "walls, μ_plate → 0"),
+            ("dem_melting_study/walls_mu_0.5", "walls, μ_plate = 0.5 (control)"),
         ],
         modes: false,
         predictions: "",
@@ -209,6 +227,9 @@ pub fn group_files() -> Vec<(&'static str, Vec<String>)> {
                 .iter()
                 .map(|s| s.to_string())
                 .collect();
+            if g.modes {
+                f.extend(["kf_power.png".to_string(), "kf_power.svg".to_string()]);
+            }
             f.push(format!("{}.md", g.out));
             (g.out, f)
         })
@@ -257,6 +278,7 @@ fn group_figure(
         g.header
     );
     let mut drive_hz = None;
+    let mut panels = Vec::new();
     let mut modes = String::from(
         "\nThe dominant mode of each record after the switch (`spectral::dominant_mode`: the strongest \
          plane wave of the tracked lattice over every wavevector but q = 0 and both polarizations, the \
@@ -341,6 +363,12 @@ fn group_figure(
             let size = traj.as_ref().map_or(0, |tr| tr.size);
             let prediction = read_prediction(results, g.predictions, name);
             let predicted = predicted_mode(prediction.as_ref(), size);
+            if let Some(panel) = traj
+                .as_ref()
+                .and_then(|tr| kf_panel(tr, from, label, scene, prediction.as_ref()))
+            {
+                panels.push(panel);
+            }
             let crossing = switch.and_then(|ts| {
                 (0..t.len())
                     .find(|&k| t[k] >= ts && gm[k] >= crate::excite::MELTING_LINDEMANN)
@@ -391,6 +419,17 @@ fn group_figure(
     }
     let out = results.join(g.out);
     super::write_melting_figures(&out, g.title, "", &curves, &structures, drive_hz)?;
+    if !panels.is_empty() {
+        let title = "the tracked lattice's (k, f) power after the start (red ○: the predicted mode at its response; dashes: f_mr/2)";
+        use crate::plot::fm_check;
+        super::write_figure(
+            &out,
+            "kf_power",
+            fm_check::SIZE,
+            |r| fm_check::draw(r, &panels, title),
+            |r| fm_check::draw(r, &panels, title),
+        )?;
+    }
     io::write_atomic(&out.join(format!("{}.md", g.out)), md.as_bytes())?;
     Ok((g.modes && !g.predictions.is_empty()).then(|| {
         format!(
@@ -426,6 +465,45 @@ fn fm_verdict(
         "**disagrees**"
     };
     format!("{agree}: {seen}; predicted {said}")
+}
+
+/// One run's panel of the (k, f) figure: the power of its tracked lattice's plane waves
+/// from sample `from` on, the modes of one |q| summed per polarization, with the
+/// prediction's mode and response frequency (None without a periodic trajectory).
+fn kf_panel(
+    traj: &crate::trajectory::Trajectory,
+    from: usize,
+    label: &str,
+    scene: &DemScene,
+    prediction: Option<&crate::jobs::predict::Prediction>,
+) -> Option<crate::plot::fm_check::Panel> {
+    let (spectra, df) = crate::spectral::mode_spectra(traj, from)?;
+    let mut columns: Vec<(f64, bool, Vec<f64>)> = Vec::new();
+    for s in &spectra {
+        let q = ((s.m[0] * s.m[0] + s.m[1] * s.m[1]) as f64).sqrt();
+        match columns
+            .iter_mut()
+            .find(|c| (c.0 - q).abs() < 1e-9 && c.1 == s.longitudinal)
+        {
+            Some(c) => c.2.iter_mut().zip(&s.power).for_each(|(a, b)| *a += b),
+            None => columns.push((q, s.longitudinal, s.power.clone())),
+        }
+    }
+    let bins = columns.first().map_or(0, |c| c.2.len());
+    let n = traj.size as f64;
+    let predicted = prediction.and_then(|p| {
+        let q = p.dominant.wavevector?;
+        // q in units of 1/a (the fitted lattice's), as in the table's cell.
+        let m = q[0].hypot(q[1]) * n / (2.0 * std::f64::consts::PI);
+        Some((m, p.dominant.branch == "L", p.response_frequency_hz.value))
+    });
+    Some(crate::plot::fm_check::Panel {
+        label: label.to_string(),
+        columns,
+        freqs: (0..bins).map(|k| k as f64 * df).collect(),
+        half_rate: scene.dem.plate.modulation_rate_hz.map(|r| 0.5 * r),
+        predicted,
+    })
 }
 
 /// The prediction of run `name`: `<results>/<folder>/<last component of name>/

@@ -7,6 +7,7 @@
 
 pub mod dispersion;
 pub mod fit;
+pub mod fm_check;
 pub mod lindemann;
 pub mod pattern;
 pub mod prediction;

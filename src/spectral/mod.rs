@@ -319,11 +319,24 @@ pub struct DominantMode {
     pub growth_rate: f64,
 }
 
-/// [`DominantMode`] of the samples from `from` on of a periodic trajectory (None for
-/// another boundary or fewer than four samples): every wavevector of the n x n lattice
-/// but q = 0, both polarizations (L along q, T across), the plain periodogram of the
-/// mode amplitude (its mean removed), the largest value over frequencies above 0.
-pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
+/// The periodogram of one plane-wave mode of a periodic lattice's record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeSpectrum {
+    /// (m₁, m₂): q = 2π (m₁, m₂)/(n a), folded into −n/2 < m ≤ n/2.
+    pub m: [i64; 2],
+    /// Longitudinal (p ∥ q) rather than transverse.
+    pub longitudinal: bool,
+    /// The plain periodogram of the mode amplitude (its mean removed), a² s, at the
+    /// frequencies k / (len Δt), k = 0 ..= len/2.
+    pub power: Vec<f64>,
+    /// ⟨|A|²⟩ over the first and over the second half of the record (a²).
+    pub halves: [f64; 2],
+}
+
+/// Every plane-wave mode of the samples from `from` on of a periodic trajectory (None
+/// for another boundary or fewer than four samples): every wavevector of the n x n lattice
+/// but q = 0, both polarizations (L along q, T across), with the frequency step 1/(len Δt).
+pub fn mode_spectra(traj: &Trajectory, from: usize) -> Option<(Vec<ModeSpectrum>, f64)> {
     let n = traj.size;
     let samples = traj.samples().saturating_sub(from);
     if traj.boundary != crate::lattice::Boundary::Periodic || samples < 4 || n < 2 {
@@ -338,7 +351,7 @@ pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
             m
         }
     };
-    let mut best: Option<DominantMode> = None;
+    let mut out = Vec::with_capacity(2 * n * n);
     for m1 in 0..n {
         for m2 in 0..n {
             if m1 == 0 && m2 == 0 {
@@ -359,34 +372,52 @@ pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
                 let a = &mode_amplitudes(traj, q, p)[from..];
                 let mean = a.iter().sum::<Complex64>() / a.len() as f64;
                 let x: Vec<Complex64> = a.iter().map(|v| v - mean).collect();
-                let pg = periodogram(&x, dt);
-                // Two-sided FFT order: bins 1 ..= len/2 are the positive frequencies.
-                let Some((bin, &power)) = pg
-                    .iter()
-                    .enumerate()
-                    .take(x.len() / 2 + 1)
-                    .skip(1)
-                    .max_by(|a, b| a.1.total_cmp(b.1))
-                else {
-                    continue;
-                };
-                if best.is_some_and(|b| b.power >= power) {
-                    continue;
-                }
+                // Two-sided FFT order: bins 0 ..= len/2 are f ≥ 0.
+                let mut power = periodogram(&x, dt);
+                power.truncate(x.len() / 2 + 1);
                 let half = x.len() / 2;
                 let mean_power =
                     |s: &[Complex64]| s.iter().map(|v| v.norm_sqr()).sum::<f64>() / s.len() as f64;
-                let (p1, p2) = (mean_power(&x[..half]), mean_power(&x[half..]));
-                let gap = 0.5 * x.len() as f64 * dt;
-                best = Some(DominantMode {
+                out.push(ModeSpectrum {
                     m,
                     longitudinal,
-                    frequency_hz: bin as f64 / (x.len() as f64 * dt),
                     power,
-                    growth_rate: (p2 / p1).ln() / (2.0 * gap),
+                    halves: [mean_power(&x[..half]), mean_power(&x[half..])],
                 });
             }
         }
+    }
+    Some((out, 1.0 / (samples as f64 * dt)))
+}
+
+/// [`DominantMode`] of the samples from `from` on of a periodic trajectory (None for
+/// another boundary or fewer than four samples): over [`mode_spectra`], the largest
+/// periodogram value above f = 0 (the first mode met on a tie).
+pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
+    let (spectra, df) = mode_spectra(traj, from)?;
+    let samples = traj.samples().saturating_sub(from);
+    let gap = 0.5 * samples as f64 / traj.sample_hz;
+    let mut best: Option<DominantMode> = None;
+    for s in &spectra {
+        let Some((bin, &power)) = s
+            .power
+            .iter()
+            .enumerate()
+            .skip(1)
+            .max_by(|a, b| a.1.total_cmp(b.1))
+        else {
+            continue;
+        };
+        if best.is_some_and(|b| b.power >= power) {
+            continue;
+        }
+        best = Some(DominantMode {
+            m: s.m,
+            longitudinal: s.longitudinal,
+            frequency_hz: bin as f64 * df,
+            power,
+            growth_rate: (s.halves[1] / s.halves[0]).ln() / (2.0 * gap),
+        });
     }
     best
 }
