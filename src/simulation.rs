@@ -164,13 +164,14 @@ impl Simulation {
             samples: (run.duration * run.sample_hz * (1.0 + 1e-12)).floor() as usize,
         };
         let settings = if modal && !integrator {
-            if sampling().samples == 0 {
+            let s = sampling();
+            if s.samples == 0 {
                 return Err(SimulationError::TooShort {
                     duration: run.duration,
-                    dt: 1.0 / run.sample_hz,
+                    dt: s.step,
                 });
             }
-            sampling()
+            s
         } else {
             match choose_settings(&system, &run, &initial, omega_max) {
                 Ok(s) => s,

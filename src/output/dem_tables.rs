@@ -363,11 +363,12 @@ fn group_figure(
             let size = traj.as_ref().map_or(0, |tr| tr.size);
             let prediction = read_prediction(results, g.predictions, name);
             let predicted = predicted_mode(prediction.as_ref(), size);
-            if let Some(panel) = traj
+            // Every mode's spectrum once: the figure's panel and the table's dominant mode.
+            let spectra = traj
                 .as_ref()
-                .and_then(|tr| kf_panel(tr, from, label, scene, prediction.as_ref()))
-            {
-                panels.push(panel);
+                .and_then(|tr| crate::spectral::mode_spectra(tr, from).map(|s| (tr, s)));
+            if let Some((tr, (s, df))) = &spectra {
+                panels.push(kf_panel(s, *df, tr.size, label, scene, prediction.as_ref()));
             }
             let crossing = switch.and_then(|ts| {
                 (0..t.len())
@@ -381,8 +382,8 @@ fn group_figure(
                 crossing,
                 span,
             );
-            modes += &match traj.as_ref().and_then(|tr| {
-                crate::spectral::dominant_mode(tr, from).map(|m| (tr.samples() - from, m))
+            modes += &match spectra.as_ref().and_then(|(tr, (s, df))| {
+                crate::spectral::strongest(s, *df).map(|m| (tr.samples() - from, m))
             }) {
                 Some((count, m)) => format!(
                     "| `{name}` | {label} | {count} | ({}, {}) | {} | {:.2} | {half_rate} | {:+.2} | {predicted} | {verdict} |\n",
@@ -467,19 +468,19 @@ fn fm_verdict(
     format!("{agree}: {seen}; predicted {said}")
 }
 
-/// One run's panel of the (k, f) figure: the power of its tracked lattice's plane waves
-/// from sample `from` on, the modes of one |q| summed per polarization, with the
-/// prediction's mode and response frequency (None without a periodic trajectory).
+/// One run's panel of the (k, f) figure: its tracked lattice's mode `spectra` (frequency
+/// step `df`, an n x n lattice), the modes of one |q| summed per polarization, with the
+/// prediction's mode and response frequency.
 fn kf_panel(
-    traj: &crate::trajectory::Trajectory,
-    from: usize,
+    spectra: &[crate::spectral::ModeSpectrum],
+    df: f64,
+    n: usize,
     label: &str,
     scene: &DemScene,
     prediction: Option<&crate::jobs::predict::Prediction>,
-) -> Option<crate::plot::fm_check::Panel> {
-    let (spectra, df) = crate::spectral::mode_spectra(traj, from)?;
+) -> crate::plot::fm_check::Panel {
     let mut columns: Vec<(f64, bool, Vec<f64>)> = Vec::new();
-    for s in &spectra {
+    for s in spectra {
         let q = ((s.m[0] * s.m[0] + s.m[1] * s.m[1]) as f64).sqrt();
         match columns
             .iter_mut()
@@ -490,20 +491,28 @@ fn kf_panel(
         }
     }
     let bins = columns.first().map_or(0, |c| c.2.len());
-    let n = traj.size as f64;
     let predicted = prediction.and_then(|p| {
-        let q = p.dominant.wavevector?;
-        // q in units of 1/a (the fitted lattice's), as in the table's cell.
-        let m = q[0].hypot(q[1]) * n / (2.0 * std::f64::consts::PI);
-        Some((m, p.dominant.branch == "L", p.response_frequency_hz.value))
+        let m = mode_index(p.dominant.wavevector?, n);
+        Some((
+            m[0].hypot(m[1]),
+            p.dominant.branch == "L",
+            p.response_frequency_hz.value,
+        ))
     });
-    Some(crate::plot::fm_check::Panel {
+    crate::plot::fm_check::Panel {
         label: label.to_string(),
         columns,
         freqs: (0..bins).map(|k| k as f64 * df).collect(),
         half_rate: scene.dem.plate.modulation_rate_hz.map(|r| 0.5 * r),
         predicted,
-    })
+    }
+}
+
+/// A predicted wavevector q (units of 1/a, the fitted lattice's) as the mode index m of
+/// q = 2π m/(n a) on an n x n lattice.
+fn mode_index(q: [f64; 2], n: usize) -> [f64; 2] {
+    let scale = n as f64 / (2.0 * std::f64::consts::PI);
+    [q[0] * scale, q[1] * scale]
 }
 
 /// The prediction of run `name`: `<results>/<folder>/<last component of name>/
@@ -530,8 +539,8 @@ fn predicted_mode(p: Option<&crate::jobs::predict::Prediction>, size: usize) -> 
         return "—".to_string();
     };
     let q = p.dominant.wavevector.map_or("—".to_string(), |q| {
-        let m = |x: f64| x * size as f64 / (2.0 * std::f64::consts::PI);
-        format!("({:.0}, {:.0})", m(q[0]), m(q[1]))
+        let m = mode_index(q, size);
+        format!("({:.0}, {:.0})", m[0], m[1])
     });
     format!(
         "{q}, {}, {:.2}, {:.2} ({:.2} … {:.2})",

@@ -76,15 +76,16 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         .map_err(text)?;
     chart
         .draw_series(p.columns.iter().flat_map(|(q, longitudinal, power)| {
-            let x = if *longitudinal { q - COLUMN } else { q + COLUMN };
+            let x = if *longitudinal {
+                q - COLUMN
+            } else {
+                q + COLUMN
+            };
             power.iter().enumerate().skip(1).map(move |(k, &v)| {
                 let l = ((v.max(max * 1e-30) / max).log10() / 3.0 + 1.0).clamp(0.0, 1.0);
                 let f = k as f64 * df;
                 Rectangle::new(
-                    [
-                        (x - COLUMN, f - 0.5 * df),
-                        (x + COLUMN, f + 0.5 * df),
-                    ],
+                    [(x - COLUMN, f - 0.5 * df), (x + COLUMN, f + 0.5 * df)],
                     heat(l).filled(),
                 )
             })

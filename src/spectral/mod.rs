@@ -391,14 +391,19 @@ pub fn mode_spectra(traj: &Trajectory, from: usize) -> Option<(Vec<ModeSpectrum>
 }
 
 /// [`DominantMode`] of the samples from `from` on of a periodic trajectory (None for
-/// another boundary or fewer than four samples): over [`mode_spectra`], the largest
-/// periodogram value above f = 0 (the first mode met on a tie).
+/// another boundary or fewer than four samples): [`strongest`] of its [`mode_spectra`].
 pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
     let (spectra, df) = mode_spectra(traj, from)?;
-    let samples = traj.samples().saturating_sub(from);
-    let gap = 0.5 * samples as f64 / traj.sample_hz;
+    strongest(&spectra, df)
+}
+
+/// The mode of the largest periodogram value above f = 0 among `spectra` (frequency step
+/// `df`, so a record of 1/df; the first mode met on a tie), and its growth between the
+/// record's halves, whose midpoints are 1/(2 df) apart.
+pub fn strongest(spectra: &[ModeSpectrum], df: f64) -> Option<DominantMode> {
+    let gap = 0.5 / df;
     let mut best: Option<DominantMode> = None;
-    for s in &spectra {
+    for s in spectra {
         let Some((bin, &power)) = s
             .power
             .iter()

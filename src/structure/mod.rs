@@ -318,8 +318,8 @@ pub fn stride(samples: usize, max: usize) -> Vec<usize> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Route {
-    /// From the site positions ([`sites`]): the pair sum of the blobs a noise-free render
-    /// would draw, no image (the default).
+    /// From the site positions ([`sites`]): the structure factor times the blob's form
+    /// factor — the correlation a noise-free render would give, no image (the default).
     #[default]
     Sites,
     /// From the rendered image ([`correlation_length`] of

@@ -50,8 +50,10 @@ pub struct SiteFrame {
     multiplier: Vec<f64>,
     /// Ŵ₁ along one axis.
     window: Vec<Complex64>,
-    /// Ring of the lag (dx, dy), dx, dy in −rmax ..= rmax, row-major (u32::MAX: none).
+    /// Ring of the lag (dx, dy), dx in −rmax ..= rmax, dy in 0 ..= rmax (C is even: the
+    /// rows dy < 0 are those mirrored), row-major (u32::MAX: none).
     ring: Vec<u32>,
+    /// Lags of each ring over the whole (2 rmax + 1)² window.
     count: Vec<f64>,
     rows_forward: Arc<dyn RealToComplex<f64>>,
     rows_inverse: Arc<dyn ComplexToReal<f64>>,
@@ -105,16 +107,16 @@ impl SiteFrame {
             })
             .collect();
         let side = 2 * rmax + 1;
-        let mut ring = vec![u32::MAX; side * side];
+        let mut ring = vec![u32::MAX; side * (rmax + 1)];
         let mut count = vec![0.0; rmax + 1];
-        for (iy, row) in ring.chunks_mut(side).enumerate() {
-            let dy = iy as f64 - rmax as f64;
+        for (dy, row) in ring.chunks_mut(side).enumerate() {
+            let mirrored = if dy == 0 { 1.0 } else { 2.0 };
             for (ix, slot) in row.iter_mut().enumerate() {
                 let dx = ix as f64 - rmax as f64;
-                let r = (dx * dx + dy * dy).sqrt().round() as usize;
+                let r = (dx * dx + (dy * dy) as f64).sqrt().round() as usize;
                 if r <= rmax {
                     *slot = r as u32;
-                    count[r] += 1.0;
+                    count[r] += mirrored;
                 }
             }
         }
@@ -224,7 +226,7 @@ impl SiteFrame {
         let mut sum = vec![0.0; rmax + 1];
         let mut out = vec![0.0; p];
         let mut inverse_scratch = self.rows_inverse.make_scratch_vec();
-        for (dy, rings) in self.ring.chunks(side).skip(rmax).enumerate() {
+        for (dy, rings) in self.ring.chunks(side).enumerate() {
             for (fx, v) in line.iter_mut().enumerate() {
                 *v = spec[fx * p + dy];
             }
