@@ -160,6 +160,82 @@ impl Trajectory {
         io::write_json(&dir.join("meta.json"), &serde_json::Value::Object(meta))
     }
 
+    /// A trajectory of an n x n lattice from flat arrays, checked as [`Trajectory::read`]
+    /// checks a folder (the messages name the arguments): `sites` (N x 2, site index
+    /// `ix * n + iy`, units of a; None: the square lattice `(ix a, iy a)`),
+    /// `displacements` (T x N x 2, units of a, sample-major), `velocities` (same layout,
+    /// a s⁻¹); `size` n ≥ 1, `spacing` a > 0, `sample_hz` > 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_arrays(
+        size: usize,
+        spacing: f64,
+        boundary: Boundary,
+        sample_hz: f64,
+        source: &str,
+        sites: Option<Vec<f64>>,
+        displacements: Vec<f64>,
+        velocities: Option<Vec<f64>>,
+    ) -> Result<Trajectory, String> {
+        if !((1..=1_000_000).contains(&size)
+            && (1e-100..=1e100).contains(&spacing)
+            && sample_hz > 0.0
+            && sample_hz <= MAX_SAMPLE_HZ)
+        {
+            return Err(format!(
+                "size = {size}, spacing = {} and sample_hz = {} Hz: give 1 <= size <= 1e6, 1e-100 <= spacing <= 1e100 and 0 < sample_hz <= {} Hz",
+                io::num(spacing),
+                io::num(sample_hz),
+                io::sig(MAX_SAMPLE_HZ, 3)
+            ));
+        }
+        let n = size * size;
+        let sites = sites.unwrap_or_else(|| {
+            let grid = Lattice::geometry(size, spacing, boundary).sites();
+            grid.iter().flatten().copied().collect()
+        });
+        if sites.len() != 2 * n {
+            return Err(format!(
+                "sites hold {} positions, expected {n} (size {size}: an {size} x {size} lattice)",
+                sites.len() / 2
+            ));
+        }
+        if displacements.len() % (2 * n) != 0 || displacements.is_empty() {
+            return Err(format!(
+                "displacements hold {} values: give T x {n} x 2 (T >= 1 samples of {n} sites)",
+                displacements.len()
+            ));
+        }
+        let samples = displacements.len() / (2 * n);
+        if let Some(v) = &velocities {
+            if v.len() != displacements.len() {
+                return Err(format!(
+                    "velocities hold {} values, the displacements {}: give both T x {n} x 2",
+                    v.len(),
+                    displacements.len()
+                ));
+            }
+        }
+        check_values(
+            &sites,
+            &displacements,
+            velocities.as_deref(),
+            [size, samples],
+            [spacing, sample_hz],
+            ["sites", "displacements", "velocities", "the spacing"],
+        )?;
+        Ok(Trajectory {
+            size,
+            spacing,
+            boundary,
+            sample_hz,
+            source: source.to_string(),
+            sites: sites.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            displacements,
+            velocities,
+            extra: serde_json::Map::new(),
+        })
+    }
+
     /// Read a trajectory directory, checking that the files agree with each other and
     /// that the numbers are finite and within what the spectra can square and sum
     /// (|u| ≤ [`MAX_DISPLACEMENT`] a, sample rate ≤ [`MAX_SAMPLE_HZ`]).
@@ -246,56 +322,20 @@ impl Trajectory {
             }
             _ => None,
         };
-        // Non-finite data are refused here, for every command that reads a trajectory:
-        // no table or figure is ever made of NaN.
-        let per_sample = 2 * n.max(1);
-        // Velocities are bounded per sample interval: MAX_DISPLACEMENT a over 1/f.
-        for (file, data, limit, bound) in [
-            (
+        check_values(
+            &sites,
+            &displacements,
+            velocities.as_deref(),
+            [size, ds[0]],
+            [spacing, sample_hz],
+            [
+                "sites.npy",
                 "displacements.npy",
-                Some(&displacements),
-                MAX_DISPLACEMENT,
-                format!("{} a", io::sig(MAX_DISPLACEMENT, 3)),
-            ),
-            (
                 "velocities.npy",
-                velocities.as_ref(),
-                MAX_DISPLACEMENT * sample_hz,
-                format!(
-                    "{} a/s ({} a per sample interval)",
-                    io::sig(MAX_DISPLACEMENT * sample_hz, 3),
-                    io::sig(MAX_DISPLACEMENT, 3)
-                ),
-            ),
-        ] {
-            if let Some(i) = data.and_then(|d| d.iter().position(|x| !x.is_finite())) {
-                return Err(fail(format!(
-                    "{file} holds a non-finite value (sample {}, site {}): clean the data first",
-                    i / per_sample,
-                    (i % per_sample) / 2
-                )));
-            }
-            if let Some(i) = data.and_then(|d| d.iter().position(|x| x.abs() > limit)) {
-                return Err(fail(format!(
-                    "{file} holds {} (sample {}, site {}), beyond {bound}: its power would overflow the spectra (the values are in units of the lattice constant a)",
-                    io::num(data.map_or(0.0, |d| d[i])),
-                    i / per_sample,
-                    (i % per_sample) / 2,
-                )));
-            }
-        }
-        if sites.iter().any(|x| !x.is_finite()) {
-            return Err(fail("sites.npy holds a non-finite position".into()));
-        }
-        if let Some(d) = neighbour_distance(&sites, size) {
-            if (d / spacing - 1.0).abs() > 0.1 {
-                return Err(fail(format!(
-                    "neighbouring sites of sites.npy (index ix * n + iy) lie {} apart (median), but meta.json says spacing = {}: give the sites in the unit of spacing, ordered ix * n + iy, or the spacing they have",
-                    io::sig(d, 4),
-                    io::num(spacing)
-                )));
-            }
-        }
+                "meta.json",
+            ],
+        )
+        .map_err(fail)?;
         let mut extra = meta.clone();
         for k in [
             "size",
@@ -320,6 +360,72 @@ impl Trajectory {
             extra,
         })
     }
+}
+
+/// The checks every trajectory passes, read from a folder or built from arrays: finite
+/// displacements (and velocities) within what the spectra can square and sum, finite
+/// sites whose index neighbours lie `spacing` apart. `[n, samples]`, `[spacing,
+/// sample_hz]`; `names` are the sites', displacements', velocities' and the spacing's
+/// sources as the messages name them.
+fn check_values(
+    sites: &[f64],
+    displacements: &[f64],
+    velocities: Option<&[f64]>,
+    [size, _samples]: [usize; 2],
+    [spacing, sample_hz]: [f64; 2],
+    [sites_name, disp_name, vel_name, spacing_name]: [&str; 4],
+) -> Result<(), String> {
+    // Non-finite data are refused here, for every command that reads a trajectory:
+    // no table or figure is ever made of NaN.
+    let per_sample = 2 * (size * size).max(1);
+    // Velocities are bounded per sample interval: MAX_DISPLACEMENT a over 1/f.
+    for (file, data, limit, bound) in [
+        (
+            disp_name,
+            Some(displacements),
+            MAX_DISPLACEMENT,
+            format!("{} a", io::sig(MAX_DISPLACEMENT, 3)),
+        ),
+        (
+            vel_name,
+            velocities,
+            MAX_DISPLACEMENT * sample_hz,
+            format!(
+                "{} a/s ({} a per sample interval)",
+                io::sig(MAX_DISPLACEMENT * sample_hz, 3),
+                io::sig(MAX_DISPLACEMENT, 3)
+            ),
+        ),
+    ] {
+        if let Some(i) = data.and_then(|d| d.iter().position(|x| !x.is_finite())) {
+            return Err(format!(
+                "{file} holds a non-finite value (sample {}, site {}): clean the data first",
+                i / per_sample,
+                (i % per_sample) / 2
+            ));
+        }
+        if let Some(i) = data.and_then(|d| d.iter().position(|x| x.abs() > limit)) {
+            return Err(format!(
+                "{file} holds {} (sample {}, site {}), beyond {bound}: its power would overflow the spectra (the values are in units of the lattice constant a)",
+                io::num(data.map_or(0.0, |d| d[i])),
+                i / per_sample,
+                (i % per_sample) / 2,
+            ));
+        }
+    }
+    if sites.iter().any(|x| !x.is_finite()) {
+        return Err(format!("{sites_name} holds a non-finite position"));
+    }
+    if let Some(d) = neighbour_distance(sites, size) {
+        if (d / spacing - 1.0).abs() > 0.1 {
+            return Err(format!(
+                "neighbouring sites of {sites_name} (index ix * n + iy) lie {} apart (median), but {spacing_name} says spacing = {}: give the sites in the unit of spacing, ordered ix * n + iy, or the spacing they have",
+                io::sig(d, 4),
+                io::num(spacing)
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The median distance between index neighbours ((ix, iy)–(ix, iy + 1) and

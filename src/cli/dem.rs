@@ -128,6 +128,7 @@ pub fn run_scene(
     let mut show = |steps: u64, total: u64| {
         bar.set_length(total);
         bar.set_position(steps);
+        std::ops::ControlFlow::Continue(())
     };
     let summary = granlat::output::dem::run_scene(scene, &text, out, sys, start, &mut show)
         .map_err(|e| e.message(file))?;

@@ -239,6 +239,16 @@ impl Csv {
         }
     }
 
+    /// A table read back from its text (a header line and rows of cells).
+    pub fn from_text(text: &str) -> Csv {
+        let columns = text.lines().next().map_or(0, |h| h.split(',').count());
+        let mut text = text.to_string();
+        if !text.ends_with('\n') {
+            text.push('\n');
+        }
+        Csv { text, columns }
+    }
+
     /// Append one row; panics (a programmer error) if the cell count is wrong.
     pub fn row(&mut self, cells: &[&dyn std::fmt::Display]) {
         assert_eq!(cells.len(), self.columns, "CSV row width");

@@ -181,6 +181,15 @@ pub enum DemRunError {
         /// The missing folder.
         path: PathBuf,
     },
+    /// The caller stopped the run (its progress callback said so): the outputs of a
+    /// finished run are not written; the last periodic checkpoint, if any, continues it.
+    #[error("{}: the run was stopped at step {step}; continue it from its last checkpoint with --resume (none is written before the first checkpoint period)", path.display())]
+    Stopped {
+        /// The run's checkpoint path.
+        path: PathBuf,
+        /// The step at which it stopped.
+        step: u64,
+    },
     /// The integration failed (a blow-up).
     #[error("{0}")]
     Step(#[from] crate::dem::DemError),
@@ -427,7 +436,8 @@ fn test_failure_step() -> Option<u64> {
 
 /// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied
 /// to) on the poured bed `sys` into `out`, starting as `start` says; `progress(steps,
-/// total)` is called after every event. Nothing is written before the start is known
+/// total)` is called after every event, and a `Break` from it stops the run
+/// ([`DemRunError::Stopped`]; the checkpoint written last stays for `--resume`). Nothing is written before the start is known
 /// to be good; the checkpoint is removed once the run's outputs are all written.
 pub fn run_scene(
     scene: &DemScene,
@@ -435,7 +445,7 @@ pub fn run_scene(
     out: &Path,
     sys: &mut Bed,
     start: &Start,
-    progress: &mut dyn FnMut(u64, u64),
+    progress: &mut dyn FnMut(u64, u64) -> std::ops::ControlFlow<()>,
 ) -> Result<DemSummary, DemRunError> {
     let fp = fingerprint(scene_text);
     let frames_dir = out.join("frames");
@@ -501,7 +511,7 @@ pub fn run_scene(
                 return Err(e.into());
             }
         };
-        progress(sys.steps, total);
+        let go_on = progress(sys.steps, total);
         match ev {
             Event::Strobe(k) => {
                 let f = camera::map(sys, scene.dem.camera.height, ppd, full);
@@ -523,6 +533,12 @@ pub fn run_scene(
             }
             Event::Done => break,
             Event::Trace | Event::Switch(_) | Event::Settling => {}
+        }
+        if go_on.is_break() {
+            return Err(DemRunError::Stopped {
+                path: ckpt,
+                step: sys.steps,
+            });
         }
     }
     let wall = driver.wall_before + clock.elapsed().as_secs_f64();

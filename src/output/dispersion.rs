@@ -34,29 +34,9 @@ pub fn write(scene: &Scene, run: &DispersionRun, out: &Path) -> Result<Said, Out
         |r| crate::plot::dispersion::draw(r, d, &title),
     )?;
     io::ensure_dir(out)?;
-    let mut modes = Csv::new(&["mode", "frequency_hz"]);
-    for (i, f) in d.modes_hz.iter().enumerate() {
-        modes.row(&[&i, &num(*f)]);
+    for (file, csv) in tables(run) {
+        csv.write(&out.join(file))?;
     }
-    modes.write(&out.join("modes.csv"))?;
-    if let Some(branch) = &d.branch_11t {
-        let mut csv = Csv::new(&["k_index", "k", "frequency_hz"]);
-        for p in branch {
-            csv.row(&[&p.k_index, &num(p.k), &num(p.frequency_hz)]);
-        }
-        csv.write(&out.join("branch_11T.csv"))?;
-    }
-    let mut bands = Csv::new(&["path_position", "kx", "ky", "branch", "frequency_hz"]);
-    for s in &d.path {
-        bands.row(&[
-            &num(s.position),
-            &num(s.q[0]),
-            &num(s.q[1]),
-            &s.branch.label(),
-            &num(s.frequency_hz),
-        ]);
-    }
-    bands.write(&out.join("dispersion.csv"))?;
     io::write_json(&out.join("dispersion.json"), &run.summary)?;
     io::write_atomic(&out.join("dispersion.png"), &figure.png)?;
     io::write_atomic(&out.join("dispersion.svg"), figure.svg.as_bytes())?;
@@ -78,6 +58,38 @@ pub fn write(scene: &Scene, run: &DispersionRun, out: &Path) -> Result<Said, Out
         )],
         ..Said::default()
     })
+}
+
+/// The tables of one lattice's dispersion, each with its file name: modes.csv,
+/// branch_11T.csv (periodic lattices) and dispersion.csv. What [`write()`] writes, and
+/// what the Python package returns as arrays.
+pub fn tables(run: &DispersionRun) -> Vec<(&'static str, Csv)> {
+    let d = &run.dispersion;
+    let mut out = Vec::new();
+    let mut modes = Csv::new(&["mode", "frequency_hz"]);
+    for (i, f) in d.modes_hz.iter().enumerate() {
+        modes.row(&[&i, &num(*f)]);
+    }
+    out.push(("modes.csv", modes));
+    if let Some(branch) = &d.branch_11t {
+        let mut csv = Csv::new(&["k_index", "k", "frequency_hz"]);
+        for p in branch {
+            csv.row(&[&p.k_index, &num(p.k), &num(p.frequency_hz)]);
+        }
+        out.push(("branch_11T.csv", csv));
+    }
+    let mut bands = Csv::new(&["path_position", "kx", "ky", "branch", "frequency_hz"]);
+    for s in &d.path {
+        bands.row(&[
+            &num(s.position),
+            &num(s.q[0]),
+            &num(s.q[1]),
+            &s.branch.label(),
+            &num(s.frequency_hz),
+        ]);
+    }
+    out.push(("dispersion.csv", bands));
+    out
 }
 
 fn title(scene: &Scene, l: &Lattice) -> String {

@@ -5,7 +5,7 @@
 use super::{OutputError, Said};
 use crate::excite::nearest_11t_index;
 use crate::io::{self, num, Csv};
-use crate::jobs::ExciteRun;
+use crate::jobs::{Chart, ExciteRun};
 use crate::lattice::Boundary;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -26,79 +26,13 @@ pub const FILES: &[&str] = &[
 /// its warnings, the chart's timing and the analysis's line.
 pub fn write(name: &str, run: &ExciteRun, out: &Path) -> Result<Said, OutputError> {
     let a = &run.analysis;
-    let (modes, results) = (&a.modes, &a.results);
     io::ensure_dir(out)?;
-    let mut order: Vec<usize> = (0..modes.len()).collect();
-    order.sort_by(|&x, &y| modes[x].omega.total_cmp(&modes[y].omega).then(x.cmp(&y)));
-    let mut csv = Csv::new(&[
-        "mode",
-        "frequency_hz",
-        "multiplier",
-        "growth_rate",
-        "response_frequency_hz",
-        "unstable",
-        "lindemann_weight",
-        "k_index",
-        "qx",
-        "qy",
-        "px",
-        "py",
-        "branch",
-    ]);
-    for (rank, &k) in order.iter().enumerate() {
-        let (m, r) = (&modes[k], &results[k]);
-        let j = m.k_index.map_or(String::new(), |j| j.to_string());
-        // + 0.0 writes a signed zero as 0.
-        let pair = |v: Option<[f64; 2]>| {
-            v.map_or([String::new(), String::new()], |v| v.map(|x| num(x + 0.0)))
-        };
-        let (q, p) = (pair(m.q), pair(m.polarization));
-        csv.row(&[
-            &rank,
-            &num(m.omega / (2.0 * PI)),
-            &num(r.multiplier),
-            &num(r.growth_rate),
-            &num(r.response_hz),
-            &r.unstable,
-            &num(m.weight),
-            &j,
-            &q[0],
-            &q[1],
-            &p[0],
-            &p[1],
-            &m.branch().label(),
-        ]);
-    }
-    csv.write(&out.join("growth.csv"))?;
+    growth_table(run).write(&out.join("growth.csv"))?;
     io::write_json(&out.join("excite.json"), &run.summary)?;
     io::write_json(&out.join("summary.json"), &run.summary)?;
     if let Some(chart) = &run.chart {
         let (grid, points) = (&chart.grid, chart.points.as_slice());
-        let mut t = Csv::new(&[
-            "rate_hz",
-            "depth",
-            "max_growth_rate",
-            "dominant_k_index",
-            "unstable_undamped",
-            "dominant_frequency_hz",
-        ]);
-        for p in points {
-            let j = if p.dominant_omega > 0.0 && a.lattice.boundary == Boundary::Periodic {
-                nearest_11t_index(&a.lattice, p.dominant_omega).to_string()
-            } else {
-                String::new()
-            };
-            // Six significant digits: the chart's own accuracy (tr M to ~1e-5), and a
-            // table a third the size of full precision.
-            let (r, d, g) = (
-                format!("{:.6}", p.rate_hz),
-                format!("{:.5}", p.depth),
-                format!("{:.5e}", p.max_growth_rate),
-            );
-            let f = format!("{:.6e}", p.dominant_omega / (2.0 * PI));
-            t.row(&[&r, &d, &g, &j, &p.unstable_undamped, &f]);
-        }
-        t.write(&out.join("tongues.csv"))?;
+        chart_table(run, chart).write(&out.join("tongues.csv"))?;
         let title = format!(
             "{name}: growth rate of the fastest mode (γ = {} s⁻¹)",
             a.drive.gamma
@@ -170,4 +104,85 @@ fn rate(g: f64) -> String {
     } else {
         format!("decays at {:.4} 1/s", -g)
     }
+}
+
+/// growth.csv: every mode's Floquet result, by frequency, with its wavevector,
+/// polarization and branch (what [`write()`] writes; the Python package's `growth`).
+pub fn growth_table(run: &ExciteRun) -> Csv {
+    let a = &run.analysis;
+    let (modes, results) = (&a.modes, &a.results);
+    let mut order: Vec<usize> = (0..modes.len()).collect();
+    order.sort_by(|&x, &y| modes[x].omega.total_cmp(&modes[y].omega).then(x.cmp(&y)));
+    let mut csv = Csv::new(&[
+        "mode",
+        "frequency_hz",
+        "multiplier",
+        "growth_rate",
+        "response_frequency_hz",
+        "unstable",
+        "lindemann_weight",
+        "k_index",
+        "qx",
+        "qy",
+        "px",
+        "py",
+        "branch",
+    ]);
+    for (rank, &k) in order.iter().enumerate() {
+        let (m, r) = (&modes[k], &results[k]);
+        let j = m.k_index.map_or(String::new(), |j| j.to_string());
+        // + 0.0 writes a signed zero as 0.
+        let pair = |v: Option<[f64; 2]>| {
+            v.map_or([String::new(), String::new()], |v| v.map(|x| num(x + 0.0)))
+        };
+        let (q, p) = (pair(m.q), pair(m.polarization));
+        csv.row(&[
+            &rank,
+            &num(m.omega / (2.0 * PI)),
+            &num(r.multiplier),
+            &num(r.growth_rate),
+            &num(r.response_hz),
+            &r.unstable,
+            &num(m.weight),
+            &j,
+            &q[0],
+            &q[1],
+            &p[0],
+            &p[1],
+            &m.branch().label(),
+        ]);
+    }
+    csv
+}
+
+/// tongues.csv: the stability chart's points, six significant digits (what [`write()`]
+/// writes).
+pub fn chart_table(run: &ExciteRun, chart: &Chart) -> Csv {
+    let a = &run.analysis;
+    let points = chart.points.as_slice();
+    let mut t = Csv::new(&[
+        "rate_hz",
+        "depth",
+        "max_growth_rate",
+        "dominant_k_index",
+        "unstable_undamped",
+        "dominant_frequency_hz",
+    ]);
+    for p in points {
+        let j = if p.dominant_omega > 0.0 && a.lattice.boundary == Boundary::Periodic {
+            nearest_11t_index(&a.lattice, p.dominant_omega).to_string()
+        } else {
+            String::new()
+        };
+        // Six significant digits: the chart's own accuracy (tr M to ~1e-5), and a
+        // table a third the size of full precision.
+        let (r, d, g) = (
+            format!("{:.6}", p.rate_hz),
+            format!("{:.5}", p.depth),
+            format!("{:.5e}", p.max_growth_rate),
+        );
+        let f = format!("{:.6e}", p.dominant_omega / (2.0 * PI));
+        t.row(&[&r, &d, &g, &j, &p.unstable_undamped, &f]);
+    }
+    t
 }

@@ -50,22 +50,7 @@ pub fn write(
         traj.samples(),
         traj.sample_hz
     );
-    let mut csv = Csv::new(&DISPERSION_COLUMNS);
-    for p in &r.points {
-        let method = match p.method {
-            Estimator::Whittle => "whittle",
-            Estimator::Pencil => "pencil",
-        };
-        csv.row(&[
-            &p.k_index,
-            &num(p.k),
-            &num(p.frequency_hz),
-            &num(p.frequency_stderr_hz),
-            &num(p.damping_rate),
-            &num(p.damping_stderr),
-            &method,
-        ]);
-    }
+    let csv = points_table(r);
     // The figure first: a figure that cannot be drawn leaves no half set of files.
     let geometry = (traj.size, traj.spacing);
     let fig = match springs {
@@ -85,7 +70,7 @@ pub fn write(
     io::ensure_dir(out)?;
     csv.write(&out.join("dispersion_points.csv"))?;
     if let Ok(s) = springs {
-        modes_csv(s).write(&out.join("modes_fitted.csv"))?;
+        modes_table(s).write(&out.join("modes_fitted.csv"))?;
     }
     io::write_json(
         &out.join("fit.json"),
@@ -96,9 +81,31 @@ pub fn write(
     Ok(())
 }
 
+/// dispersion_points.csv: one row per fitted (1,1)_T wavenumber (what [`write()`]
+/// writes).
+pub fn points_table(r: &FitReport) -> Csv {
+    let mut csv = Csv::new(&DISPERSION_COLUMNS);
+    for p in &r.points {
+        let method = match p.method {
+            Estimator::Whittle => "whittle",
+            Estimator::Pencil => "pencil",
+        };
+        csv.row(&[
+            &p.k_index,
+            &num(p.k),
+            &num(p.frequency_hz),
+            &num(p.frequency_stderr_hz),
+            &num(p.damping_rate),
+            &num(p.damping_stderr),
+            &method,
+        ]);
+    }
+    csv
+}
+
 /// modes_fitted.csv: every mode of the joint fit (`line` is `mode` and `mode` its index
 /// for a fixed or free lattice, whose modes have no q; q and p are then empty).
-fn modes_csv(s: &SpringFit) -> Csv {
+pub fn modes_table(s: &SpringFit) -> Csv {
     let mut modes = Csv::new(&[
         "line",
         "qx",
@@ -166,7 +173,7 @@ pub fn write_bounded(
         |d| crate::plot::fit::draw_normal_modes(d, s, &title),
     )?;
     io::ensure_dir(out)?;
-    modes_csv(s).write(&out.join("modes_fitted.csv"))?;
+    modes_table(s).write(&out.join("modes_fitted.csv"))?;
     io::write_json(&out.join("fit.json"), &FitRecord::bounded(traj, s, caveats))?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;

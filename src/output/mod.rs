@@ -126,3 +126,14 @@ pub fn write_melting_figures(
         |r| structure::draw(r, structures, &title),
     )
 }
+
+/// structure.csv: ξ (lattice constants; `xi_box_limited` where it reached the box) and
+/// Ψ₄ per structure sample, as `simulate` and `track` write it.
+pub fn structure_table(points: &[crate::structure::StructurePoint]) -> crate::io::Csv {
+    let mut sc = crate::io::Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
+    for p in points {
+        let n = crate::io::num;
+        sc.row(&[&n(p.time), &n(p.xi), &p.box_limited, &n(p.psi4)]);
+    }
+    sc
+}

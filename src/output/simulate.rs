@@ -118,35 +118,7 @@ fn write_figures(scene: &Scene, out: &Path, reports: &[RunReport]) -> Result<(),
 pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport, OutputError> {
     let traj = &run.outcome.trajectory;
     let o = &run.observables;
-    let mut columns = vec![
-        "time".to_string(),
-        "lindemann".into(),
-        "energy".into(),
-        "kinetic".into(),
-        "potential".into(),
-    ];
-    columns.extend((0..o.modes).map(|j| format!("power_11T_{j}")));
-    let names: Vec<&str> = columns.iter().map(String::as_str).collect();
-    let mut csv = Csv::new(&names);
-    for (k, gm) in o.lindemann.iter().enumerate() {
-        let mut cells: Vec<String> = vec![num(traj.time(k)), num(*gm)];
-        cells.extend(
-            o.energy
-                .get(k)
-                .map_or([f64::NAN; 3], |e| *e)
-                .iter()
-                .map(|&x| num(x)),
-        );
-        let power = &o.power_11t[k * o.modes..(k + 1) * o.modes];
-        cells.extend(power.iter().map(|&p| num(p)));
-        let refs: Vec<&dyn std::fmt::Display> =
-            cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
-        csv.row(&refs);
-    }
-    let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
-    for p in &run.structure {
-        sc.row(&[&num(p.time), &num(p.xi), &p.box_limited, &num(p.psi4)]);
-    }
+    let [(_, csv), (_, sc)] = tables(run);
     io::ensure_dir(dir)?;
     sc.write(&dir.join("structure.csv"))?;
     if trajectory {
@@ -181,4 +153,41 @@ pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport
         },
         line,
     })
+}
+
+/// A run's tables, each with its file name: observables.csv (γ_M, the energies, the
+/// (1,1)_T mode powers per sample) and structure.csv (ξ, Ψ₄). What [`write_run`]
+/// writes, and what the Python package returns as arrays.
+pub fn tables(run: &SimRun) -> [(&'static str, Csv); 2] {
+    let traj = &run.outcome.trajectory;
+    let o = &run.observables;
+    let mut columns = vec![
+        "time".to_string(),
+        "lindemann".into(),
+        "energy".into(),
+        "kinetic".into(),
+        "potential".into(),
+    ];
+    columns.extend((0..o.modes).map(|j| format!("power_11T_{j}")));
+    let names: Vec<&str> = columns.iter().map(String::as_str).collect();
+    let mut csv = Csv::new(&names);
+    for (k, gm) in o.lindemann.iter().enumerate() {
+        let mut cells: Vec<String> = vec![num(traj.time(k)), num(*gm)];
+        cells.extend(
+            o.energy
+                .get(k)
+                .map_or([f64::NAN; 3], |e| *e)
+                .iter()
+                .map(|&x| num(x)),
+        );
+        let power = &o.power_11t[k * o.modes..(k + 1) * o.modes];
+        cells.extend(power.iter().map(|&p| num(p)));
+        let refs: Vec<&dyn std::fmt::Display> =
+            cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
+        csv.row(&refs);
+    }
+    [
+        ("observables.csv", csv),
+        ("structure.csv", super::structure_table(&run.structure)),
+    ]
 }

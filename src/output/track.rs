@@ -14,6 +14,14 @@ pub const FILES: &[&str] = &["trajectory", "peaks.csv", "structure.csv"];
 pub fn write(job: &TrackJob, out: &Path) -> Result<(), OutputError> {
     let tracked = &job.tracked;
     tracked.trajectory.write(&out.join("trajectory"))?;
+    peaks_table(job).write(&out.join("peaks.csv"))?;
+    super::structure_table(&job.structure).write(&out.join("structure.csv"))?;
+    Ok(())
+}
+
+/// peaks.csv: every localized peak of a track job (what [`write()`] writes).
+pub fn peaks_table(job: &TrackJob) -> Csv {
+    let tracked = &job.tracked;
     let mut csv = Csv::new(&[
         "frame",
         "x_px",
@@ -38,11 +46,5 @@ pub fn write(job: &TrackJob, out: &Path) -> Result<(), OutputError> {
             &site,
         ]);
     }
-    csv.write(&out.join("peaks.csv"))?;
-    let mut sc = Csv::new(&["time", "xi", "xi_box_limited", "psi4"]);
-    for p in &job.structure {
-        sc.row(&[&num(p.time), &num(p.xi), &p.box_limited, &num(p.psi4)]);
-    }
-    sc.write(&out.join("structure.csv"))?;
-    Ok(())
+    csv
 }

@@ -1,0 +1,139 @@
+//! The DEM of the vibrated layer: run a scene into its folder (`granlat dem`) and read a
+//! run's results back as arrays.
+
+use crate::convert::{detached, json, table, value_error};
+use crate::trajectory::Trajectory;
+use granlat::dem::scene::DemScene;
+use granlat::output::dem::{DemRunError, Start};
+use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+
+/// Run a DEM scene file into its folder, as ``granlat dem SCENE`` does (the same files:
+/// frames/, trace.csv, summary.json, the analysis and figures, state.bin; checkpoints as
+/// it goes). ``out`` defaults to ``results/NAME``; ``resume`` continues the folder's
+/// checkpoint.bin, ``extend`` (drive periods) extends its finished run from state.bin,
+/// ``start_from`` starts from another run's state; ``overwrite`` replaces outputs another
+/// command wrote (the CLI's --overwrite). ``progress(steps, total)`` is called about a
+/// thousand times. Ctrl-C stops the run with ``KeyboardInterrupt``: no output of a
+/// finished run is written, and ``resume=True`` continues from the last checkpoint.
+/// Returns summary.json's record.
+#[pyfunction]
+#[pyo3(signature = (scene, out = None, *, resume = false, extend = None, start_from = None, overwrite = false, progress = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn dem_run<'py>(
+    py: Python<'py>,
+    scene: PathBuf,
+    out: Option<PathBuf>,
+    resume: bool,
+    extend: Option<f64>,
+    start_from: Option<PathBuf>,
+    overwrite: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = DemScene::load(&scene).map_err(value_error)?;
+    let text = std::fs::read_to_string(&scene)
+        .map_err(|e| value_error(format!("{}: {e}", scene.display())))?;
+    let out = out.unwrap_or_else(|| Path::new("results").join(&s.name));
+    let start = match (extend, resume, start_from) {
+        (Some(n), false, None) if n.is_finite() && n > 0.0 => Start::Extend(n),
+        (Some(n), false, None) => {
+            return Err(value_error(format!(
+                "extend = {n}: give a number of drive periods > 0"
+            )))
+        }
+        (None, true, None) => Start::Resume,
+        (None, false, Some(f)) => Start::From(f),
+        (None, false, None) => match &s.dem.run.start_from {
+            Some(f) => Start::From(PathBuf::from(f)),
+            None => Start::Poured,
+        },
+        _ => {
+            return Err(value_error(
+                "give at most one of resume, extend and start_from",
+            ))
+        }
+    };
+    let ckpt = out.join(granlat::output::dem::CHECKPOINT);
+    if ckpt.exists() && !matches!(start, Start::Resume) && !overwrite {
+        return Err(value_error(format!(
+            "{}: an interrupted run of this folder can be continued: give resume=True to continue it, or overwrite=True to start again",
+            ckpt.display()
+        )));
+    }
+    granlat::io::claim::claim(
+        &out,
+        &granlat::output::dem::files(),
+        "dem",
+        &scene,
+        overwrite,
+    )
+    .map_err(value_error)?;
+    let done = detached(py, |stop| {
+        let mut bed = granlat::output::dem::pour(&s)?;
+        let mut last = 0u64;
+        let mut show = |steps: u64, total: u64| {
+            if stop.load(Ordering::Relaxed) {
+                return ControlFlow::Break(());
+            }
+            if let Some(cb) = &progress {
+                if steps >= last + total / 1000 || steps == total {
+                    last = steps;
+                    let called = Python::attach(|py| cb.call1(py, (steps, total)).map(drop));
+                    if called.is_err() {
+                        stop.store(true, Ordering::Relaxed);
+                        return ControlFlow::Break(());
+                    }
+                }
+            }
+            ControlFlow::Continue(())
+        };
+        granlat::output::dem::run_scene(&s, &text, &out, &mut bed, &start, &mut show)
+    })?;
+    match done {
+        Ok(summary) => crate::convert::record(py, &summary),
+        Err(e @ DemRunError::Stopped { .. }) => Err(PyKeyboardInterrupt::new_err(e.to_string())),
+        Err(e) => Err(value_error(e.message(&scene))),
+    }
+}
+
+/// A finished DEM run's results from its folder: ``summary`` (summary.json), ``trace``
+/// (trace.csv: ``time_s``, ``plate_z_mm``, ``com_z_mm``, ``kinetic_per_grain_mgd``[,
+/// ``drive_hz``]), ``melting`` (melting.csv: ``time_s``, ``lindemann``, ``xi_a``,
+/// ``psi4``, ``missing_fraction``; None without a tracked lattice), ``trajectory`` (the
+/// tracked lattice's :class:`Trajectory`, or None) and ``frames`` (the strobes'
+/// folder, for :func:`read_frames`).
+#[pyfunction]
+pub fn dem_read<'py>(py: Python<'py>, out: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let summary_text = std::fs::read_to_string(out.join("summary.json")).map_err(|e| {
+        value_error(format!(
+            "{}: {e}: no finished DEM run here (run the scene first)",
+            out.join("summary.json").display()
+        ))
+    })?;
+    let summary: serde_json::Value = serde_json::from_str(&summary_text)
+        .map_err(|e| value_error(format!("{}: {e}", out.join("summary.json").display())))?;
+    let d = PyDict::new(py);
+    d.set_item("summary", json(py, &summary)?)?;
+    for name in ["trace", "melting"] {
+        let path = out.join(format!("{name}.csv"));
+        match std::fs::read_to_string(&path) {
+            Ok(text) => d.set_item(name, table(py, &granlat::io::Csv::from_text(&text))?)?,
+            Err(_) => d.set_item(name, py.None())?,
+        }
+    }
+    let traj = out.join("trajectory");
+    if traj.join("meta.json").exists() {
+        let t = py
+            .detach(|| granlat::trajectory::Trajectory::read(&traj))
+            .map_err(value_error)?;
+        d.set_item("trajectory", Trajectory::wrap(t))?;
+    } else {
+        d.set_item("trajectory", py.None())?;
+    }
+    d.set_item("frames", out.join("frames"))?;
+    Ok(d)
+}
