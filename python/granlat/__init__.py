@@ -75,7 +75,7 @@ def _float64(name: str, a: Any, ndim: int) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
-def dispersion(scene: SceneLike, points: int = 60):
+def dispersion(scene: SceneLike, points: int = 120):
     """Normal modes and dispersion curves of a scene's lattice (``granlat dispersion``).
 
     Returns a dict (a list of them, one per variant, for a scene with a ``[sweep]``):

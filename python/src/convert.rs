@@ -108,7 +108,8 @@ pub fn to_json(v: &Bound<'_, PyAny>, at: &str) -> PyResult<serde_json::Value> {
 }
 
 /// One of the CLI's CSV tables as a dict of numpy columns, by header: a column of
-/// integers an int64 array, of numbers a float64 array (an empty cell NaN), of
+/// integers an int64 array, of numbers a float64 array (an empty cell NaN; a column
+/// of empty cells all NaN), of
 /// `true`/`false` a bool array, anything else a list of str. The cells are the
 /// shortest digits that read back to the same f64, so the arrays hold the CLI's numbers
 /// to the bit.
@@ -138,10 +139,9 @@ pub fn table<'py>(py: Python<'py>, csv: &Csv) -> PyResult<Bound<'py, PyDict>> {
             PyArray1::from_vec(py, v).into_any()
         } else if let (Some(v), false) = (bools, cells.is_empty()) {
             PyArray1::from_vec(py, v).into_any()
-        } else if let Some(v) = floats.filter(|_| cells.iter().any(|s| !s.is_empty())) {
+        } else if let Some(v) = floats {
+            // (An empty table's columns, and a column of empty cells, are float too.)
             PyArray1::from_vec(py, v).into_any()
-        } else if cells.is_empty() {
-            PyArray1::<f64>::zeros(py, 0, false).into_any()
         } else {
             PyList::new(py, cells)?.into_any()
         };

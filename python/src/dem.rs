@@ -74,8 +74,9 @@ pub fn dem_run<'py>(
     .map_err(value_error)?;
     let done = detached(py, |stop| {
         let mut bed = granlat::output::dem::pour(&s)?;
-        let mut last = 0u64;
+        let (mut last, mut seen) = (0u64, 0u64);
         let mut show = |steps: u64, total: u64| {
+            seen = steps;
             if stop.load(Ordering::Relaxed) {
                 return ControlFlow::Break(());
             }
@@ -91,7 +92,12 @@ pub fn dem_run<'py>(
             }
             ControlFlow::Continue(())
         };
-        granlat::output::dem::run_scene(&s, &text, &out, &mut bed, &start, &mut show)
+        let run = granlat::output::dem::run_scene(&s, &text, &out, &mut bed, &start, &mut show);
+        // The total is an estimate until the end: the last call says the run is done.
+        if let (Ok(_), Some(cb)) = (&run, &progress) {
+            let _ = Python::attach(|py| cb.call1(py, (seen, seen)).map(drop));
+        }
+        run
     })?;
     match done {
         Ok(summary) => crate::convert::record(py, &summary),

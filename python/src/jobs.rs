@@ -34,12 +34,18 @@ fn job_error(e: jobs::JobError) -> PyErr {
 /// ``kx``, ``ky`` in 1/a, ``branch`` "L"/"T", ``frequency_hz``), each a dict of numpy
 /// columns. ``points`` is the number of samples on Γ–X (the CLI's ``--points``).
 #[pyfunction]
-#[pyo3(signature = (scene, points = 60))]
+#[pyo3(signature = (scene, points = 120))]
 pub fn dispersion<'py>(
     py: Python<'py>,
     scene: &Scene,
-    points: usize,
+    points: i64,
 ) -> PyResult<Bound<'py, PyList>> {
+    if !(2..=100_000).contains(&points) {
+        return Err(value_error(format!(
+            "points = {points}: give 2 ..= 100000 samples on the Γ–X edge (the CLI's --points)"
+        )));
+    }
+    let points = points as usize;
     let s = &scene.inner;
     let runs = detached(py, |_| jobs::dispersion(s, points))?.map_err(job_error)?;
     let out = PyList::empty(py);
@@ -261,6 +267,8 @@ impl Observer for Watch {
 
 impl SimulateHooks for Hooks {
     fn observer(&mut self, label: &str, samples: usize) -> Box<dyn Observer> {
+        // Samples k = 0 ..= `samples` (t = 0 is the first): the trajectory's length.
+        let samples = samples + 1;
         Box::new(Watch {
             label: label.to_string(),
             samples,

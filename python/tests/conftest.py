@@ -1,0 +1,79 @@
+"""Shared fixtures: the `granlat` command line the package is checked against (the
+repository's release build, built here if it is missing), and small scenes."""
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Run the repository's `granlat` binary; returns the completed process."""
+    exe = Path(os.environ.get("GRANLAT_BIN", ROOT / "target" / "release" / "granlat"))
+    if not exe.exists():
+        subprocess.run(
+            ["cargo", "build", "--release", "--bin", "granlat"], cwd=ROOT, check=True
+        )
+
+    def run(*args, check=True, cwd=None):
+        p = subprocess.run(
+            [str(exe), *map(str, args)], capture_output=True, text=True, cwd=cwd
+        )
+        if check and p.returncode != 0:
+            raise AssertionError(f"granlat {' '.join(map(str, args))}: {p.stderr}")
+        return p
+
+    return run
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+# A thermal 8 x 8 periodic lattice in a Langevin bath: a record with a known f_BZ.
+BATH = """name = "bath"
+[lattice]
+size = 8
+boundary = "periodic"
+[coupling]
+f_bz_hz = 1.8
+next_nearest_ratio = 0.1
+[damping]
+rate = 0.3
+[bath]
+temperature = 1e-4
+seed = 3
+[initial]
+thermal = true
+[run]
+duration = 200.0
+sample_hz = 8.0
+"""
+
+# A forced, damped 8 x 8 lattice near its principal tongue.
+FORCED = """name = "forced"
+[lattice]
+size = 8
+boundary = "periodic"
+[coupling]
+f_bz_hz = 2.0
+next_nearest_ratio = 0.1
+[damping]
+rate = 0.2
+[forcing]
+rate_hz = 3.6
+depth = 0.3
+[bath]
+temperature = 1e-6
+seed = 1
+[initial]
+thermal = true
+[run]
+duration = 20.0
+sample_hz = 8.0
+"""
