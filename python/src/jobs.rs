@@ -394,6 +394,21 @@ pub fn fit<'py>(py: Python<'py>, trajectory: &Trajectory) -> PyResult<Bound<'py,
     Ok(d)
 }
 
+/// The wall time (s) of the library's fit job alone on `trajectory` (no conversion to
+/// Python values): the reference of the bench of the package's overhead
+/// (python/bench/fit_overhead.py).
+#[pyfunction]
+pub fn _fit_seconds(py: Python<'_>, trajectory: &Trajectory) -> PyResult<f64> {
+    let t = trajectory.inner.clone();
+    py.detach(|| {
+        let start = std::time::Instant::now();
+        let job = jobs::fit(&t).map(|j| j.record(&t));
+        let took = start.elapsed().as_secs_f64();
+        job.map(|_| took)
+    })
+    .map_err(job_error)
+}
+
 /// Track a stack of frames (`granlat track`): peaks found and localized to sub-pixel
 /// precision, the square lattice identified in the first frame, every frame linked to
 /// its sites.

@@ -24,6 +24,7 @@ fn _granlat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(jobs::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::fit, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::track, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::_fit_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::read_frames, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::lammps_frames, m)?)?;
     m.add_function(wrap_pyfunction!(dem::dem_run, m)?)?;
