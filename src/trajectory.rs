@@ -199,7 +199,7 @@ impl Trajectory {
                 sites.len() / 2
             ));
         }
-        if displacements.len() % (2 * n) != 0 || displacements.is_empty() {
+        if !displacements.len().is_multiple_of(2 * n) || displacements.is_empty() {
             return Err(format!(
                 "displacements hold {} values: give T x {n} x 2 (T >= 1 samples of {n} sites)",
                 displacements.len()

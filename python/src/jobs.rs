@@ -249,7 +249,7 @@ impl Observer for Watch {
         let Some(cb) = &self.progress else {
             return Ok(());
         };
-        if k % self.every != 0 && k + 1 != self.samples {
+        if !k.is_multiple_of(self.every) && k + 1 != self.samples {
             return Ok(());
         }
         Python::attach(
