@@ -3,7 +3,7 @@ record (the worked example's), against the library's fit job alone in the same p
 (`_granlat._fit_seconds`: the job's wall time inside Rust, no conversion), alternated,
 medians of REPEATS. Writes its section of results/performance.md.
 
-    pip install ./python && python3 python/bench/fit_overhead.py [REPEATS]
+    pip install ./python && python3 python/bench/fit_overhead.py [REPEATS, default 9]
 
 Run it on quiet cores (nothing else heavy running): both sides are timed in turn.
 """
@@ -35,7 +35,9 @@ def main(repeats=5):
         py_s.append(time.perf_counter() - start)
         rust_s.append(_granlat._fit_seconds(t))
     p, r = statistics.median(py_s), statistics.median(rust_s)
-    over = (p - r) / r
+    # Each Python call against the Rust job timed right after it: the pair's difference
+    # is the overhead, free of the drift between pairs.
+    over = statistics.median(a - b for a, b in zip(py_s, rust_s)) / r
     section = f"""<!-- bench:python_fit -->
 ## The Python package's overhead over the Rust job (fit of a 34 x 34 x 2048 record)
 
@@ -54,7 +56,8 @@ record: the worked example's numpy-made thermal lattice (f_BZ = 1.8 Hz, 2048 str
 | `granlat.fit` (Python) | {p:.4f} | {min(py_s):.4f} | {max(py_s):.4f} |
 | `jobs::fit` (Rust, same process) | {r:.4f} | {min(rust_s):.4f} | {max(rust_s):.4f} |
 
-Overhead: {100 * over:+.2f} % (target: below 5 %).
+Overhead: {100 * over:+.2f} % of the job (the median of the {repeats} pairs' differences
+over the job's median; target: below 5 %).
 <!-- /bench:python_fit -->
 """
     perf = ROOT / "results" / "performance.md"
@@ -68,4 +71,4 @@ Overhead: {100 * over:+.2f} % (target: below 5 %).
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 9)

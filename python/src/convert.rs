@@ -9,7 +9,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
+
+/// How often a long call checks for Ctrl-C.
+const POLL: Duration = Duration::from_millis(20);
 
 /// A one-line message of the library as Python's `ValueError`.
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -163,7 +167,8 @@ pub fn tables_into(
 }
 
 /// Run `work` off the interpreter (the GIL released, other Python threads go on) on a
-/// worker thread while this thread checks for signals every 20 ms. On Ctrl-C (or any
+/// worker thread while this thread checks for signals every 20 ms (and returns as
+/// soon as the work ends). On Ctrl-C (or any
 /// signal handler that raises) `stop` is set — jobs that can stop (simulate, the DEM)
 /// end at their next sample — and the handler's exception (`KeyboardInterrupt`) is
 /// raised once the work has returned; its result is then discarded. A panic in the work
@@ -177,10 +182,15 @@ where
     let mut raised: Option<PyErr> = None;
     let joined = py.detach(|| {
         std::thread::scope(|s| {
+            let (done, finished) = std::sync::mpsc::channel::<()>();
             let flag = stop.clone();
-            let worker = s.spawn(move || work(flag));
-            while !worker.is_finished() {
-                std::thread::sleep(Duration::from_millis(20));
+            let worker = s.spawn(move || {
+                let r = work(flag);
+                let _ = done.send(());
+                r
+            });
+            // Woken at once when the work ends (or panics: the sender is dropped).
+            while let Err(RecvTimeoutError::Timeout) = finished.recv_timeout(POLL) {
                 if raised.is_none() {
                     if let Err(e) = Python::attach(|py| py.check_signals()) {
                         raised = Some(e);
