@@ -14,7 +14,14 @@ command line for the same input — with numpy arrays in and out and no files ne
 Units: lengths in lattice constants a, wavevectors in 1/a, time in s, frequencies in
 Hz, rates in 1/s. A scene's keys, units and ranges: ``granlat template`` (the command
 line) or the scene template in the repository. Bad input raises ``ValueError`` with the
-command line's one-line message; Ctrl-C stops a long call with ``KeyboardInterrupt``.
+command line's one-line message (a wrong array type ``TypeError``).
+
+Every call releases the GIL while it works (other Python threads run). Ctrl-C stops
+``simulate`` and ``dem_run`` at their next sample or event with ``KeyboardInterrupt``;
+the other calls (``dispersion``, ``bloch``, ``excite``, ``fit``, ``track``, seconds at
+most on the bundled scenes) cannot stop midway: Ctrl-C raises ``KeyboardInterrupt`` as
+soon as they return, their result discarded. Nothing is left half-written: the only
+calls that write (``Trajectory.write``, ``dem_run``) write every file atomically.
 """
 
 from __future__ import annotations
