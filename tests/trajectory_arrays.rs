@@ -83,69 +83,21 @@ fn arrays_and_folders_are_refused_alike() {
         from_folder,
         from_arrays.replace("displacements", "displacements.npy")
     );
-    // Lengths, sizes, rates and spacings.
-    let err = |r: Result<Trajectory, String>| r.unwrap_err();
-    assert!(err(Trajectory::from_arrays(
-        4,
-        1.0,
-        Boundary::Free,
-        8.0,
-        "t",
-        None,
-        vec![0.0; 31],
-        None
-    ))
-    .contains("T x 16 x 2"));
-    assert!(err(Trajectory::from_arrays(
-        0,
-        1.0,
-        Boundary::Free,
-        8.0,
-        "t",
-        None,
-        vec![],
-        None
-    ))
-    .contains("1 <= size"));
-    assert!(err(Trajectory::from_arrays(
-        4,
-        1.0,
-        Boundary::Free,
-        -8.0,
-        "t",
-        None,
-        record(1, 4),
-        None
-    ))
-    .contains("sample_hz"));
-    let spread: Vec<f64> =
-        Trajectory::from_arrays(4, 3.0, Boundary::Free, 8.0, "t", None, record(1, 4), None)
-            .unwrap()
-            .sites
-            .iter()
-            .flatten()
-            .copied()
-            .collect();
-    assert!(err(Trajectory::from_arrays(
-        4,
-        1.0,
-        Boundary::Free,
-        8.0,
-        "t",
-        Some(spread),
-        record(1, 4),
-        None
-    ))
-    .contains("lie 3 apart"));
-    assert!(err(Trajectory::from_arrays(
-        4,
-        1.0,
-        Boundary::Free,
-        8.0,
-        "t",
-        None,
-        record(2, 4),
-        Some(record(1, 4))
-    ))
-    .contains("velocities hold"));
+    // Lengths, sizes, rates and spacings: (n, a, f, sites, displacements, velocities).
+    let refused = |n, a, f, sites, u, v| {
+        Trajectory::from_arrays(n, a, Boundary::Free, f, "t", sites, u, v).unwrap_err()
+    };
+    assert!(refused(4, 1.0, 8.0, None, vec![0.0; 31], None).contains("T x 16 x 2"));
+    assert!(refused(0, 1.0, 8.0, None, vec![], None).contains("1 <= size"));
+    assert!(refused(4, 1.0, -8.0, None, record(1, 4), None).contains("sample_hz"));
+    // Sites 3 apart for a spacing of 1.
+    let spread: Vec<f64> = granlat::lattice::Lattice::geometry(4, 3.0, Boundary::Free)
+        .sites()
+        .iter()
+        .flatten()
+        .copied()
+        .collect();
+    assert!(refused(4, 1.0, 8.0, Some(spread), record(1, 4), None).contains("lie 3 apart"));
+    let (u, v) = (record(2, 4), Some(record(1, 4)));
+    assert!(refused(4, 1.0, 8.0, None, u, v).contains("velocities hold"));
 }

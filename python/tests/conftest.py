@@ -77,3 +77,21 @@ thermal = true
 duration = 20.0
 sample_hz = 8.0
 """
+
+# A tiny DEM bed: 2 d of 1 mm grains in a 5 d box, two drive periods (a second or so).
+TINY_DEM = """name = "tiny"
+[dem.grains]
+diameter_mm = 1.0
+restitution = 0.3
+[dem.plate]
+gamma = 2.5
+drive_hz = 20.0
+restitution = 0.3
+[dem.layer]
+depth = 2.0
+box = 5.0
+[dem.run]
+periods = 2
+settle = 1.0
+strobe_start = 0
+"""

@@ -9,6 +9,7 @@ import time
 import pytest
 
 import granlat
+from conftest import TINY_DEM
 
 # A 34 x 34 anharmonic lattice in a bath, integrated with a fixed step (not the modal
 # tier): about a minute of work unless stopped, a sample every few milliseconds.
@@ -83,27 +84,12 @@ def test_a_raising_progress_callback_stops_the_run():
     assert len(calls) == 3
 
 
-TINY_DEM = """name = "tiny"
-[dem.grains]
-diameter_mm = 1.0
-restitution = 0.3
-[dem.plate]
-gamma = 2.5
-drive_hz = 20.0
-restitution = 0.3
-[dem.layer]
-depth = 2.0
-box = 8.0
-[dem.run]
-periods = 400
-settle = 1.0
-strobe_start = 0
-"""
 
 
 def test_ctrl_c_stops_a_dem_run_leaving_no_finished_outputs(tmp_path):
     scene = tmp_path / "tiny.toml"
-    scene.write_text(TINY_DEM)
+    # 400 periods of an 8 d box: minutes of work unless stopped.
+    scene.write_text(TINY_DEM.replace("box = 5.0", "box = 8.0").replace("periods = 2", "periods = 400"))
     out = tmp_path / "run"
     timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()

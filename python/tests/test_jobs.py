@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import granlat
-from conftest import BATH, FORCED, write
+from conftest import BATH, FORCED, TINY_DEM, write
 
 
 def read_csv(path):
@@ -194,22 +194,6 @@ def test_a_trajectory_written_by_python_is_read_by_the_cli(cli, tmp_path):
     t.write(tmp_path / "traj", overwrite=True)
 
 
-TINY_DEM = """name = "tiny"
-[dem.grains]
-diameter_mm = 1.0
-restitution = 0.3
-[dem.plate]
-gamma = 2.5
-drive_hz = 20.0
-restitution = 0.3
-[dem.layer]
-depth = 2.0
-box = 5.0
-[dem.run]
-periods = 2
-settle = 1.0
-strobe_start = 0
-"""
 
 
 def test_the_dem_run_matches_the_cli(cli, tmp_path):
