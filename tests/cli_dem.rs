@@ -616,3 +616,49 @@ fn a_modulated_run_resumes_and_continues_exactly() {
         assert!((f - want).abs() < 1e-9 * want, "t = {t}: {f} vs {want}");
     }
 }
+
+/// A run its caller stops (the progress callback's `Break`: the Python package's Ctrl-C)
+/// writes none of a finished run's outputs and keeps its last checkpoint, from which
+/// `--resume` finishes it bit-identically to an uninterrupted run.
+#[test]
+fn a_run_stopped_by_its_caller_resumes_as_an_uninterrupted_one() {
+    use granlat::output::dem::{DemRunError, Start};
+    use std::ops::ControlFlow;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("t.toml"), TINY).unwrap();
+    let r = granlat(dir.path(), &["dem", "t.toml", "--out", "full", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let scene = granlat::dem::scene::DemScene::from_toml_str(TINY, "t.toml").unwrap();
+    let out = dir.path().join("part");
+    let ckpt = out.join(granlat::output::dem::CHECKPOINT);
+    // Claimed as `granlat dem` claims its folder, so that --resume may continue it.
+    let files = granlat::output::dem::files();
+    granlat::io::claim::claim(&out, &files, "dem", &dir.path().join("t.toml"), false).unwrap();
+    let mut bed = granlat::output::dem::pour(&scene).unwrap();
+    // Stop at the first event after the first drive checkpoint exists.
+    let mut stop = |_: u64, _: u64| {
+        if ckpt.exists() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let stopped =
+        granlat::output::dem::run_scene(&scene, TINY, &out, &mut bed, &Start::Poured, &mut stop);
+    assert!(
+        matches!(stopped, Err(DemRunError::Stopped { .. })),
+        "{stopped:?}"
+    );
+    assert!(ckpt.exists() && !out.join("summary.json").exists());
+    let r = granlat(
+        dir.path(),
+        &["dem", "t.toml", "--out", "part", "--resume", "--quiet"],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    // (state.bin also holds the wall time: not compared.)
+    for f in ["trace.csv", "frames/frame_00003.png"] {
+        let a = std::fs::read(dir.path().join("full").join(f)).unwrap();
+        let b = std::fs::read(dir.path().join("part").join(f)).unwrap();
+        assert_eq!(a, b, "{f} differs after a stop and a resume");
+    }
+}

@@ -101,7 +101,10 @@ pub fn dem_run<'py>(
     })?;
     match done {
         Ok(summary) => crate::convert::record(py, &summary),
-        Err(e @ DemRunError::Stopped { .. }) => Err(PyKeyboardInterrupt::new_err(e.to_string())),
+        Err(DemRunError::Stopped { path, step }) => Err(PyKeyboardInterrupt::new_err(format!(
+            "{}: the DEM run was stopped at step {step}; resume=True continues it from its last checkpoint (none is written before the first checkpoint period)",
+            path.display()
+        ))),
         Err(e) => Err(value_error(e.message(&scene))),
     }
 }

@@ -437,8 +437,9 @@ fn test_failure_step() -> Option<u64> {
 /// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied
 /// to) on the poured bed `sys` into `out`, starting as `start` says; `progress(steps,
 /// total)` is called after every event, and a `Break` from it stops the run
-/// ([`DemRunError::Stopped`]; the checkpoint written last stays for `--resume`). Nothing is written before the start is known
-/// to be good; the checkpoint is removed once the run's outputs are all written.
+/// ([`DemRunError::Stopped`]; the checkpoint written last stays for `--resume`).
+/// Nothing is written before the start is known to be good; the checkpoint is removed
+/// once the run's outputs are all written.
 pub fn run_scene(
     scene: &DemScene,
     scene_text: &str,
