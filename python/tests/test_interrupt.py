@@ -11,6 +11,15 @@ import pytest
 import granlat
 from conftest import TINY_DEM
 
+
+@pytest.fixture(autouse=True)
+def python_handles_sigint():
+    """Python's own SIGINT handler (KeyboardInterrupt), whatever the process inherited: a
+    shell starts background jobs with SIGINT ignored, and Python then keeps it ignored."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
 # A 34 x 34 anharmonic lattice in a bath, integrated with a fixed step (not the modal
 # tier): about a minute of work unless stopped, a sample every few milliseconds.
 LONG = """name = "long"
