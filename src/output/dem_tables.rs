@@ -272,9 +272,10 @@ fn group_figure(
     let mut md = format!(
         "{} Means over the last ten drive periods of the tracked lattice, and, for a switch, γ_M over \
          the ten periods before it, its largest value after it (with the drive periods since the \
-         switch) and the smallest ξ after it:\n\n\
-         | scene | run | sites tracked | Ψ₄ | γ_M | ξ (a) | γ_M before switch | largest γ_M after (periods) | ξ before → smallest after (periods) |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+         switch), the drive periods after it until γ_M first reaches 0.1 (none: not within the \
+         record) and the smallest ξ after it:\n\n\
+         | scene | run | sites tracked | Ψ₄ | γ_M | ξ (a) | γ_M before switch | largest γ_M after (periods) | periods to γ_M = 0.1 | ξ before → smallest after (periods) |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
         g.header
     );
     let mut drive_hz = None;
@@ -300,7 +301,7 @@ fn group_figure(
             melting.values("psi4"),
         ) else {
             md += &format!(
-                "| `{name}` | {label} | not run yet (`granlat dem {}`) | | | | | | |\n",
+                "| `{name}` | {label} | not run yet (`granlat dem {}`) | | | | | | | |\n",
                 file.display()
             );
             continue;
@@ -352,6 +353,7 @@ fn group_figure(
                 .and_then(|ts| melting.mean(col, ts - SWITCH_WINDOW_PERIODS / fd, ts))
                 .map_or("—".to_string(), |v| format!("{v:.3}"))
         };
+        let crossing = switch.and_then(|ts| periods_to_melt(&t, &gm, ts, fd));
         if g.modes {
             let from = switch.map_or(0, |ts| t.iter().filter(|&&x| x < ts).count());
             let traj = crate::trajectory::Trajectory::read(&dir.join("trajectory")).ok();
@@ -370,11 +372,6 @@ fn group_figure(
             if let Some((tr, (s, df))) = &spectra {
                 panels.push(kf_panel(s, *df, tr.size, label, scene, prediction.as_ref()));
             }
-            let crossing = switch.and_then(|ts| {
-                (0..t.len())
-                    .find(|&k| t[k] >= ts && gm[k] >= crate::excite::MELTING_LINDEMANN)
-                    .map(|k| (t[k] - ts) * fd)
-            });
             let span = switch.map_or(0.0, |ts| (t.last().copied().unwrap_or(ts) - ts) * fd);
             let verdict = fm_verdict(
                 prediction.as_ref(),
@@ -398,8 +395,13 @@ fn group_figure(
                 ),
             };
         }
+        let to_melt = match (switch, crossing) {
+            (None, _) => "—".to_string(),
+            (Some(_), None) => "none".to_string(),
+            (Some(_), Some(c)) => format!("{c:.0}"),
+        };
         md += &format!(
-            "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} | {} | {} | {} → {} |\n",
+            "| `{name}` | {label} | {sites} | {:.2} | {:.3} | {:.2} | {} | {} | {to_melt} | {} → {} |\n",
             m("psi4"),
             m("lindemann"),
             m("xi_a"),
@@ -444,6 +446,14 @@ fn group_figure(
 /// the lattice melts (`crossing`: the drive periods after the switch at which γ_M first
 /// reaches 0.1; `largest`: the largest γ_M after it, with its periods; `span`: the
 /// periods recorded after the switch) where the prediction says it does or does not.
+/// The drive periods (at `fd` Hz) after the switch at `ts` (s) of the first strobe
+/// (times `t`, s) whose γ_M (`gm`) reaches the melting line 0.1; None if none does.
+fn periods_to_melt(t: &[f64], gm: &[f64], ts: f64, fd: f64) -> Option<f64> {
+    (0..t.len().min(gm.len()))
+        .find(|&k| t[k] >= ts && gm[k] >= crate::excite::MELTING_LINDEMANN)
+        .map(|k| (t[k] - ts) * fd)
+}
+
 fn fm_verdict(
     prediction: Option<&crate::jobs::predict::Prediction>,
     largest: Option<(f64, f64)>,
@@ -803,4 +813,23 @@ fn f_bz_section(files: &[PathBuf], results: &Path) -> Result<String, OutputError
         PAPER_F_BZ_HZ[0],
         PAPER_F_BZ_HZ[1]
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::periods_to_melt;
+
+    /// The melting line is γ_M = 0.1, counted in drive periods from the switch; a value
+    /// above it before the switch does not count.
+    #[test]
+    fn periods_to_melt_counts_from_the_switch() {
+        let t: Vec<f64> = (0..10).map(|k| k as f64 * 0.0625).collect(); // strobes at f_d/2, f_d = 32 Hz
+        let gm = [0.2, 0.01, 0.01, 0.05, 0.099, 0.1, 0.3, 0.05, 0.2, 0.2];
+        assert_eq!(
+            periods_to_melt(&t, &gm, 0.1, 32.0),
+            Some((0.3125 - 0.1) * 32.0)
+        );
+        assert_eq!(periods_to_melt(&t, &gm[..5], 0.1, 32.0), None);
+        assert_eq!(periods_to_melt(&t, &gm, 1.0, 32.0), None);
+    }
 }
