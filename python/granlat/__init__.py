@@ -98,13 +98,23 @@ def dispersion(scene: SceneLike, points: int = 120):
 
 
 def bloch(scene: SceneLike, q) -> dict:
-    """Both Bloch branches of the scene's bulk lattice at wavevectors ``q`` (M, 2) in 1/a.
+    """Both Bloch branches of the scene's bulk lattice at wavevectors ``q`` in 1/a: any
+    array whose last axis is (qx, qy) — a list (M, 2) or a grid (..., 2).
 
-    Returns ``frequency_hz`` (M, 2) (lower, upper branch, Hz), ``polarization``
-    (M, 2, 2) (unit vectors), ``longitudinal`` (M,) (the branch index more nearly
-    parallel to q).
+    Returns ``frequency_hz`` (..., 2) (lower, upper branch, Hz), ``polarization``
+    (..., 2, 2) (unit vectors), ``longitudinal`` (...) (the index of the branch more
+    nearly parallel to q).
     """
-    return _granlat.bloch(_scene(scene), _float64("q", q, 2))
+    arr = np.asarray(q)
+    if arr.ndim < 1 or arr.shape[-1] != 2:
+        raise ValueError(f"q of shape {arr.shape}: give wavevectors (qx, qy) on the last axis")
+    lead = arr.shape[:-1]
+    out = _granlat.bloch(_scene(scene), _float64("q", arr.reshape(-1, 2), 2))
+    return {
+        "frequency_hz": out["frequency_hz"].reshape(lead + (2,)),
+        "polarization": out["polarization"].reshape(lead + (2, 2)),
+        "longitudinal": out["longitudinal"].reshape(lead),
+    }
 
 
 def excite(scene: SceneLike, chart: Union[bool, dict, None] = None):

@@ -76,7 +76,7 @@ def dispersion(scene: SceneLike, points: int = 120) -> Union[dict[str, Any], lis
     """Normal modes and dispersion curves: summary, modes, branch_11T, dispersion (Hz, 1/a)."""
 
 def bloch(scene: SceneLike, q: npt.ArrayLike) -> dict[str, npt.NDArray[Any]]:
-    """Both Bloch branches at wavevectors q (M, 2) in 1/a: frequency_hz (M, 2), polarization (M, 2, 2), longitudinal (M,)."""
+    """Both Bloch branches at wavevectors q (..., 2) in 1/a: frequency_hz (..., 2), polarization (..., 2, 2), longitudinal (...)."""
 
 def excite(
     scene: SceneLike, chart: Union[bool, dict[str, Union[int, float]], None] = None

@@ -86,7 +86,7 @@ def test_job_arguments_are_checked(tmp_path):
     s = granlat.Scene.from_toml(BATH)
     with pytest.raises(ValueError, match="points"):
         granlat.dispersion(s, points=-3)
-    with pytest.raises(ValueError, match=r"\(M, 2\)"):
+    with pytest.raises(ValueError, match="last axis"):
         granlat.bloch(s, np.zeros((3, 3)))
     with pytest.raises(ValueError, match="not finite"):
         granlat.bloch(s, np.array([[0.0, np.inf]]))

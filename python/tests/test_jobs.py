@@ -81,6 +81,10 @@ def test_bloch_at_the_path_points_gives_the_path_bands(tmp_path):
     assert b["frequency_hz"].shape == (len(q), 2)
     for k in range(len(q)):
         assert np.min(np.abs(b["frequency_hz"][k] - path["frequency_hz"][k])) < 1e-12
+    # On a grid (..., 2): the same numbers, shaped as the grid.
+    grid = granlat.bloch(granlat.Scene.from_toml(BATH), q.reshape(-1, 1, 2))
+    assert grid["frequency_hz"].shape == (len(q), 1, 2)
+    assert np.array_equal(grid["frequency_hz"][:, 0], b["frequency_hz"])
     # Unit polarizations, one branch longitudinal.
     assert np.allclose(np.linalg.norm(b["polarization"], axis=2), 1.0)
     assert set(np.unique(b["longitudinal"])) <= {0, 1}
