@@ -182,6 +182,11 @@ const GROUPS: [Group; 4] = [
         runs: &[
             ("dem_melting_study/walls_mu_0", "walls, μ_plate → 0"),
             ("dem_melting_study/walls_mu_0.5", "walls, μ_plate = 0.5 (control)"),
+            ("dem_melting_study/periodic45_mu_0", "periodic 4.5 λ, μ_plate → 0"),
+            (
+                "dem_melting_study/periodic45_mu_0.5",
+                "periodic 4.5 λ, μ_plate = 0.5 (control)",
+            ),
         ],
         modes: false,
         predictions: "",
