@@ -193,10 +193,11 @@ const GROUPS: [Group; 4] = [
     },
     Group {
         out: "dem_fm_prediction",
-        title: "frequency modulation switched on (f_ms = 5 Hz)",
+        title: "frequency modulation switched on (f_ms = 5 Hz; the deciding pair at 1 Hz)",
         header: "# The lattice model's FM prediction checked in the DEM\n\nWritten by `granlat reproduce` from the \
                  runs of `models/dem_fm_*.toml`: the annealed quiescent lattice of `dem_quiescent` continued with its \
-                 drive frequency-modulated (f_d = 32 Hz, f_ms = 5 Hz) from period 4 at the f_mr the prediction tuned \
+                 drive frequency-modulated (f_d = 32 Hz, f_ms = 5 Hz; the pair marked f_ms = 1 Hz at a fifth of the swing) \
+                 from period 4 at the f_mr the prediction tuned \
                  (resonant, 7 Hz), off every tongue (control, 1 Hz; the fast control, 12 Hz, above every \
                  tongue; the control with Γ held instead of the plate's amplitude) and the paper's Fig. 4a f_mr \
                  (2 Hz); the \"switch\" columns are the modulation's start.",
@@ -209,6 +210,14 @@ const GROUPS: [Group; 4] = [
             ("dem_fm_prediction/fig4a", "Fig. 4a, f_mr = 2 Hz"),
             ("dem_fm_prediction/control_gamma", "control, Γ held"),
             ("dem_fm_prediction/control_fast", "fast control, f_mr = 12 Hz"),
+            (
+                "dem_fm_prediction/resonant_span1",
+                "resonant, f_mr = 7 Hz, f_ms = 1 Hz",
+            ),
+            (
+                "dem_fm_prediction/control_fast_span1",
+                "fast control, f_mr = 12 Hz, f_ms = 1 Hz",
+            ),
         ],
         modes: true,
         predictions: "dem_fm_prediction/predictions",
