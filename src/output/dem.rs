@@ -17,8 +17,10 @@
 //! let scene = DemScene::load(file).unwrap();
 //! let mut sys = pour(&scene).unwrap();
 //! let out = Path::new("results/dem_wavelength_fd40");
+//! // The progress callback goes on (`Continue`) or stops the run (`Break`).
+//! let mut go_on = |_, _| std::ops::ControlFlow::Continue(());
 //! let summary = run_scene(&scene, &std::fs::read_to_string(file).unwrap(), out, &mut sys,
-//!                         &Start::Poured, &mut |_, _| ()).unwrap();
+//!                         &Start::Poured, &mut go_on).unwrap();
 //! println!("{} ns per grain-step", summary.ns_per_particle_step);
 //! ```
 
