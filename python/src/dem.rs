@@ -38,30 +38,22 @@ pub fn dem_run<'py>(
     let text = std::fs::read_to_string(&scene)
         .map_err(|e| value_error(format!("{}: {e}", scene.display())))?;
     let out = out.unwrap_or_else(|| Path::new("results").join(&s.name));
-    let start = match (extend, resume, start_from) {
-        (Some(n), false, None) if n.is_finite() && n > 0.0 => Start::Extend(n),
-        (Some(n), false, None) => {
-            return Err(value_error(format!(
-                "extend = {n}: give a number of drive periods > 0"
-            )))
-        }
-        (None, true, None) => Start::Resume,
-        (None, false, Some(f)) => Start::From(f),
-        (None, false, None) => match &s.dem.run.start_from {
-            Some(f) => Start::From(PathBuf::from(f)),
-            None => Start::Poured,
-        },
-        _ => {
-            return Err(value_error(
-                "give at most one of resume, extend and start_from",
-            ))
-        }
-    };
-    let ckpt = out.join(granlat::output::dem::CHECKPOINT);
-    if ckpt.exists() && !matches!(start, Start::Resume) && !overwrite {
+    if let Some(n) = extend.filter(|n| !(n.is_finite() && *n > 0.0)) {
+        return Err(value_error(format!(
+            "extend = {n}: give a number of drive periods > 0"
+        )));
+    }
+    let asked = [extend.is_some(), resume, start_from.is_some()];
+    if asked.iter().filter(|&&a| a).count() > 1 {
+        return Err(value_error(
+            "give at most one of resume, extend and start_from",
+        ));
+    }
+    let start = Start::asked(&s, extend, false, resume, start_from);
+    if start.discards_checkpoint(&out) && !overwrite {
         return Err(value_error(format!(
             "{}: an interrupted run of this folder can be continued: give resume=True to continue it, or overwrite=True to start again",
-            ckpt.display()
+            out.join(granlat::output::dem::CHECKPOINT).display()
         )));
     }
     granlat::io::claim::claim(

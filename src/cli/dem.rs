@@ -84,19 +84,13 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let start = if let Some(n) = args.extend {
-        Start::Extend(n)
-    } else if args.finish {
-        Start::Finish
-    } else if args.resume {
-        Start::Resume
-    } else if let Some(f) = &args.start_from {
-        Start::From(f.clone())
-    } else if let Some(f) = &scene.dem.run.start_from {
-        Start::From(PathBuf::from(f))
-    } else {
-        Start::Poured
-    };
+    let start = Start::asked(
+        &scene,
+        args.extend,
+        args.finish,
+        args.resume,
+        args.start_from.clone(),
+    );
     let line = run_scene(&scene, &args.scene, &out, &mut sys, &start, !args.quiet)?;
     println!("{line}");
     Ok(())
@@ -113,14 +107,10 @@ pub fn run_scene(
     progress: bool,
 ) -> Result<String, String> {
     let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
-    let ckpt = out.join(granlat::output::dem::CHECKPOINT);
-    if ckpt.exists()
-        && matches!(start, Start::Poured | Start::From(_) | Start::Extend(_))
-        && !super::overwrite()
-    {
+    if start.discards_checkpoint(out) && !super::overwrite() {
         return Err(format!(
             "{}: an interrupted run of this folder can be continued: give --resume to continue it, --finish to end it there, or --overwrite to start again",
-            ckpt.display()
+            out.join(granlat::output::dem::CHECKPOINT).display()
         ));
     }
     super::claim(out, &granlat::output::dem::files(), "dem", file)?;

@@ -123,6 +123,40 @@ pub enum Start {
     Extend(f64),
 }
 
+impl Start {
+    /// The start a run asks for — `extend` N periods, `finish` or `resume` the folder's
+    /// checkpoint, `start_from` another run's state (callers give at most one) — or else
+    /// the scene's `dem.run.start_from`, or else its poured bed.
+    pub fn asked(
+        scene: &DemScene,
+        extend: Option<f64>,
+        finish: bool,
+        resume: bool,
+        start_from: Option<PathBuf>,
+    ) -> Start {
+        if let Some(n) = extend {
+            Start::Extend(n)
+        } else if finish {
+            Start::Finish
+        } else if resume {
+            Start::Resume
+        } else if let Some(f) =
+            start_from.or_else(|| scene.dem.run.start_from.clone().map(PathBuf::from))
+        {
+            Start::From(f)
+        } else {
+            Start::Poured
+        }
+    }
+
+    /// Whether this start would run over the interrupted run whose checkpoint is in `out`
+    /// (it neither resumes nor finishes it).
+    pub fn discards_checkpoint(&self, out: &Path) -> bool {
+        out.join(CHECKPOINT).exists()
+            && matches!(self, Start::Poured | Start::From(_) | Start::Extend(_))
+    }
+}
+
 /// Why a DEM run could not start or finish.
 #[derive(Debug, thiserror::Error)]
 pub enum DemRunError {
