@@ -31,14 +31,8 @@ pub struct Trajectory {
 
 /// "periodic", "fixed" or "free" as a boundary, else the message naming the argument.
 pub fn boundary(name: &str) -> PyResult<Boundary> {
-    match name {
-        "periodic" => Ok(Boundary::Periodic),
-        "fixed" => Ok(Boundary::Fixed),
-        "free" => Ok(Boundary::Free),
-        other => Err(value_error(format!(
-            "boundary = {other:?}: give \"periodic\", \"fixed\" or \"free\""
-        ))),
-    }
+    name.parse()
+        .map_err(|why| value_error(format!("boundary = {name:?}: {why}")))
 }
 
 impl Trajectory {
