@@ -76,17 +76,86 @@ fn verlet_list_equals_the_scan_of_all_pairs() {
                 );
                 got.sort_unstable();
                 assert_eq!(got, want, "n {n} periodic {periodic} skin {skin}");
-                // The reverse incidence lists every pair once, under its second member.
+                // The reverse incidence lists every pair once, under its second member,
+                // by increasing id of the first (the ids of `build` are the indices): the
+                // order in which a grain sums its pairs.
                 for j in 0..n {
                     for &p in list.reverse(j) {
                         assert_eq!(list.second[p as usize] as usize, j);
                     }
+                    let firsts: Vec<u32> = list
+                        .reverse(j)
+                        .iter()
+                        .map(|&p| list.first[p as usize])
+                        .collect();
+                    assert!(
+                        firsts.windows(2).all(|w| w[0] < w[1]),
+                        "reverse row {j} not by first member: {firsts:?}"
+                    );
                 }
                 let reversed: usize = (0..n).map(|j| list.reverse(j).len()).sum();
                 assert_eq!(reversed, list.len());
             }
         }
     }
+}
+
+#[test]
+fn rows_and_reverse_rows_follow_the_ids_whatever_the_memory_order() {
+    // Grains whose ids are a shuffle of their memory slots (a bed sorted by cell): each
+    // row is ordered by the partners' ids, each reverse row by the first members' ids,
+    // and the pairs are those of the scan of all pairs — the order in which a grain
+    // sums its forces depends on the ids alone.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+    let (n, l) = (900, 12.0);
+    let geo = Geometry {
+        lx: l,
+        ly: l,
+        periodic: true,
+    };
+    let x: Vec<[f64; 3]> = (0..n)
+        .map(|_| {
+            [
+                rng.random::<f64>() * l,
+                rng.random::<f64>() * l,
+                rng.random::<f64>() * 4.0,
+            ]
+        })
+        .collect();
+    let r: Vec<f64> = (0..n).map(|_| 0.45 + 0.1 * rng.random::<f64>()).collect();
+    let mut id: Vec<u32> = (0..n as u32).collect();
+    for k in (1..n).rev() {
+        id.swap(k, rng.random_range(0..=k));
+    }
+    let mut pos = vec![0u32; n];
+    for (k, &i) in id.iter().enumerate() {
+        pos[i as usize] = k as u32;
+    }
+    let cells = granlat::dem::neighbor::Cells::new(&geo, &x, &r, 0.3, &pos);
+    let list = PairList::build_in(&geo, &cells, &x, &r, &id);
+    let mut got: Vec<(u32, u32)> = Vec::new();
+    for i in 0..n {
+        let ids: Vec<u32> = list.row(i).iter().map(|&j| id[j as usize]).collect();
+        assert!(ids.windows(2).all(|w| w[0] < w[1]), "row {i} not by id");
+        assert!(ids.iter().all(|&k| k > id[i]), "row {i} holds a smaller id");
+        let firsts: Vec<u32> = list
+            .reverse(i)
+            .iter()
+            .map(|&p| id[list.first[p as usize] as usize])
+            .collect();
+        assert!(
+            firsts.windows(2).all(|w| w[0] < w[1]),
+            "reverse row {i} not by id"
+        );
+        for &j in list.row(i) {
+            let (a, b) = (i.min(j as usize), i.max(j as usize));
+            got.push((a as u32, b as u32));
+        }
+    }
+    let reversed: usize = (0..n).map(|j| list.reverse(j).len()).sum();
+    assert_eq!(reversed, list.len());
+    got.sort_unstable();
+    assert_eq!(got, brute_force(&geo, &x, &r, 0.3));
 }
 
 fn shaken_bed(skin: f64, steps: usize) -> Bed {

@@ -12,6 +12,7 @@ mod eigen;
 mod fit;
 mod imaging;
 mod observables;
+mod steady;
 pub mod tiers;
 pub mod tradeoff;
 
@@ -53,6 +54,9 @@ pub enum Which {
     /// The DEM against LAMMPS on the same input (apt-get install lammps), 1 and 2
     /// threads, and the take-off phase against the contact stiffness.
     Dem(dem::Args),
+    /// The DEM's cost per drive period in steady flight: a finished run's saved state
+    /// (dem_quiescent's by default) stepped with the engine's timers, and its digest.
+    Steady(steady::Args),
 }
 
 /// Run a benchmark.
@@ -67,6 +71,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         Which::Peaks(a) => imaging::peaks(a),
         Which::Dem(a) => dem::run(a),
         Which::Observables(a) => observables::run(a),
+        Which::Steady(a) => steady::run(a),
     }
 }
 

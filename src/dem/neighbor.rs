@@ -185,6 +185,18 @@ fn group_runs<'a, T>(
     runs
 }
 
+/// `data` cut at `bounds` (increasing, from 0 to data.len()) into consecutive slices.
+fn split_by<'a, T>(data: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    let mut rest = data;
+    for w in bounds.windows(2) {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
+        out.push(head);
+        rest = tail;
+    }
+    out
+}
+
 /// The pair list.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PairList {
@@ -230,19 +242,17 @@ impl PairList {
     pub fn build(geo: &Geometry, x: &[[f64; 3]], r: &[f64], skin: f64) -> PairList {
         let id: Vec<u32> = (0..x.len() as u32).collect();
         let cells = Cells::new(geo, x, r, skin, &id);
-        PairList::build_in(geo, &cells, x, r, &id, &id)
+        PairList::build_in(geo, &cells, x, r, &id)
     }
 
-    /// The list for grains at `x` (memory order) with radii `r` and ids `id` (`pos` its
-    /// inverse: the memory index of each id), grouped into `cells` (built from the same
-    /// positions).
+    /// The list for grains at `x` (memory order) with radii `r` and ids `id`, grouped
+    /// into `cells` (built from the same positions).
     pub fn build_in(
         geo: &Geometry,
         cells: &Cells,
         x: &[[f64; 3]],
         r: &[f64],
         id: &[u32],
-        pos: &[u32],
     ) -> PairList {
         let n = x.len();
         if n == 0 {
@@ -376,8 +386,9 @@ impl PairList {
                 start.push(first.len());
             }
         }
-        // The reverse incidence: a counting sort by second member over the rows taken in
-        // id order of their first member, so each group is ordered by that id.
+        // The reverse incidence: a counting sort by second member over the pairs in
+        // memory order (neighbours in memory are neighbours in space: the scatter stays
+        // local), then each group sorted by the id of its first member, in parallel.
         let mut rstart = vec![0usize; n + 1];
         for &j in &second {
             rstart[j as usize + 1] += 1;
@@ -387,13 +398,23 @@ impl PairList {
         }
         let mut fill = rstart.clone();
         let mut rpairs = vec![0u32; second.len()];
-        for &i in pos {
-            let i = i as usize;
-            for (p, &j) in (start[i]..).zip(&second[start[i]..start[i + 1]]) {
-                rpairs[fill[j as usize]] = p as u32;
-                fill[j as usize] += 1;
-            }
+        for (p, &j) in second.iter().enumerate() {
+            rpairs[fill[j as usize]] = p as u32;
+            fill[j as usize] += 1;
         }
+        let first_id = |p: &u32| id[first[*p as usize] as usize];
+        let bounds: Vec<usize> = (0..=n.div_ceil(chunk))
+            .map(|k| rstart[(k * chunk).min(n)])
+            .collect();
+        split_by(&mut rpairs, &bounds)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, run)| {
+                let base = bounds[k];
+                for j in k * chunk..((k + 1) * chunk).min(n) {
+                    run[rstart[j] - base..rstart[j + 1] - base].sort_unstable_by_key(first_id);
+                }
+            });
         PairList {
             start,
             first,

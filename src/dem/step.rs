@@ -263,7 +263,7 @@ impl Bed {
             }
             Layout::IdOrder => (cells, None),
         };
-        let new = PairList::build_in(&geo, &cells, &self.x, &self.r, &self.id, &self.pos);
+        let new = PairList::build_in(&geo, &cells, &self.x, &self.r, &self.id);
         self.hist = new.carry(&self.pairs, &self.hist, moved.as_deref());
         self.pairs = new;
         self.slots.resize(self.pairs.len(), [0.0; 6]);
@@ -316,7 +316,7 @@ impl Bed {
     pub(super) fn relist(&mut self, order: Option<&[u32]>) {
         let geo = self.params.geometry();
         let cells = Cells::new(&geo, &self.x_at_build, &self.r, self.params.skin, &self.pos);
-        let new = PairList::build_in(&geo, &cells, &self.x_at_build, &self.r, &self.id, &self.pos);
+        let new = PairList::build_in(&geo, &cells, &self.x_at_build, &self.r, &self.id);
         self.hist = new.carry(&self.pairs, &self.hist, order);
         self.pairs = new;
         self.slots.resize(self.pairs.len(), [0.0; 6]);
