@@ -454,6 +454,8 @@ fn install(template: &mut Bed, saved: &Saved) -> Result<(), CheckpointError> {
     s.x_at_build.clone_from(&s.x);
     s.hist = Vec::new();
     s.pairs = super::neighbor::PairList::default();
+    // Sorted by cell at once (the arrays were read in id order).
+    s.unsorted_builds = super::step::SORT_EVERY;
     s.rebuild();
     // The contacts' histories, by the ids of their grains.
     let mut row_of: std::collections::HashMap<(u32, u32), usize> =

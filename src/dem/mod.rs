@@ -212,7 +212,8 @@ pub enum DemError {
 /// only the cost differs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Layout {
-    /// Sorted by cell at every list build (the default: cost flat as the bed mixes).
+    /// Sorted by cell at list builds (every few: the default, cost flat as the bed
+    /// mixes).
     #[default]
     SortedByCell,
     /// Kept in id order (the slow twin of the tests and of `bench dem`).
@@ -268,6 +269,8 @@ pub struct Bed {
     touching: Vec<bool>,
     /// Where the wall time went (a cost diagnostic; not part of the state).
     cost: StepCost,
+    /// List builds since the grains were last sorted by cell (cost only).
+    unsorted_builds: u32,
     /// The velocities already carry the next step's first half kick (a bed read from a
     /// snapshot, whose forces are not kept): that step skips it.
     pre_kicked: bool,
@@ -417,6 +420,7 @@ impl Bed {
             slots: Vec::new(),
             touching: Vec::new(),
             cost: StepCost::default(),
+            unsorted_builds: step::SORT_EVERY,
             pre_kicked: false,
         };
         s.set_kick();
@@ -544,6 +548,7 @@ impl Bed {
     /// The physics does not change.
     pub fn set_layout(&mut self, layout: Layout) {
         self.layout = layout;
+        self.unsorted_builds = step::SORT_EVERY;
         if layout == Layout::IdOrder && self.id.iter().enumerate().any(|(k, &i)| i as usize != k) {
             let order = self.pos.clone();
             self.reorder(&order, true);

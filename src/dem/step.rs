@@ -105,6 +105,12 @@ fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
     }
 }
 
+/// Under [`Layout::SortedByCell`] the grains are sorted by cell at every SORT_EVERY-th
+/// list build: between two builds a grain moves by at most the skin, so the order of
+/// the last sort stays local for a few builds, and each sort moves every per-grain
+/// array (about a tenth of a build's cost).
+pub(super) const SORT_EVERY: u32 = 4;
+
 impl Bed {
     /// Advance one step of velocity Verlet: half kick and drift, pair forces, the
     /// per-grain sums and the second half kick.
@@ -250,18 +256,21 @@ impl Bed {
     }
 
     /// Build the Verlet list from the current positions (sorting the grains by cell
-    /// first when the layout asks for it) and carry the contact histories over.
+    /// first when the layout asks for it: every [`SORT_EVERY`]-th build) and carry the
+    /// contact histories over.
     pub(super) fn rebuild(&mut self) {
         let geo = self.params.geometry();
         let cells = Cells::new(&geo, &self.x, &self.r, self.params.skin, &self.pos);
-        let (cells, moved) = match self.layout {
-            Layout::SortedByCell => {
-                let order = cells.order().to_vec();
-                // The positions of the last build are replaced below.
-                self.reorder(&order, false);
-                (cells.sorted(), Some(order))
-            }
-            Layout::IdOrder => (cells, None),
+        let sort = self.layout == Layout::SortedByCell && self.unsorted_builds + 1 >= SORT_EVERY;
+        let (cells, moved) = if sort {
+            let order = cells.order().to_vec();
+            // The positions of the last build are replaced below.
+            self.reorder(&order, false);
+            self.unsorted_builds = 0;
+            (cells.sorted(), Some(order))
+        } else {
+            self.unsorted_builds += 1;
+            (cells, None)
         };
         let new = PairList::build_in(&geo, &cells, &self.x, &self.r, &self.id);
         self.hist = new.carry(&self.pairs, &self.hist, moved.as_deref());
