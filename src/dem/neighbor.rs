@@ -1,7 +1,7 @@
 //! Verlet neighbour lists with a skin, built from a cell list.
 //!
-//! Grains live in memory in any order (the system sorts them by cell at list builds
-//! so that neighbours in space are neighbours in memory); each carries its grain id.
+//! Grains live in memory in any order (the system sorts them by cell every few list
+//! builds so that neighbours in space are neighbours in memory); each carries its id.
 //! Pairs are oriented by id: a pair (i, j) — memory indices — has id(i) < id(j), so
 //! its force, its history and the order in which a grain sums its pairs depend on the
 //! ids only, never on where the grains sit in memory. Half lists: rows by the first
