@@ -82,7 +82,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         checkpoint::continue_from(&mut s, &bytes)
             .map_err(|e| format!("{}: {e}", args.state.display()))?;
         if let Some(path) = &args.dump {
-            return std::fs::write(path, dump(&s)).map_err(|e| format!("{}: {e}", path.display()));
+            return granlat::io::write_atomic(path, &dump(&s)).map_err(|e| e.to_string());
         }
         let p = s.params;
         let per = (2.0 * std::f64::consts::PI / p.omega / p.dt).round().max(1.0) as u64;
