@@ -41,7 +41,7 @@ fn scene(side: f64, periods: f64, kn: f64, settle: f64) -> Result<DemScene, Stri
 }
 
 /// Steps per drive period as both codes take them: round(T/Δt) (LAMMPS's deck).
-fn steps_per_period(sys: &Bed) -> u64 {
+pub(super) fn steps_per_period(sys: &Bed) -> u64 {
     let p = &sys.params;
     (2.0 * std::f64::consts::PI / p.omega / p.dt)
         .round()
@@ -59,7 +59,7 @@ struct Timing {
 }
 
 /// Take `steps` steps (one shared grain sweep between steps, as the driver does).
-fn steps(s: &mut Bed, steps: u64) -> Result<(), String> {
+pub(super) fn steps(s: &mut Bed, steps: u64) -> Result<(), String> {
     let mut taken = 0;
     s.run(|_| {
         taken += 1;
@@ -94,13 +94,7 @@ fn ours(sys: &Bed, settle: u64, periods: usize, threads: usize) -> Result<Timing
             let (c0, start) = (s.cost(), Instant::now());
             steps(&mut s, per)?;
             t.periods.push(start.elapsed().as_secs_f64());
-            let c = s.cost();
-            t.costs.push(StepCost {
-                grain_sweeps: c.grain_sweeps - c0.grain_sweeps,
-                pair_forces: c.pair_forces - c0.pair_forces,
-                list_build: c.list_build - c0.list_build,
-                builds: c.builds - c0.builds,
-            });
+            t.costs.push(s.cost().since(&c0));
             t.pairs.push(s.pair_count());
         }
         t.state = s;

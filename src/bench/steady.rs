@@ -5,7 +5,8 @@
 //! which a run timed from its pour (settling, the first periods) does not show. The
 //! final state's digest lets two builds or two list triggers be compared bit for bit.
 
-use granlat::dem::{checkpoint, scene::DemScene, Bed, StepCost};
+use super::dem::{steps, steps_per_period};
+use granlat::dem::{checkpoint, scene::DemScene, Bed};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -57,15 +58,13 @@ fn dump(s: &Bed) -> Vec<u8> {
 
 /// FNV-1a over the bits of every grain's position, velocity and spin, in id order.
 fn digest(s: &Bed) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for a in [s.positions(), s.velocities(), s.spins()] {
-        for v in a.iter().flatten() {
-            for b in v.to_bits().to_le_bytes() {
-                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-            }
-        }
-    }
-    h
+    let bytes: Vec<u8> = [s.positions(), s.velocities(), s.spins()]
+        .iter()
+        .flatten()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    checkpoint::fnv1a(&bytes)
 }
 
 /// Run the benchmark: one table row per drive period on stdout.
@@ -84,8 +83,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         if let Some(path) = &args.dump {
             return granlat::io::write_atomic(path, &dump(&s)).map_err(|e| e.to_string());
         }
-        let p = s.params;
-        let per = (2.0 * std::f64::consts::PI / p.omega / p.dt).round().max(1.0) as u64;
+        let per = steps_per_period(&s);
         println!(
             "{} grains, {} threads, {per} steps per drive period, from {}",
             s.len(),
@@ -96,20 +94,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         println!("|---|---|---|---|---|---|---|");
         for k in 1..=args.periods {
             let (c0, start) = (s.cost(), Instant::now());
-            let mut taken = 0;
-            s.run(|_| {
-                taken += 1;
-                taken < per
-            })
-            .map_err(|e| e.to_string())?;
+            steps(&mut s, per)?;
             let wall = start.elapsed().as_secs_f64();
-            let c = s.cost();
-            let d = StepCost {
-                grain_sweeps: c.grain_sweeps - c0.grain_sweeps,
-                pair_forces: c.pair_forces - c0.pair_forces,
-                list_build: c.list_build - c0.list_build,
-                builds: c.builds - c0.builds,
-            };
+            let d = s.cost().since(&c0);
             println!(
                 "| {k} | {wall:.2} | {:.2} | {:.2} | {:.2} | {} | {} |",
                 d.grain_sweeps,

@@ -129,7 +129,9 @@ impl Physics {
     }
 }
 
-fn fnv1a(bytes: &[u8]) -> u64 {
+/// The 64-bit FNV-1a hash of `bytes` (the snapshots' checksum; also the digest that
+/// compares two runs' states bit for bit).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= b as u64;
@@ -455,7 +457,7 @@ fn install(template: &mut Bed, saved: &Saved) -> Result<(), CheckpointError> {
     s.hist = Vec::new();
     s.pairs = super::neighbor::PairList::default();
     // Sorted by cell at once (the arrays were read in id order).
-    s.unsorted_builds = super::step::SORT_EVERY;
+    s.sort_at_next_build();
     s.rebuild();
     // The contacts' histories, by the ids of their grains.
     let mut row_of: std::collections::HashMap<(u32, u32), usize> =

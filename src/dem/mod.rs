@@ -292,6 +292,18 @@ pub struct StepCost {
     pub builds: u64,
 }
 
+impl StepCost {
+    /// What was spent between `earlier` (a reading of the same bed's cost) and this one.
+    pub fn since(&self, earlier: &StepCost) -> StepCost {
+        StepCost {
+            grain_sweeps: self.grain_sweeps - earlier.grain_sweeps,
+            pair_forces: self.pair_forces - earlier.pair_forces,
+            list_build: self.list_build - earlier.list_build,
+            builds: self.builds - earlier.builds,
+        }
+    }
+}
+
 impl PartialEq for Bed {
     /// The same physical state: parameters, clock, and every grain's and contact's
     /// state compared by grain id, whatever the memory order and whenever the pair list
@@ -420,10 +432,11 @@ impl Bed {
             slots: Vec::new(),
             touching: Vec::new(),
             cost: StepCost::default(),
-            unsorted_builds: step::SORT_EVERY,
+            unsorted_builds: 0,
             pre_kicked: false,
         };
         s.set_kick();
+        s.sort_at_next_build();
         s.rebuild();
         if let Some((i, j, overlap)) = s.contacts().find(|c| c.2 > 0.05) {
             return Err(DemError::Overlap(i, j, overlap));
@@ -548,7 +561,7 @@ impl Bed {
     /// The physics does not change.
     pub fn set_layout(&mut self, layout: Layout) {
         self.layout = layout;
-        self.unsorted_builds = step::SORT_EVERY;
+        self.sort_at_next_build();
         if layout == Layout::IdOrder && self.id.iter().enumerate().any(|(k, &i)| i as usize != k) {
             let order = self.pos.clone();
             self.reorder(&order, true);

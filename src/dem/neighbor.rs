@@ -185,18 +185,6 @@ fn group_runs<'a, T>(
     runs
 }
 
-/// `data` cut at `bounds` (increasing, from 0 to data.len()) into consecutive slices.
-fn split_by<'a, T>(data: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
-    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
-    let mut rest = data;
-    for w in bounds.windows(2) {
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
-        out.push(head);
-        rest = tail;
-    }
-    out
-}
-
 /// The pair list.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PairList {
@@ -403,15 +391,10 @@ impl PairList {
             fill[j as usize] += 1;
         }
         let first_id = |p: &u32| id[first[*p as usize] as usize];
-        let bounds: Vec<usize> = (0..=n.div_ceil(chunk))
-            .map(|k| rstart[(k * chunk).min(n)])
-            .collect();
-        split_by(&mut rpairs, &bounds)
+        group_runs(&mut rpairs, &rstart, chunk)
             .into_par_iter()
-            .enumerate()
-            .for_each(|(k, run)| {
-                let base = bounds[k];
-                for j in k * chunk..((k + 1) * chunk).min(n) {
+            .for_each(|(j0, base, run)| {
+                for j in j0..(j0 + chunk).min(n) {
                     run[rstart[j] - base..rstart[j + 1] - base].sort_unstable_by_key(first_id);
                 }
             });

@@ -282,6 +282,12 @@ impl Bed {
         self.cost.builds += 1;
     }
 
+    /// Sort the grains by cell at the next list build (under [`Layout::SortedByCell`]),
+    /// whatever the count since the last sort: a bed just made, read or re-laid out.
+    pub(super) fn sort_at_next_build(&mut self) {
+        self.unsorted_builds = SORT_EVERY;
+    }
+
     /// Move every per-grain array into `order`: new memory index k holds the grain at
     /// old index `order[k]`; the positions of the last build only `with_build` (they
     /// are about to be replaced otherwise). The pair list is stale afterwards (memory
