@@ -53,8 +53,10 @@ pub fn lindemann(u: &[f64], pairs: &[(usize, usize)], spacing: f64) -> f64 {
 
 /// γ_M(t_k) for every sample of a trajectory.
 pub fn lindemann_series(traj: &Trajectory) -> Vec<f64> {
+    use rayon::prelude::*;
     let pairs = nearest_pairs(&traj.lattice());
     (0..traj.samples())
+        .into_par_iter()
         .map(|k| lindemann(traj.sample(k), &pairs, traj.spacing))
         .collect()
 }
@@ -62,9 +64,11 @@ pub fn lindemann_series(traj: &Trajectory) -> Vec<f64> {
 /// Total, kinetic and potential energy (m a² s⁻²) of every sample, when the trajectory
 /// carries velocities; the springs (and forcing factor) come from `system`.
 pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>> {
+    use rayon::prelude::*;
     traj.velocities.as_ref()?;
     Some(
         (0..traj.samples())
+            .into_par_iter()
             .map(|k| {
                 let v = traj.velocity_sample(k).unwrap_or(&[]);
                 let (kin, pot) = system.energies(traj.sample(k), v, traj.time(k));

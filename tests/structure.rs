@@ -379,3 +379,39 @@ fn the_site_route_follows_a_melting_trajectory_as_the_image_route_does() {
     );
     assert_eq!(below(&image), below(&site));
 }
+
+#[test]
+fn the_series_measured_while_a_run_goes_is_the_series_of_its_trajectory() {
+    // A point of ξ(t), Ψ₄(t) depends on its sample alone, so the series `simulate`
+    // measures beside the integration (points taken by a second thread as samples are
+    // made, the rest after) is, to the bit, the series of the finished trajectory — for
+    // the modal tier (samples in blocks) and an integrator (sample by sample), by both
+    // routes of ξ.
+    use granlat::jobs;
+    use granlat::plan::Tier;
+    use granlat::scene::Scene;
+    use granlat::structure::{trajectory_series, SERIES_POINTS};
+    for (tier, boundary, route) in [
+        (None, "periodic", "sites"),
+        (Some(Tier::Lattice), "fixed", "sites"),
+        (None, "periodic", "image"),
+    ] {
+        let text = format!(
+            "name = \"stream\"\n\
+             [experiment]\ndrive_hz = 32.0\nacceleration = 2.9\n\
+             [lattice]\nsize = 10\nboundary = \"{boundary}\"\n\
+             [coupling]\nf_bz_hz = 2.0\nnext_nearest_ratio = 0.37\n\
+             [damping]\nrate = 0.2\n\
+             [forcing]\nrate_hz = 2.0\ndrive_hz = 32.0\nspan_hz = 5.0\nsensitivity = -1.5\n\
+             [initial]\nthermal = true\ntemperature = 2e-4\nseed = 3\n\
+             [run]\nduration = 60.0\nsample_hz = 8.0\nstructure = \"{route}\"\n"
+        );
+        let scene = Scene::from_toml_str(&text, "stream.toml").unwrap();
+        let run = jobs::simulate(&scene, tier, &mut ()).unwrap().remove(0);
+        let traj = &run.outcome.trajectory;
+        let route = scene.run.as_ref().unwrap().structure;
+        let after = trajectory_series(traj, SERIES_POINTS, route);
+        assert_eq!(run.structure.len(), SERIES_POINTS.min(traj.samples()));
+        assert_eq!(run.structure, after, "{tier:?} {boundary} {route:?}");
+    }
+}

@@ -73,15 +73,27 @@ pub fn erf(x: f64) -> f64 {
 
 /// Pixel position (x, y) of every site in sample k.
 pub fn positions(traj: &Trajectory, k: usize, pixels: usize) -> Vec<(f64, f64)> {
-    let a_px = pixels as f64 / traj.size as f64;
-    let u = traj.sample(k);
-    traj.sites
+    site_pixels(&traj.sites, traj.spacing, traj.size, traj.sample(k), pixels)
+}
+
+/// Pixel position (x, y) of every site of an n x n lattice (equilibrium `sites`, lattice
+/// constant `spacing`) displaced by `u` (units of a, interleaved), in a frame of
+/// `pixels` px: the module's geometry.
+pub fn site_pixels(
+    sites: &[[f64; 2]],
+    spacing: f64,
+    n: usize,
+    u: &[f64],
+    pixels: usize,
+) -> Vec<(f64, f64)> {
+    let a_px = pixels as f64 / n as f64;
+    sites
         .iter()
         .enumerate()
         .map(|(i, r)| {
             let (x, y) = (
-                r[0] / traj.spacing + 0.5 + u[2 * i],
-                r[1] / traj.spacing + 0.5 + u[2 * i + 1],
+                r[0] / spacing + 0.5 + u[2 * i],
+                r[1] / spacing + 0.5 + u[2 * i + 1],
             );
             (x * a_px - 0.5, y * a_px - 0.5)
         })
@@ -90,20 +102,38 @@ pub fn positions(traj: &Trajectory, k: usize, pixels: usize) -> Vec<(f64, f64)> 
 
 /// Draw sample k of `traj`.
 pub fn render_frame(traj: &Trajectory, k: usize, cam: &Camera) -> Frame {
+    let centres = positions(traj, k, cam.pixels);
+    render_centres(
+        &centres,
+        traj.size,
+        traj.boundary == Boundary::Periodic,
+        k,
+        cam,
+    )
+}
+
+/// Draw the blobs at `centres` (px, [`site_pixels`]) of an n x n lattice, wrapped when
+/// `periodic`; `k` (the sample) seeds the read noise.
+pub fn render_centres(
+    centres: &[(f64, f64)],
+    lattice_n: usize,
+    periodic: bool,
+    k: usize,
+    cam: &Camera,
+) -> Frame {
     let n = cam.pixels;
-    let a_px = n as f64 / traj.size as f64;
+    let a_px = n as f64 / lattice_n as f64;
     let sigma = cam.blob * a_px;
     let reach = (4.0 * sigma).ceil() as isize + 1;
     let mut img = vec![cam.background; n * n];
-    let wrap = traj.boundary == Boundary::Periodic;
     let norm = 2.0 * std::f64::consts::PI * sigma * sigma; // so a centred blob peaks near `amplitude`
     let edge = |p: f64, c: f64| {
         0.5 * (erf((c + 0.5 - p) / (std::f64::consts::SQRT_2 * sigma))
             - erf((c - 0.5 - p) / (std::f64::consts::SQRT_2 * sigma)))
     };
     let mut wx = Vec::with_capacity(2 * reach as usize + 1);
-    for (x, y) in positions(traj, k, n) {
-        let shifts: &[f64] = if wrap {
+    for &(x, y) in centres {
+        let shifts: &[f64] = if periodic {
             &[-(n as f64), 0.0, n as f64]
         } else {
             &[0.0]

@@ -12,7 +12,7 @@ use crate::observe;
 use crate::plan::{self, Tier};
 use crate::scene::Scene;
 use crate::simulation::{Outcome, Simulation};
-use crate::structure::StructurePoint;
+use crate::structure::{SeriesProbe, StructurePoint, SERIES_POINTS};
 use std::time::Instant;
 
 /// What a caller sees of the runs while they go: an observer per run (progress, a
@@ -167,20 +167,37 @@ pub const UNITS: &str = "time in s; lindemann (γ_M) and psi4 dimensionless; len
 impl Simulated {
     /// Run it, `observer` seeing every sample, and measure what the paper's Fig. 5
     /// shows; the wall time counts the integration only.
+    ///
+    /// ξ(t) and Ψ₄(t) are measured while the run goes: the samples of the series are
+    /// copied to a second thread as the integration makes them, and what that thread
+    /// has not reached when the run ends is measured after it, in parallel
+    /// ([`StructureStream`]). Each point depends on its sample alone, so the series is the
+    /// same to the bit as [`crate::structure::trajectory_series`] of the finished
+    /// trajectory, whoever measured which point.
     pub fn run(&self, observer: &mut dyn Observer) -> Result<SimRun, JobError> {
         let sim = &self.simulation;
-        let start = Instant::now();
-        let outcome = sim.run(observer)?;
-        let wall = start.elapsed().as_secs_f64();
+        let l = &sim.system.lattice;
+        let probe = SeriesProbe::new(l.size, l.spacing, l.boundary, l.sites(), self.structure);
+        let planned = crate::structure::stride(sim.settings.samples + 1, SERIES_POINTS);
+        let ((outcome, wall), streamed) =
+            StructureStream::run(&probe, &planned, sim.settings.sample_hz, observer, |o| {
+                let start = Instant::now();
+                let outcome = sim.run(o);
+                (outcome, start.elapsed().as_secs_f64())
+            });
+        let outcome = outcome?;
         let traj = &outcome.trajectory;
         let lindemann = observe::lindemann_series(traj);
         let energy = observe::energy_series(traj, &sim.system).unwrap_or_default();
         let projector = observe::Power11t::new(&sim.system.lattice);
         let modes = sim.system.lattice.size / 2 + 1;
-        let mut power_11t = Vec::with_capacity(traj.samples() * modes);
-        for k in 0..traj.samples() {
-            power_11t.extend(projector.powers(traj.sample(k)));
-        }
+        let power_11t: Vec<f64> = {
+            use rayon::prelude::*;
+            (0..traj.samples())
+                .into_par_iter()
+                .flat_map_iter(|k| projector.powers(traj.sample(k)))
+                .collect()
+        };
         let last_power = power_11t.len().checked_sub(modes).map(|i| &power_11t[i..]);
         let dominant = last_power.and_then(|p| {
             p.iter()
@@ -245,11 +262,7 @@ impl Simulated {
                 ));
             }
         }
-        let structure = crate::structure::trajectory_series(
-            traj,
-            crate::structure::SERIES_POINTS,
-            self.structure,
-        );
+        let structure = StructureStream::finish(&probe, traj, streamed);
         Ok(SimRun {
             label: self.label.clone(),
             slug: self.slug.clone(),
@@ -281,6 +294,95 @@ impl Simulated {
             hooks.warning(w);
         }
         Ok(run)
+    }
+}
+
+/// The structure series measured beside a run: an observer that copies the samples the
+/// series wants to a worker thread, which measures them while the integration goes on.
+struct StructureStream<'a> {
+    other: &'a mut dyn Observer,
+    planned: &'a [usize],
+    /// Samples seen so far (the index the trajectory gives the next one).
+    seen: usize,
+    /// Index into `planned` of the next sample wanted.
+    next: usize,
+    to_worker: std::sync::mpsc::Sender<(usize, Vec<f64>)>,
+}
+
+impl Observer for StructureStream<'_> {
+    fn observe_sample(&mut self, k: usize, s: &crate::dynamics::State) -> Result<(), ObserverStop> {
+        if self.planned.get(self.next) == Some(&self.seen) {
+            self.next += 1;
+            // The worker gone (it stops only when told) would leave the point to the end.
+            let _ = self.to_worker.send((self.seen, s.u.clone()));
+        }
+        self.seen += 1;
+        self.other.observe_sample(k, s)
+    }
+}
+
+impl StructureStream<'_> {
+    /// Run `integrate` with an observer that passes every sample to `observer` and the
+    /// samples `planned` (indices) to a worker measuring them with `probe` (sample k at
+    /// k / `sample_hz` s); the worker stops at the point it is on when `integrate`
+    /// returns. Returns what `integrate` returned and the points measured.
+    fn run<T>(
+        probe: &SeriesProbe,
+        planned: &[usize],
+        sample_hz: f64,
+        observer: &mut dyn Observer,
+        integrate: impl FnOnce(&mut dyn Observer) -> T,
+    ) -> (T, Vec<(usize, StructurePoint)>) {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let done = AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            let (to_worker, samples) = std::sync::mpsc::channel::<(usize, Vec<f64>)>();
+            let worker = scope.spawn(|| {
+                let mut points = Vec::new();
+                for (k, u) in samples {
+                    if done.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    points.push((k, probe.point(k, k as f64 / sample_hz, &u)));
+                }
+                points
+            });
+            let mut tee = StructureStream {
+                other: observer,
+                planned,
+                seen: 0,
+                next: 0,
+                to_worker,
+            };
+            let out = integrate(&mut tee);
+            done.store(true, Ordering::Relaxed);
+            drop(tee);
+            let points = worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            (out, points)
+        })
+    }
+
+    /// The series of the finished `traj` ([`crate::structure::stride`] of its samples):
+    /// the points `streamed` measured, the rest measured now, in parallel.
+    fn finish(
+        probe: &SeriesProbe,
+        traj: &crate::trajectory::Trajectory,
+        streamed: Vec<(usize, StructurePoint)>,
+    ) -> Vec<StructurePoint> {
+        use rayon::prelude::*;
+        let known: std::collections::HashMap<usize, StructurePoint> =
+            streamed.into_iter().collect();
+        crate::structure::stride(traj.samples(), SERIES_POINTS)
+            .into_par_iter()
+            .map(|k| {
+                known
+                    .get(&k)
+                    .cloned()
+                    .unwrap_or_else(|| probe.point(k, traj.time(k), traj.sample(k)))
+            })
+            .collect()
     }
 }
 
@@ -322,4 +424,54 @@ pub fn simulate(
         .iter()
         .map(|r| r.run_hooked(hooks))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::State;
+
+    #[test]
+    fn the_stream_measures_the_samples_it_is_given_under_their_own_index() {
+        // The worker's points are those of the planned samples, each with the index
+        // the trajectory gives it (samples counted as they come, whatever k the
+        // integrator passes): an integration that waits after each sample lets the
+        // worker reach them, and every streamed point is the probe's of that sample.
+        let n = 6;
+        let lattice = crate::lattice::Lattice::geometry(n, 1.0, crate::lattice::Boundary::Periodic);
+        let probe = SeriesProbe::new(
+            n,
+            lattice.spacing,
+            lattice.boundary,
+            lattice.sites(),
+            crate::structure::Route::Sites,
+        );
+        let field = |k: usize| -> Vec<f64> {
+            (0..2 * n * n)
+                .map(|i| 0.01 * ((i * 7 + k * 13) % 11) as f64)
+                .collect()
+        };
+        let planned = [0, 2, 3, 5];
+        let hz = 4.0;
+        let (_, streamed) = StructureStream::run(&probe, &planned, hz, &mut Silent, |o| {
+            for k in 0..6 {
+                let s = State {
+                    t: k as f64 / hz,
+                    u: field(k),
+                    v: vec![0.0; 2 * n * n],
+                };
+                // A k the recorder ignores: the stream counts samples itself.
+                o.observe_sample(99, &s).unwrap();
+                std::thread::sleep(std::time::Duration::from_millis(40));
+            }
+        });
+        assert!(
+            !streamed.is_empty(),
+            "the worker measured nothing in 240 ms"
+        );
+        for (k, p) in &streamed {
+            assert!(planned.contains(k), "sample {k} was not planned");
+            assert_eq!(*p, probe.point(*k, *k as f64 / hz, &field(*k)));
+        }
+    }
 }

@@ -109,22 +109,30 @@ pub fn write_melting_figures(
     drive_hz: Option<f64>,
 ) -> Result<(), OutputError> {
     use plot::{lindemann, structure};
-    let title = format!("{name}: Lindemann ratio γ_M(t){suffix}");
-    write_figure(
-        out,
-        "lindemann",
-        lindemann::SIZE,
-        |r| lindemann::draw(r, curves, &title, drive_hz),
-        |r| lindemann::draw(r, curves, &title, drive_hz),
-    )?;
-    let title = format!("{name}: correlation length and square order{suffix}");
-    write_figure(
-        out,
-        "structure",
-        structure::SIZE,
-        |r| structure::draw(r, structures, &title),
-        |r| structure::draw(r, structures, &title),
-    )
+    // The two figures are independent: drawn and encoded side by side.
+    let (a, b) = rayon::join(
+        || {
+            let title = format!("{name}: Lindemann ratio γ_M(t){suffix}");
+            write_figure(
+                out,
+                "lindemann",
+                lindemann::SIZE,
+                |r| lindemann::draw(r, curves, &title, drive_hz),
+                |r| lindemann::draw(r, curves, &title, drive_hz),
+            )
+        },
+        || {
+            let title = format!("{name}: correlation length and square order{suffix}");
+            write_figure(
+                out,
+                "structure",
+                structure::SIZE,
+                |r| structure::draw(r, structures, &title),
+                |r| structure::draw(r, structures, &title),
+            )
+        },
+    );
+    a.and(b)
 }
 
 /// structure.csv: ξ (lattice constants; `xi_box_limited` where it reached the box) and

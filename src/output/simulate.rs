@@ -62,6 +62,10 @@ pub const FIGURES: &[&str] = &[
 /// as it finishes); every simulation is built (and so checked) before the first one
 /// runs. `trajectory` = false skips writing trajectory/; `tier` forces the planner's
 /// choice (see [`crate::plan`]).
+///
+/// A run's files are written on a second thread while the next run goes (the last
+/// run's while the figures are drawn); `hooks.finished` hears of each run, in order,
+/// once its files are written. At most two finished runs are held at a time.
 pub fn simulate_scene(
     scene: &Scene,
     out: &Path,
@@ -71,34 +75,68 @@ pub fn simulate_scene(
 ) -> Result<Vec<RunReport>, OutputError> {
     let input = |e: crate::jobs::JobError| OutputError::Input(e.to_string());
     let runs = crate::jobs::simulations(scene, tier).map_err(input)?;
-    let mut reports = Vec::new();
-    for r in &runs {
-        let dir = r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s));
-        let run = r.run_hooked(hooks).map_err(input)?;
-        let report = write_run(&run, &dir, trajectory)?;
-        hooks.finished(&report.line);
-        reports.push(report);
-    }
-    write_figures(scene, out, &reports)?;
-    Ok(reports)
+    std::thread::scope(|scope| {
+        let mut reports: Vec<RunReport> = Vec::new();
+        let mut writing = None;
+        let written = |handle: std::thread::ScopedJoinHandle<'_, _>,
+                       report: RunReport,
+                       hooks: &mut dyn WriteHooks|
+         -> Result<RunReport, OutputError> {
+            joined(handle)?;
+            hooks.finished(&report.line);
+            Ok(report)
+        };
+        for r in &runs {
+            let dir = r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s));
+            let run = r.run_hooked(hooks).map_err(input)?;
+            if let Some((handle, report)) = writing.take() {
+                reports.push(written(handle, report, hooks)?);
+            }
+            let report = report(&run, &dir);
+            let handle = scope.spawn(move || write_files(&run, &dir, trajectory));
+            writing = Some((handle, report));
+        }
+        let mut figures_of = reports.clone();
+        figures_of.extend(writing.as_ref().map(|(_, report)| report.clone()));
+        let figures = write_figures(scene, out, &figures_of);
+        if let Some((handle, report)) = writing.take() {
+            reports.push(written(handle, report, hooks)?);
+        }
+        figures.map(|()| reports)
+    })
+}
+
+/// The result of a writer thread (its panic, if any, carried on).
+fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    handle
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
 }
 
 /// Write finished runs of `scene` ([`crate::jobs::simulate()`]) into `out`: each run's
-/// files into its folder ([`write_run`]), the figures over all of them into `out`.
+/// files into its folder ([`write_run`]), the figures over all of them into `out` (drawn
+/// while the files are written).
 pub fn write_runs(
     scene: &Scene,
     runs: &[SimRun],
     out: &Path,
     trajectory: bool,
 ) -> Result<Vec<RunReport>, OutputError> {
-    let reports = runs
+    let dirs: Vec<PathBuf> = runs
         .iter()
-        .map(|r| {
-            let dir = r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s));
-            write_run(r, &dir, trajectory)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    write_figures(scene, out, &reports)?;
+        .map(|r| r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s)))
+        .collect();
+    let reports: Vec<RunReport> = runs.iter().zip(&dirs).map(|(r, d)| report(r, d)).collect();
+    let (files, figures) = rayon::join(
+        || {
+            runs.iter()
+                .zip(&dirs)
+                .try_for_each(|(r, d)| write_files(r, d, trajectory))
+        },
+        || write_figures(scene, out, &reports),
+    );
+    files?;
+    figures?;
     Ok(reports)
 }
 
@@ -116,8 +154,13 @@ fn write_figures(scene: &Scene, out: &Path, reports: &[RunReport]) -> Result<(),
 /// Write one finished run's files into `dir`: observables.csv, structure.csv,
 /// summary.json and (with `trajectory`) trajectory/.
 pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport, OutputError> {
+    write_files(run, dir, trajectory)?;
+    Ok(report(run, dir))
+}
+
+/// [`write_run`]'s files.
+fn write_files(run: &SimRun, dir: &Path, trajectory: bool) -> Result<(), OutputError> {
     let traj = &run.outcome.trajectory;
-    let o = &run.observables;
     let [(_, csv), (_, sc)] = tables(run);
     io::ensure_dir(dir)?;
     sc.write(&dir.join("structure.csv"))?;
@@ -128,6 +171,13 @@ pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport
     }
     csv.write(&dir.join("observables.csv"))?;
     io::write_json(&dir.join("summary.json"), &run.summary)?;
+    Ok(())
+}
+
+/// What [`write_run`] reports of a run written into `dir`.
+fn report(run: &SimRun, dir: &Path) -> RunReport {
+    let traj = &run.outcome.trajectory;
+    let o = &run.observables;
     let (s, label) = (&run.summary, &run.label);
     let line = format!(
         "{label}: {} with {} steps, {} force evaluations in {:.2} s; gamma_M {:.3e} -> {:.3e}{} -> {}",
@@ -140,7 +190,7 @@ pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport
         s.melting_time_s.map_or(String::new(), |t| format!(", crosses 0.1 at t = {t:.2} s")),
         dir.display()
     );
-    Ok(RunReport {
+    RunReport {
         label: label.clone(),
         dir: dir.to_path_buf(),
         summary: run.summary.clone(),
@@ -152,7 +202,7 @@ pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport
                 .collect(),
         },
         line,
-    })
+    }
 }
 
 /// A run's tables, each with its file name: observables.csv (γ_M, the energies, the

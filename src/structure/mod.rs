@@ -337,52 +337,104 @@ pub fn series_camera(n: usize) -> crate::imaging::render::Camera {
     }
 }
 
-/// ξ(t) and Ψ₄(t) of a trajectory at up to `max_points` samples: ξ of the noise-free
-/// image of [`series_camera`] (by `route`: from the sites, or from the rendered frame),
-/// Ψ₄ from the site positions.
+/// How one sample of a lattice is measured for its ξ(t), Ψ₄(t) series: ξ of the
+/// noise-free image of [`series_camera`] (by `route`: from the sites, or from the
+/// rendered frame), Ψ₄ from the site positions. Built once per lattice (the site route's
+/// transforms planned, its tables made); a sample's point depends on the sample alone,
+/// so points measured while a run goes ([`crate::jobs::simulate`]) and after it
+/// ([`trajectory_series`]) are the same to the bit.
+#[derive(Debug)]
+pub struct SeriesProbe {
+    sites: Vec<[f64; 2]>,
+    spacing: f64,
+    size: usize,
+    periodic: bool,
+    cam: crate::imaging::render::Camera,
+    px_per_a: usize,
+    frame: Option<sites::SiteFrame>,
+}
+
+impl SeriesProbe {
+    /// The probe of an n x n lattice (`size`) with equilibrium `sites` and lattice
+    /// constant `spacing`.
+    pub fn new(
+        size: usize,
+        spacing: f64,
+        boundary: crate::lattice::Boundary,
+        sites: Vec<[f64; 2]>,
+        route: Route,
+    ) -> SeriesProbe {
+        let px_per_a = series_px_per_a(size);
+        let cam = series_camera(size);
+        let periodic = boundary == crate::lattice::Boundary::Periodic;
+        let frame = (route == Route::Sites)
+            .then(|| sites::SiteFrame::new(size, px_per_a, cam.blob, periodic));
+        SeriesProbe {
+            sites,
+            spacing,
+            size,
+            periodic,
+            cam,
+            px_per_a,
+            frame,
+        }
+    }
+
+    /// The probe of `traj`'s lattice.
+    pub fn of(traj: &crate::trajectory::Trajectory, route: Route) -> SeriesProbe {
+        SeriesProbe::new(
+            traj.size,
+            traj.spacing,
+            traj.boundary,
+            traj.sites.clone(),
+            route,
+        )
+    }
+
+    /// ξ and Ψ₄ of sample `k` at `time` (s), its displacements `u` (units of a,
+    /// interleaved x, y per site).
+    pub fn point(&self, k: usize, time: f64, u: &[f64]) -> StructurePoint {
+        use crate::imaging::render;
+        let centres = render::site_pixels(&self.sites, self.spacing, self.size, u, self.cam.pixels);
+        let xi = match &self.frame {
+            Some(f) => f.correlation_length(&centres),
+            None => correlation_length(
+                &render::render_centres(&centres, self.size, self.periodic, k, &self.cam),
+                self.px_per_a as f64,
+            ),
+        };
+        let pts: Vec<[f64; 2]> = self
+            .sites
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                [
+                    r[0] / self.spacing + u[2 * i],
+                    r[1] / self.spacing + u[2 * i + 1],
+                ]
+            })
+            .collect();
+        StructurePoint {
+            time,
+            xi: xi.xi,
+            box_limited: xi.box_limited,
+            psi4: psi4(&pts, 1.0, self.periodic.then_some(self.size as f64)),
+        }
+    }
+}
+
+/// ξ(t) and Ψ₄(t) of a trajectory at up to `max_points` samples ([`stride`]), each
+/// measured by [`SeriesProbe::point`], in parallel.
 pub fn trajectory_series(
     traj: &crate::trajectory::Trajectory,
     max_points: usize,
     route: Route,
 ) -> Vec<StructurePoint> {
     use rayon::prelude::*;
-    let px_per_a = series_px_per_a(traj.size);
-    let cam = series_camera(traj.size);
-    let periodic = traj.boundary == crate::lattice::Boundary::Periodic;
-    let period = periodic.then_some(traj.size as f64);
-    let frame = (route == Route::Sites)
-        .then(|| sites::SiteFrame::new(traj.size, px_per_a, cam.blob, periodic));
+    let probe = SeriesProbe::of(traj, route);
     stride(traj.samples(), max_points)
         .into_par_iter()
-        .map(|k| {
-            let xi = match &frame {
-                Some(f) => {
-                    f.correlation_length(&crate::imaging::render::positions(traj, k, cam.pixels))
-                }
-                None => correlation_length(
-                    &crate::imaging::render::render_frame(traj, k, &cam),
-                    px_per_a as f64,
-                ),
-            };
-            let u = traj.sample(k);
-            let pts: Vec<[f64; 2]> = traj
-                .sites
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    [
-                        r[0] / traj.spacing + u[2 * i],
-                        r[1] / traj.spacing + u[2 * i + 1],
-                    ]
-                })
-                .collect();
-            StructurePoint {
-                time: traj.time(k),
-                xi: xi.xi,
-                box_limited: xi.box_limited,
-                psi4: psi4(&pts, 1.0, period),
-            }
-        })
+        .map(|k| probe.point(k, traj.time(k), traj.sample(k)))
         .collect()
 }
 
