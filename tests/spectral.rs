@@ -255,9 +255,70 @@ fn the_dominant_mode_is_the_strongest_plane_wave_with_its_growth() {
     assert!(!m.longitudinal, "{m:?}");
     assert!((m.frequency_hz - f).abs() < 1e-9, "{m:?} against {f}");
     assert!((m.growth_rate - sigma).abs() < 0.02 * sigma, "{m:?}");
-    let open = Trajectory {
-        boundary: Boundary::Free,
-        ..traj
-    };
-    assert!(dominant_mode(&open, skip).is_none());
+}
+
+/// A growing standing wave u = p e^{σt} b(R) cos(2πf t) on a 5 x 5 block with free
+/// ends (b = cos(π m₁ (i_x + ½)/5) cos(π m₂ (i_y + ½)/5), m = (2, 1)) and with held ends
+/// (b = sin(π m₁ (i_x + 1)/6) sin(π m₂ (i_y + 1)/6), m = (1, 3)), plus a weaker standing
+/// wave of another shape: the shapes of a boundary are orthogonal, so the dominant mode
+/// is the strong one, with its polarization, its frequency bin and its growth rate σ
+/// (exact for a pure exponential, as for the plane waves).
+#[test]
+fn the_dominant_mode_of_a_walled_block_is_its_strongest_standing_wave() {
+    use granlat::spectral::{dominant_mode, mode_wavevector};
+    let (n, hz, samples) = (5usize, 16.0, 40usize);
+    let (f, sigma) = (16.0 * 6.0 / samples as f64, 0.25);
+    for (boundary, m, weak, longitudinal) in [
+        (Boundary::Free, [2i64, 1], [0i64, 3], false),
+        (Boundary::Fixed, [1, 3], [2, 2], true),
+    ] {
+        let shape = |m: [i64; 2], ix: usize, iy: usize| {
+            let one = |m: i64, j: usize| match boundary {
+                Boundary::Fixed => (PI * m as f64 * (j + 1) as f64 / (n + 1) as f64).sin(),
+                _ => (PI * m as f64 * (j as f64 + 0.5) / n as f64).cos(),
+            };
+            one(m[0], ix) * one(m[1], iy)
+        };
+        let q = mode_wavevector(boundary, n, 1.0, m);
+        let norm = q[0].hypot(q[1]);
+        let p = if longitudinal {
+            [q[0] / norm, q[1] / norm]
+        } else {
+            [-q[1] / norm, q[0] / norm]
+        };
+        let geometry = granlat::lattice::Lattice::geometry(n, 1.0, boundary);
+        let mut d = Vec::new();
+        for k in 0..samples {
+            let t = k as f64 / hz;
+            for i in 0..n * n {
+                let (ix, iy) = geometry.coords(i);
+                let main = 0.05 * (sigma * t).exp() * shape(m, ix, iy) * (2.0 * PI * f * t).cos();
+                let other = 0.004 * shape(weak, ix, iy) * (2.0 * PI * 3.1 * t).cos();
+                d.push(main * p[0] + other);
+                d.push(main * p[1] - other);
+            }
+        }
+        let traj = Trajectory {
+            size: n,
+            spacing: 1.0,
+            boundary,
+            sample_hz: hz,
+            source: "t".into(),
+            sites: geometry.sites(),
+            displacements: d,
+            velocities: None,
+            extra: Default::default(),
+        };
+        let dm = dominant_mode(&traj, 0).expect("a record of 40 samples");
+        assert_eq!(dm.m, m, "{boundary}: {dm:?}");
+        assert_eq!(dm.longitudinal, longitudinal, "{boundary}: {dm:?}");
+        assert!(
+            (dm.frequency_hz - f).abs() < 1e-9,
+            "{boundary}: {dm:?} against {f}"
+        );
+        assert!(
+            (dm.growth_rate - sigma).abs() < 0.02 * sigma,
+            "{boundary}: {dm:?}"
+        );
+    }
 }

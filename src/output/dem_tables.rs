@@ -127,6 +127,9 @@ struct Group {
     runs: &'static [(&'static str, &'static str)],
     /// Whether to add each run's dominant mode after the switch (a second table).
     modes: bool,
+    /// Whether to add each run's dominant mode before the switch (the whole record
+    /// when there is none; a second table).
+    modes_before: bool,
     /// The folder (under the results folder) of each run's prediction.json, by the last
     /// component of the run's name ("" for none).
     predictions: &'static str,
@@ -146,6 +149,7 @@ const GROUPS: [Group; 4] = [
             ("dem_imprint_square", "imprinted start"),
         ],
         modes: false,
+        modes_before: false,
         predictions: "",
     },
     Group {
@@ -166,6 +170,7 @@ const GROUPS: [Group; 4] = [
             ("dem_melting/mu_0.5", "μ_plate → 0.5"),
         ],
         modes: false,
+        modes_before: false,
         predictions: "",
     },
     Group {
@@ -187,8 +192,21 @@ const GROUPS: [Group; 4] = [
                 "dem_melting_study/periodic45_mu_0.5",
                 "periodic 4.5 λ, μ_plate = 0.5 (control)",
             ),
+            (
+                "dem_melting_study/walls_gamma_3.3",
+                "walls, Γ = 3.3, μ_plate = 0.5 (no switch)",
+            ),
+            (
+                "dem_melting_study/walls_gamma_3.6",
+                "walls, Γ = 3.6, μ_plate = 0.5 (no switch)",
+            ),
+            (
+                "dem_melting_study/walls_gamma_3.9",
+                "walls, Γ = 3.9, μ_plate = 0.5 (no switch)",
+            ),
         ],
         modes: false,
+        modes_before: true,
         predictions: "",
     },
     Group {
@@ -220,6 +238,7 @@ const GROUPS: [Group; 4] = [
             ),
         ],
         modes: true,
+        modes_before: false,
         predictions: "dem_fm_prediction/predictions",
     },
 ];
@@ -302,6 +321,7 @@ fn group_figure(
          | scene | run | frames after | q | polarization | f (Hz) | f_mr/2 (Hz) | growth (1/s) | predicted: q, branch, response (Hz), growth (1/s, 1σ) | verdict |\n\
          |---|---|---|---|---|---|---|---|---|---|\n",
     );
+    let mut modes_before = String::from(MODES_BEFORE_HEADER);
     for (name, label) in g.runs {
         let Some((file, scene)) = scenes.iter().find(|(_, s)| s.name == *name) else {
             continue;
@@ -409,6 +429,9 @@ fn group_figure(
                 ),
             };
         }
+        if g.modes_before {
+            modes_before += &mode_before_row(name, label, &dir, &t, switch);
+        }
         let to_melt = match (switch, crossing) {
             (None, _) => "—".to_string(),
             (Some(_), None) => "none".to_string(),
@@ -430,6 +453,9 @@ fn group_figure(
     }
     if g.modes {
         md += &modes;
+    }
+    if g.modes_before {
+        md += &modes_before;
     }
     if !g.paper.is_empty() {
         md += &format!("\n{}\n", g.paper);
@@ -454,6 +480,45 @@ fn group_figure(
             g.title, g.out, g.predictions
         )
     }))
+}
+
+/// The head of the table of each run's dominant mode before the switch.
+const MODES_BEFORE_HEADER: &str = "\nThe dominant mode of each record before the switch (the whole record \
+     when there is none; `spectral::dominant_mode`: the strongest mode of the tracked lattice, standing \
+     waves with walls — q in units of π/(n a), free ends — and plane waves in a periodic box — q in units \
+     of 2π/(n a) — both polarizations, the largest periodogram value above f = 0 with the record's \
+     frequency step, and its power's growth from the first half of the record to the second):\n\n\
+     | scene | run | frames before | q | polarization | f (Hz) | frequency step (Hz) | growth (1/s) |\n\
+     |---|---|---|---|---|---|---|---|\n";
+
+/// One run's row of [`MODES_BEFORE_HEADER`]'s table: the dominant mode of its tracked
+/// trajectory (in `dir`) over the strobes (times `t`, s) before the switch at `switch`
+/// (s; None: every strobe).
+fn mode_before_row(name: &str, label: &str, dir: &Path, t: &[f64], switch: Option<f64>) -> String {
+    let before = switch.map_or(t.len(), |ts| t.iter().filter(|&&x| x < ts).count());
+    let mode = crate::trajectory::Trajectory::read(&dir.join("trajectory"))
+        .ok()
+        .and_then(|mut tr| {
+            let keep = before.min(tr.samples());
+            let len = keep * 2 * tr.sites_count();
+            tr.displacements.truncate(len);
+            if let Some(v) = &mut tr.velocities {
+                v.truncate(len);
+            }
+            let df = tr.sample_hz / keep.max(1) as f64;
+            crate::spectral::dominant_mode(&tr, 0).map(|m| (keep, df, m))
+        });
+    match mode {
+        Some((count, df, m)) => format!(
+            "| `{name}` | {label} | {count} | ({}, {}) | {} | {:.2} | {df:.2} | {:+.2} |\n",
+            m.m[0],
+            m.m[1],
+            if m.longitudinal { "L" } else { "T" },
+            m.frequency_hz,
+            m.growth_rate
+        ),
+        None => format!("| `{name}` | {label} | — | — | — | — | — | — |\n"),
+    }
 }
 
 /// The verdict of one run against its prediction, on what the record can judge: whether

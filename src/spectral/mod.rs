@@ -11,6 +11,7 @@ pub mod periodogram;
 
 pub use periodogram::{periodogram, tapered_periodogram, Taper};
 
+use crate::lattice::Boundary;
 use crate::modes::path;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -302,11 +303,11 @@ pub fn mode_amplitudes(traj: &Trajectory, q: [f64; 2], p: [f64; 2]) -> Vec<Compl
         .collect()
 }
 
-/// The strongest plane-wave mode of a periodic lattice's record: its wavevector, its
-/// polarization, the frequency of its power's maximum, and how fast its power grew.
+/// The strongest mode of a lattice's record: its wavevector, its polarization, the
+/// frequency of its power's maximum, and how fast its power grew.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DominantMode {
-    /// (m₁, m₂): q = 2π (m₁, m₂)/(n a), folded into −n/2 < m ≤ n/2.
+    /// The mode's indices (m₁, m₂), whose meaning the boundary sets ([`mode_spectra`]).
     pub m: [i64; 2],
     /// Longitudinal (p ∥ q) rather than transverse.
     pub longitudinal: bool,
@@ -319,10 +320,10 @@ pub struct DominantMode {
     pub growth_rate: f64,
 }
 
-/// The periodogram of one plane-wave mode of a periodic lattice's record.
+/// The periodogram of one mode of a lattice's record.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeSpectrum {
-    /// (m₁, m₂): q = 2π (m₁, m₂)/(n a), folded into −n/2 < m ≤ n/2.
+    /// The mode's indices (m₁, m₂), whose meaning the boundary sets ([`mode_spectra`]).
     pub m: [i64; 2],
     /// Longitudinal (p ∥ q) rather than transverse.
     pub longitudinal: bool,
@@ -333,13 +334,37 @@ pub struct ModeSpectrum {
     pub halves: [f64; 2],
 }
 
-/// Every plane-wave mode of the samples from `from` on of a periodic trajectory (None
-/// for another boundary or fewer than four samples): every wavevector of the n x n lattice
-/// but q = 0, both polarizations (L along q, T across), with the frequency step 1/(len Δt).
+/// The wavevector (1/length) of mode `m` of an n x n lattice of constant `a` with
+/// `boundary` ([`mode_spectra`]'s conventions).
+pub fn mode_wavevector(boundary: Boundary, n: usize, a: f64, m: [i64; 2]) -> [f64; 2] {
+    use std::f64::consts::PI;
+    let unit = match boundary {
+        Boundary::Periodic => 2.0 * PI / (n as f64 * a),
+        Boundary::Free => PI / (n as f64 * a),
+        Boundary::Fixed => PI / ((n + 1) as f64 * a),
+    };
+    [unit * m[0] as f64, unit * m[1] as f64]
+}
+
+/// Every mode of the samples from `from` on of a trajectory (None for fewer than four
+/// samples or n < 2), both polarizations (L along q, T across), with the frequency step
+/// 1/(len Δt). The modes are those of a uniform lattice with the record's boundary:
+///
+/// - periodic: the plane waves, A(t) = (1/N) Σ_i (p·u_i) e^{−i q·R_i} ([`mode_amplitudes`]),
+///   q = 2π (m₁, m₂)/(n a) folded into −n/2 < m ≤ n/2, every q but 0;
+/// - free ends: the standing waves b_i = cos(π m₁ (i_x + ½)/n) cos(π m₂ (i_y + ½)/n),
+///   q = π (m₁, m₂)/(n a), 0 ≤ m < n, every m but (0, 0) (the block's translation);
+/// - held ends: b_i = sin(π m₁ (i_x + 1)/(n + 1)) sin(π m₂ (i_y + 1)/(n + 1)),
+///   q = π (m₁, m₂)/((n + 1) a), 1 ≤ m ≤ n;
+///
+/// a standing wave's amplitude A(t) = Σ_i b_i (p·u_i) / Σ_i b_i², the coefficient of
+/// u = A b p (its least-squares projection: the cosines, or the sines, are orthogonal).
+/// They are the exact modes of nearest-neighbour springs along each axis, and close to
+/// those of a lattice with diagonal springs too.
 pub fn mode_spectra(traj: &Trajectory, from: usize) -> Option<(Vec<ModeSpectrum>, f64)> {
     let n = traj.size;
     let samples = traj.samples().saturating_sub(from);
-    if traj.boundary != crate::lattice::Boundary::Periodic || samples < 4 || n < 2 {
+    if samples < 4 || n < 2 {
         return None;
     }
     let dt = 1.0 / traj.sample_hz;
@@ -351,47 +376,88 @@ pub fn mode_spectra(traj: &Trajectory, from: usize) -> Option<(Vec<ModeSpectrum>
             m
         }
     };
-    let mut out = Vec::with_capacity(2 * n * n);
-    for m1 in 0..n {
-        for m2 in 0..n {
-            if m1 == 0 && m2 == 0 {
-                continue;
-            }
-            let m = [fold(m1), fold(m2)];
-            let q = [
-                2.0 * std::f64::consts::PI * m[0] as f64 / (n as f64 * traj.spacing),
-                2.0 * std::f64::consts::PI * m[1] as f64 / (n as f64 * traj.spacing),
-            ];
-            let norm = q[0].hypot(q[1]);
-            for longitudinal in [true, false] {
-                let p = if longitudinal {
-                    [q[0] / norm, q[1] / norm]
-                } else {
-                    [-q[1] / norm, q[0] / norm]
-                };
-                let a = &mode_amplitudes(traj, q, p)[from..];
-                let mean = a.iter().sum::<Complex64>() / a.len() as f64;
-                let x: Vec<Complex64> = a.iter().map(|v| v - mean).collect();
-                // Two-sided FFT order: bins 0 ..= len/2 are f ≥ 0.
-                let mut power = periodogram(&x, dt);
-                power.truncate(x.len() / 2 + 1);
-                let half = x.len() / 2;
-                let mean_power =
-                    |s: &[Complex64]| s.iter().map(|v| v.norm_sqr()).sum::<f64>() / s.len() as f64;
-                out.push(ModeSpectrum {
-                    m,
-                    longitudinal,
-                    power,
-                    halves: [mean_power(&x[..half]), mean_power(&x[half..])],
-                });
-            }
+    let lattice = traj.lattice();
+    let standing = |m: [i64; 2]| -> Vec<f64> {
+        use std::f64::consts::PI;
+        let shape = |m: i64, j: usize| match traj.boundary {
+            Boundary::Fixed => (PI * m as f64 * (j + 1) as f64 / (n + 1) as f64).sin(),
+            _ => (PI * m as f64 * (j as f64 + 0.5) / n as f64).cos(),
+        };
+        (0..traj.sites.len())
+            .map(|i| {
+                let (ix, iy) = lattice.coords(i);
+                shape(m[0], ix) * shape(m[1], iy)
+            })
+            .collect()
+    };
+    let indices: Vec<[i64; 2]> = match traj.boundary {
+        Boundary::Periodic => (0..n)
+            .flat_map(|m1| (0..n).map(move |m2| [m1, m2]))
+            .filter(|&m| m != [0, 0])
+            .map(|[m1, m2]| [fold(m1), fold(m2)])
+            .collect(),
+        Boundary::Free => (0..n as i64)
+            .flat_map(|m1| (0..n as i64).map(move |m2| [m1, m2]))
+            .filter(|&m| m != [0, 0])
+            .collect(),
+        Boundary::Fixed => (1..=n as i64)
+            .flat_map(|m1| (1..=n as i64).map(move |m2| [m1, m2]))
+            .collect(),
+    };
+    let mut out = Vec::with_capacity(2 * indices.len());
+    for m in indices {
+        let q = mode_wavevector(traj.boundary, n, traj.spacing, m);
+        let norm = q[0].hypot(q[1]);
+        let shape = (traj.boundary != Boundary::Periodic).then(|| standing(m));
+        for longitudinal in [true, false] {
+            let p = if longitudinal {
+                [q[0] / norm, q[1] / norm]
+            } else {
+                [-q[1] / norm, q[0] / norm]
+            };
+            let amplitudes = match &shape {
+                None => mode_amplitudes(traj, q, p),
+                Some(b) => standing_amplitudes(traj, b, p),
+            };
+            let a = &amplitudes[from..];
+            let mean = a.iter().sum::<Complex64>() / a.len() as f64;
+            let x: Vec<Complex64> = a.iter().map(|v| v - mean).collect();
+            // Two-sided FFT order: bins 0 ..= len/2 are f ≥ 0.
+            let mut power = periodogram(&x, dt);
+            power.truncate(x.len() / 2 + 1);
+            let half = x.len() / 2;
+            let mean_power =
+                |s: &[Complex64]| s.iter().map(|v| v.norm_sqr()).sum::<f64>() / s.len() as f64;
+            out.push(ModeSpectrum {
+                m,
+                longitudinal,
+                power,
+                halves: [mean_power(&x[..half]), mean_power(&x[half..])],
+            });
         }
     }
     Some((out, 1.0 / (samples as f64 * dt)))
 }
 
-/// [`DominantMode`] of the samples from `from` on of a periodic trajectory (None for
-/// another boundary or fewer than four samples): [`strongest`] of its [`mode_spectra`].
+/// A(t_k) = Σ_i b_i (p·u_i) / Σ_i b_i² of every sample: the amplitude of the standing
+/// wave of shape `b` (one value per site) and polarization `p` ([`mode_spectra`]).
+fn standing_amplitudes(traj: &Trajectory, b: &[f64], p: [f64; 2]) -> Vec<Complex64> {
+    let norm = 1.0 / b.iter().map(|v| v * v).sum::<f64>().max(f64::MIN_POSITIVE);
+    (0..traj.samples())
+        .map(|k| {
+            let u = traj.sample(k);
+            let a: f64 = b
+                .iter()
+                .enumerate()
+                .map(|(i, bi)| bi * (p[0] * u[2 * i] + p[1] * u[2 * i + 1]))
+                .sum();
+            Complex64::new(a * norm, 0.0)
+        })
+        .collect()
+}
+
+/// [`DominantMode`] of the samples from `from` on of a trajectory (None for fewer than
+/// four samples): [`strongest`] of its [`mode_spectra`].
 pub fn dominant_mode(traj: &Trajectory, from: usize) -> Option<DominantMode> {
     let (spectra, df) = mode_spectra(traj, from)?;
     strongest(&spectra, df)
