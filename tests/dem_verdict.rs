@@ -59,10 +59,20 @@ fn the_switch_verdict_compares_the_windows_around_the_switch() {
     let text = s.verdict_text();
     assert!(text.contains("melts, as in the paper"), "{text}");
     assert!(!text.contains("unreliable"), "{text}");
+    // The same record from a control that keeps μ_plate = 0.5 is not the paper's: its
+    // μ = 0.5 lattice only weakly oscillated; a switch to 0 or 0.1 melts as it did.
+    let text = s.clone().with_friction_after(0.5).verdict_text();
+    assert!(text.contains("only weakly oscillates"), "{text}");
+    for mu in [0.0, 0.1] {
+        let text = s.clone().with_friction_after(mu).verdict_text();
+        assert!(text.contains("melts, as in the paper"), "{mu}: {text}");
+    }
     // The same record without the rise: γ_M stays at its pre-switch value.
     let s = judge(&a, &series(forming, early_gaps, 0.5), DRIVE_HZ);
     assert_eq!(s.switch.unwrap().unwrap().melting, Melting::DoesNotMelt);
     assert!(s.verdict_text().contains("does NOT melt"));
+    let text = s.clone().with_friction_after(0.5).verdict_text();
+    assert!(text.contains("stays a lattice, as the paper's"), "{text}");
     // Sites lost around the switch: no verdict on melting.
     let s = judge(&a, &series(melts, |_| 0.5, 0.5), DRIVE_HZ);
     assert_eq!(s.switch.unwrap().unwrap().melting, Melting::Inconclusive);

@@ -152,7 +152,14 @@ pub struct Status {
     /// The friction switch, when the scene has one: None when there are not enough
     /// tracked frames on both sides.
     pub switch: Option<Option<SwitchVerdict>>,
+    /// μ_plate after the switch, when known ([`Status::with_friction_after`]): what the
+    /// paper's MD did there — melted (μ → 0 or 0.1) or weakly oscillated (μ = 0.5).
+    pub friction_after: Option<f64>,
 }
+
+/// μ_plate after a switch from which the paper's MD lattice weakly oscillates instead of
+/// melting (its μ = 0.5 run); below it (0 and 0.1) the lattice melted.
+pub const PAPER_OSCILLATING_FRICTION: f64 = 0.5;
 
 /// Judge a run from its analysis, its melting series and the drive frequency (Hz).
 pub fn judge(a: &DemAnalysis, melting: &Series, drive_hz: f64) -> Status {
@@ -205,10 +212,19 @@ pub fn judge(a: &DemAnalysis, melting: &Series, drive_hz: f64) -> Status {
         wavelength_off: lam / pred - 1.0,
         tracking,
         switch,
+        friction_after: None,
     }
 }
 
 impl Status {
+    /// The status with the run's μ_plate after its switch, so the verdict compares with
+    /// what the paper's MD did at that friction (a control that keeps μ = 0.5 and melts
+    /// is not "as in the paper").
+    pub fn with_friction_after(mut self, mu: f64) -> Status {
+        self.friction_after = Some(mu);
+        self
+    }
+
     /// The lattice column of the status table.
     pub fn lattice_text(&self) -> String {
         match &self.tracking {
@@ -261,10 +277,14 @@ impl Status {
                 s.lindemann_after,
                 s.xi_before,
                 s.xi_after,
-                match s.melting {
-                    Melting::Inconclusive => "inconclusive (tracking unreliable)",
-                    Melting::Melts => "melts, as in the paper",
-                    Melting::DoesNotMelt => "does NOT melt as in the paper",
+                match (s.melting, self.friction_after) {
+                    (Melting::Inconclusive, _) => "inconclusive (tracking unreliable)",
+                    (Melting::Melts, Some(mu)) if mu >= PAPER_OSCILLATING_FRICTION =>
+                        "melts, where the paper's lattice (μ = 0.5) only weakly oscillates",
+                    (Melting::DoesNotMelt, Some(mu)) if mu >= PAPER_OSCILLATING_FRICTION =>
+                        "stays a lattice, as the paper's does at μ = 0.5",
+                    (Melting::Melts, _) => "melts, as in the paper",
+                    (Melting::DoesNotMelt, _) => "does NOT melt as in the paper",
                 }
             )),
             Some(None) => verdict.push("switch: not enough tracked frames on both sides".into()),

@@ -676,6 +676,10 @@ pub fn status_table(models: &Path, results: &Path, checked: &[String]) -> Result
         let a = &sum.analysis;
         let melting = read_series(&dir.join("melting.csv"));
         let status = judge(a, &melting, scene.dem.plate.drive_hz);
+        let status = match &scene.dem.schedule {
+            Some(s) => status.with_friction_after(s.plate_friction_after),
+            None => status,
+        };
         md += &format!(
             "| `{}` | {} | {:.0} s ({:.0} ns/grain-step, {} threads) | {:.1} / {:.1} | {} | {} |\n",
             scene.name,
