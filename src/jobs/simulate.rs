@@ -169,8 +169,8 @@ impl Simulated {
     /// shows; the wall time counts the integration only.
     ///
     /// ξ(t) and Ψ₄(t) are measured while the run goes: the samples of the series are
-    /// copied to a second thread as the integration makes them, and what that thread
-    /// has not reached when the run ends is measured after it, in parallel
+    /// copied to a second thread as the integration makes them (a few at a time), and
+    /// what that thread has not reached when the run ends is measured after it, in parallel
     /// ([`StructureStream`]). Each point depends on its sample alone, so the series is the
     /// same to the bit as [`crate::structure::trajectory_series`] of the finished
     /// trajectory, whoever measured which point.
@@ -307,14 +307,24 @@ struct StructureStream<'a> {
     /// Index into `planned` of the next sample wanted.
     next: usize,
     to_worker: std::sync::mpsc::Sender<(usize, Vec<f64>)>,
+    /// Samples sent and not yet measured: past [`STREAM_QUEUE`] a sample is left to the
+    /// end (the copies held stay a few samples, whatever the worker's pace).
+    queued: &'a std::sync::atomic::AtomicUsize,
 }
+
+/// Samples [`StructureStream`] holds for its worker at most.
+const STREAM_QUEUE: usize = 8;
 
 impl Observer for StructureStream<'_> {
     fn observe_sample(&mut self, k: usize, s: &crate::dynamics::State) -> Result<(), ObserverStop> {
+        use std::sync::atomic::Ordering;
         if self.planned.get(self.next) == Some(&self.seen) {
             self.next += 1;
-            // The worker gone (it stops only when told) would leave the point to the end.
-            let _ = self.to_worker.send((self.seen, s.u.clone()));
+            if self.queued.load(Ordering::Relaxed) < STREAM_QUEUE {
+                self.queued.fetch_add(1, Ordering::Relaxed);
+                // The worker gone (it stops only when told) would leave the point to the end.
+                let _ = self.to_worker.send((self.seen, s.u.clone()));
+            }
         }
         self.seen += 1;
         self.other.observe_sample(k, s)
@@ -333,8 +343,9 @@ impl StructureStream<'_> {
         observer: &mut dyn Observer,
         integrate: impl FnOnce(&mut dyn Observer) -> T,
     ) -> (T, Vec<(usize, StructurePoint)>) {
-        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
         let done = AtomicBool::new(false);
+        let queued = AtomicUsize::new(0);
         std::thread::scope(|scope| {
             let (to_worker, samples) = std::sync::mpsc::channel::<(usize, Vec<f64>)>();
             let worker = scope.spawn(|| {
@@ -344,6 +355,7 @@ impl StructureStream<'_> {
                         break;
                     }
                     points.push((k, probe.point(k, k as f64 / sample_hz, &u)));
+                    queued.fetch_sub(1, Ordering::Relaxed);
                 }
                 points
             });
@@ -353,6 +365,7 @@ impl StructureStream<'_> {
                 seen: 0,
                 next: 0,
                 to_worker,
+                queued: &queued,
             };
             let out = integrate(&mut tee);
             done.store(true, Ordering::Relaxed);
