@@ -88,7 +88,16 @@ pub fn simulate_scene(
         };
         for r in &runs {
             let dir = r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s));
-            let run = r.run_hooked(hooks).map_err(input)?;
+            let run = match r.run_hooked(hooks) {
+                Ok(run) => run,
+                Err(e) => {
+                    // The runs before it are written and reported before the error.
+                    if let Some((handle, report)) = writing.take() {
+                        written(handle, report, hooks)?;
+                    }
+                    return Err(input(e));
+                }
+            };
             if let Some((handle, report)) = writing.take() {
                 reports.push(written(handle, report, hooks)?);
             }
