@@ -194,11 +194,19 @@ const GROUPS: [Group; 4] = [
             ),
             (
                 "dem_melting_study/walls_gamma_3.3",
-                "walls, Γ = 3.3, μ_plate = 0.5 (no switch)",
+                "walls, Γ = 3.3, μ_plate = 0.5 (no switch: the control)",
+            ),
+            (
+                "dem_melting_study/walls_gamma_3.3_mu_0",
+                "walls, Γ = 3.3, μ_plate → 0",
             ),
             (
                 "dem_melting_study/walls_gamma_3.6",
-                "walls, Γ = 3.6, μ_plate = 0.5 (no switch)",
+                "walls, Γ = 3.6, μ_plate = 0.5 (no switch: the control)",
+            ),
+            (
+                "dem_melting_study/walls_gamma_3.6_mu_0",
+                "walls, Γ = 3.6, μ_plate → 0",
             ),
             (
                 "dem_melting_study/walls_gamma_3.9",
