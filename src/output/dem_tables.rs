@@ -506,15 +506,10 @@ fn mode_before_row(name: &str, label: &str, dir: &Path, t: &[f64], switch: Optio
     let before = switch.map_or(t.len(), |ts| t.iter().filter(|&&x| x < ts).count());
     let mode = crate::trajectory::Trajectory::read(&dir.join("trajectory"))
         .ok()
-        .and_then(|mut tr| {
-            let keep = before.min(tr.samples());
-            let len = keep * 2 * tr.sites_count();
-            tr.displacements.truncate(len);
-            if let Some(v) = &mut tr.velocities {
-                v.truncate(len);
-            }
-            let df = tr.sample_hz / keep.max(1) as f64;
-            crate::spectral::dominant_mode(&tr, 0).map(|m| (keep, df, m))
+        .and_then(|tr| {
+            let tr = tr.head(before);
+            let (spectra, df) = crate::spectral::mode_spectra(&tr, 0)?;
+            crate::spectral::strongest(&spectra, df).map(|m| (tr.samples(), df, m))
         });
     match mode {
         Some((count, df, m)) => format!(
