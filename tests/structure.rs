@@ -240,6 +240,23 @@ fn psi4_matches_its_slow_twin() {
         .map(|(s, g)| [9.5 * (s[0] + g[0]) + 3.0, 9.5 * (s[1] + g[1]) + 3.0])
         .collect();
     cases.push((px, 9.5, None));
+    // Points far from the rest (a run that blew up): the open box's cells too many for a
+    // dense table (the hash table's route), and a periodic lattice whose sites lie many
+    // boxes out (the minimum image of large differences).
+    let mut far: Vec<[f64; 2]> = Lattice::geometry(10, 1.0, Boundary::Free).sites();
+    far.extend([[1.0e5, -3.0e4], [1.0e5 + 0.7, -3.0e4 + 0.2], [-7.0e8, 2.5]]);
+    cases.push((far, 1.0, None));
+    let out: Vec<[f64; 2]> = Lattice::geometry(8, 1.0, Boundary::Periodic)
+        .sites()
+        .iter()
+        .zip(gaussian(128, 0.2, 9).chunks(2))
+        .enumerate()
+        .map(|(i, (s, g))| {
+            let boxes = 8.0 * (i as f64 * 37.0 - 1000.0);
+            [s[0] + g[0] + boxes, s[1] + g[1] - 0.5 * boxes]
+        })
+        .collect();
+    cases.push((out, 1.0, Some(8.0)));
     for (pts, spacing, period) in &cases {
         let (fast, slow) = (
             psi4(pts, *spacing, *period),

@@ -5,7 +5,7 @@
 
 use super::{machine, median_seconds, update_section};
 use granlat::scene::Scene;
-use granlat::structure::{trajectory_series, Route, SERIES_POINTS};
+use granlat::structure::{trajectory_series, Route, SeriesProbe, SERIES_POINTS};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -47,6 +47,18 @@ pub fn run(args: &Args) -> Result<(), String> {
     let image = median_seconds(repeats, || {
         trajectory_series(traj, SERIES_POINTS, Route::Image)
     });
+    // One sample's point of the lattice while it is still ordered (the samples before
+    // t = 10 s, before γ_M crosses 0.1), on one thread: the cost where ξ and Ψ₄ matter.
+    let probe = SeriesProbe::of(traj, Route::Sites);
+    let early: Vec<usize> = (0..traj.samples())
+        .filter(|&k| traj.time(k) < 10.0)
+        .collect();
+    let per_point = median_seconds(repeats, || {
+        early
+            .iter()
+            .map(|&k| probe.point(k, traj.time(k), traj.sample(k)).xi)
+            .sum::<f64>()
+    }) / early.len().max(1) as f64;
     let a = trajectory_series(traj, SERIES_POINTS, Route::Sites);
     let b = trajectory_series(traj, SERIES_POINTS, Route::Image);
     // The render draws a periodic site displaced by at most one box: compare the routes
@@ -85,7 +97,8 @@ pub fn run(args: &Args) -> Result<(), String> {
          | integration (the modal tier) | {integ:.3} |\n\
          | the simulate job: integration + γ_M, energies, (1,1)_T powers + ξ, Ψ₄ (site route) | {job:.3} |\n\
          | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, site route (structure factor x form factor) | {sites:.3} |\n\
-         | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, image route (render + 2W x 2W FFT) | {image:.3} |\n\n\
+         | ξ(t), Ψ₄(t) at {SERIES_POINTS} samples, image route (render + 2W x 2W FFT) | {image:.3} |\n\
+         | ξ and Ψ₄ of one sample of the ordered lattice (the {} samples before t = 10 s), site route, one thread | {per_point:.5} |\n\n\
          The site route is **{:.1}x** faster than the image route; its ξ within {:.1e} (relative) of the \
          image route's at the {compared} samples where the render draws every site (|u| < n/2 a; \
          {ordered} of them ordered, ξ ≥ 2 a; of {} samples: past that the linear lattice has blown up, \
@@ -93,6 +106,7 @@ pub fn run(args: &Args) -> Result<(), String> {
          Ψ₄ equal to {psi:.0e}. The job is {:.2}x its integration.\n",
         machine(),
         traj.samples(),
+        early.len(),
         image / sites,
         worst,
         b.len(),

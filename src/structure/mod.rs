@@ -144,7 +144,14 @@ pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
     let grid = CellGrid::new(points, spacing.max(f64::MIN_POSITIVE), period);
     let delta = |a: f64, b: f64| {
         let d = b - a;
-        period.map_or(d, |l| d - l * (d / l).round())
+        // Within 0.49 of a box no image is nearer (d / l rounds to ±0): no division.
+        period.map_or(d, |l| {
+            if d.abs() < 0.49 * l {
+                d + 0.0 // as d − l · (±0): −0 becomes +0
+            } else {
+                d - l * round_half_away(d / l)
+            }
+        })
     };
     let mut total = Complex64::new(0.0, 0.0);
     let mut cells = Vec::with_capacity(25);
@@ -180,18 +187,65 @@ pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
     (total / points.len() as f64).norm()
 }
 
+/// `q.round()` (halves away from zero) without the library call `f64::round` is on this
+/// target: the truncation by conversion, then the fraction's correction (exact for
+/// |q| < 2⁵², where q − trunc q is exact).
+fn round_half_away(q: f64) -> f64 {
+    if q.abs() < 4.0e15 {
+        let t = q as i64 as f64;
+        let f = q - t;
+        if f >= 0.5 {
+            t + 1.0
+        } else if f <= -0.5 {
+            t - 1.0
+        } else {
+            t.copysign(q) // −0 for −½ < q ≤ −0, as f64::round
+        }
+    } else {
+        q.round()
+    }
+}
+
+/// `k.rem_euclid(c)` for a cell index at most 2 cells outside 0 .. c (one correction
+/// when c ≥ 2: no integer division).
+fn wrap_cell(k: i64, c: i64) -> i64 {
+    if c < 2 {
+        k.rem_euclid(c)
+    } else if k < 0 {
+        k + c
+    } else if k >= c {
+        k - c
+    } else {
+        k
+    }
+}
+
 /// A cell (kx, ky) and its members' span `start..end` of [`CellGrid`]'s order.
 type Slot = ((i64, i64), usize, usize);
 
-/// Points binned in square cells (an open-addressing table of the occupied cells,
-/// members in cell order), for [`psi4`]'s neighbour search.
+/// Where [`CellGrid`] finds a cell's members: a dense array over the occupied cells'
+/// bounding rectangle when it is not much larger than the points (a lattice, ordered or
+/// melted), else an open-addressing table of the occupied cells (points scattered far).
+enum Table {
+    /// Cell (kx, ky) at ((kx − x0) · ny + ky − y0); an empty cell's span is empty.
+    Dense {
+        x0: i64,
+        y0: i64,
+        nx: i64,
+        ny: i64,
+        spans: Vec<(usize, usize)>,
+    },
+    Hash(Vec<Option<Slot>>),
+}
+
+/// Points binned in square cells (members in cell order), for [`psi4`]'s neighbour
+/// search.
 struct CellGrid {
     /// Each point's cell (None: beyond the table's reach).
     keys: Vec<Option<(i64, i64)>>,
     /// Cells per side of a periodic box.
     wrap: Option<i64>,
-    /// Slots of the table: a cell and its members' span in `order`.
-    slots: Vec<Option<Slot>>,
+    table: Table,
     order: Vec<usize>,
 }
 
@@ -211,7 +265,8 @@ impl CellGrid {
             .collect();
         let mut order: Vec<usize> = (0..points.len()).filter(|&i| keys[i].is_some()).collect();
         order.sort_by_key(|&i| keys[i]);
-        let mut slots = vec![None; (2 * order.len()).next_power_of_two().max(4)];
+        // The occupied cells in order, each with its members' span.
+        let mut cells = Vec::new();
         let mut start = 0;
         while start < order.len() {
             let k = keys[order[start]].unwrap_or_default();
@@ -219,17 +274,44 @@ impl CellGrid {
             while end < order.len() && keys[order[end]] == Some(k) {
                 end += 1;
             }
-            let mut at = Self::hash(k, slots.len());
-            while slots[at].is_some() {
-                at = (at + 1) & (slots.len() - 1);
-            }
-            slots[at] = Some((k, start, end));
+            cells.push((k, start, end));
             start = end;
         }
+        let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
+        for &((kx, ky), _, _) in &cells {
+            lo = (lo.0.min(kx), lo.1.min(ky));
+            hi = (hi.0.max(kx), hi.1.max(ky));
+        }
+        let span = |a: i64, b: i64| b.saturating_sub(a).saturating_add(1);
+        let area = span(lo.0, hi.0).saturating_mul(span(lo.1, hi.1));
+        let table = if !cells.is_empty() && area <= 16 * cells.len() as i64 + 1024 {
+            let (nx, ny) = (span(lo.0, hi.0), span(lo.1, hi.1));
+            let mut spans = vec![(0, 0); area as usize];
+            for &((kx, ky), start, end) in &cells {
+                spans[((kx - lo.0) * ny + ky - lo.1) as usize] = (start, end);
+            }
+            Table::Dense {
+                x0: lo.0,
+                y0: lo.1,
+                nx,
+                ny,
+                spans,
+            }
+        } else {
+            let mut slots = vec![None; (2 * order.len()).next_power_of_two().max(4)];
+            for &(k, start, end) in &cells {
+                let mut at = Self::hash(k, slots.len());
+                while slots[at].is_some() {
+                    at = (at + 1) & (slots.len() - 1);
+                }
+                slots[at] = Some((k, start, end));
+            }
+            Table::Hash(slots)
+        };
         CellGrid {
             keys,
             wrap,
-            slots,
+            table,
             order,
         }
     }
@@ -243,14 +325,33 @@ impl CellGrid {
 
     /// The members' span of cell `k`, if occupied.
     fn find(&self, k: (i64, i64)) -> Option<(usize, usize)> {
-        let mut at = Self::hash(k, self.slots.len());
-        while let Some((key, start, end)) = self.slots[at] {
-            if key == k {
-                return Some((start, end));
+        match &self.table {
+            Table::Dense {
+                x0,
+                y0,
+                nx,
+                ny,
+                spans,
+            } => {
+                let (ix, iy) = (k.0.wrapping_sub(*x0), k.1.wrapping_sub(*y0));
+                if (0..*nx).contains(&ix) && (0..*ny).contains(&iy) {
+                    let s = spans[(ix * ny + iy) as usize];
+                    (s.1 > s.0).then_some(s)
+                } else {
+                    None
+                }
             }
-            at = (at + 1) & (self.slots.len() - 1);
+            Table::Hash(slots) => {
+                let mut at = Self::hash(k, slots.len());
+                while let Some((key, start, end)) = slots[at] {
+                    if key == k {
+                        return Some((start, end));
+                    }
+                    at = (at + 1) & (slots.len() - 1);
+                }
+                None
+            }
         }
-        None
     }
 
     /// The distinct occupied cells of the 5 x 5 block around `home`, in the order
@@ -261,11 +362,11 @@ impl CellGrid {
             for dy in -2..=2 {
                 let (mut kx, mut ky) = (home.0 + dx, home.1 + dy);
                 if let Some(c) = self.wrap {
-                    kx = kx.rem_euclid(c);
-                    ky = ky.rem_euclid(c);
+                    (kx, ky) = (wrap_cell(kx, c), wrap_cell(ky, c));
                 }
                 if let Some(span) = self.find((kx, ky)) {
-                    if !out.contains(&span) {
+                    // Only a periodic box of fewer than 5 cells a side meets a cell twice.
+                    if self.wrap.is_none_or(|c| c >= 5) || !out.contains(&span) {
                         out.push(span);
                     }
                 }
@@ -463,4 +564,39 @@ pub fn frames_series(
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_half_away;
+
+    #[test]
+    fn rounding_without_the_library_call_is_f64_round() {
+        // Halves away from zero, the largest double below ½ (whose q + ½ rounds to 1),
+        // values past the fast range, signed zeros and non-finite values.
+        let below_half = 0.5 - f64::EPSILON / 4.0;
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            below_half,
+            -below_half,
+            1.0e15 + 0.5,
+            -1.0e15 - 0.5,
+            4.0e15,
+            1.0e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        cases.extend((0..2000).map(|i| (i as f64 - 1000.0) * 0.0137 + 1e-3));
+        for q in cases {
+            assert_eq!(round_half_away(q).to_bits(), q.round().to_bits(), "{q}");
+        }
+        assert!(round_half_away(f64::NAN).is_nan());
+    }
 }
