@@ -156,8 +156,10 @@ const GROUPS: [Group; 4] = [
         out: "dem_melting",
         title: "plate friction switched from 0.5",
         header: "# Melting after the plate-friction switch (DEM, the paper's Fig. 5)\n\nWritten by `granlat reproduce` \
-                 from the runs of `models/dem_melting_mu_*.toml`: the annealed square lattice of `dem_squares_fd32` \
-                 continued with μ_plate switched from 0.5 to 0, 0.1 and 0.5 (the control).",
+                 from the runs of `models/dem_melting_mu_*.toml`, at the configuration of the melting study \
+                 (results/dem_melting_study/) closest to the paper: side walls, a box of four wavelengths \
+                 (119.44 d, 65 384 grains), Γ = 3.6, f_d = 32 Hz, from the imprinted pour, μ_plate switched from \
+                 0.5 to 0, 0.1 and 0.5 (the control) after 25 drive periods, 60 periods after the switch.",
         paper: "What the paper reports (Goldman et al. 2003, Fig. 5, MD in a box of about ten wavelengths): \
                 after the switch to μ = 0 the lattice melts rapidly — γ_M rises through 0.1 and the correlation \
                 length ξ falls from about 5a to about 2a, with a minimum about 30 plate oscillations after the \
@@ -170,7 +172,7 @@ const GROUPS: [Group; 4] = [
             ("dem_melting/mu_0.5", "μ_plate → 0.5"),
         ],
         modes: false,
-        modes_before: false,
+        modes_before: true,
         predictions: "",
     },
     Group {
