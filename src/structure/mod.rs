@@ -187,9 +187,9 @@ pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
     (total / points.len() as f64).norm()
 }
 
-/// `q.round()` (halves away from zero) without the library call `f64::round` is on this
-/// target: the truncation by conversion, then the fraction's correction (exact for
-/// |q| < 2⁵², where q − trunc q is exact).
+/// `q.round()` (halves away from zero, the same bits) without the library call that
+/// `f64::round` is on x86-64 without SSE4.1: the truncation by conversion, then the
+/// fraction's correction (exact for |q| < 4e15 < 2⁵², where q − trunc q is exact).
 fn round_half_away(q: f64) -> f64 {
     if q.abs() < 4.0e15 {
         let t = q as i64 as f64;
