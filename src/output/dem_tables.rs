@@ -211,6 +211,10 @@ const GROUPS: [Group; 4] = [
                 "walls, Γ = 3.6, μ_plate → 0",
             ),
             (
+                "dem_melting_study/walls_gamma_3.6_mu_0.05",
+                "walls, Γ = 3.6, μ_plate → 0.05",
+            ),
+            (
                 "dem_melting_study/walls_gamma_3.9",
                 "walls, Γ = 3.9, μ_plate = 0.5 (no switch)",
             ),
