@@ -172,8 +172,9 @@ pub mod palette {
     pub const RED: RGBColor = RGBColor(200, 50, 40);
     /// Guides (zone edges).
     pub const GREY: RGBColor = RGBColor(120, 120, 120);
-    /// Colours for several series, in order.
-    pub const SERIES: [RGBColor; 9] = [
+    /// Colours for several series, in order (13 before one repeats: the melting study's
+    /// figures draw a dozen runs).
+    pub const SERIES: [RGBColor; 13] = [
         BLUE,
         RED,
         RGBColor(40, 150, 60),
@@ -183,6 +184,10 @@ pub mod palette {
         GREY,
         RGBColor(0, 150, 160),
         RGBColor(140, 90, 40),
+        RGBColor(230, 90, 160),
+        RGBColor(130, 140, 0),
+        RGBColor(110, 170, 230),
+        RGBColor(120, 0, 40),
     ];
 }
 
