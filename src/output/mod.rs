@@ -5,7 +5,8 @@
 //!
 //! - [`dem`]: a DEM scene run into `results/NAME/` (checkpoints, frames, trace,
 //!   summary.json, the analysis of its frames); [`dem_tables`]: the tables over all DEM
-//!   scenes (dem_status.md, dem_wavelength.md, the imprint comparison);
+//!   scenes (dem_status.md, dem_wavelength.md); [`dem_groups`]: runs drawn together
+//!   (the melting figures and study, the FM prediction, the imprint comparison);
 //! - [`dispersion`]: a scene's normal modes and Bloch bands;
 //! - [`excite`]: a forcing analysis (growth.csv, excite.json, the stability chart);
 //! - [`frames`]: frame folders (a rendered trajectory, a LAMMPS dump's height maps);
@@ -20,6 +21,7 @@
 //! - [`write_figure`]: every figure, as `STEM.png` and `STEM.svg`.
 
 pub mod dem;
+pub mod dem_groups;
 pub mod dem_tables;
 pub mod dispersion;
 pub mod excite;
