@@ -150,12 +150,13 @@ impl Trajectory {
         }
         let flat_sites: Vec<f64> = self.sites.iter().flat_map(|s| [s[0], s[1]]).collect();
         io::write_atomic(&dir.join("sites.npy"), &npy_f64(&[n, 2], &flat_sites))?;
-        io::write_atomic(
-            &dir.join("displacements.npy"),
-            &npy_f64(&[t, n, 2], &self.displacements),
-        )?;
+        io::write_atomic_with(&dir.join("displacements.npy"), |w| {
+            io::write_npy_f64(w, &[t, n, 2], &self.displacements)
+        })?;
         if let Some(v) = &self.velocities {
-            io::write_atomic(&dir.join("velocities.npy"), &npy_f64(&[t, n, 2], v))?;
+            io::write_atomic_with(&dir.join("velocities.npy"), |w| {
+                io::write_npy_f64(w, &[t, n, 2], v)
+            })?;
         }
         io::write_json(&dir.join("meta.json"), &serde_json::Value::Object(meta))
     }

@@ -54,6 +54,17 @@ pub fn render_frames(traj: &Trajectory, count: usize, camera: &Camera) -> Vec<Fr
 /// erf(x) to 1.2e-7 (Numerical Recipes' erfc Chebyshev fit).
 pub fn erf(x: f64) -> f64 {
     let z = x.abs();
+    if z > 9.0 {
+        // erfc < e^{−81}, far below half an ulp of 1: the fit's own 1 − erfc is ±1
+        // exactly, without the exponential's slow underflow path.
+        return if x > 0.0 { 1.0 } else { -1.0 };
+    }
+    erf_fit(x)
+}
+
+/// [`erf`]'s fit itself, for every x.
+fn erf_fit(x: f64) -> f64 {
+    let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
     let poly = -z * z - 1.26551223
         + t * (1.00002368
@@ -172,5 +183,26 @@ pub fn render_centres(
         width: n,
         height: n,
         pixels: img,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{erf, erf_fit};
+
+    #[test]
+    fn erf_beyond_nine_is_the_fits_own_value() {
+        // Past |x| = 9 the fit's erfc is below e^{−81}: 1 − erfc rounds to 1 exactly, so
+        // the shortcut returns the same bits as the fit, up to where the exponential
+        // underflows and beyond.
+        for i in 0..=4000 {
+            let x = 9.0 + i as f64 * 0.01 + 1e-9;
+            for x in [x, -x, 1e3 * x, -1e3 * x] {
+                assert_eq!(erf(x).to_bits(), erf_fit(x).to_bits(), "x = {x}");
+            }
+        }
+        assert_eq!(erf(f64::INFINITY), 1.0);
+        assert_eq!(erf(f64::NEG_INFINITY), -1.0);
+        assert!(erf(f64::NAN).is_nan());
     }
 }

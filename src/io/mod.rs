@@ -12,7 +12,6 @@
 pub mod claim;
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -114,6 +113,15 @@ pub fn ensure_dir(dir: &Path) -> Result<(), WriteError> {
 /// Where claims are enforced ([`claim::enforce`]), a path outside every claimed output
 /// is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `fill` writes (through a buffer: many small writes cost
+/// no system call each), for a file too large to hold twice in memory.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
     if !claim::permitted(path) {
         return Err(WriteError {
             path: path.to_path_buf(),
@@ -131,8 +139,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let undo = Undo::Remove(tmp.clone());
     begin(undo.clone()).map_err(err(path))?;
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let mut f = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
+        fill(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         test_pause();
         std::fs::rename(&tmp, path)
@@ -330,6 +339,19 @@ pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Resul
 /// Encode a little-endian float64 array as an NPY (format 1.0) file, C order.
 /// Panics (a programmer error) if `data.len()` is not the product of `shape`.
 pub fn npy_f64(shape: &[usize], data: &[f64]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(128 + 8 * data.len());
+    // A Vec takes every write.
+    let _ = write_npy_f64(&mut out, shape, data);
+    out
+}
+
+/// Write [`npy_f64`]'s bytes to `w` (the values converted a block at a time, never all
+/// held twice).
+pub fn write_npy_f64(
+    w: &mut dyn std::io::Write,
+    shape: &[usize],
+    data: &[f64],
+) -> std::io::Result<()> {
     assert_eq!(shape.iter().product::<usize>(), data.len(), "NPY shape");
     let dims = match shape {
         [n] => format!("({n},)"),
@@ -347,14 +369,18 @@ pub fn npy_f64(shape: &[usize], data: &[f64]) -> Vec<u8> {
     let pad = (64 - (10 + header.len() + 1) % 64) % 64;
     header.push_str(&" ".repeat(pad));
     header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + 8 * data.len());
-    out.extend_from_slice(b"\x93NUMPY\x01\x00");
-    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
-    out.extend_from_slice(header.as_bytes());
-    for x in data {
-        out.extend_from_slice(&x.to_le_bytes());
+    w.write_all(b"\x93NUMPY\x01\x00")?;
+    w.write_all(&(header.len() as u16).to_le_bytes())?;
+    w.write_all(header.as_bytes())?;
+    // 64 KB blocks: as large as the writer's buffer, so they pass it by.
+    let mut block = vec![0u8; 8 * 8192];
+    for chunk in data.chunks(8192) {
+        for (bytes, x) in block.chunks_exact_mut(8).zip(chunk) {
+            bytes.copy_from_slice(&x.to_le_bytes());
+        }
+        w.write_all(&block[..8 * chunk.len()])?;
     }
-    out
+    Ok(())
 }
 
 /// Read a little-endian float64 C-order NPY file (format 1.x or 2.x, as numpy.save

@@ -13,6 +13,7 @@ use crate::plan::{self, Tier};
 use crate::scene::Scene;
 use crate::simulation::{Outcome, Simulation};
 use crate::structure::{SeriesProbe, StructurePoint, SERIES_POINTS};
+use crate::trajectory::Trajectory;
 use std::time::Instant;
 
 /// What a caller sees of the runs while they go: an observer per run (progress, a
@@ -175,6 +176,17 @@ impl Simulated {
     /// same to the bit as [`crate::structure::trajectory_series`] of the finished
     /// trajectory, whoever measured which point.
     pub fn run(&self, observer: &mut dyn Observer) -> Result<SimRun, JobError> {
+        self.run_beside(observer, |_| ()).map(|(run, ())| run)
+    }
+
+    /// [`Simulated::run`], with `beside` given the finished trajectory on a thread of its
+    /// own while the observables are measured (writing it to disk, say); returns the run
+    /// and what `beside` returned.
+    pub fn run_beside<R: Send>(
+        &self,
+        observer: &mut dyn Observer,
+        beside: impl FnOnce(&Trajectory) -> R + Send,
+    ) -> Result<(SimRun, R), JobError> {
         let sim = &self.simulation;
         let l = &sim.system.lattice;
         let probe = SeriesProbe::new(l.size, l.spacing, l.boundary, l.sites(), self.structure);
@@ -186,6 +198,40 @@ impl Simulated {
                 (outcome, start.elapsed().as_secs_f64())
             });
         let outcome = outcome?;
+        let (measured, beside) = std::thread::scope(|scope| {
+            let traj = &outcome.trajectory;
+            let side = scope.spawn(move || beside(traj));
+            let measured = self.measure(&outcome, wall, &probe, streamed);
+            let beside = side
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            (measured, beside)
+        });
+        let (observables, structure, summary, warnings) = measured;
+        Ok((
+            SimRun {
+                label: self.label.clone(),
+                slug: self.slug.clone(),
+                observables,
+                structure,
+                summary,
+                warnings,
+                outcome,
+            },
+            beside,
+        ))
+    }
+
+    /// The observables, the structure series (the points `streamed` measured beside the
+    /// integration, the rest now), the summary and the warnings of a finished run.
+    fn measure(
+        &self,
+        outcome: &Outcome,
+        wall: f64,
+        probe: &SeriesProbe,
+        streamed: Vec<(usize, StructurePoint)>,
+    ) -> (Observables, Vec<StructurePoint>, SimSummary, Vec<String>) {
+        let sim = &self.simulation;
         let traj = &outcome.trajectory;
         let lindemann = observe::lindemann_series(traj);
         let energy = observe::energy_series(traj, &sim.system).unwrap_or_default();
@@ -262,21 +308,14 @@ impl Simulated {
                 ));
             }
         }
-        let structure = StructureStream::finish(&probe, traj, streamed);
-        Ok(SimRun {
-            label: self.label.clone(),
-            slug: self.slug.clone(),
-            observables: Observables {
-                lindemann,
-                energy,
-                power_11t,
-                modes,
-            },
-            structure,
-            summary,
-            warnings,
-            outcome,
-        })
+        let structure = StructureStream::finish(probe, traj, streamed);
+        let observables = Observables {
+            lindemann,
+            energy,
+            power_11t,
+            modes,
+        };
+        (observables, structure, summary, warnings)
     }
 }
 
@@ -284,16 +323,25 @@ impl Simulated {
     /// [`Simulated::run`] seen through `hooks`: the tolerance warning before, the
     /// observer `hooks` gives, the run's own warnings after.
     pub fn run_hooked(&self, hooks: &mut dyn SimulateHooks) -> Result<SimRun, JobError> {
+        self.run_hooked_beside(hooks, |_| ()).map(|(run, ())| run)
+    }
+
+    /// [`Simulated::run_beside`] seen through `hooks`, as [`Simulated::run_hooked`].
+    pub fn run_hooked_beside<R: Send>(
+        &self,
+        hooks: &mut dyn SimulateHooks,
+        beside: impl FnOnce(&Trajectory) -> R + Send,
+    ) -> Result<(SimRun, R), JobError> {
         if let Some(w) = self.simulation.coarse_tolerance_warning() {
             hooks.warning(&format!("{}: {w}", self.label));
         }
         let mut observer = hooks.observer(&self.label, self.simulation.settings.samples);
-        let run = self.run(observer.as_mut())?;
+        let (run, beside) = self.run_beside(observer.as_mut(), beside)?;
         drop(observer);
         for w in &run.warnings {
             hooks.warning(w);
         }
-        Ok(run)
+        Ok((run, beside))
     }
 }
 

@@ -88,8 +88,24 @@ pub fn simulate_scene(
         };
         for r in &runs {
             let dir = r.slug.as_ref().map_or(out.to_path_buf(), |s| out.join(s));
-            let run = match r.run_hooked(hooks) {
-                Ok(run) => run,
+            // trajectory/ is written (or an old one removed) while the observables are
+            // measured; the run's other files after.
+            let traj_dir = dir.join("trajectory");
+            let traj_files = |traj: &Trajectory| {
+                if trajectory {
+                    traj.write(&traj_dir)
+                } else {
+                    Trajectory::remove_written(&traj_dir)
+                }
+            };
+            let run = match r.run_hooked_beside(hooks, traj_files) {
+                Ok((run, Ok(()))) => run,
+                Ok((_, Err(e))) => {
+                    if let Some((handle, report)) = writing.take() {
+                        written(handle, report, hooks)?;
+                    }
+                    return Err(e.into());
+                }
                 Err(e) => {
                     // The runs before it are written and reported before the error.
                     if let Some((handle, report)) = writing.take() {
@@ -102,7 +118,7 @@ pub fn simulate_scene(
                 reports.push(written(handle, report, hooks)?);
             }
             let report = report(&run, &dir);
-            let handle = scope.spawn(move || write_files(&run, &dir, trajectory));
+            let handle = scope.spawn(move || write_files(&run, &dir, None));
             writing = Some((handle, report));
         }
         let mut figures_of = reports.clone();
@@ -140,7 +156,7 @@ pub fn write_runs(
         || {
             runs.iter()
                 .zip(&dirs)
-                .try_for_each(|(r, d)| write_files(r, d, trajectory))
+                .try_for_each(|(r, d)| write_files(r, d, Some(trajectory)))
         },
         || write_figures(scene, out, &reports),
     );
@@ -163,20 +179,21 @@ fn write_figures(scene: &Scene, out: &Path, reports: &[RunReport]) -> Result<(),
 /// Write one finished run's files into `dir`: observables.csv, structure.csv,
 /// summary.json and (with `trajectory`) trajectory/.
 pub fn write_run(run: &SimRun, dir: &Path, trajectory: bool) -> Result<RunReport, OutputError> {
-    write_files(run, dir, trajectory)?;
+    write_files(run, dir, Some(trajectory))?;
     Ok(report(run, dir))
 }
 
-/// [`write_run`]'s files.
-fn write_files(run: &SimRun, dir: &Path, trajectory: bool) -> Result<(), OutputError> {
+/// [`write_run`]'s files; `trajectory` None: trajectory/ is done already (written, or
+/// an old one removed), else whether to write it (false: remove an old one).
+fn write_files(run: &SimRun, dir: &Path, trajectory: Option<bool>) -> Result<(), OutputError> {
     let traj = &run.outcome.trajectory;
     let [(_, csv), (_, sc)] = tables(run);
     io::ensure_dir(dir)?;
     sc.write(&dir.join("structure.csv"))?;
-    if trajectory {
-        traj.write(&dir.join("trajectory"))?;
-    } else {
-        Trajectory::remove_written(&dir.join("trajectory"))?;
+    match trajectory {
+        Some(true) => traj.write(&dir.join("trajectory"))?,
+        Some(false) => Trajectory::remove_written(&dir.join("trajectory"))?,
+        None => {}
     }
     csv.write(&dir.join("observables.csv"))?;
     io::write_json(&dir.join("summary.json"), &run.summary)?;

@@ -59,6 +59,8 @@ pub struct SiteFrame {
     rows_inverse: Arc<dyn ComplexToReal<f64>>,
     columns_forward: Arc<dyn Fft<f64>>,
     columns_inverse: Arc<dyn Fft<f64>>,
+    /// Buffers of finished profiles, for the next (one set per thread at work).
+    pool: std::sync::Mutex<Vec<Work>>,
 }
 
 impl std::fmt::Debug for SiteFrame {
@@ -137,6 +139,7 @@ impl SiteFrame {
             rows_inverse: real.plan_fft_inverse(grid),
             columns_forward: complex.plan_fft_forward(grid),
             columns_inverse: complex.plan_fft_inverse(grid),
+            pool: std::sync::Mutex::new(Vec::new()),
         }
     }
 
@@ -147,13 +150,35 @@ impl SiteFrame {
     }
 
     /// The normalised ring profile C(r), r = 0 ..= W/2 px.
+    ///
+    /// The work, per sample: the deposit; a real transform of each row the blobs reach;
+    /// a complex transform of each of the P/2 + 1 columns of the half spectrum, where Ĉ
+    /// is formed; back along the columns two at a time (Ĉ is real: columns a and b go as
+    /// one transform of a + ib, split after by the symmetry of a real input's transform),
+    /// keeping only the rows of lags 0 ≤ dy ≤ W/2; back along those rows, summed into the
+    /// rings. The buffers come from a pool and go back to it zeroed where they need to be.
     pub fn profile(&self, centres: &[(f64, f64)]) -> Vec<f64> {
+        let mut work = self.take_work();
+        let profile = self.profile_with(centres, &mut work);
+        self.give_back(work);
+        profile
+    }
+
+    fn profile_with(&self, centres: &[(f64, f64)], work: &mut Work) -> Vec<f64> {
         let p = self.grid;
         let half = p / 2 + 1;
         let w = self.pixels as f64;
+        let Work {
+            field,
+            rowspec,
+            columns,
+            back,
+            out,
+            rows,
+            scratch,
+        } = work;
         // The deposit, and the blobs' mass inside the frame (the frame's mean of F).
-        let mut field = vec![0.0; p * p];
-        let mut rows = vec![false; p];
+        rows.fill(false);
         let mut mass = 0.0;
         let s2 = std::f64::consts::SQRT_2 * self.sigma;
         let inside = |c: f64| {
@@ -177,13 +202,27 @@ impl SiteFrame {
             mass += share;
             let (bx, wx) = spline(x);
             let (by, wy) = spline(y);
-            for (j, wyj) in wy.iter().enumerate() {
-                let r = (by + j as isize).rem_euclid(p as isize) as usize;
+            let nodes_x = nodes(bx, p);
+            for (r, wyj) in nodes(by, p).into_iter().zip(wy) {
                 rows[r] = true;
                 let row = &mut field[r * p..(r + 1) * p];
-                for (i, wxi) in wx.iter().enumerate() {
-                    row[(bx + i as isize).rem_euclid(p as isize) as usize] += wyj * wxi;
+                for (&c, wxi) in nodes_x.iter().zip(wx) {
+                    row[c] += wyj * wxi;
                 }
+            }
+        }
+        // The rows the deposit reached to the half spectrum, rowspec[y * half + fx]; each
+        // row left zero.
+        for (y, &used) in rows.iter().enumerate() {
+            if used {
+                let row = &mut field[y * p..(y + 1) * p];
+                // Lengths are the planned ones: the transform cannot fail.
+                let _ = self.rows_forward.process_with_scratch(
+                    row,
+                    &mut rowspec[y * half..(y + 1) * half],
+                    scratch,
+                );
+                row.fill(0.0);
             }
         }
         if mass == 0.0 {
@@ -191,56 +230,86 @@ impl SiteFrame {
             return vec![0.0; self.rmax + 1];
         }
         let mu = mass / (w * w);
-        // Rows to the half spectrum, transposed: spec[fx * p + y].
-        let mut spec = vec![Complex64::new(0.0, 0.0); half * p];
-        let mut line = vec![Complex64::new(0.0, 0.0); half];
-        let mut scratch = self.rows_forward.make_scratch_vec();
-        for y in (0..p).filter(|&y| rows[y]) {
-            // Lengths are the planned ones: the transform cannot fail.
-            let _ = self.rows_forward.process_with_scratch(
-                &mut field[y * p..(y + 1) * p],
-                &mut line,
-                &mut scratch,
-            );
-            for (fx, v) in line.iter().enumerate() {
-                spec[fx * p + y] = *v;
-            }
-        }
-        let mut column_scratch =
-            vec![Complex64::new(0.0, 0.0); self.columns_forward.get_inplace_scratch_len()];
-        for (fx, col) in spec.chunks_mut(p).enumerate() {
-            self.columns_forward
-                .process_with_scratch(col, &mut column_scratch);
-            let (mx, wx) = (self.multiplier[fx], self.window[fx]);
+        let rmax = self.rmax;
+        // Ĉ of column fx, in place (real, held in the real parts).
+        let spectrum = |fx: usize, col: &mut [Complex64], scratch: &mut [Complex64]| {
+            self.columns_forward.process_with_scratch(col, scratch);
+            let (mx, wx) = (self.multiplier[fx], mu * self.window[fx]);
             for (fy, v) in col.iter_mut().enumerate() {
-                let f = *v * (mx * self.multiplier[fy]) - mu * wx * self.window[fy];
+                let f = *v * (mx * self.multiplier[fy]) - wx * self.window[fy];
                 *v = Complex64::new(f.norm_sqr(), 0.0);
             }
-            self.columns_inverse
-                .process_with_scratch(col, &mut column_scratch);
+        };
+        // The columns GROUP at a time (a group's elements of a row share a cache line),
+        // gathered, transformed, Ĉ formed, back along the columns in pairs; the lags kept
+        // go to back[dy * half + fx].
+        let zero = Complex64::new(0.0, 0.0);
+        for g in (0..half).step_by(GROUP) {
+            let width = (half - g).min(GROUP);
+            for (y, &used) in rows.iter().enumerate() {
+                let from = &rowspec[y * half + g..y * half + g + width];
+                for (c, v) in from.iter().enumerate() {
+                    columns[c * p + y] = if used { *v } else { zero };
+                }
+            }
+            for c in 0..width {
+                spectrum(g + c, &mut columns[c * p..(c + 1) * p], scratch);
+            }
+            for c in (0..width).step_by(2) {
+                let (a, b) = columns[c * p..].split_at_mut(p);
+                if c + 1 == width {
+                    // A column alone: its own (real-input) transform.
+                    self.columns_inverse.process_with_scratch(a, scratch);
+                    for (y, z) in a[..=rmax].iter().enumerate() {
+                        back[y * half + g + c] = *z;
+                    }
+                    continue;
+                }
+                let b = &b[..p];
+                for (za, zb) in a.iter_mut().zip(b) {
+                    za.im = zb.re;
+                }
+                self.columns_inverse.process_with_scratch(a, scratch);
+                // Z = A + iB, A and B the transforms of the real columns: A(y) = (Z(y) +
+                // Z*(−y))/2, B(y) = (Z(y) − Z*(−y))/2i, for the lags kept.
+                for y in 0..=rmax {
+                    let z = a[y];
+                    let zc = a[(p - y) % p].conj();
+                    let d = 0.5 * (z - zc);
+                    back[y * half + g + c] = 0.5 * (z + zc);
+                    back[y * half + g + c + 1] = Complex64::new(d.im, -d.re);
+                }
+            }
         }
         // Back along the rows, only those of lags 0 ≤ dy ≤ rmax (C is even, C(−Δ) = C(Δ):
         // the rows dy > 0 count for their mirror images too); then the rings.
-        let rmax = self.rmax;
         let side = 2 * rmax + 1;
         let mut sum = vec![0.0; rmax + 1];
-        let mut out = vec![0.0; p];
-        let mut inverse_scratch = self.rows_inverse.make_scratch_vec();
         for (dy, rings) in self.ring.chunks(side).enumerate() {
-            for (fx, v) in line.iter_mut().enumerate() {
-                *v = spec[fx * p + dy];
-            }
+            let line = &mut back[dy * half..(dy + 1) * half];
             line[0].im = 0.0;
             line[half - 1].im = 0.0;
-            let _ =
-                self.rows_inverse
-                    .process_with_scratch(&mut line, &mut out, &mut inverse_scratch);
+            let _ = self.rows_inverse.process_with_scratch(line, out, scratch);
             let weight = if dy == 0 { 1.0 } else { 2.0 };
-            for (ix, &r) in rings.iter().enumerate() {
-                if r != u32::MAX {
-                    let x = (ix as isize - rmax as isize).rem_euclid(p as isize) as usize;
-                    sum[r as usize] += weight * out[x];
+            // Lag dx = ix − rmax is at x = dx (dx ≥ 0) or P + dx (dx < 0).
+            let (negative, positive) = rings.split_at(rmax);
+            let lags = negative
+                .iter()
+                .zip(&out[p - rmax..])
+                .chain(positive.iter().zip(&*out));
+            // Rings come in runs along a row: each run summed before it is added.
+            let (mut ring, mut run) = (u32::MAX, 0.0);
+            for (&r, &c) in lags.filter(|(&r, _)| r != u32::MAX) {
+                if r != ring {
+                    if let Some(s) = sum.get_mut(ring as usize) {
+                        *s += weight * run;
+                    }
+                    (ring, run) = (r, 0.0);
                 }
+                run += c;
+            }
+            if let Some(s) = sum.get_mut(ring as usize) {
+                *s += weight * run;
             }
         }
         let c0 = sum[0];
@@ -249,7 +318,58 @@ impl SiteFrame {
             .map(|(s, c)| s / c / c0.max(f64::MIN_POSITIVE))
             .collect()
     }
+
+    /// A set of buffers for one profile: from the pool, or new.
+    fn take_work(&self) -> Work {
+        let pooled = self.pool.lock().ok().and_then(|mut pool| pool.pop());
+        pooled.unwrap_or_else(|| {
+            let p = self.grid;
+            let zero = Complex64::new(0.0, 0.0);
+            let longest = [
+                self.rows_forward.get_scratch_len(),
+                self.rows_inverse.get_scratch_len(),
+                self.columns_forward.get_inplace_scratch_len(),
+                self.columns_inverse.get_inplace_scratch_len(),
+            ];
+            Work {
+                field: vec![0.0; p * p],
+                rowspec: vec![zero; (p / 2 + 1) * p],
+                columns: vec![zero; GROUP * p],
+                back: vec![zero; (p / 2 + 1) * (self.rmax + 1)],
+                out: vec![0.0; p],
+                rows: vec![false; p],
+                scratch: vec![zero; longest.into_iter().max().unwrap_or(0)],
+            }
+        })
+    }
+
+    /// Return buffers to the pool (their field zero again).
+    fn give_back(&self, work: Work) {
+        if let Ok(mut pool) = self.pool.lock() {
+            pool.push(work);
+        }
+    }
 }
+
+/// The buffers of one profile. `field` is all zero between uses (each row the deposit
+/// touched is zeroed once transformed); the rest is overwritten before it is read.
+struct Work {
+    /// The deposit, P x P.
+    field: Vec<f64>,
+    /// The half spectrum of the rows, P x (P/2 + 1), row-major.
+    rowspec: Vec<Complex64>,
+    /// A group of columns, each P long.
+    columns: Vec<Complex64>,
+    /// The columns transformed back, the lags 0 ..= W/2 kept, row-major.
+    back: Vec<Complex64>,
+    out: Vec<f64>,
+    rows: Vec<bool>,
+    scratch: Vec<Complex64>,
+}
+
+/// Columns of the half spectrum transformed together (four complex values of a row
+/// fill a 64-byte cache line).
+const GROUP: usize = 4;
 
 /// The first node and the four weights of the cubic B-spline β₃ centred at `x`.
 fn spline(x: f64) -> (isize, [f64; 4]) {
@@ -265,6 +385,20 @@ fn spline(x: f64) -> (isize, [f64; 4]) {
             t * t * t / 6.0,
         ],
     )
+}
+
+/// The grid indices of the four spline nodes from `first` on, wrapped into 0 .. P (a
+/// division only for the nodes beyond an edge).
+fn nodes(first: isize, p: usize) -> [usize; 4] {
+    let p = p as isize;
+    [0, 1, 2, 3].map(|i| {
+        let k = first + i;
+        (if (0..p).contains(&k) {
+            k
+        } else {
+            k.rem_euclid(p)
+        }) as usize
+    })
 }
 
 /// sin x / x.
@@ -300,7 +434,13 @@ fn smooth_size(n: usize) -> usize {
         .unwrap_or(n)
 }
 
-/// p brought into [−½, W − ½), the span of a W-pixel frame.
+/// p brought into [−½, W − ½), the span of a W-pixel frame (the remainder, a library
+/// call, only for a p outside it: inside, `rem_euclid` returns its argument).
 fn wrap(p: f64, w: f64) -> f64 {
-    (p + 0.5).rem_euclid(w) - 0.5
+    let q = p + 0.5;
+    (if (0.0..w).contains(&q) {
+        q
+    } else {
+        q.rem_euclid(w)
+    }) - 0.5
 }
