@@ -287,7 +287,7 @@ fn the_site_route_measures_the_image_routes_correlation() {
         for n in [16usize, 34] {
             let cam = granlat::structure::series_camera(n);
             let apx = granlat::structure::series_px_per_a(n);
-            let frame = SiteFrame::new(n, apx, cam.blob, boundary == Boundary::Periodic);
+            let frame: SiteFrame = SiteFrame::new(n, apx, cam.blob, boundary == Boundary::Periodic);
             for rms in [0.0, 0.02, 0.05, 0.1, 0.2] {
                 let t = traj(n, gaussian(2 * n * n, rms, 5 + n as u64), boundary);
                 let image = correlation_length(&render_frame(&t, 0, &cam), apx as f64);
@@ -330,6 +330,55 @@ fn the_site_route_measures_the_image_routes_correlation() {
             if image.xi < 1.0 {
                 assert!(sites.xi < 1.0, "liquid: sites ξ {}", sites.xi);
             }
+        }
+    }
+}
+
+#[test]
+fn the_site_routes_single_precision_transforms_are_its_double_precision_ones() {
+    // Law: the route's transforms in f32 (the default) round each value to 6e-8 of the
+    // largest: through the four passes of a P = 432 grid (log₂ P ≈ 9 butterfly stages
+    // each) the profile, normalised by C(0), moves by ~1e-6 at most; the bound asserted
+    // is 1e-5 (the deposit's own aliases are 4e-6, the image-route twin's bound 1e-4).
+    // ξ follows by the same fit: within 1e-4 (relative), its box flag the same, for the
+    // ordered, thermal, disordered and liquid lattice, periodic and open.
+    use granlat::imaging::render::positions;
+    use granlat::structure::sites::SiteFrame;
+    for boundary in [Boundary::Periodic, Boundary::Free] {
+        let n = 34;
+        let cam = granlat::structure::series_camera(n);
+        let apx = granlat::structure::series_px_per_a(n);
+        let periodic = boundary == Boundary::Periodic;
+        let single: SiteFrame<f32> = SiteFrame::new(n, apx, cam.blob, periodic);
+        let double: SiteFrame<f64> = SiteFrame::new(n, apx, cam.blob, periodic);
+        for rms in [0.0, 0.02, 0.05, 0.1, 0.2, 1.0, 50.0] {
+            let t = traj(n, gaussian(2 * n * n, rms, 17), boundary);
+            let centres = positions(&t, 0, cam.pixels);
+            let (a, b) = (
+                double.correlation_length(&centres),
+                single.correlation_length(&centres),
+            );
+            let worst = a
+                .profile
+                .iter()
+                .zip(&b.profile)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            println!(
+                "{boundary:?}, rms {rms} a: ξ f64 {:.6} a, f32 {:.6} a; profile |Δ| ≤ {worst:.1e}",
+                a.xi, b.xi
+            );
+            assert!(
+                worst <= 1e-5,
+                "{boundary:?} rms {rms}: profile off by {worst}"
+            );
+            assert_eq!(a.box_limited, b.box_limited);
+            assert!(
+                (b.xi / a.xi - 1.0).abs() <= 1e-4,
+                "{boundary:?} rms {rms}: ξ {} against {}",
+                b.xi,
+                a.xi
+            );
         }
     }
 }

@@ -19,6 +19,11 @@
 //! profile, normalised by C(0), and ξ follows by the image route's own envelope fit
 //! ([`super::xi_from_profile`]). A periodic lattice's centres are wrapped into the frame.
 //!
+//! The grids and transforms are f32 by default ([`Precision`]; f64 on request): the
+//! profile moves by ~1e-7 of C(0) (tests/structure.rs holds it to 1e-5 and ξ to 1e-4 of
+//! the f64 route's), well inside the deposit's aliases; the products that form Ĉ and the
+//! ring sums are f64.
+//!
 //! What the route leaves out of the image (the twin test in tests/structure.rs bounds
 //! it): the render clips a blob at the frame's edges (or, periodic, wraps its tail to
 //! the other side), here the tail stays beyond the edge; the render clamps intensities
@@ -28,13 +33,13 @@
 
 use super::{xi_from_profile, CorrelationLength};
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
-use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
+use rustfft::num_complex::{Complex, Complex64};
+use rustfft::{Fft, FftNum, FftPlanner};
 use std::sync::Arc;
 
 /// The frame the sites would be rendered into, its transforms planned and its tables
 /// (multipliers, window transform, ring of every lag) built once for a whole trajectory.
-pub struct SiteFrame {
+pub struct SiteFrame<T: Precision = f32> {
     /// Frame side W, px.
     pub pixels: usize,
     /// Pixels per lattice constant.
@@ -55,15 +60,15 @@ pub struct SiteFrame {
     ring: Vec<u32>,
     /// Lags of each ring over the whole (2 rmax + 1)² window.
     count: Vec<f64>,
-    rows_forward: Arc<dyn RealToComplex<f64>>,
-    rows_inverse: Arc<dyn ComplexToReal<f64>>,
-    columns_forward: Arc<dyn Fft<f64>>,
-    columns_inverse: Arc<dyn Fft<f64>>,
+    rows_forward: Arc<dyn RealToComplex<T>>,
+    rows_inverse: Arc<dyn ComplexToReal<T>>,
+    columns_forward: Arc<dyn Fft<T>>,
+    columns_inverse: Arc<dyn Fft<T>>,
     /// Buffers of finished profiles, for the next (one set per thread at work).
-    pool: std::sync::Mutex<Vec<Work>>,
+    pool: std::sync::Mutex<Vec<Work<T>>>,
 }
 
-impl std::fmt::Debug for SiteFrame {
+impl<T: Precision> std::fmt::Debug for SiteFrame<T> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SiteFrame")
             .field("pixels", &self.pixels)
@@ -75,10 +80,10 @@ impl std::fmt::Debug for SiteFrame {
     }
 }
 
-impl SiteFrame {
+impl<T: Precision> SiteFrame<T> {
     /// The frame of an n x n lattice drawn at `a_px` px per lattice constant with blobs of
     /// width `blob` lattice constants (the camera's σ), periodic or open.
-    pub fn new(n: usize, a_px: usize, blob: f64, periodic: bool) -> SiteFrame {
+    pub fn new(n: usize, a_px: usize, blob: f64, periodic: bool) -> SiteFrame<T> {
         let pixels = n * a_px;
         let sigma = blob * a_px as f64;
         let rmax = pixels / 2;
@@ -122,8 +127,8 @@ impl SiteFrame {
                 }
             }
         }
-        let mut real = RealFftPlanner::<f64>::new();
-        let mut complex = FftPlanner::<f64>::new();
+        let mut real = RealFftPlanner::<T>::new();
+        let mut complex = FftPlanner::<T>::new();
         SiteFrame {
             pixels,
             a_px: a_px as f64,
@@ -164,7 +169,7 @@ impl SiteFrame {
         profile
     }
 
-    fn profile_with(&self, centres: &[(f64, f64)], work: &mut Work) -> Vec<f64> {
+    fn profile_with(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
         let p = self.grid;
         let half = p / 2 + 1;
         let w = self.pixels as f64;
@@ -207,7 +212,7 @@ impl SiteFrame {
                 rows[r] = true;
                 let row = &mut field[r * p..(r + 1) * p];
                 for (&c, wxi) in nodes_x.iter().zip(wx) {
-                    row[c] += wyj * wxi;
+                    row[c] = row[c] + T::of(wyj * wxi);
                 }
             }
         }
@@ -222,7 +227,7 @@ impl SiteFrame {
                     &mut rowspec[y * half..(y + 1) * half],
                     scratch,
                 );
-                row.fill(0.0);
+                row.fill(T::zero());
             }
         }
         if mass == 0.0 {
@@ -232,18 +237,20 @@ impl SiteFrame {
         let mu = mass / (w * w);
         let rmax = self.rmax;
         // Ĉ of column fx, in place (real, held in the real parts).
-        let spectrum = |fx: usize, col: &mut [Complex64], scratch: &mut [Complex64]| {
+        let spectrum = |fx: usize, col: &mut [Complex<T>], scratch: &mut [Complex<T>]| {
             self.columns_forward.process_with_scratch(col, scratch);
             let (mx, wx) = (self.multiplier[fx], mu * self.window[fx]);
             for (fy, v) in col.iter_mut().enumerate() {
-                let f = *v * (mx * self.multiplier[fy]) - wx * self.window[fy];
-                *v = Complex64::new(f.norm_sqr(), 0.0);
+                let v64 = Complex64::new(v.re.into(), v.im.into());
+                let f = v64 * (mx * self.multiplier[fy]) - wx * self.window[fy];
+                *v = Complex::new(T::of(f.norm_sqr()), T::zero());
             }
         };
         // The columns GROUP at a time (a group's elements of a row share a cache line),
         // gathered, transformed, Ĉ formed, back along the columns in pairs; the lags kept
         // go to back[dy * half + fx].
-        let zero = Complex64::new(0.0, 0.0);
+        let zero = Complex::new(T::zero(), T::zero());
+        let half_t = T::of(0.5);
         for g in (0..half).step_by(GROUP) {
             let width = (half - g).min(GROUP);
             for (y, &used) in rows.iter().enumerate() {
@@ -275,9 +282,9 @@ impl SiteFrame {
                 for y in 0..=rmax {
                     let z = a[y];
                     let zc = a[(p - y) % p].conj();
-                    let d = 0.5 * (z - zc);
-                    back[y * half + g + c] = 0.5 * (z + zc);
-                    back[y * half + g + c + 1] = Complex64::new(d.im, -d.re);
+                    let d = (z - zc) * half_t;
+                    back[y * half + g + c] = (z + zc) * half_t;
+                    back[y * half + g + c + 1] = Complex::new(d.im, -d.re);
                 }
             }
         }
@@ -287,8 +294,8 @@ impl SiteFrame {
         let mut sum = vec![0.0; rmax + 1];
         for (dy, rings) in self.ring.chunks(side).enumerate() {
             let line = &mut back[dy * half..(dy + 1) * half];
-            line[0].im = 0.0;
-            line[half - 1].im = 0.0;
+            line[0].im = T::zero();
+            line[half - 1].im = T::zero();
             let _ = self.rows_inverse.process_with_scratch(line, out, scratch);
             let weight = if dy == 0 { 1.0 } else { 2.0 };
             // Lag dx = ix − rmax is at x = dx (dx ≥ 0) or P + dx (dx < 0).
@@ -306,7 +313,7 @@ impl SiteFrame {
                     }
                     (ring, run) = (r, 0.0);
                 }
-                run += c;
+                run += c.into();
             }
             if let Some(s) = sum.get_mut(ring as usize) {
                 *s += weight * run;
@@ -320,11 +327,11 @@ impl SiteFrame {
     }
 
     /// A set of buffers for one profile: from the pool, or new.
-    fn take_work(&self) -> Work {
+    fn take_work(&self) -> Work<T> {
         let pooled = self.pool.lock().ok().and_then(|mut pool| pool.pop());
         pooled.unwrap_or_else(|| {
             let p = self.grid;
-            let zero = Complex64::new(0.0, 0.0);
+            let zero = Complex::new(T::zero(), T::zero());
             let longest = [
                 self.rows_forward.get_scratch_len(),
                 self.rows_inverse.get_scratch_len(),
@@ -332,11 +339,11 @@ impl SiteFrame {
                 self.columns_inverse.get_inplace_scratch_len(),
             ];
             Work {
-                field: vec![0.0; p * p],
+                field: vec![T::zero(); p * p],
                 rowspec: vec![zero; (p / 2 + 1) * p],
                 columns: vec![zero; GROUP * p],
                 back: vec![zero; (p / 2 + 1) * (self.rmax + 1)],
-                out: vec![0.0; p],
+                out: vec![T::zero(); p],
                 rows: vec![false; p],
                 scratch: vec![zero; longest.into_iter().max().unwrap_or(0)],
             }
@@ -344,7 +351,7 @@ impl SiteFrame {
     }
 
     /// Return buffers to the pool (their field zero again).
-    fn give_back(&self, work: Work) {
+    fn give_back(&self, work: Work<T>) {
         if let Ok(mut pool) = self.pool.lock() {
             pool.push(work);
         }
@@ -353,18 +360,38 @@ impl SiteFrame {
 
 /// The buffers of one profile. `field` is all zero between uses (each row the deposit
 /// touched is zeroed once transformed); the rest is overwritten before it is read.
-struct Work {
+struct Work<T> {
     /// The deposit, P x P.
-    field: Vec<f64>,
+    field: Vec<T>,
     /// The half spectrum of the rows, P x (P/2 + 1), row-major.
-    rowspec: Vec<Complex64>,
+    rowspec: Vec<Complex<T>>,
     /// A group of columns, each P long.
-    columns: Vec<Complex64>,
+    columns: Vec<Complex<T>>,
     /// The columns transformed back, the lags 0 ..= W/2 kept, row-major.
-    back: Vec<Complex64>,
-    out: Vec<f64>,
+    back: Vec<Complex<T>>,
+    out: Vec<T>,
     rows: Vec<bool>,
-    scratch: Vec<Complex64>,
+    scratch: Vec<Complex<T>>,
+}
+
+/// The number type of [`SiteFrame`]'s grids and transforms: f32 (the default; twice the
+/// values per vector instruction and half the memory of f64) or f64. The form factor,
+/// the window, Ĉ's products and the ring sums are formed in f64 either way.
+pub trait Precision: FftNum + Into<f64> {
+    /// `x` rounded to this type.
+    fn of(x: f64) -> Self;
+}
+
+impl Precision for f32 {
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+}
+
+impl Precision for f64 {
+    fn of(x: f64) -> f64 {
+        x
+    }
 }
 
 /// Columns of the half spectrum transformed together (four complex values of a row
@@ -434,13 +461,88 @@ fn smooth_size(n: usize) -> usize {
         .unwrap_or(n)
 }
 
-/// p brought into [−½, W − ½), the span of a W-pixel frame (the remainder, a library
-/// call, only for a p outside it: inside, `rem_euclid` returns its argument).
+/// p brought into [−½, W − ½), the span of a W-pixel frame: (p + ½) mod W − ½, as
+/// `rem_euclid` gives it (W a whole number of pixels).
 fn wrap(p: f64, w: f64) -> f64 {
     let q = p + 0.5;
     (if (0.0..w).contains(&q) {
-        q
+        q // inside, `rem_euclid` returns its argument
     } else {
-        q.rem_euclid(w)
+        remainder(q, w)
     }) - 0.5
+}
+
+/// `q.rem_euclid(w)` for a whole w in 1 ..= 2³², but for a q of 2⁵³ and beyond (a site
+/// of a run that blew up) without the library's remainder, which takes a step per few
+/// bits of the exponent: such a q is a whole number ±m 2^e, its remainder the whole
+/// number (m mod w)(2^e mod w) mod w, exact (for q < 0 its complement w − r; where r = 0
+/// the library gives −0, which `wrap` makes the same −½).
+fn remainder(q: f64, w: f64) -> f64 {
+    let whole = w.fract() == 0.0 && (1.0..=4.294_967_296e9).contains(&w);
+    if !(q.is_finite() && q.abs() >= 9.007_199_254_740_992e15 && whole) {
+        return q.rem_euclid(w);
+    }
+    let bits = q.to_bits();
+    let m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
+    let e = ((bits >> 52) & 0x7ff) - 1075; // ≥ 1: |q| ≥ 2⁵³
+    let w = w as u64;
+    let (mut power, mut base, mut k) = (1 % w, 2 % w, e);
+    while k > 0 {
+        if k & 1 == 1 {
+            power = power * base % w;
+        }
+        base = base * base % w;
+        k >>= 1;
+    }
+    let r = (m % w) * power % w;
+    (if q < 0.0 && r != 0 { w - r } else { r }) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{remainder, wrap};
+
+    #[test]
+    fn the_remainder_of_huge_coordinates_is_the_librarys() {
+        // Law: for a whole w the remainder of a whole q = ±m 2^e is (m mod w)(2^e mod w)
+        // mod w; checked against `rem_euclid` over every exponent from 2⁵³ up, both signs,
+        // the frame widths of the series and the extremes of w, and through `wrap`.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for w in [1.0, 7.0, 216.0, 272.0, 1000.0, 4_294_967_296.0] {
+            for e in 53..1024 {
+                let m = (next() & ((1 << 52) - 1)) | (1 << 52);
+                let q = m as f64 * 2f64.powi(e - 52);
+                for q in [q, -q, 2f64.powi(e), -(2f64.powi(e))] {
+                    let ours = remainder(q, w);
+                    let library = q.rem_euclid(w);
+                    assert_eq!(ours, library, "{q:e} mod {w}");
+                    assert!((0.0..w).contains(&ours), "{q:e} mod {w} = {ours}");
+                    assert_eq!(
+                        wrap(q - 0.5, w).to_bits(),
+                        ((q - 0.5 + 0.5).rem_euclid(w) - 0.5).to_bits(),
+                        "wrap({q:e}) in {w}"
+                    );
+                }
+            }
+        }
+        // Not whole, not finite, or small: the library's own answer.
+        for (q, w) in [
+            (1e300, 272.5),
+            (f64::INFINITY, 272.0),
+            (-3.25, 272.0),
+            (1e17, 0.5),
+        ] {
+            let (ours, library) = (remainder(q, w), q.rem_euclid(w));
+            assert!(
+                ours == library || (ours.is_nan() && library.is_nan()),
+                "{q} {w}"
+            );
+        }
+    }
 }
