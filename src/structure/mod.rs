@@ -162,8 +162,8 @@ pub fn psi4(points: &[[f64; 2]], spacing: f64, period: Option<f64>) -> f64 {
         let mut best = [(f64::INFINITY, 0.0, 0.0); 4];
         let mut found = 0;
         for &c in &cells {
-            for &j in grid.members(c) {
-                let (ex, ey) = (delta(p[0], points[j][0]), delta(p[1], points[j][1]));
+            for q in grid.members(c) {
+                let (ex, ey) = (delta(p[0], q[0]), delta(p[1], q[1]));
                 let d2 = ex * ex + ey * ey;
                 if d2 > 0.0 && d2 < best[3].0 {
                     let mut k = 3;
@@ -246,7 +246,8 @@ struct CellGrid {
     /// Cells per side of a periodic box.
     wrap: Option<i64>,
     table: Table,
-    order: Vec<usize>,
+    /// The binned points' positions in cell order (a cell's members side by side).
+    members: Vec<[f64; 2]>,
 }
 
 impl CellGrid {
@@ -312,7 +313,7 @@ impl CellGrid {
             keys,
             wrap,
             table,
-            order,
+            members: order.iter().map(|&i| points[i]).collect(),
         }
     }
 
@@ -355,7 +356,7 @@ impl CellGrid {
     }
 
     /// The distinct occupied cells of the 5 x 5 block around `home`, in the order
-    /// dx = −2 ..= 2, then dy = −2 ..= 2, as spans of `order`.
+    /// dx = −2 ..= 2, then dy = −2 ..= 2, as spans of the cell order.
     fn around(&self, home: (i64, i64), out: &mut Vec<(usize, usize)>) {
         out.clear();
         for dx in -2..=2 {
@@ -374,9 +375,9 @@ impl CellGrid {
         }
     }
 
-    /// The points of a span.
-    fn members(&self, (start, end): (usize, usize)) -> &[usize] {
-        &self.order[start..end]
+    /// The positions of a span's points.
+    fn members(&self, (start, end): (usize, usize)) -> &[[f64; 2]] {
+        &self.members[start..end]
     }
 }
 

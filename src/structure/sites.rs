@@ -66,6 +66,8 @@ pub struct SiteFrame<T: Precision = f32> {
     columns_inverse: Arc<dyn Fft<T>>,
     /// Buffers of finished profiles, for the next (one set per thread at work).
     pool: std::sync::Mutex<Vec<Work<T>>>,
+    /// 2^e mod W for e = 0 ..= 1023 ([`remainder`]).
+    powers: Vec<u64>,
 }
 
 impl<T: Precision> std::fmt::Debug for SiteFrame<T> {
@@ -145,6 +147,7 @@ impl<T: Precision> SiteFrame<T> {
             columns_forward: complex.plan_fft_forward(grid),
             columns_inverse: complex.plan_fft_inverse(grid),
             pool: std::sync::Mutex::new(Vec::new()),
+            powers: powers_of_two(pixels as u64),
         }
     }
 
@@ -192,7 +195,7 @@ impl<T: Precision> SiteFrame<T> {
         };
         for &(x, y) in centres {
             let (x, y) = if self.periodic {
-                (wrap(x, w), wrap(y, w))
+                (wrap(x, w, &self.powers), wrap(y, w, &self.powers))
             } else {
                 (x, y)
             };
@@ -462,45 +465,48 @@ fn smooth_size(n: usize) -> usize {
 }
 
 /// p brought into [−½, W − ½), the span of a W-pixel frame: (p + ½) mod W − ½, as
-/// `rem_euclid` gives it (W a whole number of pixels).
-fn wrap(p: f64, w: f64) -> f64 {
+/// `rem_euclid` gives it (W a whole number of pixels, `powers` its [`powers_of_two`]).
+fn wrap(p: f64, w: f64, powers: &[u64]) -> f64 {
     let q = p + 0.5;
     (if (0.0..w).contains(&q) {
         q // inside, `rem_euclid` returns its argument
     } else {
-        remainder(q, w)
+        remainder(q, w, powers)
     }) - 0.5
 }
 
-/// `q.rem_euclid(w)` for a whole w in 1 ..= 2³², but for a q of 2⁵³ and beyond (a site
-/// of a run that blew up) without the library's remainder, which takes a step per few
-/// bits of the exponent: such a q is a whole number ±m 2^e, its remainder the whole
-/// number (m mod w)(2^e mod w) mod w, exact (for q < 0 its complement w − r; where r = 0
-/// the library gives −0, which `wrap` makes the same −½).
-fn remainder(q: f64, w: f64) -> f64 {
-    let whole = w.fract() == 0.0 && (1.0..=4.294_967_296e9).contains(&w);
+/// 2^e mod w for e = 0 ..= 1023 (every exponent of a finite f64); empty for w = 0 or w
+/// beyond 2³².
+fn powers_of_two(w: u64) -> Vec<u64> {
+    if !(1..=1 << 32).contains(&w) {
+        return Vec::new();
+    }
+    std::iter::successors(Some(1 % w), |&x| Some(2 * x % w))
+        .take(1024)
+        .collect()
+}
+
+/// `q.rem_euclid(w)` for a whole w in 1 ..= 2³² (`powers` = [`powers_of_two`] of w), but
+/// for a q of 2⁵³ and beyond (a site of a run that blew up) without the library's
+/// remainder, which takes a step per few bits of the exponent: such a q is a whole number
+/// ±m 2^e, its remainder the whole number (m mod w)(2^e mod w) mod w, exact (for q < 0
+/// its complement w − r; where r = 0 the library gives −0, which `wrap` makes the same −½).
+fn remainder(q: f64, w: f64, powers: &[u64]) -> f64 {
+    let whole = powers.len() == 1024 && w.fract() == 0.0 && (1.0..=4.294_967_296e9).contains(&w);
     if !(q.is_finite() && q.abs() >= 9.007_199_254_740_992e15 && whole) {
         return q.rem_euclid(w);
     }
     let bits = q.to_bits();
     let m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
-    let e = ((bits >> 52) & 0x7ff) - 1075; // ≥ 1: |q| ≥ 2⁵³
+    let e = ((bits >> 52) & 0x7ff) - 1075; // 1 ..= 971: 2⁵³ ≤ |q| < 2¹⁰²⁴
     let w = w as u64;
-    let (mut power, mut base, mut k) = (1 % w, 2 % w, e);
-    while k > 0 {
-        if k & 1 == 1 {
-            power = power * base % w;
-        }
-        base = base * base % w;
-        k >>= 1;
-    }
-    let r = (m % w) * power % w;
+    let r = (m % w) * powers[e as usize] % w;
     (if q < 0.0 && r != 0 { w - r } else { r }) as f64
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{remainder, wrap};
+    use super::{powers_of_two, remainder, wrap};
 
     #[test]
     fn the_remainder_of_huge_coordinates_is_the_librarys() {
@@ -515,16 +521,17 @@ mod tests {
             state
         };
         for w in [1.0, 7.0, 216.0, 272.0, 1000.0, 4_294_967_296.0] {
+            let powers = powers_of_two(w as u64);
             for e in 53..1024 {
                 let m = (next() & ((1 << 52) - 1)) | (1 << 52);
                 let q = m as f64 * 2f64.powi(e - 52);
                 for q in [q, -q, 2f64.powi(e), -(2f64.powi(e))] {
-                    let ours = remainder(q, w);
+                    let ours = remainder(q, w, &powers);
                     let library = q.rem_euclid(w);
                     assert_eq!(ours, library, "{q:e} mod {w}");
                     assert!((0.0..w).contains(&ours), "{q:e} mod {w} = {ours}");
                     assert_eq!(
-                        wrap(q - 0.5, w).to_bits(),
+                        wrap(q - 0.5, w, &powers).to_bits(),
                         ((q - 0.5 + 0.5).rem_euclid(w) - 0.5).to_bits(),
                         "wrap({q:e}) in {w}"
                     );
@@ -538,7 +545,8 @@ mod tests {
             (-3.25, 272.0),
             (1e17, 0.5),
         ] {
-            let (ours, library) = (remainder(q, w), q.rem_euclid(w));
+            let powers = powers_of_two(w as u64);
+            let (ours, library) = (remainder(q, w, &powers), q.rem_euclid(w));
             assert!(
                 ours == library || (ours.is_nan() && library.is_nan()),
                 "{q} {w}"
