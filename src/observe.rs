@@ -87,9 +87,20 @@ pub fn mode_power_11t(u: &[f64], lattice: &Lattice) -> Vec<f64> {
 /// The (1,1)_T projections of a lattice, phases e^{−iq_j·R_i}/N tabulated once:
 /// P_j = |A_j|² for j = 0 and n/2, 2|A_j|² otherwise (the ± q pair), A_j = Σ_i
 /// (p·u_i) e^{−iq_j·R_i}/N on the (1,1) diagonal.
+///
+/// q_j lies along (1,1), so a site's phase depends on it only through x_i + y_i: the
+/// sites of one anti-diagonal (the same x + y, to the bit) share it, and A_j = Σ_g
+/// e^{−iq_j d_g}/N b_g with b_g = Σ_{i ∈ g} p·u_i — 2n − 1 groups on the square lattice
+/// instead of n² sites per mode (the same sum, grouped: the powers move by rounding only;
+/// the slow twin, [`crate::spectral::project`] over every site, in the unit test).
 pub struct Power11t {
     n: usize,
-    tables: Vec<([f64; 2], Vec<rustfft::num_complex::Complex64>)>,
+    /// The polarization p (the same for every j).
+    p: [f64; 2],
+    /// Each site's group.
+    group: Vec<usize>,
+    /// e^{−iq_j d_g}/N, `[j][g]`.
+    phases: Vec<Vec<rustfft::num_complex::Complex64>>,
 }
 
 impl Power11t {
@@ -98,19 +109,48 @@ impl Power11t {
         use crate::spectral::{diagonal_phases, Diagonal};
         let n = lattice.size;
         let sites = lattice.sites();
-        let tables = (0..=n / 2)
-            .map(|j| diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus))
+        // Groups by the bits of the diagonal coordinate, numbered in order of first site.
+        let mut seen = std::collections::HashMap::new();
+        let mut first = Vec::new();
+        let group: Vec<usize> = sites
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                *seen.entry((r[0] + r[1]).to_bits()).or_insert_with(|| {
+                    first.push(i);
+                    first.len() - 1
+                })
+            })
             .collect();
-        Power11t { n, tables }
+        let mut p = [0.0; 2];
+        let phases = (0..=n / 2)
+            .map(|j| {
+                let (pj, all) = diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus);
+                p = pj;
+                first.iter().map(|&i| all[i]).collect()
+            })
+            .collect();
+        Power11t {
+            n,
+            p,
+            group,
+            phases,
+        }
     }
 
     /// P_j, j = 0..=n/2, of the displacement field `u` (units a²).
     pub fn powers(&self, u: &[f64]) -> Vec<f64> {
-        self.tables
+        let mut b = vec![0.0; self.phases.first().map_or(0, Vec::len)];
+        for (i, &g) in self.group.iter().enumerate() {
+            b[g] += self.p[0] * u[2 * i] + self.p[1] * u[2 * i + 1];
+        }
+        self.phases
             .iter()
             .enumerate()
-            .map(|(j, (p, phases))| {
-                let a2 = crate::spectral::project(u, *p, phases).norm_sqr();
+            .map(|(j, phases)| {
+                let a: rustfft::num_complex::Complex64 =
+                    phases.iter().zip(&b).map(|(ph, bg)| ph * bg).sum();
+                let a2 = a.norm_sqr();
                 if j == 0 || 2 * j == self.n {
                     a2
                 } else {
@@ -166,4 +206,45 @@ pub fn lindemann_thermal_exact(lattice: &Lattice, temperature: f64) -> Result<f6
         sum += d / w2;
     }
     Ok(temperature / m * sum / (pairs.len().max(1) as f64 * a * a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Power11t;
+    use crate::lattice::{Boundary, Lattice};
+
+    #[test]
+    fn grouped_mode_powers_are_the_projections_over_every_site() {
+        // Law: A_j = Σ_i e^{−iq_j·R_i}/N (p·u_i) summed site by site (the slow twin,
+        // `spectral::project`) or anti-diagonal by anti-diagonal is one sum in another
+        // order: equal to rounding, |ΔA| ≤ 1e-13 Σ_i |p·u_i|/N.
+        use crate::spectral::{diagonal_phases, project, Diagonal};
+        for boundary in [Boundary::Periodic, Boundary::Free, Boundary::Fixed] {
+            for n in [5usize, 16, 34] {
+                let l = Lattice::geometry(n, 1.3, boundary);
+                let sites = l.sites();
+                let mut state = 0x2545_f491_4f6c_dd1du64 ^ n as u64;
+                let u: Vec<f64> = (0..2 * n * n)
+                    .map(|_| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                    })
+                    .collect();
+                let fast = Power11t::new(&l).powers(&u);
+                let scale: f64 = u.iter().map(|x| x.abs()).sum::<f64>() / (n * n) as f64;
+                for (j, &pj) in fast.iter().enumerate() {
+                    let (p, phases) = diagonal_phases(&sites, n, l.spacing, j, Diagonal::Plus);
+                    let a = project(&u, p, &phases).norm();
+                    let weight = if j == 0 || 2 * j == n { 1.0 } else { 2.0 };
+                    let ours = (pj / weight).sqrt();
+                    assert!(
+                        (ours - a).abs() <= 1e-13 * scale,
+                        "{boundary:?} n = {n}, j = {j}: |A| {ours} against {a}"
+                    );
+                }
+            }
+        }
+    }
 }
