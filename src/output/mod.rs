@@ -89,8 +89,8 @@ pub fn write_figure<F, G>(
     draw_svg: G,
 ) -> Result<(), OutputError>
 where
-    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + Send,
+    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + Send,
 {
     let fig = plot::render(&format!("{stem}.png"), size, draw_png, draw_svg)?;
     io::ensure_dir(out)?;

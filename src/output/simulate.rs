@@ -63,9 +63,11 @@ pub const FIGURES: &[&str] = &[
 /// runs. `trajectory` = false skips writing trajectory/; `tier` forces the planner's
 /// choice (see [`crate::plan`]).
 ///
-/// A run's files are written on a second thread while the next run goes (the last
-/// run's while the figures are drawn); `hooks.finished` hears of each run, in order,
-/// once its files are written. At most two finished runs are held at a time.
+/// A run's trajectory/ is written while its observables are measured
+/// ([`crate::jobs::Simulated::run_hooked_beside`]), its other files on a second thread
+/// while the next run goes (the last run's while the figures are drawn); `hooks.finished`
+/// hears of each run, in order, once its files are written. At most two finished runs are
+/// held at a time.
 pub fn simulate_scene(
     scene: &Scene,
     out: &Path,

@@ -121,26 +121,37 @@ pub fn render<F, G>(
     draw_svg: G,
 ) -> Result<Rendered, PlotError>
 where
-    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + Send,
+    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + Send,
 {
     register_font();
     let fail = |reason: String| PlotError {
         figure: figure.into(),
         reason,
     };
-    let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        draw_png(root).map_err(fail)?;
-    }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw_svg(root).map_err(fail)?;
-    }
-    let png = encode_png(&rgb, size).map_err(fail)?;
-    Ok(Rendered { png, svg })
+    // The two renderings are independent: the pixels (drawn and encoded) beside the SVG.
+    let (png, svg) = rayon::join(
+        || {
+            let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+                draw_png(root)?;
+            }
+            encode_png(&rgb, size)
+        },
+        || {
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+                draw_svg(root)?;
+            }
+            Ok::<String, String>(svg)
+        },
+    );
+    Ok(Rendered {
+        png: png.map_err(fail)?,
+        svg: svg.map_err(fail)?,
+    })
 }
 
 /// Encode 8-bit RGB pixels as PNG.
