@@ -45,8 +45,8 @@ pub struct Axis {
 /// Evaluate the chart: for every (f_mr, h) the largest Floquet growth rate over the
 /// distinct mode frequencies (damping γ), and the γ = 0 stability, with
 /// [`crate::floquet::CHART_STEPS`] (tr M to ≲ 1e-5 relative). Columns (one f_mr each) in
-/// parallel, the depths of a column side by side ([`traces`]); points in row-major order
-/// (depth outer, rate inner), independent of the thread count.
+/// parallel, the depths of a column side by side ([`super::traces::traces`]); points in
+/// row-major order (depth outer, rate inner), independent of the thread count.
 ///
 /// Each point is what [`Hill::analyse_with`] gives mode by mode (tr M within 1e-12
 /// relative of it: the batch's exponential differs in rounding only) — the slow twin in

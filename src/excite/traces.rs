@@ -225,7 +225,7 @@ fn product(
     p
 }
 
-/// [`traces`], or [`Hill::trace`] per depth where the series does not apply.
+/// [`traces()`], or [`Hill::trace`] per depth where the series does not apply.
 pub fn traces_or_direct(
     omega: f64,
     gamma: f64,

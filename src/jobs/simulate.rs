@@ -172,7 +172,7 @@ impl Simulated {
     /// ξ(t) and Ψ₄(t) are measured while the run goes: the samples of the series are
     /// copied to a second thread as the integration makes them (a few at a time), and
     /// what that thread has not reached when the run ends is measured after it, in parallel
-    /// ([`StructureStream`]). Each point depends on its sample alone, so the series is the
+    /// (`StructureStream`). Each point depends on its sample alone, so the series is the
     /// same to the bit as [`crate::structure::trajectory_series`] of the finished
     /// trajectory, whoever measured which point.
     pub fn run(&self, observer: &mut dyn Observer) -> Result<SimRun, JobError> {

@@ -153,7 +153,8 @@ const GROUPS: [Group; 4] = [
     },
 ];
 
-/// The tables [`wavelength_table`] and [`status_table`] write into the results folder.
+/// The tables [`super::dem_tables::wavelength_table`] and
+/// [`super::dem_tables::status_table`] write into the results folder.
 pub const TABLES: &[&str] = &[
     "dem_wavelength.csv",
     "dem_wavelength.md",

@@ -443,7 +443,7 @@ pub fn series_camera(n: usize) -> crate::imaging::render::Camera {
 /// noise-free image of [`series_camera`] (by `route`: from the sites, or from the
 /// rendered frame), Ψ₄ from the site positions. Built once per lattice (the site route's
 /// transforms planned, its tables made); a sample's point depends on the sample alone,
-/// so points measured while a run goes ([`crate::jobs::simulate`]) and after it
+/// so points measured while a run goes ([`crate::jobs::simulate()`]) and after it
 /// ([`trajectory_series`]) are the same to the bit.
 #[derive(Debug)]
 pub struct SeriesProbe {
