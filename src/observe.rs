@@ -122,13 +122,13 @@ impl Power11t {
                 })
             })
             .collect();
-        let mut p = [0.0; 2];
-        let phases = (0..=n / 2)
-            .map(|j| {
-                let (pj, all) = diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus);
-                p = pj;
-                first.iter().map(|&i| all[i]).collect()
-            })
+        let tables: Vec<_> = (0..=n / 2)
+            .map(|j| diagonal_phases(&sites, n, lattice.spacing, j, Diagonal::Plus))
+            .collect();
+        let p = tables.first().map_or([0.0; 2], |t| t.0);
+        let phases = tables
+            .into_iter()
+            .map(|(_, all)| first.iter().map(|&i| all[i]).collect())
             .collect();
         Power11t {
             n,

@@ -8,7 +8,7 @@
 //! - `displacements.npy`: float64 (T, N, 2), u(t_k) in units of a, t_k = k / sample_hz;
 //! - `velocities.npy` (optional, model sources): float64 (T, N, 2), u̇ in a s⁻¹.
 
-use crate::io::{self, npy_f64, read_npy_f64};
+use crate::io::{self, read_npy_f64};
 use crate::lattice::Boundary;
 use crate::lattice::Lattice;
 use std::path::Path;
@@ -149,14 +149,14 @@ impl Trajectory {
             meta.entry(k.clone()).or_insert(v.clone());
         }
         let flat_sites: Vec<f64> = self.sites.iter().flat_map(|s| [s[0], s[1]]).collect();
-        io::write_atomic(&dir.join("sites.npy"), &npy_f64(&[n, 2], &flat_sites))?;
-        io::write_atomic_with(&dir.join("displacements.npy"), |w| {
-            io::write_npy_f64(w, &[t, n, 2], &self.displacements)
-        })?;
+        io::write_npy(&dir.join("sites.npy"), &[n, 2], &flat_sites)?;
+        io::write_npy(
+            &dir.join("displacements.npy"),
+            &[t, n, 2],
+            &self.displacements,
+        )?;
         if let Some(v) = &self.velocities {
-            io::write_atomic_with(&dir.join("velocities.npy"), |w| {
-                io::write_npy_f64(w, &[t, n, 2], v)
-            })?;
+            io::write_npy(&dir.join("velocities.npy"), &[t, n, 2], v)?;
         }
         io::write_json(&dir.join("meta.json"), &serde_json::Value::Object(meta))
     }

@@ -68,8 +68,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         .map(|(r, c)| matrix[(r, c)])
         .collect();
     let npy = scratch.0.join("matrix.npy");
-    granlat::io::write_atomic(&npy, &granlat::io::npy_f64(&[dof, dof], &flat))
-        .map_err(|e| e.to_string())?;
+    granlat::io::write_npy(&npy, &[dof, dof], &flat).map_err(|e| e.to_string())?;
     drop(flat);
 
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());

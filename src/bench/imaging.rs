@@ -61,14 +61,12 @@ pub fn fft3(args: &Args) -> Result<(), String> {
         .collect();
     let scratch = Scratch::new("bench-fft3")?;
     let npy = scratch.0.join("stack.npy");
-    granlat::io::write_atomic(&npy, &granlat::io::npy_f64(&[t, h, w], &data))
-        .map_err(|e| e.to_string())?;
+    granlat::io::write_npy(&npy, &[t, h, w], &data).map_err(|e| e.to_string())?;
     let probe: Vec<f64> = vec![
         0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 100.0, 17.0, 250.0, 511.0, 255.0, 1.0,
     ];
     let probe_path = scratch.0.join("probe.npy");
-    granlat::io::write_atomic(&probe_path, &granlat::io::npy_f64(&[4, 3], &probe))
-        .map_err(|e| e.to_string())?;
+    granlat::io::write_npy(&probe_path, &[4, 3], &probe).map_err(|e| e.to_string())?;
     let repeats = args.repeats as usize;
     eprintln!("bench fft3: granlat ...");
     let mut result = Vec::new();
@@ -167,11 +165,7 @@ pub fn peaks(args: &Args) -> Result<(), String> {
         "granlat-bench-peaks-truth-{}.npy",
         std::process::id()
     ));
-    granlat::io::write_atomic(
-        &truth_path,
-        &granlat::io::npy_f64(&[frames, n * n, 2], &truth),
-    )
-    .map_err(|e| e.to_string())?;
+    granlat::io::write_npy(&truth_path, &[frames, n * n, 2], &truth).map_err(|e| e.to_string())?;
     // granlat: every frame read back from its PNG (the same quantized pixels trackpy sees).
     let frames_png = imaging::read_stack(&scratch.0).map_err(|e| e.to_string())?;
     let params = peaks::PeakParams::for_spacing(256.0 / n as f64);

@@ -411,11 +411,8 @@ fn scipy_side(
     let entries = stiffness_entries(&system.lattice);
     let col = |f: &dyn Fn(&(usize, usize, f64)) -> f64| entries.iter().map(f).collect::<Vec<f64>>();
     let w = |name: &str, data: &[f64]| {
-        io::write_atomic(
-            &d.join(format!("{name}.npy")),
-            &io::npy_f64(&[data.len()], data),
-        )
-        .map_err(|e| e.to_string())
+        io::write_npy(&d.join(format!("{name}.npy")), &[data.len()], data)
+            .map_err(|e| e.to_string())
     };
     w("k_row", &col(&|e| e.0 as f64))?;
     w("k_col", &col(&|e| e.1 as f64))?;

@@ -336,17 +336,15 @@ pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Resul
     write_atomic(path, text.as_bytes())
 }
 
-/// Encode a little-endian float64 array as an NPY (format 1.0) file, C order.
-/// Panics (a programmer error) if `data.len()` is not the product of `shape`.
-pub fn npy_f64(shape: &[usize], data: &[f64]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(128 + 8 * data.len());
-    // A Vec takes every write.
-    let _ = write_npy_f64(&mut out, shape, data);
-    out
+/// Write `data` (C order, `shape`) to `path` as an NPY file, atomically ([`write_atomic`]),
+/// streamed ([`write_npy_f64`]): never held twice in memory.
+pub fn write_npy(path: &Path, shape: &[usize], data: &[f64]) -> Result<(), WriteError> {
+    write_atomic_with(path, |w| write_npy_f64(w, shape, data))
 }
 
-/// Write [`npy_f64`]'s bytes to `w` (the values converted a block at a time, never all
-/// held twice).
+/// Encode a little-endian float64 array as an NPY (format 1.0) file, C order, into `w`
+/// (the values converted a block at a time, never all held twice). Panics (a programmer
+/// error) if `data.len()` is not the product of `shape`.
 pub fn write_npy_f64(
     w: &mut dyn std::io::Write,
     shape: &[usize],

@@ -100,20 +100,16 @@ pub fn simulate_scene(
                     Trajectory::remove_written(&traj_dir)
                 }
             };
-            let run = match r.run_hooked_beside(hooks, traj_files) {
-                Ok((run, Ok(()))) => run,
-                Ok((_, Err(e))) => {
-                    if let Some((handle, report)) = writing.take() {
-                        written(handle, report, hooks)?;
-                    }
-                    return Err(e.into());
-                }
+            let finished = r.run_hooked_beside(hooks, traj_files).map_err(input);
+            let run = match finished.and_then(|(run, traj)| traj.map(|()| run).map_err(Into::into))
+            {
+                Ok(run) => run,
                 Err(e) => {
                     // The runs before it are written and reported before the error.
                     if let Some((handle, report)) = writing.take() {
                         written(handle, report, hooks)?;
                     }
-                    return Err(input(e));
+                    return Err(e);
                 }
             };
             if let Some((handle, report)) = writing.take() {
