@@ -195,6 +195,39 @@ fn periodic_stencil_equals_the_gather() {
     }
 }
 
+/// Law: the potential energy is one sum over the bonds whatever its order. The periodic
+/// stencil adds the gather's terms (each ≥ 0: k s² (½ + ¼ β s²/a²) with k, β ≥ 0) in
+/// another order; a recursive sum of m non-negative terms errs by at most (m − 1)ε of
+/// their sum, so the two differ by at most 2 · 4N ε V for the 4N bonds of N sites. The
+/// wide build computes the portable one's bits. (n = 1: every bond ties a site to
+/// itself, V = 0.)
+#[test]
+fn periodic_energy_stencil_equals_the_gather() {
+    for n in [1, 2, 3, 4, 5, 7, 34, 64] {
+        for quartic in [0.0, 3.0] {
+            let mut l = lattice(n, Boundary::Periodic, 1.7, 0.37, 1.0);
+            l.spacing = 1.3;
+            l.springs.quartic = quartic;
+            let f = ForceModel::new(&l);
+            for rms in [0.01, 0.4, 30.0] {
+                let u = random_field(l.dof(), rms, 5 + n as u64);
+                let gather = f.potential_energy_with(Kernel::Gather, &u, 0.83);
+                let baseline = f.potential_energy_with(Kernel::StencilBaseline, &u, 0.83);
+                assert_eq!(
+                    f.potential_energy(&u, 0.83).to_bits(),
+                    baseline.to_bits(),
+                    "n = {n}, β = {quartic}: wide build"
+                );
+                let bound = 2.0 * 4.0 * (n * n) as f64 * f64::EPSILON * gather;
+                assert!(
+                    (n == 1 || gather > 0.0) && (baseline - gather).abs() <= bound,
+                    "n = {n}, β = {quartic}, rms {rms}: {baseline:e} against {gather:e} (bound {bound:e})"
+                );
+            }
+        }
+    }
+}
+
 /// Law: the affine forces factor · F(u) + diag · u of the Nyström form's transformed
 /// system, summed in the stencil's own pass, are the forces and then the restoring term
 /// (one product and one sum per component, in that order, so equal to the bit), on

@@ -259,6 +259,25 @@ impl ForceModel {
     /// Potential energy `scale · V(u)`, every spring once, in m a² s⁻² units of the
     /// lattice (V = k/2 s² + β k/(4 a²) s⁴, s the stretch; linearized s = e·Δu).
     pub fn potential_energy(&self, u: &[f64], scale: f64) -> f64 {
+        self.potential_energy_with(Kernel::Auto, u, scale)
+    }
+
+    /// [`ForceModel::potential_energy`] with a chosen kernel: a periodic lattice's row
+    /// stencil ([`super::stencil`]; its terms summed in another order, equal within
+    /// rounding) or the gather over the partner tables (every boundary).
+    pub fn potential_energy_with(&self, kernel: Kernel, u: &[f64], scale: f64) -> f64 {
+        assert_eq!(u.len(), 2 * self.sites(), "displacement length");
+        if let (Some(n), false) = (self.periodic_side, kernel == Kernel::Gather) {
+            let (u2, _) = u.as_chunks::<2>();
+            let mut pad = PADDED.take();
+            pad.resize(2 * (n + 2) * (n + 2), 0.0);
+            stencil::split_padded(n, u2, &mut pad);
+            let beta_a2 = self.quartic / (self.spacing * self.spacing);
+            let baseline = kernel == Kernel::StencilBaseline;
+            let v = stencil::energy(&self.directions, beta_a2, n, &pad, baseline);
+            PADDED.set(pad);
+            return scale * v;
+        }
         let beta_a2 = self.quartic / (self.spacing * self.spacing);
         let mut v = 0.0;
         for (i, ps) in self.partners.iter().enumerate() {

@@ -356,6 +356,101 @@ fn rows_avx2(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &
     rows_generic(law, n, pad, scale, row0, out)
 }
 
+/// Potential energy V(u) of the periodic n x n lattice whose displacements, split onto
+/// the ghost-ring grid, are `pad` ([`split_padded`]), in m a² s⁻²: every bond once,
+/// from its half-bond end (the first 4 directions), k s² (½ + ¼ β/a² s²) with s the
+/// stretch — e·Δu for the linear law (`beta_a2` = 0), |R + Δu| − L₀ otherwise. The
+/// gather's terms in another order — a row's sites in 4 lanes, each lane's terms in row
+/// order, the lanes added at the end — so equal to it within rounding (tested); on the
+/// widest vector unit the CPU has, the same bits as the portable build
+/// (`force_baseline`, for tests).
+pub(crate) fn energy(
+    dirs: &[Direction; 8],
+    beta_a2: f64,
+    n: usize,
+    pad: &[f64],
+    force_baseline: bool,
+) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if !force_baseline && crate::simd::simd().avx2 {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { energy_avx2(dirs, beta_a2, n, pad) };
+    }
+    let _ = force_baseline;
+    energy_generic(dirs, beta_a2, n, pad)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn energy_avx2(dirs: &[Direction; 8], beta_a2: f64, n: usize, pad: &[f64]) -> f64 {
+    energy_generic(dirs, beta_a2, n, pad)
+}
+
+#[inline(always)]
+fn energy_generic(dirs: &[Direction; 8], beta_a2: f64, n: usize, pad: &[f64]) -> f64 {
+    if beta_a2 == 0.0 {
+        energy_law::<true>(dirs, 0.0, n, pad)
+    } else {
+        energy_law::<false>(dirs, beta_a2, n, pad)
+    }
+}
+
+/// The bond energy k s² (½ + ¼ β/a² s²) of direction `d` stretched by Δu.
+#[inline(always)]
+fn bond_energy<const LINEAR: bool>(d: &Direction, beta_a2: f64, dux: f64, duy: f64) -> f64 {
+    let s = if LINEAR {
+        (d.rest[0] * dux + d.rest[1] * duy) / d.rest_len
+    } else {
+        ((d.rest[0] + dux).powi(2) + (d.rest[1] + duy).powi(2)).sqrt() - d.rest_len
+    };
+    d.k * s * s * (0.5 + 0.25 * beta_a2 * s * s)
+}
+
+// No closures below: a closure is not compiled with its caller's target features, so it
+// would stay a call per bond in the wide build.
+#[inline(always)]
+fn energy_law<const LINEAR: bool>(
+    dirs: &[Direction; 8],
+    beta_a2: f64,
+    n: usize,
+    pad: &[f64],
+) -> f64 {
+    let w = n + 2;
+    let (px, py) = pad.split_at(w * w);
+    let mut lanes = [0.0; 4];
+    let mut terms = vec![0.0; n];
+    for row in 0..n {
+        let base = (row + 1) * w + 1;
+        let (cx, cy) = (&px[base..][..n], &py[base..][..n]);
+        let mut nx: [&[f64]; 4] = [&[]; 4];
+        let mut ny: [&[f64]; 4] = [&[]; 4];
+        for d in 0..4 {
+            let at = (base as isize + OFFSETS[d].0 * w as isize + OFFSETS[d].1) as usize;
+            nx[d] = &px[at..][..n];
+            ny[d] = &py[at..][..n];
+        }
+        // The row's site energies in one elementwise pass (vectorized), then into the
+        // lanes: sites c and c + 4 share a lane; the last n mod 4 take the first lanes.
+        for (c, t) in terms.iter_mut().enumerate() {
+            let mut v = 0.0;
+            for d in 0..4 {
+                v += bond_energy::<LINEAR>(&dirs[d], beta_a2, nx[d][c] - cx[c], ny[d][c] - cy[c]);
+            }
+            *t = v;
+        }
+        let (quads, rest) = terms.as_chunks::<4>();
+        for q in quads {
+            for l in 0..4 {
+                lanes[l] += q[l];
+            }
+        }
+        for (lane, t) in lanes.iter_mut().zip(rest) {
+            *lane += t;
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+}
+
 /// Vector width the kernel runs at on this machine (for reports).
 pub fn instruction_set() -> &'static str {
     match crate::simd::simd() {
