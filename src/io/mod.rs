@@ -343,8 +343,9 @@ pub fn write_npy(path: &Path, shape: &[usize], data: &[f64]) -> Result<(), Write
 }
 
 /// Encode a little-endian float64 array as an NPY (format 1.0) file, C order, into `w`
-/// (the values converted a block at a time, never all held twice). Panics (a programmer
-/// error) if `data.len()` is not the product of `shape`.
+/// (on a little-endian machine the values' own bytes; else converted a block at a time,
+/// never all held twice). Panics (a programmer error) if `data.len()` is not the
+/// product of `shape`.
 pub fn write_npy_f64(
     w: &mut dyn std::io::Write,
     shape: &[usize],
@@ -370,6 +371,11 @@ pub fn write_npy_f64(
     w.write_all(b"\x93NUMPY\x01\x00")?;
     w.write_all(&(header.len() as u16).to_le_bytes())?;
     w.write_all(header.as_bytes())?;
+    if cfg!(target_endian = "little") {
+        // A little-endian machine holds the file's bytes already: written as they lie
+        // (larger than the writer's buffer, they pass it by).
+        return w.write_all(bytemuck::cast_slice(data));
+    }
     // 64 KB blocks: as large as the writer's buffer, so they pass it by.
     let mut block = vec![0u8; 8 * 8192];
     for chunk in data.chunks(8192) {

@@ -172,7 +172,41 @@ impl<T: Precision> SiteFrame<T> {
         profile
     }
 
+    /// [`SiteFrame::profile`] into `work`, on the widest vector unit the CPU has (the
+    /// same bits: Rust neither fuses a·b + c nor reorders sums, so the wide build does
+    /// the portable one's arithmetic, lane by lane).
     fn profile_with(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::simd().avx2 {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.profile_avx2(centres, work) };
+        }
+        self.profile_portable(centres, work)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn profile_avx2(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
+        self.profile_portable(centres, work)
+    }
+
+    /// Ĉ of column `fx` of the half spectrum, in place (real, held in the real parts):
+    /// |F̂ P̂/β̂₃ − μ Ŵ₁|² after the column's forward transform.
+    #[inline(always)]
+    fn spectrum(&self, fx: usize, mu: f64, col: &mut [Complex<T>], scratch: &mut [Complex<T>]) {
+        self.columns_forward.process_with_scratch(col, scratch);
+        let (mx, wx) = (self.multiplier[fx], mu * self.window[fx]);
+        for ((v, &my), &wy) in col.iter_mut().zip(&self.multiplier).zip(&self.window) {
+            let v64 = Complex64::new(v.re.into(), v.im.into());
+            let f = v64 * (mx * my) - wx * wy;
+            *v = Complex::new(T::of(f.norm_sqr()), T::zero());
+        }
+    }
+
+    // No closures in here: a closure is not compiled with the target features of
+    // `profile_avx2`, which inlines this.
+    #[inline(always)]
+    fn profile_portable(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
         let p = self.grid;
         let half = p / 2 + 1;
         let w = self.pixels as f64;
@@ -239,16 +273,6 @@ impl<T: Precision> SiteFrame<T> {
         }
         let mu = mass / (w * w);
         let rmax = self.rmax;
-        // Ĉ of column fx, in place (real, held in the real parts).
-        let spectrum = |fx: usize, col: &mut [Complex<T>], scratch: &mut [Complex<T>]| {
-            self.columns_forward.process_with_scratch(col, scratch);
-            let (mx, wx) = (self.multiplier[fx], mu * self.window[fx]);
-            for (fy, v) in col.iter_mut().enumerate() {
-                let v64 = Complex64::new(v.re.into(), v.im.into());
-                let f = v64 * (mx * self.multiplier[fy]) - wx * self.window[fy];
-                *v = Complex::new(T::of(f.norm_sqr()), T::zero());
-            }
-        };
         // The columns GROUP at a time (a group's elements of a row share a cache line),
         // gathered, transformed, Ĉ formed, back along the columns in pairs; the lags kept
         // go to back[dy * half + fx].
@@ -263,7 +287,7 @@ impl<T: Precision> SiteFrame<T> {
                 }
             }
             for c in 0..width {
-                spectrum(g + c, &mut columns[c * p..(c + 1) * p], scratch);
+                self.spectrum(g + c, mu, &mut columns[c * p..(c + 1) * p], scratch);
             }
             for c in (0..width).step_by(2) {
                 let (a, b) = columns[c * p..].split_at_mut(p);
@@ -397,9 +421,9 @@ impl Precision for f64 {
     }
 }
 
-/// Columns of the half spectrum transformed together (four complex values of a row
+/// Columns of the half spectrum transformed together (eight complex f32 values of a row
 /// fill a 64-byte cache line).
-const GROUP: usize = 4;
+const GROUP: usize = 8;
 
 /// The first node and the four weights of the cubic B-spline β₃ centred at `x`.
 fn spline(x: f64) -> (isize, [f64; 4]) {
@@ -486,15 +510,24 @@ fn powers_of_two(w: u64) -> Vec<u64> {
         .collect()
 }
 
-/// `q.rem_euclid(w)` for a whole w in 1 ..= 2³² (`powers` = [`powers_of_two`] of w), but
-/// for a q of 2⁵³ and beyond (a site of a run that blew up) without the library's
-/// remainder, which takes a step per few bits of the exponent: such a q is a whole number
-/// ±m 2^e, its remainder the whole number (m mod w)(2^e mod w) mod w, exact (for q < 0
-/// its complement w − r; where r = 0 the library gives −0, which `wrap` makes the same −½).
+/// `q.rem_euclid(w)` for a whole w in 1 ..= 2³² (`powers` = [`powers_of_two`] of w), the
+/// same bits, without the library's remainder, which takes a step per few bits of q's
+/// exponent beyond w's (a scattered or blown-up lattice's sites): below 2⁵² by
+/// [`truncated_remainder`], from 2⁵³ on — a whole number ±m 2^e — as the whole number
+/// (m mod w)(2^e mod w) mod w, exact (for q < 0 its complement w − r; where r = 0 the
+/// library gives −0, which `wrap` makes the same −½).
 fn remainder(q: f64, w: f64, powers: &[u64]) -> f64 {
     let whole = powers.len() == 1024 && w.fract() == 0.0 && (1.0..=4.294_967_296e9).contains(&w);
-    if !(q.is_finite() && q.abs() >= 9.007_199_254_740_992e15 && whole) {
+    if !(q.is_finite() && whole) {
         return q.rem_euclid(w);
+    }
+    if q.abs() < 4.503_599_627_370_496e15 {
+        // rem_euclid's own step after the remainder.
+        let r = truncated_remainder(q, w);
+        return if r < 0.0 { r + w } else { r };
+    }
+    if q.abs() < 9.007_199_254_740_992e15 {
+        return q.rem_euclid(w); // 2⁵² ≤ |q| < 2⁵³: rare, and few steps
     }
     let bits = q.to_bits();
     let m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
@@ -504,14 +537,34 @@ fn remainder(q: f64, w: f64, powers: &[u64]) -> f64 {
     (if q < 0.0 && r != 0 { w - r } else { r }) as f64
 }
 
+/// `q % w` (the truncated remainder: exact, q's sign, zero signed as q) for |q| < 2⁵² and
+/// a whole w ≥ 1, by one division: t = trunc(q / w) is off by at most one (the quotient
+/// errs by less than 1), t w is a whole number below 2⁵³ (exact), and q − t w is a
+/// multiple of q's ulp (≤ 1) no larger than max(|q|, 2w) in the representable range
+/// (exact); one step of w corrects t.
+fn truncated_remainder(q: f64, w: f64) -> f64 {
+    let t = (q / w) as i64 as f64;
+    let mut r = q - t * w;
+    if r != 0.0 && (r < 0.0) != (q < 0.0) {
+        r += w.copysign(q); // t one past the quotient
+    } else if r.abs() >= w {
+        r -= w.copysign(q); // t one short
+    }
+    if r == 0.0 {
+        0.0f64.copysign(q)
+    } else {
+        r
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{powers_of_two, remainder, wrap};
+    use super::{powers_of_two, remainder, truncated_remainder, wrap};
 
     #[test]
     fn the_remainder_of_huge_coordinates_is_the_librarys() {
         // Law: for a whole w the remainder of a whole q = ±m 2^e is (m mod w)(2^e mod w)
-        // mod w; checked against `rem_euclid` over every exponent from 2⁵³ up, both signs,
+        // mod w, and below 2⁵² q − w trunc(q/w) corrected by one w; checked against `rem_euclid` over every exponent from 2⁵³ up, both signs,
         // the frame widths of the series and the extremes of w, and through `wrap`.
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = move || {
@@ -538,11 +591,46 @@ mod tests {
                 }
             }
         }
-        // Not whole, not finite, or small: the library's own answer.
+        // Below 2⁵³, by one division: every binade both signs, tiny values (whose
+        // complement w − |q| rounds), whole multiples of w (signed zeros), and values
+        // one ulp either side of a multiple.
+        for w in [1.0, 7.0, 216.0, 272.0, 1000.0, 4_294_967_296.0] {
+            let powers = powers_of_two(w as u64);
+            let mut qs = vec![0.0, -0.0, 1e-300, -1e-300, 5e-324, w, -w, 3.0 * w, -3.0 * w];
+            for e in -60..53 {
+                let m = (next() >> 11) as f64 / (1u64 << 53) as f64 + 0.5;
+                qs.push(m * 2f64.powi(e));
+            }
+            for k in [1.0, 2.0, 12345.0, 1e9, 1e12] {
+                let x = k * w;
+                qs.extend([
+                    x,
+                    f64::from_bits(x.to_bits() + 1),
+                    f64::from_bits(x.to_bits() - 1),
+                ]);
+            }
+            for q in qs.clone().into_iter().flat_map(|q| [q, -q]) {
+                let (ours, library) = (remainder(q, w, &powers), q.rem_euclid(w));
+                // (From 2⁵³ on a zero remainder is +0 against the library's −0.)
+                if q.abs() < 9.0e15 {
+                    assert_eq!(ours.to_bits(), library.to_bits(), "{q:e} mod {w}");
+                } else {
+                    assert_eq!(ours, library, "{q:e} mod {w}");
+                }
+                if q.abs() < 4.5e15 {
+                    assert_eq!(
+                        truncated_remainder(q, w).to_bits(),
+                        (q % w).to_bits(),
+                        "{q:e} % {w}"
+                    );
+                }
+            }
+        }
+        // Not whole, not finite: the library's own answer.
         for (q, w) in [
             (1e300, 272.5),
             (f64::INFINITY, 272.0),
-            (-3.25, 272.0),
+            (-3.25, 272.5),
             (1e17, 0.5),
         ] {
             let powers = powers_of_two(w as u64);
