@@ -559,7 +559,46 @@ fn truncated_remainder(q: f64, w: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{powers_of_two, remainder, truncated_remainder, wrap};
+    use super::{powers_of_two, remainder, truncated_remainder, wrap, SiteFrame};
+
+    #[test]
+    fn the_wide_build_of_the_profile_is_the_portable_ones_bits() {
+        // Law: the same operations on the same operands give the same bits whatever the
+        // vector width (no fused multiply-add, no reordered sums). Ordered, shaken and
+        // scattered sites, periodic and open, f32 and f64.
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::simd().avx2 {
+            let n = 12;
+            let mut state = 0x2545_f491_4f6c_dd1du64;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            for (rms, periodic) in [(0.0, true), (0.3, true), (40.0, true), (0.3, false)] {
+                let centres: Vec<(f64, f64)> = (0..n * n)
+                    .map(|i| {
+                        let (x, y) = ((i / n) as f64, (i % n) as f64);
+                        (8.0 * (x + rms * next()), 8.0 * (y + rms * next()))
+                    })
+                    .collect();
+                let f32s = SiteFrame::<f32>::new(n, 8, 0.2, periodic);
+                let f64s = SiteFrame::<f64>::new(n, 8, 0.2, periodic);
+                let bits = |p: Vec<f64>| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let (mut a, mut b) = (f32s.take_work(), f64s.take_work());
+                // SAFETY: the CPU has AVX2 (checked above).
+                let (wide32, wide64) = unsafe {
+                    (
+                        f32s.profile_avx2(&centres, &mut a),
+                        f64s.profile_avx2(&centres, &mut b),
+                    )
+                };
+                assert_eq!(bits(wide32), bits(f32s.profile_portable(&centres, &mut a)));
+                assert_eq!(bits(wide64), bits(f64s.profile_portable(&centres, &mut b)));
+            }
+        }
+    }
 
     #[test]
     fn the_remainder_of_huge_coordinates_is_the_librarys() {
