@@ -68,53 +68,100 @@ fn bond_sum(points: &[[f64; 2]], period: Option<f64>, cells: &impl Neighbourhood
     }
 }
 
-/// [`bond_sum`], every periodic difference by the division when `DIVIDE`.
+/// [`bond_sum`], every periodic difference by the division when `DIVIDE`, on the widest
+/// vector unit the CPU has (the same bits: the wide build does the portable one's
+/// operations lane by lane).
 fn bond_sum_in<const DIVIDE: bool>(
     points: &[[f64; 2]],
     period: Option<f64>,
     cells: &impl Neighbourhood,
 ) -> Complex64 {
-    let delta = |a: f64, b: f64| {
-        let d = b - a;
-        // Within 0.49 of a box no image is nearer (d / l rounds to ±0): no division is
-        // needed, and d − l · (±0) is d + 0 (−0 becomes +0) — the same bits.
-        period.map_or(d, |l| {
-            if !DIVIDE && d.abs() < 0.49 * l {
-                d + 0.0
-            } else {
-                d - l * round_half_away(d / l)
-            }
-        })
-    };
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::simd().avx2 {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { bond_sum_avx2::<DIVIDE>(points, period, cells) };
+    }
+    bond_sum_portable::<DIVIDE>(points, period, cells)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn bond_sum_avx2<const DIVIDE: bool>(
+    points: &[[f64; 2]],
+    period: Option<f64>,
+    cells: &impl Neighbourhood,
+) -> Complex64 {
+    bond_sum_portable::<DIVIDE>(points, period, cells)
+}
+
+/// Per point: its candidates gathered into one run; their differences and squared
+/// distances in one elementwise pass (vectorized); then the 4 nearest, ties kept in the
+/// order they are met. No closure does arithmetic here (a closure is not compiled with
+/// `bond_sum_avx2`'s target features).
+#[inline(always)]
+fn bond_sum_portable<const DIVIDE: bool>(
+    points: &[[f64; 2]],
+    period: Option<f64>,
+    cells: &impl Neighbourhood,
+) -> Complex64 {
+    let (periodic, l) = (period.is_some(), period.unwrap_or(0.0));
+    let mut near: Vec<[f64; 2]> = Vec::with_capacity(64);
+    let (mut ex, mut ey, mut d2): (Vec<f64>, Vec<f64>, Vec<f64>) = Default::default();
     let mut total = Complex64::new(0.0, 0.0);
     for (i, &p) in points.iter().enumerate() {
-        // The 4 nearest, ties kept in the order they are met: (d², Δx, Δy).
-        let mut best = [(f64::INFINITY, 0.0, 0.0); 4];
+        near.clear();
+        if !cells.visit(i, |run| near.extend_from_slice(run)) {
+            continue;
+        }
+        let m = near.len();
+        ex.resize(m, 0.0);
+        ey.resize(m, 0.0);
+        d2.resize(m, 0.0);
+        for (j, q) in near.iter().enumerate() {
+            let (x, y) = (
+                min_image::<DIVIDE>(q[0] - p[0], periodic, l),
+                min_image::<DIVIDE>(q[1] - p[1], periodic, l),
+            );
+            (ex[j], ey[j], d2[j]) = (x, y, x * x + y * y);
+        }
+        // The 4 nearest: their d² and which candidates.
+        let (mut nearest, mut which) = ([f64::INFINITY; 4], [0usize; 4]);
         let mut found = 0;
-        let home = cells.visit(i, |run| {
-            for q in run {
-                let (ex, ey) = (delta(p[0], q[0]), delta(p[1], q[1]));
-                let d2 = ex * ex + ey * ey;
-                if d2 > 0.0 && d2 < best[3].0 {
-                    let mut k = 3;
-                    while k > 0 && best[k - 1].0 > d2 {
-                        best[k] = best[k - 1];
-                        k -= 1;
-                    }
-                    best[k] = (d2, ex, ey);
-                    found += 1;
+        for (j, &r) in d2.iter().enumerate() {
+            if r > 0.0 && r < nearest[3] {
+                let mut k = 3;
+                while k > 0 && nearest[k - 1] > r {
+                    (nearest[k], which[k]) = (nearest[k - 1], which[k - 1]);
+                    k -= 1;
                 }
+                (nearest[k], which[k]) = (r, j);
+                found += 1;
             }
-        });
-        if home && found >= 4 {
-            for &(d2, ex, ey) in &best {
+        }
+        if found >= 4 {
+            for (&r, &j) in nearest.iter().zip(&which) {
                 // (z/|z|)⁴ from z² = (Δx² − Δy²) + 2iΔxΔy.
-                let (c, s) = (ex * ex - ey * ey, 2.0 * ex * ey);
-                total += Complex64::new(c * c - s * s, 2.0 * c * s) * (0.25 / (d2 * d2));
+                let (x, y) = (ex[j], ey[j]);
+                let (c, s) = (x * x - y * y, 2.0 * x * y);
+                total += Complex64::new(c * c - s * s, 2.0 * c * s) * (0.25 / (r * r));
             }
         }
     }
     total
+}
+
+/// The minimum image d − l round(d / l) of a difference d in a periodic box of side l
+/// (d itself when open). Within 0.49 l no image is nearer (d / l rounds to ±0): unless
+/// `DIVIDE`, no division then, and d − l · (±0) is d + 0 (−0 becomes +0) — the same bits.
+#[inline(always)]
+fn min_image<const DIVIDE: bool>(d: f64, periodic: bool, l: f64) -> f64 {
+    if !periodic {
+        d
+    } else if !DIVIDE && d.abs() < 0.49 * l {
+        d + 0.0
+    } else {
+        d - l * round_half_away(d / l)
+    }
 }
 
 /// Each point's cell (floor(x / cell), floor(y / cell)), wrapped into 0 .. c when the
@@ -249,17 +296,22 @@ impl Neighbourhood for Padded {
 }
 
 /// `q.round()` (halves away from zero, the same bits) without the library call that
-/// `f64::round` is on x86-64 without SSE4.1, and without a branch on the fraction (a
-/// scattered lattice's is random): |q| truncated by conversion, one added where the
-/// fraction is at least ½, q's sign (exact for |q| < 4e15 < 2⁵², where |q| − trunc |q|
-/// and trunc |q| + 1 are exact).
+/// `f64::round` is on x86-64 without SSE4.1, and without a branch (a scattered lattice's
+/// fractions are random; the wide build takes four at a time): below 2⁵², |q| + 2⁵² − 2⁵²
+/// is the nearest whole number, one less where that exceeds |q| is trunc |q|, one added
+/// where the fraction is at least ½, q's sign (all exact); from 2⁵² on q is whole already
+/// (or not finite) and is its own rounding.
+#[inline(always)]
 fn round_half_away(q: f64) -> f64 {
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
     let a = q.abs();
-    if a < 4.0e15 {
-        let t = a as i64 as f64;
-        (t + f64::from(u8::from(a - t >= 0.5))).copysign(q)
+    let nearest = (a + TWO_52) - TWO_52;
+    let t = if nearest > a { nearest - 1.0 } else { nearest };
+    let rounded = (t + if a - t >= 0.5 { 1.0 } else { 0.0 }).copysign(q);
+    if a < TWO_52 {
+        rounded
     } else {
-        q.round()
+        q
     }
 }
 
