@@ -21,8 +21,8 @@
 //!
 //! The grids and transforms are f32 by default ([`Precision`]; f64 on request): the
 //! profile moves by ~1e-7 of C(0) (tests/structure.rs holds it to 1e-5 and ξ to 1e-4 of
-//! the f64 route's), well inside the deposit's aliases; the products that form Ĉ and the
-//! ring sums are f64.
+//! the f64 route's), well inside the deposit's aliases; Ĉ is formed in the same type
+//! (the form factor and window tabulated in f64, then rounded), the ring sums in f64.
 //!
 //! What the route leaves out of the image (the twin test in tests/structure.rs bounds
 //! it): the render clips a blob at the frame's edges (or, periodic, wraps its tail to
@@ -53,8 +53,12 @@ pub struct SiteFrame<T: Precision = f32> {
     rmax: usize,
     /// P̂/β̂₃ along one axis, for the signed frequency of every index.
     multiplier: Vec<f64>,
+    /// `multiplier` rounded to T (Ĉ is formed in T).
+    multiplier_t: Vec<T>,
     /// Ŵ₁ along one axis.
     window: Vec<Complex64>,
+    /// `window` rounded to T.
+    window_t: Vec<Complex<T>>,
     /// Ring of the lag (dx, dy), dx in −rmax ..= rmax, dy in 0 ..= rmax (C is even: the
     /// rows dy < 0 are those mirrored), row-major (u32::MAX: none).
     ring: Vec<u32>,
@@ -94,14 +98,14 @@ impl<T: Precision> SiteFrame<T> {
         let reach = (5.0 * sigma).ceil() as usize + 3;
         let grid = smooth_size(pixels + rmax + 2 * reach + 1);
         let tau = std::f64::consts::TAU;
-        let multiplier = (0..grid)
+        let multiplier: Vec<f64> = (0..grid)
             .map(|f| {
                 let k = tau * signed(f, grid) as f64 / grid as f64;
                 let s = sinc(0.5 * k);
                 (-0.5 * sigma * sigma * k * k).exp() / (s * s * s)
             })
             .collect();
-        let window = (0..grid)
+        let window: Vec<Complex64> = (0..grid)
             .map(|f| {
                 let theta = tau * f as f64 / grid as f64;
                 let w = pixels as f64;
@@ -138,6 +142,11 @@ impl<T: Precision> SiteFrame<T> {
             periodic,
             grid,
             rmax,
+            multiplier_t: multiplier.iter().map(|&m| T::of(m)).collect(),
+            window_t: window
+                .iter()
+                .map(|w| Complex::new(T::of(w.re), T::of(w.im)))
+                .collect(),
             multiplier,
             window,
             ring,
@@ -195,11 +204,14 @@ impl<T: Precision> SiteFrame<T> {
     #[inline(always)]
     fn spectrum(&self, fx: usize, mu: f64, col: &mut [Complex<T>], scratch: &mut [Complex<T>]) {
         self.columns_forward.process_with_scratch(col, scratch);
-        let (mx, wx) = (self.multiplier[fx], mu * self.window[fx]);
-        for ((v, &my), &wy) in col.iter_mut().zip(&self.multiplier).zip(&self.window) {
-            let v64 = Complex64::new(v.re.into(), v.im.into());
-            let f = v64 * (mx * my) - wx * wy;
-            *v = Complex::new(T::of(f.norm_sqr()), T::zero());
+        let wx = mu * self.window[fx];
+        let (mx, wx) = (
+            T::of(self.multiplier[fx]),
+            Complex::new(T::of(wx.re), T::of(wx.im)),
+        );
+        for ((v, &my), &wy) in col.iter_mut().zip(&self.multiplier_t).zip(&self.window_t) {
+            let f = *v * (mx * my) - wx * wy;
+            *v = Complex::new(f.norm_sqr(), T::zero());
         }
     }
 
@@ -402,8 +414,9 @@ struct Work<T> {
 }
 
 /// The number type of [`SiteFrame`]'s grids and transforms: f32 (the default; twice the
-/// values per vector instruction and half the memory of f64) or f64. The form factor,
-/// the window, Ĉ's products and the ring sums are formed in f64 either way.
+/// values per vector instruction and half the memory of f64) or f64. The form factor and
+/// the window are tabulated in f64 and rounded to this type, in which Ĉ is formed; the
+/// ring sums are f64 either way.
 pub trait Precision: FftNum + Into<f64> {
     /// `x` rounded to this type.
     fn of(x: f64) -> Self;
