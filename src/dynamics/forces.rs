@@ -16,9 +16,10 @@
 //! the stiffness entries of [`crate::modes::dense`] (linear) and a plain loop over
 //! [`Lattice::bonds`] (geometric), held equal in the tests.
 //!
-//! Periodic lattices take the row stencil of [`super::stencil`] instead of the tables
-//! (no gathers; the geometric law equal to the tables to the last bit, the linear law
-//! within rounding); [`Kernel`] selects either.
+//! Periodic lattices take the row stencil of [`super::stencil`] instead of the tables,
+//! for the forces (no gathers; the geometric law equal to the tables to the last bit, the
+//! linear law within rounding) and for the potential energy (within rounding); [`Kernel`]
+//! selects either.
 //!
 //! Forces are in units of m a s⁻²; energies in m a² s⁻² (with the lattice's own m, a).
 
