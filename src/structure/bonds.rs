@@ -577,6 +577,12 @@ mod tests {
                 (divided.re.to_bits(), divided.im.to_bits()),
                 (shortcut.re.to_bits(), shortcut.im.to_bits())
             );
+            // The wide build (where the CPU has it) against the portable one.
+            let portable = bond_sum_portable::<false>(pts, *period, &grid);
+            assert_eq!(
+                (portable.re.to_bits(), portable.im.to_bits()),
+                (shortcut.re.to_bits(), shortcut.im.to_bits())
+            );
         }
     }
 
