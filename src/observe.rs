@@ -78,6 +78,54 @@ pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>
     )
 }
 
+/// γ_M, the energies and the (1,1)_T powers of every sample of a trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleSeries {
+    /// γ_M per sample ([`lindemann_series`]).
+    pub lindemann: Vec<f64>,
+    /// Total, kinetic and potential energy per sample ([`energy_series`]; empty without
+    /// velocities).
+    pub energy: Vec<[f64; 3]>,
+    /// The (1,1)_T powers, sample-major: n/2 + 1 per sample ([`Power11t::powers`]).
+    pub power_11t: Vec<f64>,
+}
+
+/// [`SampleSeries`] of `traj` in one pass over its samples (each read once, while it is
+/// in cache, by the threads in parallel): the same values, bit for bit, as
+/// [`lindemann_series`], [`energy_series`] and [`Power11t::powers`] sample by sample.
+pub fn sample_series(traj: &Trajectory, system: &System) -> SampleSeries {
+    use rayon::prelude::*;
+    let pairs = nearest_pairs(&traj.lattice());
+    let projector = Power11t::new(&system.lattice);
+    let each: Vec<(f64, Option<[f64; 3]>, Vec<f64>)> = (0..traj.samples())
+        .into_par_iter()
+        .map(|k| {
+            let u = traj.sample(k);
+            let energy = traj.velocities.as_ref().map(|_| {
+                let v = traj.velocity_sample(k).unwrap_or(&[]);
+                let (kin, pot) = system.energies(u, v, traj.time(k));
+                [kin + pot, kin, pot]
+            });
+            (
+                lindemann(u, &pairs, traj.spacing),
+                energy,
+                projector.powers(u),
+            )
+        })
+        .collect();
+    let mut series = SampleSeries {
+        lindemann: Vec::with_capacity(each.len()),
+        energy: Vec::with_capacity(each.len()),
+        power_11t: Vec::with_capacity(each.len() * (system.lattice.size / 2 + 1)),
+    };
+    for (g, e, p) in each {
+        series.lindemann.push(g);
+        series.energy.extend(e);
+        series.power_11t.extend(p);
+    }
+    series
+}
+
 /// (1,1)_T mode powers P_j, j = 0..=n/2, of one displacement field (units a²).
 /// For many fields of one lattice, build a [`Power11t`] once.
 pub fn mode_power_11t(u: &[f64], lattice: &Lattice) -> Vec<f64> {

@@ -479,5 +479,27 @@ fn the_series_measured_while_a_run_goes_is_the_series_of_its_trajectory() {
         let after = trajectory_series(traj, SERIES_POINTS, route);
         assert_eq!(run.structure.len(), SERIES_POINTS.min(traj.samples()));
         assert_eq!(run.structure, after, "{tier:?} {boundary} {route:?}");
+        // γ_M, the energies and the (1,1)_T powers `simulate` takes in one pass over the
+        // samples are, to the bit, the three series computed one after the other.
+        use granlat::observe::{energy_series, lindemann_series, Power11t};
+        let system = &jobs::simulations(&scene, tier).unwrap()[0]
+            .simulation
+            .system;
+        let powers = Power11t::new(&system.lattice);
+        let separate: Vec<f64> = (0..traj.samples())
+            .flat_map(|k| powers.powers(traj.sample(k)))
+            .collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&run.observables.lindemann),
+            bits(&lindemann_series(traj))
+        );
+        assert_eq!(bits(&run.observables.power_11t), bits(&separate));
+        let energy = energy_series(traj, system).unwrap();
+        assert!(!energy.is_empty());
+        assert_eq!(
+            bits(run.observables.energy.as_flattened()),
+            bits(energy.as_flattened())
+        );
     }
 }

@@ -233,17 +233,12 @@ impl Simulated {
     ) -> (Observables, Vec<StructurePoint>, SimSummary, Vec<String>) {
         let sim = &self.simulation;
         let traj = &outcome.trajectory;
-        let lindemann = observe::lindemann_series(traj);
-        let energy = observe::energy_series(traj, &sim.system).unwrap_or_default();
-        let projector = observe::Power11t::new(&sim.system.lattice);
+        let observe::SampleSeries {
+            lindemann,
+            energy,
+            power_11t,
+        } = observe::sample_series(traj, &sim.system);
         let modes = sim.system.lattice.size / 2 + 1;
-        let power_11t: Vec<f64> = {
-            use rayon::prelude::*;
-            (0..traj.samples())
-                .into_par_iter()
-                .flat_map_iter(|k| projector.powers(traj.sample(k)))
-                .collect()
-        };
         let last_power = power_11t.len().checked_sub(modes).map(|i| &power_11t[i..]);
         let dominant = last_power.and_then(|p| {
             p.iter()
