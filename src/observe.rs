@@ -69,13 +69,16 @@ pub fn energy_series(traj: &Trajectory, system: &System) -> Option<Vec<[f64; 3]>
     Some(
         (0..traj.samples())
             .into_par_iter()
-            .map(|k| {
-                let v = traj.velocity_sample(k).unwrap_or(&[]);
-                let (kin, pot) = system.energies(traj.sample(k), v, traj.time(k));
-                [kin + pot, kin, pot]
-            })
+            .map(|k| sample_energy(traj, system, k))
             .collect(),
     )
+}
+
+/// Total, kinetic and potential energy of sample k (a trajectory with velocities).
+fn sample_energy(traj: &Trajectory, system: &System, k: usize) -> [f64; 3] {
+    let v = traj.velocity_sample(k).unwrap_or(&[]);
+    let (kin, pot) = system.energies(traj.sample(k), v, traj.time(k));
+    [kin + pot, kin, pot]
 }
 
 /// γ_M, the energies and the (1,1)_T powers of every sample of a trajectory.
@@ -101,11 +104,10 @@ pub fn sample_series(traj: &Trajectory, system: &System) -> SampleSeries {
         .into_par_iter()
         .map(|k| {
             let u = traj.sample(k);
-            let energy = traj.velocities.as_ref().map(|_| {
-                let v = traj.velocity_sample(k).unwrap_or(&[]);
-                let (kin, pot) = system.energies(u, v, traj.time(k));
-                [kin + pot, kin, pot]
-            });
+            let energy = traj
+                .velocities
+                .as_ref()
+                .map(|_| sample_energy(traj, system, k));
             (
                 lindemann(u, &pairs, traj.spacing),
                 energy,

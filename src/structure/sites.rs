@@ -51,10 +51,9 @@ pub struct SiteFrame<T: Precision = f32> {
     /// The transform side P.
     grid: usize,
     rmax: usize,
-    /// P̂/β̂₃ along one axis, for the signed frequency of every index.
-    multiplier: Vec<f64>,
-    /// `multiplier` rounded to T (Ĉ is formed in T).
-    multiplier_t: Vec<T>,
+    /// P̂/β̂₃ along one axis, for the signed frequency of every index (computed in f64,
+    /// rounded to T: Ĉ is formed in T).
+    multiplier: Vec<T>,
     /// Ŵ₁ along one axis.
     window: Vec<Complex64>,
     /// `window` rounded to T.
@@ -98,11 +97,11 @@ impl<T: Precision> SiteFrame<T> {
         let reach = (5.0 * sigma).ceil() as usize + 3;
         let grid = smooth_size(pixels + rmax + 2 * reach + 1);
         let tau = std::f64::consts::TAU;
-        let multiplier: Vec<f64> = (0..grid)
+        let multiplier = (0..grid)
             .map(|f| {
                 let k = tau * signed(f, grid) as f64 / grid as f64;
                 let s = sinc(0.5 * k);
-                (-0.5 * sigma * sigma * k * k).exp() / (s * s * s)
+                T::of((-0.5 * sigma * sigma * k * k).exp() / (s * s * s))
             })
             .collect();
         let window: Vec<Complex64> = (0..grid)
@@ -142,7 +141,6 @@ impl<T: Precision> SiteFrame<T> {
             periodic,
             grid,
             rmax,
-            multiplier_t: multiplier.iter().map(|&m| T::of(m)).collect(),
             window_t: window
                 .iter()
                 .map(|w| Complex::new(T::of(w.re), T::of(w.im)))
@@ -206,10 +204,10 @@ impl<T: Precision> SiteFrame<T> {
         self.columns_forward.process_with_scratch(col, scratch);
         let wx = mu * self.window[fx];
         let (mx, wx) = (
-            T::of(self.multiplier[fx]),
+            self.multiplier[fx],
             Complex::new(T::of(wx.re), T::of(wx.im)),
         );
-        for ((v, &my), &wy) in col.iter_mut().zip(&self.multiplier_t).zip(&self.window_t) {
+        for ((v, &my), &wy) in col.iter_mut().zip(&self.multiplier).zip(&self.window_t) {
             let f = *v * (mx * my) - wx * wy;
             *v = Complex::new(f.norm_sqr(), T::zero());
         }
