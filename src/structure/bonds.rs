@@ -332,29 +332,16 @@ fn wrap_cell(k: i64, c: i64) -> i64 {
 /// A cell (kx, ky) and its members' span `start..end` of [`CellGrid`]'s order.
 type Slot = ((i64, i64), usize, usize);
 
-/// Where [`CellGrid`] finds a cell's members: a dense array over the occupied cells'
-/// bounding rectangle when it is not much larger than the points (a lattice, ordered or
-/// melted), else an open-addressing table of the occupied cells (points scattered far).
-enum Table {
-    /// Cell (kx, ky) at ((kx − x0) · ny + ky − y0); an empty cell's span is empty.
-    Dense {
-        x0: i64,
-        y0: i64,
-        nx: i64,
-        ny: i64,
-        spans: Vec<(usize, usize)>,
-    },
-    Hash(Vec<Option<Slot>>),
-}
-
-/// Points binned in square cells (members in cell order), for [`psi4`]'s neighbour
-/// search.
+/// Points binned in square cells (members in cell order), the occupied cells found
+/// through an open-addressing table: the general layout of [`psi4`]'s neighbour search,
+/// for what [`Padded`] leaves (points scattered far, periodic boxes under 5 cells).
 struct CellGrid {
     /// Each point's cell (None: beyond the table's reach).
     keys: Vec<Option<(i64, i64)>>,
     /// Cells per side of a periodic box.
     wrap: Option<i64>,
-    table: Table,
+    /// The occupied cells, each at its hash or after it.
+    slots: Vec<Option<Slot>>,
     /// The binned points' positions in cell order (a cell's members side by side).
     members: Vec<[f64; 2]>,
 }
@@ -375,41 +362,18 @@ impl CellGrid {
             cells.push((k, start, end));
             start = end;
         }
-        let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
-        for &((kx, ky), _, _) in &cells {
-            lo = (lo.0.min(kx), lo.1.min(ky));
-            hi = (hi.0.max(kx), hi.1.max(ky));
+        let mut slots = vec![None; (2 * order.len()).next_power_of_two().max(4)];
+        for &(k, start, end) in &cells {
+            let mut at = Self::hash(k, slots.len());
+            while slots[at].is_some() {
+                at = (at + 1) & (slots.len() - 1);
+            }
+            slots[at] = Some((k, start, end));
         }
-        let span = |a: i64, b: i64| b.saturating_sub(a).saturating_add(1);
-        let area = span(lo.0, hi.0).saturating_mul(span(lo.1, hi.1));
-        let table = if !cells.is_empty() && area <= 16 * cells.len() as i64 + 1024 {
-            let (nx, ny) = (span(lo.0, hi.0), span(lo.1, hi.1));
-            let mut spans = vec![(0, 0); area as usize];
-            for &((kx, ky), start, end) in &cells {
-                spans[((kx - lo.0) * ny + ky - lo.1) as usize] = (start, end);
-            }
-            Table::Dense {
-                x0: lo.0,
-                y0: lo.1,
-                nx,
-                ny,
-                spans,
-            }
-        } else {
-            let mut slots = vec![None; (2 * order.len()).next_power_of_two().max(4)];
-            for &(k, start, end) in &cells {
-                let mut at = Self::hash(k, slots.len());
-                while slots[at].is_some() {
-                    at = (at + 1) & (slots.len() - 1);
-                }
-                slots[at] = Some((k, start, end));
-            }
-            Table::Hash(slots)
-        };
         CellGrid {
             keys,
             wrap,
-            table,
+            slots,
             members: order.iter().map(|&i| points[i]).collect(),
         }
     }
@@ -423,33 +387,14 @@ impl CellGrid {
 
     /// The members' span of cell `k`, if occupied.
     fn find(&self, k: (i64, i64)) -> Option<(usize, usize)> {
-        match &self.table {
-            Table::Dense {
-                x0,
-                y0,
-                nx,
-                ny,
-                spans,
-            } => {
-                let (ix, iy) = (k.0.wrapping_sub(*x0), k.1.wrapping_sub(*y0));
-                if (0..*nx).contains(&ix) && (0..*ny).contains(&iy) {
-                    let s = spans[(ix * ny + iy) as usize];
-                    (s.1 > s.0).then_some(s)
-                } else {
-                    None
-                }
+        let mut at = Self::hash(k, self.slots.len());
+        while let Some((key, start, end)) = self.slots[at] {
+            if key == k {
+                return Some((start, end));
             }
-            Table::Hash(slots) => {
-                let mut at = Self::hash(k, slots.len());
-                while let Some((key, start, end)) = slots[at] {
-                    if key == k {
-                        return Some((start, end));
-                    }
-                    at = (at + 1) & (slots.len() - 1);
-                }
-                None
-            }
+            at = (at + 1) & (self.slots.len() - 1);
         }
+        None
     }
 
     /// The distinct occupied cells of the 5 x 5 block around `home`, in the order
