@@ -290,12 +290,11 @@ impl ForceModel {
                     j => (u[2 * j as usize], u[2 * j as usize + 1]),
                 };
                 let (dux, duy) = (vx - u[2 * i], vy - u[2 * i + 1]);
-                let s = if beta_a2 == 0.0 {
-                    (d.rest[0] * dux + d.rest[1] * duy) / d.rest_len
+                v += if beta_a2 == 0.0 {
+                    stencil::bond_energy::<true>(d, 0.0, dux, duy)
                 } else {
-                    ((d.rest[0] + dux).powi(2) + (d.rest[1] + duy).powi(2)).sqrt() - d.rest_len
+                    stencil::bond_energy::<false>(d, beta_a2, dux, duy)
                 };
-                v += d.k * s * s * (0.5 + 0.25 * beta_a2 * s * s);
             }
         }
         scale * v

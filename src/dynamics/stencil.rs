@@ -395,9 +395,15 @@ fn energy_generic(dirs: &[Direction; 8], beta_a2: f64, n: usize, pad: &[f64]) ->
     }
 }
 
-/// The bond energy k s² (½ + ¼ β/a² s²) of direction `d` stretched by Δu.
+/// The bond energy k s² (½ + ¼ β/a² s²) of direction `d` stretched by Δu (s = e·Δu when
+/// `LINEAR`, |R + Δu| − L₀ otherwise): the stencil's and the gather's.
 #[inline(always)]
-fn bond_energy<const LINEAR: bool>(d: &Direction, beta_a2: f64, dux: f64, duy: f64) -> f64 {
+pub(crate) fn bond_energy<const LINEAR: bool>(
+    d: &Direction,
+    beta_a2: f64,
+    dux: f64,
+    duy: f64,
+) -> f64 {
     let s = if LINEAR {
         (d.rest[0] * dux + d.rest[1] * duy) / d.rest_len
     } else {
