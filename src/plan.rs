@@ -110,13 +110,21 @@ impl fmt::Display for Plan {
     }
 }
 
-fn seconds(s: f64) -> String {
+/// A duration for people: "< 1 ms", "270 ms", "12.3 s", and from two minutes on the
+/// seconds with minutes, hours or days beside them ("45017.0 s, 12.5 h").
+pub fn seconds(s: f64) -> String {
     if s < 1e-3 {
         "< 1 ms".into()
     } else if s < 1.0 {
         format!("{:.0} ms", 1e3 * s)
-    } else {
+    } else if s < 120.0 {
         format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{s:.1} s, {:.1} min", s / 60.0)
+    } else if s < 172_800.0 {
+        format!("{s:.1} s, {:.1} h", s / 3600.0)
+    } else {
+        format!("{s:.1} s, {:.1} days", s / 86_400.0)
     }
 }
 
@@ -355,4 +363,86 @@ pub fn jobs(scene: &Scene) -> Vec<Job> {
     .into_iter()
     .filter_map(|(on, job)| on.then_some(job))
     .collect()
+}
+
+/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what
+/// `bench dem` measured on 2 threads over 8 drive periods at 7 000 – 63 000 grains
+/// (57 – 61 ns, results/performance.md, section DEM), rounded up; the 35 000-grain imprint
+/// scenes took 72 – 76 ns with other work on the machine.
+pub const DEM_NS_ESTIMATE: f64 = 65.0;
+
+/// The planner's answer for a DEM scene (tier 4): how many grains, how many steps of
+/// which step, and the estimated wall time on this machine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemPlan {
+    /// Grains of the bed.
+    pub grains: usize,
+    /// Steps the run takes (settling included; a run that continues another run's state
+    /// neither settles nor starts at −T/4).
+    pub steps: u64,
+    /// The step in √(d/g).
+    pub step: f64,
+    /// Steps per contact time t_c.
+    pub steps_per_contact: f64,
+    /// The step in s.
+    pub step_s: f64,
+    /// Drive periods after settling.
+    pub periods: f64,
+    /// The drive period in √(d/g).
+    pub period: f64,
+    /// Estimated wall time (s): steps × grains × [`DEM_NS_ESTIMATE`].
+    pub estimated_seconds: f64,
+}
+
+/// Plan a DEM scene ([`DemPlan`]).
+pub fn dem_plan(scene: &crate::dem::scene::DemScene) -> DemPlan {
+    let dt = scene.step();
+    let d = crate::dem::driver::Driver::new(scene, dt);
+    let steps = match &scene.dem.run.start_from {
+        Some(_) => d.total_steps(dt, 0, 0.0),
+        None => d.steps_left(dt, 0.0),
+    };
+    let grains = scene.grain_count();
+    DemPlan {
+        grains,
+        steps,
+        step: dt,
+        steps_per_contact: scene.contact_time() / dt,
+        step_s: dt * scene.time_unit_s(),
+        periods: scene.dem.run.periods,
+        period: 2.0 * std::f64::consts::PI / scene.params().omega,
+        estimated_seconds: DEM_NS_ESTIMATE * 1e-9 * steps as f64 * grains as f64,
+    }
+}
+
+impl DemPlan {
+    /// The plan of extending a finished run of the scene by `periods` drive periods (no
+    /// settling).
+    pub fn extended(&self, periods: f64) -> DemPlan {
+        let steps = (periods * self.period / self.step).ceil() as u64;
+        DemPlan {
+            steps,
+            periods,
+            estimated_seconds: DEM_NS_ESTIMATE * 1e-9 * steps as f64 * self.grains as f64,
+            ..self.clone()
+        }
+    }
+}
+
+impl fmt::Display for DemPlan {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "dem: {} — {} grains, {} steps of {} √(d/g) = t_c/{} ({} s), {} drive periods (estimated {} at {} ns per grain-step on two threads; `granlat dem` runs it, LAMMPS through --export-lammps)",
+            Tier::Dem,
+            self.grains,
+            self.steps,
+            crate::io::sig(self.step, 4),
+            crate::io::sig(self.steps_per_contact, 3),
+            crate::io::sig(self.step_s, 3),
+            self.periods,
+            seconds(self.estimated_seconds),
+            DEM_NS_ESTIMATE
+        )
+    }
 }

@@ -228,3 +228,95 @@ fn bad_trajectories_are_refused() {
     assert_eq!(r.code, Some(1));
     assert!(r.stderr.contains("meta.json"), "{}", r.stderr);
 }
+
+/// The record `traj` as a drifting, tracked pattern: every site's displacement shifted by
+/// one uniform translation U(t) (a slow wander of rms ≈ `drift` a, ten times the thermal
+/// rms at `drift` = 0.02) and sites.npy replaced by a tracked lattice, the ideal sites
+/// jittered by up to ±`jitter` a (the displacements as they were).
+fn drifting_and_tracked(traj: &Trajectory, drift: f64, jitter: f64) -> Trajectory {
+    let n = traj.sites_count();
+    let jit = common::random_field(2 * n, 2.0 * jitter, 11);
+    let mut out = traj.clone();
+    for (i, s) in out.sites.iter_mut().enumerate() {
+        s[0] += jit[2 * i];
+        s[1] += jit[2 * i + 1];
+    }
+    let translate = |field: &mut Vec<f64>, scale: f64| {
+        for (k, sample) in field.chunks_exact_mut(2 * n).enumerate() {
+            let t = k as f64 / traj.sample_hz;
+            let u = [
+                drift * (0.9 * (0.05 * t).sin() + 0.5 * (0.31 * t + 1.0).cos()),
+                drift * (1.1 * (0.07 * t + 0.4).sin()),
+            ];
+            for p in sample.chunks_exact_mut(2) {
+                p[0] += scale * u[0];
+                p[1] += scale * u[1];
+            }
+        }
+    };
+    translate(&mut out.displacements, 1.0);
+    if let Some(v) = out.velocities.as_mut() {
+        // A velocity field shifted by a uniform amount: the translation's own rate.
+        translate(v, 0.05);
+    }
+    out
+}
+
+/// Law: a uniform translation of the whole pattern is the lattice's q = 0 motion,
+/// orthogonal to every mode the fit reads, and the modes' phases belong to the lattice
+/// index, not to measured site positions. So the fit of a drifting record with tracked
+/// (jittered) sites is the fit of the clean one: f_BZ, γ, k1/m and k2/m equal to rounding
+/// (the inputs differ by one subtraction per value, ~1e-16 relative, and the optimisers
+/// stop within 1e-4 of a standard error of their optimum, so two fits of one record
+/// agree within 2e-4 σ), the translation's rms reported. Before the phases moved to the
+/// index, 0.01 a of jitter took k1/m from 39.5 to −0.004 s⁻² (issue 43).
+/// Periodic (the (1,1)_T fit and the joint spring fit) and free (normal modes). A free
+/// record's modes are retaken at the fitted k2/k1 until it settles within three errors
+/// (`fit::fit_springs`), a discrete path that rounding can change by one round; its final
+/// fits with the modes taken anywhere in 0.35–0.39 agree within 0.3 σ (measured there),
+/// so a free record's numbers are held to 0.3 σ.
+#[test]
+fn the_fit_ignores_a_drifting_pattern_and_tracked_sites() {
+    use granlat::jobs::{self, FitJob};
+    for boundary in ["periodic", "free"] {
+        let clean = common::Thermal {
+            size: 16,
+            boundary,
+            f_bz: 2.0,
+            ratio: 0.37,
+            seed: 5,
+            start_seed: 6,
+            duration: 60.0,
+        }
+        .record(false);
+        for (drift, jitter) in [(0.02, 0.01), (0.02, 0.2)] {
+            let moved = drifting_and_tracked(&clean, drift, jitter);
+            let (a, b) = (jobs::fit(&clean).unwrap(), jobs::fit(&moved).unwrap());
+            let (ra, rb) = (a.record(&clean), b.record(&moved));
+            assert!(rb.translation_removed, "{boundary}: a zero mode");
+            assert!(
+                rb.translation_rms_a > 0.5 * drift && rb.translation_rms_a < 2.0 * drift,
+                "{boundary}: rms {} reported",
+                rb.translation_rms_a
+            );
+            let within = if boundary == "free" { 0.3 } else { 2e-4 };
+            let same = |what: &str, x: Option<f64>, y: Option<f64>, se: Option<f64>| {
+                let (x, y, se) = (x.unwrap(), y.unwrap(), se.unwrap());
+                println!("{boundary} drift {drift} jitter {jitter}: {what} {x} vs {y} (σ {se})");
+                assert!(
+                    (x - y).abs() <= within * se,
+                    "{boundary}: {what} {x} vs {y}"
+                );
+            };
+            same("k1/m", ra.k1_over_m, rb.k1_over_m, ra.k1_over_m_stderr);
+            same("k2/m", ra.k2_over_m, rb.k2_over_m, ra.k2_over_m_stderr);
+            if let (FitJob::Periodic { fit: fa, .. }, FitJob::Periodic { fit: fb, .. }) = (&a, &b) {
+                let f = |r: &granlat::fit::FitReport| Some(r.f_bz.value);
+                same("f_BZ", f(fa), f(fb), Some(fa.f_bz.stderr));
+                let g = |r: &granlat::fit::FitReport| Some(r.damping.value);
+                same("γ", g(fa), g(fb), Some(fa.damping.stderr));
+                assert!((fa.f_bz.value - 2.0).abs() < 3.0 * fa.f_bz.stderr);
+            }
+        }
+    }
+}

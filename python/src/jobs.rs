@@ -377,12 +377,15 @@ pub fn fit<'py>(py: Python<'py>, trajectory: &Trajectory) -> PyResult<Bound<'py,
             fit,
             springs,
             caveats,
+            ..
         } => (
             Some(granlat::output::fit::points_table(fit)),
             springs.as_ref().ok(),
             caveats,
         ),
-        FitJob::Bounded { springs, caveats } => (None, Some(springs), caveats),
+        FitJob::Bounded {
+            springs, caveats, ..
+        } => (None, Some(springs), caveats),
     };
     let none = granlat::io::Csv::new(&[]);
     d.set_item("points", table(py, points.as_ref().unwrap_or(&none))?)?;

@@ -112,37 +112,44 @@ fn parent(p: &Path) -> PathBuf {
         .map_or(PathBuf::from("."), Path::to_path_buf)
 }
 
-/// `granlat track`.
+/// `granlat track`. Every output folder is checked before any work: the frame folder a
+/// LAMMPS dump's height maps go to (it must hold frames only: the tracker reads every
+/// file there) and the folder of trajectory/ and peaks.csv.
 pub fn track(args: &TrackArgs) -> Result<(), String> {
-    let frames_dir = match (&args.lammps_dump, &args.frames) {
-        (Some(dump), dir) => {
-            let dir = dir.clone().unwrap_or_else(|| parent(dump).join("frames"));
-            frames_from_lammps(dump, &dir, args)?;
-            dir
-        }
+    let frames_path = match (&args.lammps_dump, &args.frames) {
+        (Some(dump), dir) => dir.clone().unwrap_or_else(|| parent(dump).join("frames")),
         (None, Some(dir)) => dir.clone(),
         (None, None) => return Err("give a frame folder or --lammps-dump FILE".into()),
     };
-    let frames_path = frames_dir;
-    let camera = granlat::imaging::CameraMeta::read(&frames_path);
+    let camera = match &args.lammps_dump {
+        None => granlat::imaging::CameraMeta::read(&frames_path),
+        Some(_) => None,
+    };
     let sample_hz = match (args.sample_hz, camera.map(|c| c.sample_hz)) {
         (Some(f), _) | (None, Some(f)) => f,
         (None, None) => {
             return Err(format!(
                 "{}: give the strobe rate with --sample-hz (e.g. f_d/2)",
-                frames_path.display()
+                args.lammps_dump.as_ref().unwrap_or(&frames_path).display()
             ))
         }
     };
     let out = args.out.clone().unwrap_or_else(|| parent(&frames_path));
-    let frames = imaging::read_stack(&frames_path).map_err(|e| e.to_string())?;
+    if let Some(dump) = &args.lammps_dump {
+        frames_folder_is_free(&frames_path)?;
+        super::claim(&frames_path, &["frame_*.png"], "track", dump)?;
+    }
+    super::claim(&out, granlat::output::track::FILES, "track", &frames_path)?;
+    let frames = match &args.lammps_dump {
+        Some(dump) => frames_from_lammps(dump, &frames_path, args)?,
+        None => imaging::read_stack(&frames_path).map_err(|e| e.to_string())?,
+    };
     let options = granlat::jobs::TrackOptions {
         boundary: args.boundary,
         ..granlat::jobs::TrackOptions::new(sample_hz)
     };
     let job = granlat::jobs::track(&frames, &options)
         .map_err(|e| format!("{}: {e}", frames_path.display()))?;
-    super::claim(&out, granlat::output::track::FILES, "track", &frames_path)?;
     granlat::output::track::write(&job, &out).map_err(|e| e.to_string())?;
     let tracked = &job.tracked;
     let l = tracked.lattice;
@@ -159,17 +166,41 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Height maps of a LAMMPS dump's frames, written as 16-bit PNG into `dir`.
-fn frames_from_lammps(dump: &Path, dir: &Path, args: &TrackArgs) -> Result<(), String> {
+/// Refuse a frame folder for a dump's height maps that holds anything but frames (the
+/// tracker reads every file of it as a frame; the user's files stay where they are).
+fn frames_folder_is_free(dir: &Path) -> Result<(), String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    let other = entries.flatten().find(|e| {
+        let name = e.file_name().to_string_lossy().into_owned();
+        !(name.starts_with('.') || name.starts_with("frame_") && name.ends_with(".png"))
+    });
+    match other {
+        Some(e) => Err(format!(
+            "{} holds {}, which is not one of the dump's frames: give the height maps a folder of their own (the FRAMES argument)",
+            dir.display(),
+            e.file_name().to_string_lossy()
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Height maps of a LAMMPS dump's frames, written as 16-bit PNG into `dir` (claimed by
+/// the caller) and returned.
+fn frames_from_lammps(
+    dump: &Path,
+    dir: &Path,
+    args: &TrackArgs,
+) -> Result<Vec<imaging::Frame>, String> {
     let (ppd, full) = (args.pixels_per_diameter, args.full_scale);
     let frames = granlat::output::frames::read_lammps_dump(dump, ppd, full, args.height)
         .map_err(|e| e.to_string())?;
-    super::claim(dir, &["frame_*.png"], "track", dump)?;
     granlat::output::frames::write_height_maps(&frames, dir).map_err(|e| e.to_string())?;
     println!(
         "{} LAMMPS dump frames -> height maps in {}",
         frames.len(),
         dir.display()
     );
-    Ok(())
+    Ok(frames)
 }

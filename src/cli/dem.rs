@@ -68,14 +68,16 @@ pub fn run(args: &Args) -> Result<(), String> {
             )),
         };
     }
-    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
+    // Every output folder is checked before the grains are poured (seconds for a large
+    // bed).
     if let Some(dir) = &args.export_lammps {
         lammps::expressible(&scene).map_err(|e| format!("{}: {e}", args.scene.display()))?;
+        super::claim(dir, granlat::output::dem::LAMMPS_FILES, "dem", &args.scene)?;
+        let sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
         let deck = lammps::deck(&scene, &sys);
         for n in &deck.notes {
             eprintln!("warning: {n}");
         }
-        super::claim(dir, granlat::output::dem::LAMMPS_FILES, "dem", &args.scene)?;
         granlat::output::dem::write_lammps(&deck, dir).map_err(|e| e.to_string())?;
         println!(
             "wrote {}/in.granlat and grains.data ({} grains): run `lmp -in in.granlat` there (mpirun -np N lmp ... on a cluster)",
@@ -91,9 +93,23 @@ pub fn run(args: &Args) -> Result<(), String> {
         args.resume,
         args.start_from.clone(),
     );
+    check_start(&args.scene, &out, &start)?;
+    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
     let line = run_scene(&scene, &args.scene, &out, &mut sys, &start, !args.quiet)?;
     println!("{line}");
     Ok(())
+}
+
+/// The start rules of a run of the scene file `file` into `out`: an interrupted
+/// run's checkpoint is not discarded without `--overwrite`, and the outputs are claimed.
+fn check_start(file: &Path, out: &Path, start: &Start) -> Result<(), String> {
+    if start.discards_checkpoint(out) && !super::overwrite() {
+        return Err(format!(
+            "{}: an interrupted run of this folder can be continued: give --resume to continue it, --finish to end it there, or --overwrite to start again",
+            out.join(granlat::output::dem::CHECKPOINT).display()
+        ));
+    }
+    super::claim(out, &granlat::output::dem::files(), "dem", file)
 }
 
 /// Run a DEM scene file into `out` with a progress bar (unless `progress` is false);
@@ -107,13 +123,18 @@ pub fn run_scene(
     progress: bool,
 ) -> Result<String, String> {
     let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
-    if start.discards_checkpoint(out) && !super::overwrite() {
-        return Err(format!(
-            "{}: an interrupted run of this folder can be continued: give --resume to continue it, --finish to end it there, or --overwrite to start again",
-            out.join(granlat::output::dem::CHECKPOINT).display()
-        ));
+    check_start(file, out, start)?;
+    // A long run's cost, said before it starts (a resumed run's bar shows what is left).
+    let plan = match start {
+        Start::Poured | Start::From(_) => Some(granlat::plan::dem_plan(scene)),
+        Start::Extend(n) => Some(granlat::plan::dem_plan(scene).extended(*n)),
+        Start::Resume | Start::Finish => None,
+    };
+    if let Some(plan) =
+        plan.filter(|p| progress && p.estimated_seconds > super::simulate::SAY_ESTIMATE)
+    {
+        eprint!("{}: {plan}", scene.name);
     }
-    super::claim(out, &granlat::output::dem::files(), "dem", file)?;
     let bar = super::progress_bar(&scene.name, "steps", None, progress);
     let mut show = |steps: u64, total: u64| {
         bar.set_length(total);

@@ -72,13 +72,13 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
         None => None,
     };
-    let job =
-        jobs::predict(&fit, &drive, &options).map_err(|e| format!("{}: {e}", file.display()))?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| predict::folder(&file).join("prediction"));
     super::claim(&out, predict::FILES, "predict", &file)?;
+    let job =
+        jobs::predict(&fit, &drive, &options).map_err(|e| format!("{}: {e}", file.display()))?;
     let line =
         predict::write(&record.source, &job, scene.as_deref(), &out).map_err(|e| e.to_string())?;
     println!("{line}");

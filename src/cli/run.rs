@@ -45,6 +45,12 @@ pub struct Options {
 
 /// `granlat plan`.
 pub fn plan_command(args: &PlanArgs) -> Result<(), String> {
+    let text = std::fs::read_to_string(&args.scene).unwrap_or_default();
+    if granlat::dem::scene::is_dem_text(&text) {
+        let scene = granlat::dem::scene::DemScene::load(&args.scene).map_err(|e| e.to_string())?;
+        print!("{}", granlat::plan::dem_plan(&scene));
+        return Ok(());
+    }
     let scene = super::load_scene(&args.scene)?;
     let plans = granlat::jobs::plan(&scene, args.tier)
         .map_err(|e| format!("scene {}: {e}", args.scene.display()))?;
@@ -87,9 +93,9 @@ pub fn run_scene(
         budget: opts.budget,
         ..jobs::RunOptions::default()
     };
-    let mut hooks = super::simulate::Bars {
-        progress: opts.progress,
-    };
+    // `run` prints each job's plan (with its estimate) as it starts.
+    let mut hooks = super::simulate::Bars::new(opts.progress);
+    hooks.announce = false;
     jobs::run(scene, &options, &mut hooks, |_, outcome| {
         let said = granlat::output::run::write(scene, out, &outcome, opts.trajectory)
             .map_err(|e| Failed(e.to_string()))?;

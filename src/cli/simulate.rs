@@ -56,26 +56,85 @@ pub fn simulate_scene(
     let job = granlat::jobs::Job::Simulate;
     granlat::output::run::claim(scene, job, file, out, super::overwrite())
         .map_err(|e| e.to_string())?;
-    granlat::output::simulate::simulate_scene(scene, out, trajectory, tier, &mut Bars { progress })
-        .map(|_| ())
-        .map_err(|e| e.to_string())
+    granlat::output::simulate::simulate_scene(
+        scene,
+        out,
+        trajectory,
+        tier,
+        &mut Bars::new(progress),
+    )
+    .map(|_| ())
+    .map_err(|e| e.to_string())
 }
 
-/// Progress bars on stderr (drawn once a run takes more than a second), warnings and
-/// the lines of finished runs.
+/// Progress bars on stderr (drawn once a run takes more than a second, from the start
+/// when it is expected to take longer than [`SAY_ESTIMATE`]), the estimate of a long run
+/// before it starts, warnings and the lines of finished runs.
 pub(crate) struct Bars {
     /// Draw progress bars.
     pub progress: bool,
+    /// Say a long run's estimate before it starts (`run` prints its plan instead).
+    pub announce: bool,
+    /// The planner's estimate of the run about to start (s).
+    estimate: f64,
 }
+
+impl Bars {
+    /// Bars (or none, without `progress`) that announce long runs.
+    pub(crate) fn new(progress: bool) -> Bars {
+        Bars {
+            progress,
+            announce: true,
+            estimate: 0.0,
+        }
+    }
+}
+
+/// A run expected to take longer than this (s) is announced with its estimate, and its
+/// progress bar is drawn from the start.
+pub(crate) const SAY_ESTIMATE: f64 = 5.0;
+
 impl granlat::jobs::simulate::SimulateHooks for Bars {
+    fn run_starting(&mut self, label: &str, start: &granlat::jobs::simulate::RunStart) {
+        self.estimate = start.estimated_seconds;
+        if self.announce && start.estimated_seconds > SAY_ESTIMATE {
+            let step = match (start.step_s, start.steps) {
+                (Some(h), Some(n)) => format!(
+                    ", step {} s ({} steps)",
+                    granlat::io::sig(h, 3),
+                    granlat::io::sig(n, 3)
+                ),
+                _ => String::new(),
+            };
+            eprintln!(
+                "{label}: {}{step}: estimated {} (`granlat plan` says why; a looser run.tolerance or a larger run.step costs less)",
+                start.method,
+                granlat::plan::seconds(start.estimated_seconds)
+            );
+        }
+    }
     fn observer(&mut self, label: &str, samples: usize) -> Box<dyn Observer> {
         let bar = super::progress_bar(label, "samples", Some(samples as u64), false);
-        Box::new(Progress {
+        let mut progress = Progress {
             bar,
             start: Instant::now(),
             shown: false,
             enabled: self.progress,
-        })
+            restyle: None,
+        };
+        if self.estimate > SAY_ESTIMATE {
+            // Until the first sample gives a rate, the bar shows the planner's estimate.
+            progress.bar.set_style(
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{label}: {{bar:40}} {{pos}}/{{len}} samples, {{elapsed}} elapsed of ~{}",
+                    granlat::plan::seconds(self.estimate)
+                ))
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            progress.restyle = Some(super::progress_bar(label, "samples", None, false).style());
+            progress.show();
+        }
+        Box::new(progress)
     }
     fn warning(&mut self, message: &str) {
         super::warn(message);
@@ -98,14 +157,32 @@ struct Progress {
     start: Instant,
     shown: bool,
     enabled: bool,
+    /// The style with the remaining time, put on at the first sample after t = 0.
+    restyle: Option<indicatif::ProgressStyle>,
+}
+
+impl Progress {
+    /// Draw the bar (if enabled), its elapsed time ticking between samples.
+    fn show(&mut self) {
+        if self.enabled && !self.shown {
+            self.bar
+                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            self.bar
+                .enable_steady_tick(std::time::Duration::from_millis(500));
+            self.shown = true;
+        }
+    }
 }
 
 impl Observer for Progress {
     fn observe_sample(&mut self, k: usize, _s: &State) -> Result<(), ObserverStop> {
-        if self.enabled && !self.shown && self.start.elapsed().as_secs_f64() > 1.0 {
-            self.bar
-                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            self.shown = true;
+        if self.start.elapsed().as_secs_f64() > 1.0 {
+            self.show();
+        }
+        if k > 0 {
+            if let Some(style) = self.restyle.take() {
+                self.bar.set_style(style);
+            }
         }
         self.bar.set_position(k as u64);
         Ok(())

@@ -33,8 +33,22 @@ pub struct Args {
     pub taper: granlat::spectral::Taper,
 }
 
-/// Run.
+/// Run: the output folder checked first, then the trajectory read (or the frames
+/// tracked) and the spectra written.
 pub fn run(args: &Args) -> Result<(), String> {
+    let out = args.out.clone().unwrap_or_else(|| {
+        args.path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or(PathBuf::from("."), Path::to_path_buf)
+            .join("spectrum")
+    });
+    super::claim(
+        &out,
+        granlat::output::spectrum::FILES,
+        "spectrum",
+        &args.path,
+    )?;
     let (traj, frames, a_px) = if args.path.join("meta.json").exists() {
         let traj = Trajectory::read(&args.path).map_err(|e| e.to_string())?;
         let cam = Camera {
@@ -67,19 +81,6 @@ pub fn run(args: &Args) -> Result<(), String> {
         frames.truncate(args.max_frames as usize);
         (tracked.trajectory, frames, a_px)
     };
-    let out = args.out.clone().unwrap_or_else(|| {
-        args.path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .map_or(PathBuf::from("."), Path::to_path_buf)
-            .join("spectrum")
-    });
-    super::claim(
-        &out,
-        granlat::output::spectrum::FILES,
-        "spectrum",
-        &args.path,
-    )?;
     write(&traj, &frames, a_px, &args.frequencies, args.taper, &out)
         .map_err(|e| format!("{}: {e}", args.path.display()))
 }

@@ -128,6 +128,8 @@ pub struct TrackedLattice {
     pub fit: Result<FitReport, FitError>,
     /// The fit of both spring ratios, or why there is none.
     pub springs: Result<crate::fit::SpringFit, FitError>,
+    /// The record's uniform translation (the bed's slide), removed before both fits.
+    pub translation: crate::fit::reference::Translation,
     /// The same sites measured the other way (the camera's when `trajectory` is the
     /// grains', the grains' when the strobes' grains were given and the camera's peaks
     /// were chosen).
@@ -140,15 +142,18 @@ struct SitePath {
     trajectory: Trajectory,
     missing: Vec<usize>,
     fit: Result<FitReport, FitError>,
+    translation: crate::fit::reference::Translation,
 }
 
 impl SitePath {
     fn new(trajectory: Trajectory, missing: Vec<usize>) -> SitePath {
-        let fit = crate::fit::fit(&trajectory);
+        let (record, translation) = crate::fit::reference::without_translation(&trajectory);
+        let fit = crate::fit::fit(&record);
         SitePath {
             trajectory,
             missing,
             fit,
+            translation,
         }
     }
 
@@ -304,7 +309,9 @@ pub fn analyse_frames(
             };
             a.peaks_from = Some(peaks_from.name().to_string());
             let lindemann = crate::observe::lindemann_series(&main.trajectory);
-            let springs = crate::fit::fit_springs(&main.trajectory);
+            let springs = crate::fit::fit_springs(
+                &crate::fit::reference::without_translation(&main.trajectory).0,
+            );
             match &main.fit {
                 Ok(r) => {
                     a.f_bz_hz = Some(r.f_bz.value);
@@ -336,6 +343,7 @@ pub fn analyse_frames(
                 missing_fraction,
                 fit: main.fit,
                 springs,
+                translation: main.translation,
                 alternate: alternate.map(|p| p.trajectory),
             })
         }

@@ -48,6 +48,7 @@ pub mod finite;
 mod mode_point;
 mod optimise;
 mod pencil;
+pub mod reference;
 mod springs;
 mod whittle;
 

@@ -68,8 +68,8 @@ pub enum ClaimError {
         /// Who wrote that, in words.
         by: String,
     },
-    /// The output folder is a file.
-    #[error("{0} is a file: give --out a folder")]
+    /// The output folder is a file (or a device, a socket…).
+    #[error("{0} exists and is not a folder: give --out a folder")]
     NotAFolder(PathBuf),
     /// The folder could not be read or the record written.
     #[error(transparent)]
@@ -93,7 +93,7 @@ pub fn claim(
         input: relative_to(&normal(dir), &normal(input)),
     };
     let key = normal(dir);
-    if key.is_file() {
+    if key.exists() && !key.is_dir() {
         return Err(ClaimError::NotAFolder(dir.to_path_buf()));
     }
     // A folder inside another job's output (a trajectory folder, say) is that job's.

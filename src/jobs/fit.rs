@@ -2,6 +2,7 @@
 //! standard error, and what the fit should be read with (`granlat fit`).
 
 use super::JobError;
+use crate::fit::reference::Translation;
 use crate::fit::{FitError, FitReport, SpringFit};
 use crate::lattice::Boundary;
 use crate::trajectory::Trajectory;
@@ -20,6 +21,8 @@ pub enum FitJob {
         springs: Result<SpringFit, FitError>,
         /// What the fit should be read with, one sentence each.
         caveats: Vec<String>,
+        /// The record's uniform translation, removed before the fit.
+        translation: Translation,
     },
     /// A fixed or free record (no (1,1)_T Bloch branch): both ratios from its normal
     /// modes, f_BZ = √(k1/m)/π.
@@ -28,25 +31,44 @@ pub enum FitJob {
         springs: SpringFit,
         /// What the fit should be read with, one sentence each.
         caveats: Vec<String>,
+        /// The record's uniform translation (removed for a free lattice, kept for a
+        /// fixed one: [`crate::fit::reference`]).
+        translation: Translation,
     },
 }
 
 impl FitJob {
     /// fit.json's record of this fit of `traj`.
     pub fn record(&self, traj: &Trajectory) -> FitRecord {
-        match self {
+        let record = match self {
             FitJob::Periodic {
                 fit,
                 springs,
                 caveats,
+                ..
             } => FitRecord::new(traj, fit, springs, caveats),
-            FitJob::Bounded { springs, caveats } => FitRecord::bounded(traj, springs, caveats),
+            FitJob::Bounded {
+                springs, caveats, ..
+            } => FitRecord::bounded(traj, springs, caveats),
+        };
+        record.with_translation(self.translation())
+    }
+
+    /// The record's uniform translation.
+    pub fn translation(&self) -> Translation {
+        match self {
+            FitJob::Periodic { translation, .. } | FitJob::Bounded { translation, .. } => {
+                *translation
+            }
         }
     }
 }
 
 /// Fit `traj`: a periodic record by its (1,1)_T branch and the joint spring fit, a
-/// fixed or free one by its normal modes; the caveats of [`crate::fit::caveats`].
+/// fixed or free one by its normal modes; the caveats of [`crate::fit::caveats`]. The
+/// record's uniform translation (drift) is removed first where it is a zero mode
+/// ([`crate::fit::reference`]), and every mode's phase is taken on the lattice index,
+/// so neither a drifting pattern nor tracked (non-ideal) sites change the fit.
 ///
 /// ```
 /// use granlat::jobs::{self, FitJob};
@@ -70,10 +92,16 @@ impl FitJob {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn fit(traj: &Trajectory) -> Result<FitJob, JobError> {
+    let (record, translation) = crate::fit::reference::without_translation(traj);
+    let traj = record.as_ref();
     if traj.boundary != Boundary::Periodic {
         let springs = crate::fit::fit_springs(traj)?;
         let caveats = crate::fit::caveats::caveats(traj, None, Some(&springs));
-        return Ok(FitJob::Bounded { springs, caveats });
+        return Ok(FitJob::Bounded {
+            springs,
+            caveats,
+            translation,
+        });
     }
     let fit = crate::fit::fit(traj)?;
     let springs = crate::fit::fit_springs(traj);
@@ -82,6 +110,7 @@ pub fn fit(traj: &Trajectory) -> Result<FitJob, JobError> {
         fit,
         springs,
         caveats,
+        translation,
     })
 }
 
@@ -152,6 +181,14 @@ pub struct FitRecord {
     pub samples: usize,
     /// Where the trajectory came from.
     pub source: String,
+    /// √⟨|ū|²⟩ of the record's uniform translation ū(t), the mean displacement of all
+    /// sites (units of a): the pattern's drift ([`crate::fit::reference`]).
+    #[serde(default)]
+    pub translation_rms_a: f64,
+    /// Whether that translation was removed before the fit (a zero mode: periodic and
+    /// free lattices), rather than kept as motion against fixed walls.
+    #[serde(default)]
+    pub translation_removed: bool,
     /// The unit of every quantity (a key's `_stderr` has its key's unit).
     pub units: std::collections::BTreeMap<String, String>,
 }
@@ -167,6 +204,7 @@ fn units() -> std::collections::BTreeMap<String, String> {
         ("next_nearest_ratio", "1 (k2/k1)"),
         ("record_seconds", "s"),
         ("sample_hz", "Hz"),
+        ("translation_rms_a", "a"),
         ("chi2_dof", "1"),
     ]
     .into_iter()
@@ -175,6 +213,15 @@ fn units() -> std::collections::BTreeMap<String, String> {
 }
 
 impl FitRecord {
+    /// The record with the fitted trajectory's uniform translation.
+    pub fn with_translation(self, t: Translation) -> FitRecord {
+        FitRecord {
+            translation_rms_a: t.rms_a,
+            translation_removed: t.removed,
+            ..self
+        }
+    }
+
     /// The record of a fixed or free lattice's fit of both ratios: f_BZ = √(k1/m)/π
     /// (σ_f = σ_k1 / (2π² f_BZ)), the damping and the (1,1)_T keys null.
     pub fn bounded(traj: &Trajectory, s: &SpringFit, caveats: &[String]) -> FitRecord {
@@ -231,6 +278,8 @@ impl FitRecord {
             sample_hz: traj.sample_hz,
             samples: traj.samples(),
             source: traj.source.clone(),
+            translation_rms_a: 0.0,
+            translation_removed: false,
             units: units(),
         }
     }

@@ -19,6 +19,9 @@ use std::time::Instant;
 /// What a caller sees of the runs while they go: an observer per run (progress, a
 /// stop) and the warnings a run raises before it starts. `()` sees nothing.
 pub trait SimulateHooks {
+    /// Run `label` is about to start, as [`RunStart`] describes it (before any work of its
+    /// own: a front end says what a long run will cost before it begins).
+    fn run_starting(&mut self, _label: &str, _start: &RunStart) {}
     /// The observer of run `label` of `samples` samples.
     fn observer(&mut self, _label: &str, _samples: usize) -> Box<dyn Observer> {
         Box::new(Silent)
@@ -36,6 +39,22 @@ impl Observer for Silent {
     fn observe_sample(&mut self, _: usize, _: &crate::dynamics::State) -> Result<(), ObserverStop> {
         Ok(())
     }
+}
+
+/// What a run is about to do: its method, step and the planner's estimate of its cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunStart {
+    /// The method ("modal" or the integrator's name).
+    pub method: &'static str,
+    /// The integrator's step (s), None for the modal tier and the adaptive pairs.
+    pub step_s: Option<f64>,
+    /// Steps of that step over the run (None as `step_s`).
+    pub steps: Option<f64>,
+    /// Samples of the recorded trajectory.
+    pub samples: usize,
+    /// The planner's estimate of the run's wall time (s), the measurements after it
+    /// included ([`crate::simulation::Simulation::estimated_seconds`]).
+    pub estimated_seconds: f64,
 }
 
 /// One run of a scene, built and checked, ready to go.
@@ -321,6 +340,21 @@ impl Simulated {
         self.run_hooked_beside(hooks, |_| ()).map(|(run, ())| run)
     }
 
+    /// What this run is about to do ([`RunStart`]).
+    pub fn start(&self) -> RunStart {
+        let sim = &self.simulation;
+        let s = &sim.settings;
+        let fixed = !sim.modal && s.method.is_fixed_step();
+        let duration = s.samples as f64 / s.sample_hz;
+        RunStart {
+            method: sim.method_name(),
+            step_s: fixed.then_some(s.step),
+            steps: fixed.then(|| (duration / s.step).ceil()),
+            samples: s.samples + 1,
+            estimated_seconds: sim.estimated_seconds() + sim.analysis_seconds(),
+        }
+    }
+
     /// [`Simulated::run_beside`] seen through `hooks`, as [`Simulated::run_hooked`].
     pub fn run_hooked_beside<R: Send>(
         &self,
@@ -330,6 +364,7 @@ impl Simulated {
         if let Some(w) = self.simulation.coarse_tolerance_warning() {
             hooks.warning(&format!("{}: {w}", self.label));
         }
+        hooks.run_starting(&self.label, &self.start());
         let mut observer = hooks.observer(&self.label, self.simulation.settings.samples);
         let (run, beside) = self.run_beside(observer.as_mut(), beside)?;
         drop(observer);

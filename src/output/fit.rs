@@ -4,6 +4,7 @@
 //! `fit.png`/`fit.svg` (the (1,1)_T dispersion beside both branches along Γ–X–M–Γ).
 
 use super::OutputError;
+use crate::fit::reference::Translation;
 use crate::fit::{Estimator, FitError, FitReport, SpringFit};
 use crate::io::{self, num, Csv};
 use crate::jobs::FitJob;
@@ -32,13 +33,15 @@ pub const FILES: &[&str] = &[
 
 pub use crate::jobs::fit::{FitRecord, ModelTruth, METHOD};
 
-/// Write fit `r` and springs fit `springs` of `traj` into `out`: fit.json,
-/// dispersion_points.csv, modes_fitted.csv (every mode of the joint fit), fit.png/svg.
+/// Write fit `r` and springs fit `springs` of `traj` (its uniform translation
+/// `translation`) into `out`: fit.json, dispersion_points.csv, modes_fitted.csv (every
+/// mode of the joint fit), fit.png/svg.
 pub fn write(
     traj: &Trajectory,
     r: &FitReport,
     springs: &Result<SpringFit, FitError>,
     caveats: &[String],
+    translation: Translation,
     out: &Path,
 ) -> Result<(), OutputError> {
     let title = format!(
@@ -74,7 +77,7 @@ pub fn write(
     }
     io::write_json(
         &out.join("fit.json"),
-        &FitRecord::new(traj, r, springs, caveats),
+        &FitRecord::new(traj, r, springs, caveats).with_translation(translation),
     )?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
@@ -154,6 +157,7 @@ pub fn write_bounded(
     traj: &Trajectory,
     s: &SpringFit,
     caveats: &[String],
+    translation: Translation,
     out: &Path,
 ) -> Result<(), OutputError> {
     let title = format!(
@@ -174,7 +178,10 @@ pub fn write_bounded(
     )?;
     io::ensure_dir(out)?;
     modes_table(s).write(&out.join("modes_fitted.csv"))?;
-    io::write_json(&out.join("fit.json"), &FitRecord::bounded(traj, s, caveats))?;
+    io::write_json(
+        &out.join("fit.json"),
+        &FitRecord::bounded(traj, s, caveats).with_translation(translation),
+    )?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
     Csv::new(&DISPERSION_COLUMNS).write(&out.join("dispersion_points.csv"))?;
@@ -189,8 +196,13 @@ pub fn write_job(traj: &Trajectory, job: &FitJob, out: &Path) -> Result<(), Outp
             fit,
             springs,
             caveats,
-        } => write(traj, fit, springs, caveats, out),
-        FitJob::Bounded { springs, caveats } => write_bounded(traj, springs, caveats, out),
+            translation,
+        } => write(traj, fit, springs, caveats, *translation, out),
+        FitJob::Bounded {
+            springs,
+            caveats,
+            translation,
+        } => write_bounded(traj, springs, caveats, *translation, out),
     }
 }
 
@@ -211,6 +223,7 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
         FitJob::Bounded {
             springs: s,
             caveats,
+            ..
         } => {
             let (f_bz, f_err) = s.f_bz_hz();
             lines.push(format!(
@@ -226,6 +239,7 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
             fit: r,
             springs,
             caveats,
+            ..
         } => {
             lines.push(format!(
                 "f_BZ = {:.5} ± {:.5} Hz ({}), damping {} from {} wavenumbers -> {}",
@@ -251,6 +265,22 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
             caveats
         }
     };
+    let t = job.translation();
+    let rms_u = (traj.displacements.iter().map(|x| x * x).sum::<f64>()
+        / (traj.displacements.len() / 2).max(1) as f64)
+        .sqrt();
+    // Said when the drift is a visible part of the motion (a tenth of the sites' rms).
+    if t.rms_a > 0.1 * rms_u {
+        lines.push(format!(
+            "the pattern's uniform translation (drift), rms {} a, {} (fit.json: translation_rms_a)",
+            io::sig(t.rms_a, 3),
+            if t.removed {
+                "was removed before the fit: a zero mode of this lattice"
+            } else {
+                "was kept: against fixed walls it is part of the modes"
+            }
+        ));
+    }
     FitLines {
         lines,
         caveats: caveats.clone(),

@@ -49,14 +49,20 @@ pub fn render(
     Ok(())
 }
 
-/// Write height maps as 16-bit PNG frames `frame_00000.png …` into `dir`.
+/// Write height maps as 16-bit PNG frames `frame_00000.png …` into `dir`, replacing the
+/// folder's frames as a set ([`io::replace_dir`]: no frame of an earlier, longer dump is
+/// left beside them; a folder holding anything but frames is refused).
 pub fn write_height_maps(frames: &[Frame], dir: &Path) -> Result<(), OutputError> {
-    for (k, f) in frames.iter().enumerate() {
-        io::write_atomic(
-            &dir.join(format!("frame_{k:05}.png")),
-            &imaging::encode_png(f, true),
-        )?;
-    }
+    let owned = |n: &str| n.starts_with("frame_") || n.starts_with('.');
+    io::replace_dir(dir, owned, |d| -> Result<(), io::WriteError> {
+        for (k, f) in frames.iter().enumerate() {
+            io::write_atomic(
+                &d.join(format!("frame_{k:05}.png")),
+                &imaging::encode_png(f, true),
+            )?;
+        }
+        Ok(())
+    })?;
     Ok(())
 }
 

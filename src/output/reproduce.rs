@@ -4,7 +4,6 @@
 //! and the planner's estimates against the wall times).
 
 use super::OutputError;
-use crate::dem::driver::Driver;
 use crate::dem::scene::DemScene;
 use crate::jobs::JobReport;
 use std::path::{Path, PathBuf};
@@ -116,22 +115,12 @@ pub fn scene_files(models: &Path) -> Result<Vec<PathBuf>, OutputError> {
     Ok(files)
 }
 
-/// Nanoseconds per grain-step assumed when estimating a DEM scene's cost: what
-/// `bench dem` measured on 2 threads over 8 drive periods at 7 000 – 63 000 grains
-/// (57 – 61 ns, results/performance.md, section DEM), rounded up; the 35 000-grain imprint
-/// scenes took 72 – 76 ns with other work on the machine.
-pub const DEM_NS_ESTIMATE: f64 = 65.0;
+pub use crate::plan::DEM_NS_ESTIMATE;
 
-/// The estimated wall time (s) of a DEM scene's run on this machine: its steps ×
-/// grains × [`DEM_NS_ESTIMATE`] (a run that continues another run's state neither
-/// settles nor starts at −T/4).
+/// The estimated wall time (s) of a DEM scene's run on this machine
+/// ([`crate::plan::dem_plan`]).
 pub fn dem_estimate_seconds(scene: &DemScene) -> f64 {
-    let d = Driver::new(scene, scene.step());
-    let steps = match &scene.dem.run.start_from {
-        Some(_) => d.total_steps(scene.step(), 0, 0.0),
-        None => d.steps_left(scene.step(), 0.0),
-    };
-    DEM_NS_ESTIMATE * 1e-9 * steps as f64 * scene.grain_count() as f64
+    crate::plan::dem_plan(scene).estimated_seconds
 }
 
 /// reproduce.md: a row per scene, then the planner's estimates against the wall times.

@@ -24,6 +24,8 @@
 
 mod build;
 mod sweep;
+#[cfg(test)]
+mod template_check;
 mod validate;
 
 pub use crate::schema::SceneError;
@@ -344,7 +346,8 @@ pub struct RunSection {
     /// Integrator (default `auto`).
     #[serde(default = "auto")]
     pub integrator: IntegratorChoice,
-    /// Accuracy target for adaptive methods and for `auto`, 0 < tol < 1 (default 1e-8).
+    /// Accuracy target for adaptive methods and for `auto`, 0 < tol < 1 (default
+    /// [`DEFAULT_TOLERANCE`], 1e-8; with a `[bath]`, [`STOCHASTIC_TOLERANCE`], 1e-3).
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
     /// Fixed step in s for verlet, yoshida4 and rk4 (default: chosen from `tolerance`).
@@ -373,7 +376,27 @@ fn auto() -> IntegratorChoice {
     IntegratorChoice::Auto
 }
 fn default_tolerance() -> f64 {
-    1e-8
+    DEFAULT_TOLERANCE
+}
+
+/// `run.tolerance` when a scene gives none and has no bath: the fastest mode's error
+/// over the run held to 1e-8 (of its amplitude, or absolute below 1 a).
+pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+
+/// `run.tolerance` when a scene with a `[bath]` gives none: the phase accuracy of the
+/// fastest mode to 1e-3. A stochastic run's observables carry statistical errors far
+/// above that (⟨γ_M⟩ over N sites and T samples: ~1/√(NT) relative), so the 1e-8 of a
+/// deterministic run would buy nothing at ~1000x the steps (the bundled stochastic scenes,
+/// models/friction_melting.toml and fm_excitation.toml, give 1e-3 too).
+pub const STOCHASTIC_TOLERANCE: f64 = 1e-3;
+
+/// Whether the TOML `text` (already parsed once) gives `section.key`.
+fn given(text: &str, section: &str, key: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| {
+        t.get(section)
+            .and_then(|s| s.as_table())
+            .is_some_and(|s| s.contains_key(key))
+    })
 }
 
 impl Scene {
@@ -393,6 +416,11 @@ impl Scene {
             });
         }
         let mut scene: Scene = parse_toml(text, file)?;
+        if scene.bath.is_some() && !given(text, "run", "tolerance") {
+            if let Some(run) = scene.run.as_mut() {
+                run.tolerance = STOCHASTIC_TOLERANCE;
+            }
+        }
         scene.validate(file)?;
         if let Some(sweep) = scene.sweep.clone() {
             scene.variants = variants(text, file, &sweep)?;

@@ -136,12 +136,19 @@ pub fn project(u: &[f64], p: [f64; 2], phases: &[Complex64]) -> Complex64 {
 /// Complex transverse mode amplitudes A_j(t_k) = (1/N) Σ_i (p·u_i) e^{−i q_j·R_i} of
 /// every sample, for j = 0..=n/2 and the chosen diagonal; returned as `[j][k]`.
 /// A standing wave u_i = A p cos(q_j·R_i) has |A_j| = A/2 (0 < j < n/2).
+///
+/// R_i is the lattice site of index i = ix·n + iy, a (ix, iy), whatever the record's
+/// `sites` hold: a tracked record's sites are measured (jittered) positions, and phases
+/// taken there would not sum to zero over the lattice, so a uniform translation of the
+/// pattern (drift) would leak into every mode. On the index, Σ_i e^{−i q_j·R_i} = 0 for
+/// every j ≠ 0 and the translation (the j = 0 amplitude) is orthogonal to every mode.
 pub fn diagonal_amplitudes(traj: &Trajectory, diagonal: Diagonal) -> Vec<Vec<Complex64>> {
     let n = traj.size;
+    let sites = traj.lattice().sites();
     (0..=n / 2)
         .into_par_iter()
         .map(|j| {
-            let (p, phases) = diagonal_phases(&traj.sites, n, traj.spacing, j, diagonal);
+            let (p, phases) = diagonal_phases(&sites, n, traj.spacing, j, diagonal);
             (0..traj.samples())
                 .map(|k| project(traj.sample(k), p, &phases))
                 .collect()
@@ -282,12 +289,14 @@ pub fn image_power_maps(
 }
 
 /// Complex amplitude A(t_k) = (1/N) Σ_i (p·u_i) e^{−i q·R_i} of every sample of the
-/// plane wave of wavevector `q` (1/length) and polarization `p` (unit vector), with the
-/// trajectory's site positions R_i (length). A real field has A(−q) = A(q)*.
+/// plane wave of wavevector `q` (1/length) and polarization `p` (unit vector), R_i the
+/// lattice site of index i, a (ix, iy) (length) — see [`diagonal_amplitudes`] for why
+/// not the record's `sites`. A real field has A(−q) = A(q)*.
 pub fn mode_amplitudes(traj: &Trajectory, q: [f64; 2], p: [f64; 2]) -> Vec<Complex64> {
     let inv_n = 1.0 / traj.sites.len().max(1) as f64;
     let phases: Vec<Complex64> = traj
-        .sites
+        .lattice()
+        .sites()
         .iter()
         .map(|r| Complex64::from_polar(inv_n, -(q[0] * r[0] + q[1] * r[1])))
         .collect();
