@@ -23,6 +23,7 @@ use crate::dynamics::integrate::{
 };
 use crate::dynamics::State;
 use crate::dynamics::System;
+use crate::io::sig;
 use crate::scene::{IntegratorChoice, RunSection, Scene};
 use crate::trajectory::Trajectory;
 
@@ -61,17 +62,33 @@ pub enum SimulationError {
     #[error(transparent)]
     ModalRun(crate::modal::ModalStop),
     /// The fixed step resonates with the spring modulation.
-    #[error("run.step = {step:.3e} s of {method} resonates with the forcing (or does not resolve its period: excess growth {excess:.3e} s⁻¹ over the exact Floquet rate, a factor {factor:.2e} in amplitude over the run): use run.step = {suggest:.3e} s or less")]
+    #[error("run.step = {} s of {method}{} resonates with the forcing: excess growth {} s⁻¹ over the exact Floquet rate, a factor {} in amplitude over the run: use run.step = {} s or less", sig(*given, 4), taken(*given, *step), sig(*excess, 3), big(*factor), sig(*suggest, 4))]
     ForcedResonance {
         /// Method name.
         method: &'static str,
-        /// The step.
+        /// The step given (or chosen from the tolerance).
+        given: f64,
+        /// The step taken: the sampling interval in whole steps of at most `given`.
         step: f64,
         /// Numerical minus exact growth rate of the worst mode (s⁻¹).
         excess: f64,
         /// e^{excess · duration}.
         factor: f64,
         /// A step that does not resonate.
+        suggest: f64,
+    },
+    /// The fixed step does not resolve the spring modulation's period.
+    #[error("run.step = {} s of {method}{} does not resolve the forcing's period {} s (at least {} steps per period are needed, or the step aliases the modulation): use run.step = {} s or less", sig(*given, 4), taken(*given, *step), sig(*period, 4), MODULATION_STEPS, sig(*suggest, 4))]
+    ForcingUnresolved {
+        /// Method name.
+        method: &'static str,
+        /// The step given (or chosen from the tolerance).
+        given: f64,
+        /// The step taken.
+        step: f64,
+        /// The modulation period 1/f_mr (s).
+        period: f64,
+        /// A step that resolves it and does not resonate.
         suggest: f64,
     },
     /// The trajectory would not fit in memory.
@@ -233,6 +250,25 @@ impl Simulation {
                 self.settings.method.name(),
                 crate::io::sig(a, 3),
                 crate::io::sig(1e-6 * a, 2)
+            )
+        })
+    }
+
+    /// Why the initial state is no crystal, if it is not: a site displaced by more than
+    /// a/2 (it starts nearer a neighbour's site than its own) or γ_M(0) past the melting
+    /// criterion 0.1 (a large `initial.mode_amplitude`, or a thermal draw at a high
+    /// temperature). The run goes on; the harmonic springs then describe no lattice.
+    pub fn initial_state_warning(&self) -> Option<String> {
+        let l = &self.system.lattice;
+        let a = l.spacing;
+        let largest = self.initial.u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let gamma =
+            crate::observe::lindemann(&self.initial.u, &crate::observe::nearest_pairs(l), a);
+        (largest > 0.5 * a || gamma > 0.1).then(|| {
+            format!(
+                "the lattice starts melted: γ_M(0) = {} (melting at 0.1), the largest displacement {} a (a site beyond a/2 is nearer a neighbour's site than its own); give a smaller initial.mode_amplitude or temperature for a crystal",
+                crate::io::sig(gamma, 3),
+                crate::io::sig(largest / a, 3)
             )
         })
     }
@@ -567,6 +603,28 @@ pub const EVALUATION_OVERHEAD: f64 = 0.4e-6;
 /// Fewest steps per modulation period of a fixed-step run under forcing.
 const MODULATION_STEPS: f64 = 20.0;
 
+/// ", taken as T s (the sampling interval in k steps)" when the step taken differs from
+/// the one given, for the messages.
+fn taken(given: f64, step: f64) -> String {
+    if (given - step).abs() <= 1e-12 * given.abs() {
+        String::new()
+    } else {
+        format!(
+            " (taken as {} s: whole steps fill each sampling interval)",
+            sig(step, 4)
+        )
+    }
+}
+
+/// A factor for the messages: its value, or "more than 1e300" beyond a double.
+fn big(x: f64) -> String {
+    if x.is_finite() {
+        sig(x, 3)
+    } else {
+        "more than 1e308".into()
+    }
+}
+
 /// Largest relative amplitude error the numerical parametric resonance of a fixed step
 /// may add over a run (e^{Δσ T} − 1).
 const FORCED_AMPLITUDE_ERROR: f64 = 0.1;
@@ -626,27 +684,36 @@ fn forced_step(
     if first <= allowed {
         return Ok(());
     }
+    let refusal = |suggest: f64| {
+        let (given, step) = (settings.step, settings.effective_step());
+        if first.is_finite() {
+            SimulationError::ForcedResonance {
+                method: method.name(),
+                given,
+                step,
+                excess: first,
+                factor: (first * duration).exp(),
+                suggest,
+            }
+        } else {
+            SimulationError::ForcingUnresolved {
+                method: method.name(),
+                given,
+                step,
+                period: 2.0 * std::f64::consts::PI / f.omega,
+                suggest,
+            }
+        }
+    };
     for _ in 0..16 {
         h *= 0.5;
         if excess(h) <= allowed {
             if explicit {
-                return Err(SimulationError::ForcedResonance {
-                    method: method.name(),
-                    step: settings.effective_step(),
-                    excess: first,
-                    factor: (first * duration).exp(),
-                    suggest: h,
-                });
+                return Err(refusal(h));
             }
             settings.step = h;
             return Ok(());
         }
     }
-    Err(SimulationError::ForcedResonance {
-        method: method.name(),
-        step: settings.effective_step(),
-        excess: first,
-        factor: (first * duration).exp(),
-        suggest: h,
-    })
+    Err(refusal(h))
 }

@@ -42,13 +42,23 @@ fn a_closed_pipe_ends_quietly() {
 fn a_dem_scene_is_pointed_to_granlat_dem() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("d.toml"), DEM).unwrap();
-    for cmd in ["plan", "run", "dispersion", "simulate"] {
+    for cmd in ["run", "dispersion", "simulate"] {
         let e = one_line(&granlat(dir.path(), &[cmd, "d.toml"]));
         assert!(
             e.contains("DEM scene") && e.contains("granlat dem"),
             "{cmd}: {e}"
         );
     }
+    // `plan` plans it: tier 4, its grains and steps, and the command that runs it.
+    let r = granlat(dir.path(), &["plan", "d.toml"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(
+        r.stdout.contains("tier 4 (DEM)")
+            && r.stdout.contains("grains")
+            && r.stdout.contains("granlat dem"),
+        "{}",
+        r.stdout
+    );
     assert!(!dir.path().join("results").exists());
 }
 

@@ -383,7 +383,7 @@ fn the_second_pass_findings_hold() {
     assert_eq!(contents(&p.join("sim/trajectory")), before);
     std::fs::write(p.join("afile"), "x").unwrap();
     let r = granlat(p, &["dispersion", "s.toml", "--out", "afile"]);
-    refused(&r, 1, &["afile is a file"]);
+    refused(&r, 1, &["afile exists and is not a folder"]);
     let r = granlat(p, &["render", "sim/trajectory", "--frames", "0"]);
     refused(&r, 2, &["--frames"]);
     for f in ["1", "2"] {
@@ -409,4 +409,159 @@ fn the_second_pass_findings_hold() {
     std::fs::write(p.join("template.toml"), granlat::scene::TEMPLATE).unwrap();
     let r = granlat(p, &["plan", "template.toml"]);
     assert_eq!(r.code, Some(0), "the template plans: {}", r.stderr);
+}
+
+/// Issue 43 (item 4), as a law of every command: each output folder is checked before any
+/// work. Shown by giving a command an input whose work would fail and a file of the user's
+/// where it would write: the refusal names the user's file — the check came first — and
+/// nothing is written. A frame folder for a LAMMPS dump's height maps that holds anything
+/// but frames is refused before the dump is read; a device as --out is "not a folder".
+#[test]
+fn every_output_folder_is_checked_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let mine = b"the user's file".to_vec();
+    // A flat record: its fit would fail ("no wavenumber could be fitted").
+    let flat = granlat::trajectory::Trajectory::from_arrays(
+        8,
+        1.0,
+        granlat::lattice::Boundary::Periodic,
+        8.0,
+        "test",
+        None,
+        vec![0.0; 64 * 2 * 64],
+        None,
+    )
+    .unwrap();
+    flat.write(&p.join("flat/trajectory")).unwrap();
+    // Blank frames: tracking them would fail (no lattice in them).
+    std::fs::create_dir_all(p.join("blank")).unwrap();
+    for k in 0..4 {
+        let f = granlat::imaging::Frame {
+            width: 32,
+            height: 32,
+            pixels: vec![0.0; 32 * 32],
+        };
+        std::fs::write(
+            p.join(format!("blank/frame_{k}.png")),
+            granlat::imaging::encode_png(&f, true),
+        )
+        .unwrap();
+    }
+    let cases: [(&[&str], &str, &str); 3] = [
+        (&["fit", "flat/trajectory", "--out", "o1"], "o1", "fit.json"),
+        (
+            &["track", "blank", "--sample-hz", "8", "--out", "o2"],
+            "o2",
+            "peaks.csv",
+        ),
+        (
+            &["spectrum", "blank", "--sample-hz", "8", "--out", "o3"],
+            "o3",
+            "kf_power.csv",
+        ),
+    ];
+    for (args, out, file) in cases {
+        std::fs::create_dir_all(p.join(out)).unwrap();
+        std::fs::write(p.join(out).join(file), &mine).unwrap();
+        let before = contents(&p.join(out));
+        let r = granlat(p, args);
+        refused(&r, 1, &[file, "--overwrite"]);
+        assert_eq!(contents(&p.join(out)), before, "{args:?} wrote into {out}");
+    }
+    // The dump's frame folder holds the user's notes: refused before the dump is read
+    // (this one is not even a dump), no frame written beside the notes.
+    std::fs::create_dir_all(p.join("frames")).unwrap();
+    std::fs::write(p.join("frames/README.txt"), &mine).unwrap();
+    std::fs::write(p.join("run.dump"), "not a dump").unwrap();
+    let r = granlat(
+        p,
+        &[
+            "track",
+            "--lammps-dump",
+            "run.dump",
+            "--sample-hz",
+            "8",
+            "--out",
+            "q",
+        ],
+    );
+    refused(&r, 1, &["README.txt", "folder of their own"]);
+    assert_eq!(
+        contents(&p.join("frames")),
+        vec![("README.txt".to_string(), mine.clone())]
+    );
+    assert!(!p.join("q").exists());
+    // A device is no folder.
+    let r = granlat(p, &["fit", "flat/trajectory", "--out", "/dev/null"]);
+    refused(&r, 1, &["/dev/null exists and is not a folder"]);
+}
+
+/// Issue 43 (item 2): a run expected to take longer than a few seconds says so, with its
+/// method, step and estimate, before it starts (here stopped at once by SIGTERM once the
+/// line is out); `plan` plans a DEM scene (tier 4: grains, steps, the estimate).
+#[cfg(unix)]
+#[test]
+fn a_long_run_says_what_it_will_cost_before_it_starts() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    // A forced, thermal 256 x 256 lattice: the lattice tier, minutes of verlet steps.
+    let scene = "name = \"long\"\n[lattice]\nsize = 256\nboundary = \"periodic\"\n\
+                 [coupling]\nf_bz_hz = 2.0\nnext_nearest_ratio = 0.37\n[damping]\nrate = 0.3\n\
+                 [forcing]\nrate_hz = 2.0\ndepth = 0.1\n[bath]\ntemperature = 1e-4\nseed = 1\n\
+                 [initial]\nthermal = true\n[run]\nduration = 200.0\nsample_hz = 4.0\n";
+    std::fs::write(dir.path().join("long.toml"), scene).unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granlat"))
+        .args(["simulate", "long.toml", "--out", "out", "--no-trajectory"])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(
+        first.contains("long: verlet, step")
+            && first.contains("estimated")
+            && first.contains("granlat plan"),
+        "{first}"
+    );
+}
+
+/// Issue 43 (items 6, 7): the messages say what was given and never print "inf" or
+/// "NaN"; a chart option without --chart is refused, not ignored; a lattice that starts
+/// melted is warned of; the reproduce line counts what ran.
+#[test]
+fn messages_name_what_was_given_and_print_no_infinity() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let forced = "[damping]\nrate = 0.1\n[forcing]\nrate_hz = 3.0\ndepth = 0.2\n[initial]\nmode_k_index = 1\nmode_amplitude = 0.05\n[run]\nduration = 10.0\nsample_hz = 8.0\n";
+    for (integrator, step) in [("rk4", "0.1"), ("verlet", "0.125"), ("verlet", "0.03")] {
+        let text = format!("{GOOD_SCENE}{forced}integrator = \"{integrator}\"\nstep = {step}\n");
+        std::fs::write(p.join("f.toml"), text).unwrap();
+        let r = granlat(p, &["simulate", "f.toml", "--out", "f"]);
+        refused(
+            &r,
+            1,
+            &[&format!("run.step = {step} s of {integrator}"), "or less"],
+        );
+        let lower = r.stderr.to_lowercase();
+        assert!(
+            !lower.contains("inf ") && !lower.contains("nan"),
+            "{}",
+            r.stderr
+        );
+    }
+    let r = granlat(p, &["excite", "f.toml", "--depth-max", "0.5"]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("--chart"), "{}", r.stderr);
+    let melted = "[initial]\nmode_k_index = 1\nmode_amplitude = 1e6\n[run]\nduration = 1.0\nsample_hz = 8.0\n";
+    std::fs::write(p.join("m.toml"), format!("{GOOD_SCENE}{melted}")).unwrap();
+    let r = granlat(p, &["simulate", "m.toml", "--out", "m"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(r.stderr.contains("starts melted"), "{}", r.stderr);
 }

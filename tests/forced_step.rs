@@ -38,22 +38,27 @@ fn a_resonant_verlet_step_is_refused_and_the_suggested_one_is_right() {
     for rate in [3.0, 5.0, 8.0, 12.0] {
         for frac in [0.9, 0.95, 0.98, 0.995] {
             let s = scene(rate, Some(frac * limit), "verlet");
-            match Simulation::from_scene(&s) {
+            let suggest = match Simulation::from_scene(&s) {
                 Err(SimulationError::ForcedResonance {
                     suggest, factor, ..
                 }) => {
-                    refused += 1;
                     assert!(factor > 1.1, "refused without cause: {factor}");
-                    // At the suggested step the run follows the exact modal tier.
-                    let ok = scene(rate, Some(suggest), "verlet");
-                    let (num, exact) = (final_lindemann(&ok, false), final_lindemann(&ok, true));
-                    assert!(
-                        (num / exact - 1.0).abs() < 0.25,
-                        "f_mr {rate}, h {suggest:e}: verlet γ_M {num:e} against modal {exact:e}"
-                    );
+                    Some(suggest)
                 }
+                // A step that does not resolve the modulation's period is refused too.
+                Err(SimulationError::ForcingUnresolved { suggest, .. }) => Some(suggest),
                 Err(e) => panic!("{e}"),
-                Ok(_) => {}
+                Ok(_) => None,
+            };
+            if let Some(suggest) = suggest {
+                refused += 1;
+                // At the suggested step the run follows the exact modal tier.
+                let ok = scene(rate, Some(suggest), "verlet");
+                let (num, exact) = (final_lindemann(&ok, false), final_lindemann(&ok, true));
+                assert!(
+                    (num / exact - 1.0).abs() < 0.25,
+                    "f_mr {rate}, h {suggest:e}: verlet γ_M {num:e} against modal {exact:e}"
+                );
             }
         }
     }

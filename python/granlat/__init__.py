@@ -160,34 +160,48 @@ def fit(
     *,
     displacements=None,
     sample_hz: Optional[float] = None,
-    boundary: str = "periodic",
+    boundary: Optional[str] = None,
     sites=None,
-    spacing: float = 1.0,
+    spacing: Optional[float] = None,
 ) -> dict:
     """Fit a trajectory (``granlat fit``): f_BZ and the damping from the (1,1)_T branch,
     k1/m and k2/m from every mode, each with its standard error.
 
-    Give a :class:`Trajectory`, or its arrays: ``displacements`` (T, N, 2) in units of a,
-    ``sample_hz`` (Hz), ``boundary``, ``sites`` (N, 2; default the square lattice),
-    ``spacing``. Returns ``summary`` (fit.json: ``f_bz_hz``, ``f_bz_stderr_hz``,
-    ``damping_rate``, ``damping_rate_stderr`` (1/s), ``k1_over_m``, ``k2_over_m``
-    (1/s²) with their ``_stderr``, the equipartition estimate and ``units``), ``points``
-    (one row per fitted (1,1)_T wavenumber), ``modes`` (every mode of the joint fit),
-    ``caveats``.
+    Give a :class:`Trajectory`, or its arrays (not both): ``displacements`` (T, N, 2) in
+    units of a, ``sample_hz`` (Hz), ``boundary`` (default "periodic"), ``sites`` (N, 2;
+    default the square lattice), ``spacing`` (default 1). Returns ``summary`` (fit.json:
+    ``f_bz_hz``, ``f_bz_stderr_hz``, ``damping_rate``, ``damping_rate_stderr`` (1/s),
+    ``k1_over_m``, ``k2_over_m`` (1/s²) with their ``_stderr``, the equipartition
+    estimate, ``translation_rms_a`` (the pattern's drift, removed before the fit) and
+    ``units``), ``points`` (one row per fitted (1,1)_T wavenumber), ``modes`` (every mode
+    of the joint fit), ``caveats``.
     """
+    arrays = {
+        "displacements": displacements,
+        "sample_hz": sample_hz,
+        "boundary": boundary,
+        "sites": sites,
+        "spacing": spacing,
+    }
+    given = [k for k, v in arrays.items() if v is not None]
     if trajectory is None:
         if displacements is None or sample_hz is None:
             raise ValueError("fit: give a Trajectory, or displacements and sample_hz")
         trajectory = Trajectory(
             _float64("displacements", displacements, 3),
             sample_hz=sample_hz,
-            boundary=boundary,
+            boundary="periodic" if boundary is None else boundary,
             sites=None if sites is None else _float64("sites", sites, 2),
-            spacing=spacing,
+            spacing=1.0 if spacing is None else spacing,
         )
     elif not isinstance(trajectory, Trajectory):
         raise TypeError(
             f"fit: a {type(trajectory).__name__}; give a granlat.Trajectory or displacements="
+        )
+    elif given:
+        raise ValueError(
+            f"fit: a Trajectory and {', '.join(g + '=' for g in given)} contradict each "
+            "other: give the Trajectory alone, or its arrays alone"
         )
     return _granlat.fit(trajectory)
 

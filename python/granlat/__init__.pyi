@@ -95,11 +95,12 @@ def fit(
     *,
     displacements: Optional[npt.ArrayLike] = None,
     sample_hz: Optional[float] = None,
-    boundary: str = "periodic",
+    boundary: Optional[str] = None,
     sites: Optional[npt.ArrayLike] = None,
-    spacing: float = 1.0,
+    spacing: Optional[float] = None,
 ) -> dict[str, Any]:
-    """f_BZ (Hz), γ (1/s), k1/m and k2/m (1/s²) with standard errors: summary, points, modes, caveats."""
+    """f_BZ (Hz), γ (1/s), k1/m and k2/m (1/s²) with standard errors: summary, points, modes, caveats.
+    A Trajectory or its arrays, not both (ValueError)."""
 
 def track(
     frames: npt.ArrayLike, sample_hz: float, boundary: str = "free", structure_points: int = 200

@@ -4,7 +4,9 @@
 
 use granlat::io::Csv;
 use numpy::PyArray1;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyOSError, PyPermissionError, PyRuntimeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,6 +16,30 @@ use std::time::Duration;
 
 /// How often a long call checks for Ctrl-C.
 const POLL: Duration = Duration::from_millis(20);
+
+/// A failed read of `path` as Python's own class for it: `FileNotFoundError`,
+/// `PermissionError`, else `OSError` — (errno, message, path), as `open` raises them.
+pub fn os_error(path: &std::path::Path, e: std::io::Error) -> PyErr {
+    let args = (
+        e.raw_os_error().unwrap_or(0),
+        e.to_string(),
+        path.display().to_string(),
+    );
+    match e.kind() {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(args),
+        std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(args),
+        _ => PyOSError::new_err(args),
+    }
+}
+
+/// `FileNotFoundError` for an input path that is not there (before the library reads
+/// it, so Python users get the class they expect rather than the library's message).
+pub fn existing(path: &std::path::Path) -> PyResult<()> {
+    match std::fs::metadata(path) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(os_error(path, e)),
+    }
+}
 
 /// A one-line message of the library as Python's `ValueError`.
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -101,7 +127,15 @@ pub fn to_json(v: &Bound<'_, PyAny>, at: &str) -> PyResult<serde_json::Value> {
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(Value::Array(items));
     }
-    // numpy scalars and anything else float-like.
+    // numpy scalars (and 0-d arrays) as the Python value they hold: np.int64(8) is the
+    // integer 8, np.bool_ a bool, np.float32 a float.
+    if v.hasattr("dtype")? && v.hasattr("item")? {
+        let item = v.call_method0("item")?;
+        if !item.hasattr("dtype")? {
+            return to_json(&item, at);
+        }
+    }
+    // Anything else float-like.
     if let Ok(x) = v.extract::<f64>() {
         return to_json(&PyFloat::new(v.py(), x), at);
     }

@@ -34,6 +34,7 @@ pub fn dem_run<'py>(
     overwrite: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    crate::convert::existing(&scene)?;
     let s = DemScene::load(&scene).map_err(value_error)?;
     let text = std::fs::read_to_string(&scene)
         .map_err(|e| value_error(format!("{}: {e}", scene.display())))?;
@@ -109,6 +110,7 @@ pub fn dem_run<'py>(
 /// folder, for :func:`read_frames`).
 #[pyfunction]
 pub fn dem_read<'py>(py: Python<'py>, out: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    crate::convert::existing(&out)?;
     let summary_text = std::fs::read_to_string(out.join("summary.json")).map_err(|e| {
         value_error(format!(
             "{}: {e}: no finished DEM run here (run the scene first)",

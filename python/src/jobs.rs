@@ -502,6 +502,7 @@ fn stack<'py>(
 /// (T, H, W) float64 array of intensities in [0, 1], as ``granlat track`` reads them.
 #[pyfunction]
 pub fn read_frames<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    crate::convert::existing(&path)?;
     let frames = detached(py, |_| granlat::imaging::read_stack(&path))?.map_err(value_error)?;
     stack(py, frames)
 }
@@ -520,6 +521,7 @@ pub fn lammps_frames<'py>(
     height: &str,
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
     use granlat::dem::camera::HeightEstimate;
+    crate::convert::existing(&dump)?;
     let h = match height {
         "column" => HeightEstimate::Column,
         "top" => HeightEstimate::Top,

@@ -45,7 +45,7 @@ impl Scene {
         all.entry("name").or_insert_with(|| "python".into());
         let value = serde_json::Value::Object(all);
         let text = toml::to_string(&value).map_err(|e| value_error(format!("scene: {e}")))?;
-        Scene::parse(text, "<python>")
+        Scene::parse(text, granlat::schema::GENERATED)
     }
 
     /// A scene from TOML text (a scene file's contents).
@@ -54,11 +54,13 @@ impl Scene {
         Scene::parse(text, "<toml>")
     }
 
-    /// A scene from a TOML file (e.g. ``models/tongues_fd32.toml``).
+    /// A scene from a TOML file (e.g. ``models/tongues_fd32.toml``); a file that is not
+    /// there raises ``FileNotFoundError``, one that cannot be read ``PermissionError`` or
+    /// ``OSError`` (Python's own classes, with the path).
     #[staticmethod]
     fn read(path: PathBuf) -> PyResult<Scene> {
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| crate::convert::os_error(&path, e))?;
         Scene::parse(text, &path.display().to_string())
     }
 

@@ -110,6 +110,7 @@ impl Trajectory {
     /// Read a trajectory folder (meta.json, sites.npy, displacements.npy[, velocities.npy]).
     #[staticmethod]
     fn read(py: Python<'_>, path: PathBuf) -> PyResult<Trajectory> {
+        crate::convert::existing(&path)?;
         let t = py
             .detach(|| trajectory::Trajectory::read(&path))
             .map_err(value_error)?;

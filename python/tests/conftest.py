@@ -3,6 +3,7 @@ repository's release build, built here if it is missing), and small scenes."""
 
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -12,9 +13,18 @@ ROOT = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="session")
 def cli():
-    """Run the repository's `granlat` binary; returns the completed process."""
+    """Run the repository's `granlat` binary (GRANLAT_BIN, else target/release/granlat,
+    built here with cargo if it is missing, saying so); returns the completed process."""
     exe = Path(os.environ.get("GRANLAT_BIN", ROOT / "target" / "release" / "granlat"))
     if not exe.exists():
+        if "GRANLAT_BIN" in os.environ:
+            raise FileNotFoundError(f"GRANLAT_BIN={exe}: no such program")
+        print(
+            f"granlat tests: {exe} is missing: building it (cargo build --release, minutes "
+            "from nothing; set GRANLAT_BIN to use another build)",
+            file=sys.__stderr__,
+            flush=True,
+        )
         subprocess.run(
             ["cargo", "build", "--release", "--bin", "granlat"], cwd=ROOT, check=True
         )

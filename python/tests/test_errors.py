@@ -122,3 +122,48 @@ def test_a_chart_request_is_checked(tmp_path):
         granlat.excite(s, chart=dict(depths=4))
     with pytest.raises(ValueError, match="at least 2"):
         granlat.excite(s, chart=dict(rate_steps=1, depth_steps=4))
+
+
+@pytest.mark.parametrize(
+    "value",
+    [np.int64(8), np.int32(8), np.uint16(8), np.array(8)],
+)
+def test_numpy_scalars_are_the_values_they_hold(value):
+    """A numpy integer is an integer key's value (issue 43: np.int64(8) became 8.0 and was
+    refused); a numpy float and bool are a float's and a bool's, and an error of a scene
+    built from values names the key without a line of TOML the user never saw."""
+    s = granlat.Scene(
+        lattice={"size": value, "boundary": "periodic"},
+        coupling={"f_bz_hz": np.float32(1.5), "next_nearest_ratio": np.float64(0.1)},
+        initial={"thermal": np.bool_(False)},
+    )
+    assert s.size == 8
+    with pytest.raises(ValueError) as e:
+        granlat.Scene(lattice={"size": np.float64(8.5)}, coupling={"f_bz_hz": 1.0, "next_nearest_ratio": 0.1})
+    assert "lattice.size" in str(e.value) and "line" not in str(e.value), str(e.value)
+
+
+def test_contradictory_inputs_are_refused(tmp_path):
+    """fit takes a Trajectory or its arrays: both at once is an error, not a silent pick."""
+    u = np.zeros((32, 16, 2))
+    t = granlat.Trajectory(u, sample_hz=4.0)
+    for extra in [dict(displacements=u), dict(sample_hz=8.0), dict(boundary="free"), dict(spacing=2.0)]:
+        with pytest.raises(ValueError, match="contradict"):
+            granlat.fit(t, **extra)
+
+
+def test_missing_files_raise_pythons_own_classes(tmp_path):
+    """A path that is not there raises FileNotFoundError (with the path), as open() does."""
+    missing = tmp_path / "missing"
+    calls = [
+        lambda: granlat.Scene.read(str(missing) + ".toml"),
+        lambda: granlat.Trajectory.read(str(missing)),
+        lambda: granlat.read_frames(str(missing)),
+        lambda: granlat.lammps_frames(str(missing) + ".dump"),
+        lambda: granlat.dem_read(str(missing)),
+        lambda: granlat.dem_run(str(missing) + ".toml"),
+    ]
+    for call in calls:
+        with pytest.raises(FileNotFoundError) as e:
+            call()
+        assert str(missing) in str(e.value)

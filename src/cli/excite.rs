@@ -18,19 +18,19 @@ pub struct Args {
     #[arg(long)]
     pub chart: bool,
     /// Chart: lowest modulation rate f_mr in Hz [default: 0.05 × 2 f_max].
-    #[arg(long, value_parser = super::positive)]
+    #[arg(long, value_parser = super::positive, requires = "chart")]
     pub rate_min: Option<f64>,
     /// Chart: highest modulation rate f_mr in Hz [default: 1.2 × 2 f_max].
-    #[arg(long, value_parser = super::positive)]
+    #[arg(long, value_parser = super::positive, requires = "chart")]
     pub rate_max: Option<f64>,
     /// Chart: number of f_mr columns.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000))]
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000), requires = "chart")]
     pub rate_steps: u32,
     /// Chart: largest depth h, in (0, 1] (the smallest is 0).
-    #[arg(long, default_value_t = 1.0, value_parser = super::depth)]
+    #[arg(long, default_value_t = 1.0, value_parser = super::depth, requires = "chart")]
     pub depth_max: f64,
     /// Chart: number of depth rows.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000))]
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(2..=4000), requires = "chart")]
     pub depth_steps: u32,
 }
 

@@ -99,10 +99,31 @@ pub fn run(args: &Args) -> Result<(), String> {
             outcomes.len()
         ));
     }
+    // What ran, in full or in part, and what the budget left out.
+    let whole = outcomes
+        .iter()
+        .filter(|o| o.ran.starts_with(reproduce::DEM_SKIPPED))
+        .count();
+    let part = outcomes
+        .iter()
+        .filter(|o| o.jobs.iter().any(|j| j.wall_seconds.is_none()))
+        .count();
+    let ran = outcomes.len() - whole;
+    let budget_words = budget.map_or(String::new(), |b| format!(" over the budget of {b} s"));
     println!(
-        "reproduced {} scenes into {}",
+        "ran {ran} of {} scenes into {}{}{}",
         outcomes.len(),
-        args.results.display()
+        args.results.display(),
+        if part > 0 {
+            format!(", {part} of them in part (their jobs{budget_words} skipped)")
+        } else {
+            String::new()
+        },
+        if whole > 0 {
+            format!("; skipped {whole}{budget_words} (`reproduce --all` runs them; their last results stay)")
+        } else {
+            String::new()
+        }
     );
     Ok(())
 }

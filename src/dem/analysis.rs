@@ -77,6 +77,11 @@ pub struct DemAnalysis {
     /// Measured / predicted − 1.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wavelength_rel_diff: Option<f64>,
+    /// The measured wavelength is the box's lowest Fourier mode (|k| < 1.5 · 2π/L: the
+    /// structure factor's peak ring is the first one the box has), so the box, not the
+    /// pattern, sets it: a larger box would resolve the pattern's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelength_box_limited: Option<bool>,
 }
 
 /// The grain path against the camera path on the same run (`analysis.grain_path`).
@@ -208,10 +213,15 @@ pub fn analyse_frames(
         wavelength_mm: Some(lambda * scene.dem.grains.diameter_mm),
         wavelength_predicted_d: Some(predicted),
         wavelength_rel_diff: Some(lambda / predicted - 1.0),
+        wavelength_box_limited: Some(1.5 * lambda > side),
         ..DemAnalysis::default()
     };
     let sample_hz = scene.dem.plate.drive_hz / 2.0;
-    let lead = format!("λ = {lambda:.2} d (predicted {predicted:.2} d)");
+    let lead = if 1.5 * lambda > side {
+        format!("λ = {lambda:.2} d is the box's lowest Fourier mode (box {side:.1} d): the box sets it, not the pattern (predicted {predicted:.2} d; a larger box resolves it)")
+    } else {
+        format!("λ = {lambda:.2} d (predicted {predicted:.2} d)")
+    };
     // A periodic box whose pattern is not an n x n block of it (rotated, or not a whole
     // number of wavelengths across) is tracked as an open block of the sites it shows.
     let (tracked, incommensurate) = {

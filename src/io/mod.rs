@@ -336,6 +336,37 @@ pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Resul
     write_atomic(path, text.as_bytes())
 }
 
+/// Write `value` as pretty JSON to `path` ([`write_json`]) unless the file there already
+/// holds the same record but for the top-level keys `timings` (wall times, threads): a
+/// re-run that reproduces a record leaves the file — and the wall time of the run that
+/// made it — as it was, so committed results change only when their numbers do.
+pub fn write_json_record<T: serde::Serialize + ?Sized>(
+    path: &Path,
+    value: &T,
+    timings: &[&str],
+) -> Result<(), WriteError> {
+    let new = serde_json::to_value(value).map_err(|e| WriteError {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    })?;
+    let old: Option<serde_json::Value> = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let without = |v: &serde_json::Value| {
+        let mut v = v.clone();
+        if let Some(m) = v.as_object_mut() {
+            for k in timings {
+                m.remove(*k);
+            }
+        }
+        v
+    };
+    if old.is_some_and(|o| without(&o) == without(&new)) {
+        return Ok(());
+    }
+    write_json(path, &new)
+}
+
 /// Write `data` (C order, `shape`) to `path` as an NPY file, atomically ([`write_atomic`]),
 /// streamed ([`write_npy_f64`]): never held twice in memory.
 pub fn write_npy(path: &Path, shape: &[usize], data: &[f64]) -> Result<(), WriteError> {

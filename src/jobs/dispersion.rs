@@ -7,7 +7,7 @@ use crate::scene::Scene;
 
 /// Units of the tables (dispersion.json's `units`).
 pub const UNITS: &str =
-    "frequencies in Hz; k, kx, ky, path_position in 1/(length unit of lattice.spacing)";
+    "frequencies in Hz; k, kx, ky, path_position in 1/(length unit of lattice.spacing); k1 and k2 in (mass unit of lattice.mass) s^-2 (k/m in s^-2 for the default unit mass)";
 
 /// One lattice's dispersion: the tables, the lattice they are of, and its summary.
 #[derive(Debug, Clone)]
@@ -33,9 +33,9 @@ pub struct DispersionSummary {
     pub f_bz_hz: f64,
     /// Highest normal mode (Hz).
     pub highest_mode_hz: f64,
-    /// Nearest-neighbour spring constant k1.
+    /// Nearest-neighbour spring constant k1 = m (π f_BZ)² (mass units of m per s²).
     pub k1: f64,
-    /// Next-nearest-neighbour spring constant k2.
+    /// Next-nearest-neighbour spring constant k2 (mass units of m per s²).
     pub k2: f64,
     /// Band frequency at M (Hz).
     pub m_point_hz: f64,

@@ -311,6 +311,9 @@ impl Simulated {
             wall_seconds: wall,
         };
         let mut warnings = Vec::new();
+        if let Some(w) = sim.initial_state_warning() {
+            warnings.push(format!("{}: {w}", self.label));
+        }
         if let Some(d) = drift {
             let tol = sim.tolerance;
             if d > tol && !sim.modal {

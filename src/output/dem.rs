@@ -642,12 +642,16 @@ pub fn run_scene(
     done.wall_before = wall;
     let state = serde_json::to_vec(&done).unwrap_or_default();
     io::write_atomic(&out.join(STATE), &checkpoint::to_bytes(sys, &fp, &state))?;
-    io::write_json(&out.join("summary.json"), &summary)?;
+    io::write_json_record(&out.join("summary.json"), &summary, TIMINGS)?;
     // The run is complete and its outputs are written: the checkpoint has nothing left
     // to resume (state.bin holds the end).
     let _ = std::fs::remove_file(&ckpt);
     Ok(summary)
 }
+
+/// The keys of summary.json that time a run rather than describe it: a re-run whose
+/// summary differs only in them leaves the file as it was ([`io::write_json_record`]).
+const TIMINGS: &[&str] = &["wall_s", "ns_per_particle_step", "threads"];
 
 /// Refused when the finished run in `out` measured its trajectory on the grains and the
 /// grains of its strobes are neither there nor measured in its trajectory/ (grains/ is

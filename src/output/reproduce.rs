@@ -49,13 +49,16 @@ impl SceneOutcome {
     }
 }
 
+/// How the `ran` of a DEM scene left out for the budget begins ([`dem_skipped`]).
+pub const DEM_SKIPPED: &str = "DEM skipped";
+
 /// Why reproduce skips DEM scene `scene` (file `file`) at `budget` seconds, or None
 /// when it runs it: its estimated cost ([`dem_estimate_seconds`]) over the budget.
 pub fn dem_skipped(scene: &DemScene, file: &Path, budget: Option<f64>) -> Option<String> {
     let estimate = dem_estimate_seconds(scene);
     let b = budget.filter(|&b| estimate > b)?;
     Some(format!(
-        "DEM skipped: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `reproduce --all`; results/{}/ keeps the last run)",
+        "{DEM_SKIPPED}: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `reproduce --all`; results/{}/ keeps the last run)",
         file.display(),
         scene.name
     ))

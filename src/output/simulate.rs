@@ -194,7 +194,7 @@ fn write_files(run: &SimRun, dir: &Path, trajectory: Option<bool>) -> Result<(),
         None => {}
     }
     csv.write(&dir.join("observables.csv"))?;
-    io::write_json(&dir.join("summary.json"), &run.summary)?;
+    io::write_json_record(&dir.join("summary.json"), &run.summary, &["wall_seconds"])?;
     Ok(())
 }
 

@@ -105,7 +105,7 @@ fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> R
     super::legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
-/// Right panel (periodic): the (1,1)_T branch in the paper's unit 4π/(√2 a N).
+/// Right panel (periodic): the (1,1)_T branch in the paper's unit 4π/(√2 a n) (its N is n).
 fn branch_11t<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     d: &Dispersion,
@@ -117,7 +117,7 @@ fn branch_11t<DB: DrawingBackend>(
     let top = 1.15 * f_bz;
     let mut chart = super::chart_on(
         area,
-        format!("(1,1)_T branch, N = {n} rows (as the paper's Fig. 2(a))"),
+        format!("(1,1)_T branch, n = {n} rows (the paper's N; its Fig. 2(a))"),
         22,
     )
     .margin(18)
@@ -127,7 +127,7 @@ fn branch_11t<DB: DrawingBackend>(
     .map_err(text)?;
     chart
         .configure_mesh()
-        .x_desc("k  (units of 4π/(√2 a N))")
+        .x_desc("k  (units of 4π/(√2 a n), n sites per side)")
         .x_label_formatter(&|k| format!("{k:.0}"))
         .y_desc("frequency f_L (Hz)")
         .label_style(super::font(20))

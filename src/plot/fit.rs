@@ -33,7 +33,7 @@ pub fn draw<DB: DrawingBackend>(
         .map_err(text)?;
     chart
         .configure_mesh()
-        .x_desc("k  (units of 4π/(√2 a N))")
+        .x_desc("k  (units of 4π/(√2 a n), n sites per side)")
         .y_desc("frequency f_L (Hz)")
         .x_labels((edge as usize + 2).min(12))
         .x_label_formatter(&|k| crate::io::sig(*k, 3))

@@ -233,6 +233,9 @@ pub fn colour_bar<DB: DrawingBackend>(
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        // A visible tick beside each value: the default 1–2 px mark read as a full stop
+        // after the number ("1.4.").
+        .set_all_tick_mark_size(px(6))
         .y_desc(label)
         .label_style(font(14))
         .axis_desc_style(font(16))

@@ -95,6 +95,7 @@ fn draw<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .disable_mesh()
+        .set_all_tick_mark_size(super::px(6))
         .x_desc(xlabel)
         .y_desc(ylabel)
         .label_style(super::font(16))

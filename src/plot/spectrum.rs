@@ -126,7 +126,7 @@ pub fn draw_kf<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_desc("k  (units of 4π/(√2 a N))")
+        .x_desc("k  (units of 4π/(√2 a n), n sites per side)")
         .y_desc("frequency f (Hz)")
         .label_style(super::font(16))
         .axis_desc_style(super::font(18))

@@ -5,6 +5,7 @@
 
 pub mod numbers;
 mod toml_text;
+pub use toml_text::GENERATED;
 mod validator;
 
 pub(crate) use toml_text::{parse_toml, read_text};

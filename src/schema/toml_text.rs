@@ -91,7 +91,7 @@ fn key_error(file: &str, key: &str, message: &str, line: usize) -> SceneError {
         return SceneError::Key {
             file: file.into(),
             key: full,
-            message: format!("unknown key (line {line}){allowed}"),
+            message: format!("unknown key{}{allowed}", at_line(file, line)),
         };
     }
     SceneError::Key {
@@ -101,7 +101,20 @@ fn key_error(file: &str, key: &str, message: &str, line: usize) -> SceneError {
         } else {
             key.into()
         },
-        message: format!("{message} (line {line})"),
+        message: format!("{message}{}", at_line(file, line)),
+    }
+}
+
+/// The name of a scene built from values (Python's keyword arguments and dicts): its
+/// TOML text is generated, so its errors name the key and not a line of it.
+pub const GENERATED: &str = "<python>";
+
+/// " (line N)" for a scene file or text a user wrote; nothing for a [`GENERATED`] one.
+fn at_line(file: &str, line: usize) -> String {
+    if file == GENERATED {
+        String::new()
+    } else {
+        format!(" (line {line})")
     }
 }
 
