@@ -107,7 +107,7 @@ def test_job_arguments_are_checked(tmp_path):
         granlat.track(np.zeros((2, 16, 16), dtype=complex), sample_hz=8.0)
     with pytest.raises(ValueError, match="no square lattice|2 x 2"):
         granlat.track(frames, sample_hz=8.0)  # blank frames
-    with pytest.raises(ValueError, match="no such|No such|cannot"):
+    with pytest.raises(FileNotFoundError, match="missing"):
         granlat.Trajectory.read(tmp_path / "missing")
     with pytest.raises(ValueError, match="summary.json"):
         granlat.dem_read(tmp_path)

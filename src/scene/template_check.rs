@@ -2,14 +2,20 @@
 //! against the code that reads scenes:
 //! - every key each section accepts appears in the template, set or commented out;
 //! - every key set in a template is required (removing its line makes the scene an
-//!   error) or shows the code's default (removing its line changes nothing the run reads).
+//!   error), shows the code's default (removing its line changes nothing the run reads),
+//!   or says `(default X)` in its comment: removing its line gives what the value X gives
+//!   (`none`: removing it is allowed; the key is then absent).
 
 use super::TEMPLATE;
 use crate::dem::scene::{DemScene, TEMPLATE as DEM_TEMPLATE};
 
-/// The active `key = value` lines of a template: (line index, key).
-fn active_keys(text: &str) -> Vec<(usize, String)> {
-    text.lines()
+/// The active `key = value` lines of a template: (line index, key, the default its
+/// comment names — the word after "default" on its line or on the comment lines that
+/// continue it).
+fn active_keys(text: &str) -> Vec<(usize, String, Option<String>)> {
+    let lines: Vec<&str> = text.lines().collect();
+    lines
+        .iter()
         .enumerate()
         .filter_map(|(i, l)| {
             let l = l.trim_start();
@@ -17,9 +23,71 @@ fn active_keys(text: &str) -> Vec<(usize, String)> {
                 return None;
             }
             let (key, _) = l.split_once('=')?;
-            Some((i, key.trim().to_string()))
+            // The line's comment and its continuation lines (indented comments).
+            let mut comment = l.split_once('#').map_or("", |c| c.1).to_string();
+            for next in &lines[i + 1..] {
+                let t = next.trim_start();
+                if !(next.starts_with(' ') && t.starts_with('#')) {
+                    break;
+                }
+                comment.push(' ');
+                comment.push_str(t.trim_start_matches('#'));
+            }
+            let default = comment.split_once("default").map(|(_, rest)| {
+                rest.trim_start_matches(':')
+                    .split_whitespace()
+                    .next()
+                    .unwrap_or("")
+                    .trim_end_matches([')', ';', ',', ':'])
+                    .to_string()
+            });
+            Some((i, key.trim().to_string(), default))
         })
         .collect()
+}
+
+/// The text with line `at` set to `key = value`.
+fn with_value(text: &str, at: usize, key: &str, value: &str) -> String {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == at {
+                format!("{key} = {value}\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect()
+}
+
+/// The law for one template: `parse` gives what a run reads of a scene text (resolved,
+/// every default applied), or None when the text is not a scene.
+fn check_defaults(template: &str, parse: &dyn Fn(&str) -> Option<String>) {
+    let resolved = parse(template).expect("the template parses");
+    for (line, key, default) in active_keys(template) {
+        let without = parse(&without_line(template, line));
+        let here = format!("`{key}` (template line {})", line + 1);
+        match (without, default.as_deref()) {
+            // Required: the scene is an error without it.
+            (None, _) => {}
+            (Some(_), Some("none")) => {}
+            // A default named as a value ("(default 0)") is what leaving the line out
+            // gives; one named in words ("[default 2/7, LAMMPS's]") is the value shown.
+            (Some(w), Some(d)) => match parse(&with_value(template, line, &key, d)) {
+                Some(named) => {
+                    assert_eq!(
+                        w, named,
+                        "{here}: left out it is not its stated default {d}"
+                    )
+                }
+                None => assert_eq!(w, resolved, "{here}: left out it is not the value shown"),
+            },
+            (Some(w), None) => assert_eq!(
+                w, resolved,
+                "{here} shows a value that is not its default, and names none"
+            ),
+        }
+    }
 }
 
 /// The text without line `skip`.
@@ -150,35 +218,21 @@ fn every_key_the_parser_accepts_is_in_the_templates() {
 }
 
 #[test]
-fn a_set_key_of_the_lattice_template_is_required_or_its_default() {
-    let base = super::Scene::from_toml_str(TEMPLATE, "template").expect("the template parses");
-    let resolved = format!("{base:?}");
-    for (line, key) in active_keys(TEMPLATE) {
-        let text = without_line(TEMPLATE, line);
-        if let Ok(s) = super::Scene::from_toml_str(&text, "template") {
-            assert_eq!(
-                format!("{s:?}"),
-                resolved,
-                "`{key}` (template line {}) shows a value that is not its default",
-                line + 1
-            );
-        }
-    }
+fn a_set_key_of_the_lattice_template_is_required_or_says_its_default() {
+    check_defaults(TEMPLATE, &|text| {
+        let s = super::Scene::from_toml_str(text, "template").ok()?;
+        // The [ask] flags' defaults depend on the other sections: what a run reads of
+        // them is the job list.
+        let jobs = crate::plan::jobs(&s);
+        Some(format!("{:?} {jobs:?}", super::Scene { ask: None, ..s }))
+    });
 }
 
 #[test]
-fn a_set_key_of_the_dem_template_is_required_or_its_default() {
-    let base = DemScene::from_toml_str(DEM_TEMPLATE, "template").expect("the template parses");
-    let resolved = dem_resolved(&base);
-    for (line, key) in active_keys(DEM_TEMPLATE) {
-        let text = without_line(DEM_TEMPLATE, line);
-        if let Ok(s) = DemScene::from_toml_str(&text, "template") {
-            assert_eq!(
-                dem_resolved(&s),
-                resolved,
-                "`{key}` (template line {}) shows a value that is not its default",
-                line + 1
-            );
-        }
-    }
+fn a_set_key_of_the_dem_template_is_required_or_says_its_default() {
+    check_defaults(DEM_TEMPLATE, &|text| {
+        DemScene::from_toml_str(text, "template")
+            .ok()
+            .map(|s| format!("{} {:?}", dem_resolved(&s), s.description))
+    });
 }
