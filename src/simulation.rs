@@ -273,6 +273,18 @@ impl Simulation {
         })
     }
 
+    /// Why the scene's `[bath]` does nothing, if it does not: the Langevin force
+    /// √(2 m γ k_B T) vanishes without damping.
+    pub fn idle_bath_warning(&self) -> Option<String> {
+        let b = self.system.bath.as_ref()?;
+        (b.temperature > 0.0 && self.system.damping == 0.0).then(|| {
+            format!(
+                "bath.temperature = {} with damping.rate = 0: the bath's force √(2 m γ k_B T) is zero, so it does nothing; give damping.rate > 0 (initial.thermal = true starts the lattice thermal with or without one)",
+                crate::io::num(b.temperature)
+            )
+        })
+    }
+
     /// Wall-time estimate in seconds: the modal tier from its transforms; an integrator
     /// as its evaluations (fixed step: per step × steps; a pair: the pilot of
     /// [`analysis::pilot_run`] at its rtol) × [`evaluation_seconds`].

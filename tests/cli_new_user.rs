@@ -565,3 +565,44 @@ fn messages_name_what_was_given_and_print_no_infinity() {
     assert_eq!(r.code, Some(0), "{}", r.stderr);
     assert!(r.stderr.contains("starts melted"), "{}", r.stderr);
 }
+
+/// Found by the second new-user pass of issue 43: a `[bath]` without damping does nothing
+/// and says so; a fit written away from its trajectory/ (`fit --out`) still predicts (its
+/// fit.json names the lattice).
+#[test]
+fn the_third_pass_findings_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let bath = "[bath]\ntemperature = 1e-3\nseed = 1\n[initial]\nthermal = true\n[run]\nduration = 8.0\nsample_hz = 8.0\n";
+    std::fs::write(p.join("b.toml"), format!("{GOOD_SCENE}{bath}")).unwrap();
+    let r = granlat(p, &["simulate", "b.toml", "--out", "b"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("damping.rate = 0") && r.stderr.contains("does nothing"),
+        "{}",
+        r.stderr
+    );
+    let damped = bath.replace("[bath]", "[damping]\nrate = 0.3\n[bath]");
+    std::fs::write(p.join("d.toml"), format!("{GOOD_SCENE}{damped}")).unwrap();
+    let r = granlat(p, &["simulate", "d.toml", "--out", "d"]);
+    assert!(!r.stderr.contains("does nothing"), "{}", r.stderr);
+    let r = granlat(p, &["fit", "d/trajectory", "--out", "elsewhere"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let r = granlat(
+        p,
+        &[
+            "predict",
+            "elsewhere/fit.json",
+            "--drive-hz",
+            "32",
+            "--rate-hz",
+            "4",
+            "--depth",
+            "0.1",
+            "--samples",
+            "4",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(p.join("elsewhere/prediction/prediction.json").exists());
+}

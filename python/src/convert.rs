@@ -127,12 +127,12 @@ pub fn to_json(v: &Bound<'_, PyAny>, at: &str) -> PyResult<serde_json::Value> {
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(Value::Array(items));
     }
-    // numpy scalars (and 0-d arrays) as the Python value they hold: np.int64(8) is the
-    // integer 8, np.bool_ a bool, np.float32 a float.
-    if v.hasattr("dtype")? && v.hasattr("item")? {
-        let item = v.call_method0("item")?;
-        if !item.hasattr("dtype")? {
-            return to_json(&item, at);
+    // numpy scalars and arrays as the Python values they hold (`tolist`): np.int64(8) is
+    // the integer 8, np.bool_ a bool, np.float32 a float, an array a list.
+    if v.hasattr("dtype")? && v.hasattr("tolist")? {
+        let plain = v.call_method0("tolist")?;
+        if !plain.hasattr("dtype")? {
+            return to_json(&plain, at);
         }
     }
     // Anything else float-like.

@@ -138,6 +138,13 @@ def test_numpy_scalars_are_the_values_they_hold(value):
         initial={"thermal": np.bool_(False)},
     )
     assert s.size == 8
+    # An array is the list it holds.
+    s = granlat.Scene(
+        lattice={"size": 8, "boundary": "periodic"},
+        coupling={"f_bz_hz": 1.5, "next_nearest_ratio": 0.1},
+        sweep={"key": "damping.rate", "values": np.array([0.1, 0.3])},
+    )
+    assert len(s.variants) == 2
     with pytest.raises(ValueError) as e:
         granlat.Scene(lattice={"size": np.float64(8.5)}, coupling={"f_bz_hz": 1.0, "next_nearest_ratio": 0.1})
     assert "lattice.size" in str(e.value) and "line" not in str(e.value), str(e.value)

@@ -364,7 +364,8 @@ pub fn write_json_record<T: serde::Serialize + ?Sized>(
     if old.is_some_and(|o| without(&o) == without(&new)) {
         return Ok(());
     }
-    write_json(path, &new)
+    // The typed value, in its own key order (a `Value` would sort the keys).
+    write_json(path, value)
 }
 
 /// Write `data` (C order, `shape`) to `path` as an NPY file, atomically ([`write_atomic`]),

@@ -132,6 +132,9 @@ pub struct ModelTruth {
 /// fit.json. Fields in alphabetical order, the order of the file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FitRecord {
+    /// The fitted lattice's boundary ("periodic", "fixed", "free").
+    #[serde(default)]
+    pub boundary: Option<String>,
     /// What the fit should be read with ([`crate::fit::caveats::caveats`]), one sentence
     /// each; empty when every check of the record passed.
     pub caveats: Vec<String>,
@@ -179,6 +182,10 @@ pub struct FitRecord {
     pub sample_hz: f64,
     /// Samples in the record.
     pub samples: usize,
+    /// n of the fitted n x n lattice (with `boundary`: what `granlat predict` needs of
+    /// the record, so a fit written away from its trajectory/ still predicts).
+    #[serde(default)]
+    pub size: Option<usize>,
     /// Where the trajectory came from.
     pub source: String,
     /// √⟨|ū|²⟩ of the record's uniform translation ū(t), the mean displacement of all
@@ -247,6 +254,7 @@ impl FitRecord {
         let sp = springs.ok();
         let truth = |k: &str| traj.extra.get(k).cloned().unwrap_or(Value::Null);
         FitRecord {
+            boundary: Some(traj.boundary.to_string()),
             caveats: Vec::new(),
             damping_chi2_dof: f64::NAN,
             damping_rate: f64::NAN,
@@ -277,6 +285,7 @@ impl FitRecord {
             record_seconds: traj.samples() as f64 / traj.sample_hz,
             sample_hz: traj.sample_hz,
             samples: traj.samples(),
+            size: Some(traj.size),
             source: traj.source.clone(),
             translation_rms_a: 0.0,
             translation_removed: false,

@@ -209,6 +209,12 @@ pub struct FitNumbers {
     /// Where the record came from.
     #[serde(default)]
     pub source: String,
+    /// n of the fitted n x n lattice (absent in records written before it was kept).
+    #[serde(default)]
+    pub size: Option<usize>,
+    /// Its boundary (likewise).
+    #[serde(default)]
+    pub boundary: Option<String>,
 }
 
 impl From<&super::fit::FitRecord> for FitNumbers {
@@ -224,6 +230,8 @@ impl From<&super::fit::FitRecord> for FitNumbers {
             damping_rate: finite(r.damping_rate),
             damping_rate_stderr: finite(r.damping_rate_stderr),
             source: r.source.clone(),
+            size: r.size,
+            boundary: r.boundary.clone(),
         }
     }
 }

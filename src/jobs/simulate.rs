@@ -311,7 +311,10 @@ impl Simulated {
             wall_seconds: wall,
         };
         let mut warnings = Vec::new();
-        if let Some(w) = sim.initial_state_warning() {
+        for w in [sim.initial_state_warning(), sim.idle_bath_warning()]
+            .into_iter()
+            .flatten()
+        {
             warnings.push(format!("{}: {w}", self.label));
         }
         if let Some(d) = drift {

@@ -35,14 +35,27 @@ pub fn read_fit(path: &Path) -> Result<(PathBuf, FitNumbers, FittedLattice), Out
     let text = std::fs::read_to_string(&file).map_err(|e| fail(e.to_string()))?;
     let record: FitNumbers = serde_json::from_str(&text)
         .map_err(|e| fail(format!("not a fit.json of `granlat fit` ({e})")))?;
-    let traj =
-        crate::trajectory::Trajectory::read(&folder(&file).join("trajectory")).map_err(|e| {
-            fail(format!(
-                "the fitted record's trajectory/ gives its lattice: {e}"
-            ))
-        })?;
-    let fit = FittedLattice::from_fit(&record, traj.size, traj.boundary)
-        .map_err(|e| fail(e.to_string()))?;
+    // The lattice: fit.json's own record of it, else (older fits) the trajectory/
+    // beside it.
+    let given = record.size.zip(
+        record
+            .boundary
+            .as_deref()
+            .and_then(|b| b.parse::<crate::lattice::Boundary>().ok()),
+    );
+    let (size, boundary) = match given {
+        Some(l) => l,
+        None => {
+            let traj = crate::trajectory::Trajectory::read(&folder(&file).join("trajectory"))
+                .map_err(|e| {
+                    fail(format!(
+                        "the fitted record's trajectory/ gives its lattice (this fit.json names none): {e}"
+                    ))
+                })?;
+            (traj.size, traj.boundary)
+        }
+    };
+    let fit = FittedLattice::from_fit(&record, size, boundary).map_err(|e| fail(e.to_string()))?;
     Ok((file, record, fit))
 }
 
