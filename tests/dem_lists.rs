@@ -158,10 +158,13 @@ fn rows_and_reverse_rows_follow_the_ids_whatever_the_memory_order() {
     assert_eq!(got, brute_force(&geo, &x, &r, 0.3));
 }
 
-fn shaken_bed(skin: f64, steps: usize) -> Bed {
+fn shaken_bed_sides(skin: f64, steps: usize, sides: &str) -> Bed {
     let sc = DemScene::from_toml_str(
-        "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
-         [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\n[dem.run]\nperiods = 1\n",
+        &format!(
+            "name = \"lists\"\n[dem.grains]\ndiameter_mm = 1.0\npolydispersity = 0.1\n\
+             [dem.plate]\ngamma = 3.0\ndrive_hz = 25.0\n[dem.layer]\ndepth = 3.0\nbox = 14.0\n\
+             sides = \"{sides}\"\n[dem.run]\nperiods = 1\n"
+        ),
         "lists",
     )
     .unwrap();
@@ -175,15 +178,33 @@ fn shaken_bed(skin: f64, steps: usize) -> Bed {
     s
 }
 
+/// Law: the forces never depend on when the list is rebuilt, only the cost does — and
+/// the list the engine keeps (rebuilt when a pair may be missing, D₁ + D₂ ≥ skin, unless
+/// the exact check of the hot grains finds every touching pair listed) is complete at
+/// every step: the trajectory equals the one with every pair listed, to the bit, with
+/// periodic sides and with walls. The thin skin makes the check run hundreds of times.
 #[test]
 fn trajectory_does_not_depend_on_the_verlet_skin() {
+    for sides in ["periodic", "walls"] {
+        skin_does_not_matter(sides);
+    }
+}
+
+fn skin_does_not_matter(sides: &str) {
     // Half a drive period: the bed is lifted, thrown and lands, grains slide and roll
     // (tangential histories), and the thin skin forces many rebuilds.
     let steps = 1200;
     // More than 512 grains: the sweeps and the history carry split into tasks.
-    let thin = shaken_bed(0.02, steps);
+    let thin = shaken_bed_sides(0.02, steps, sides);
+    let c = thin.cost();
+    assert!(
+        c.checks > 100,
+        "{sides}: the check of the hot grains ran {} times",
+        c.checks
+    );
+    assert!(c.builds > 50, "{sides}: {} builds", c.builds);
     // A skin larger than the box: every pair is in the list from the start.
-    let all = shaken_bed(20.0, steps);
+    let all = shaken_bed_sides(20.0, steps, sides);
     let n = thin.len();
     assert!(n > 600, "{n} grains");
     assert_eq!(

@@ -90,19 +90,20 @@ pub fn run(args: &Args) -> Result<(), String> {
             args.threads,
             args.state.display()
         );
-        println!("| period | wall (s) | grain sweeps (s) | pair forces (s) | list builds (s) | builds | pairs listed |");
-        println!("|---|---|---|---|---|---|---|");
+        println!("| period | wall (s) | grain sweeps (s) | pair forces (s) | list builds (s) | builds | checks | pairs listed |");
+        println!("|---|---|---|---|---|---|---|---|");
         for k in 1..=args.periods {
             let (c0, start) = (s.cost(), Instant::now());
             steps(&mut s, per)?;
             let wall = start.elapsed().as_secs_f64();
             let d = s.cost().since(&c0);
             println!(
-                "| {k} | {wall:.2} | {:.2} | {:.2} | {:.2} | {} | {} |",
+                "| {k} | {wall:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {} |",
                 d.grain_sweeps,
                 d.pair_forces,
                 d.list_build,
                 d.builds,
+                d.checks,
                 s.pair_count()
             );
         }

@@ -477,7 +477,7 @@ fn install(template: &mut Bed, saved: &Saved) -> Result<(), CheckpointError> {
         s.hist[p] = h;
     }
     s.slots = vec![[0.0; 6]; s.pairs.len()];
-    s.touching = vec![false; s.pairs.len()];
+    s.touching = vec![true; s.pairs.len()];
     s.pre_kicked = true;
     *template = s;
     Ok(())

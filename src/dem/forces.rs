@@ -162,8 +162,10 @@ impl Bed {
                 let o = k * plen;
                 for (q, ((h, slot), t)) in hs.iter_mut().zip(ss.iter_mut()).zip(ts).enumerate() {
                     let (i, j) = (pairs.first[o + q] as usize, pairs.second[o + q] as usize);
-                    // A pair apart writes only its flag (most listed pairs are apart).
-                    *t = match pair_force(p, &geo, [x, v, w], r, m, i, j, h) {
+                    // A pair apart writes only its flag (most listed pairs are apart); its
+                    // history is read only when it touched at the last sweep (else it is
+                    // already clear).
+                    *t = match pair_force(p, &geo, [x, v, w], r, m, i, j, h, *t) {
                         Some((fc, tc)) => {
                             *slot = [fc[0], fc[1], fc[2], tc[0], tc[1], tc[2]];
                             true
@@ -229,7 +231,8 @@ impl Bed {
 }
 
 /// The force on grain i from grain j and the torque on i per unit radius (−n × F_t),
-/// or `None` when they do not touch (the history `h` is then cleared).
+/// or `None` when they do not touch (the history `h` is then cleared; `touched`: the pair
+/// touched at the last sweep, or may have — a pair that did not has a clear history).
 ///
 /// The force on j is exactly minus this one (Newton's third law), and the torque on j
 /// per unit radius is the same.
@@ -244,15 +247,17 @@ fn pair_force(
     i: usize,
     j: usize,
     h: &mut History,
+    touched: bool,
 ) -> Option<([f64; 3], [f64; 3])> {
     let d = geo.separation(x[i], x[j]);
     let rsq = dot(d, d);
     let (ri, rj) = (r[i], r[j]);
     let rs = ri + rj;
     if rsq >= rs * rs {
-        // Most listed pairs do not touch: a cleared history (all bits zero, so a −0.0
-        // is still cleared to +0.0, as an unconditional store would) is not stored again.
-        if h.iter().any(|x| x.to_bits() != 0) {
+        // Most listed pairs do not touch: the history of a pair that did not touch at
+        // the last sweep is clear already (it is neither read nor stored); that of one
+        // that did is cleared.
+        if touched {
             *h = [0.0; 4];
         }
         return None;

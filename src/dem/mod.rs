@@ -54,7 +54,7 @@ pub mod verdict;
 pub use diagnostics::Totals;
 
 use contact::{History, Law};
-use neighbor::{Geometry, PairList};
+use neighbor::{Cells, Geometry, PairList};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
@@ -253,6 +253,9 @@ pub struct Bed {
     /// Half-step kick factors per grain: ½Δt/m and ½Δt/I (derived from m, r, Δt).
     kick: Vec<[f64; 2]>,
     pairs: PairList,
+    /// The cells of the last list build (its positions, current memory order): the check
+    /// of a list the displacements may have outgrown looks grains up in them.
+    cells: Cells,
     hist: Vec<History>,
     /// History of each grain's plate contact.
     plate_hist: Vec<History>,
@@ -290,6 +293,9 @@ pub struct StepCost {
     pub list_build: f64,
     /// Verlet-list builds.
     pub builds: u64,
+    /// Steps at which the displacements could have outgrown the list and the hot grains
+    /// were checked instead of a rebuild (the list held).
+    pub checks: u64,
 }
 
 impl StepCost {
@@ -300,6 +306,7 @@ impl StepCost {
             pair_forces: self.pair_forces - earlier.pair_forces,
             list_build: self.list_build - earlier.list_build,
             builds: self.builds - earlier.builds,
+            checks: self.checks - earlier.checks,
         }
     }
 }
@@ -425,6 +432,7 @@ impl Bed {
             tq: vec![[0.0; 3]; n],
             kick: Vec::new(),
             pairs: PairList::default(),
+            cells: Cells::default(),
             hist: Vec::new(),
             plate_hist: vec![[0.0; 4]; n],
             side_hist: vec![[[0.0; 4]; 4]; n],

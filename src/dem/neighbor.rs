@@ -54,7 +54,7 @@ fn wrap(d: f64, l: f64) -> f64 {
 /// (c_x − 1, c_x, c_x + 1) of a row are one run of keys (nine runs per grain). Heights
 /// are counted from the lowest grain and clamped: a stray grain far above the layer
 /// lands in the top cell instead of stretching the grid.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Grid {
     lo: [f64; 3],
     width: [f64; 3],
@@ -102,7 +102,7 @@ impl Grid {
 }
 
 /// The grains grouped by cell for one list build.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Cells {
     grid: Grid,
     skin: f64,
@@ -151,6 +151,31 @@ impl Cells {
     /// (new memory index k holds the grain at old index `order()[k]`).
     pub fn order(&self) -> &[u32] {
         &self.members
+    }
+
+    /// Visit every grain (memory index) of the 27 cells around point `p` (or fewer, at
+    /// the walls and in boxes of fewer than three cells along an axis; each cell once).
+    /// A grain of the build within a cell width (per axis) of `p` is visited.
+    pub fn around(&self, geo: &Geometry, p: [f64; 3], mut visit: impl FnMut(u32)) {
+        let mut q = p;
+        if geo.periodic {
+            q[0] = q[0].rem_euclid(geo.lx);
+            q[1] = q[1].rem_euclid(geo.ly);
+        }
+        let [ncx, ncy, ncz] = self.grid.n;
+        let c = self.grid.key(&q) as usize;
+        let (cx, rest) = (c % ncx, c / ncx);
+        let (cz, cy) = (rest % ncz, rest / ncz);
+        for ky in axis_neighbours(ncy, geo.periodic, cy) {
+            for kz in axis_neighbours(ncz, false, cz) {
+                for kx in axis_neighbours(ncx, geo.periodic, cx) {
+                    let k = (ky * ncz + kz) * ncx + kx;
+                    for &m in &self.members[self.start[k] as usize..self.start[k + 1] as usize] {
+                        visit(m);
+                    }
+                }
+            }
+        }
     }
 
     /// The same grouping after the grains were moved into [`Cells::order`].
@@ -218,6 +243,14 @@ impl PairList {
     /// The partners j of grain i (memory indices) with id(j) > id(i), by id.
     pub fn row(&self, i: usize) -> &[u32] {
         &self.second[self.start[i]..self.start[i + 1]]
+    }
+
+    /// Whether grains i and j (memory indices, ids `idi`, `idj`) are a listed pair.
+    pub fn lists(&self, i: usize, idi: u32, j: usize, idj: u32) -> bool {
+        let (a, b) = if idi < idj { (i, idj) } else { (j, idi) };
+        self.second_id[self.start[a]..self.start[a + 1]]
+            .binary_search(&b)
+            .is_ok()
     }
 
     /// The pairs (k, j) in which grain j is second, as pair indices, by id of k.
@@ -298,13 +331,14 @@ impl PairList {
         // Rows of consecutive grains in parallel tasks; each task returns its row
         // lengths, second members and their ids, concatenated below in memory order.
         let chunk = super::task_len(n);
-        // Per task: row lengths, and (id, memory index) of every second member.
-        type Rows = (Vec<u32>, Vec<(u32, u32)>);
+        // Per task: row lengths, and id << 32 | memory index of every second member (one
+        // integer: the rows sort by id as integers, cheaper than pairs).
+        type Rows = (Vec<u32>, Vec<u64>);
         let parts: Vec<Rows> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|k| {
                 let mut lens = Vec::with_capacity(chunk);
-                let mut seconds: Vec<(u32, u32)> = Vec::with_capacity(4 * chunk);
+                let mut seconds: Vec<u64> = Vec::with_capacity(4 * chunk);
                 let mut runs: Vec<(usize, usize, [f64; 2])> = Vec::with_capacity(27);
                 for i in k * chunk..((k + 1) * chunk).min(n) {
                     let c = cells.key[i] as usize;
@@ -323,7 +357,7 @@ impl PairList {
                     }
                     let begin = seconds.len();
                     let room: usize = runs.iter().map(|r| r.1 - r.0).sum();
-                    seconds.resize(begin + room, (0, 0));
+                    seconds.resize(begin + room, 0);
                     let out = &mut seconds[begin..];
                     let mut end = 0;
                     for &(s, e, shift) in &runs {
@@ -367,8 +401,8 @@ impl PairList {
         let mut second = Vec::with_capacity(total);
         let mut second_id = Vec::with_capacity(total);
         for (lens, seconds) in &parts {
-            second.extend(seconds.iter().map(|s| s.1));
-            second_id.extend(seconds.iter().map(|s| s.0));
+            second.extend(seconds.iter().map(|&s| s as u32));
+            second_id.extend(seconds.iter().map(|&s| (s >> 32) as u32));
             for &l in lens {
                 first.extend(std::iter::repeat_n((start.len() - 1) as u32, l as usize));
                 start.push(first.len());
@@ -449,7 +483,7 @@ impl PairList {
 
 /// Scan one run of candidates (packed (x, y, z, r), ids, memory indices) of one image
 /// (`shift` added to x and y) for partners of grain i (position `xi`, radius + skin
-/// `reach`, id `idi`): every candidate is written to `out[end]`, and `end` advances only
+/// `reach`, id `idi`): every candidate is written to `out[end]` (id << 32 | index), and `end` advances only
 /// for a partner of larger id within r_i + r_j + skin (branch-free). Returns `end`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -461,7 +495,7 @@ fn scan_shifted(
     xr: &[[f64; 4]],
     ids: &[u32],
     mem: &[u32],
-    out: &mut [(u32, u32)],
+    out: &mut [u64],
     mut end: usize,
 ) -> usize {
     let (ax, ay) = (xi[0] - shift[0], xi[1] - shift[1]);
@@ -469,7 +503,7 @@ fn scan_shifted(
         let (dx, dy, dz) = (ax - c[0], ay - c[1], xi[2] - c[2]);
         let rc = reach + c[3];
         let near = dx * dx + dy * dy + dz * dz < rc * rc;
-        out[end] = (idj, j);
+        out[end] = (idj as u64) << 32 | j as u64;
         end += ((idj > idi) & near) as usize;
     }
     end
@@ -487,14 +521,14 @@ fn scan_wrapped(
     xr: &[[f64; 4]],
     ids: &[u32],
     mem: &[u32],
-    out: &mut [(u32, u32)],
+    out: &mut [u64],
     mut end: usize,
 ) -> usize {
     for ((c, &idj), &j) in xr.iter().zip(ids).zip(mem) {
         let d = geo.separation(xi, [c[0], c[1], c[2]]);
         let rc = reach + c[3];
         let near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rc * rc;
-        out[end] = (idj, j);
+        out[end] = (idj as u64) << 32 | j as u64;
         end += ((idj > idi) & near) as usize;
     }
     end

@@ -47,9 +47,9 @@ impl Reach {
         sum: 0.0,
     };
 
-    /// Add one displacement d, measured against the shift c.
+    /// Add one displacement d, measured against the shift c; returns |d − c|².
     #[inline(always)]
-    fn add(&mut self, d: [f64; 3], c: [f64; 3]) {
+    fn add(&mut self, d: [f64; 3], c: [f64; 3]) -> f64 {
         for ((lo, hi), &dk) in self.lo.iter_mut().zip(&mut self.hi).zip(&d) {
             if dk < *lo {
                 *lo = dk;
@@ -68,6 +68,7 @@ impl Reach {
                 self.top[1] = e2;
             }
         }
+        e2
     }
 
     fn merge(self, b: &Reach) -> Reach {
@@ -109,19 +110,31 @@ fn midrange(lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
 /// list build: between two builds a grain moves by at most the skin, so the order of
 /// the last sort stays local for a few builds, and each sort moves every per-grain
 /// array (about a tenth of a build's cost).
-pub(super) const SORT_EVERY: u32 = 4;
+pub(super) const SORT_EVERY: u32 = 2;
+
+/// Relative margin on the skin and the contact distance in the check of a list the
+/// displacements may have outgrown (rounding aside, the bounds are exact).
+const HOT_MARGIN: f64 = 1e-9;
+
+/// The list is rebuilt without a check once more than one grain in HOT_SHARE is hot (the
+/// check's cost grows with them).
+const HOT_SHARE: usize = 16;
 
 impl Bed {
     /// Advance one step of velocity Verlet: half kick and drift, pair forces, the
     /// per-grain sums and the second half kick.
     ///
-    /// The list is rebuilt when two grains may have approached by more than the skin
-    /// since the last build. Pairs only care about relative displacements, so for any
-    /// common shift c, |Δᵢ − Δⱼ| ≤ |Δᵢ − c| + |Δⱼ − c| ≤ D₁ + D₂, the two largest
-    /// |Δᵢ − c|; the list is rebuilt when D₁ + D₂ reaches the skin. c is the midrange
-    /// of the previous step's displacements, so a layer thrown up by the plate does not
-    /// force rebuilds. The forces never depend on when the list is rebuilt, only the
-    /// cost does.
+    /// The list may lack a pair once two grains may have approached by more than the
+    /// skin since the last build. Pairs only care about relative displacements, so for
+    /// any common shift c, |Δᵢ − Δⱼ| ≤ |Δᵢ − c| + |Δⱼ − c| ≤ D₁ + D₂, the two largest
+    /// |Δᵢ − c|; c is the midrange of the previous step's displacements, so a layer
+    /// thrown up by the plate does not count. Once D₁ + D₂ reaches the skin, the few
+    /// grains with D ≥ skin/2 (every possibly missing pair has one) are checked against
+    /// the grains near them ([`Bed::lacks_pair`]): the list is rebuilt only when a pair
+    /// touches that it does not hold, when D₁ reaches the skin, or when more than one
+    /// grain in [`HOT_SHARE`] is hot. In steady flight the hottest grains set D₁ + D₂, and
+    /// this keeps a list about twice as long. The forces never depend on when the list
+    /// is rebuilt, only the cost does.
     pub fn step(&mut self) -> Result<(), DemError> {
         self.run(|_| false)
     }
@@ -173,8 +186,11 @@ impl Bed {
         let (f, tq, kick, x0) = (&self.f, &self.tq, &self.kick, &self.x_at_build);
         // A bed read from a snapshot carries the first half kick in its velocities.
         let skip_kick = !GATHER && self.pre_kicked;
+        // Grains displaced by half the skin or more from the common motion: every pair
+        // the list may lack has one of them (D_i + D_j ≥ skin).
+        let hot2 = (0.5 * self.params.skin * (1.0 - HOT_MARGIN)).powi(2);
         // Plain loops over chunks keep the accumulators in registers.
-        let parts: Vec<Reach> = self
+        let parts: Vec<(Reach, Vec<u32>)> = self
             .x
             .par_chunks_mut(len)
             .zip(self.v.par_chunks_mut(len).zip(self.w.par_chunks_mut(len)))
@@ -187,6 +203,7 @@ impl Bed {
             .map(|(k, ((xs, (vs, ws)), (phs, shs)))| {
                 let o = k * len;
                 let mut acc = Reach::EMPTY;
+                let mut hot = Vec::new();
                 for q in 0..xs.len() {
                     let (i, [a, b]) = (o + q, kick[o + q]);
                     let (xi, vi, wi) = (&mut xs[q], &mut vs[q], &mut ws[q]);
@@ -214,12 +231,14 @@ impl Bed {
                         xi[0] = wrap_into(xi[0], lx);
                         xi[1] = wrap_into(xi[1], ly);
                     }
-                    acc.add(geo.separation(*xi, x0[i]), c);
+                    if acc.add(geo.separation(*xi, x0[i]), c) >= hot2 {
+                        hot.push(i as u32);
+                    }
                 }
-                acc
+                (acc, hot)
             })
             .collect();
-        let Reach { lo, hi, top, sum } = parts.iter().fold(Reach::EMPTY, |a, b| a.merge(b));
+        let Reach { lo, hi, top, sum } = parts.iter().fold(Reach::EMPTY, |a, b| a.merge(&b.0));
         self.pre_kicked = false;
         self.time += dt;
         self.steps += 1;
@@ -228,8 +247,18 @@ impl Bed {
         let t = Instant::now();
         self.cost.grain_sweeps += (t - started).as_secs_f64();
         // A non-finite displacement (a blow-up) also rebuilds, and the check below
-        // reports it.
-        if reach >= self.params.skin || !sum.is_finite() {
+        // reports it. D₁ + D₂ ≥ skin says a pair may be missing; whether one is, is
+        // checked on the hot grains while few are hot and none has moved a skin.
+        let (skin, few) = (self.params.skin, self.len() / HOT_SHARE);
+        let hot: Vec<u32> = parts.into_iter().flat_map(|p| p.1).collect();
+        let must = !sum.is_finite() || top[0].sqrt() >= skin || hot.len() > few;
+        if reach >= skin && !must {
+            self.cost.checks += 1;
+        }
+        let rebuild = must || (reach >= skin && self.lacks_pair(&hot, c));
+        self.cost.list_build += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        if rebuild {
             let vmax = self
                 .v
                 .par_iter()
@@ -255,6 +284,43 @@ impl Bed {
         Ok(())
     }
 
+    /// Whether a pair of grains touches now that the list does not hold: checked on the
+    /// hot grains `hot` (memory indices; every grain displaced by at least half the skin
+    /// from the common motion c since the build), each against the grains of the build's
+    /// cells around x_i − c (while every displacement D = |Δ − c| is below the skin, a
+    /// touching grain j lies within a cell width of it there: |x_i − c − x_j⁰| ≤ |x_i −
+    /// x_j| + D_j < r_i + r_j + skin). A pair with D_i + D_j below the skin that touches
+    /// is listed (its separation at the build was below r_i + r_j + skin), so only the
+    /// others are looked up.
+    fn lacks_pair(&self, hot: &[u32], c: [f64; 3]) -> bool {
+        let geo = self.params.geometry();
+        let skin = self.params.skin;
+        let disp = |k: usize| {
+            let d = geo.separation(self.x[k], self.x_at_build[k]);
+            let e = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
+            dot(e, e).sqrt()
+        };
+        hot.par_iter().any(|&i| {
+            let i = i as usize;
+            let (xi, ri, idi, di) = (self.x[i], self.r[i], self.id[i], disp(i));
+            let q = [xi[0] - c[0], xi[1] - c[1], xi[2] - c[2]];
+            let mut lacks = false;
+            self.cells.around(&geo, q, |j| {
+                let j = j as usize;
+                if lacks || j == i {
+                    return;
+                }
+                let d = geo.separation(xi, self.x[j]);
+                let rs = ri + self.r[j] + HOT_MARGIN;
+                if dot(d, d) >= rs * rs || di + disp(j) < skin * (1.0 - HOT_MARGIN) {
+                    return;
+                }
+                lacks = !self.pairs.lists(i, idi, j, self.id[j]);
+            });
+            lacks
+        })
+    }
+
     /// Build the Verlet list from the current positions (sorting the grains by cell
     /// first when the layout asks for it: every [`SORT_EVERY`]-th build) and carry the
     /// contact histories over.
@@ -273,10 +339,11 @@ impl Bed {
             (cells, None)
         };
         let new = PairList::build_in(&geo, &cells, &self.x, &self.r, &self.id);
+        self.cells = cells;
         self.hist = new.carry(&self.pairs, &self.hist, moved.as_deref());
         self.pairs = new;
         self.slots.resize(self.pairs.len(), [0.0; 6]);
-        self.touching.resize(self.pairs.len(), false);
+        self.fresh_flags();
         self.x_at_build.clone_from(&self.x);
         self.shift = [0.0; 3];
         self.cost.builds += 1;
@@ -332,9 +399,17 @@ impl Bed {
         let geo = self.params.geometry();
         let cells = Cells::new(&geo, &self.x_at_build, &self.r, self.params.skin, &self.pos);
         let new = PairList::build_in(&geo, &cells, &self.x_at_build, &self.r, &self.id);
+        self.cells = cells;
         self.hist = new.carry(&self.pairs, &self.hist, order);
         self.pairs = new;
         self.slots.resize(self.pairs.len(), [0.0; 6]);
-        self.touching.resize(self.pairs.len(), false);
+        self.fresh_flags();
+    }
+
+    /// The touching flags of a new list: all set (a pair's history is then read at the
+    /// next pair sweep, which writes every flag before any is read for a force sum).
+    fn fresh_flags(&mut self) {
+        self.touching.clear();
+        self.touching.resize(self.pairs.len(), true);
     }
 }
