@@ -130,9 +130,9 @@ impl Bed {
     /// |Δᵢ − c|; c is the midrange of the previous step's displacements, so a layer
     /// thrown up by the plate does not count. Once D₁ + D₂ reaches the skin, the few
     /// grains with D ≥ skin/2 (every possibly missing pair has one) are checked against
-    /// the grains near them ([`Bed::lacks_pair`]): the list is rebuilt only when a pair
+    /// the grains near them (`Bed::lacks_pair`): the list is rebuilt only when a pair
     /// touches that it does not hold, when D₁ reaches the skin, or when more than one
-    /// grain in [`HOT_SHARE`] is hot. In steady flight the hottest grains set D₁ + D₂, and
+    /// grain in `HOT_SHARE` (16) is hot. In steady flight the hottest grains set D₁ + D₂, and
     /// this keeps a list about twice as long. The forces never depend on when the list
     /// is rebuilt, only the cost does.
     pub fn step(&mut self) -> Result<(), DemError> {
