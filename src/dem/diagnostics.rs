@@ -19,7 +19,62 @@ pub struct Totals {
     pub com_z: f64,
 }
 
+/// The layer's state in a few numbers, per grain: what a convergence study compares
+/// (`dem::bulk`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Agitation {
+    /// Horizontal kinetic energy per grain, Σ ½ m (v_x² + v_y²) / N (m g d).
+    pub horizontal: f64,
+    /// Vertical kinetic energy per grain about the centre of mass's vertical motion,
+    /// Σ ½ m (v_z − V_z)² / N (m g d): the flight of the layer as a whole left out.
+    pub vertical: f64,
+    /// Rotational kinetic energy per grain, Σ ½ I ω² / N, I = m d_i²/10 (m g d).
+    pub rotational: f64,
+    /// The plate's normal spring force over the layer's weight, Σ k_n δ / (Σ m g): about
+    /// 1 at rest on the plate, 0 in flight.
+    pub plate_load: f64,
+    /// The largest grain–grain overlap (d).
+    pub max_overlap: f64,
+    /// The largest grain–plate overlap (d).
+    pub max_plate_overlap: f64,
+}
+
 impl Bed {
+    /// The layer's agitation now ([`Agitation`]); sums in grain-id order.
+    pub fn agitation(&self) -> Agitation {
+        let (mut mass, mut pz) = (0.0, 0.0);
+        for &i in &self.pos {
+            let i = i as usize;
+            mass += self.m[i];
+            pz += self.m[i] * self.v[i][2];
+        }
+        let vz = pz / mass.max(f64::MIN_POSITIVE);
+        let (mut h, mut v, mut rot) = (0.0, 0.0, 0.0);
+        for &i in &self.pos {
+            let i = i as usize;
+            let (m, u, w, r) = (self.m[i], self.v[i], self.w[i], self.r[i]);
+            h += 0.5 * m * (u[0] * u[0] + u[1] * u[1]);
+            v += 0.5 * m * (u[2] - vz) * (u[2] - vz);
+            rot += 0.5 * 0.4 * m * r * r * dot(w, w);
+        }
+        let zp = self.plate_z();
+        let plate_overlap = self
+            .pos
+            .iter()
+            .map(|&i| self.r[i as usize] - (self.x[i as usize][2] - zp))
+            .fold(0.0f64, f64::max);
+        let n = self.len().max(1) as f64;
+        let weight = (self.params.gravity * mass).max(f64::MIN_POSITIVE);
+        Agitation {
+            horizontal: h / n,
+            vertical: v / n,
+            rotational: rot / n,
+            plate_load: self.plate_load() / weight,
+            max_overlap: self.contacts().map(|c| c.2).fold(0.0, f64::max),
+            max_plate_overlap: plate_overlap,
+        }
+    }
+
     /// Grain pairs in contact, as grain ids (id i < id j), with their overlaps, in id
     /// order.
     pub(super) fn contacts(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {

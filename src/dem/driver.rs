@@ -42,6 +42,9 @@ pub struct TraceRow {
     /// modulated drive (None without modulation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drive_omega: Option<f64>,
+    /// The layer's agitation (None in traces recorded before it was kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agitation: Option<super::Agitation>,
 }
 
 /// A scheduled switch of the plate friction.
@@ -257,6 +260,7 @@ impl Driver {
                     com_z: tot.com_z,
                     kinetic_per_grain: tot.kinetic / sys.len().max(1) as f64,
                     drive_omega: sys.params.modulation.map(|_| sys.params.plate_phase(t).1),
+                    agitation: Some(sys.agitation()),
                 });
                 self.next_trace += 1;
                 return Ok(Event::Trace);

@@ -38,6 +38,7 @@
 //! A whole scene with checkpoints, frames and the analysis: [`crate::output::dem`].
 
 pub mod analysis;
+pub mod bulk;
 pub mod camera;
 pub mod checkpoint;
 pub mod contact;
@@ -51,7 +52,7 @@ pub mod scene;
 mod step;
 pub mod verdict;
 
-pub use diagnostics::Totals;
+pub use diagnostics::{Agitation, Totals};
 
 use contact::{History, Law};
 use neighbor::{Cells, Geometry, PairList};

@@ -50,7 +50,7 @@ pub const FAILED_CHECKPOINT: &str = "checkpoint.failed.bin";
 pub const GRAINS: &str = "grains";
 
 /// summary.json's `units`.
-pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd in m g d, drive_hz (a modulated drive's instantaneous frequency) in Hz; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a";
+pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd and the horizontal, vertical (about the centre of mass) and rotational _ke_per_grain_mgd in m g d, plate_load_per_weight (the plate's normal force over the layer's weight) dimensionless, max_overlap_d and max_plate_overlap_d in d, drive_hz (a modulated drive's instantaneous frequency) in Hz; bulk: kinetic energies in m g d, phases in degrees, com_apex_d and overlaps in d; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a";
 
 /// Everything a DEM run (and its analysis) writes into its folder.
 pub fn files() -> Vec<&'static str> {
@@ -288,6 +288,10 @@ pub struct DemSummary {
     pub analysis: DemAnalysis,
     /// Box side (grain diameters).
     pub box_d: f64,
+    /// The layer's bulk behaviour from the trace, averaged over the periods after the
+    /// transient ([`crate::dem::bulk`]; absent for a modulated drive and in older runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk: Option<crate::dem::bulk::BulkSummary>,
     /// Contact duration t_c (√(d/g)).
     pub contact_time: f64,
     /// f* = f_d √(H/g).
@@ -585,6 +589,9 @@ pub fn run_scene(
     if fm {
         columns.push("drive_hz");
     }
+    // The layer's agitation ([`crate::dem::Agitation`]; empty in rows of a record's
+    // earlier part that predates it).
+    columns.extend(AGITATION_COLUMNS);
     let mut csv = Csv::new(&columns);
     for r in &driver.trace {
         let mut cells = vec![
@@ -597,6 +604,17 @@ pub fn run_scene(
             let omega = r.drive_omega.unwrap_or(sys.params.omega);
             cells.push(num(omega / (2.0 * std::f64::consts::PI * tu)));
         }
+        match r.agitation {
+            Some(a) => cells.extend([
+                num(a.horizontal),
+                num(a.vertical),
+                num(a.rotational),
+                num(a.plate_load),
+                num(a.max_overlap),
+                num(a.max_plate_overlap),
+            ]),
+            None => cells.extend(std::iter::repeat_n(String::new(), AGITATION_COLUMNS.len())),
+        }
         let refs: Vec<&dyn std::fmt::Display> =
             cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
         csv.row(&refs);
@@ -606,9 +624,20 @@ pub fn run_scene(
     let imprinted = scene.imprint_wavelength(measured_wavelength(scene)?);
     let analysis = analyse(scene, out, driver.strobe_time(0) * tu, origin_s)?;
     let steps = sys.steps - driver.steps_before.min(sys.steps);
+    // The bulk summary over the periods after the transient (the first strobed period
+    // on, counted from this run's origin).
+    let period = 2.0 * std::f64::consts::PI / sys.params.omega;
+    let skip = (driver.origin / period).round() as usize + scene.dem.run.strobe_start as usize;
+    let bulk = sys
+        .params
+        .modulation
+        .is_none()
+        .then(|| crate::dem::bulk::summarize(&driver.trace, sys.params.omega, skip))
+        .flatten();
     let summary = DemSummary {
         analysis,
         box_d: sys.params.lx,
+        bulk,
         contact_time: scene.contact_time(),
         extended_periods: driver.extended_periods,
         f_star: scene.f_star(),
@@ -648,6 +677,16 @@ pub fn run_scene(
     let _ = std::fs::remove_file(&ckpt);
     Ok(summary)
 }
+
+/// trace.csv's columns of the layer's agitation ([`crate::dem::Agitation`]).
+const AGITATION_COLUMNS: [&str; 6] = [
+    "horizontal_ke_per_grain_mgd",
+    "vertical_ke_per_grain_mgd",
+    "rotational_ke_per_grain_mgd",
+    "plate_load_per_weight",
+    "max_overlap_d",
+    "max_plate_overlap_d",
+];
 
 /// The keys of summary.json that time a run rather than describe it: a re-run whose
 /// summary differs only in them leaves the file as it was ([`io::write_json_record`]).
