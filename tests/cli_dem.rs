@@ -598,7 +598,7 @@ fn a_modulated_run_resumes_and_continues_exactly() {
     let trace = |d: &str| std::fs::read_to_string(p.join(d).join("trace.csv")).unwrap();
     let (a, b) = (trace("full"), trace("more"));
     assert!(
-        a.lines().next().unwrap().ends_with(",drive_hz"),
+        a.lines().next().unwrap().split(',').nth(4) == Some("drive_hz"),
         "{}",
         a.lines().next().unwrap()
     );

@@ -503,3 +503,69 @@ fn the_series_measured_while_a_run_goes_is_the_series_of_its_trajectory() {
         );
     }
 }
+
+/// Law (issue 48): a perfect n x n lattice's ξ is set by the window, about 0.29 n a (the
+/// envelope of C(r) ∝ (1 − Δx/W)(1 − Δy/H) fitted by an exponential; with few shells, at
+/// n = 5 and 6, the fit is coarser: measured 0.24–0.43 n over n = 4..20), so it grows with
+/// the box (measured: not by every step of n, as its shells enter the fit) and is the
+/// largest ξ a box of that size shows. The series flag a perfect lattice as box-limited,
+/// and a harmonic lattice in equilibrium at γ_M ≈ 0.1 at n = 16 and 20 not: its long
+/// waves have broken the long-range order, and its ξ, of a few a, measures that.
+/// (Uncorrelated displacements of the same γ_M keep the order — a Debye–Waller loss of
+/// contrast — and their ξ stays at the cap; they are not a melted lattice.)
+#[test]
+fn xi_is_flagged_where_the_box_sets_it() {
+    use granlat::structure::{perfect_xi, trajectory_series, Route, BOX_CAP_FRACTION};
+    let caps: Vec<f64> = (4..=20).map(|n| perfect_xi(n, true)).collect();
+    for (k, &cap) in caps.iter().enumerate() {
+        let n = k + 4;
+        println!("n {n}: perfect ξ {cap:.2} a ({:.3} n)", cap / n as f64);
+        assert!(
+            (0.2..0.45).contains(&(cap / n as f64)),
+            "n {n}: perfect ξ {cap} a"
+        );
+        assert_eq!(cap, perfect_xi(n, false), "n {n}: the same for an open box");
+        if k >= 4 {
+            assert!(cap > caps[k - 4], "n {n}: the cap grows with the box");
+        }
+    }
+    for n in [16, 20] {
+        let still = traj(n, vec![0.0; 2 * n * n], Boundary::Periodic);
+        assert!(
+            trajectory_series(&still, 1, Route::Sites)[0].box_limited,
+            "perfect n = {n}"
+        );
+        let melted = thermal_at(n, 0.1);
+        let gm = granlat::observe::lindemann_series(&melted)[0];
+        let p = trajectory_series(&melted, 1, Route::Sites)[0];
+        let cap = perfect_xi(n, true);
+        println!(
+            "n {n}: thermal γ_M {gm:.3}, ξ {:.2} a, cap {cap:.2} a",
+            p.xi
+        );
+        assert!((0.05..0.2).contains(&gm), "γ_M {gm}");
+        assert!(
+            !p.box_limited && p.xi < BOX_CAP_FRACTION * cap,
+            "n {n}: ξ {} of cap {cap}",
+            p.xi
+        );
+    }
+}
+
+/// A periodic n x n harmonic lattice (f_BZ 2 Hz, k2/k1 0.37) drawn in equilibrium at the
+/// temperature whose exact γ_M is `gamma_m` (γ_M = ⟨|u_m − u_n|²⟩/a², ∝ T).
+fn thermal_at(n: usize, gamma_m: f64) -> Trajectory {
+    let l = common::lattice(n, Boundary::Periodic, 2.0, 0.37, 1.0);
+    let unit = granlat::observe::lindemann_thermal_exact(&l, 1.0).unwrap();
+    let text = format!(
+        "name = \"t\"\n[lattice]\nsize = {n}\nboundary = \"periodic\"\n[coupling]\nf_bz_hz = 2.0\n\
+         next_nearest_ratio = 0.37\n[initial]\nthermal = true\ntemperature = {}\nseed = 4\n\
+         [run]\nduration = 1.0\nsample_hz = 1.0\nintegrator = \"modal\"\n",
+        gamma_m / unit
+    );
+    let scene = granlat::scene::Scene::from_toml_str(&text, "t").unwrap();
+    let sim = granlat::simulation::Simulation::from_scene(&scene).unwrap();
+    sim.run(&mut granlat::dynamics::integrate::Recorder::default())
+        .unwrap()
+        .trajectory
+}

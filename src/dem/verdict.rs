@@ -123,6 +123,10 @@ pub struct SwitchVerdict {
     pub xi_before: f64,
     /// Mean ξ (a) over the last window.
     pub xi_after: f64,
+    /// The largest ξ the tracked n x n block can show ([`crate::structure::perfect_xi`]):
+    /// a ξ before the switch within [`crate::structure::BOX_CAP_FRACTION`] of it is the
+    /// box's, and no fall of ξ can be read.
+    pub xi_cap: f64,
     /// The verdict.
     pub melting: Melting,
 }
@@ -160,6 +164,28 @@ pub struct Status {
 /// μ_plate after a switch from which the paper's MD lattice weakly oscillates instead of
 /// melting (its μ = 0.5 run); below it (0 and 0.1) the lattice melted.
 pub const PAPER_OSCILLATING_FRICTION: f64 = 0.5;
+
+/// The cap of ξ for a tracked block of `sites` (n² of them): the perfect n x n lattice's
+/// ξ (NaN below 2 x 2).
+pub fn xi_cap(sites: u64) -> f64 {
+    let n = (sites as f64).sqrt().round() as usize;
+    if n < 2 {
+        f64::NAN
+    } else {
+        crate::structure::perfect_xi(n, true)
+    }
+}
+
+/// ξ before and after a switch in words: "ξ 2.10 → 1.30 a", or, when the value before is
+/// within [`crate::structure::BOX_CAP_FRACTION`] of the box's cap, that it is the box's
+/// (a fall from the cap is not read as one).
+pub fn xi_words(before: f64, after: f64, cap: f64) -> String {
+    if before >= crate::structure::BOX_CAP_FRACTION * cap {
+        format!("ξ {before:.2} → {after:.2} a, box-limited (the block's cap is {cap:.2} a: no fall of ξ can be read)")
+    } else {
+        format!("ξ {before:.2} → {after:.2} a")
+    }
+}
 
 /// Judge a run from its analysis, its melting series and the drive frequency (Hz).
 pub fn judge(a: &DemAnalysis, melting: &Series, drive_hz: f64) -> Status {
@@ -199,6 +225,7 @@ pub fn judge(a: &DemAnalysis, melting: &Series, drive_hz: f64) -> Status {
             xi_after: melting
                 .mean("xi_a", tail, f64::INFINITY)
                 .unwrap_or(f64::NAN),
+            xi_cap: xi_cap(a.tracked_sites.unwrap_or(0)),
             melting: if !reliable {
                 Melting::Inconclusive
             } else if after > MELTING_LINDEMANN && after > 2.0 * before {
@@ -272,11 +299,10 @@ impl Status {
         }
         match self.switch {
             Some(Some(s)) => verdict.push(format!(
-                "γ_M {:.3} over the {SWITCH_WINDOW_PERIODS} periods before the switch → {:.3} over the last {SWITCH_WINDOW_PERIODS}, ξ {:.2} → {:.2} a: {}",
+                "γ_M {:.3} over the {SWITCH_WINDOW_PERIODS} periods before the switch → {:.3} over the last {SWITCH_WINDOW_PERIODS}, {}: {}",
                 s.lindemann_before,
                 s.lindemann_after,
-                s.xi_before,
-                s.xi_after,
+                xi_words(s.xi_before, s.xi_after, s.xi_cap),
                 match (s.melting, self.friction_after) {
                     (Melting::Inconclusive, _) => "inconclusive (tracking unreliable)",
                     (Melting::Melts, Some(mu)) if mu >= PAPER_OSCILLATING_FRICTION =>

@@ -50,7 +50,7 @@ pub const FAILED_CHECKPOINT: &str = "checkpoint.failed.bin";
 pub const GRAINS: &str = "grains";
 
 /// summary.json's `units`.
-pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd and the horizontal, vertical (about the centre of mass) and rotational _ke_per_grain_mgd in m g d, plate_load_per_weight (the plate's normal force over the layer's weight) dimensionless, max_overlap_d and max_plate_overlap_d in d, drive_hz (a modulated drive's instantaneous frequency) in Hz; bulk: kinetic energies in m g d, phases in degrees, com_apex_d and overlaps in d; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a";
+pub const UNITS: &str = "box_d and wavelength_d in grain diameters d; contact_time and step in sqrt(d/g) (time_unit_s seconds); origin_s, switch_time_s, wall_s in s; ns_per_particle_step in ns; f_bz_hz in Hz, damping_rate in 1/s; trace.csv: time_s in s, plate_z_mm and com_z_mm in mm, kinetic_per_grain_mgd and the horizontal, vertical (about the centre of mass) and rotational _ke_per_grain_mgd in m g d, plate_load_per_weight (the plate's normal force over the layer's weight) dimensionless, max_overlap_d and max_plate_overlap_d in d, drive_hz (a modulated drive's instantaneous frequency) in Hz; bulk: kinetic energies in m g d, phases in degrees, com_apex_d and overlaps in d; melting.csv: time_s in s, lindemann, psi4 and missing_fraction dimensionless, xi_a in lattice constants a, xi_box_limited 1 where ξ is within the tracked block's cap (a perfect lattice's ξ) and says nothing of the order";
 
 /// Everything a DEM run (and its analysis) writes into its folder.
 pub fn files() -> Vec<&'static str> {
@@ -789,15 +789,24 @@ pub fn analyse(
         Some(alt) => alt.write(&out.join(other))?,
         None => Trajectory::remove_written(&out.join(other))?,
     }
-    let mut csv = Csv::new(&["time_s", "lindemann", "xi_a", "psi4", "missing_fraction"]);
+    let mut csv = Csv::new(&[
+        "time_s",
+        "lindemann",
+        "xi_a",
+        "psi4",
+        "missing_fraction",
+        "xi_box_limited",
+    ]);
     for (k, p) in t.structure.iter().enumerate() {
-        // Times since the drive started (the plate's first upward zero crossing).
+        // Times since the drive started (the plate's first upward zero crossing); ξ
+        // box-limited as 1 (within the perfect block's cap) or 0.
         csv.row(&[
             &num(p.time),
             &num(t.lindemann.get(k).copied().unwrap_or(f64::NAN)),
             &num(p.xi),
             &num(p.psi4),
             &num(t.missing_fraction[k]),
+            &(p.box_limited as u8),
         ]);
     }
     csv.write(&out.join("melting.csv"))?;

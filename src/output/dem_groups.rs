@@ -343,6 +343,17 @@ fn group_figure(
         if g.modes_before {
             modes_before += &mode_before_row(name, label, &dir, &t, switch);
         }
+        // A ξ at the tracked block's cap before the switch is the box's: no fall of it can
+        // be read, and the row says so.
+        let cap = crate::dem::verdict::xi_cap(sites);
+        let xi_before = switch
+            .and_then(|ts| melting.mean("xi_a", ts - SWITCH_WINDOW_PERIODS / fd, ts))
+            .unwrap_or(f64::NAN);
+        let xi_capped = if xi_before >= crate::structure::BOX_CAP_FRACTION * cap {
+            format!(", box-limited (cap {cap:.2} a: no fall)")
+        } else {
+            String::new()
+        };
         let to_melt = match (switch, crossing) {
             (None, _) => "—".to_string(),
             (Some(_), None) => "none".to_string(),
@@ -356,7 +367,7 @@ fn group_figure(
             before("lindemann"),
             cell(after("lindemann", |a, b| a > b), 3),
             before("xi_a"),
-            cell(after("xi_a", |a, b| a < b), 2),
+            cell(after("xi_a", |a, b| a < b), 2) + &xi_capped,
         );
     }
     if curves.is_empty() {

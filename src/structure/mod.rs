@@ -148,6 +148,25 @@ pub struct StructurePoint {
 /// Samples of a trajectory at which `simulate` writes ξ(t) and Ψ₄(t) (structure.csv).
 pub const SERIES_POINTS: usize = 200;
 
+/// A measured ξ at or above this fraction of a perfect lattice's of the same size and
+/// boundary ([`perfect_xi`]) is set by the box, not by the lattice's order: flagged
+/// `box_limited`. A perfect lattice's ξ is about 0.29 n a (the window's own decay); a
+/// lattice at γ_M ≈ 0.1 gives 0.8–1.6 a at any n, below 0.75 of the cap from n ≈ 8 on, so
+/// a 4 x 4 box (cap 0.92 a) can show no fall of ξ at all.
+pub const BOX_CAP_FRACTION: f64 = 0.75;
+
+/// ξ (units of a) of the perfect n x n lattice (periodic or open), measured as the series
+/// measure it ([`SeriesProbe`], the site route): the largest ξ a box of that size and
+/// boundary can show.
+pub fn perfect_xi(n: usize, periodic: bool) -> f64 {
+    let cam = series_camera(n);
+    let frame = sites::SiteFrame::<f32>::new(n, series_px_per_a(n), cam.blob, periodic);
+    let lattice = crate::lattice::Lattice::geometry(n, 1.0, crate::lattice::Boundary::Free);
+    let rest = vec![0.0; 2 * n * n];
+    let centres = crate::imaging::render::site_pixels(&lattice.sites(), 1.0, n, &rest, cam.pixels);
+    frame.correlation_length(&centres).xi
+}
+
 /// Pixels per lattice constant of the frames ξ(t) is measured on (8, fewer past 64 sites
 /// per side so a frame stays ≤ 512 px, at least 4).
 pub fn series_px_per_a(n: usize) -> usize {
@@ -205,6 +224,8 @@ pub struct SeriesProbe {
     cam: crate::imaging::render::Camera,
     px_per_a: usize,
     frame: Option<sites::SiteFrame>,
+    /// ξ of the perfect lattice of this size and boundary ([`perfect_xi`]).
+    cap: f64,
 }
 
 impl SeriesProbe {
@@ -230,6 +251,7 @@ impl SeriesProbe {
             cam,
             px_per_a,
             frame,
+            cap: perfect_xi(size, periodic),
         }
     }
 
@@ -270,7 +292,7 @@ impl SeriesProbe {
         StructurePoint {
             time,
             xi: xi.xi,
-            box_limited: xi.box_limited,
+            box_limited: xi.box_limited || xi.xi >= BOX_CAP_FRACTION * self.cap,
             psi4: psi4(&pts, 1.0, self.periodic.then_some(self.size as f64)),
         }
     }
@@ -294,7 +316,9 @@ pub fn trajectory_series(
 /// ξ(t) (units of a) and Ψ₄(t) of an image stack at up to `max_points` frames: ξ from
 /// the frames, Ψ₄ from each frame's peak positions (px), in a box periodic with side
 /// `period_px` when given (a periodic pattern: its edge peaks have their neighbours
-/// across the side) or open; frame k is at time k / sample_hz.
+/// across the side) or open; frame k is at time k / sample_hz. ξ is flagged box-limited
+/// at or above [`BOX_CAP_FRACTION`] of the perfect lattice's of the frames' size in
+/// lattice constants (the frame side over `a_px`, rounded).
 pub fn frames_series(
     frames: &[Frame],
     peaks: &[Vec<[f64; 2]>],
@@ -304,6 +328,9 @@ pub fn frames_series(
     period_px: Option<f64>,
 ) -> Vec<StructurePoint> {
     use rayon::prelude::*;
+    let side = frames.first().map_or(0, |f| f.width.min(f.height));
+    let n = ((side as f64 / a_px).round() as usize).max(2);
+    let cap = perfect_xi(n, period_px.is_some());
     stride(frames.len(), max_points)
         .into_par_iter()
         .map(|k| {
@@ -311,7 +338,7 @@ pub fn frames_series(
             StructurePoint {
                 time: k as f64 / sample_hz,
                 xi: xi.xi,
-                box_limited: xi.box_limited,
+                box_limited: xi.box_limited || xi.xi >= BOX_CAP_FRACTION * cap,
                 psi4: peaks.get(k).map_or(0.0, |p| psi4(p, a_px, period_px)),
             }
         })
