@@ -48,7 +48,7 @@ impl Mean {
 }
 
 /// The bulk summary of a run (see the module docs); summary.json's `bulk`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct BulkSummary {
     /// Drive periods averaged (from `first_period` on).
     pub periods: usize,

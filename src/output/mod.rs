@@ -21,6 +21,7 @@
 //! - [`write_figure`]: every figure, as `STEM.png` and `STEM.svg`.
 
 pub mod dem;
+pub mod dem_convergence;
 pub mod dem_groups;
 pub mod dem_tables;
 pub mod dispersion;

@@ -5,6 +5,7 @@
 //! drawn by the same code; [`render`] runs it for both and returns the bytes, which the
 //! caller writes atomically.
 
+pub mod convergence;
 pub mod dispersion;
 pub mod fit;
 pub mod fm_check;
