@@ -31,6 +31,7 @@
 //! ```
 
 use serde::Deserialize;
+use std::f64::consts::{PI, SQRT_2};
 use std::fmt;
 
 /// Boundary of the n x n block of sites.
@@ -268,7 +269,7 @@ impl DisplacementField {
     /// in units of a (so the displacement is `amplitude * spacing` in length units).
     pub fn mode_11t(lattice: &Lattice, k_index: usize, amplitude: f64) -> Self {
         let a = lattice.spacing;
-        let k = crate::modes::path::k_11t(k_index, lattice.size, a);
+        let k = k_11t(k_index, lattice.size, a);
         let q = k / std::f64::consts::SQRT_2;
         let p = std::f64::consts::FRAC_1_SQRT_2;
         let mut u = Vec::with_capacity(lattice.dof());
@@ -283,4 +284,19 @@ impl DisplacementField {
     pub fn site(&self, i: usize) -> [f64; 2] {
         [self.u[2 * i], self.u[2 * i + 1]]
     }
+}
+
+/// Paper's wavenumber unit 4π/(√2 a N) for N (1,1) rows, in inverse length units.
+pub fn k_unit_11(n: usize, spacing: f64) -> f64 {
+    4.0 * PI / (SQRT_2 * spacing * n as f64)
+}
+
+/// k_j = j · 4π/(√2 a n), the j-th (1,1)_T wavenumber of a periodic n x n lattice.
+pub fn k_11t(j: usize, n: usize, spacing: f64) -> f64 {
+    j as f64 * k_unit_11(n, spacing)
+}
+
+/// Zone edge of the (1,1) direction, k_BZ = 2π/(√2 a).
+pub fn k_bz_11(spacing: f64) -> f64 {
+    2.0 * PI / (SQRT_2 * spacing)
 }

@@ -24,7 +24,8 @@
 //! | [`trajectory`] | the hub type every source produces and every analysis reads |
 //! | [`rng`] | the one random stream (xoshiro256++): a seed means the same numbers everywhere |
 //! | [`observe`] | Lindemann ratio, energies, (1,1)_T mode power, exact thermal γ_M |
-//! | [`spectral`] | n-D FFTs of fields and image stacks; (1,1)_T mode amplitudes |
+//! | [`fft`] | n-D FFTs of row-major arrays in place |
+//! | [`spectral`] | spectra of fields and image stacks; (1,1)_T mode amplitudes |
 //! | [`fit`] | f_BZ, damping, k1/m and k2/m from a trajectory (Whittle, equipartition, pencil) |
 //! | [`structure`] | correlation length ξ and bond-orientational order Ψ₄ |
 //! | [`imaging`] | camera frames: reading, peak localization, tracking, rendering |
@@ -49,6 +50,7 @@ pub mod dem;
 pub mod dispersion;
 pub mod dynamics;
 pub mod excite;
+pub mod fft;
 pub mod fit;
 pub mod floquet;
 pub mod imaging;

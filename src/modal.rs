@@ -172,7 +172,7 @@ impl Modal {
                 }
                 let mut u = vec![0.0; 2 * nn];
                 for (comp, field) in f.iter_mut().enumerate() {
-                    crate::spectral::fft2(field, *n, *n, FftDirection::Inverse);
+                    crate::fft::fft2(field, *n, *n, FftDirection::Inverse);
                     for (i, z) in field.iter().enumerate() {
                         u[2 * i + comp] = z.re / nn as f64;
                     }
@@ -516,7 +516,7 @@ fn fourier(u: &[f64], n: usize, dir: FftDirection) -> [Vec<Complex64>; 2] {
         f[1][i].re = u[2 * i + 1];
     }
     for c in &mut f {
-        crate::spectral::fft2(c, n, n, dir);
+        crate::fft::fft2(c, n, n, dir);
     }
     f
 }

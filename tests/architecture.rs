@@ -6,7 +6,8 @@
 //!
 //! An edge A → B is a path `crate::B…` or `super::B…` in A's source outside its test
 //! module and comments, resolved to the longest module prefix that is a file; a parent
-//! declaring its children (`mod x;`) and re-exporting them is not an edge.
+//! declaring its children (`mod x;`) and re-exporting them is not an edge; a file declared
+//! only for the tests (`#[cfg(test)] mod x;`) is test code and not read.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -48,6 +49,21 @@ fn modules() -> BTreeMap<String, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut out = BTreeMap::new();
     walk(&root, &root, &mut out);
+    // A file its parent declares only for the tests (`#[cfg(test)] mod x;`) is test code.
+    let test_only: Vec<String> = out
+        .iter()
+        .flat_map(|(m, code)| {
+            code.match_indices("#[cfg(test)]\nmod ")
+                .map(|(i, _)| {
+                    let rest = &code[i + "#[cfg(test)]\nmod ".len()..];
+                    format!("{m}::{}", rest.split(';').next().unwrap_or("").trim())
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    for m in test_only {
+        out.remove(&m);
+    }
     out
 }
 
@@ -147,6 +163,60 @@ fn no_file_imports_itself_through_others() {
             );
         }
     }
+}
+
+/// The same law one level up: the top-level modules (lattice, modes, spectral, imaging, …)
+/// import each other without a circle, so a module can be read and tested knowing only
+/// the modules below it. The file-level test cannot see a circle through two different
+/// files of two modules (lattice ↔ modes through modes::path; imaging ↔ spectral through
+/// imaging::track and spectral's frames). The command line and the benchmarks sit on top
+/// and are left out; the output layer and the plots, which the jobs call back, are
+/// checked like the rest.
+#[test]
+fn no_module_imports_itself_through_others() {
+    let top = |m: &str| m.split("::").next().unwrap_or(m).to_string();
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (m, edges) in graph() {
+        let from = top(&m);
+        if from == "cli" || from == "bench" {
+            continue;
+        }
+        let entry = g.entry(from.clone()).or_default();
+        for e in edges {
+            let to = top(&e);
+            if to != from {
+                entry.insert(to);
+            }
+        }
+    }
+    for targets in g.clone().values() {
+        for t in targets {
+            g.entry(t.clone()).or_default();
+        }
+    }
+    assert!(g.len() > 20, "only {} modules found", g.len());
+    let mut circles = Vec::new();
+    // A circle exists where a module reaches itself: every such pair reported.
+    for m in g.keys() {
+        let mut seen = BTreeSet::new();
+        let mut stack: Vec<(String, Vec<String>)> = vec![(m.clone(), vec![m.clone()])];
+        while let Some((at, path)) = stack.pop() {
+            for n in &g[&at] {
+                if n == m {
+                    circles.push(format!("{} → {m}", path.join(" → ")));
+                } else if seen.insert(n.clone()) {
+                    let mut p = path.clone();
+                    p.push(n.clone());
+                    stack.push((n.clone(), p));
+                }
+            }
+        }
+    }
+    assert!(
+        circles.is_empty(),
+        "module circles:\n{}",
+        circles.join("\n")
+    );
 }
 
 #[test]

@@ -72,7 +72,7 @@ pub fn fft3(args: &Args) -> Result<(), String> {
     let mut result = Vec::new();
     let ours = median_seconds(repeats, || {
         let mut c: Vec<Complex64> = data.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-        granlat::spectral::fft3(&mut c, t, h, w, rustfft::FftDirection::Forward);
+        granlat::fft::fft3(&mut c, t, h, w, rustfft::FftDirection::Forward);
         result = c;
     });
     eprintln!("bench fft3: numpy ...");

@@ -156,7 +156,7 @@ pub fn structure_factor(frames: &[Frame]) -> Vec<f64> {
             .iter()
             .map(|&v| Complex64::new(v - mean, 0.0))
             .collect();
-        crate::spectral::fft_nd(&mut buf, &[h, w], rustfft::FftDirection::Forward);
+        crate::fft::fft_nd(&mut buf, &[h, w], rustfft::FftDirection::Forward);
         for r in 0..h {
             for c in 0..w {
                 let (rs, cs) = ((r + h / 2) % h, (c + w / 2) % w);

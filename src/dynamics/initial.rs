@@ -50,7 +50,7 @@ pub fn thermal(system: &System, temperature: f64, seed: u64) -> Result<State, In
                     y.re = normal();
                 }
                 for f in &mut xi {
-                    crate::spectral::fft2(f, n, n, FftDirection::Forward);
+                    crate::fft::fft2(f, n, n, FftDirection::Forward);
                 }
                 let max = system.omega_max().powi(2);
                 let mut floppy = 0;
@@ -83,7 +83,7 @@ pub fn thermal(system: &System, temperature: f64, seed: u64) -> Result<State, In
                     return Err(InitialError::Floppy(floppy));
                 }
                 for f in &mut xi {
-                    crate::spectral::fft2(f, n, n, FftDirection::Inverse);
+                    crate::fft::fft2(f, n, n, FftDirection::Inverse);
                 }
                 let inv_n = 1.0 / (n * n) as f64;
                 for i in 0..n * n {

@@ -134,7 +134,7 @@ fn reciprocal_with_power(frame: &Frame) -> Result<([f64; 2], [f64; 2], f64), Tra
         .iter()
         .map(|&v| Complex64::new(v - mean, 0.0))
         .collect();
-    crate::spectral::fft2(&mut data, h, w, rustfft::FftDirection::Forward);
+    crate::fft::fft2(&mut data, h, w, rustfft::FftDirection::Forward);
     let freq = |i: usize, n: usize| {
         if i <= n / 2 {
             i as f64 / n as f64

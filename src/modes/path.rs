@@ -7,20 +7,7 @@
 
 use std::f64::consts::{PI, SQRT_2};
 
-/// Paper's wavenumber unit 4π/(√2 a N) for N (1,1) rows, in inverse length units.
-pub fn k_unit_11(n: usize, spacing: f64) -> f64 {
-    4.0 * PI / (SQRT_2 * spacing * n as f64)
-}
-
-/// k_j = j · 4π/(√2 a n), the j-th (1,1)_T wavenumber of a periodic n x n lattice.
-pub fn k_11t(j: usize, n: usize, spacing: f64) -> f64 {
-    j as f64 * k_unit_11(n, spacing)
-}
-
-/// Zone edge of the (1,1) direction, k_BZ = 2π/(√2 a).
-pub fn k_bz_11(spacing: f64) -> f64 {
-    2.0 * PI / (SQRT_2 * spacing)
-}
+pub use crate::lattice::{k_11t, k_bz_11, k_unit_11};
 
 /// A named point of the Brillouin zone.
 #[derive(Debug, Clone, Copy, PartialEq)]

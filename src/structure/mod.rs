@@ -45,11 +45,11 @@ pub fn correlation_length(frame: &Frame, a_px: f64) -> CorrelationLength {
             data[r * pw + c].re = frame.at(r, c) - mean;
         }
     }
-    crate::spectral::fft2(&mut data, ph, pw, FftDirection::Forward);
+    crate::fft::fft2(&mut data, ph, pw, FftDirection::Forward);
     for z in &mut data {
         *z = Complex64::new(z.norm_sqr(), 0.0);
     }
-    crate::spectral::fft2(&mut data, ph, pw, FftDirection::Inverse);
+    crate::fft::fft2(&mut data, ph, pw, FftDirection::Inverse);
     let c0 = data[0].re;
     let rmax = w.min(h) / 2;
     let mut sum = vec![0.0; rmax + 1];
