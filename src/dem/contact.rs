@@ -70,7 +70,7 @@ pub fn damping_rate(kn: f64, e: f64, meff: f64) -> f64 {
 /// (its Δt² correction makes it converge in two or three iterations; five are taken, the
 /// same for every call, so the rate is a fixed function of its inputs). The entry and
 /// exit of a contact between steps spread single collisions about this e; over the
-/// phase of the contact relative to the steps their mean is e (`tests/dem_step.rs`).
+/// phase of the contact relative to the steps their mean is e (`tests/dem/step.rs`).
 pub fn damping_rate_at(kn: f64, e: f64, meff: f64, dt: f64) -> f64 {
     let g0 = damping_rate(kn, e, meff);
     if dt == 0.0 || e >= 1.0 {

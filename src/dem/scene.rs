@@ -52,7 +52,7 @@ pub const MAX_STEPS: f64 = 1e10;
 pub const MIN_PERIOD_STEPS: f64 = 20.0;
 
 /// Default steps per contact time t_c (the step t_c/8) of the linear (Hooke) law, whose
-/// dashpot is then calibrated to the step ([`Dashpot::Calibrated`]; tests/dem_step.rs
+/// dashpot is then calibrated to the step ([`Dashpot::Calibrated`]; tests/dem/step.rs
 /// holds the restitution and the take-off phase of a layer to their t_c/30 values).
 pub const STEPS_PER_CONTACT: f64 = 8.0;
 

@@ -20,11 +20,11 @@
 //! ([`super::xi_from_profile`]). A periodic lattice's centres are wrapped into the frame.
 //!
 //! The grids and transforms are f32 by default ([`Precision`]; f64 on request): the
-//! profile moves by ~1e-7 of C(0) (tests/structure.rs holds it to 1e-5 and ξ to 1e-4 of
+//! profile moves by ~1e-7 of C(0) (tests/analysis/structure.rs holds it to 1e-5 and ξ to 1e-4 of
 //! the f64 route's), well inside the deposit's aliases; Ĉ is formed in the same type
 //! (the form factor and window tabulated in f64, then rounded), the ring sums in f64.
 //!
-//! What the route leaves out of the image (the twin test in tests/structure.rs bounds
+//! What the route leaves out of the image (the twin test in tests/analysis/structure.rs bounds
 //! it): the render clips a blob at the frame's edges (or, periodic, wraps its tail to
 //! the other side), here the tail stays beyond the edge; the render clamps intensities
 //! above 1 (blobs piled onto each other in a melted lattice), here nothing is clamped; the

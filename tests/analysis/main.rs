@@ -1,0 +1,17 @@
+//! What is measured from records: the spring fits, spectra, structure (ξ, Ψ₄), imaging and the trajectory arrays, predictions.
+//!
+//! One test binary per area (linking one binary per file cost most of a cold
+//! `cargo test --release`); each file is a module named for what it checks.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod fit;
+mod fit_caveats;
+mod fit_short;
+mod fit_springs;
+mod imaging;
+mod predict;
+mod spectral;
+mod structure;
+mod trajectory_arrays;
