@@ -125,7 +125,7 @@ pub struct SwitchVerdict {
     pub xi_after: f64,
     /// The largest ξ the tracked n x n block can show ([`crate::structure::perfect_xi`]):
     /// a ξ before the switch within [`crate::structure::BOX_CAP_FRACTION`] of it is the
-    /// box's, and no fall of ξ can be read.
+    /// box's, not a correlation length of the order.
     pub xi_cap: f64,
     /// The verdict.
     pub melting: Melting,
@@ -176,12 +176,12 @@ pub fn xi_cap(sites: u64) -> f64 {
     }
 }
 
-/// ξ before and after a switch in words: "ξ 2.10 → 1.30 a", or, when the value before is
+/// ξ before and after a switch in words: "ξ 2.10 → 1.30 a", and, when the value before is
 /// within [`crate::structure::BOX_CAP_FRACTION`] of the box's cap, that it is the box's
-/// (a fall from the cap is not read as one).
+/// (no correlation length of the order to fall from).
 pub fn xi_words(before: f64, after: f64, cap: f64) -> String {
     if before >= crate::structure::BOX_CAP_FRACTION * cap {
-        format!("ξ {before:.2} → {after:.2} a, box-limited (the block's cap is {cap:.2} a: no fall of ξ can be read)")
+        format!("ξ {before:.2} → {after:.2} a (the value before is the box's cap, {cap:.2} a, not a correlation length of the order)")
     } else {
         format!("ξ {before:.2} → {after:.2} a")
     }

@@ -343,14 +343,14 @@ fn group_figure(
         if g.modes_before {
             modes_before += &mode_before_row(name, label, &dir, &t, switch);
         }
-        // A ξ at the tracked block's cap before the switch is the box's: no fall of it can
-        // be read, and the row says so.
+        // A ξ at the tracked block's cap before the switch is the box's, not the order's
+        // (no correlation length to fall from), and the row says so.
         let cap = crate::dem::verdict::xi_cap(sites);
         let xi_before = switch
             .and_then(|ts| melting.mean("xi_a", ts - SWITCH_WINDOW_PERIODS / fd, ts))
             .unwrap_or(f64::NAN);
         let xi_capped = if xi_before >= crate::structure::BOX_CAP_FRACTION * cap {
-            format!(", box-limited (cap {cap:.2} a: no fall)")
+            format!(", the value before is the box's cap ({cap:.2} a), not the order's")
         } else {
             String::new()
         };

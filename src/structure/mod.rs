@@ -152,7 +152,7 @@ pub const SERIES_POINTS: usize = 200;
 /// boundary ([`perfect_xi`]) is set by the box, not by the lattice's order: flagged
 /// `box_limited`. A perfect lattice's ξ is about 0.29 n a (the window's own decay); a
 /// lattice at γ_M ≈ 0.1 gives 0.8–1.6 a at any n, below 0.75 of the cap from n ≈ 8 on, so
-/// a 4 x 4 box (cap 0.92 a) can show no fall of ξ at all.
+/// a 4 x 4 box (cap 0.92 a) measures the box, not the order, until the lattice is far gone.
 pub const BOX_CAP_FRACTION: f64 = 0.75;
 
 /// ξ (units of a) of the perfect n x n lattice (periodic or open), measured as the series
