@@ -45,6 +45,7 @@
 pub mod caveats;
 mod equipartition;
 pub mod finite;
+pub mod fluctuations;
 mod mode_point;
 mod optimise;
 mod pencil;

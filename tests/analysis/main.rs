@@ -10,6 +10,7 @@ mod fit;
 mod fit_caveats;
 mod fit_short;
 mod fit_springs;
+mod fluctuations;
 mod imaging;
 mod predict;
 mod spectral;
