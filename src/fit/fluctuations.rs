@@ -21,10 +21,12 @@
 //! that √(k1/m)/π equals a given f_BZ (the dynamic fit's), which then carries its error
 //! into k1/m and k2/m; k2/k1 is independent of it.
 //!
-//! Errors: the jackknife over [`BLOCKS`] consecutive time blocks (correlated samples
-//! within a block do not understate it). Bias: G⁻¹ of a mean over ν independent samples is
-//! high by about 3/ν (the inverse Wishart's ν/(ν − 3)); at ν of hundreds it is below the
-//! error and is not corrected.
+//! Estimates and errors: the jackknife over [`BLOCKS`] consecutive time blocks
+//! (correlated samples within a block do not understate the error). G⁻¹ of a mean over ν
+//! independent samples is high by about 3/ν (the inverse Wishart's ν/(ν − 3)): a 200 s
+//! record at γ = 0.3 s⁻¹ has ν ≈ 60 per q, a bias of several per cent — three times the
+//! statistical error of the springs — so every estimate is the jackknife's bias-corrected
+//! one, which removes the 1/ν term.
 
 use super::{check_record, Estimate, FitError};
 use crate::lattice::Lattice;
@@ -179,13 +181,15 @@ fn springs_from(b: &BlockSums, basis: &[(usize, [[f64; 3]; 2])], kt: f64) -> Opt
     (det > 0.0).then(|| [(a22 * r1 - a12 * r2) / det, (a11 * r2 - a12 * r1) / det])
 }
 
-/// The jackknife mean and standard error of `full` and its leave-one-out values.
+/// The jackknife estimate of `full` from its B leave-one-block-out values: bias-corrected,
+/// B θ − (B − 1) mean(θ₋ᵦ) (which removes a bias ∝ 1/ν, as G⁻¹'s), and its standard error
+/// √((B − 1)/B Σ (θ₋ᵦ − mean)²).
 fn jackknife(full: f64, leave: &[f64]) -> Estimate {
     let b = leave.len() as f64;
     let mean = leave.iter().sum::<f64>() / b;
     let var = (b - 1.0) / b * leave.iter().map(|x| (x - mean).powi(2)).sum::<f64>();
     Estimate {
-        value: full,
+        value: b * full - (b - 1.0) * mean,
         stderr: var.sqrt(),
         chi2_dof: f64::NAN,
     }

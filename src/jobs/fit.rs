@@ -2,6 +2,7 @@
 //! standard error, and what the fit should be read with (`granlat fit`).
 
 use super::JobError;
+use crate::fit::fluctuations::{FluctuationFit, Temperature};
 use crate::fit::reference::Translation;
 use crate::fit::{FitError, FitReport, SpringFit};
 use crate::lattice::Boundary;
@@ -23,6 +24,10 @@ pub enum FitJob {
         caveats: Vec<String>,
         /// The record's uniform translation, removed before the fit.
         translation: Translation,
+        /// The springs from the equal-time fluctuations ([`crate::fit::fluctuations`]),
+        /// an estimate independent of the spectra (scaled by this fit's f_BZ when the
+        /// record has no velocities), or why there is none.
+        fluctuations: Result<Box<FluctuationFit>, FitError>,
     },
     /// A fixed or free record (no (1,1)_T Bloch branch): both ratios from its normal
     /// modes, f_BZ = √(k1/m)/π.
@@ -45,8 +50,12 @@ impl FitJob {
                 fit,
                 springs,
                 caveats,
+                fluctuations,
                 ..
-            } => FitRecord::new(traj, fit, springs, caveats),
+            } => FitRecord {
+                fluctuations: fluctuations.as_deref().ok().map(FluctuationRecord::of),
+                ..FitRecord::new(traj, fit, springs, caveats)
+            },
             FitJob::Bounded {
                 springs, caveats, ..
             } => FitRecord::bounded(traj, springs, caveats),
@@ -106,11 +115,15 @@ pub fn fit(traj: &Trajectory) -> Result<FitJob, JobError> {
     let fit = crate::fit::fit(traj)?;
     let springs = crate::fit::fit_springs(traj);
     let caveats = crate::fit::caveats::caveats(traj, Some(&fit), springs.as_ref().ok());
+    let fluctuations =
+        crate::fit::fluctuations::fluctuation_fit(traj, Some((fit.f_bz.value, fit.f_bz.stderr)))
+            .map(Box::new);
     Ok(FitJob::Periodic {
         fit,
         springs,
         caveats,
         translation,
+        fluctuations,
     })
 }
 
@@ -156,6 +169,10 @@ pub struct FitRecord {
     pub f_bz_hz: f64,
     /// Its standard error (Hz).
     pub f_bz_stderr_hz: f64,
+    /// The springs from the equal-time fluctuations, an estimate independent of the
+    /// spectra (absent for fixed and free records and in older fits).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fluctuations: Option<FluctuationRecord>,
     /// k1/m (s⁻²) from every resolved mode (null when the joint fit could not run).
     pub k1_over_m: Option<f64>,
     /// Its standard error.
@@ -200,12 +217,65 @@ pub struct FitRecord {
     pub units: std::collections::BTreeMap<String, String>,
 }
 
+/// fit.json's `fluctuations`: k1/m, k2/m (s⁻²) and k2/k1 from D(q) = (k_B T/m) G(q)⁻¹
+/// ([`crate::fit::fluctuations`]), each with its jackknife standard error. Fields in
+/// alphabetical order.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FluctuationRecord {
+    /// k1/m (s⁻²).
+    pub k1_over_m: f64,
+    /// Its standard error.
+    pub k1_over_m_stderr: f64,
+    /// k2/m (s⁻²).
+    pub k2_over_m: f64,
+    /// Its standard error.
+    pub k2_over_m_stderr: f64,
+    /// k_B T/m (a² s⁻², a the record's length unit) from the velocities; null when the
+    /// record has none.
+    pub kt_over_m: Option<f64>,
+    /// Its standard error.
+    pub kt_over_m_stderr: Option<f64>,
+    /// k2/k1, independent of the temperature.
+    pub next_nearest_ratio: f64,
+    /// Its standard error.
+    pub next_nearest_ratio_stderr: f64,
+    /// Where k_B T/m came from: "velocities", or "shape scaled to f_bz_hz" (k1/m set to
+    /// (π f_BZ)² of the spectral fit, whose error it carries).
+    pub temperature_from: String,
+    /// Wavevectors used (every q ≠ 0 of the periodic lattice).
+    pub wavevectors: usize,
+}
+
+impl FluctuationRecord {
+    /// The record of a fluctuation fit.
+    pub fn of(f: &FluctuationFit) -> FluctuationRecord {
+        let (kt, kt_err, from) = match f.temperature {
+            Temperature::Velocities(e) => (Some(e.value), Some(e.stderr), "velocities"),
+            Temperature::ScaledTo { .. } => (None, None, "shape scaled to f_bz_hz"),
+        };
+        FluctuationRecord {
+            k1_over_m: f.k1_over_m.value,
+            k1_over_m_stderr: f.k1_over_m.stderr,
+            k2_over_m: f.k2_over_m.value,
+            k2_over_m_stderr: f.k2_over_m.stderr,
+            kt_over_m: kt,
+            kt_over_m_stderr: kt_err,
+            next_nearest_ratio: f.ratio.value,
+            next_nearest_ratio_stderr: f.ratio.stderr,
+            temperature_from: from.to_string(),
+            wavevectors: f.wavevectors,
+        }
+    }
+}
+
 /// fit.json's `units`.
 fn units() -> std::collections::BTreeMap<String, String> {
     [
         ("damping_rate", "1/s"),
         ("f_bz_hz", "Hz"),
         ("f_bz_equipartition_hz", "Hz"),
+        ("fluctuations.k1_over_m, .k2_over_m", "1/s^2"),
+        ("fluctuations.kt_over_m", "a^2/s^2"),
         ("k1_over_m", "1/s^2"),
         ("k2_over_m", "1/s^2"),
         ("next_nearest_ratio", "1 (k2/k1)"),
@@ -265,6 +335,7 @@ impl FitRecord {
             f_bz_equipartition_stderr_hz: f64::NAN,
             f_bz_hz: f64::NAN,
             f_bz_stderr_hz: f64::NAN,
+            fluctuations: None,
             k1_over_m: sp.map(|s| s.k1_over_m.value),
             k1_over_m_stderr: sp.map(|s| s.k1_over_m.stderr),
             k2_over_m: sp.and_then(|s| s.k2_over_m.map(|e| e.value)),

@@ -840,9 +840,15 @@ pub fn analyse(
     // dispersion_points.csv, fit.png), when the record allows a fit.
     if let Ok(r) = &t.fit {
         let caveats = crate::fit::caveats::caveats(&t.trajectory, Some(r), t.springs.as_ref().ok());
-        if let Err(err) =
-            super::fit::write(&t.trajectory, r, &t.springs, &caveats, t.translation, out)
-        {
+        if let Err(err) = super::fit::write(
+            &t.trajectory,
+            r,
+            &t.springs,
+            &caveats,
+            t.translation,
+            None,
+            out,
+        ) {
             analysis.fit = Some(format!("no fit: {err}"));
             (
                 analysis.f_bz_hz,

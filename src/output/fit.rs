@@ -34,14 +34,16 @@ pub const FILES: &[&str] = &[
 pub use crate::jobs::fit::{FitRecord, ModelTruth, METHOD};
 
 /// Write fit `r` and springs fit `springs` of `traj` (its uniform translation
-/// `translation`) into `out`: fit.json, dispersion_points.csv, modes_fitted.csv (every
-/// mode of the joint fit), fit.png/svg.
+/// `translation`, its equal-time fluctuations' springs `fluctuations` when formed) into
+/// `out`: fit.json, dispersion_points.csv, modes_fitted.csv (every mode of the joint fit),
+/// fit.png/svg.
 pub fn write(
     traj: &Trajectory,
     r: &FitReport,
     springs: &Result<SpringFit, FitError>,
     caveats: &[String],
     translation: Translation,
+    fluctuations: Option<&crate::fit::fluctuations::FluctuationFit>,
     out: &Path,
 ) -> Result<(), OutputError> {
     let title = format!(
@@ -77,7 +79,11 @@ pub fn write(
     }
     io::write_json(
         &out.join("fit.json"),
-        &FitRecord::new(traj, r, springs, caveats).with_translation(translation),
+        &FitRecord {
+            fluctuations: fluctuations.map(crate::jobs::fit::FluctuationRecord::of),
+            ..FitRecord::new(traj, r, springs, caveats)
+        }
+        .with_translation(translation),
     )?;
     io::write_atomic(&out.join("fit.png"), &fig.png)?;
     io::write_atomic(&out.join("fit.svg"), fig.svg.as_bytes())?;
@@ -197,7 +203,16 @@ pub fn write_job(traj: &Trajectory, job: &FitJob, out: &Path) -> Result<(), Outp
             springs,
             caveats,
             translation,
-        } => write(traj, fit, springs, caveats, *translation, out),
+            fluctuations,
+        } => write(
+            traj,
+            fit,
+            springs,
+            caveats,
+            *translation,
+            fluctuations.as_deref().ok(),
+            out,
+        ),
         FitJob::Bounded {
             springs,
             caveats,
@@ -239,6 +254,7 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
             fit: r,
             springs,
             caveats,
+            fluctuations,
             ..
         } => {
             lines.push(format!(
@@ -262,6 +278,9 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
                 out.display()
             ));
             springs_lines(springs.as_ref(), &mut lines);
+            if let Ok(f) = fluctuations.as_deref() {
+                lines.push(fluctuation_line(f));
+            }
             caveats
         }
     };
@@ -285,6 +304,31 @@ pub fn lines(traj: &Trajectory, job: &FitJob, out: &Path) -> FitLines {
         lines,
         caveats: caveats.clone(),
     }
+}
+
+/// The equal-time fluctuations' springs in one line.
+fn fluctuation_line(f: &crate::fit::fluctuations::FluctuationFit) -> String {
+    use crate::fit::fluctuations::Temperature;
+    format!(
+        "from equal-time fluctuations (D(q) = k_B T G(q)^-1 at {} wavevectors): k1/m = {:.4} ± {:.4} s^-2, k2/m = {:.4} ± {:.4} s^-2, k2/k1 = {:.4} ± {:.4}, {}",
+        f.wavevectors,
+        f.k1_over_m.value,
+        f.k1_over_m.stderr,
+        f.k2_over_m.value,
+        f.k2_over_m.stderr,
+        f.ratio.value,
+        f.ratio.stderr,
+        match f.temperature {
+            Temperature::Velocities(kt) => format!(
+                "k_B T/m = {} ± {} a^2 s^-2 from the velocities",
+                io::sig(kt.value, 4),
+                io::sig(kt.stderr, 2)
+            ),
+            Temperature::ScaledTo { .. } =>
+                "no velocities: the shape scaled to the spectral f_BZ (k2/k1 does not depend on it)"
+                    .to_string(),
+        }
+    )
 }
 
 /// The joint fit's lines: both ratios (or why k2 is not given) and the modes set aside.
