@@ -29,6 +29,7 @@
 //! | [`fit`] | f_BZ, damping, k1/m and k2/m from a trajectory (Whittle, equipartition, pencil) |
 //! | [`structure`] | correlation length ξ and bond-orientational order Ψ₄ |
 //! | [`imaging`] | camera frames: reading, peak localization, tracking, rendering |
+//! | [`import`] | the data researchers bring: particle tracks (frame, particle, x, y) to a trajectory |
 //! | [`dem`] | the bundled DEM of the vibrated layer: grains, contacts, plate, drive, analysis |
 //! | [`roundtrip`] | the camera round trip with known truth: simulate, draw, track, fit |
 //! | [`jobs`] | one typed, I/O-free call per job: dispersion, excite, simulate, fit, track, plan, run |
@@ -54,6 +55,7 @@ pub mod fft;
 pub mod fit;
 pub mod floquet;
 pub mod imaging;
+pub mod import;
 pub mod io;
 pub mod jobs;
 pub mod lattice;

@@ -7,6 +7,7 @@ pub mod dem;
 mod dispersion;
 pub mod excite;
 pub mod fit;
+mod import;
 mod predict;
 mod reproduce;
 pub mod run;
@@ -61,6 +62,9 @@ pub enum Command {
     Render(camera::RenderArgs),
     /// Frames to a trajectory: find and localize peaks, identify the lattice, link.
     Track(camera::TrackArgs),
+    /// The data researchers bring, to a trajectory/ folder: particle tracks (frame,
+    /// particle, x, y) as trackpy writes them.
+    Import(import::Args),
     /// Spatio-temporal spectra of a trajectory or frames: power maps at chosen
     /// frequencies (Bragg peaks, sidebands) and the (k, f) power with the fitted curve.
     Spectrum(spectrum::Args),
@@ -188,6 +192,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Render(a) => camera::render(&a),
         Command::Spectrum(a) => spectrum::run(&a),
         Command::Track(a) => camera::track(&a),
+        Command::Import(a) => import::run(&a),
         Command::Plan(a) => run::plan_command(&a),
         Command::Template(a) => {
             if a.dem {

@@ -12,6 +12,7 @@ mod fit_short;
 mod fit_springs;
 mod fluctuations;
 mod imaging;
+mod import_particles;
 mod predict;
 mod spectral;
 mod structure;

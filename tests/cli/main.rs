@@ -12,6 +12,7 @@ mod errors;
 mod extremes;
 mod fuzz;
 mod hardening;
+mod import;
 mod new_user;
 mod plan_run;
 #[cfg(unix)]
