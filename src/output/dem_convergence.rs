@@ -154,8 +154,8 @@ pub fn convergence_table(models: &Path, results: &Path) -> Result<(), OutputErro
     if let Some(r) = reference {
         md += &format!(
             "Departures are from the reference `{}` (Bizon's e(v), k_n = {} m g/d, t_c/{:.0}): \
-             kinetic energies and the apex in %, phases in degrees, overlaps in d; ± combined \
-             standard error.\n\n",
+             kinetic energies and the apex in %, phases in degrees (± combined standard \
+             error), overlaps as a ratio.\n\n",
             r.scene, r.stiffness, r.steps_per_contact
         );
     }
@@ -182,13 +182,14 @@ pub fn convergence_table(models: &Path, results: &Path) -> Result<(), OutputErro
             "| `{}` | {law} | {} | t_c/{:.0} |",
             run.scene, run.stiffness, run.steps_per_contact
         );
+        let is_reference = reference.is_some_and(|r| std::ptr::eq(run, r));
         for (key, _, _, relative) in OBSERVABLES {
             let m = get(&run.bulk, key).unwrap_or(NAN);
             cells.push(num(m.mean));
             cells.push(num(m.stderr));
             md += &format!(" {:.4} ± {:.4}", m.mean, m.stderr);
             match reference.and_then(|r| get(&r.bulk, key)) {
-                Some(r) if !std::ptr::eq(run, reference.unwrap()) => {
+                Some(r) if !is_reference => {
                     let d = departure(m, r, relative);
                     md += &if relative {
                         format!(" ({:+.1} ± {:.1} %)", 100.0 * d.mean, 100.0 * d.stderr)
