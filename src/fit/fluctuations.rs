@@ -74,7 +74,7 @@ pub struct FluctuationFit {
 #[derive(Clone)]
 struct BlockSums {
     g: Vec<[f64; 3]>,
-    samples: usize,
+    samples: f64,
     v2: f64,
     v_count: f64,
 }
@@ -83,7 +83,7 @@ impl BlockSums {
     fn zero(q: usize) -> Self {
         BlockSums {
             g: vec![[0.0; 3]; q],
-            samples: 0,
+            samples: 0.0,
             v2: 0.0,
             v_count: 0.0,
         }
@@ -95,7 +95,7 @@ impl BlockSums {
                 a[c] += sign * b[c];
             }
         }
-        self.samples = (self.samples as f64 + sign * o.samples as f64) as usize;
+        self.samples += sign * o.samples;
         self.v2 += sign * o.v2;
         self.v_count += sign * o.v_count;
     }
@@ -125,7 +125,7 @@ fn block_sums(traj: &Trajectory, range: std::ops::Range<usize>) -> BlockSums {
             g[1] += (x * y.conj()).re;
             g[2] += y.norm_sqr();
         }
-        s.samples += 1;
+        s.samples += 1.0;
         if let Some(v) = &traj.velocities {
             let v = &v[2 * sites * k..2 * sites * (k + 1)];
             let mean = [0, 1].map(|c| v.iter().skip(c).step_by(2).sum::<f64>() / sites as f64);
@@ -153,10 +153,10 @@ fn unit_matrices(traj: &Trajectory, q: [f64; 2]) -> [[f64; 3]; 2] {
 /// (s k1/m, s k2/m) by weighted least squares from the sums `b` (s = m/(k_B T) · kt, the
 /// temperature factor `kt` applied), None when degenerate.
 fn springs_from(b: &BlockSums, basis: &[(usize, [[f64; 3]; 2])], kt: f64) -> Option<[f64; 2]> {
-    if b.samples == 0 {
+    if b.samples <= 0.0 {
         return None;
     }
-    let t = b.samples as f64;
+    let t = b.samples;
     // Normal equations of Σ_q w_q Σ_e (D_e − k1 B1_e − k2 B2_e)², e over xx, √2 xy, yy.
     let (mut a11, mut a12, mut a22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for &(q, [b1, b2]) in basis {
@@ -285,16 +285,14 @@ pub fn fluctuation_fit(
     } else {
         k1.value / full[0]
     };
-    let tt = total.samples as f64;
+    let tt = total.samples;
     let points = basis
         .iter()
         .map(|&(q, _)| {
             let g = total.g[q].map(|x| x / tt);
             let det = g[0] * g[2] - g[1] * g[1];
             let d = [scale * g[2] / det, -scale * g[1] / det, scale * g[0] / det];
-            let mean = 0.5 * (d[0] + d[2]);
-            let half = (0.5 * (d[0] - d[2])).hypot(d[1]);
-            (wavevector(q), [mean - half, mean + half])
+            (wavevector(q), crate::modes::bloch::eigenvalues(d))
         })
         .collect();
     Ok(FluctuationFit {

@@ -66,9 +66,7 @@ pub fn dynamical_matrix(lattice: &Lattice, q: [f64; 2]) -> [f64; 3] {
 /// Both branches at wavevector q (inverse length units).
 pub fn modes_at(lattice: &Lattice, q: [f64; 2]) -> BlochModes {
     let [dxx, dxy, dyy] = dynamical_matrix(lattice, q);
-    let mean = 0.5 * (dxx + dyy);
-    let half_gap = (0.5 * (dxx - dyy)).hypot(dxy);
-    let omega_sq = [mean - half_gap, mean + half_gap];
+    let omega_sq = eigenvalues([dxx, dxy, dyy]);
     // Eigenvector of the upper branch: angle θ with tan 2θ = 2 dxy / (dxx - dyy).
     let theta = 0.5 * (2.0 * dxy).atan2(dxx - dyy);
     let upper = [theta.cos(), theta.sin()];
@@ -77,6 +75,14 @@ pub fn modes_at(lattice: &Lattice, q: [f64; 2]) -> BlochModes {
         omega_sq,
         polarization: [lower, upper],
     }
+}
+
+/// The two eigenvalues (ascending) of the symmetric 2 x 2 matrix [dxx, dxy, dyy]:
+/// (dxx + dyy)/2 ∓ √(((dxx − dyy)/2)² + dxy²).
+pub fn eigenvalues([dxx, dxy, dyy]: [f64; 3]) -> [f64; 2] {
+    let mean = 0.5 * (dxx + dyy);
+    let half_gap = (0.5 * (dxx - dyy)).hypot(dxy);
+    [mean - half_gap, mean + half_gap]
 }
 
 /// All 2 n² normal-mode frequencies (Hz, ascending) of the periodic n x n lattice:

@@ -60,7 +60,6 @@ pub fn draw<DB: DrawingBackend>(
     } else {
         (1e3, 1e7)
     };
-    let x_desc = "contact stiffness k_n (m g/d)";
     let spread = |sel: &dyn Fn(&Point) -> Vec<(f64, f64)>| {
         points
             .iter()
@@ -73,22 +72,10 @@ pub fn draw<DB: DrawingBackend>(
     // Panel 1: the energies over the reference's.
     let (lo, hi) = spread(&|p: &Point| p.energies.to_vec());
     let pad = 0.05 * (hi - lo).max(0.1);
-    let mut chart = ChartBuilder::on(&panels[0])
-        .margin(15)
-        .x_label_area_size(super::px(50))
-        .y_label_area_size(super::px(70))
+    let mut chart = panel(&panels[0])
         .build_cartesian_2d((kmin..kmax).log_scale(), (lo - pad)..(hi + pad))
         .map_err(text)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc("kinetic energy per grain / reference's")
-        .light_line_style(TRANSPARENT)
-        .x_label_formatter(&|k| format!("{k:.0e}"))
-        .label_style(super::font(15))
-        .axis_desc_style(super::font(17))
-        .draw()
-        .map_err(text)?;
+    mesh(&mut chart, "kinetic energy per grain / reference's")?;
     let names = ["horizontal", "vertical", "rotational"];
     for (c, name) in names.iter().enumerate() {
         let colour = palette::SERIES[c];
@@ -102,22 +89,13 @@ pub fn draw<DB: DrawingBackend>(
     // Panel 2: the phases.
     let (lo, hi) = spread(&|p: &Point| p.phases.to_vec());
     let pad = 0.05 * (hi - lo).max(1.0);
-    let mut chart = ChartBuilder::on(&panels[1])
-        .margin(15)
-        .x_label_area_size(super::px(50))
-        .y_label_area_size(super::px(70))
+    let mut chart = panel(&panels[1])
         .build_cartesian_2d((kmin..kmax).log_scale(), (lo - pad)..(hi + pad))
         .map_err(text)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc("phase less the reference's (degrees of the drive)")
-        .light_line_style(TRANSPARENT)
-        .x_label_formatter(&|k| format!("{k:.0e}"))
-        .label_style(super::font(15))
-        .axis_desc_style(super::font(17))
-        .draw()
-        .map_err(text)?;
+    mesh(
+        &mut chart,
+        "phase less the reference's (degrees of the drive)",
+    )?;
     let names = [
         format!("take-off (reference {:.1}°)", reference_phases[0]),
         format!("landing (reference {:.1}°)", reference_phases[1]),
@@ -137,22 +115,10 @@ pub fn draw<DB: DrawingBackend>(
     } else {
         (1e-3, 1.0)
     };
-    let mut chart = ChartBuilder::on(&panels[2])
-        .margin(15)
-        .x_label_area_size(super::px(50))
-        .y_label_area_size(super::px(70))
+    let mut chart = panel(&panels[2])
         .build_cartesian_2d((kmin..kmax).log_scale(), (lo..hi).log_scale())
         .map_err(text)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc("largest grain–grain overlap (d)")
-        .light_line_style(TRANSPARENT)
-        .x_label_formatter(&|k| format!("{k:.0e}"))
-        .label_style(super::font(15))
-        .axis_desc_style(super::font(17))
-        .draw()
-        .map_err(text)?;
+    mesh(&mut chart, "largest grain–grain overlap (d)")?;
     if let Some(soft) = points
         .iter()
         .filter(|p| p.kind == Kind::Bizon)
@@ -180,6 +146,34 @@ pub fn draw<DB: DrawingBackend>(
     draw_points(&mut chart, &series, palette::SERIES[5], "overlap")?;
     super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
+}
+
+/// A panel's chart builder: margins and label room shared by the three.
+fn panel<'a, 'b, DB: DrawingBackend>(area: &'a DrawingArea<DB, Shift>) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(area);
+    b.margin(15)
+        .x_label_area_size(super::px(50))
+        .y_label_area_size(super::px(70));
+    b
+}
+
+/// A panel's axes: k_n on a log axis (labels as 1e4), `y_desc` up, no minor lines.
+fn mesh<DB, X, Y>(chart: &mut Chart<'_, '_, DB, X, Y>, y_desc: &str) -> Result<(), String>
+where
+    DB: DrawingBackend,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc("contact stiffness k_n (m g/d)")
+        .y_desc(y_desc)
+        .light_line_style(TRANSPARENT)
+        .x_label_formatter(&|k| format!("{k:.0e}"))
+        .label_style(super::font(15))
+        .axis_desc_style(super::font(17))
+        .draw()
+        .map_err(text)
 }
 
 type Chart<'a, 'b, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
