@@ -45,6 +45,8 @@ __all__ = [
     "track",
     "read_frames",
     "lammps_frames",
+    "import_particles",
+    "import_lammps",
     "dem_run",
     "dem_read",
     "__version__",
@@ -240,11 +242,82 @@ def lammps_frames(
     pixels_per_diameter: float = 2.0,
     full_scale: float = 12.0,
     height: str = "column",
+    radius_column: str = "radius",
 ) -> np.ndarray:
     """Height maps (T, H, W) of a LAMMPS text dump's frames (``track --lammps-dump``):
     ``pixels_per_diameter`` px per grain diameter, white at ``full_scale`` diameters,
-    ``height`` "column" or "top"."""
-    return _granlat.lammps_frames(os.fspath(dump), pixels_per_diameter, full_scale, height)
+    ``height`` "column" or "top", the radii in the dump column ``radius_column`` (e.g.
+    "v_rad")."""
+    return _granlat.lammps_frames(
+        os.fspath(dump), pixels_per_diameter, full_scale, height, radius_column
+    )
+
+
+def import_particles(
+    table: Any = None,
+    *,
+    sample_hz: float,
+    boundary: str = "free",
+    frame: Any = None,
+    particle: Any = None,
+    x: Any = None,
+    y: Any = None,
+) -> dict:
+    """Particle tracks to a lattice trajectory (``granlat import particles``).
+
+    ``table``: a pandas DataFrame (trackpy's linked tracks) or any mapping with the
+    columns ``frame``, ``particle``, ``x``, ``y`` — or give the four as arrays by keyword.
+    ``sample_hz`` the frames' rate, ``boundary`` "free" (a window cut out of a larger
+    pattern), "fixed" or "periodic" (unwrapped tracks of a torus). Returns a dict:
+    ``trajectory``, ``spacing`` (a in the tracks' unit), ``particles``, ``merged``,
+    ``missing_site_frames`` and ``translation_rms_a``.
+
+    >>> r = granlat.import_particles(linked_df, sample_hz=30.0)  # doctest: +SKIP
+    >>> granlat.fit(r["trajectory"])  # doctest: +SKIP
+    """
+    columns = {"frame": frame, "particle": particle, "x": x, "y": y}
+    given = [k for k, v in columns.items() if v is not None]
+    if table is not None and given:
+        raise ValueError(
+            f"import_particles: a table and the columns {given} by keyword: give one or the other"
+        )
+    if table is not None:
+        missing = [k for k in columns if k not in table]
+        if missing:
+            raise ValueError(
+                f"import_particles: the table has no column(s) {missing}: give frame, particle, x, y "
+                "(trackpy's link() names them so)"
+            )
+        columns = {k: table[k] for k in columns}
+    elif len(given) < 4:
+        raise ValueError(
+            "import_particles: give a table (DataFrame) or all of frame, particle, x, y"
+        )
+    arrays = [np.ascontiguousarray(np.asarray(columns[k], dtype=np.float64)).ravel() for k in columns]
+    return _granlat.import_particles(*arrays, float(sample_hz), boundary)
+
+
+def import_lammps(
+    dump: Union[str, os.PathLike],
+    *,
+    sample_hz: Optional[float] = None,
+    timestep: Optional[float] = None,
+    columns: Optional[dict] = None,
+    boundary: Optional[str] = None,
+) -> dict:
+    """A LAMMPS text dump of lattice atoms to a lattice trajectory (``granlat import
+    lammps``): ``id xu yu`` (or ``x y`` with ``ix iy``; ``vx vy`` where present), the
+    rate as ``sample_hz`` or the run's ``timestep`` (rate 1/(stride · dt)), ``columns``
+    a dict role → dump column for other names (roles id, x, y, ix, iy, vx, vy, e.g.
+    ``{"x": "v_ux", "y": "v_uy"}``), ``boundary`` else the dump header's. Returns the
+    ``import_particles`` dict and ``stride``, ``unwrapped_by``, ``box``."""
+    return _granlat.import_lammps(
+        os.fspath(dump),
+        None if sample_hz is None else float(sample_hz),
+        None if timestep is None else float(timestep),
+        None if columns is None else {str(k): str(v) for k, v in columns.items()},
+        boundary,
+    )
 
 
 def dem_run(

@@ -111,9 +111,35 @@ def read_frames(path: PathLike) -> npt.NDArray[np.float64]:
     """A folder of PNG/TIFF frames as (T, H, W) float64 in [0, 1]."""
 
 def lammps_frames(
-    dump: PathLike, pixels_per_diameter: float = 2.0, full_scale: float = 12.0, height: str = "column"
+    dump: PathLike,
+    pixels_per_diameter: float = 2.0,
+    full_scale: float = 12.0,
+    height: str = "column",
+    radius_column: str = "radius",
 ) -> npt.NDArray[np.float64]:
     """Height maps (T, H, W) of a LAMMPS text dump's frames."""
+
+def import_particles(
+    table: Any = None,
+    *,
+    sample_hz: float,
+    boundary: str = "free",
+    frame: Any = None,
+    particle: Any = None,
+    x: Any = None,
+    y: Any = None,
+) -> dict[str, Any]:
+    """Particle tracks (a DataFrame or four columns) to a lattice trajectory."""
+
+def import_lammps(
+    dump: PathLike,
+    *,
+    sample_hz: Optional[float] = None,
+    timestep: Optional[float] = None,
+    columns: Optional[dict[str, str]] = None,
+    boundary: Optional[str] = None,
+) -> dict[str, Any]:
+    """A LAMMPS text dump of lattice atoms to a lattice trajectory."""
 
 def dem_run(
     scene: PathLike,

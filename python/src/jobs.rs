@@ -510,15 +510,17 @@ pub fn read_frames<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, P
 /// The height maps of a LAMMPS text dump's frames (``granlat track --lammps-dump``):
 /// (T, H, W) float64, ``pixels_per_diameter`` px per grain diameter (0.5 to 16), white
 /// at ``full_scale`` diameters above the lowest grain, ``height`` "column" (the solid
-/// thickness above each pixel) or "top" (the highest grain surface).
+/// thickness above each pixel) or "top" (the highest grain surface); the radii in the
+/// dump column ``radius_column``.
 #[pyfunction]
-#[pyo3(signature = (dump, pixels_per_diameter = 2.0, full_scale = 12.0, height = "column"))]
+#[pyo3(signature = (dump, pixels_per_diameter = 2.0, full_scale = 12.0, height = "column", radius_column = "radius"))]
 pub fn lammps_frames<'py>(
     py: Python<'py>,
     dump: PathBuf,
     pixels_per_diameter: f64,
     full_scale: f64,
     height: &str,
+    radius_column: &str,
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
     use granlat::dem::camera::HeightEstimate;
     crate::convert::existing(&dump)?;
@@ -532,7 +534,13 @@ pub fn lammps_frames<'py>(
         }
     };
     let frames = detached(py, |_| {
-        granlat::output::frames::read_lammps_dump(&dump, pixels_per_diameter, full_scale, h)
+        granlat::output::frames::read_lammps_dump(
+            &dump,
+            pixels_per_diameter,
+            full_scale,
+            h,
+            radius_column,
+        )
     })?
     .map_err(value_error)?;
     stack(py, frames)

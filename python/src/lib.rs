@@ -7,6 +7,7 @@
 
 mod convert;
 mod dem;
+mod imports;
 mod jobs;
 mod scene;
 mod trajectory;
@@ -27,6 +28,8 @@ fn _granlat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(jobs::_fit_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::read_frames, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::lammps_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(imports::import_particles, m)?)?;
+    m.add_function(wrap_pyfunction!(imports::import_lammps, m)?)?;
     m.add_function(wrap_pyfunction!(dem::dem_run, m)?)?;
     m.add_function(wrap_pyfunction!(dem::dem_read, m)?)?;
     Ok(())

@@ -11,8 +11,17 @@ use granlat::dem::{lammps, scene::DemScene, Bed, StepCost};
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// What bounds the step, in words (under the breakdown tables of `bench dem`).
-const BOUNDS: &str = "What bounds the step (1 thread, from the tables): the grain sweep — per grain the gather of its pair slots in id order, the plate contact, both half kicks and the next drift — is about half the time and streams the bytes per grain-step above at the effective bandwidth shown, so it is bound by memory traffic; with about 1.35 pairs per grain the pair forces are a quarter, and the list builds (one every 13–16 steps: the cell sort, the reorder of every per-grain array and the candidate filter) the last quarter; LAMMPS spends its largest share in Neigh. On two threads the sweeps gain 1.3–1.7x, the two cores sharing one memory bus. Hardware counters (cycles, cache and branch misses) are not available on this VM (`perf stat` reports them as not supported), so these bounds come from the engine's own timers (`Bed::cost`) and `perf record -e cpu-clock` (about 90 % of the samples in the closures of the two sweeps).";
+/// What bounds the step, in words, from the largest bed's 1-thread shares (grain sweeps,
+/// pair forces, list builds, ns per grain-step), its pairs per grain, steps per build
+/// and the 2-thread speed-up.
+fn bounds(shares: [f64; 3], pairs: f64, steps_per_build: f64, two: f64) -> String {
+    let total: f64 = shares.iter().sum();
+    let pc = shares.map(|x| 100.0 * x / total);
+    format!(
+        "What bounds the step (1 thread, the largest bed): the grain sweep — per grain the gather of its pair slots in id order, the plate contact, both half kicks and the next drift — is {:.0} % of the engine's time and streams the bytes per grain-step above at the effective bandwidth shown, so it is bound by memory traffic; with {pairs:.2} listed pairs per grain the pair forces are {:.0} %, and the list builds (one every {steps_per_build:.0} steps: the cell sort, the reorder of every per-grain array and the candidate filter) {:.0} %; LAMMPS spends its largest share in Neigh. Two threads run {two:.2}x one, the two cores sharing one memory bus. Hardware counters (cycles, cache and branch misses) are not available on this VM (`perf stat` reports them as not supported), so these bounds come from the engine's own timers (`Bed::cost`).",
+        pc[0], pc[1], pc[2]
+    )
+}
 
 /// Arguments of `granlat bench dem`.
 #[derive(Debug, clap::Args)]
@@ -33,7 +42,8 @@ fn scene(side: f64, periods: f64, kn: f64, settle: f64) -> Result<DemScene, Stri
     DemScene::from_toml_str(
         &format!(
             "name = \"bench\"\n[dem.grains]\ndiameter_mm = 0.17\nstiffness = {kn}\n[dem.plate]\ngamma = 3.0\ndrive_hz = 32.0\n\
-             [dem.layer]\ndepth = 4.0\nbox = {side}\n[dem.run]\nperiods = {periods}\nsettle = {settle}\nstrobe_start = 1000\n"
+             [dem.layer]\ndepth = 4.0\nbox = {side}\n[dem.run]\nperiods = {periods}\nsettle = {settle}\nstrobe_start = {}\n",
+            (periods - 1.0).max(0.0).floor()
         ),
         "bench",
     )
@@ -290,6 +300,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let mut lsplit = String::from(
         "| grains | Pair | Neigh | Comm | Modify | builds per period |\n|---|---|---|---|---|---|\n",
     );
+    let mut words = String::new();
     for z in &sizes {
         let (n, per) = (z.grains, z.per);
         let row = |code: &str, th: usize, settle: f64, p: &[f64]| {
@@ -312,15 +323,13 @@ pub fn run(args: &Args) -> Result<(), String> {
         let (r2, g2, _) = row("granlat", 2, z.g[1].settle, &z.g[1].periods);
         table += &r1;
         table += &r2;
-        let mut lm1 = f64::NAN;
+        let mut lm = [f64::NAN; 2];
         for (k, l) in z.l.iter().enumerate() {
             match l {
                 Some(l) => {
                     let (r, all, _) = row("LAMMPS", k + 1, l.settle, &l.periods);
                     table += &r;
-                    if k == 0 {
-                        lm1 = all;
-                    }
+                    lm[k] = all;
                 }
                 None => {
                     table += &format!(
@@ -332,11 +341,12 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
         let flat = g1 / g1first;
         verdict += &format!(
-            "- {n} grains: granlat 1 thread is **{:.2}x** LAMMPS 1 rank ({}), 2 threads **{:.2}x** LAMMPS 1 rank ({}), 2 threads {:.2}x 1 thread; the {np}-period cost is {flat:.2}x the first period's ({}); 1- and 2-thread states bit-identical: **{}**.\n",
-            lm1 / g1,
-            if lm1 / g1 > 1.0 { "met: faster" } else { "NOT met: slower" },
-            lm1 / g2,
-            if lm1 / g2 >= 2.0 { "met: ≥ 2.0" } else { "NOT met: < 2.0" },
+            "- {n} grains: granlat 2 threads are **{:.2}x** LAMMPS 2 ranks ({}), 1 thread **{:.2}x** LAMMPS 1 rank ({}); 2 threads {:.2}x LAMMPS 1 rank, {:.2}x 1 thread; the {np}-period cost is {flat:.2}x the first period's ({}); 1- and 2-thread states bit-identical: **{}**.\n",
+            lm[1] / g2,
+            if lm[1] / g2 >= 1.5 { "met: ≥ 1.5" } else { "NOT met: < 1.5" },
+            lm[0] / g1,
+            if lm[0] / g1 >= 1.0 { "met: ≥ 1" } else { "NOT met: slower" },
+            lm[0] / g2,
             g1 / g2,
             if flat <= 1.15 { "met: ≤ 1.15" } else { "NOT met: > 1.15" },
             z.identical
@@ -354,6 +364,16 @@ pub fn run(args: &Args) -> Result<(), String> {
             total(|x| x.pair_forces),
             total(|x| x.list_build),
             bytes / sweeps
+        );
+        words = bounds(
+            [
+                total(|x| x.grain_sweeps),
+                total(|x| x.pair_forces),
+                total(|x| x.list_build),
+            ],
+            pairs,
+            per as f64 / builds.max(1.0),
+            g1 / g2,
         );
         if let Some(l) = &z.l[0] {
             let lsteps = per * l.periods.len() as u64;
@@ -381,18 +401,22 @@ pub fn run(args: &Args) -> Result<(), String> {
             phi - (1.0f64 / 2.5).asin().to_degrees()
         );
     }
+    let per_contact = {
+        let s = scene(40.0, 1.0, 5e3, 3.0)?;
+        s.contact_time() / s.step()
+    };
     let sides: Vec<String> = args.sides.iter().map(|s| s.to_string()).collect();
     let body = format!(
         "## DEM against LAMMPS\n\nCommand: `cargo run --release -- bench dem --sides {} --periods {np}`  \nMachine: {}\n\n\
          The same input for both at each size: the poured grains (0.17 mm, depth 4 d, periodic box of the given side), \
          `gran/hooke/history` with k_n = 5000 m g/d, e = 0.7, μ = 0.5, plate Γ = 3.0 at 32 Hz; 3 √(d/g) of settling, then \
-         {np} drive periods of round(T/Δt) steps each, timed one by one; LAMMPS (29 Sep 2021, Debian) runs the deck \
+         {np} drive periods of round(T/Δt) steps each (Δt = t_c/{per_contact:.0}, the default, exported to LAMMPS as is), timed one by one; LAMMPS (29 Sep 2021, Debian) runs the deck \
          `granlat dem --export-lammps` writes, its drive split into one `run` per period (its own loop times, start-up \
          excluded). ns per particle-step (wall time per grain and step):\n\n{table}\n{verdict}\n\
          Where granlat's time goes (1 thread, over the {np} periods, ns per grain-step), and the memory a step moves by \
          the data layout (`GRAIN_BYTES` + pairs × `PAIR_BYTES` in src/bench/dem.rs) over the time of the two sweeps:\n\n{split}\n\
-         LAMMPS's own breakdown (1 rank, ns per grain-step):\n\n{lsplit}\n{BOUNDS}\n\n\
-         Softer contacts buy larger steps (Δt = t_c/30 ∝ k_n^(−1/2)) at the cost of accuracy: the take-off phase of a \
+         LAMMPS's own breakdown (1 rank, ns per grain-step):\n\n{lsplit}\n{words}\n\n\
+         Softer contacts buy larger steps (Δt = t_c/{per_contact:.0} ∝ k_n^(−1/2)) at the cost of accuracy: the take-off phase of a \
          2 d layer at Γ = 2.5 (inelastic-ball model: asin(1/Γ) = 23.58°) lags further behind as k_n drops:\n\n{trade}\n\
          The pattern wavelength against k_n: see results/dem_wavelength.md (the (c) scenes at two stiffnesses).\n",
         sides.join(","),
@@ -401,4 +425,18 @@ pub fn run(args: &Args) -> Result<(), String> {
     update_section(&args.out.join("performance.md"), "dem", &body)?;
     println!("{body}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The bench's scenes are valid scenes at every size and length it builds (the
+    /// strobes start a period before the run's end, as the scene rules require).
+    #[test]
+    fn the_bench_scenes_are_valid() {
+        for periods in [1.0, 8.0] {
+            for side in [40.0, 117.0] {
+                super::scene(side, periods, 5e3, 3.0).unwrap();
+            }
+        }
+    }
 }

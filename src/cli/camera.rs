@@ -57,6 +57,10 @@ pub struct TrackArgs {
     /// thickness or the top surface, as the DEM's `[dem.camera] height`.
     #[arg(long, value_enum, default_value = "column")]
     pub height: granlat::dem::camera::HeightEstimate,
+    /// The dump's radius column (with --lammps-dump), e.g. v_rad for a radius dumped
+    /// through a variable.
+    #[arg(long, default_value = "radius", value_name = "NAME")]
+    pub radius_column: String,
     /// Output directory [default: the frame folder's parent].
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -194,8 +198,14 @@ fn frames_from_lammps(
     args: &TrackArgs,
 ) -> Result<Vec<imaging::Frame>, String> {
     let (ppd, full) = (args.pixels_per_diameter, args.full_scale);
-    let frames = granlat::output::frames::read_lammps_dump(dump, ppd, full, args.height)
-        .map_err(|e| e.to_string())?;
+    let frames = granlat::output::frames::read_lammps_dump(
+        dump,
+        ppd,
+        full,
+        args.height,
+        &args.radius_column,
+    )
+    .map_err(|e| e.to_string())?;
     granlat::output::frames::write_height_maps(&frames, dir).map_err(|e| e.to_string())?;
     println!(
         "{} LAMMPS dump frames -> height maps in {}",

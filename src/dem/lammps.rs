@@ -1,5 +1,6 @@
 //! LAMMPS interchange: an input deck equivalent to a DEM scene (for MPI runs on a
-//! cluster), and a reader of LAMMPS text dumps (`id type x y z radius`).
+//! cluster), and a reader of LAMMPS text dumps of grains (`id type x y z radius`, the
+//! radius column by any name; the dump itself is read by [`crate::import::lammps`]).
 //!
 //! The deck uses `units lj` with granlat's internal units (d = 1, g = 1, m of a grain of
 //! diameter d = 1, so density 6/π), `pair_style gran/hooke/history` (or hertz) with the
@@ -263,133 +264,58 @@ pub struct DumpFrame {
     pub radius: Vec<f64>,
 }
 
-/// Parse a LAMMPS text dump with columns id, x, y, z, radius (any order, others
-/// ignored). Errors name the line.
-pub fn parse_dump(text: &str) -> Result<Vec<DumpFrame>, String> {
-    let lines: Vec<&str> = text.lines().collect();
-    let mut frames = Vec::new();
-    let mut k = 0;
-    let num = |k: usize, what: &str| -> Result<&str, String> {
-        lines
-            .get(k)
-            .copied()
-            .ok_or_else(|| format!("line {}: the dump ends where {what} was expected", k + 1))
-    };
-    while k < lines.len() {
-        if lines[k].trim().is_empty() {
-            k += 1;
-            continue;
-        }
-        if lines[k].trim() != "ITEM: TIMESTEP" {
-            return Err(format!(
-                "line {}: expected `ITEM: TIMESTEP`, found `{}`",
-                k + 1,
-                lines[k].trim()
-            ));
-        }
-        let bad = |k: usize, what: &str| format!("line {}: {what} is not a number", k + 1);
-        let timestep: u64 = num(k + 1, "the timestep")?
-            .trim()
-            .parse()
-            .map_err(|_| bad(k + 1, "the timestep"))?;
-        if !num(k + 2, "ITEM: NUMBER OF ATOMS")?.starts_with("ITEM: NUMBER OF ATOMS") {
-            return Err(format!("line {}: expected `ITEM: NUMBER OF ATOMS`", k + 3));
-        }
-        let n: usize = num(k + 3, "the atom count")?
-            .trim()
-            .parse()
-            .map_err(|_| bad(k + 3, "the atom count"))?;
-        if !num(k + 4, "ITEM: BOX BOUNDS")?.starts_with("ITEM: BOX BOUNDS") {
-            return Err(format!("line {}: expected `ITEM: BOX BOUNDS`", k + 5));
-        }
-        let mut bounds = [[0.0; 2]; 3];
-        for (a, b) in bounds.iter_mut().enumerate() {
-            let l = num(k + 5 + a, "box bounds")?;
-            let v: Vec<f64> = l
-                .split_whitespace()
-                .take(2)
-                .map(|s| s.parse().unwrap_or(f64::NAN))
-                .collect();
-            if v.len() < 2 || v.iter().any(|x| !x.is_finite()) || v[1] <= v[0] {
-                return Err(format!(
-                    "line {}: box bounds `{}` are not lo < hi",
-                    k + 6 + a,
-                    l.trim()
-                ));
-            }
-            *b = [v[0], v[1]];
-        }
-        let head = num(k + 8, "ITEM: ATOMS")?;
-        let cols: Vec<&str> = head
-            .strip_prefix("ITEM: ATOMS")
-            .ok_or_else(|| {
-                format!(
-                    "line {}: expected `ITEM: ATOMS id type x y z radius`",
-                    k + 9
-                )
-            })?
-            .split_whitespace()
-            .collect();
-        let col = |name: &str| {
-            cols.iter().position(|c| *c == name).ok_or_else(|| format!("line {}: the dump has no `{name}` column (columns: {}); dump id type x y z radius", k + 9, cols.join(" ")))
-        };
-        let (ci, cx, cy, cz, cr) = (col("id")?, col("x")?, col("y")?, col("z")?, col("radius")?);
-        if n > lines.len() {
-            return Err(format!(
-                "line {}: {n} atoms announced but the file is shorter",
-                k + 4
-            ));
-        }
-        let mut f = DumpFrame {
-            timestep,
-            bounds,
-            id: Vec::with_capacity(n),
-            x: Vec::with_capacity(n),
-            radius: Vec::with_capacity(n),
-        };
-        for a in 0..n {
-            let ln = k + 9 + a;
-            let l = num(ln, "an atom line")?;
-            let v: Vec<&str> = l.split_whitespace().collect();
-            let get = |c: usize| -> Result<f64, String> {
-                v.get(c)
-                    .and_then(|s| s.parse::<f64>().ok())
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        format!(
-                            "line {}: atom line `{}` has a missing or non-finite value",
-                            ln + 1,
-                            l.trim()
-                        )
-                    })
+/// Parse a LAMMPS text dump of grains with columns id, x, y, z and a radius column
+/// named `radius` (`radius` as the deck dumps it, or any per-atom name, e.g. `v_rad`),
+/// in any order, others ignored. Errors name the line.
+pub fn parse_dump(text: &str, radius: &str) -> Result<Vec<DumpFrame>, String> {
+    let fix = format!("dump id type x y z {radius}");
+    let one =
+        |s: &crate::import::lammps::Snapshot| -> Result<DumpFrame, crate::import::ImportError> {
+            let [ci, cx, cy, cz] = ["id", "x", "y", "z"].map(|c| s.column(c, &fix));
+            let (ci, cx, cy, cz) = (ci?, cx?, cy?, cz?);
+            let cr = s.column(
+                radius,
+                &format!("{fix} (or name the dump's radius column: --radius-column NAME)"),
+            )?;
+            let n = s.atoms();
+            let mut f = DumpFrame {
+                timestep: s.timestep,
+                bounds: s.bounds,
+                id: Vec::with_capacity(n),
+                x: Vec::with_capacity(n),
+                radius: Vec::with_capacity(n),
             };
-            let r = get(cr)?;
-            if r <= 0.0 {
-                return Err(format!("line {}: radius {r} must be > 0", ln + 1));
+            for a in 0..n {
+                let r = s.value(a, cr)?;
+                if r <= 0.0 {
+                    return Err(crate::import::ImportError::Table {
+                        line: s.atom_line(a),
+                        reason: format!("radius {r} must be > 0"),
+                    });
+                }
+                f.id.push(s.value(a, ci)? as u64);
+                f.x.push([s.value(a, cx)?, s.value(a, cy)?, s.value(a, cz)?]);
+                f.radius.push(r);
             }
-            f.id.push(get(ci)? as u64);
-            f.x.push([get(cx)?, get(cy)?, get(cz)?]);
-            f.radius.push(r);
-        }
-        frames.push(f);
-        k += 9 + n;
-    }
-    if frames.is_empty() {
-        return Err("the dump holds no frames (no `ITEM: TIMESTEP`)".into());
-    }
-    Ok(frames)
+            Ok(f)
+        };
+    crate::import::lammps::parse(text)
+        .and_then(|snaps| snaps.iter().map(one).collect())
+        .map_err(|e| e.to_string())
 }
 
 /// Height maps of a LAMMPS dump's frames (the dump's text), for the strobe → image →
 /// lattice pipe: `estimate` (as the DEM's camera) with heights above the lowest grain
-/// bottom, `ppd` pixels per d, white at `full_scale` d, periodic in x and y.
+/// bottom, `ppd` pixels per d, white at `full_scale` d, periodic in x and y; the radii in
+/// the column named `radius` ([`parse_dump`]).
 pub fn height_maps(
     text: &str,
     ppd: f64,
     full_scale: f64,
     estimate: super::camera::HeightEstimate,
+    radius: &str,
 ) -> Result<Vec<crate::imaging::Frame>, String> {
-    let dump = parse_dump(text)?;
+    let dump = parse_dump(text, radius)?;
     Ok(dump
         .iter()
         .map(|f| {

@@ -20,6 +20,7 @@
 //! Frames are the table's frame numbers, consecutive from the smallest; a frame number
 //! absent from the table is a frame in which every site is missing.
 
+pub use super::ImportError;
 use crate::lattice::Boundary;
 use crate::trajectory::Trajectory;
 
@@ -34,6 +35,9 @@ pub struct ParticleRow {
     pub x: f64,
     /// Position.
     pub y: f64,
+    /// Velocity (x, y) in the table's length unit per second, where the source has it
+    /// (LAMMPS dumps with vx vy); a record keeps velocities only if every row has one.
+    pub velocity: Option<[f64; 2]>,
 }
 
 /// The import's account of the table.
@@ -51,22 +55,6 @@ pub struct ParticleImport {
     pub missing_site_frames: usize,
     /// rms of the removed uniform translation (units of a).
     pub translation_rms_a: f64,
-}
-
-/// Why a table is not a lattice record; each names what to change.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ImportError {
-    /// A malformed table.
-    #[error("line {line}: {reason}")]
-    Table {
-        /// 1-based line of the table.
-        line: usize,
-        /// What is wrong and what to change.
-        reason: String,
-    },
-    /// The particles do not make a square lattice.
-    #[error("{0}")]
-    NotALattice(String),
 }
 
 /// Parse a CSV table whose header names the columns `frame`, `particle`, `x` and `y` (in
@@ -131,6 +119,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<ParticleRow>, ImportError> {
             particle: whole(get(cols[1], "particle")?, "particle")?,
             x: get(cols[2], "x")?,
             y: get(cols[3], "y")?,
+            velocity: None,
         });
     }
     if rows.is_empty() {
@@ -258,67 +247,73 @@ pub fn from_rows(
             ));
         }
     }
-    // 4. Positions per frame, held where missing.
+    // 4. Positions (and velocities) per frame, held where missing.
     let site_of: BTreeMap<i64, usize> = at
         .iter()
         .enumerate()
         .flat_map(|(i, k)| sites[k.unwrap_or(0)].1.iter().map(move |&id| (id, i)))
         .collect();
-    let mut sum = vec![[0.0f64; 2]; frames * n * n];
-    let mut count = vec![0u32; frames * n * n];
-    for (id, t) in &tracks {
-        let i = site_of[id];
-        for &(f, p) in t {
-            sum[f * n * n + i][0] += p[0];
-            sum[f * n * n + i][1] += p[1];
-            count[f * n * n + i] += 1;
+    let with_velocity = rows.iter().all(|r| r.velocity.is_some());
+    let ns = n * n;
+    let mut sum = vec![[0.0f64; 4]; frames * ns];
+    let mut count = vec![0u32; frames * ns];
+    for r in rows {
+        let k = (r.frame - first) as usize * ns + site_of[&r.particle];
+        let v = r.velocity.unwrap_or([0.0; 2]);
+        for (s, x) in sum[k].iter_mut().zip([r.x, r.y, v[0], v[1]]) {
+            *s += x;
         }
+        count[k] += 1;
     }
-    let mut pos = vec![[0.0f64; 2]; frames * n * n];
+    let mut pos = vec![[0.0f64; 4]; frames * ns];
     let mut missing = 0;
-    for i in 0..n * n {
-        let seen = (0..frames).find(|&f| count[f * n * n + i] > 0);
-        let mut held = seen.map_or([0.0, 0.0], |f| {
-            let c = count[f * n * n + i] as f64;
-            [sum[f * n * n + i][0] / c, sum[f * n * n + i][1] / c]
-        });
+    let average = |k: usize| sum[k].map(|s| s / count[k] as f64);
+    for i in 0..ns {
+        let seen = (0..frames).find(|&f| count[f * ns + i] > 0);
+        let mut held = seen.map_or([0.0; 4], |f| average(f * ns + i));
         for f in 0..frames {
-            let k = f * n * n + i;
+            let k = f * ns + i;
             if count[k] > 0 {
-                let c = count[k] as f64;
-                held = [sum[k][0] / c, sum[k][1] / c];
+                held = average(k);
             } else {
                 missing += 1;
             }
             pos[k] = held;
         }
     }
-    // 5. Sites as time averages, displacements in units of a, the translation removed.
-    let site_mean: Vec<[f64; 2]> = (0..n * n)
+    // 5. Sites as time averages, displacements (and velocities) in units of a, the
+    // translation (and its rate) removed.
+    let site_mean: Vec<[f64; 2]> = (0..ns)
         .map(|i| {
             let s = (0..frames).fold([0.0, 0.0], |acc, f| {
-                [
-                    acc[0] + pos[f * n * n + i][0],
-                    acc[1] + pos[f * n * n + i][1],
-                ]
+                [acc[0] + pos[f * ns + i][0], acc[1] + pos[f * ns + i][1]]
             });
             [s[0] / frames as f64, s[1] / frames as f64]
         })
         .collect();
-    let mut u = vec![0.0; frames * n * n * 2];
+    let mut u = vec![0.0; frames * ns * 2];
+    let mut v = vec![0.0; if with_velocity { frames * ns * 2 } else { 0 }];
     let mut drift2 = 0.0;
     for f in 0..frames {
-        let mut bar = [0.0; 2];
-        for i in 0..n * n {
+        let mut bar = [0.0; 4];
+        for i in 0..ns {
+            let p = pos[f * ns + i];
             for c in 0..2 {
-                let d = (pos[f * n * n + i][c] - site_mean[i][c]) / a;
-                u[(f * n * n + i) * 2 + c] = d;
-                bar[c] += d / (n * n) as f64;
+                let d = (p[c] - site_mean[i][c]) / a;
+                u[(f * ns + i) * 2 + c] = d;
+                bar[c] += d / ns as f64;
+                if with_velocity {
+                    v[(f * ns + i) * 2 + c] = p[2 + c] / a;
+                    bar[2 + c] += p[2 + c] / a / ns as f64;
+                }
             }
         }
-        for i in 0..n * n {
+        for i in 0..ns {
             for c in 0..2 {
-                u[(f * n * n + i) * 2 + c] -= bar[c];
+                u[(f * ns + i) * 2 + c] -= bar[c];
+                if with_velocity {
+                    v[(f * ns + i) * 2 + c] -= bar[2 + c];
+                }
             }
         }
         drift2 += bar[0] * bar[0] + bar[1] * bar[1];
@@ -335,7 +330,7 @@ pub fn from_rows(
         "particles",
         Some(sites_a),
         u,
-        None,
+        with_velocity.then_some(v),
     )
     .map_err(ImportError::NotALattice)?;
     let translation_rms_a = (drift2 / frames as f64).sqrt();

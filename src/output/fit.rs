@@ -62,8 +62,8 @@ pub fn write(
         Ok(s) => crate::plot::render(
             "fit.png",
             crate::plot::fit::SIZE_BOTH,
-            |d| crate::plot::fit::draw_both(d, r, s, geometry, &title),
-            |d| crate::plot::fit::draw_both(d, r, s, geometry, &title),
+            |d| crate::plot::fit::draw_both(d, r, s, fluctuations, geometry, &title),
+            |d| crate::plot::fit::draw_both(d, r, s, fluctuations, geometry, &title),
         )?,
         Err(_) => crate::plot::render(
             "fit.png",

@@ -67,13 +67,14 @@ pub fn write_height_maps(frames: &[Frame], dir: &Path) -> Result<(), OutputError
 }
 
 /// The height maps of a LAMMPS text dump's frames (`pixels_per_diameter` 0.5 to 16
-/// px per grain diameter, `full_scale` > 0 diameters above the lowest grain; see
-/// [`crate::dem::lammps::height_maps`]).
+/// px per grain diameter, `full_scale` > 0 diameters above the lowest grain, the radii in
+/// the dump column named `radius`; see [`crate::dem::lammps::height_maps`]).
 pub fn read_lammps_dump(
     dump: &Path,
     pixels_per_diameter: f64,
     full_scale: f64,
     height: crate::dem::camera::HeightEstimate,
+    radius: &str,
 ) -> Result<Vec<Frame>, OutputError> {
     let ppd = pixels_per_diameter;
     if !(ppd.is_finite() && (0.5..=16.0).contains(&ppd)) {
@@ -92,6 +93,6 @@ pub fn read_lammps_dump(
             dump.display()
         ))
     })?;
-    crate::dem::lammps::height_maps(&text, ppd, full_scale, height)
+    crate::dem::lammps::height_maps(&text, ppd, full_scale, height, radius)
         .map_err(|e| OutputError::Input(format!("LAMMPS dump {}: {e}", dump.display())))
 }

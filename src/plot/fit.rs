@@ -124,13 +124,39 @@ fn path_position(line: crate::fit::Line, q: [f64; 2], a: f64) -> Option<f64> {
     }
 }
 
+/// Where a wavevector q (1/length, components in [0, 2π/a)) lies on the path
+/// Γ (0) – X (1) – M (2) – Γ (2 + √2), in units of π/a, if it lies on it at all: q is
+/// folded by D(q) = D(−q) = D(q + 2π/a) and the square's mirror to 0 ≤ q_y ≤ q_x ≤ π/a.
+fn folded_path_position(q: [f64; 2], a: f64) -> Option<f64> {
+    let zone = 2.0 * std::f64::consts::PI / a;
+    let fold = |x: f64| {
+        let x = x.rem_euclid(zone);
+        x.min(zone - x) * a / std::f64::consts::PI
+    };
+    let (u, v) = (fold(q[0]), fold(q[1]));
+    let (x, y) = (u.max(v), u.min(v));
+    let eps = 1e-9;
+    if y < eps {
+        Some(x)
+    } else if (x - 1.0).abs() < eps {
+        Some(1.0 + y)
+    } else if (x - y).abs() < eps {
+        Some(2.0 + std::f64::consts::SQRT_2 * (1.0 - x))
+    } else {
+        None
+    }
+}
+
 /// The (1,1)_T panel beside the fit of both spring ratios: every fitted mode along
 /// Γ–X–M–Γ with ±1σ and both Bloch branches of the fitted lattice (k1/m, k2/m); k2 not
-/// given (`s.k2_over_m` None) draws the points only, with the reason.
+/// given (`s.k2_over_m` None) draws the points only, with the reason. With `fluct` (the
+/// equal-time fluctuation fit), its branches dashed and its measured √ω²(q)/2π at every
+/// wavevector on the path, as an independent estimate beside the spectral one.
 pub fn draw_both<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     r: &FitReport,
     s: &crate::fit::SpringFit,
+    fluct: Option<&crate::fit::fluctuations::FluctuationFit>,
     (n, a): (usize, f64),
     title: &str,
 ) -> Result<(), String> {
@@ -144,7 +170,15 @@ pub fn draw_both<DB: DrawingBackend>(
         // An error bar past the point's own size does not set the axis (clipped).
         .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz))
         .fold(0.0, f64::max)
-        * 1.15;
+        .max(fluct.map_or(0.0, |f| {
+            f.points
+                .iter()
+                .filter(|(q, _)| folded_path_position(*q, a).is_some())
+                .map(|(_, w2)| w2[1].max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+                .fold(0.0, f64::max)
+        }))
+        // Room above the branches for the legend.
+        * 1.6;
     let mut chart = super::chart_on(&right, "both branches along Γ–X–M–Γ", 22)
         .margin(20)
         .x_label_area_size(super::px(60))
@@ -167,48 +201,32 @@ pub fn draw_both<DB: DrawingBackend>(
             ))
             .map_err(text)?;
     }
-    if let Some(k2) = &s.k2_over_m {
+    let pi = std::f64::consts::PI / a;
+    let q_at = |x: f64| -> [f64; 2] {
+        if x <= 1.0 {
+            [x * pi, 0.0]
+        } else if x <= 2.0 {
+            [pi, (x - 1.0) * pi]
+        } else {
+            let f = 1.0 - (x - 2.0) / std::f64::consts::SQRT_2;
+            [f * pi, f * pi]
+        }
+    };
+    // Both Bloch branches of the lattice (k1/m, k2/m) along the path, L then T.
+    let branches = |k1: f64, k2: f64| -> [Vec<(f64, f64)>; 2] {
         let lattice = crate::lattice::Lattice {
             size: n,
             spacing: a,
             mass: 1.0,
             boundary: crate::lattice::Boundary::Periodic,
             springs: crate::lattice::Springs {
-                k1: s.k1_over_m.value,
-                k2: k2.value,
+                k1,
+                k2,
                 quartic: 0.0,
             },
         };
-        let pi = std::f64::consts::PI / a;
-        let q_at = |x: f64| -> [f64; 2] {
-            if x <= 1.0 {
-                [x * pi, 0.0]
-            } else if x <= 2.0 {
-                [pi, (x - 1.0) * pi]
-            } else {
-                let f = 1.0 - (x - 2.0) / std::f64::consts::SQRT_2;
-                [f * pi, f * pi]
-            }
-        };
-        // Coloured by polarization as in dispersion.png: L (∥ q) blue, T (⊥ q) red.
-        let fitted = format!(
-            "fitted k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
-            s.k1_over_m.value,
-            s.k1_over_m.stderr,
-            s.ratio.map_or("–".into(), |r| format!(
-                "{:.4} ± {:.4}",
-                r.value, r.stderr
-            ))
-        );
-        for (longitudinal, c, label) in [
-            (
-                true,
-                palette::BLUE,
-                format!("L (polarization ∥ q), {fitted}"),
-            ),
-            (false, palette::RED, "T (polarization ⊥ q)".to_string()),
-        ] {
-            let curve: Vec<(f64, f64)> = (0..=400)
+        [true, false].map(|longitudinal| {
+            (0..=400)
                 .map(|i| {
                     let x = end * i as f64 / 400.0;
                     let q = q_at(x);
@@ -217,13 +235,68 @@ pub fn draw_both<DB: DrawingBackend>(
                     let w2 = m.omega_sq[if longitudinal { l } else { 1 - l }];
                     (x, w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
                 })
-                .collect();
+                .collect()
+        })
+    };
+    if let Some(k2) = &s.k2_over_m {
+        // Coloured by polarization as in dispersion.png: L (∥ q) blue, T (⊥ q) red.
+        let fitted = format!(
+            "spectral k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
+            s.k1_over_m.value,
+            s.k1_over_m.stderr,
+            s.ratio.map_or("–".into(), |r| format!(
+                "{:.4} ± {:.4}",
+                r.value, r.stderr
+            ))
+        );
+        let [l, t] = branches(s.k1_over_m.value, k2.value);
+        for (curve, c, label) in [
+            (l, palette::BLUE, format!("L (∥ q), {fitted}")),
+            (t, palette::RED, "T (⊥ q)".to_string()),
+        ] {
             chart
                 .draw_series(LineSeries::new(curve, c.stroke_width(3)))
                 .map_err(text)?
                 .label(label)
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], c.stroke_width(3)));
         }
+    }
+    if let Some(f) = fluct {
+        let grey = palette::GREY;
+        let [l, t] = branches(f.k1_over_m.value, f.k2_over_m.value);
+        for (k, (curve, c)) in [(l, palette::BLUE), (t, palette::RED)]
+            .into_iter()
+            .enumerate()
+        {
+            let series = chart
+                .draw_series(DashedLineSeries::new(curve, 10, 6, c.stroke_width(2)))
+                .map_err(text)?;
+            if k == 0 {
+                series
+                    .label(format!(
+                        "fluctuations (dashed): k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {:.4} ± {:.4}",
+                        f.k1_over_m.value, f.k1_over_m.stderr, f.ratio.value, f.ratio.stderr
+                    ))
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 24, y)], c.stroke_width(2))
+                    });
+            }
+        }
+        let measured: Vec<(f64, f64)> = f
+            .points
+            .iter()
+            .filter_map(|(q, w2)| Some((folded_path_position(*q, a)?, *w2)))
+            .flat_map(|(x, w2)| w2.map(|w| (x, w.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))))
+            .collect();
+        chart
+            .draw_series(
+                measured
+                    .into_iter()
+                    .map(|p| Cross::new(p, 4, grey.stroke_width(2))),
+            )
+            .map_err(text)?
+            .label("√ω²/2π of D(q) = (k_B T/m) G(q)⁻¹")
+            .legend(move |(x, y)| Cross::new((x + 12, y), 4, grey.stroke_width(2)));
     }
     let black = palette::SERIES[5];
     chart
@@ -248,9 +321,9 @@ pub fn draw_both<DB: DrawingBackend>(
             ))
         }))
         .map_err(text)?
-        .label("modes (Whittle fit, ±1σ)")
+        .label("modes (Whittle, ±1σ)")
         .legend(move |(x, y)| Circle::new((x + 12, y), 4, black.stroke_width(2)));
-    super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     if let Some(why) = &s.k2_reason {
         note(&right, &format!("k2 not given: {why}"))?;
     }
@@ -354,7 +427,7 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
             )
         }))
         .map_err(text)?
-        .label("modes (Whittle fit, ±1σ)")
+        .label("modes (Whittle, ±1σ)")
         .legend(move |(x, y)| {
             PathElement::new([(x + 12, y - 6), (x + 12, y + 6)], black.stroke_width(2))
         });
@@ -363,4 +436,26 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
         note(&root, &format!("k2 not given: {why}"))?;
     }
     root.present().map_err(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::folded_path_position as at;
+    use std::f64::consts::{PI, SQRT_2};
+
+    /// Folding by D(q) = D(−q) = D(q + 2π/a) and the square's mirror puts a wavevector on
+    /// Γ–X–M–Γ where, and only where, one of its images lies on the path.
+    #[test]
+    fn wavevectors_fold_onto_the_path() {
+        let a = 2.0;
+        let q = |x: f64, y: f64| [x * PI / a, y * PI / a];
+        let close = |v: Option<f64>, want: f64| (v.unwrap() - want).abs() < 1e-12;
+        assert!(close(at(q(1.0, 0.0), a), 1.0));
+        assert!(close(at(q(1.5, 0.0), a), 0.5));
+        assert!(close(at(q(0.0, 1.75), a), 0.25));
+        assert!(close(at(q(1.0, 1.5), a), 1.5));
+        assert!(close(at(q(0.5, 1.5), a), 2.0 + SQRT_2 * 0.5));
+        assert!(close(at(q(1.0, 1.0), a), 2.0));
+        assert_eq!(at(q(0.25, 0.5), a), None);
+    }
 }

@@ -7,21 +7,12 @@
 //! and one track lost and born again under a new id; and the fit of the imported record
 //! gives the scene's f_BZ within 4 of its standard errors.
 
-use crate::common::Thermal;
+use crate::common::{unit, Thermal};
 use granlat::import::particles::{from_rows, parse_csv, ParticleRow};
 use granlat::lattice::Boundary;
 
 const A: f64 = 12.5;
 const ORIGIN: [f64; 2] = [103.7, 55.1];
-
-/// A deterministic hash in [0, 1).
-fn unit(k: u64) -> f64 {
-    let mut s = k.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
-    s ^= s >> 29;
-    s = s.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    s ^= s >> 32;
-    (s >> 11) as f64 / (1u64 << 53) as f64
-}
 
 /// The table of `traj` at lattice constant A (px) and a drift, as CSV text with the
 /// columns permuted and the rows shuffled; the rows dropped (k, i) and the true positions.

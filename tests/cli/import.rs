@@ -123,3 +123,65 @@ fn a_bad_table_is_one_line_and_writes_nothing() {
         r.stderr
     );
 }
+
+/// `granlat import lammps`: a dump of a 4 x 4 periodic lattice (xu yu) imports and says
+/// how it was read; a dump it cannot read, a missing rate or a bad column map is one line
+/// naming the input and the fix, and nothing is written.
+#[test]
+fn a_lammps_atom_dump_imports_or_is_refused_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let mut dump = String::new();
+    for k in 0..40u64 {
+        dump += &format!(
+            "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n16\nITEM: BOX BOUNDS pp pp pp\n0 8\n0 8\n-0.5 0.5\nITEM: ATOMS id xu yu\n",
+            5 * k
+        );
+        for i in 0..16u64 {
+            let w = 0.05 * ((k * 7 + i * 3) as f64).sin();
+            dump += &format!(
+                "{} {} {}\n",
+                i + 1,
+                2.0 * (i / 4) as f64 + w,
+                2.0 * (i % 4) as f64 - w
+            );
+        }
+    }
+    std::fs::write(p.join("atoms.dump"), &dump).unwrap();
+    for (args, says) in [
+        (vec!["atoms.dump"], "--sample-hz"),
+        (
+            vec!["atoms.dump", "--sample-hz", "4", "--column", "x"],
+            "give ROLE=NAME",
+        ),
+        (
+            vec!["atoms.dump", "--sample-hz", "4", "--column", "x=v_ux"],
+            "no `v_ux` column",
+        ),
+        (vec!["none.dump", "--timestep", "0.01"], "none.dump"),
+    ] {
+        let r = granlat(p, &[&["import", "lammps"], &args[..]].concat());
+        assert_eq!(
+            r.code,
+            Some(if says == "--sample-hz" { 2 } else { 1 }),
+            "{args:?}"
+        );
+        assert!(r.stderr.contains(says), "{args:?}: {}", r.stderr);
+        if says != "--sample-hz" {
+            assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+        }
+        assert!(!p.join("trajectory").exists());
+    }
+    let r = granlat(p, &["import", "lammps", "atoms.dump", "--timestep", "0.05"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(
+        r.stdout
+            .contains("4 x 4 periodic lattice, 40 frames at 4 Hz")
+            && r.stdout
+                .contains("every 5 steps; positions unwrapped by xu yu"),
+        "{}",
+        r.stdout
+    );
+    let t = granlat::trajectory::Trajectory::read(&p.join("trajectory")).unwrap();
+    assert_eq!((t.size, t.samples()), (4, 40));
+}

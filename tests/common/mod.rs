@@ -136,3 +136,43 @@ impl Thermal<'_> {
             .trajectory
     }
 }
+
+/// Whether Debian's LAMMPS (`lmp`) runs here; where it does not, the caller skips, saying
+/// so — except under `GRANLAT_REQUIRE_LAMMPS=1` (`.ci/run` sets it), where it fails.
+pub fn lammps_available() -> bool {
+    if Command::new("lmp").arg("-h").output().is_ok() {
+        return true;
+    }
+    assert!(
+        std::env::var_os("GRANLAT_REQUIRE_LAMMPS").is_none(),
+        "GRANLAT_REQUIRE_LAMMPS is set but `lmp` does not run: apt-get install lammps"
+    );
+    eprintln!("SKIPPED: no `lmp` on this machine (apt-get install lammps)");
+    false
+}
+
+/// Run `lmp -in INPUT` in `dir` (screen output kept for the failure message), failing
+/// with LAMMPS's own words if it fails.
+pub fn run_lmp(dir: &Path, input: &str) {
+    let out = Command::new("lmp")
+        .args(["-in", input, "-log", "none"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "lmp failed: {} {}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A deterministic hash of `k` in [0, 1) (splitmix-style), for shuffles and drops in
+/// synthetic inputs.
+pub fn unit(k: u64) -> f64 {
+    let mut s = k.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+    s ^= s >> 29;
+    s = s.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    s ^= s >> 32;
+    (s >> 11) as f64 / (1u64 << 53) as f64
+}

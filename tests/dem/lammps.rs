@@ -3,17 +3,16 @@
 //! grains: the bed LAMMPS settles must sit where granlat's settles (the packing differs
 //! grain by grain — chaos amplifies rounding — but the centre of mass of a settled bed
 //! agrees to a small fraction of a diameter). Skipped, with a message, where `lmp` is
-//! not installed (`apt-get install lammps`); `.ci/run` installs it.
+//! not installed (`apt-get install lammps`), except under GRANLAT_REQUIRE_LAMMPS=1, which
+//! `.ci/run` sets after installing it.
 
 use granlat::dem::{lammps, scene::DemScene, Bed};
-use std::process::Command;
 
 const SCENE: &str = "name = \"tiny\"\n[dem.grains]\ndiameter_mm = 1.0\nrestitution = 0.5\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\nrestitution = 0.5\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 4\nsettle = 8.0\nstrobe_start = 0\n";
 
 #[test]
 fn exported_deck_runs_in_lammps_and_reads_back() {
-    if Command::new("lmp").arg("-h").output().is_err() {
-        eprintln!("SKIPPED: no `lmp` on this machine (apt-get install lammps)");
+    if !crate::common::lammps_available() {
         return;
     }
     let scene = DemScene::from_toml_str(SCENE, "tiny.toml").unwrap();
@@ -23,21 +22,13 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("in.granlat"), &deck.input).unwrap();
     std::fs::write(dir.path().join("grains.data"), &deck.data).unwrap();
-    let out = Command::new("lmp")
-        .args(["-in", "in.granlat", "-log", "none"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "lmp failed: {} {}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::common::run_lmp(dir.path(), "in.granlat");
     // Settled bed: LAMMPS against granlat from the same grains.
-    let settled =
-        lammps::parse_dump(&std::fs::read_to_string(dir.path().join("settled.dump")).unwrap())
-            .unwrap();
+    let settled = lammps::parse_dump(
+        &std::fs::read_to_string(dir.path().join("settled.dump")).unwrap(),
+        "radius",
+    )
+    .unwrap();
     assert_eq!(settled.len(), 1);
     assert_eq!(settled[0].id.len(), sys.len());
     let com = |z: &mut dyn Iterator<Item = f64>| {
@@ -63,13 +54,14 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     }
     // Strobe dumps → height maps for the tracking pipe.
     let text = std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap();
-    let frames = lammps::parse_dump(&text).unwrap();
+    let frames = lammps::parse_dump(&text, "radius").unwrap();
     assert_eq!(frames.len(), 2, "strobes at t = 0 and 2T of a 4T drive");
     let maps = granlat::dem::lammps::height_maps(
         &text,
         2.0,
         6.0,
         granlat::dem::camera::HeightEstimate::Column,
+        "radius",
     )
     .unwrap();
     assert_eq!(maps.len(), 2);
@@ -80,9 +72,17 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
 #[test]
 fn corrupt_dumps_are_refused_with_the_line() {
     let good = "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp mm\n0 4\n0 4\n0 9\nITEM: ATOMS id type x y z radius\n1 1 1.0 1.0 0.5 0.5\n2 1 2.0 1.0 0.5 0.5\n";
-    assert_eq!(lammps::parse_dump(good).unwrap()[0].x.len(), 2);
+    assert_eq!(lammps::parse_dump(good, "radius").unwrap()[0].x.len(), 2);
+    // The radius column by any name (a radius dumped through a variable).
+    let renamed = good.replace(" radius\n", " v_rad\n");
+    assert_eq!(
+        lammps::parse_dump(&renamed, "v_rad").unwrap()[0].radius,
+        [0.5, 0.5]
+    );
+    let e = lammps::parse_dump(&renamed, "radius").unwrap_err();
+    assert!(e.contains("--radius-column"), "{e}");
     let cases = [
-        ("", "no frames"),
+        ("", "no snapshots"),
         ("hello\n", "line 1"),
         (
             &good.replace("1 1 1.0 1.0 0.5 0.5", "1 1 1.0 nan 0.5 0.5"),
@@ -92,12 +92,15 @@ fn corrupt_dumps_are_refused_with_the_line() {
             &good.replace("ITEM: NUMBER OF ATOMS\n2", "ITEM: NUMBER OF ATOMS\n3"),
             "ends",
         ),
-        (&good.replace(" radius", ""), "radius"),
+        (
+            &good.replace(" radius", "").replace(" 0.5\n", "\n"),
+            "radius",
+        ),
         (&good.replace("0 9", "9 0"), "lo < hi"),
         (&good[..good.len() - 20], "line"),
     ];
     for (text, needle) in cases {
-        let e = lammps::parse_dump(text).unwrap_err();
+        let e = lammps::parse_dump(text, "radius").unwrap_err();
         assert!(
             e.contains(needle) && !e.contains('\n'),
             "expected `{needle}`: {e}"
