@@ -133,6 +133,9 @@ pub struct TrackedLattice {
     pub fit: Result<FitReport, FitError>,
     /// The fit of both spring ratios, or why there is none.
     pub springs: Result<crate::fit::SpringFit, FitError>,
+    /// The springs from the equal-time fluctuations (scaled by the fit's f_BZ), or why
+    /// there are none.
+    pub fluctuations: Result<Box<crate::fit::fluctuations::FluctuationFit>, FitError>,
     /// The record's uniform translation (the bed's slide), removed before both fits.
     pub translation: crate::fit::reference::Translation,
     /// The same sites measured the other way (the camera's when `trajectory` is the
@@ -319,9 +322,17 @@ pub fn analyse_frames(
             };
             a.peaks_from = Some(peaks_from.name().to_string());
             let lindemann = crate::observe::lindemann_series(&main.trajectory);
-            let springs = crate::fit::fit_springs(
-                &crate::fit::reference::without_translation(&main.trajectory).0,
-            );
+            let record = crate::fit::reference::without_translation(&main.trajectory).0;
+            let springs = crate::fit::fit_springs(&record);
+            // The springs from the equal-time fluctuations, the scale from the f_BZ fit
+            // (strobed grains carry no velocities), as `granlat fit` gives them.
+            let fluctuations = main.fit.as_ref().map_err(Clone::clone).and_then(|r| {
+                crate::fit::fluctuations::fluctuation_fit(
+                    &record,
+                    Some((r.f_bz.value, r.f_bz.stderr)),
+                )
+                .map(Box::new)
+            });
             match &main.fit {
                 Ok(r) => {
                     a.f_bz_hz = Some(r.f_bz.value);
@@ -353,6 +364,7 @@ pub fn analyse_frames(
                 missing_fraction,
                 fit: main.fit,
                 springs,
+                fluctuations,
                 translation: main.translation,
                 alternate: alternate.map(|p| p.trajectory),
             })

@@ -846,7 +846,7 @@ pub fn analyse(
             &t.springs,
             &caveats,
             t.translation,
-            None,
+            t.fluctuations.as_deref().ok(),
             out,
         ) {
             analysis.fit = Some(format!("no fit: {err}"));

@@ -164,43 +164,6 @@ pub fn draw_both<DB: DrawingBackend>(
     draw(left, r, n, title)?;
     right.fill(&WHITE).map_err(text)?;
     let end = 2.0 + std::f64::consts::SQRT_2;
-    let top = s
-        .points
-        .iter()
-        // An error bar past the point's own size does not set the axis (clipped).
-        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz.min(p.frequency_hz))
-        .fold(0.0, f64::max)
-        .max(fluct.map_or(0.0, |f| {
-            f.points
-                .iter()
-                .filter(|(q, _)| folded_path_position(*q, a).is_some())
-                .map(|(_, w2)| w2[1].max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
-                .fold(0.0, f64::max)
-        }))
-        // Room above the branches for the legend.
-        * 1.6;
-    let mut chart = super::chart_on(&right, "both branches along Γ–X–M–Γ", 22)
-        .margin(20)
-        .x_label_area_size(super::px(60))
-        .y_label_area_size(super::px(80))
-        .build_cartesian_2d(0.0..end, 0.0..top.max(1e-9))
-        .map_err(text)?;
-    chart
-        .configure_mesh()
-        .x_desc("path Γ (0) – X (1) – M (2) – Γ (2 + √2), units of π/a")
-        .y_desc("frequency (Hz)")
-        .label_style(super::font(18))
-        .axis_desc_style(super::font(20))
-        .draw()
-        .map_err(text)?;
-    for x in [1.0, 2.0] {
-        chart
-            .draw_series(LineSeries::new(
-                [(x, 0.0), (x, top)],
-                palette::GREY.stroke_width(1),
-            ))
-            .map_err(text)?;
-    }
     let pi = std::f64::consts::PI / a;
     let q_at = |x: f64| -> [f64; 2] {
         if x <= 1.0 {
@@ -238,7 +201,55 @@ pub fn draw_both<DB: DrawingBackend>(
                 .collect()
         })
     };
-    if let Some(k2) = &s.k2_over_m {
+    let spectral = s.k2_over_m.map(|k2| branches(s.k1_over_m.value, k2.value));
+    let from_fluctuations = fluct.map(|f| branches(f.k1_over_m.value, f.k2_over_m.value));
+    let curves_top = spectral
+        .iter()
+        .chain(&from_fluctuations)
+        .flatten()
+        .flatten()
+        .map(|p| p.1)
+        .fold(0.0, f64::max);
+    let top = s
+        .points
+        .iter()
+        // A point known to better than half its value sets the axis; a wilder one (an
+        // alias, a mode the record does not resolve) is drawn clipped.
+        .filter(|p| p.frequency_stderr_hz < 0.5 * p.frequency_hz)
+        .map(|p| p.frequency_hz + 2.0 * p.frequency_stderr_hz)
+        .fold(curves_top, f64::max)
+        .max(fluct.map_or(0.0, |f| {
+            f.points
+                .iter()
+                .filter(|(q, _)| folded_path_position(*q, a).is_some())
+                .map(|(_, w2)| w2[1].max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+                .fold(0.0, f64::max)
+        }))
+        // Room above the branches for the legend.
+        * 1.6;
+    let mut chart = super::chart_on(&right, "both branches along Γ–X–M–Γ", 22)
+        .margin(20)
+        .x_label_area_size(super::px(60))
+        .y_label_area_size(super::px(80))
+        .build_cartesian_2d(0.0..end, 0.0..top.max(1e-9))
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .x_desc("path Γ (0) – X (1) – M (2) – Γ (2 + √2), units of π/a")
+        .y_desc("frequency (Hz)")
+        .label_style(super::font(18))
+        .axis_desc_style(super::font(20))
+        .draw()
+        .map_err(text)?;
+    for x in [1.0, 2.0] {
+        chart
+            .draw_series(LineSeries::new(
+                [(x, 0.0), (x, top)],
+                palette::GREY.stroke_width(1),
+            ))
+            .map_err(text)?;
+    }
+    if let Some([l, t]) = spectral {
         // Coloured by polarization as in dispersion.png: L (∥ q) blue, T (⊥ q) red.
         let fitted = format!(
             "spectral k1/m = {:.3} ± {:.3} s⁻², k2/k1 = {}",
@@ -249,7 +260,6 @@ pub fn draw_both<DB: DrawingBackend>(
                 r.value, r.stderr
             ))
         );
-        let [l, t] = branches(s.k1_over_m.value, k2.value);
         for (curve, c, label) in [
             (l, palette::BLUE, format!("L (∥ q), {fitted}")),
             (t, palette::RED, "T (⊥ q)".to_string()),
@@ -261,9 +271,8 @@ pub fn draw_both<DB: DrawingBackend>(
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], c.stroke_width(3)));
         }
     }
-    if let Some(f) = fluct {
+    if let (Some(f), Some([l, t])) = (fluct, from_fluctuations) {
         let grey = palette::GREY;
-        let [l, t] = branches(f.k1_over_m.value, f.k2_over_m.value);
         for (k, (curve, c)) in [(l, palette::BLUE), (t, palette::RED)]
             .into_iter()
             .enumerate()
@@ -302,11 +311,12 @@ pub fn draw_both<DB: DrawingBackend>(
     chart
         .draw_series(s.points.iter().filter_map(|p| {
             let x = path_position(p.line, p.q, a)?;
+            // Clipped to the axis (a wild point's bar would cross the caption).
             Some(ErrorBar::new_vertical(
                 x,
-                p.frequency_hz - p.frequency_stderr_hz,
-                p.frequency_hz,
-                p.frequency_hz + p.frequency_stderr_hz,
+                (p.frequency_hz - p.frequency_stderr_hz).max(0.0),
+                p.frequency_hz.min(top),
+                (p.frequency_hz + p.frequency_stderr_hz).min(top),
                 black.stroke_width(2),
                 8,
             ))
