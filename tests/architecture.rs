@@ -2,7 +2,7 @@
 //! no circle (each file can be read, tested and changed knowing only the files below
 //! it), and the core — lattice, modes, dynamics, spectral, fit, structure, imaging and
 //! the DEM's physics — names nothing of the file schemas (scene/, schema/,
-//! dem/scene.rs), so that a caller builds it from values, not from TOML.
+//! dem/scene/), so that a caller builds it from values, not from TOML.
 //!
 //! An edge A → B is a path `crate::B…` or `super::B…` in A's source outside its test
 //! module and comments, resolved to the longest module prefix that is a file; a parent

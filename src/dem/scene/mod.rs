@@ -1,7 +1,9 @@
 //! DEM scene files (`models/dem_*.toml`): the experiment's language — Γ, f_d in Hz, the
 //! grain diameter in mm, the layer depth in grain diameters, the box in diameters or in
 //! pattern wavelengths — turned into the DEM's internal units (d, g, √(d/g)) by
-//! [`DemScene::params`].
+//! [`DemScene::params`]. The schema (the tables and their keys) lives here; the rules a
+//! scene must keep in scene/validate.rs, the internal units and the poured bed in
+//! scene/build.rs.
 //!
 //! A DEM scene is recognized by its `[dem]` table; every key sits under it:
 //!
@@ -22,17 +24,19 @@
 //! assert_eq!(s.dem.grains.friction, 0.5); // default
 //! ```
 
+mod build;
+mod validate;
+
 pub use super::camera::HeightEstimate;
 pub use super::Sides;
-use crate::io::num;
-use crate::schema::{parse_toml, read_text, SceneError, Validator};
+use crate::schema::{parse_toml, read_text, SceneError};
 use serde::Deserialize;
 use std::f64::consts::PI;
 use std::path::Path;
 
 /// A complete, annotated DEM scene with every key (`granlat template --dem`); the tests
 /// hold it to parsing.
-pub const TEMPLATE: &str = include_str!("scene_template.toml");
+pub const TEMPLATE: &str = include_str!("../scene_template.toml");
 
 /// Standard gravity, m/s².
 pub const G: f64 = 9.81;
@@ -204,56 +208,6 @@ impl RestitutionKeys<'_> {
             (RestitutionLaw::Bizon, Some(b)) => 1.0 - b,
             _ => self.restitution.unwrap_or_else(default_restitution),
         }
-    }
-
-    fn validate(&self, v: &mut Validator) {
-        let key = |k: &str| format!("{}.{k}", self.prefix);
-        if let Some(e) = self.restitution {
-            v.restitution(&key("restitution"), e);
-        }
-        v.check(
-            &key("tangential_stiffness_ratio"),
-            &num(self.ratio),
-            self.ratio.is_finite() && self.ratio > 0.0 && self.ratio <= 2.0,
-            "a number 0 < k_t/k_n <= 2 (2/7: LAMMPS's default; about 0.125 gives Bizon's rotational restitution 0.35)",
-        );
-        match (self.law, self.slope, self.restitution) {
-            (RestitutionLaw::Constant, Some(b), _) => v.check(
-                &key("restitution_slope"),
-                &num(b),
-                false,
-                "only with restitution_law = \"bizon\" (remove it, or set the law)",
-            ),
-            (RestitutionLaw::Bizon, Some(b), e) => {
-                v.check(
-                    &key("restitution_slope"),
-                    &num(b),
-                    b.is_finite() && (0.0..1.0).contains(&b),
-                    "a number 0 <= B < 1 (e₀ = 1 − B > 0)",
-                );
-                if let Some(e) = e {
-                    v.check(
-                        &key("restitution_slope"),
-                        &format!("{b} with restitution {e}"),
-                        (1.0 - b - e).abs() < 1e-12,
-                        "B = 1 − restitution (e is continuous at √(g d)): give one of the two",
-                    );
-                }
-            }
-            _ => {}
-        }
-    }
-
-    /// The contact law with stiffness `kn`, reference effective mass `meff`, friction
-    /// `mu`, its dashpot calibrated to the step `dt` (0: continuous).
-    fn law(&self, kn: f64, meff: f64, mu: f64, dt: f64) -> super::contact::Law {
-        use super::contact::Law;
-        let law = match self.law {
-            RestitutionLaw::Constant => Law::from_restitution(kn, self.e0(), meff, mu),
-            RestitutionLaw::Bizon => Law::bizon(kn, 1.0 - self.e0(), meff, mu),
-        };
-        law.with_tangential_ratio(self.ratio)
-            .at_step(self.e0(), meff, dt)
     }
 }
 
@@ -514,230 +468,6 @@ impl DemScene {
         (self.dem.layer.thickness * DEPTH_PACKING * l * l / mean_volume).round() as usize
     }
 
-    fn validate(&self, file: &str) -> Result<(), SceneError> {
-        let mut v = Validator { file, first: None };
-        v.name(&self.name);
-        let d = &self.dem;
-        v.positive("dem.grains.diameter_mm", d.grains.diameter_mm);
-        v.range(
-            "dem.grains.polydispersity",
-            d.grains.polydispersity,
-            0.0,
-            0.3,
-        );
-        self.grain_keys().validate(&mut v);
-        v.non_negative("dem.grains.friction", d.grains.friction);
-        v.positive("dem.grains.stiffness", d.grains.stiffness);
-        v.positive("dem.plate.gamma", d.plate.acceleration);
-        v.positive("dem.plate.drive_hz", d.plate.drive_hz);
-        self.plate_keys().validate(&mut v);
-        v.non_negative("dem.plate.friction", d.plate.friction);
-        v.positive("dem.layer.depth", d.layer.thickness);
-        match (d.layer.box_d, d.layer.box_wavelengths) {
-            (Some(_), Some(_)) => v.missing(
-                "dem.layer.box",
-                "give either `box` (in d) or `box_wavelengths`, not both",
-            ),
-            (None, None) => v.missing(
-                "dem.layer.box",
-                "missing: give `box` (side in d) or `box_wavelengths`",
-            ),
-            (Some(b), None) => v.check(
-                "dem.layer.box",
-                &num(b),
-                b.is_finite() && b >= 3.0,
-                "a side of at least 3 grain diameters",
-            ),
-            (None, Some(w)) => v.positive("dem.layer.box_wavelengths", w),
-        }
-        v.positive("dem.run.periods", d.run.periods);
-        v.non_negative("dem.run.settle", d.run.settle);
-        v.finite("dem.run.strobe_phase_deg", d.run.strobe_phase_deg);
-        v.non_negative("dem.run.strobe_start", d.run.strobe_start);
-        // A run must strobe at least one frame: its analysis reads them.
-        v.check(
-            "dem.run.strobe_start",
-            &num(d.run.strobe_start),
-            d.run.strobe_start < d.run.periods,
-            &format!(
-                "a period before the run's end, dem.run.periods = {} (one frame every two periods from it)",
-                num(d.run.periods)
-            ),
-        );
-        v.positive("dem.run.checkpoint_periods", d.run.checkpoint_periods);
-        if let Some(f) = &d.run.start_from {
-            v.check(
-                "dem.run.start_from",
-                &format!("{f:?}"),
-                !f.trim().is_empty(),
-                "the path of a run's state.bin or checkpoint.bin",
-            );
-        }
-        v.check(
-            "dem.run.trace_per_period",
-            &d.run.trace_per_period.to_string(),
-            (1..=10_000).contains(&d.run.trace_per_period),
-            "an integer 1..=10000",
-        );
-        v.check(
-            "dem.camera.pixels_per_diameter",
-            &num(d.camera.pixels_per_diameter),
-            d.camera.pixels_per_diameter.is_finite()
-                && (0.5..=16.0).contains(&d.camera.pixels_per_diameter),
-            "a number 0.5 <= p <= 16",
-        );
-        if let Some(f) = d.camera.full_scale {
-            v.positive("dem.camera.full_scale", f);
-        }
-        if let Some(im) = &d.imprint {
-            v.check(
-                "dem.imprint.amplitude",
-                &num(im.amplitude),
-                im.amplitude.is_finite() && im.amplitude > 0.0 && im.amplitude <= 1.0,
-                "a number 0 < a <= 1 (the relative height modulation)",
-            );
-            if let Some(w) = im.wavelength {
-                v.check(
-                    "dem.imprint.wavelength",
-                    &num(w),
-                    w.is_finite() && w >= 3.0,
-                    "a wavelength of at least 3 grain diameters",
-                );
-            }
-            if im.wavelength.is_some() && im.wavelength_from.is_some() {
-                v.missing(
-                    "dem.imprint.wavelength_from",
-                    "give `wavelength` or `wavelength_from`, not both",
-                );
-            }
-            if d.run.start_from.is_some() {
-                v.missing(
-                    "dem.imprint",
-                    "a run that starts from another run's state pours no bed: remove [dem.imprint] or dem.run.start_from",
-                );
-            }
-        }
-        if let Some(s) = &d.schedule {
-            v.non_negative("dem.schedule.plate_friction_after", s.plate_friction_after);
-            v.non_negative("dem.schedule.switch_period", s.switch_period);
-        }
-        let p = &d.plate;
-        match (p.modulation_rate_hz, p.modulation_span_hz) {
-            (Some(rate), Some(span)) => {
-                v.positive("dem.plate.modulation_rate_hz", rate);
-                v.check(
-                    "dem.plate.modulation_span_hz",
-                    &num(span),
-                    span.is_finite() && span >= 0.0 && span < p.drive_hz,
-                    &format!(
-                        "a span 0 <= f_ms < dem.plate.drive_hz = {} Hz (the drive frequency f_d ± f_ms stays positive)",
-                        num(p.drive_hz)
-                    ),
-                );
-                v.check(
-                    "dem.plate.modulation_start_period",
-                    &num(p.modulation_start_period),
-                    p.modulation_start_period.is_finite()
-                        && p.modulation_start_period >= 0.0
-                        && p.modulation_start_period < d.run.periods,
-                    "a drive period 0 <= start < dem.run.periods",
-                );
-            }
-            (None, None) => {}
-            _ => v.missing(
-                "dem.plate.modulation_rate_hz",
-                "a frequency modulation needs both modulation_rate_hz (f_mr) and modulation_span_hz (f_ms)",
-            ),
-        }
-        if let Some(e) = v.first.take() {
-            return Err(e);
-        }
-        let side = self.box_side();
-        v.check(
-            "dem.layer",
-            &format!("box {side:.1} d"),
-            side.is_finite() && (3.0..=10_000.0).contains(&side),
-            "a box side of 3 to 10000 grain diameters",
-        );
-        let n = self.grain_count();
-        v.check(
-            "dem.layer",
-            &format!("{n} grains"),
-            (1..=MAX_GRAINS).contains(&n),
-            &format!("1 to {MAX_GRAINS} grains (depth · 0.6 · box² / V)"),
-        );
-        let tc = self.contact_time();
-        if let Some(k) = d.run.steps_per_contact {
-            v.check(
-                "dem.run.steps_per_contact",
-                &num(k),
-                k.is_finite() && (1.0 / STEP_LIMIT..=1e6).contains(&k),
-                &format!(
-                    "a number of steps per contact time from {} (the stable limit 0.2 t_c) to 1e6",
-                    1.0 / STEP_LIMIT
-                ),
-            );
-            if d.run.step.is_some() {
-                v.check(
-                    "dem.run.steps_per_contact",
-                    &num(k),
-                    false,
-                    "either dem.run.step or dem.run.steps_per_contact, not both",
-                );
-            }
-        }
-        if d.grains.contact == ContactModel::Hertz && d.run.dashpot == Some(Dashpot::Calibrated) {
-            v.check(
-                "dem.run.dashpot",
-                "\"calibrated\"",
-                false,
-                "\"continuous\" with contact = \"hertz\" (the calibration is that of the linear law)",
-            );
-        }
-        if let Some(step) = d.run.step {
-            v.check(
-                "dem.run.step",
-                &num(step),
-                step.is_finite() && step > 0.0 && step <= STEP_LIMIT * tc,
-                &format!(
-                    "0 < step <= the stable limit {:.3e} (0.2 t_c, t_c = {tc:.3e} √(d/g) for stiffness {}): lower the step or the stiffness",
-                    STEP_LIMIT * tc,
-                    d.grains.stiffness
-                ),
-            );
-        }
-        let period_steps = 1.0 / (d.plate.drive_hz * self.time_unit_s()) / self.step();
-        v.check(
-            "dem.plate.drive_hz",
-            &format!(
-                "{} Hz (a drive period of {} steps for {} mm grains)",
-                num(d.plate.drive_hz),
-                crate::io::sig(period_steps, 3),
-                num(d.grains.diameter_mm)
-            ),
-            period_steps >= MIN_PERIOD_STEPS,
-            "slow enough that a drive period spans at least 20 steps (lower dem.plate.drive_hz, dem.grains.diameter_mm or dem.run.step)",
-        );
-        let (settle_steps, run_steps) = (d.run.settle / self.step(), d.run.periods * period_steps);
-        let (key, value) = if settle_steps > run_steps {
-            ("dem.run.settle", d.run.settle)
-        } else {
-            ("dem.run.periods", d.run.periods)
-        };
-        v.check(
-            key,
-            &format!(
-                "{} ({} steps of {} √(d/g), settling included)",
-                num(value),
-                crate::io::sig(settle_steps + run_steps, 3),
-                crate::io::sig(self.step(), 3)
-            ),
-            settle_steps + run_steps <= MAX_STEPS,
-            "small enough that the run (dem.run.settle and dem.run.periods) takes at most 1e10 steps",
-        );
-        v.first.map_or(Ok(()), Err)
-    }
-
     fn grain_keys(&self) -> RestitutionKeys<'_> {
         let g = &self.dem.grains;
         RestitutionKeys {
@@ -768,147 +498,5 @@ impl DemScene {
     /// Grain–plate restitution e (e₀ = 1 − B under Bizon's law).
     pub fn plate_restitution(&self) -> f64 {
         self.plate_keys().e0()
-    }
-
-    /// Grain–grain contact time t_c = π/√(k/m_eff − γ_n²/4) of the linear law at the
-    /// smallest grain pair (m_eff = m_min/2), in √(d/g); under Bizon's law the shortest,
-    /// that of a slow (elastic) collision.
-    pub fn contact_time(&self) -> f64 {
-        let g = &self.dem.grains;
-        let dmin = 1.0 - g.polydispersity;
-        let meff = 0.5 * dmin.powi(3);
-        let e = match g.restitution_law {
-            RestitutionLaw::Constant => self.grain_restitution(),
-            RestitutionLaw::Bizon => 1.0,
-        };
-        let law = super::contact::Law::from_restitution(g.stiffness, e, 0.5, 0.0);
-        PI / (g.stiffness / meff - (law.gamma_n * 0.5).powi(2))
-            .max(1e-300)
-            .sqrt()
-    }
-
-    /// The step in √(d/g): the scene's, or t_c / [`DemScene::steps_per_contact`].
-    pub fn step(&self) -> f64 {
-        self.dem
-            .run
-            .step
-            // t_c times the fraction (not divided by the count): the rounding of the
-            // versions whose t_c/30 default the bundled scenes pin.
-            .unwrap_or((1.0 / self.steps_per_contact()) * self.contact_time())
-    }
-
-    /// Steps per contact time when no step is given: the scene's, else
-    /// [`STEPS_PER_CONTACT`] (Hooke) or [`STEPS_PER_CONTACT_HERTZ`].
-    pub fn steps_per_contact(&self) -> f64 {
-        self.dem.run.steps_per_contact.unwrap_or(
-            if self.dem.grains.contact == ContactModel::Hertz {
-                STEPS_PER_CONTACT_HERTZ
-            } else {
-                STEPS_PER_CONTACT
-            },
-        )
-    }
-
-    /// The dashpot: the scene's, else calibrated for Hooke contacts and continuous for
-    /// Hertz.
-    pub fn dashpot(&self) -> Dashpot {
-        self.dem
-            .run
-            .dashpot
-            .unwrap_or(if self.dem.grains.contact == ContactModel::Hertz {
-                Dashpot::Continuous
-            } else {
-                Dashpot::Calibrated
-            })
-    }
-
-    /// Settling steps of step `dt` (the plate at rest for `dem.run.settle` √(d/g)).
-    pub fn settle_steps(&self, dt: f64) -> u64 {
-        (self.dem.run.settle / dt).round() as u64
-    }
-
-    /// Height of the camera's full grey scale above the plate, in d: the scene's
-    /// `dem.camera.full_scale`, else three times the depth.
-    pub fn full_scale(&self) -> f64 {
-        self.dem
-            .camera
-            .full_scale
-            .unwrap_or(3.0 * self.dem.layer.thickness)
-    }
-
-    /// The imprint's wavelength in d: the scene's, else `measured` (what
-    /// `wavelength_from` names, read by the caller), else the predicted one; rounded to
-    /// a whole number of wavelengths across the box. None without `[dem.imprint]`.
-    pub fn imprint_wavelength(&self, measured: Option<f64>) -> Option<f64> {
-        let im = self.dem.imprint.as_ref()?;
-        let predicted = self.dem.layer.thickness * wavelength_over_depth(self.f_star());
-        let lambda = im.wavelength.or(measured).unwrap_or(predicted);
-        let side = self.box_side();
-        Some(side / (side / lambda).round().max(1.0))
-    }
-
-    /// The scene's grains poured above the plate (its count, polydispersity and seed),
-    /// with the imprint's height modulation if it has one (wavelength as
-    /// [`DemScene::imprint_wavelength`] with `measured`).
-    pub fn pour_with(&self, measured: Option<f64>) -> Result<super::Bed, super::DemError> {
-        let (p, n) = (self.params(), self.grain_count());
-        let (poly, seed) = (self.dem.grains.polydispersity, self.dem.layer.seed);
-        match (&self.dem.imprint, self.imprint_wavelength(measured)) {
-            (Some(im), Some(lambda)) => {
-                super::Bed::poured_imprinted(p, n, poly, seed, im.amplitude, 2.0 * PI / lambda)
-            }
-            _ => super::Bed::poured(p, n, poly, seed),
-        }
-    }
-
-    /// [`DemScene::pour_with`] without a measured wavelength.
-    pub fn pour(&self) -> Result<super::Bed, super::DemError> {
-        self.pour_with(None)
-    }
-
-    /// Internal-unit parameters of the run.
-    pub fn params(&self) -> super::Params {
-        let d = &self.dem;
-        let omega = 2.0 * PI * d.plate.drive_hz * self.time_unit_s();
-        let dt = self.step();
-        let calibrated = match self.dashpot() {
-            Dashpot::Calibrated => dt,
-            Dashpot::Continuous => 0.0,
-        };
-        let grain = self
-            .grain_keys()
-            .law(d.grains.stiffness, 0.5, d.grains.friction, calibrated);
-        let plate = self
-            .plate_keys()
-            .law(d.grains.stiffness, 1.0, d.plate.friction, calibrated);
-        let side = self.box_side();
-        super::Params {
-            lx: side,
-            ly: side,
-            sides: d.layer.sides,
-            grain,
-            plate,
-            hertz: d.grains.contact == ContactModel::Hertz,
-            amplitude: d.plate.acceleration / (omega * omega),
-            omega,
-            gravity: 1.0,
-            dt,
-            skin: SKIN,
-            modulation: self.modulation(omega),
-        }
-    }
-
-    /// The plate's frequency modulation in internal units, for drive angular frequency
-    /// `omega` (1/√(d/g)); None without one.
-    fn modulation(&self, omega: f64) -> Option<super::Modulation> {
-        let p = &self.dem.plate;
-        let (rate, span) = (p.modulation_rate_hz?, p.modulation_span_hz?);
-        let per_hz = omega / p.drive_hz;
-        Some(super::Modulation {
-            rate: rate * per_hz,
-            swing: span * per_hz,
-            start: p.modulation_start_period * 2.0 * PI / omega,
-            hold_gamma: p.modulation_holds == ModulationHolds::Gamma,
-        })
     }
 }
