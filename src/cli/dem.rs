@@ -71,7 +71,6 @@ pub fn run(args: &Args) -> Result<(), String> {
     // Every output folder is checked before the grains are poured (seconds for a large
     // bed).
     if let Some(dir) = &args.export_lammps {
-        lammps::expressible(&scene).map_err(|e| format!("{}: {e}", args.scene.display()))?;
         super::claim(dir, granlat::output::dem::LAMMPS_FILES, "dem", &args.scene)?;
         let sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
         let deck = lammps::deck(&scene, &sys);

@@ -12,6 +12,8 @@
 //! LAMMPS periods (LAMMPS restarts the wiggle clock there, so the phase is continuous),
 //! i.e. at the plate's lowest point T/4 before granlat's switch time; steps per period
 //! are rounded, a phase slip below one step. Strobe dumps are written every 2T (rounded to whole steps).
+//! A frequency-modulated plate moves as a plane region driven by variables instead
+//! (`region_drive`), its strobes locked to the plate's phase as granlat's camera is.
 
 use super::scene::{ContactModel, DemScene, Sides};
 use super::Bed;
@@ -28,23 +30,6 @@ pub struct Deck {
     /// What the deck cannot express and what it runs instead (one line each; also in
     /// the deck's header). Empty when the deck is the scene's physics exactly.
     pub notes: Vec<String>,
-}
-
-/// Why a scene has no LAMMPS deck.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum LammpsError {
-    /// A frequency-modulated plate.
-    #[error("a frequency-modulated plate (dem.plate.modulation_rate_hz) has no deck: the export moves the plate with `fix wall/gran ... wiggle`, whose period is fixed; LAMMPS could move a region plane by a variable (`region ... move`, `fix wall/gran/region`), which this export does not write: remove the modulation keys to export the unmodulated run")]
-    Modulation,
-}
-
-/// Whether `scene` can be written as a deck ([`deck`] writes one either way; the
-/// command line refuses an inexpressible scene with this reason).
-pub fn expressible(scene: &DemScene) -> Result<(), LammpsError> {
-    match scene.dem.plate.modulation_rate_hz {
-        Some(_) => Err(LammpsError::Modulation),
-        None => Ok(()),
-    }
 }
 
 /// What LAMMPS's `gran/hooke/history` cannot express of a scene, one line each.
@@ -131,7 +116,9 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
     let period = 2.0 * PI / p.omega;
     let per = (period / p.dt).round().max(1.0) as u64;
     let settle = scene.settle_steps(p.dt);
-    let total = (d.run.periods * per as f64).round() as u64;
+    // The drive runs from granlat's t = −T/4 (the plate at its lowest point) to its end
+    // at t = periods · T, as granlat's does.
+    let total = ((d.run.periods + 0.25) * per as f64).round() as u64;
     let wall = |mu: f64, wiggle: bool| {
         let mut s = format!(
             "fix plate all wall/gran {style} {:.17e} {:.17e} {:.17e} {:.17e} {mu} 1 zplane {} NULL",
@@ -149,6 +136,10 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
         "# LAMMPS deck written by granlat for scene {}",
         scene.name
     );
+    let _ = writeln!(
+        inp,
+        "# run in this folder: lmp -in in.granlat (one core), or mpirun -np N lmp -in in.granlat (N MPI ranks)"
+    );
     for n in &notes {
         let _ = writeln!(inp, "# NOT THE SAME PHYSICS: {n}");
     }
@@ -159,7 +150,9 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
         d.plate.acceleration,
         d.plate.drive_hz
     );
-    let _ = writeln!(inp, "# plate: wiggle z0 + A(1 - cos ωt') with z0 = -A equals granlat's A sin ωt at t = t' - T/4");
+    if p.modulation.is_none() {
+        let _ = writeln!(inp, "# plate: wiggle z0 + A(1 - cos ωt') with z0 = -A equals granlat's A sin ωt at t = t' - T/4");
+    }
     let _ = writeln!(inp, "units lj\natom_style sphere\ndimension 3");
     let _ = writeln!(inp, "boundary {} m", if periodic { "p p" } else { "f f" });
     let _ = writeln!(
@@ -207,6 +200,18 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
         "# settle on the plate at rest\n{}\nrun {settle}\nwrite_dump all custom settled.dump id type x y z radius modify sort id\nunfix plate",
         wall(d.plate.friction, false)
     );
+    if let Some(m) = p.modulation {
+        let coeffs = format!(
+            "{style} {:.17e} {:.17e} {:.17e} {:.17e}",
+            pl.kn, pl.kt, pl.gamma_n, pl.gamma_t
+        );
+        region_drive(&mut inp, scene, p, m, &coeffs, settle, total);
+        return Deck {
+            input: inp,
+            data,
+            notes,
+        };
+    }
     let _ = writeln!(inp, "# drive\n{}", wall(d.plate.friction, true));
     // Strobe k at granlat's t = (start + φ/360 + 2k) T, i.e. LAMMPS's t' = t + T/4
     // after the drive began (LAMMPS counts steps from the start of the settling).
@@ -246,6 +251,88 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
         input: inp,
         data,
         notes,
+    }
+}
+
+/// The drive of a frequency-modulated plate: the plate a plane region moved by equal-style
+/// variables that evaluate granlat's z_p(t) = A(t) sin φ(t) ([`super::Params::plate_z`]) at
+/// granlat's drive time t = LAMMPS's time since the drive began − T/4, with
+/// `fix wall/gran/region` (its wall velocity LAMMPS's finite difference of the region's
+/// displacement per step, where granlat takes ż_p exactly); the friction switch at
+/// granlat's switch step; strobes where the plate's phase reaches ω t_k
+/// ([`super::driver::Driver::strobe_at`]), each appended to dump.strobe by `write_dump` at
+/// its step, the drive run in pieces between them.
+fn region_drive(
+    inp: &mut String,
+    scene: &DemScene,
+    p: &super::Params,
+    m: super::Modulation,
+    coeffs: &str,
+    settle: u64,
+    total: u64,
+) {
+    let d = &scene.dem;
+    let quarter = 0.5 * PI / p.omega;
+    let amplitude = if m.hold_gamma {
+        format!("{:.17e}*({:.17e}/v_dphi)^2", p.amplitude, p.omega)
+    } else {
+        format!("{:.17e}", p.amplitude)
+    };
+    let _ = writeln!(
+        inp,
+        "# drive: a frequency-modulated plate (phase φ = ωt + (Ω_s/Ω_r)(1 − cos Ω_r(t − t₀)) after t₀, {}), a plane region moved by variables; t = LAMMPS time since the drive began − T/4\n\
+         # the wall's velocity is LAMMPS's finite difference of the region's displacement per step (granlat takes dz_p/dt exactly)\n\
+         variable tg equal time-{:.17e}\nvariable on equal v_tg>{:.17e}\nvariable x equal {:.17e}*(v_tg-{:.17e})\n\
+         variable phi equal {:.17e}*v_tg+v_on*{:.17e}*(1-cos(v_x))\nvariable dphi equal {:.17e}+v_on*{:.17e}*sin(v_x)\n\
+         variable zp equal {amplitude}*sin(v_phi)\nregion plate plane 0 0 0 0 0 1 side in move NULL NULL v_zp units box",
+        if m.hold_gamma { "Γ held: A ∝ 1/φ̇²" } else { "A held" },
+        settle as f64 * p.dt + quarter,
+        m.start,
+        m.rate,
+        m.start,
+        p.omega,
+        m.swing / m.rate,
+        p.omega,
+        m.swing
+    );
+    let wall = |mu: f64| format!("fix plate all wall/gran/region {coeffs} {mu} 1 region plate");
+    let _ = writeln!(inp, "{}", wall(d.plate.friction));
+    // Steps (counted from the start of the settling) of granlat's drive time t.
+    let step = |t: f64| settle + ((t + quarter) / p.dt).round().max(0.0) as u64;
+    let end = settle + total;
+    let driver = super::driver::Driver::new(scene, p.dt);
+    let mut events: Vec<(u64, Option<f64>)> = (0..driver.strobe_count())
+        .map(|k| (step(driver.strobe_at(k, p)), None))
+        .filter(|e| e.0 <= end)
+        .collect();
+    if let Some(s) = &d.schedule {
+        let t = s.switch_period * 2.0 * PI / p.omega;
+        events.push((step(t).min(end), Some(s.plate_friction_after)));
+    }
+    // The switch before a strobe at the same step (the state is the same either way).
+    events.sort_by_key(|e| (e.0, e.1.is_none()));
+    let (mut at, mut dumped) = (settle, false);
+    for (k, mu) in events {
+        if k > at {
+            let _ = writeln!(inp, "run {} post no", k - at);
+            at = k;
+        }
+        match mu {
+            Some(mu) => {
+                let _ = writeln!(inp, "# friction switch\nunfix plate\n{}", wall(mu));
+            }
+            None => {
+                let _ = writeln!(
+                    inp,
+                    "write_dump all custom dump.strobe id type x y z radius modify sort id{}",
+                    if dumped { " append yes" } else { "" }
+                );
+                dumped = true;
+            }
+        }
+    }
+    if end > at {
+        let _ = writeln!(inp, "run {}", end - at);
     }
 }
 

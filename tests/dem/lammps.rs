@@ -55,7 +55,13 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
     // Strobe dumps → height maps for the tracking pipe.
     let text = std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap();
     let frames = lammps::parse_dump(&text, "radius").unwrap();
-    assert_eq!(frames.len(), 2, "strobes at t = 0 and 2T of a 4T drive");
+    assert_eq!(
+        frames.len(),
+        3,
+        "strobes at t = 0, 2T and 4T of a drive to t = 4T (from −T/4, as granlat's)"
+    );
+    let driver = granlat::dem::driver::Driver::new(&scene, params.dt);
+    assert_eq!(frames.len(), driver.strobe_count(), "granlat's strobes");
     let maps = granlat::dem::lammps::height_maps(
         &text,
         2.0,
@@ -64,7 +70,7 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
         "radius",
     )
     .unwrap();
-    assert_eq!(maps.len(), 2);
+    assert_eq!(maps.len(), 3);
     assert_eq!((maps[0].width, maps[0].height), (12, 12));
     assert!(maps[0].pixels.iter().any(|&v| v > 0.0));
 }
@@ -131,4 +137,78 @@ fn a_deck_says_what_lammps_cannot_run() {
     assert!(deck
         .input
         .contains(&format!("{:.17e} {:.17e}", p.grain.kn, 0.125 * p.grain.kn)));
+}
+
+const FM_SCENE: &str = "name = \"tinyfm\"\n[dem.grains]\ndiameter_mm = 1.0\nrestitution = 0.5\n[dem.plate]\ngamma = 2.5\ndrive_hz = 20.0\nrestitution = 0.5\nmodulation_rate_hz = 2.0\nmodulation_span_hz = 3.0\nmodulation_start_period = 1\nmodulation_holds = \"gamma\"\n[dem.layer]\ndepth = 2.0\nbox = 6.0\n[dem.run]\nperiods = 12\nsettle = 8.0\nstrobe_start = 0\n[dem.schedule]\nswitch_period = 5\nplate_friction_after = 0.1\n";
+
+/// A frequency-modulated plate (Γ held, switched on after one period, a friction switch
+/// at period 5) runs in LAMMPS as a plane region moved by variables. Laws: the plate's
+/// height LAMMPS evaluates, printed every 97 steps with its drive time, is granlat's
+/// z_p(t) = A(t) sin φ(t) at that time (to 1e-9 A: the variables are the formula, in
+/// 17 digits); each strobe is dumped at the step nearest the time the plate's phase
+/// reaches ω t_k (the camera locked to the plate: |φ(t_step) − ω t_k| ≤ φ̇ Δt/2); and no
+/// grain sits below the plate at any strobe.
+#[test]
+fn a_modulated_plate_moves_in_lammps_as_in_granlat() {
+    if !crate::common::lammps_available() {
+        return;
+    }
+    let scene = DemScene::from_toml_str(FM_SCENE, "tinyfm.toml").unwrap();
+    let p = scene.params();
+    let sys = Bed::poured(p.clone(), scene.grain_count(), 0.0, 0).unwrap();
+    let deck = lammps::deck(&scene, &sys);
+    assert!(deck.input.contains("wall/gran/region") && !deck.input.contains("wiggle"));
+    let input = deck.input.replacen(
+        "units box\n",
+        "units box\nfix zout all print 97 \"$(v_tg:%.17g) $(v_zp:%.17g)\" file plate.txt screen no\n",
+        1,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("in.granlat"), input).unwrap();
+    std::fs::write(dir.path().join("grains.data"), &deck.data).unwrap();
+    crate::common::run_lmp(dir.path(), "in.granlat");
+    let printed = std::fs::read_to_string(dir.path().join("plate.txt")).unwrap();
+    let mut rows = 0;
+    for line in printed.lines().filter(|l| !l.starts_with('#')) {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let (t, z) = (v[0], v[1]);
+        assert!(
+            (z - p.plate_z(t)).abs() < 1e-9 * p.amplitude,
+            "t = {t}: LAMMPS z_p {z}, granlat {}",
+            p.plate_z(t)
+        );
+        rows += 1;
+    }
+    assert!(rows > 200, "{rows} plate heights printed");
+    let strobes = lammps::parse_dump(
+        &std::fs::read_to_string(dir.path().join("dump.strobe")).unwrap(),
+        "radius",
+    )
+    .unwrap();
+    let driver = granlat::dem::driver::Driver::new(&scene, p.dt);
+    assert_eq!(strobes.len(), driver.strobe_count());
+    let settle = scene.settle_steps(p.dt);
+    let quarter = 0.5 * std::f64::consts::PI / p.omega;
+    for (k, f) in strobes.iter().enumerate() {
+        let t = (f.timestep - settle) as f64 * p.dt - quarter;
+        let (phi, dphi, _) = p.plate_phase(t);
+        let target = p.omega * driver.strobe_time(k);
+        assert!(
+            (phi - target).abs() <= 0.5 * dphi * p.dt * (1.0 + 1e-9),
+            "strobe {k}: phase {phi} against {target}"
+        );
+        let lowest =
+            f.x.iter()
+                .zip(&f.radius)
+                .map(|(x, r)| x[2] - r)
+                .fold(f64::INFINITY, f64::min);
+        assert!(
+            lowest > p.plate_z(t) - 0.2,
+            "strobe {k}: a grain at {lowest} below the plate {}",
+            p.plate_z(t)
+        );
+    }
 }

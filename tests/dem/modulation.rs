@@ -172,7 +172,7 @@ fn a_modulated_bed_resumes_bit_for_bit() {
 }
 
 #[test]
-fn modulation_keys_are_checked_and_have_no_lammps_deck() {
+fn modulation_keys_are_checked() {
     let scene = |plate: &str| {
         DemScene::from_toml_str(
             &format!(
@@ -192,10 +192,6 @@ fn modulation_keys_are_checked_and_have_no_lammps_deck() {
     assert!((m.rate / ok.params().omega - 2.0 / 32.0).abs() < 1e-15);
     assert!((m.start - 10.0 * 2.0 * PI / ok.params().omega).abs() < 1e-12);
     assert!(!m.hold_gamma);
-    let e = granlat::dem::lammps::expressible(&ok)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("wiggle") && e.contains("remove"), "{e}");
     for (plate, key) in [
         ("modulation_rate_hz = 2.0", "modulation_rate_hz"),
         (
@@ -222,7 +218,6 @@ fn modulation_keys_are_checked_and_have_no_lammps_deck() {
         scene("modulation_rate_hz = 2.0\nmodulation_span_hz = 5.0\nmodulation_holds = \"gamma\"")
             .unwrap();
     assert!(g.params().modulation.unwrap().hold_gamma);
-    assert!(granlat::dem::lammps::expressible(&scene("").unwrap()).is_ok());
 }
 
 /// Law: the camera is locked to the plate — strobe k fires when the plate's phase reaches
