@@ -155,7 +155,7 @@ fn a_modulated_plate_moves_in_lammps_as_in_granlat() {
     }
     let scene = DemScene::from_toml_str(FM_SCENE, "tinyfm.toml").unwrap();
     let p = scene.params();
-    let sys = Bed::poured(p.clone(), scene.grain_count(), 0.0, 0).unwrap();
+    let sys = Bed::poured(p, scene.grain_count(), 0.0, 0).unwrap();
     let deck = lammps::deck(&scene, &sys);
     assert!(deck.input.contains("wall/gran/region") && !deck.input.contains("wiggle"));
     let input = deck.input.replacen(
