@@ -40,6 +40,12 @@ pub struct Args {
     /// uninterrupted run that much longer (a long record built a session at a time).
     #[arg(long, value_name = "N", value_parser = super::positive, conflicts_with_all = ["resume", "finish", "reanalyse", "export_lammps", "start_from"])]
     pub extend: Option<f64>,
+    /// Read a LAMMPS run of this scene's exported deck back as a DEM result: DIR holds
+    /// the deck (`--export-lammps DIR`) after `lmp -in in.granlat` ran there; its
+    /// dump.strobe goes through the DEM's camera and analysis into the output directory
+    /// (summary.json with engine "lammps").
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["resume", "finish", "reanalyse", "export_lammps", "extend", "start_from"])]
+    pub from_lammps: Option<PathBuf>,
     /// Start from another run's saved state (its state.bin, or a checkpoint.bin): its
     /// grains, velocities, contacts and drive phase, then this scene's schedule
     /// [default: the scene's dem.run.start_from].
@@ -54,6 +60,22 @@ pub fn run(args: &Args) -> Result<(), String> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&scene.name));
+    if let Some(deck) = &args.from_lammps {
+        super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
+        let s = granlat::output::dem::from_lammps(&scene, deck, &out)
+            .map_err(|e| e.message(&args.scene))?;
+        println!(
+            "{}: LAMMPS run of {} read back ({} strobes, {} ranks, {} s) -> {}: {}",
+            scene.name,
+            deck.display(),
+            s.frames,
+            s.threads,
+            granlat::io::sig(s.wall_s, 4),
+            out.display(),
+            s.analysis.note
+        );
+        return Ok(());
+    }
     if args.reanalyse {
         super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
         let fail = |e: DemRunError| e.message(&args.scene);

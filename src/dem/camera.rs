@@ -54,6 +54,22 @@ pub fn map(sys: &Bed, estimate: HeightEstimate, ppd: f64, full_scale: f64) -> Fr
     }
 }
 
+/// The map the estimate asks for of grains at `x` with radii `r` (in grain-id order: a
+/// column map is a sum) seen in `view` — the same as [`map`] of a bed in that state.
+pub fn map_of(
+    x: &[[f64; 3]],
+    r: &[f64],
+    view: &View,
+    estimate: HeightEstimate,
+    ppd: f64,
+    full_scale: f64,
+) -> Frame {
+    match estimate {
+        HeightEstimate::Top => height_map_of(x, r, view, ppd, full_scale),
+        HeightEstimate::Column => column_map_of(x, r, view, ppd, full_scale),
+    }
+}
+
 /// The box and plate of `sys`.
 fn view_of(sys: &Bed) -> View {
     let p = &sys.params;

@@ -23,8 +23,11 @@ const MAGIC: &[u8; 8] = b"GLGRAIN1";
 /// The grains of `sys` above the bed: (x, y, h − h̄) with h the height above the plate
 /// and h̄ its mean over all grains, for h > h̄; in grain-id order.
 pub fn elevated(sys: &Bed) -> Vec<[f64; 3]> {
-    let zp = sys.plate_z();
-    let x = sys.positions();
+    elevated_of(&sys.positions(), sys.plate_z())
+}
+
+/// [`elevated`] of grains at `x` (grain-id order) over a plate at height `zp`.
+pub fn elevated_of(x: &[[f64; 3]], zp: f64) -> Vec<[f64; 3]> {
     let mean = x.iter().map(|p| p[2] - zp).sum::<f64>() / x.len().max(1) as f64;
     x.iter()
         .filter(|p| p[2] - zp > mean)

@@ -151,11 +151,11 @@ pub fn lammps_available() -> bool {
     false
 }
 
-/// Run `lmp -in INPUT` in `dir` (screen output kept for the failure message), failing
-/// with LAMMPS's own words if it fails.
+/// Run `lmp -in INPUT` in `dir` (its log in dir/log.lammps, screen output kept for the
+/// failure message), failing with LAMMPS's own words if it fails.
 pub fn run_lmp(dir: &Path, input: &str) {
     let out = Command::new("lmp")
-        .args(["-in", input, "-log", "none"])
+        .args(["-in", input])
         .current_dir(dir)
         .output()
         .unwrap();

@@ -212,3 +212,65 @@ fn a_modulated_plate_moves_in_lammps_as_in_granlat() {
         );
     }
 }
+
+/// A LAMMPS run comes back as a DEM result (`granlat dem SCENE --from-lammps DIR`): the
+/// deck's strobes through the DEM's camera into frames/ (one per granlat strobe), the
+/// native analysis, summary.json naming the engine with LAMMPS's own loop time and
+/// ranks. Law: the camera's column map integrates the grains' solid volume, so each
+/// frame's mean is the same for both engines' beds of the same grains, whatever chaos
+/// has done to the packing — to the map's sampling of each sphere at 8 px per d (a few
+/// per cent per grain, 0.3 % over the 83 grains; the test allows 2 %); a dump of another
+/// scene is refused in one line.
+#[test]
+fn a_lammps_run_reads_back_as_a_dem_result() {
+    if !crate::common::lammps_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let scene = format!("{SCENE}[dem.camera]\npixels_per_diameter = 8.0\n");
+    std::fs::write(p.join("tiny.toml"), &scene).unwrap();
+    let r = crate::common::granlat(p, &["dem", "tiny.toml", "--export-lammps", "deck"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    crate::common::run_lmp(&p.join("deck"), "in.granlat");
+    let r = crate::common::granlat(
+        p,
+        &["dem", "tiny.toml", "--from-lammps", "deck", "--out", "back"],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("back/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["engine"], "lammps");
+    assert_eq!(
+        (s["frames"].as_u64(), s["threads"].as_u64()),
+        (Some(3), Some(1))
+    );
+    assert!(s["wall_s"].as_f64().unwrap() > 0.0);
+    let r = crate::common::granlat(p, &["dem", "tiny.toml", "--out", "native", "--quiet"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let lmp = granlat::imaging::read_stack(&p.join("back/frames")).unwrap();
+    let ours = granlat::imaging::read_stack(&p.join("native/frames")).unwrap();
+    assert_eq!(lmp.len(), ours.len());
+    let mean = |f: &granlat::imaging::Frame| f.pixels.iter().sum::<f64>() / f.pixels.len() as f64;
+    for (a, b) in lmp.iter().zip(&ours) {
+        println!("frame means: LAMMPS {}, granlat {}", mean(a), mean(b));
+        assert!(
+            (mean(a) / mean(b) - 1.0).abs() < 0.02,
+            "{} against {}",
+            mean(a),
+            mean(b)
+        );
+    }
+    let other = scene.replace("box = 6.0", "box = 7.0");
+    std::fs::write(p.join("other.toml"), other.replace("\"tiny\"", "\"other\"")).unwrap();
+    let r = crate::common::granlat(
+        p,
+        &["dem", "other.toml", "--from-lammps", "deck", "--out", "o"],
+    );
+    assert!(
+        r.code == Some(1) && r.stderr.contains("another scene") && r.stderr.lines().count() == 1,
+        "{}",
+        r.stderr
+    );
+}

@@ -35,9 +35,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 mod analysis;
+mod from_lammps;
 
 pub use analysis::{analyse, reanalyse};
 use analysis::{grains_kept, strobe_grains_name};
+pub use from_lammps::from_lammps;
 
 /// Name of the final state a finished run leaves (another run may start from it).
 pub const STATE: &str = "state.bin";
@@ -268,6 +270,10 @@ pub struct DemSummary {
     pub contact_time: f64,
     /// f* = f_d √(H/g).
     pub f_star: f64,
+    /// The engine that ran the record when it is not granlat's own ("lammps": a deck
+    /// exported by `--export-lammps`, read back by `--from-lammps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<String>,
     /// Drive periods added to the scene's by `granlat dem --extend`.
     pub extended_periods: f64,
     /// Strobed frames written.
@@ -446,6 +452,27 @@ fn test_failure_step() -> Option<u64> {
     Some(FAIL_AT_STEP.load(std::sync::atomic::Ordering::Relaxed)).filter(|&s| s > 0)
 }
 
+/// The DEM camera's frames/camera.json for `scene` (frames written by `source`).
+fn camera_meta(scene: &DemScene, source: &str) -> CameraMeta {
+    let mm = scene.dem.grains.diameter_mm;
+    let ppd = scene.dem.camera.pixels_per_diameter;
+    CameraMeta {
+        full_scale_mm: Some(scene.full_scale() * mm),
+        height: Some(
+            match scene.dem.camera.height {
+                crate::dem::camera::HeightEstimate::Column => "column",
+                crate::dem::camera::HeightEstimate::Top => "top",
+            }
+            .into(),
+        ),
+        mm_per_px: Some(mm / ppd),
+        sample_hz: scene.dem.plate.drive_hz / 2.0,
+        scene: Some(scene.name.clone()),
+        source: Some(source.into()),
+        ..CameraMeta::default()
+    }
+}
+
 /// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied
 /// to) on the poured bed `sys` into `out`, starting as `start` says; `progress(steps,
 /// total)` is called after every event, and a `Break` from it stops the run
@@ -483,27 +510,14 @@ pub fn run_scene(
     }
     io::ensure_dir(&frames_dir)?;
     io::ensure_dir(&grains_dir)?;
-    let fd = scene.dem.plate.drive_hz;
     let tu = scene.time_unit_s();
     let mm = scene.dem.grains.diameter_mm;
     let ppd = scene.dem.camera.pixels_per_diameter;
     let full = scene.full_scale();
-    let meta = CameraMeta {
-        full_scale_mm: Some(full * mm),
-        height: Some(
-            match scene.dem.camera.height {
-                crate::dem::camera::HeightEstimate::Column => "column",
-                crate::dem::camera::HeightEstimate::Top => "top",
-            }
-            .into(),
-        ),
-        mm_per_px: Some(mm / ppd),
-        sample_hz: fd / 2.0,
-        scene: Some(scene.name.clone()),
-        source: Some("granlat dem".into()),
-        ..CameraMeta::default()
-    };
-    io::write_json(&frames_dir.join(CAMERA_FILE), &meta)?;
+    io::write_json(
+        &frames_dir.join(CAMERA_FILE),
+        &camera_meta(scene, "granlat dem"),
+    )?;
     let total = sys.steps + driver.steps_left(sys.params.dt, sys.time);
     let clock = Instant::now();
     let fail_at = test_failure_step();
@@ -611,6 +625,7 @@ pub fn run_scene(
         box_d: sys.params.lx,
         bulk,
         contact_time: scene.contact_time(),
+        engine: None,
         extended_periods: driver.extended_periods,
         f_star: scene.f_star(),
         frames: driver.strobe_count() as u64,
