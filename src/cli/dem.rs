@@ -43,7 +43,8 @@ pub struct Args {
     /// Read a LAMMPS run of this scene's exported deck back as a DEM result: DIR holds
     /// the deck (`--export-lammps DIR`) after `lmp -in in.granlat` ran there; its
     /// dump.strobe goes through the DEM's camera and analysis into the output directory
-    /// (summary.json with engine "lammps").
+    /// (summary.json with engine "lammps") [default: results/NAME_lammps/, which
+    /// `reproduce --tables` lists beside the native run].
     #[arg(long, value_name = "DIR", conflicts_with_all = ["resume", "finish", "reanalyse", "export_lammps", "extend", "start_from"])]
     pub from_lammps: Option<PathBuf>,
     /// Start from another run's saved state (its state.bin, or a checkpoint.bin): its
@@ -61,6 +62,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&scene.name));
     if let Some(deck) = &args.from_lammps {
+        let out = args.out.clone().unwrap_or_else(|| {
+            granlat::output::dem_tables::lammps_dir(Path::new("results"), &scene.name)
+        });
         super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
         let s = granlat::output::dem::from_lammps(&scene, deck, &out)
             .map_err(|e| e.message(&args.scene))?;

@@ -146,15 +146,23 @@ pub fn status_table(models: &Path, results: &Path, checked: &[String]) -> Result
             );
             continue;
         };
-        let a = &sum.analysis;
-        let melting = read_series(&dir.join("melting.csv"));
-        let status = judge(a, &melting, scene.dem.plate.drive_hz);
-        let status = match &scene.dem.schedule {
-            Some(s) => status.with_friction_after(s.plate_friction_after),
-            None => status,
-        };
-        md += &format!(
-            "| `{}` | {} | {:.0} s ({:.0} ns/grain-step, {} threads) | {:.1} / {:.1} | {} | {} |\n",
+        // The same scene run by LAMMPS and read back (`--from-lammps`), beside it.
+        let lammps = lammps_dir(results, &scene.name);
+        let runs = std::iter::once((dir, sum, "")).chain(
+            DemSummary::read(&lammps)
+                .filter(|s| s.engine.as_deref() == Some("lammps"))
+                .map(|s| (lammps, s, " (LAMMPS)")),
+        );
+        for (dir, sum, engine) in runs {
+            let a = &sum.analysis;
+            let melting = read_series(&dir.join("melting.csv"));
+            let status = judge(a, &melting, scene.dem.plate.drive_hz);
+            let status = match &scene.dem.schedule {
+                Some(s) => status.with_friction_after(s.plate_friction_after),
+                None => status,
+            };
+            md += &format!(
+            "| `{}`{engine} | {} | {:.0} s ({:.0} ns/grain-step, {} threads) | {:.1} / {:.1} | {} | {} |\n",
             scene.name,
             sum.grains,
             sum.wall_s,
@@ -165,6 +173,7 @@ pub fn status_table(models: &Path, results: &Path, checked: &[String]) -> Result
             status.lattice_text(),
             status.verdict_text()
         );
+        }
     }
     md += &grain_path_section(&files, results)?;
     md += &f_bz_section(&files, results)?;
@@ -173,6 +182,11 @@ pub fn status_table(models: &Path, results: &Path, checked: &[String]) -> Result
     }
     io::write_atomic(&results.join("dem_status.md"), md.as_bytes())?;
     Ok(())
+}
+
+/// Where `granlat dem SCENE --from-lammps DIR` writes by default: results/NAME_lammps.
+pub fn lammps_dir(results: &Path, name: &str) -> PathBuf {
+    results.join(format!("{name}_lammps"))
 }
 
 /// An optional number with `digits` decimals, "—" without it.

@@ -229,28 +229,29 @@ fn a_lammps_run_reads_back_as_a_dem_result() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
     let scene = format!("{SCENE}[dem.camera]\npixels_per_diameter = 8.0\n");
-    std::fs::write(p.join("tiny.toml"), &scene).unwrap();
-    let r = crate::common::granlat(p, &["dem", "tiny.toml", "--export-lammps", "deck"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    std::fs::create_dir(p.join("models")).unwrap();
+    std::fs::write(p.join("models/dem_tiny.toml"), &scene).unwrap();
+    let file = "models/dem_tiny.toml";
+    let run = |args: &[&str]| {
+        let r = crate::common::granlat(p, args);
+        assert_eq!(r.code, Some(0), "{args:?}: {}", r.stderr);
+    };
+    run(&["dem", file, "--export-lammps", "deck"]);
     crate::common::run_lmp(&p.join("deck"), "in.granlat");
-    let r = crate::common::granlat(
-        p,
-        &["dem", "tiny.toml", "--from-lammps", "deck", "--out", "back"],
-    );
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    // By default into results/NAME_lammps/, where the status table finds it.
+    run(&["dem", file, "--from-lammps", "deck"]);
+    let back = p.join("results/tiny_lammps");
     let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(p.join("back/summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(back.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["engine"], "lammps");
     assert_eq!(
         (s["frames"].as_u64(), s["threads"].as_u64()),
         (Some(3), Some(1))
     );
     assert!(s["wall_s"].as_f64().unwrap() > 0.0);
-    let r = crate::common::granlat(p, &["dem", "tiny.toml", "--out", "native", "--quiet"]);
-    assert_eq!(r.code, Some(0), "{}", r.stderr);
-    let lmp = granlat::imaging::read_stack(&p.join("back/frames")).unwrap();
-    let ours = granlat::imaging::read_stack(&p.join("native/frames")).unwrap();
+    run(&["dem", file, "--quiet"]);
+    let lmp = granlat::imaging::read_stack(&back.join("frames")).unwrap();
+    let ours = granlat::imaging::read_stack(&p.join("results/tiny/frames")).unwrap();
     assert_eq!(lmp.len(), ours.len());
     let mean = |f: &granlat::imaging::Frame| f.pixels.iter().sum::<f64>() / f.pixels.len() as f64;
     for (a, b) in lmp.iter().zip(&ours) {
@@ -262,11 +263,27 @@ fn a_lammps_run_reads_back_as_a_dem_result() {
             mean(b)
         );
     }
-    let other = scene.replace("box = 6.0", "box = 7.0");
-    std::fs::write(p.join("other.toml"), other.replace("\"tiny\"", "\"other\"")).unwrap();
+    // dem_status.md lists the LAMMPS run beside the native one.
+    granlat::output::dem_tables::status_table(&p.join("models"), &p.join("results"), &[]).unwrap();
+    let status = std::fs::read_to_string(p.join("results/dem_status.md")).unwrap();
+    assert!(
+        status.contains("| `tiny` | 83 |") && status.contains("| `tiny` (LAMMPS) | 83 |"),
+        "{status}"
+    );
+    let other = scene
+        .replace("box = 6.0", "box = 7.0")
+        .replace("\"tiny\"", "\"other\"");
+    std::fs::write(p.join("models/dem_other.toml"), other).unwrap();
     let r = crate::common::granlat(
         p,
-        &["dem", "other.toml", "--from-lammps", "deck", "--out", "o"],
+        &[
+            "dem",
+            "models/dem_other.toml",
+            "--from-lammps",
+            "deck",
+            "--out",
+            "o",
+        ],
     );
     assert!(
         r.code == Some(1) && r.stderr.contains("another scene") && r.stderr.lines().count() == 1,
