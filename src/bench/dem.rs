@@ -130,10 +130,21 @@ fn theirs(sc: &DemScene, sys: &Bed, np: usize) -> Result<Theirs, String> {
     let deck = lammps::deck(sc, sys);
     let per = steps_per_period(sys);
     let periods = sc.dem.run.periods.round() as u64;
-    let input = deck.input.replace(
-        &format!("run {}\n", periods * per),
-        &format!("run {per}\n").repeat(periods as usize),
+    // The deck drives from granlat's t = −T/4 to its end (periods + 1/4 periods); the
+    // bench times whole periods from the drive's start, one `run` each.
+    let drive = format!(
+        "run {}\n",
+        ((sc.dem.run.periods + 0.25) * per as f64).round() as u64
     );
+    if !deck.input.contains(&drive) {
+        return Err(format!(
+            "bench dem: the deck has no `{}` to split into periods",
+            drive.trim()
+        ));
+    }
+    let input = deck
+        .input
+        .replace(&drive, &format!("run {per}\n").repeat(periods as usize));
     std::fs::write(dir.join("in.granlat"), &input).map_err(|e| e.to_string())?;
     std::fs::write(dir.join("grains.data"), &deck.data).map_err(|e| e.to_string())?;
     let mut cmd = if np > 1 {
