@@ -66,13 +66,9 @@ pub fn import_particles<'py>(
     let mut rows = Vec::with_capacity(n);
     for k in 0..n {
         let whole = |v: f64, name: &str| {
-            if v.fract() == 0.0 && v.abs() < 1e15 {
-                Ok(v as i64)
-            } else {
-                Err(value_error(format!(
-                    "row {k}: {name} = {v}: it must be a whole number"
-                )))
-            }
+            particles::whole_number(v).ok_or_else(|| {
+                value_error(format!("row {k}: {name} = {v}: it must be a whole number"))
+            })
         };
         if !(x[k].is_finite() && y[k].is_finite()) {
             return Err(value_error(format!(

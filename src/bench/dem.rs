@@ -177,9 +177,8 @@ fn theirs(sc: &DemScene, sys: &Bed, np: usize) -> Result<Theirs, String> {
     let mut builds = Vec::new();
     let mut sections = [0.0; 4];
     for l in text.lines() {
-        // "Loop time of 0.16 on 1 procs for 14920 steps with 83 atoms"
-        if l.starts_with("Loop time of") {
-            loops.push(word(l, 3).unwrap_or(f64::NAN));
+        if let Some(t) = lammps::loop_time(l) {
+            loops.push(t.seconds);
         } else if l.starts_with("Neighbor list builds") {
             builds.push(word(l, 4).unwrap_or(0.0) as u64);
         } else if loops.len() > 1 {

@@ -336,6 +336,31 @@ fn region_drive(
     }
 }
 
+/// One `run` as LAMMPS's log accounts for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopTime {
+    /// Wall seconds of the run's loop.
+    pub seconds: f64,
+    /// MPI ranks.
+    pub ranks: u64,
+    /// Steps run.
+    pub steps: u64,
+}
+
+/// The run a log line `Loop time of T on P procs for N steps with M atoms` accounts for;
+/// None for any other line.
+pub fn loop_time(line: &str) -> Option<LoopTime> {
+    let w: Vec<&str> = line
+        .strip_prefix("Loop time of ")?
+        .split_whitespace()
+        .collect();
+    Some(LoopTime {
+        seconds: w.first()?.parse().ok()?,
+        ranks: w.get(2)?.parse().ok()?,
+        steps: w.get(5)?.parse().ok()?,
+    })
+}
+
 /// One frame of a LAMMPS text dump.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DumpFrame {

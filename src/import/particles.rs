@@ -57,6 +57,12 @@ pub struct ParticleImport {
     pub translation_rms_a: f64,
 }
 
+/// A frame number or particle id read as a number: the whole number it is, if it is one
+/// (|v| < 1e15, exact in f64).
+pub fn whole_number(v: f64) -> Option<i64> {
+    (v.fract() == 0.0 && v.abs() < 1e15).then_some(v as i64)
+}
+
 /// Parse a CSV table whose header names the columns `frame`, `particle`, `x` and `y` (in
 /// any order, other columns ignored; trackpy's DataFrame.to_csv writes them so).
 pub fn parse_csv(text: &str) -> Result<Vec<ParticleRow>, ImportError> {
@@ -105,14 +111,10 @@ pub fn parse_csv(text: &str) -> Result<Vec<ParticleRow>, ImportError> {
                 })
         };
         let whole = |v: f64, name: &str| -> Result<i64, ImportError> {
-            if v.fract() == 0.0 && v.abs() < 1e15 {
-                Ok(v as i64)
-            } else {
-                Err(ImportError::Table {
-                    line: i + 1,
-                    reason: format!("`{name}` is {v}: it must be a whole number"),
-                })
-            }
+            whole_number(v).ok_or_else(|| ImportError::Table {
+                line: i + 1,
+                reason: format!("`{name}` is {v}: it must be a whole number"),
+            })
         };
         rows.push(ParticleRow {
             frame: whole(get(cols[0], "frame")?, "frame")?,

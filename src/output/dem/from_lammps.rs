@@ -8,37 +8,14 @@
 //! LAMMPS writes no trace of the plate and the centre of mass, so there is no trace.csv
 //! and no bulk summary.
 
-use super::{camera_meta, strobe_grains_name, DemRunError, DemSummary, GRAINS, UNITS};
+use super::{camera_meta, write_strobe, DemRunError, DemSummary, GRAINS, UNITS};
 use crate::dem::driver::Driver;
 use crate::dem::scene::{DemScene, Sides};
 use crate::dem::{camera, grain_peaks, lammps};
-use crate::imaging::{self, CAMERA_FILE};
+use crate::imaging::CAMERA_FILE;
 use crate::io;
 use crate::output::OutputError;
 use std::path::Path;
-
-/// LAMMPS's own account of its runs, summed over the log's `Loop time of T on P procs
-/// for N steps with M atoms` lines: (wall seconds, ranks, steps).
-pub fn loop_times(log: &str) -> Option<(f64, u64, u64)> {
-    let mut total = (0.0, 0, 0);
-    let mut seen = false;
-    for l in log.lines() {
-        let Some(rest) = l.strip_prefix("Loop time of ") else {
-            continue;
-        };
-        let w: Vec<&str> = rest.split_whitespace().collect();
-        // T on P procs for N steps with M atoms
-        if let (Some(t), Some(p), Some(n)) = (
-            w.first().and_then(|x| x.parse::<f64>().ok()),
-            w.get(2).and_then(|x| x.parse::<u64>().ok()),
-            w.get(5).and_then(|x| x.parse::<u64>().ok()),
-        ) {
-            total = (total.0 + t, p, total.2 + n);
-            seen = true;
-        }
-    }
-    seen.then_some(total)
-}
 
 /// The LAMMPS run of `scene`'s deck in `deck` as the DEM result folder `out` (module
 /// docs). Refuses a dump of another scene (its grain count or box) in one line.
@@ -116,24 +93,26 @@ pub fn from_lammps(scene: &DemScene, deck: &Path, out: &Path) -> Result<DemSumma
             z_ref: zp,
         };
         let map = camera::map_of(&x, &r, &view, scene.dem.camera.height, ppd, full);
-        io::write_atomic(
-            &frames_dir.join(format!("frame_{k:05}.png")),
-            &imaging::encode_png(&map, true),
-        )?;
-        io::write_atomic(
-            &grains_dir.join(strobe_grains_name(k)),
-            &grain_peaks::encode(&grain_peaks::elevated_of(&x, zp)),
-        )?;
+        write_strobe(out, k, &map, &grain_peaks::elevated_of(&x, zp))?;
     }
     let tu = scene.time_unit_s();
     let first = times.first().copied().unwrap_or(driver.strobe_time(0));
     let analysis = super::analyse(scene, out, first * tu, 0.0)?;
     let log = std::fs::read_to_string(deck.join("log.lammps")).ok();
     let last_step = strobes.last().map_or(0, |f| f.timestep);
-    let (wall, ranks, steps) = log
+    // LAMMPS's own account of its runs, summed over the log's loop lines.
+    let loops: Vec<lammps::LoopTime> = log
         .as_deref()
-        .and_then(loop_times)
-        .unwrap_or((0.0, 0, last_step));
+        .map(|l| l.lines().filter_map(lammps::loop_time).collect())
+        .unwrap_or_default();
+    let (wall, ranks, steps) = match loops.last() {
+        Some(last) => (
+            loops.iter().map(|t| t.seconds).sum(),
+            last.ranks,
+            loops.iter().map(|t| t.steps).sum(),
+        ),
+        None => (0.0, 0, last_step),
+    };
     let summary = DemSummary {
         analysis,
         box_d: p.lx,

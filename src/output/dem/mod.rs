@@ -386,16 +386,7 @@ fn start_driver(
                 path: path.clone(),
                 source,
             })?;
-            let bad = |reason: String| DemRunError::BadCheckpoint {
-                path: path.clone(),
-                reason,
-            };
-            let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
-            let mut d: Driver =
-                serde_json::from_slice(&state).map_err(|e| DemRunError::DamagedRunner {
-                    path: path.clone(),
-                    reason: e.to_string(),
-                })?;
+            let mut d = restored(sys, &bytes, fp, &path)?;
             d.extend(*periods);
             Ok(d)
         }
@@ -404,16 +395,7 @@ fn start_driver(
                 path: ckpt.into(),
                 source,
             })?;
-            let bad = |reason: String| DemRunError::BadCheckpoint {
-                path: ckpt.into(),
-                reason,
-            };
-            let state = checkpoint::restore(sys, &bytes, fp).map_err(|e| bad(e.to_string()))?;
-            let mut d: Driver =
-                serde_json::from_slice(&state).map_err(|e| DemRunError::DamagedRunner {
-                    path: ckpt.into(),
-                    reason: e.to_string(),
-                })?;
+            let mut d = restored(sys, &bytes, fp, ckpt)?;
             if *start == Start::Finish {
                 // Half a step on: the strobe count is then robust to rounding when a
                 // strobe falls on the checkpoint (taken already).
@@ -450,6 +432,38 @@ pub fn fail_at_step(step: Option<u64>) {
 
 fn test_failure_step() -> Option<u64> {
     Some(FAIL_AT_STEP.load(std::sync::atomic::Ordering::Relaxed)).filter(|&s| s > 0)
+}
+
+/// The bed and the schedule of a saved state or checkpoint (`bytes`, read from `path`)
+/// of the scene whose fingerprint is `fp`, restored into `sys`.
+fn restored(sys: &mut Bed, bytes: &[u8], fp: &str, path: &Path) -> Result<Driver, DemRunError> {
+    let state = checkpoint::restore(sys, bytes, fp).map_err(|e| DemRunError::BadCheckpoint {
+        path: path.into(),
+        reason: e.to_string(),
+    })?;
+    serde_json::from_slice(&state).map_err(|e| DemRunError::DamagedRunner {
+        path: path.into(),
+        reason: e.to_string(),
+    })
+}
+
+/// Strobe `k` of the run in `out`: its height map `frame` into frames/ and the grains
+/// above the bed (`elevated`, for the grain path of the analysis) into grains/.
+fn write_strobe(
+    out: &Path,
+    k: usize,
+    frame: &imaging::Frame,
+    elevated: &[[f64; 3]],
+) -> Result<(), DemRunError> {
+    io::write_atomic(
+        &out.join("frames").join(format!("frame_{k:05}.png")),
+        &imaging::encode_png(frame, true),
+    )?;
+    io::write_atomic(
+        &out.join(GRAINS).join(strobe_grains_name(k)),
+        &grain_peaks::encode(elevated),
+    )?;
+    Ok(())
 }
 
 /// The DEM camera's frames/camera.json for `scene` (frames written by `source`).
@@ -540,18 +554,12 @@ pub fn run_scene(
         };
         let go_on = progress(sys.steps, total);
         match ev {
-            Event::Strobe(k) => {
-                let f = camera::map(sys, scene.dem.camera.height, ppd, full);
-                io::write_atomic(
-                    &frames_dir.join(format!("frame_{k:05}.png")),
-                    &imaging::encode_png(&f, true),
-                )?;
-                // The grains above the bed, for the grain path of the analysis.
-                io::write_atomic(
-                    &grains_dir.join(strobe_grains_name(k)),
-                    &grain_peaks::encode(&grain_peaks::elevated(sys)),
-                )?;
-            }
+            Event::Strobe(k) => write_strobe(
+                out,
+                k,
+                &camera::map(sys, scene.dem.camera.height, ppd, full),
+                &grain_peaks::elevated(sys),
+            )?,
             Event::Checkpoint | Event::DriveStarts => {
                 let mut d = driver.clone();
                 d.wall_before += clock.elapsed().as_secs_f64();
