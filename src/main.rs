@@ -16,6 +16,10 @@ fn main() -> std::process::ExitCode {
     #[cfg(unix)]
     signal_guard();
     fault_injection();
+    if let Err(e) = granlat::simd::requested() {
+        eprintln!("granlat: error: {e}");
+        return std::process::ExitCode::FAILURE;
+    }
     let cli = match cli::parse() {
         Ok(cli) => cli,
         Err(e) => return cli::refuse_arguments(e),

@@ -16,6 +16,9 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _granlat(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // An unknown GRANLAT_SIMD refuses the import, as it refuses the command line.
+    granlat::simd::requested()
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<trajectory::Trajectory>()?;

@@ -344,16 +344,17 @@ fn rows_square_avx<const A: bool>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn rows_avx512(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &mut [[f64; 2]]) {
-    rows_generic(law, n, pad, scale, row0, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn rows_avx2(law: &Law, n: usize, pad: &[f64], scale: Scale, row0: usize, out: &mut [[f64; 2]]) {
-    rows_generic(law, n, pad, scale, row0, out)
+crate::simd::kernel! {
+    /// [`rows_generic`] on the widest vector unit up to `level` (the same bits).
+    fn rows_in[](
+        level,
+        law: &Law,
+        n: usize,
+        pad: &[f64],
+        scale: Scale,
+        row0: usize,
+        out: &mut [[f64; 2]],
+    ) = rows_generic[] on ["avx512f", "avx2"]
 }
 
 /// Potential energy V(u) of the periodic n x n lattice whose displacements, split onto
@@ -371,19 +372,16 @@ pub(crate) fn energy(
     pad: &[f64],
     force_baseline: bool,
 ) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    if !force_baseline && crate::simd::simd().avx2 {
-        // SAFETY: the CPU has AVX2 (checked just above).
-        return unsafe { energy_avx2(dirs, beta_a2, n, pad) };
+    match force_baseline {
+        true => energy_generic(dirs, beta_a2, n, pad),
+        false => energy_in(crate::simd::level(), dirs, beta_a2, n, pad),
     }
-    let _ = force_baseline;
-    energy_generic(dirs, beta_a2, n, pad)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn energy_avx2(dirs: &[Direction; 8], beta_a2: f64, n: usize, pad: &[f64]) -> f64 {
-    energy_generic(dirs, beta_a2, n, pad)
+crate::simd::kernel! {
+    /// [`energy_generic`] on the widest vector unit up to `level` (the same bits).
+    fn energy_in[](level, dirs: &[Direction; 8], beta_a2: f64, n: usize, pad: &[f64]) -> f64
+        = energy_generic[] on ["avx2"]
 }
 
 #[inline(always)]
@@ -457,13 +455,9 @@ fn energy_law<const LINEAR: bool>(
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
 }
 
-/// Vector width the kernel runs at on this machine (for reports).
+/// Vector level the kernels run at in this process (for reports).
 pub fn instruction_set() -> &'static str {
-    match crate::simd::simd() {
-        s if s.avx512f => "avx512f",
-        s if s.avx2 => "avx2",
-        _ => "baseline",
-    }
+    crate::simd::level().name()
 }
 
 /// Forces `out` (sites of rows `row0..`) of the periodic n x n lattice with the padded
@@ -478,29 +472,40 @@ pub(crate) fn rows(
     out: &mut [[f64; 2]],
     force_baseline: bool,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if !force_baseline {
-        if let (Law::Square(k1, c), true) = (*law, crate::simd::simd().avx) {
-            let kcs = [k1, c, scale.factor, scale.diag];
-            // SAFETY: the CPU has AVX (checked just above).
-            return unsafe {
-                match scale.diag != 0.0 {
-                    true => rows_square_avx::<true>(n, pad, kcs, row0, out),
-                    false => rows_square_avx::<false>(n, pad, kcs, row0, out),
-                }
-            };
-        }
-        if crate::simd::simd().avx512f {
-            // SAFETY: the CPU has AVX-512F (checked just above).
-            return unsafe { rows_avx512(law, n, pad, scale, row0, out) };
-        }
-        if crate::simd::simd().avx2 {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { rows_avx2(law, n, pad, scale, row0, out) };
-        }
+    if force_baseline {
+        return rows_generic(law, n, pad, scale, row0, out);
     }
-    let _ = force_baseline;
-    rows_generic(law, n, pad, scale, row0, out)
+    rows_at(crate::simd::level(), law, n, pad, scale, row0, out)
+}
+
+/// [`rows`] at `level`: the square law in hand-written AVX from [`Level::Avx`] up, any
+/// other law compiled for the widest unit up to `level` (where the CPU has them).
+///
+/// [`Level::Avx`]: crate::simd::Level::Avx
+fn rows_at(
+    level: crate::simd::Level,
+    law: &Law,
+    n: usize,
+    pad: &[f64],
+    scale: Scale,
+    row0: usize,
+    out: &mut [[f64; 2]],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if let (Law::Square(k1, c), true) = (
+        *law,
+        level.min(crate::simd::detected()) >= crate::simd::Level::Avx,
+    ) {
+        let kcs = [k1, c, scale.factor, scale.diag];
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe {
+            match scale.diag != 0.0 {
+                true => rows_square_avx::<true>(n, pad, kcs, row0, out),
+                false => rows_square_avx::<false>(n, pad, kcs, row0, out),
+            }
+        };
+    }
+    rows_in(level, law, n, pad, scale, row0, out)
 }
 
 #[cfg(test)]
@@ -526,6 +531,59 @@ mod tests {
             };
             let f = super::super::forces::ForceModel::new(&l);
             assert!(square_structure(&f.directions.map(|d| d.stiffness)).is_some());
+        }
+    }
+
+    /// Every build of the row forces and the energy this CPU has (the hand-written AVX
+    /// square law, the compiled-for geometric law) gives the portable bits: linear and
+    /// quartic springs, with and without the diagonal term, several sides.
+    #[test]
+    fn every_build_of_the_stencil_has_the_portable_bits() {
+        for (n, quartic) in [(5, 0.0), (8, 0.0), (7, 0.4), (12, 1.3)] {
+            let l = Lattice {
+                size: n,
+                spacing: 1.1,
+                mass: 1.0,
+                boundary: crate::lattice::Boundary::Periodic,
+                springs: Springs {
+                    k1: 39.48,
+                    k2: 14.6,
+                    quartic,
+                },
+            };
+            let dirs = super::super::forces::ForceModel::new(&l).directions;
+            let beta_a2 = quartic / (1.1 * 1.1);
+            let law = Law::new(&dirs, beta_a2);
+            let u: Vec<[f64; 2]> = (0..n * n)
+                .map(|i| [0.1 * (i as f64 * 0.7).sin(), 0.13 * (i as f64 * 1.9).cos()])
+                .collect();
+            let (mut pad_law, mut pad_split) = (
+                vec![0.0; 2 * (n + 2) * (n + 2)],
+                vec![0.0; 2 * (n + 2) * (n + 2)],
+            );
+            pad(&law, n, &u, &mut pad_law);
+            split_padded(n, &u, &mut pad_split);
+            let bits = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for diag in [0.0, -2.5] {
+                let scale = Scale { factor: 0.9, diag };
+                let mut portable = vec![[0.0; 2]; n * n];
+                rows_generic(&law, n, &pad_law, scale, 0, &mut portable);
+                for level in crate::simd::testable() {
+                    let mut wide = vec![[f64::NAN; 2]; n * n];
+                    rows_at(level, &law, n, &pad_law, scale, 0, &mut wide);
+                    assert_eq!(bits(&wide), bits(&portable), "n {n}, {}", level.name());
+                }
+            }
+            let portable = energy_generic(&dirs, beta_a2, n, &pad_split);
+            for level in crate::simd::testable() {
+                let wide = energy_in(level, &dirs, beta_a2, n, &pad_split);
+                assert_eq!(
+                    wide.to_bits(),
+                    portable.to_bits(),
+                    "n {n}, {}",
+                    level.name()
+                );
+            }
         }
     }
 }

@@ -115,24 +115,8 @@ pub fn traces(
         return None;
     }
     let terms = terms_for(x_max);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if crate::simd::simd().avx512f {
-            // SAFETY: the CPU has AVX-512F (checked just above).
-            return Some(unsafe { product_avx512(omega, shift, w, terms, cos, depths) })
-                .map(|y| finish(y, gamma, period));
-        }
-        if crate::simd::simd().avx2 {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return Some(unsafe { product_avx2(omega, shift, w, terms, cos, depths) })
-                .map(|y| finish(y, gamma, period));
-        }
-    }
-    Some(finish(
-        product(omega, shift, w, terms, cos, depths),
-        gamma,
-        period,
-    ))
+    let p = product_in(crate::simd::level(), omega, shift, w, terms, cos, depths);
+    Some(finish(p, gamma, period))
 }
 
 /// tr M = e^{−γT/2} 2 (y₁ẏ₂ + ẏ₁y₂) from the half-period propagators (as
@@ -145,30 +129,17 @@ fn finish(p: [[f64; LANES]; 4], gamma: f64, period: f64) -> [f64; LANES] {
     })
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn product_avx512(
-    omega: f64,
-    shift: f64,
-    w: f64,
-    terms: usize,
-    cos: &GaussCosines,
-    depths: &[f64; LANES],
-) -> [[f64; LANES]; 4] {
-    product(omega, shift, w, terms, cos, depths)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn product_avx2(
-    omega: f64,
-    shift: f64,
-    w: f64,
-    terms: usize,
-    cos: &GaussCosines,
-    depths: &[f64; LANES],
-) -> [[f64; LANES]; 4] {
-    product(omega, shift, w, terms, cos, depths)
+crate::simd::kernel! {
+    /// [`product`] on the widest vector unit up to `level` (the same bits).
+    fn product_in[](
+        level,
+        omega: f64,
+        shift: f64,
+        w: f64,
+        terms: usize,
+        cos: &GaussCosines,
+        depths: &[f64; LANES],
+    ) -> [[f64; LANES]; 4] = product[] on ["avx512f", "avx2"]
 }
 
 /// The half-period product of the steps' propagators, lane by lane: entries
@@ -243,4 +214,31 @@ pub fn traces_or_direct(
             .trace(cos.steps)
         })
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The propagator product of every vector build this CPU has is the portable
+    /// build's to the bit (same operations in the same order per lane), at depths of
+    /// both signs, light and heavy damping, and several step counts.
+    #[test]
+    fn every_build_of_the_product_has_the_portable_bits() {
+        let depths: [f64; LANES] = std::array::from_fn(|l| 0.9 * (l as f64 - 7.5) / 7.5);
+        for (omega, gamma, steps) in [(3.1, 0.02, 16), (7.3, 1.4, 40), (0.4, 0.0, 9)] {
+            let cos = GaussCosines::new(2.0 * std::f64::consts::PI * 1.7, steps);
+            let (shift, w) = (0.25 * gamma * gamma, 3f64.sqrt() / 12.0 * cos.dt * cos.dt);
+            let portable = product(omega, shift, w, 12, &cos, &depths);
+            for level in crate::simd::testable() {
+                let wide = product_in(level, omega, shift, w, 12, &cos, &depths);
+                assert_eq!(
+                    wide.map(|r| r.map(f64::to_bits)),
+                    portable.map(|r| r.map(f64::to_bits)),
+                    "{}",
+                    level.name()
+                );
+            }
+        }
+    }
 }

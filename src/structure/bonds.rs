@@ -62,47 +62,33 @@ fn bond_sum(points: &[[f64; 2]], period: Option<f64>, cells: &impl Neighbourhood
             .any(|p| !(-l..2.0 * l).contains(&p[0]) || !(-l..2.0 * l).contains(&p[1]))
     });
     if scattered {
-        bond_sum_in::<true>(points, period, cells)
+        bond_sum_in::<true, _>(crate::simd::level(), points, period, cells)
     } else {
-        bond_sum_in::<false>(points, period, cells)
+        bond_sum_in::<false, _>(crate::simd::level(), points, period, cells)
     }
 }
 
-/// [`bond_sum`], every periodic difference by the division when `DIVIDE`, on the widest
-/// vector unit the CPU has (the same bits: the wide build does the portable one's
-/// operations lane by lane).
-fn bond_sum_in<const DIVIDE: bool>(
-    points: &[[f64; 2]],
-    period: Option<f64>,
-    cells: &impl Neighbourhood,
-) -> Complex64 {
-    #[cfg(target_arch = "x86_64")]
-    if crate::simd::simd().avx2 {
-        // SAFETY: the CPU has AVX2 (checked just above).
-        return unsafe { bond_sum_avx2::<DIVIDE>(points, period, cells) };
-    }
-    bond_sum_portable::<DIVIDE>(points, period, cells)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn bond_sum_avx2<const DIVIDE: bool>(
-    points: &[[f64; 2]],
-    period: Option<f64>,
-    cells: &impl Neighbourhood,
-) -> Complex64 {
-    bond_sum_portable::<DIVIDE>(points, period, cells)
+crate::simd::kernel! {
+    /// [`bond_sum`], every periodic difference by the division when `DIVIDE`, on the
+    /// widest vector unit up to `level` (the same bits: the wide build does the portable
+    /// one's operations lane by lane).
+    fn bond_sum_in[const DIVIDE: bool, N: Neighbourhood](
+        level,
+        points: &[[f64; 2]],
+        period: Option<f64>,
+        cells: &N,
+    ) -> Complex64 = bond_sum_portable[DIVIDE, N] on ["avx2"]
 }
 
 /// Per point: its candidates gathered into one run; their differences and squared
 /// distances in one elementwise pass (vectorized); then the 4 nearest, ties kept in the
 /// order they are met. No closure does arithmetic here (a closure is not compiled with
-/// `bond_sum_avx2`'s target features).
+/// the wide build's target features).
 #[inline(always)]
-fn bond_sum_portable<const DIVIDE: bool>(
+fn bond_sum_portable<const DIVIDE: bool, N: Neighbourhood>(
     points: &[[f64; 2]],
     period: Option<f64>,
-    cells: &impl Neighbourhood,
+    cells: &N,
 ) -> Complex64 {
     let (periodic, l) = (period.is_some(), period.unwrap_or(0.0));
     let mut near: Vec<[f64; 2]> = Vec::with_capacity(64);
@@ -514,20 +500,21 @@ mod tests {
             );
             // The division on every difference against the shortcut within half a box.
             let grid = CellGrid::new(pts, keys, wrap);
-            let (divided, shortcut) = (
-                bond_sum_in::<true>(pts, *period, &grid),
-                bond_sum_in::<false>(pts, *period, &grid),
-            );
+            let bits = |z: Complex64| (z.re.to_bits(), z.im.to_bits());
+            let shortcut = bits(bond_sum_portable::<false, _>(pts, *period, &grid));
             assert_eq!(
-                (divided.re.to_bits(), divided.im.to_bits()),
-                (shortcut.re.to_bits(), shortcut.im.to_bits())
+                bits(bond_sum_portable::<true, _>(pts, *period, &grid)),
+                shortcut
             );
-            // The wide build (where the CPU has it) against the portable one.
-            let portable = bond_sum_portable::<false>(pts, *period, &grid);
-            assert_eq!(
-                (portable.re.to_bits(), portable.im.to_bits()),
-                (shortcut.re.to_bits(), shortcut.im.to_bits())
-            );
+            // Every wide build this CPU has against the portable one.
+            for level in crate::simd::testable() {
+                for wide in [
+                    bond_sum_in::<true, _>(level, pts, *period, &grid),
+                    bond_sum_in::<false, _>(level, pts, *period, &grid),
+                ] {
+                    assert_eq!(bits(wide), shortcut, "{}", level.name());
+                }
+            }
         }
     }
 

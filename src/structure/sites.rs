@@ -183,18 +183,7 @@ impl<T: Precision> SiteFrame<T> {
     /// same bits: Rust neither fuses a·b + c nor reorders sums, so the wide build does
     /// the portable one's arithmetic, lane by lane).
     fn profile_with(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
-        #[cfg(target_arch = "x86_64")]
-        if crate::simd::simd().avx2 {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.profile_avx2(centres, work) };
-        }
-        self.profile_portable(centres, work)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn profile_avx2(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
-        self.profile_portable(centres, work)
+        profile_in(crate::simd::level(), self, centres, work)
     }
 
     /// Ĉ of column `fx` of the half spectrum, in place (real, held in the real parts):
@@ -214,7 +203,7 @@ impl<T: Precision> SiteFrame<T> {
     }
 
     // No closures in here: a closure is not compiled with the target features of
-    // `profile_avx2`, which inlines this.
+    // `profile_in`'s wide build, which inlines this.
     #[inline(always)]
     fn profile_portable(&self, centres: &[(f64, f64)], work: &mut Work<T>) -> Vec<f64> {
         let p = self.grid;
@@ -395,6 +384,26 @@ impl<T: Precision> SiteFrame<T> {
     }
 }
 
+crate::simd::kernel! {
+    /// [`SiteFrame::profile`] into `work` on the widest vector unit up to `level`.
+    fn profile_in[T: Precision](
+        level,
+        frame: &SiteFrame<T>,
+        centres: &[(f64, f64)],
+        work: &mut Work<T>,
+    ) -> Vec<f64> = profile_portable[T] on ["avx2"]
+}
+
+/// The portable profile (the body [`profile_in`] builds again for wider units).
+#[inline(always)]
+fn profile_portable<T: Precision>(
+    frame: &SiteFrame<T>,
+    centres: &[(f64, f64)],
+    work: &mut Work<T>,
+) -> Vec<f64> {
+    frame.profile_portable(centres, work)
+}
+
 /// The buffers of one profile. `field` is all zero between uses (each row the deposit
 /// touched is zeroed once transformed); the rest is overwritten before it is read.
 struct Work<T> {
@@ -570,43 +579,39 @@ fn truncated_remainder(q: f64, w: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{powers_of_two, remainder, truncated_remainder, wrap, SiteFrame};
+    use super::{powers_of_two, profile_in, remainder, truncated_remainder, wrap, SiteFrame};
 
     #[test]
     fn the_wide_build_of_the_profile_is_the_portable_ones_bits() {
         // Law: the same operations on the same operands give the same bits whatever the
         // vector width (no fused multiply-add, no reordered sums). Ordered, shaken and
         // scattered sites, periodic and open, f32 and f64.
-        #[cfg(target_arch = "x86_64")]
-        if crate::simd::simd().avx2 {
-            let n = 12;
-            let mut state = 0x2545_f491_4f6c_dd1du64;
-            let mut next = move || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
-            for (rms, periodic) in [(0.0, true), (0.3, true), (40.0, true), (0.3, false)] {
-                let centres: Vec<(f64, f64)> = (0..n * n)
-                    .map(|i| {
-                        let (x, y) = ((i / n) as f64, (i % n) as f64);
-                        (8.0 * (x + rms * next()), 8.0 * (y + rms * next()))
-                    })
-                    .collect();
-                let f32s = SiteFrame::<f32>::new(n, 8, 0.2, periodic);
-                let f64s = SiteFrame::<f64>::new(n, 8, 0.2, periodic);
-                let bits = |p: Vec<f64>| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                let (mut a, mut b) = (f32s.take_work(), f64s.take_work());
-                // SAFETY: the CPU has AVX2 (checked above).
-                let (wide32, wide64) = unsafe {
-                    (
-                        f32s.profile_avx2(&centres, &mut a),
-                        f64s.profile_avx2(&centres, &mut b),
-                    )
-                };
-                assert_eq!(bits(wide32), bits(f32s.profile_portable(&centres, &mut a)));
-                assert_eq!(bits(wide64), bits(f64s.profile_portable(&centres, &mut b)));
+        let n = 12;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (rms, periodic) in [(0.0, true), (0.3, true), (40.0, true), (0.3, false)] {
+            let centres: Vec<(f64, f64)> = (0..n * n)
+                .map(|i| {
+                    let (x, y) = ((i / n) as f64, (i % n) as f64);
+                    (8.0 * (x + rms * next()), 8.0 * (y + rms * next()))
+                })
+                .collect();
+            let f32s = SiteFrame::<f32>::new(n, 8, 0.2, periodic);
+            let f64s = SiteFrame::<f64>::new(n, 8, 0.2, periodic);
+            let bits = |p: Vec<f64>| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let (mut a, mut b) = (f32s.take_work(), f64s.take_work());
+            let portable32 = bits(f32s.profile_portable(&centres, &mut a));
+            let portable64 = bits(f64s.profile_portable(&centres, &mut b));
+            for level in crate::simd::testable() {
+                let wide32 = profile_in(level, &f32s, &centres, &mut a);
+                let wide64 = profile_in(level, &f64s, &centres, &mut b);
+                assert_eq!(bits(wide32), portable32, "{}", level.name());
+                assert_eq!(bits(wide64), portable64, "{}", level.name());
             }
         }
     }

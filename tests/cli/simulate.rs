@@ -66,20 +66,64 @@ fn writes_trajectory_observables_summary_and_plot() {
 
 /// The displacements `granlat simulate` writes for `scene` on 1 and on 2 threads.
 fn displacements_on_1_and_2_threads(scene: &str) -> Vec<Vec<u8>> {
+    displacements_under(
+        scene,
+        &[&[("RAYON_NUM_THREADS", "1")], &[("RAYON_NUM_THREADS", "2")]],
+    )
+}
+
+/// The displacements `granlat simulate` writes for `scene` in each environment.
+fn displacements_under(scene: &str, envs: &[&[(&str, &str)]]) -> Vec<Vec<u8>> {
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "s.toml", scene);
-    ["1", "2"]
-        .map(|threads| {
-            let out = format!("o{threads}");
+    envs.iter()
+        .enumerate()
+        .map(|(i, env)| {
+            let out = format!("o{i}");
             let r = granlat_env(
                 dir.path(),
                 &["simulate", "s.toml", "--out", &out, "--quiet"],
-                &[("RAYON_NUM_THREADS", threads)],
+                env,
             );
             assert_eq!(r.code, Some(0), "{}", r.stderr);
             std::fs::read(dir.path().join(out).join("trajectory/displacements.npy")).unwrap()
         })
-        .into()
+        .collect()
+}
+
+/// Law: every vector build computes the portable build's arithmetic (no fused
+/// multiply–add, no reordered sums), so `GRANLAT_SIMD=portable` writes the same bits as
+/// the widest build this CPU has — harmonic (hand-written AVX stencil) and quartic
+/// (compiled-for stencil) springs, DOPRI5's stage sums and error norm.
+#[test]
+fn the_portable_build_writes_the_widest_builds_bits() {
+    for springs in ["", "quartic = 0.3\n"] {
+        let text = GOOD_SCENE.replace("size = 6", "size = 24").replacen("[coupling]\n", &format!("[coupling]\n{springs}"), 1)
+            + "[damping]\nrate = 0.5\n[initial]\nthermal = true\ntemperature = 1e-3\nseed = 6\n[run]\nduration = 0.5\nsample_hz = 8.0\nintegrator = \"dopri5\"\ntolerance = 1e-7\n";
+        let files = displacements_under(&text, &[&[], &[("GRANLAT_SIMD", "portable")]]);
+        assert_eq!(files[0], files[1], "springs {springs:?}");
+    }
+}
+
+/// An unknown vector level is refused in one line naming the variable and its values.
+#[test]
+fn an_unknown_vector_level_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "s.toml", &scene_with_run(""));
+    let r = granlat_env(
+        dir.path(),
+        &["simulate", "s.toml", "--out", "o"],
+        &[("GRANLAT_SIMD", "sse9")],
+    );
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("GRANLAT_SIMD=\"sse9\"")
+            && r.stderr.contains("portable, avx, avx2 or avx512f"),
+        "{}",
+        r.stderr
+    );
+    assert!(!dir.path().join("o").exists());
 }
 
 #[test]

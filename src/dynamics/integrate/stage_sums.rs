@@ -90,21 +90,15 @@ fn combine_fixed<const N: usize>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn combine_avx512(
-    out: &mut [f64],
-    base: Option<&[f64]>,
-    terms: &[(f64, &[f64])],
-    pre: Option<f64>,
-) {
-    combine_generic(out, base, terms, pre)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn combine_avx2(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])], pre: Option<f64>) {
-    combine_generic(out, base, terms, pre)
+crate::simd::kernel! {
+    /// [`combine_generic`] on the widest vector unit up to `level` (the same bits).
+    fn combine_in[](
+        level,
+        out: &mut [f64],
+        base: Option<&[f64]>,
+        terms: &[(f64, &[f64])],
+        pre: Option<f64>,
+    ) = combine_generic[] on ["avx512f", "avx2"]
 }
 
 pub(super) fn combine(out: &mut [f64], base: Option<&[f64]>, terms: &[(f64, &[f64])]) {
@@ -117,18 +111,7 @@ pub(super) fn combine_pre(
     terms: &[(f64, &[f64])],
     pre: Option<f64>,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if crate::simd::simd().avx512f {
-            // SAFETY: the CPU has AVX-512F (checked just above).
-            return unsafe { combine_avx512(out, base, terms, pre) };
-        }
-        if crate::simd::simd().avx2 {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { combine_avx2(out, base, terms, pre) };
-        }
-    }
-    combine_generic(out, base, terms, pre)
+    combine_in(crate::simd::level(), out, base, terms, pre)
 }
 
 /// Σ_i (e_i/sc_i)² and Σ_i (f_i/sc_i)² with sc_i = atol + rtol·max(|y_i|, |w_i|), in L
@@ -241,14 +224,28 @@ pub(super) fn error_sums(
     e: &[f64],
     f: Option<&[f64]>,
 ) -> (f64, f64) {
+    error_sums_at(crate::simd::level(), c, y, w, e, f)
+}
+
+/// [`error_sums`] at `level` (the AVX registers from [`Level::Avx`] up, where the CPU
+/// has them).
+fn error_sums_at(
+    level: crate::simd::Level,
+    c: ErrorScale,
+    y: &[f64],
+    w: &[f64],
+    e: &[f64],
+    f: Option<&[f64]>,
+) -> (f64, f64) {
     if c.sequential {
         return error_sums_lanes::<1>(c, y, w, e, f);
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::simd::simd().avx {
+    if level.min(crate::simd::detected()) >= crate::simd::Level::Avx {
         // SAFETY: the CPU has AVX (checked just above).
         return unsafe { error_sums_avx(c, y, w, e, f) };
     }
+    let _ = level;
     error_sums_lanes::<8>(c, y, w, e, f)
 }
 
@@ -294,7 +291,8 @@ mod tests {
     use super::*;
 
     /// The error norm's AVX sums are the portable 8-lane sums to the bit (lengths with
-    /// and without a tail, with and without the second estimate).
+    /// and without a tail, with and without the second estimate), at every level the
+    /// CPU has.
     #[test]
     fn the_vector_error_sums_equal_the_portable_ones() {
         let c = ErrorScale {
@@ -317,7 +315,46 @@ mod tests {
             let (y, w, e, f) = (draw(len), draw(len), draw(len), draw(len));
             for f in [None, Some(f.as_slice())] {
                 let portable = error_sums_lanes::<8>(c, &y, &w, &e, f);
-                assert_eq!(error_sums(c, &y, &w, &e, f), portable, "length {len}");
+                for level in crate::simd::testable() {
+                    let wide = error_sums_at(level, c, &y, &w, &e, f);
+                    assert_eq!(wide, portable, "length {len}, {}", level.name());
+                }
+            }
+        }
+    }
+
+    /// Every vector build of the stage combination is the portable loop to the bit:
+    /// 1 to 18 terms, with and without a base and DOPRI5's (x·h)·c grouping, lengths
+    /// with and without a tail.
+    #[test]
+    fn every_build_of_the_stage_combination_has_the_portable_bits() {
+        let draw = |len: usize, seed: u64| -> Vec<f64> {
+            (0..len)
+                .map(|i| ((i as u64 * 2654435761 + seed) % 1000) as f64 / 37.0 - 13.0)
+                .collect()
+        };
+        for len in [1, 9, 64, 1003] {
+            let xs: Vec<Vec<f64>> = (0..18).map(|j| draw(len, j)).collect();
+            let base = draw(len, 99);
+            for n in 1..=18 {
+                let terms: Vec<(f64, &[f64])> = (0..n)
+                    .map(|j| (0.1 * j as f64 - 0.77, xs[j].as_slice()))
+                    .collect();
+                for (b, pre) in [
+                    (None, None),
+                    (Some(&base[..]), None),
+                    (Some(&base[..]), Some(0.013)),
+                    (None, Some(0.3)),
+                ] {
+                    let mut portable = vec![0.0; len];
+                    combine_generic(&mut portable, b, &terms, pre);
+                    for level in crate::simd::testable() {
+                        let mut wide = vec![f64::NAN; len];
+                        combine_in(level, &mut wide, b, &terms, pre);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&wide), bits(&portable), "{n} terms, {}", level.name());
+                    }
+                }
             }
         }
     }
