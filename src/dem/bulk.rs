@@ -12,11 +12,18 @@
 //!
 //! Each is then averaged over the periods from `skip` on, with the standard error of that
 //! mean from the period-to-period spread (s/√P; the periods of a driven layer decorrelate
-//! within one or two). A frequency-modulated drive has no fixed phase: no summary.
+//! within one or two). Over the same periods, the centre of mass's height against the
+//! drive phase: its mean in each of [`PROFILE_BINS`] equal phase bins (bin b holds
+//! 360° b/B ≤ φ < 360° (b + 1)/B), what two engines' runs of one scene compare
+//! (results/dem_lammps_agreement/). A frequency-modulated drive has no fixed phase: no
+//! summary.
 
 use super::driver::TraceRow;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// Phase bins of the centre of mass's profile ([`BulkSummary::com_profile_d`]): 10° each.
+pub const PROFILE_BINS: usize = 36;
 
 /// A mean over drive periods and its standard error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -70,6 +77,25 @@ pub struct BulkSummary {
     pub max_overlap_d: Option<Mean>,
     /// Each period's largest grain–plate overlap (d).
     pub max_plate_overlap_d: Option<Mean>,
+    /// The centre of mass's mean height (d) in each of [`PROFILE_BINS`] phase bins over
+    /// the averaged periods (NaN in a bin without a sample; empty in summaries written
+    /// before it was kept).
+    #[serde(default, skip_serializing_if = "Vec::is_empty", with = "nan_as_null")]
+    pub com_profile_d: Vec<f64>,
+}
+
+/// A profile's NaN (an empty bin) as JSON null, and back.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|x| x.is_finite().then_some(*x)))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let v: Vec<Option<f64>> = Vec::deserialize(d)?;
+        Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+    }
 }
 
 /// The flight of one period: the longest run of samples with `load` below `level`
@@ -135,8 +161,11 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
         let mean = |f: &dyn Fn(&super::Agitation) -> f64| {
             own.iter().map(|&i| f(&ag[i])).sum::<f64>() / own.len() as f64
         };
+        // The largest value, NaN where any sample lacks it (a quantity not traced).
         let most = |f: &dyn Fn(&super::Agitation) -> f64| {
-            own.iter().map(|&i| f(&ag[i])).fold(0.0, f64::max)
+            own.iter()
+                .map(|&i| f(&ag[i]))
+                .fold(0.0, |m: f64, x| if m.is_nan() || x.is_nan() { f64::NAN } else { m.max(x) })
         };
         per.horizontal.push(mean(&|a| a.horizontal));
         per.vertical.push(mean(&|a| a.vertical));
@@ -145,6 +174,11 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
         per.plate_overlap.push(most(&|a| a.max_plate_overlap));
         per.apex
             .push(own.iter().map(|&i| span[i].com_z).fold(f64::MIN, f64::max));
+        for &i in &own {
+            let b = ((phase[i] / 360.0 * PROFILE_BINS as f64) as usize).min(PROFILE_BINS - 1);
+            per.profile[b].0 += span[i].com_z;
+            per.profile[b].1 += 1;
+        }
     }
     if per.horizontal.is_empty() {
         return None;
@@ -160,11 +194,15 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
         com_apex_d: Mean::of(&per.apex),
         max_overlap_d: Mean::of(&per.overlap),
         max_plate_overlap_d: Mean::of(&per.plate_overlap),
+        com_profile_d: per
+            .profile
+            .iter()
+            .map(|&(sum, n)| if n > 0 { sum / n as f64 } else { f64::NAN })
+            .collect(),
     })
 }
 
 /// The per-period values before averaging.
-#[derive(Default)]
 struct PerPeriod {
     takeoff: Vec<f64>,
     landing: Vec<f64>,
@@ -174,6 +212,24 @@ struct PerPeriod {
     overlap: Vec<f64>,
     plate_overlap: Vec<f64>,
     apex: Vec<f64>,
+    /// Per phase bin: the sum of the centre of mass's heights and the samples.
+    profile: [(f64, usize); PROFILE_BINS],
+}
+
+impl Default for PerPeriod {
+    fn default() -> PerPeriod {
+        PerPeriod {
+            takeoff: Vec::new(),
+            landing: Vec::new(),
+            horizontal: Vec::new(),
+            vertical: Vec::new(),
+            rotational: Vec::new(),
+            overlap: Vec::new(),
+            plate_overlap: Vec::new(),
+            apex: Vec::new(),
+            profile: [(0.0, 0); PROFILE_BINS],
+        }
+    }
 }
 
 #[cfg(test)]
@@ -223,6 +279,43 @@ mod tests {
         assert_eq!(b.horizontal_ke.unwrap().mean, 0.25);
         // The apex sampled half a degree off the top: 1 − cos 0.5° = 3.8e-5 below it.
         assert!((b.com_apex_d.unwrap().mean - 3.0).abs() < 4e-5);
+        assert_eq!(b.max_plate_overlap_d.unwrap().mean, 0.02);
+        // The profile: 2 + sin φ averaged over each 10° bin's samples (every degree + ½),
+        // the mean of sin over them within the rounding.
+        assert_eq!(b.com_profile_d.len(), PROFILE_BINS);
+        for (k, z) in b.com_profile_d.iter().enumerate() {
+            let expect = (0..10)
+                .map(|j| 2.0 + ((10 * k + j) as f64 + 0.5).to_radians().sin())
+                .sum::<f64>()
+                / 10.0;
+            assert!((z - expect).abs() < 1e-9, "bin {k}: {z} against {expect}");
+        }
+    }
+
+    /// A quantity a trace lacks (NaN: LAMMPS's decks trace no grain–grain overlap) has
+    /// no mean, rather than a zero.
+    #[test]
+    fn an_untraced_quantity_has_no_mean() {
+        let omega = 2.0 * PI;
+        let trace: Vec<TraceRow> = (0..360 * 3)
+            .map(|s| TraceRow {
+                time: (s as f64 + 0.5) / 360.0,
+                plate_z: 0.0,
+                com_z: 1.0,
+                kinetic_per_grain: 0.0,
+                drive_omega: None,
+                agitation: Some(Agitation {
+                    horizontal: 0.25,
+                    vertical: 0.5,
+                    rotational: 0.125,
+                    plate_load: 1.0,
+                    max_overlap: f64::NAN,
+                    max_plate_overlap: 0.02,
+                }),
+            })
+            .collect();
+        let b = summarize(&trace, omega, 0).unwrap();
+        assert_eq!(b.max_overlap_d, None);
         assert_eq!(b.max_plate_overlap_d.unwrap().mean, 0.02);
     }
 }

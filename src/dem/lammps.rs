@@ -213,6 +213,13 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
         };
     }
     let _ = writeln!(inp, "# drive\n{}", wall(d.plate.friction, true));
+    let _ = writeln!(
+        inp,
+        "# the plate's height, granlat's A sin ωt at t = t' - T/4: -A cos ωt', t' the time since the drive began\nvariable zp equal {:.17e}*cos({:.17e}*(step-{settle}))",
+        -p.amplitude,
+        p.omega * p.dt
+    );
+    trace(&mut inp, scene, p, per);
     // Strobe k at granlat's t = (start + φ/360 + 2k) T, i.e. LAMMPS's t' = t + T/4
     // after the drive began (LAMMPS counts steps from the start of the settling).
     let phase = (d.run.strobe_phase_deg / 360.0).rem_euclid(1.0) + 0.25;
@@ -297,6 +304,8 @@ fn region_drive(
     );
     let wall = |mu: f64| format!("fix plate all wall/gran/region {coeffs} {mu} 1 region plate");
     let _ = writeln!(inp, "{}", wall(d.plate.friction));
+    let per = (2.0 * PI / p.omega / p.dt).round().max(1.0) as u64;
+    trace(inp, scene, p, per);
     // Steps (counted from the start of the settling) of granlat's drive time t.
     let step = |t: f64| settle + ((t + quarter) / p.dt).round().max(0.0) as u64;
     let end = settle + total;
@@ -334,6 +343,109 @@ fn region_drive(
     if end > at {
         let _ = writeln!(inp, "run {}", end - at);
     }
+}
+
+/// The file the deck's trace goes to, in the deck's folder ([`trace`]).
+pub const TRACE_FILE: &str = "trace.lammps";
+
+/// The deck's trace of the drive, granlat's trace.csv quantities every
+/// `per / trace_per_period` steps (rounded) into [`TRACE_FILE`] by `fix ave/time`:
+/// the step, the plate height `v_zp`, the centre of mass's height, the translational
+/// kinetic energy per grain, its horizontal part, the vertical part
+/// about the centre of mass's motion Σ ½ m (v_z − V_z)², the rotational part Σ ½ I ω²
+/// (I = 2/5 m r², LAMMPS's), each per grain, the plate's load Σ k_n δ over the weight
+/// Σ m g (δ = r − (z − z_p) of the grains touching it: the spring part, as granlat's),
+/// and the largest plate overlap — each as granlat's [`super::Agitation`] defines it.
+fn trace(inp: &mut String, scene: &DemScene, p: &super::Params, per: u64) {
+    let every = (per as f64 / scene.dem.run.trace_per_period as f64)
+        .round()
+        .max(1.0) as u64;
+    let _ = writeln!(
+        inp,
+        "# trace (granlat's trace.csv, per grain in m g d): step, plate z, COM z, translational KE, horizontal KE, vertical KE about the COM, rotational KE, plate load / weight, largest plate overlap\n\
+         variable vcz equal vcm(all,z)\nvariable zc equal xcm(all,z)\nvariable n equal count(all)\n\
+         variable kh atom 0.5*mass*(vx*vx+vy*vy)\nvariable kv atom 0.5*mass*(vz-v_vcz)^2\nvariable kz atom 0.5*mass*vz*vz\n\
+         compute rad all property/atom radius\nvariable dp atom (c_rad-(z-v_zp))*((z-v_zp)<c_rad)\n\
+         compute sums all reduce sum v_kh v_kv v_kz v_dp\ncompute most all reduce max v_dp\ncompute rot all erotate/sphere\n\
+         variable ke equal (c_sums[1]+c_sums[3])/v_n\nvariable h equal c_sums[1]/v_n\nvariable v equal c_sums[2]/v_n\nvariable r equal c_rot/v_n\n\
+         variable load equal {:.17e}*c_sums[4]/({:.17e}*mass(all))\nvariable od equal c_most*(c_most>0)\n\
+         fix trace all ave/time {every} 1 {every} v_zp v_zc v_ke v_h v_v v_r v_load v_od file {TRACE_FILE}",
+        p.plate.kn, p.gravity
+    );
+}
+
+/// The columns of [`TRACE_FILE`] after the step, in order.
+const TRACE_COLUMNS: [&str; 8] = [
+    "v_zp", "v_zc", "v_ke", "v_h", "v_v", "v_r", "v_load", "v_od",
+];
+
+/// The deck's trace ([`TRACE_FILE`]'s text) as granlat's trace rows: the drive time
+/// t = (step − `settle`)·dt − T/4 (`quarter` = T/4, in √(d/g)), the plate height, the
+/// centre of mass, and the agitation ([`super::Agitation`]; the grain–grain overlap is
+/// not traced: NaN); a modulated drive's instantaneous frequency from `p`. Errors name
+/// the line.
+pub fn parse_trace(
+    text: &str,
+    p: &super::Params,
+    settle: u64,
+    quarter: f64,
+) -> Result<Vec<super::driver::TraceRow>, crate::import::ImportError> {
+    use crate::import::ImportError::Table;
+    let mut header = false;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if let Some(names) = line.strip_prefix("# TimeStep") {
+            let names: Vec<&str> = names.split_whitespace().collect();
+            if names != TRACE_COLUMNS {
+                return Err(Table {
+                    line: k + 1,
+                    reason: format!(
+                        "columns {names:?}, where this granlat's deck traces {TRACE_COLUMNS:?}: export the deck again (granlat dem SCENE --export-lammps DIR) and rerun it"
+                    ),
+                });
+            }
+            header = true;
+            continue;
+        }
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let bad = |reason: String| Table { line: k + 1, reason };
+        if !header {
+            return Err(bad("a trace row before the `# TimeStep ...` header: not a granlat deck's trace".into()));
+        }
+        let w: Vec<&str> = line.split_whitespace().collect();
+        if w.len() != 1 + TRACE_COLUMNS.len() {
+            return Err(bad(format!("{} values, where a row has {}", w.len(), 1 + TRACE_COLUMNS.len())));
+        }
+        let step: u64 = w[0].parse().map_err(|_| bad(format!("step {:?} is not a whole number", w[0])))?;
+        let mut v = [0.0; 8];
+        for (x, text) in v.iter_mut().zip(&w[1..]) {
+            *x = text
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(format!("{text:?} is not a finite number")))?;
+        }
+        let time = step.saturating_sub(settle) as f64 * p.dt - quarter;
+        rows.push(super::driver::TraceRow {
+            time,
+            plate_z: v[0],
+            com_z: v[1],
+            kinetic_per_grain: v[2],
+            drive_omega: p.modulation.map(|_| p.plate_phase(time).1),
+            agitation: Some(super::Agitation {
+                horizontal: v[3],
+                vertical: v[4],
+                rotational: v[5],
+                plate_load: v[6],
+                max_overlap: f64::NAN,
+                max_plate_overlap: v[7],
+            }),
+        });
+    }
+    Ok(rows)
 }
 
 /// One `run` as LAMMPS's log accounts for it.

@@ -5,8 +5,9 @@
 //! bed into grains/, then the native analysis ([`super::analyse`]: pattern, wavelength,
 //! trajectory/, melting.csv, the figures, the fit) and summary.json with `engine` =
 //! "lammps", the wall time and ranks from LAMMPS's log (DIR/log.lammps) where it is there.
-//! LAMMPS writes no trace of the plate and the centre of mass, so there is no trace.csv
-//! and no bulk summary.
+//! The deck's trace (DIR/trace.lammps, [`lammps::parse_trace`]) becomes trace.csv and,
+//! for a plain drive, the bulk summary over the periods from `strobe_start` on, as a
+//! native run's; a deck exported before decks traced has neither.
 
 use super::{camera_meta, write_strobe, DemRunError, DemSummary, GRAINS, UNITS};
 use crate::dem::driver::Driver;
@@ -95,6 +96,23 @@ pub fn from_lammps(scene: &DemScene, deck: &Path, out: &Path) -> Result<DemSumma
         let map = camera::map_of(&x, &r, &view, scene.dem.camera.height, ppd, full);
         write_strobe(out, k, &map, &grain_peaks::elevated_of(&x, zp))?;
     }
+    let trace_file = deck.join(lammps::TRACE_FILE);
+    let trace = match std::fs::read_to_string(&trace_file) {
+        Ok(text) => lammps::parse_trace(&text, &p, settle, quarter)
+            .map_err(|e| input(format!("{}: {e}", trace_file.display())))?,
+        Err(_) => Vec::new(),
+    };
+    if trace.is_empty() {
+        let _ = std::fs::remove_file(out.join("trace.csv"));
+    } else {
+        super::write_trace(out, &trace, &p, scene)?;
+    }
+    let bulk = (p.modulation.is_none() && !trace.is_empty())
+        .then(|| {
+            let skip = scene.dem.run.strobe_start as usize;
+            crate::dem::bulk::summarize(&trace, p.omega, skip)
+        })
+        .flatten();
     let tu = scene.time_unit_s();
     let first = times.first().copied().unwrap_or(driver.strobe_time(0));
     let analysis = super::analyse(scene, out, first * tu, 0.0)?;
@@ -116,7 +134,7 @@ pub fn from_lammps(scene: &DemScene, deck: &Path, out: &Path) -> Result<DemSumma
     let summary = DemSummary {
         analysis,
         box_d: p.lx,
-        bulk: None,
+        bulk,
         contact_time: scene.contact_time(),
         engine: Some("lammps".into()),
         extended_periods: 0.0,

@@ -525,7 +525,6 @@ pub fn run_scene(
     io::ensure_dir(&frames_dir)?;
     io::ensure_dir(&grains_dir)?;
     let tu = scene.time_unit_s();
-    let mm = scene.dem.grains.diameter_mm;
     let ppd = scene.dem.camera.pixels_per_diameter;
     let full = scene.full_scale();
     io::write_json(
@@ -577,43 +576,7 @@ pub fn run_scene(
         }
     }
     let wall = driver.wall_before + clock.elapsed().as_secs_f64();
-    // A frequency-modulated drive adds its instantaneous frequency.
-    let fm = sys.params.modulation.is_some();
-    let mut columns = vec!["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"];
-    if fm {
-        columns.push("drive_hz");
-    }
-    // The layer's agitation ([`crate::dem::Agitation`]; empty in rows of a record's
-    // earlier part that predates it).
-    columns.extend(AGITATION_COLUMNS);
-    let mut csv = Csv::new(&columns);
-    for r in &driver.trace {
-        let mut cells = vec![
-            num(r.time * tu),
-            num(r.plate_z * mm),
-            num(r.com_z * mm),
-            num(r.kinetic_per_grain),
-        ];
-        if fm {
-            let omega = r.drive_omega.unwrap_or(sys.params.omega);
-            cells.push(num(omega / (2.0 * std::f64::consts::PI * tu)));
-        }
-        match r.agitation {
-            Some(a) => cells.extend([
-                num(a.horizontal),
-                num(a.vertical),
-                num(a.rotational),
-                num(a.plate_load),
-                num(a.max_overlap),
-                num(a.max_plate_overlap),
-            ]),
-            None => cells.extend(std::iter::repeat_n(String::new(), AGITATION_COLUMNS.len())),
-        }
-        let refs: Vec<&dyn std::fmt::Display> =
-            cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
-        csv.row(&refs);
-    }
-    csv.write(&out.join("trace.csv"))?;
+    write_trace(out, &driver.trace, &sys.params, scene)?;
     let origin_s = driver.origin * tu;
     let imprinted = scene.imprint_wavelength(measured_wavelength(scene)?);
     let analysis = analyse(scene, out, driver.strobe_time(0) * tu, origin_s)?;
@@ -671,6 +634,56 @@ pub fn run_scene(
     // to resume (state.bin holds the end).
     let _ = std::fs::remove_file(&ckpt);
     Ok(summary)
+}
+
+/// trace.csv of `trace` (module docs; [`UNITS`]): times in s, heights in mm, the drive's
+/// instantaneous frequency when modulated, then the agitation columns (empty in rows of a
+/// record's earlier part that predates them).
+pub(super) fn write_trace(
+    out: &Path,
+    trace: &[crate::dem::driver::TraceRow],
+    params: &crate::dem::Params,
+    scene: &DemScene,
+) -> Result<(), DemRunError> {
+    let (tu, mm) = (scene.time_unit_s(), scene.dem.grains.diameter_mm);
+    // A frequency-modulated drive adds its instantaneous frequency.
+    let fm = params.modulation.is_some();
+    let mut columns = vec!["time_s", "plate_z_mm", "com_z_mm", "kinetic_per_grain_mgd"];
+    if fm {
+        columns.push("drive_hz");
+    }
+    // The layer's agitation ([`crate::dem::Agitation`]; empty in rows of a record's
+    // earlier part that predates it).
+    columns.extend(AGITATION_COLUMNS);
+    let mut csv = Csv::new(&columns);
+    for r in trace {
+        let mut cells = vec![
+            num(r.time * tu),
+            num(r.plate_z * mm),
+            num(r.com_z * mm),
+            num(r.kinetic_per_grain),
+        ];
+        if fm {
+            let omega = r.drive_omega.unwrap_or(params.omega);
+            cells.push(num(omega / (2.0 * std::f64::consts::PI * tu)));
+        }
+        match r.agitation {
+            Some(a) => cells.extend([
+                num(a.horizontal),
+                num(a.vertical),
+                num(a.rotational),
+                num(a.plate_load),
+                num(a.max_overlap),
+                num(a.max_plate_overlap),
+            ]),
+            None => cells.extend(std::iter::repeat_n(String::new(), AGITATION_COLUMNS.len())),
+        }
+        let refs: Vec<&dyn std::fmt::Display> =
+            cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
+        csv.row(&refs);
+    }
+    csv.write(&out.join("trace.csv"))?;
+    Ok(())
 }
 
 /// trace.csv's columns of the layer's agitation ([`crate::dem::Agitation`]).
