@@ -57,15 +57,20 @@ impl fmt::Display for Boundary {
     }
 }
 
+/// A boundary name that is none of `periodic`, `fixed`, `free`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("it must be periodic, fixed or free")]
+pub struct UnknownBoundary;
+
 impl std::str::FromStr for Boundary {
-    type Err = String;
+    type Err = UnknownBoundary;
     /// `periodic`, `fixed` or `free`.
-    fn from_str(text: &str) -> Result<Boundary, String> {
+    fn from_str(text: &str) -> Result<Boundary, UnknownBoundary> {
         match text {
             "periodic" => Ok(Boundary::Periodic),
             "fixed" => Ok(Boundary::Fixed),
             "free" => Ok(Boundary::Free),
-            _ => Err("it must be periodic, fixed or free".into()),
+            _ => Err(UnknownBoundary),
         }
     }
 }

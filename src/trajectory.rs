@@ -42,6 +42,12 @@ pub struct Trajectory {
     pub extra: serde_json::Map<String, serde_json::Value>,
 }
 
+/// Arrays that are not a trajectory ([`Trajectory::from_arrays`]): what is wrong, naming
+/// the argument, and what to give.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidArrays(pub String);
+
 /// A trajectory directory could not be read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("trajectory {dir}: {reason}")]
@@ -176,18 +182,18 @@ impl Trajectory {
         sites: Option<Vec<f64>>,
         displacements: Vec<f64>,
         velocities: Option<Vec<f64>>,
-    ) -> Result<Trajectory, String> {
+    ) -> Result<Trajectory, InvalidArrays> {
         if !((1..=1_000_000).contains(&size)
             && (1e-100..=1e100).contains(&spacing)
             && sample_hz > 0.0
             && sample_hz <= MAX_SAMPLE_HZ)
         {
-            return Err(format!(
+            return Err(InvalidArrays(format!(
                 "size = {size}, spacing = {} and sample_hz = {} Hz: give 1 <= size <= 1e6, 1e-100 <= spacing <= 1e100 and 0 < sample_hz <= {} Hz",
                 io::num(spacing),
                 io::num(sample_hz),
                 io::sig(MAX_SAMPLE_HZ, 3)
-            ));
+            )));
         }
         let n = size * size;
         let sites = sites.unwrap_or_else(|| {
@@ -195,25 +201,25 @@ impl Trajectory {
             grid.iter().flatten().copied().collect()
         });
         if sites.len() != 2 * n {
-            return Err(format!(
+            return Err(InvalidArrays(format!(
                 "sites hold {} positions, expected {n} (size {size}: an {size} x {size} lattice)",
                 sites.len() / 2
-            ));
+            )));
         }
         if !displacements.len().is_multiple_of(2 * n) || displacements.is_empty() {
-            return Err(format!(
+            return Err(InvalidArrays(format!(
                 "displacements hold {} values: give T x {n} x 2 (T >= 1 samples of {n} sites)",
                 displacements.len()
-            ));
+            )));
         }
         let samples = displacements.len() / (2 * n);
         if let Some(v) = &velocities {
             if v.len() != displacements.len() {
-                return Err(format!(
+                return Err(InvalidArrays(format!(
                     "velocities hold {} values, the displacements {}: give both T x {n} x 2",
                     v.len(),
                     displacements.len()
-                ));
+                )));
             }
         }
         check_values(
@@ -336,7 +342,7 @@ impl Trajectory {
                 "meta.json",
             ],
         )
-        .map_err(fail)?;
+        .map_err(|e| fail(e.0))?;
         let mut extra = meta.clone();
         for k in [
             "size",
@@ -375,7 +381,7 @@ fn check_values(
     [size, _samples]: [usize; 2],
     [spacing, sample_hz]: [f64; 2],
     [sites_name, disp_name, vel_name, spacing_name]: [&str; 4],
-) -> Result<(), String> {
+) -> Result<(), InvalidArrays> {
     // Non-finite data are refused here, for every command that reads a trajectory:
     // no table or figure is ever made of NaN.
     let per_sample = 2 * (size * size).max(1);
@@ -399,31 +405,33 @@ fn check_values(
         ),
     ] {
         if let Some(i) = data.and_then(|d| d.iter().position(|x| !x.is_finite())) {
-            return Err(format!(
+            return Err(InvalidArrays(format!(
                 "{file} holds a non-finite value (sample {}, site {}): clean the data first",
                 i / per_sample,
                 (i % per_sample) / 2
-            ));
+            )));
         }
         if let Some(i) = data.and_then(|d| d.iter().position(|x| x.abs() > limit)) {
-            return Err(format!(
+            return Err(InvalidArrays(format!(
                 "{file} holds {} (sample {}, site {}), beyond {bound}: its power would overflow the spectra (the values are in units of the lattice constant a)",
                 io::num(data.map_or(0.0, |d| d[i])),
                 i / per_sample,
                 (i % per_sample) / 2,
-            ));
+            )));
         }
     }
     if sites.iter().any(|x| !x.is_finite()) {
-        return Err(format!("{sites_name} holds a non-finite position"));
+        return Err(InvalidArrays(format!(
+            "{sites_name} holds a non-finite position"
+        )));
     }
     if let Some(d) = neighbour_distance(sites, size) {
         if (d / spacing - 1.0).abs() > 0.1 {
-            return Err(format!(
+            return Err(InvalidArrays(format!(
                 "neighbouring sites of {sites_name} (index ix * n + iy) lie {} apart (median), but {spacing_name} says spacing = {}: give the sites in the unit of spacing, ordered ix * n + iy, or the spacing they have",
                 io::sig(d, 4),
                 io::num(spacing)
-            ));
+            )));
         }
     }
     Ok(())

@@ -32,23 +32,30 @@ const REPRODUCE_MD: &str = "reproduce.md";
 
 /// The tables and figures over the DEM runs in the results folder.
 fn dem_tables(args: &Args) -> Result<(), String> {
-    use granlat::output::{dem_convergence, dem_groups, dem_tables};
+    use granlat::output::{dem_agreement, dem_convergence, dem_groups, dem_tables};
     let e = |e: granlat::output::OutputError| e.to_string();
     dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
     dem_convergence::convergence_table(&args.models, &args.results).map_err(e)?;
+    dem_agreement::agreement_table(&args.models, &args.results).map_err(e)?;
     let checked = dem_groups::group_figures(&args.models, &args.results).map_err(e)?;
     dem_tables::status_table(&args.models, &args.results, &checked).map_err(e)
 }
 
 /// Claim the tables and figures reproduce writes over the results folder.
 fn claim_tables(args: &Args) -> Result<(), String> {
-    use granlat::output::{dem_convergence, dem_groups};
+    use granlat::output::{dem_agreement, dem_convergence, dem_groups};
     let mut tables = dem_groups::TABLES.to_vec();
     tables.push(REPRODUCE_MD);
     super::claim(&args.results, &tables, "reproduce", &args.models)?;
     super::claim(
         &args.results.join(dem_convergence::DIR),
         dem_convergence::FILES,
+        "reproduce",
+        &args.models,
+    )?;
+    super::claim(
+        &args.results.join(dem_agreement::DIR),
+        dem_agreement::FILES,
         "reproduce",
         &args.models,
     )?;

@@ -13,9 +13,11 @@
 //! Each is then averaged over the periods from `skip` on, with the standard error of that
 //! mean from the period-to-period spread (s/√P; the periods of a driven layer decorrelate
 //! within one or two). Over the same periods, the centre of mass's height against the
-//! drive phase: its mean in each of [`PROFILE_BINS`] equal phase bins (bin b holds
-//! 360° b/B ≤ φ < 360° (b + 1)/B), what two engines' runs of one scene compare
-//! (results/dem_lammps_agreement/). A frequency-modulated drive has no fixed phase: no
+//! drive phase, what two engines' runs of one scene compare (results/
+//! dem_lammps_agreement/): at each of [`PROFILE_BINS`] phases φ_b = 360° (b + ½)/B, per
+//! period linear between the trace samples around it, then averaged over the periods (at
+//! the same phases whatever the sampling: a bin's mean of its samples would be taken at
+//! the samples' own mean phase, which two samplings put apart). A frequency-modulated drive has no fixed phase: no
 //! summary.
 
 use super::driver::TraceRow;
@@ -77,9 +79,9 @@ pub struct BulkSummary {
     pub max_overlap_d: Option<Mean>,
     /// Each period's largest grain–plate overlap (d).
     pub max_plate_overlap_d: Option<Mean>,
-    /// The centre of mass's mean height (d) in each of [`PROFILE_BINS`] phase bins over
-    /// the averaged periods (NaN in a bin without a sample; empty in summaries written
-    /// before it was kept).
+    /// The centre of mass's height (d) at the phases 360° (b + ½)/[`PROFILE_BINS`],
+    /// averaged over the periods (module docs; NaN where no period has samples around
+    /// it; empty in summaries written before it was kept).
     #[serde(default, skip_serializing_if = "Vec::is_empty", with = "nan_as_null")]
     pub com_profile_d: Vec<f64>,
 }
@@ -163,9 +165,13 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
         };
         // The largest value, NaN where any sample lacks it (a quantity not traced).
         let most = |f: &dyn Fn(&super::Agitation) -> f64| {
-            own.iter()
-                .map(|&i| f(&ag[i]))
-                .fold(0.0, |m: f64, x| if m.is_nan() || x.is_nan() { f64::NAN } else { m.max(x) })
+            own.iter().map(|&i| f(&ag[i])).fold(0.0, |m: f64, x| {
+                if m.is_nan() || x.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(x)
+                }
+            })
         };
         per.horizontal.push(mean(&|a| a.horizontal));
         per.vertical.push(mean(&|a| a.vertical));
@@ -174,10 +180,12 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
         per.plate_overlap.push(most(&|a| a.max_plate_overlap));
         per.apex
             .push(own.iter().map(|&i| span[i].com_z).fold(f64::MIN, f64::max));
-        for &i in &own {
-            let b = ((phase[i] / 360.0 * PROFILE_BINS as f64) as usize).min(PROFILE_BINS - 1);
-            per.profile[b].0 += span[i].com_z;
-            per.profile[b].1 += 1;
+        for (b, slot) in per.profile.iter_mut().enumerate() {
+            let at = 360.0 * (b as f64 + 0.5) / PROFILE_BINS as f64;
+            if let Some(z) = between(&rows, omega, k, at) {
+                slot.0 += z;
+                slot.1 += 1;
+            }
         }
     }
     if per.horizontal.is_empty() {
@@ -202,6 +210,20 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
     })
 }
 
+/// The centre of mass's height at phase `deg` of period `k` (ω t = 2π k + deg°), linear
+/// between the two samples of `rows` (time order) around it; None outside them.
+fn between(rows: &[&TraceRow], omega: f64, k: usize, deg: f64) -> Option<f64> {
+    let t = (2.0 * PI * k as f64 + deg.to_radians()) / omega;
+    let j = rows.partition_point(|r| r.time < t);
+    let (a, b) = (rows.get(j.checked_sub(1)?)?, rows.get(j)?);
+    let w = if b.time > a.time {
+        (t - a.time) / (b.time - a.time)
+    } else {
+        0.0
+    };
+    Some(a.com_z + w * (b.com_z - a.com_z))
+}
+
 /// The per-period values before averaging.
 struct PerPeriod {
     takeoff: Vec<f64>,
@@ -212,7 +234,7 @@ struct PerPeriod {
     overlap: Vec<f64>,
     plate_overlap: Vec<f64>,
     apex: Vec<f64>,
-    /// Per phase bin: the sum of the centre of mass's heights and the samples.
+    /// Per profile phase: the sum of the periods' interpolated heights and the periods.
     profile: [(f64, usize); PROFILE_BINS],
 }
 
@@ -280,14 +302,12 @@ mod tests {
         // The apex sampled half a degree off the top: 1 − cos 0.5° = 3.8e-5 below it.
         assert!((b.com_apex_d.unwrap().mean - 3.0).abs() < 4e-5);
         assert_eq!(b.max_plate_overlap_d.unwrap().mean, 0.02);
-        // The profile: 2 + sin φ averaged over each 10° bin's samples (every degree + ½),
-        // the mean of sin over them within the rounding.
+        // The profile: 2 + sin φ at φ_b = 10° b + 5°, linear between the samples 1°
+        // apart around it (at φ_b ± ½°): below sin φ_b by (1 − cos ½°) sin φ_b.
         assert_eq!(b.com_profile_d.len(), PROFILE_BINS);
         for (k, z) in b.com_profile_d.iter().enumerate() {
-            let expect = (0..10)
-                .map(|j| 2.0 + ((10 * k + j) as f64 + 0.5).to_radians().sin())
-                .sum::<f64>()
-                / 10.0;
+            let phi = (10.0 * k as f64 + 5.0).to_radians();
+            let expect = 2.0 + 0.5f64.to_radians().cos() * phi.sin();
             assert!((z - expect).abs() < 1e-9, "bin {k}: {z} against {expect}");
         }
     }
@@ -317,5 +337,50 @@ mod tests {
         let b = summarize(&trace, omega, 0).unwrap();
         assert_eq!(b.max_overlap_d, None);
         assert_eq!(b.max_plate_overlap_d.unwrap().mean, 0.02);
+    }
+
+    /// The profile does not depend on where the samples fall: one curve z = 2 + sin φ
+    /// sampled at 64 fixed phases per period and with a drifting phase (64.39 samples
+    /// per period, as a LAMMPS deck's trace) gives profiles within the linear
+    /// interpolation's error ⅛ max|z″| h² = (2π/64)²/8 = 1.2e-3 of each other.
+    #[test]
+    fn the_profile_does_not_depend_on_the_sampling() {
+        let omega = 2.0 * PI;
+        let trace = |per_period: f64, offset: f64| -> Vec<TraceRow> {
+            (0..(per_period * 12.0) as usize)
+                .map(|s| {
+                    let t = (s as f64 + offset) / per_period;
+                    TraceRow {
+                        time: t,
+                        plate_z: 0.0,
+                        com_z: 2.0 + (omega * t).sin(),
+                        kinetic_per_grain: 0.0,
+                        drive_omega: None,
+                        agitation: Some(Agitation {
+                            horizontal: 0.0,
+                            vertical: 0.0,
+                            rotational: 0.0,
+                            plate_load: 1.0,
+                            max_overlap: 0.0,
+                            max_plate_overlap: 0.0,
+                        }),
+                    }
+                })
+                .collect()
+        };
+        let fixed = summarize(&trace(64.0, 0.0), omega, 1)
+            .unwrap()
+            .com_profile_d;
+        let drifting = summarize(&trace(64.39, 0.3), omega, 1)
+            .unwrap()
+            .com_profile_d;
+        let bound = (2.0 * PI / 64.0f64).powi(2) / 8.0;
+        for (b, (x, y)) in fixed.iter().zip(&drifting).enumerate() {
+            let exact = 2.0 + (2.0 * PI * (b as f64 + 0.5) / PROFILE_BINS as f64).sin();
+            assert!(
+                (x - exact).abs() <= bound && (y - exact).abs() <= bound,
+                "bin {b}: {x} {y} {exact}"
+            );
+        }
     }
 }

@@ -369,7 +369,7 @@ fn trace(inp: &mut String, scene: &DemScene, p: &super::Params, per: u64) {
          compute sums all reduce sum v_kh v_kv v_kz v_dp\ncompute most all reduce max v_dp\ncompute rot all erotate/sphere\n\
          variable ke equal (c_sums[1]+c_sums[3])/v_n\nvariable h equal c_sums[1]/v_n\nvariable v equal c_sums[2]/v_n\nvariable r equal c_rot/v_n\n\
          variable load equal {:.17e}*c_sums[4]/({:.17e}*mass(all))\nvariable od equal c_most*(c_most>0)\n\
-         fix trace all ave/time {every} 1 {every} v_zp v_zc v_ke v_h v_v v_r v_load v_od file {TRACE_FILE}",
+         fix trace all ave/time {every} 1 {every} v_zp v_zc v_ke v_h v_v v_r v_load v_od file {TRACE_FILE} format \" %.15g\"",
         p.plate.kn, p.gravity
     );
 }
@@ -411,15 +411,26 @@ pub fn parse_trace(
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let bad = |reason: String| Table { line: k + 1, reason };
+        let bad = |reason: String| Table {
+            line: k + 1,
+            reason,
+        };
         if !header {
-            return Err(bad("a trace row before the `# TimeStep ...` header: not a granlat deck's trace".into()));
+            return Err(bad(
+                "a trace row before the `# TimeStep ...` header: not a granlat deck's trace".into(),
+            ));
         }
         let w: Vec<&str> = line.split_whitespace().collect();
         if w.len() != 1 + TRACE_COLUMNS.len() {
-            return Err(bad(format!("{} values, where a row has {}", w.len(), 1 + TRACE_COLUMNS.len())));
+            return Err(bad(format!(
+                "{} values, where a row has {}",
+                w.len(),
+                1 + TRACE_COLUMNS.len()
+            )));
         }
-        let step: u64 = w[0].parse().map_err(|_| bad(format!("step {:?} is not a whole number", w[0])))?;
+        let step: u64 = w[0]
+            .parse()
+            .map_err(|_| bad(format!("step {:?} is not a whole number", w[0])))?;
         let mut v = [0.0; 8];
         for (x, text) in v.iter_mut().zip(&w[1..]) {
             *x = text
@@ -491,7 +502,7 @@ pub struct DumpFrame {
 /// Parse a LAMMPS text dump of grains with columns id, x, y, z and a radius column
 /// named `radius` (`radius` as the deck dumps it, or any per-atom name, e.g. `v_rad`),
 /// in any order, others ignored. Errors name the line.
-pub fn parse_dump(text: &str, radius: &str) -> Result<Vec<DumpFrame>, String> {
+pub fn parse_dump(text: &str, radius: &str) -> Result<Vec<DumpFrame>, crate::import::ImportError> {
     let fix = format!("dump id type x y z {radius}");
     let one =
         |s: &crate::import::lammps::Snapshot| -> Result<DumpFrame, crate::import::ImportError> {
@@ -523,9 +534,7 @@ pub fn parse_dump(text: &str, radius: &str) -> Result<Vec<DumpFrame>, String> {
             }
             Ok(f)
         };
-    crate::import::lammps::parse(text)
-        .and_then(|snaps| snaps.iter().map(one).collect())
-        .map_err(|e| e.to_string())
+    crate::import::lammps::parse(text).and_then(|snaps| snaps.iter().map(one).collect())
 }
 
 /// Height maps of a LAMMPS dump's frames (the dump's text), for the strobe → image →
@@ -538,7 +547,7 @@ pub fn height_maps(
     full_scale: f64,
     estimate: super::camera::HeightEstimate,
     radius: &str,
-) -> Result<Vec<crate::imaging::Frame>, String> {
+) -> Result<Vec<crate::imaging::Frame>, crate::import::ImportError> {
     let dump = parse_dump(text, radius)?;
     Ok(dump
         .iter()

@@ -146,13 +146,18 @@ pub struct Tracking {
     pub shape: Option<([f64; 2], f64)>,
 }
 
+/// Why a run has no tracked lattice: the tracker's reason.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct Untracked(pub String);
+
 /// A DEM run judged.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Status {
     /// Measured λ / predicted λ − 1.
     pub wavelength_off: f64,
-    /// The tracked lattice (None: no lattice tracked, with the tracker's reason).
-    pub tracking: Result<Tracking, String>,
+    /// The tracked lattice, or why none was tracked.
+    pub tracking: Result<Tracking, Untracked>,
     /// The friction switch, when the scene has one: None when there are not enough
     /// tracked frames on both sides.
     pub switch: Option<Option<SwitchVerdict>>,
@@ -211,7 +216,9 @@ pub fn judge(a: &DemAnalysis, melting: &Series, drive_hz: f64) -> Status {
             psi4: melting.mean("psi4", 0.0, f64::INFINITY).unwrap_or(f64::NAN),
             shape: a.lattice_sides_d.zip(a.lattice_angle_deg),
         }),
-        None => Err(a.tracking.clone().unwrap_or_else(|| "not tracked".into())),
+        None => Err(Untracked(
+            a.tracking.clone().unwrap_or_else(|| "not tracked".into()),
+        )),
     };
     let switch = a.switch_time_s.map(|ts| {
         let end = melting.last_time().unwrap_or(ts);
@@ -256,7 +263,7 @@ impl Status {
     pub fn lattice_text(&self) -> String {
         match &self.tracking {
             Ok(t) => format!("{} sites tracked, mean Ψ₄ {:.2}", t.sites, t.psi4),
-            Err(reason) => reason.clone(),
+            Err(why) => why.0.clone(),
         }
     }
 

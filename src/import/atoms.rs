@@ -48,7 +48,7 @@ pub const ROLES: [&str; 7] = ["id", "x", "y", "ix", "iy", "vx", "vy"];
 
 impl Columns {
     /// Map `role` (one of [`ROLES`]) to the dump column `name`.
-    pub fn set(&mut self, role: &str, name: &str) -> Result<(), String> {
+    pub fn set(&mut self, role: &str, name: &str) -> Result<(), ImportError> {
         let slot = match role {
             "id" => &mut self.id,
             "x" => &mut self.x,
@@ -58,16 +58,16 @@ impl Columns {
             "vx" => &mut self.vx,
             "vy" => &mut self.vy,
             other => {
-                return Err(format!(
+                return Err(ImportError::Mapping(format!(
                     "column role `{other}` is not one of {}: give e.g. x=v_ux",
                     ROLES.join(", ")
-                ))
+                )))
             }
         };
         if name.is_empty() {
-            return Err(format!(
+            return Err(ImportError::Mapping(format!(
                 "column role `{role}` maps to no name: give {role}=NAME"
-            ));
+            )));
         }
         *slot = Some(name.to_string());
         Ok(())

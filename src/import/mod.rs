@@ -21,4 +21,7 @@ pub enum ImportError {
     /// The particles do not make a square lattice.
     #[error("{0}")]
     NotALattice(String),
+    /// A column mapping (role = name) that names no role or no column.
+    #[error("{0}")]
+    Mapping(String),
 }

@@ -334,7 +334,7 @@ pub fn from_rows(
         u,
         with_velocity.then_some(v),
     )
-    .map_err(ImportError::NotALattice)?;
+    .map_err(|e| ImportError::NotALattice(e.0))?;
     let translation_rms_a = (drift2 / frames as f64).sqrt();
     for (k, v) in [
         ("particles", serde_json::Value::from(tracks.len())),

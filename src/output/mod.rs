@@ -21,6 +21,7 @@
 //! - [`write_figure`]: every figure, as `STEM.png` and `STEM.svg`.
 
 pub mod dem;
+pub mod dem_agreement;
 pub mod dem_convergence;
 pub mod dem_groups;
 pub mod dem_tables;
@@ -90,8 +91,8 @@ pub fn write_figure<F, G>(
     draw_svg: G,
 ) -> Result<(), OutputError>
 where
-    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + Send,
-    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + Send,
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> crate::plot::Drawn + Send,
+    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> crate::plot::Drawn + Send,
 {
     let fig = plot::render(&format!("{stem}.png"), size, draw_png, draw_svg)?;
     io::ensure_dir(out)?;

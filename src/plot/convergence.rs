@@ -46,7 +46,7 @@ pub fn draw<DB: DrawingBackend>(
     points: &[Point],
     reference_phases: [f64; 2],
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let root = root
         .titled(title, super::fitting(title, 22, root.dim_in_pixel().0))
@@ -158,7 +158,7 @@ fn panel<'a, 'b, DB: DrawingBackend>(area: &'a DrawingArea<DB, Shift>) -> ChartB
 }
 
 /// A panel's axes: k_n on a log axis (labels as 1e4), `y_desc` up, no minor lines.
-fn mesh<DB, X, Y>(chart: &mut Chart<'_, '_, DB, X, Y>, y_desc: &str) -> Result<(), String>
+fn mesh<DB, X, Y>(chart: &mut Chart<'_, '_, DB, X, Y>, y_desc: &str) -> crate::plot::Drawn
 where
     DB: DrawingBackend,
     X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
@@ -185,7 +185,7 @@ fn draw_points<DB, X, Y>(
     series: &[(Kind, f64, (f64, f64))],
     colour: RGBColor,
     name: &str,
-) -> Result<(), String>
+) -> crate::plot::Drawn
 where
     DB: DrawingBackend,
     X: Ranged<ValueType = f64>,

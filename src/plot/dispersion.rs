@@ -16,7 +16,7 @@ pub fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     d: &Dispersion,
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let root = root
         .titled(title, super::fitting(title, 26, root.dim_in_pixel().0))
@@ -36,7 +36,7 @@ fn f_max(d: &Dispersion) -> f64 {
 }
 
 /// Left panel: both branches on Γ–X–M–Γ, zone-boundary points X and M marked.
-fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> Result<(), String> {
+fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> crate::plot::Drawn {
     let a = d.lattice.spacing;
     let corners = path::corner_positions(a);
     let labels = path::symmetry_points(a).map(|p| p.label);
@@ -109,7 +109,7 @@ fn bands<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Dispersion) -> R
 fn branch_11t<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     d: &Dispersion,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     let n = d.lattice.size;
     let points = d.branch_11t.as_deref().unwrap_or(&[]);
     let k_edge = n as f64 / 2.0;
@@ -177,7 +177,7 @@ fn branch_11t<DB: DrawingBackend>(
 fn spectrum<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     d: &Dispersion,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     let top = f_max(d);
     let bins = 60usize;
     let width = top / bins as f64;

@@ -15,7 +15,7 @@ pub fn draw<DB: DrawingBackend>(
     r: &FitReport,
     n: usize,
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let edge = n as f64 / 2.0;
     let top = r
@@ -159,7 +159,7 @@ pub fn draw_both<DB: DrawingBackend>(
     fluct: Option<&crate::fit::fluctuations::FluctuationFit>,
     (n, a): (usize, f64),
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     let (left, right) = root.split_horizontally(SIZE.0);
     draw(left, r, n, title)?;
     right.fill(&WHITE).map_err(text)?;
@@ -341,7 +341,7 @@ pub fn draw_both<DB: DrawingBackend>(
 }
 
 /// A note in small type under a panel's caption, wrapped to the panel's width.
-fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text_line: &str) -> Result<(), String> {
+fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text_line: &str) -> crate::plot::Drawn {
     let width = area.dim_in_pixel().0 as usize;
     // DejaVu Sans at 15 px averages about 8 px per character.
     let per_line = (width.saturating_sub(140) / 8).max(20);
@@ -375,7 +375,7 @@ pub fn draw_normal_modes<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     s: &crate::fit::SpringFit,
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let k2 = s.k2_over_m.map_or(0.0, |e| e.value);
     let model = |p: &crate::fit::ModePoint| {

@@ -35,7 +35,7 @@ pub fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     panels: &[Panel],
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let (w, _) = root.dim_in_pixel();
     let (root, bar) = root.split_horizontally(w.saturating_sub(super::px(110)));
@@ -48,7 +48,7 @@ pub fn draw<DB: DrawingBackend>(
     root.present().map_err(text)
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> crate::plot::Drawn {
     let df = p.freqs.get(1).copied().unwrap_or(1.0);
     let f_hi = p.freqs.last().copied().unwrap_or(1.0) + 0.5 * df;
     let q_hi = p.columns.iter().map(|c| c.0).fold(1.0, f64::max) + 0.5;

@@ -24,7 +24,7 @@ pub fn draw<DB: DrawingBackend>(
     curves: &[Curve],
     title: &str,
     drive_hz: Option<f64>,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let positive = curves
         .iter()

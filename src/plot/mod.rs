@@ -5,6 +5,7 @@
 //! drawn by the same code; [`render`] runs it for both and returns the bytes, which the
 //! caller writes atomically.
 
+pub mod agreement;
 pub mod convergence;
 pub mod dispersion;
 pub mod fit;
@@ -105,6 +106,15 @@ pub struct PlotError {
     pub reason: String,
 }
 
+/// Why a figure could not be drawn: the drawing library's (or the PNG encoder's) own
+/// message.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(pub String);
+
+/// What a drawing function returns.
+pub type Drawn = Result<(), DrawError>;
+
 /// A rendered figure: PNG bytes and SVG text.
 #[derive(Debug, Clone)]
 pub struct Rendered {
@@ -122,13 +132,13 @@ pub fn render<F, G>(
     draw_svg: G,
 ) -> Result<Rendered, PlotError>
 where
-    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + Send,
-    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + Send,
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> crate::plot::Drawn + Send,
+    G: FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> crate::plot::Drawn + Send,
 {
     register_font();
-    let fail = |reason: String| PlotError {
+    let fail = |e: DrawError| PlotError {
         figure: figure.into(),
-        reason,
+        reason: e.0,
     };
     // The two renderings are independent: the pixels (drawn and encoded) beside the SVG.
     let (png, svg) = rayon::join(
@@ -146,7 +156,7 @@ where
                 let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
                 draw_svg(root)?;
             }
-            Ok::<String, String>(svg)
+            Ok::<String, DrawError>(svg)
         },
     );
     Ok(Rendered {
@@ -156,7 +166,7 @@ where
 }
 
 /// Encode 8-bit RGB pixels as PNG.
-pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, DrawError> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
@@ -164,15 +174,15 @@ pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::Default);
         enc.set_filter(png::FilterType::Paeth);
-        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
-        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+        let mut writer = enc.write_header().map_err(text)?;
+        writer.write_image_data(rgb).map_err(text)?;
     }
     Ok(out)
 }
 
-/// Convert any plotters error to text (its own message, not its Rust form).
-pub fn text<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
+/// Any plotters (or PNG) error as a [`DrawError`] (its own message, not its Rust form).
+pub fn text<E: std::fmt::Display>(e: E) -> DrawError {
+    DrawError(e.to_string())
 }
 
 /// Colours used for branches and data, chosen to be distinguishable in grey scale too.
@@ -222,7 +232,7 @@ pub fn colour_bar<DB: DrawingBackend>(
     (lo, hi): (f64, f64),
     label: &str,
     colour: &dyn Fn(f64) -> RGBColor,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     let mut chart = ChartBuilder::on(area)
         .margin_top(45)
         .margin_bottom(65)
@@ -259,7 +269,7 @@ pub fn colour_bar<DB: DrawingBackend>(
 pub fn legend<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
-) -> Result<(), String>
+) -> crate::plot::Drawn
 where
     DB: DrawingBackend + 'a,
     CT: plotters::coord::CoordTranslate,

@@ -43,7 +43,7 @@ fn draw_bar<DB: DrawingBackend>(
     map: &Frame,
     spectrum: bool,
     bar: &ColourBar,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     let max = map.pixels.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
     if spectrum {
         super::colour_bar(&area, (-4.0, 0.0), "log₁₀ S/S_max", &super::viridis)
@@ -60,12 +60,12 @@ fn draw_bar<DB: DrawingBackend>(
 fn raster(
     figure: &str,
     size: (u32, u32),
-    paint: impl FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+    paint: impl FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> crate::plot::Drawn,
 ) -> Result<Vec<u8>, super::PlotError> {
     super::register_font();
-    let fail = |reason: String| super::PlotError {
+    let fail = |e: super::DrawError| super::PlotError {
         figure: figure.into(),
-        reason,
+        reason: e.0,
     };
     let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
     paint(BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area()).map_err(fail)?;
@@ -79,7 +79,7 @@ fn draw<DB: DrawingBackend>(
     (xlabel, ylabel): (&str, &str),
     title: &str,
     spectrum: bool,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let (lo, hi) = if spectrum {
         (-extent / 2.0, extent / 2.0)

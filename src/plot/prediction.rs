@@ -18,7 +18,7 @@ pub fn draw<DB: DrawingBackend>(
     a: &SceneAnalysis,
     p: &Prediction,
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let points: Vec<(f64, f64, bool)> = a
         .modes

@@ -17,7 +17,7 @@ pub fn draw<DB: DrawingBackend>(
     g: f64,
     fs: f64,
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let root = root
         .titled(title, super::fitting(title, 20, root.dim_in_pixel().0))

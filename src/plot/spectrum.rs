@@ -25,7 +25,7 @@ pub fn draw_map<DB: DrawingBackend>(
     values: &[Vec<f64>],
     bragg: &[(f64, f64)],
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let decades = 3.0;
     let (w, _) = root.dim_in_pixel();
@@ -98,7 +98,7 @@ pub fn draw_kf<DB: DrawingBackend>(
     power: &[Vec<f64>],
     f_bz: Option<(f64, &str)>,
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let (w, _) = root.dim_in_pixel();
     let (root, bar) = root.split_horizontally(w.saturating_sub(BAR));

@@ -13,7 +13,7 @@ pub fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     runs: &[(String, Vec<StructurePoint>)],
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let root = root
         .titled(title, super::fitting(title, 22, root.dim_in_pixel().0))

@@ -25,7 +25,7 @@ pub fn draw<DB: DrawingBackend>(
     grid: &ChartGrid,
     title: &str,
     here: (f64, f64),
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let (main, bar) = root.split_horizontally(SIZE.0 - 150);
     let crate::excite::Axis {

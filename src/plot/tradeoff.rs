@@ -28,7 +28,7 @@ pub fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     points: &[Point],
     title: &str,
-) -> Result<(), String> {
+) -> crate::plot::Drawn {
     root.fill(&WHITE).map_err(text)?;
     let ok: Vec<&Point> = points
         .iter()

@@ -53,7 +53,8 @@ fn arrays_and_folders_are_refused_alike() {
         bad.clone(),
         None,
     )
-    .unwrap_err();
+    .unwrap_err()
+    .0;
     assert_eq!(
         from_arrays,
         "displacements holds a non-finite value (sample 2, site 5): clean the data first"
@@ -85,7 +86,9 @@ fn arrays_and_folders_are_refused_alike() {
     );
     // Lengths, sizes, rates and spacings: (n, a, f, sites, displacements, velocities).
     let refused = |n, a, f, sites, u, v| {
-        Trajectory::from_arrays(n, a, Boundary::Free, f, "t", sites, u, v).unwrap_err()
+        Trajectory::from_arrays(n, a, Boundary::Free, f, "t", sites, u, v)
+            .unwrap_err()
+            .0
     };
     assert!(refused(4, 1.0, 8.0, None, vec![0.0; 31], None).contains("T x 16 x 2"));
     assert!(refused(0, 1.0, 8.0, None, vec![], None).contains("1 <= size"));

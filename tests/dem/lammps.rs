@@ -85,7 +85,9 @@ fn corrupt_dumps_are_refused_with_the_line() {
         lammps::parse_dump(&renamed, "v_rad").unwrap()[0].radius,
         [0.5, 0.5]
     );
-    let e = lammps::parse_dump(&renamed, "radius").unwrap_err();
+    let e = lammps::parse_dump(&renamed, "radius")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("--radius-column"), "{e}");
     let cases = [
         ("", "no snapshots"),
@@ -106,7 +108,7 @@ fn corrupt_dumps_are_refused_with_the_line() {
         (&good[..good.len() - 20], "line"),
     ];
     for (text, needle) in cases {
-        let e = lammps::parse_dump(text, "radius").unwrap_err();
+        let e = lammps::parse_dump(text, "radius").unwrap_err().to_string();
         assert!(
             e.contains(needle) && !e.contains('\n'),
             "expected `{needle}`: {e}"
@@ -263,6 +265,58 @@ fn a_lammps_run_reads_back_as_a_dem_result() {
             mean(b)
         );
     }
+    // The deck's trace came back as trace.csv with the native columns; over the first
+    // half period of the drive (the layer's rise: before the two engines' chaos, and
+    // before the landing's kink that granlat's 32 samples per period cut) the centre of
+    // mass follows the native one within 0.5 % of the layer's depth (measured 0.06 %),
+    // and the plate is where granlat's closed form puts it.
+    let table = |dir: &std::path::Path| {
+        let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| {
+                l.split(',')
+                    .map(|c| c.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect();
+        (head, rows)
+    };
+    let ((head_l, lmp), (head_n, ours)) = (table(&back), table(&p.join("results/tiny")));
+    assert_eq!(head_l, head_n);
+    let sc = granlat::dem::scene::DemScene::from_toml_str(&scene, "dem_tiny.toml").unwrap();
+    let (tu, mm, params) = (sc.time_unit_s(), sc.dem.grains.diameter_mm, sc.params());
+    let period_s = 1.0 / sc.dem.plate.drive_hz;
+    let depth = sc.dem.layer.thickness;
+    let mut worst: f64 = 0.0;
+    for r in &lmp {
+        let zp = params.plate_z(r[0] / tu) * mm;
+        assert!(
+            (r[1] - zp).abs() < 1e-9 * mm,
+            "plate {} against {zp} mm",
+            r[1]
+        );
+    }
+    // LAMMPS traces from the drive's start (t = −T/4), granlat from t = 0.
+    for r in lmp
+        .iter()
+        .filter(|r| r[0] >= ours[0][0] && r[0] <= 0.5 * period_s)
+    {
+        let k = ours
+            .partition_point(|o| o[0] < r[0])
+            .clamp(1, ours.len() - 1);
+        let (a, b) = (&ours[k - 1], &ours[k]);
+        let com = a[2] + (b[2] - a[2]) * (r[0] - a[0]) / (b[0] - a[0]);
+        worst = worst.max((r[2] - com).abs() / mm);
+    }
+    println!("first half period: COM heights within {worst} d of the native trace's");
+    assert!(worst < 0.005 * depth, "COM {worst} d apart");
+    let bulk = &s["bulk"];
+    assert!(
+        bulk["takeoff_deg"]["mean"].is_number() && bulk["max_overlap_d"].is_null(),
+        "{bulk}"
+    );
     // dem_status.md lists the LAMMPS run beside the native one.
     granlat::output::dem_tables::status_table(&p.join("models"), &p.join("results"), &[]).unwrap();
     let status = std::fs::read_to_string(p.join("results/dem_status.md")).unwrap();
