@@ -146,6 +146,41 @@ impl StrobeGrains {
     }
 }
 
+/// The image lattice a trajectory's meta.json records (`lattice_px`), if any.
+fn lattice_record(t: &Trajectory) -> Option<crate::imaging::track::LatticeRecord> {
+    serde_json::from_value(t.extra.get("lattice_px")?.clone()).ok()
+}
+
+/// The shift Δf = L⁻¹ (o_now − o_then) of fractional coordinates from the image lattice
+/// `then` to `now` (L = [a₁ a₂]): zero for two unrecorded lattices; None unless both
+/// have the same vectors (to 1e-9 of the spacing) and origins less than a tenth of a
+/// spacing apart (the sites keep their labels).
+fn origin_shift(
+    then: Option<crate::imaging::track::LatticeRecord>,
+    now: Option<crate::imaging::track::LatticeRecord>,
+) -> Option<[f64; 2]> {
+    let (a, b) = match (then, now) {
+        (None, None) => return Some([0.0, 0.0]),
+        (Some(a), Some(b)) => (a, b),
+        _ => return None,
+    };
+    let tol = 1e-9 * b.spacing_px;
+    let same = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).abs() <= tol && (u[1] - v[1]).abs() <= tol;
+    let d = [b.origin[0] - a.origin[0], b.origin[1] - a.origin[1]];
+    if !same(a.a1, b.a1) || !same(a.a2, b.a2) || d[0].hypot(d[1]) >= 0.1 * b.spacing_px {
+        return None;
+    }
+    if d == [0.0, 0.0] {
+        return Some([0.0, 0.0]);
+    }
+    let (p, q) = (b.a1, b.a2);
+    let det = p[0] * q[1] - p[1] * q[0];
+    Some([
+        (q[1] * d[0] - q[0] * d[1]) / det,
+        (p[0] * d[1] - p[1] * d[0]) / det,
+    ])
+}
+
 /// The grain-based lattice trajectory of a tracked run: `camera` (the tracker's
 /// trajectory), its image `lattice` and linked `peaks`, and each frame's elevated
 /// grains (`strobes`, as [`elevated`] gives them) or its earlier measurement. Returns
@@ -184,14 +219,20 @@ pub fn grain_trajectory(
     let samples = camera.samples();
     let earlier = strobes.earlier.as_ref();
     // An earlier measurement is of these sites only if it was made on the same image
-    // lattice (the tracker's, recorded in meta.json as `lattice_px`): another tracker, or
-    // another reference frame, may label the sites differently or shift their origin.
-    let lattice_of = |t: &Trajectory| t.extra.get("lattice_px").cloned();
-    if !strobes.covers(samples)
-        || earlier.is_some_and(|e| {
-            e.size != camera.size || e.sites != camera.sites || lattice_of(e) != lattice_of(camera)
-        })
-    {
+    // lattice (the tracker's, recorded in meta.json as `lattice_px`) up to a small shift
+    // of its origin (a longer record's tracker averages over more frames): another
+    // tracker, or another reference frame, may label the sites differently. The shift
+    // moves every displacement by the same Δf = L⁻¹ (o_now − o_then) (lattice units).
+    let shift = match earlier {
+        None => [0.0, 0.0],
+        Some(e) => {
+            if !strobes.covers(samples) || e.size != camera.size || e.sites != camera.sites {
+                return None;
+            }
+            origin_shift(lattice_record(e), lattice_record(camera))?
+        }
+    };
+    if !strobes.covers(samples) {
         return None;
     }
     let mut disp = Vec::with_capacity(samples * 2 * nsites);
@@ -211,7 +252,7 @@ pub fn grain_trajectory(
             let Some(grains) = grains else {
                 // `covers` holds: the frame was measured earlier.
                 let e = earlier?.sample(k);
-                let ug = [e[2 * s], e[2 * s + 1]];
+                let ug = [e[2 * s] - shift[0], e[2 * s + 1] - shift[1]];
                 if ug == start {
                     *miss += 1;
                 } else {

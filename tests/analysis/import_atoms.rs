@@ -228,7 +228,11 @@ fn a_malformed_dump_names_its_line() {
     let m = e(&short, &plain);
     assert!(m.contains("35 atoms, not n x n"), "{m}");
     let mut bad = Columns::default();
-    assert!(bad.set("z", "v_z").unwrap_err().contains("not one of"));
+    assert!(bad
+        .set("z", "v_z")
+        .unwrap_err()
+        .to_string()
+        .contains("not one of"));
     bad.set("vx", "v_vel").unwrap();
     assert!(e(&good, &bad).contains("no `v_vel` column"));
     for m in [

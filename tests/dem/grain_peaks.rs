@@ -175,7 +175,7 @@ fn bits(t: &Trajectory) -> Vec<u64> {
 /// record measured at once on all its grains, to the last bit and with the same missing
 /// site-frames, at every K; a frame with neither grains nor an earlier measurement, or
 /// an earlier measurement of other sites or on another image lattice, gives no grain
-/// path.
+/// path; one on the same lattice with its origin slightly moved is shifted onto it.
 #[test]
 fn a_record_measured_in_two_parts_is_the_record_measured_at_once() {
     let frames = 5;
@@ -230,6 +230,32 @@ fn a_record_measured_in_two_parts_is_the_record_measured_at_once() {
         earlier: Some(moved),
     };
     assert!(shifted.covers(frames) && measure(&f.camera, &shifted).is_none());
+    // The same lattice with its origin moved by less than a tenth of a spacing (a longer
+    // record's tracker averages its origin over more frames): the sites keep their
+    // labels, and the earlier displacements move by Δf = L⁻¹ (o_now − o_then), every one
+    // (kept positions of missing sites alike).
+    let record = |origin: [f64; 2]| serde_json::json!({"a1": [30.0, 0.0], "a2": [0.0, 30.0], "origin": origin, "spacing_px": 30.0});
+    let mut camera = f.camera.clone();
+    camera.extra.insert("lattice_px".into(), record([8.5, 4.5]));
+    let mut then = whole.clone();
+    then.extra.insert("lattice_px".into(), record([9.1, 4.2]));
+    let earlier = StrobeGrains {
+        strobes: vec![None; frames],
+        earlier: Some(then),
+    };
+    let (got, missing) = measure(&camera, &earlier).unwrap();
+    let df = [-0.6 / 30.0, 0.3 / 30.0];
+    let expect: Vec<f64> = whole
+        .displacements
+        .iter()
+        .enumerate()
+        .map(|(i, u)| u - df[i % 2])
+        .collect();
+    // Δf from the records' rounded origins: equal to the last bits of 8.5 − 9.1.
+    for (g, e) in got.displacements.iter().zip(&expect) {
+        assert!((g - e).abs() < 1e-15, "{g} against {e}");
+    }
+    assert_eq!(missing, whole_missing);
 }
 
 #[test]
