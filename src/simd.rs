@@ -3,7 +3,7 @@
 //!
 //! Every kernel with a vector build asks [`level`] which build to run. Two kinds exist:
 //! - *compiled-for* kernels, one portable Rust body built again under
-//!   `#[target_feature]` for wider units — written with [`kernel!`], which makes the
+//!   `#[target_feature]` for wider units — written with `kernel!`, which makes the
 //!   dispatcher taking a [`Level`] (clamped to what the CPU has);
 //! - *hand-written* kernels in `std::arch` intrinsics (the square stencil, the error
 //!   norm), run when `level() >= Level::Avx`.
@@ -61,7 +61,7 @@ impl Level {
     }
 
     /// The level a `#[target_feature(enable = F)]` build needs (at compile time in
-    /// [`kernel!`]: an unknown feature does not compile).
+    /// `kernel!`: an unknown feature does not compile).
     pub const fn of_feature(feature: &str) -> Level {
         match feature.as_bytes() {
             b"avx" => Level::Avx,

@@ -345,7 +345,8 @@ fn region_drive(
     }
 }
 
-/// The file the deck's trace goes to, in the deck's folder ([`trace`]).
+/// The file the deck's trace goes to, in the deck's folder (written by its `fix ave/time`,
+/// read by [`parse_trace`]).
 pub const TRACE_FILE: &str = "trace.lammps";
 
 /// The deck's trace of the drive, granlat's trace.csv quantities every
