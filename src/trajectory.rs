@@ -304,14 +304,15 @@ impl Trajectory {
             .and_then(|v| v.as_str())
             .unwrap_or("unknown")
             .to_string();
-        let (ss, sites) = read_npy_f64(&dir.join("sites.npy")).map_err(fail)?;
+        let (ss, sites) = read_npy_f64(&dir.join("sites.npy")).map_err(|e| fail(e.0))?;
         let n = size * size;
         if ss != [n, 2] {
             return Err(fail(format!(
                 "sites.npy has shape {ss:?}, expected [{n}, 2] for size {size}"
             )));
         }
-        let (ds, displacements) = read_npy_f64(&dir.join("displacements.npy")).map_err(fail)?;
+        let (ds, displacements) =
+            read_npy_f64(&dir.join("displacements.npy")).map_err(|e| fail(e.0))?;
         if ds.len() != 3 || ds[1] != n || ds[2] != 2 {
             return Err(fail(format!(
                 "displacements.npy has shape {ds:?}, expected [T, {n}, 2]"
@@ -319,7 +320,7 @@ impl Trajectory {
         }
         let velocities = match dir.join("velocities.npy") {
             p if p.exists() => {
-                let (vs, v) = read_npy_f64(&p).map_err(fail)?;
+                let (vs, v) = read_npy_f64(&p).map_err(|e| fail(e.0))?;
                 if vs != ds {
                     return Err(fail(format!(
                         "velocities.npy has shape {vs:?}, displacements {ds:?}"

@@ -137,7 +137,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             json["numpy"].as_str().unwrap_or("?"),
             json["blas"].as_str().unwrap_or("?")
         );
-        let (_, reference) = granlat::io::read_npy_f64(&out_w)?;
+        let (_, reference) = granlat::io::read_npy_f64(&out_w).map_err(|e| e.0)?;
         let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for (a, b) in w.iter().zip(&reference) {
             max_dev = max_dev.max((a - b).abs() / scale);

@@ -49,14 +49,22 @@ pub fn encode(grains: &[[f64; 3]]) -> Vec<u8> {
     out
 }
 
+/// Bytes that are not a strobe-grains file ([`decode`]): what is wrong with them.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct BadGrainsFile(pub String);
+
 /// The grains of [`encode`]'s bytes, or why they cannot be read.
-pub fn decode(bytes: &[u8]) -> Result<Vec<[f64; 3]>, String> {
+pub fn decode(bytes: &[u8]) -> Result<Vec<[f64; 3]>, BadGrainsFile> {
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
-        return Err("not a granlat strobe-grains file".into());
+        return Err(BadGrainsFile("not a granlat strobe-grains file".into()));
     }
     let n = u64::from_le_bytes(bytes[8..16].try_into().unwrap_or([0; 8])) as usize;
     if bytes.len() != 16 + 12 * n {
-        return Err(format!("{} bytes for {n} grains", bytes.len()));
+        return Err(BadGrainsFile(format!(
+            "{} bytes for {n} grains",
+            bytes.len()
+        )));
     }
     let f = |i: usize| {
         let b = &bytes[16 + 4 * i..20 + 4 * i];

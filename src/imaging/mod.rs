@@ -96,9 +96,15 @@ pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, ImageError> {
         })
         .collect();
     let order =
-        time_order(&names).map_err(|why| ImageError::Order(dir.display().to_string(), why))?;
+        time_order(&names).map_err(|why| ImageError::Order(dir.display().to_string(), why.0))?;
     Ok(order.into_iter().map(|i| files[i].clone()).collect())
 }
+
+/// Frame names that do not make one series in time order ([`time_order`]): why, and how
+/// to name them.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct UnorderedFrames(pub String);
 
 /// The time order of frame file names: each name's last run of digits before its
 /// extension is its frame number, the rest of the name (prefix and suffix; the extension
@@ -114,7 +120,7 @@ pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, ImageError> {
 /// assert!(time_order(&["f_1.png", "f_01.png"].map(String::from)).is_err()); // one number twice
 /// assert!(time_order(&["f_1.png", "f_2.png", "f_4.png"].map(String::from)).is_err()); // a gap
 /// ```
-pub fn time_order(names: &[String]) -> Result<Vec<usize>, String> {
+pub fn time_order(names: &[String]) -> Result<Vec<usize>, UnorderedFrames> {
     if names.len() == 1 {
         return Ok(vec![0]);
     }
@@ -128,25 +134,28 @@ pub fn time_order(names: &[String]) -> Result<Vec<usize>, String> {
         };
         let bytes = name.as_bytes();
         let Some(end) = bytes.iter().rposition(u8::is_ascii_digit).map(|e| e + 1) else {
-            return Err(format!(
+            return Err(UnorderedFrames(format!(
                 "{name} has no frame number: name the frames by their strobe index (frame_00000.png, frame_00001.png, ...)"
-            ));
+            )));
         };
         let start = bytes[..end]
             .iter()
             .rposition(|b| !b.is_ascii_digit())
             .map_or(0, |s| s + 1);
-        let number: u128 = name[start..end]
-            .parse()
-            .map_err(|_| format!("{name}: its frame number {} is too long", &name[start..end]))?;
+        let number: u128 = name[start..end].parse().map_err(|_| {
+            UnorderedFrames(format!(
+                "{name}: its frame number {} is too long",
+                &name[start..end]
+            ))
+        })?;
         parts.push((&name[..start], number, &name[end..]));
     }
     let (p0, _, s0) = parts[0];
     if let Some(i) = parts.iter().position(|&(p, _, s)| (p, s) != (p0, s0)) {
-        return Err(format!(
+        return Err(UnorderedFrames(format!(
             "{} and {} are frames of two series (their names differ outside the frame number): give a folder of one series",
             names[0], names[i]
-        ));
+        )));
     }
     let mut order: Vec<usize> = (0..names.len()).collect();
     order.sort_by_key(|&i| parts[i].1);
@@ -154,16 +163,16 @@ pub fn time_order(names: &[String]) -> Result<Vec<usize>, String> {
     for w in order.windows(2) {
         let (a, b) = (parts[w[0]].1, parts[w[1]].1);
         if a == b {
-            return Err(format!(
+            return Err(UnorderedFrames(format!(
                 "{} and {} carry one frame number: remove one",
                 names[w[0]], names[w[1]]
-            ));
+            )));
         }
         if b - a != step {
-            return Err(format!(
+            return Err(UnorderedFrames(format!(
                 "the frame numbers jump from {a} ({}) to {b} ({}) where the others step by {step}: the frames are taken as evenly strobed, so give the missing frames or renumber them",
                 names[w[0]], names[w[1]]
-            ));
+            )));
         }
     }
     Ok(order)

@@ -419,11 +419,23 @@ pub fn write_npy_f64(
     Ok(())
 }
 
+/// A file that is not a float64 NPY array ([`read_npy_f64`]): the path, what is wrong and
+/// how to save it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct NpyError(pub String);
+
 /// Read a little-endian float64 C-order NPY file (format 1.x or 2.x, as numpy.save
 /// writes it): its shape and data.
-pub fn read_npy_f64(path: &Path) -> Result<(Vec<usize>, Vec<f64>), String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let bad = |why: &str| format!("{} is not a float64 NPY array ({why})", path.display());
+pub fn read_npy_f64(path: &Path) -> Result<(Vec<usize>, Vec<f64>), NpyError> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| NpyError(format!("cannot read {}: {e}", path.display())))?;
+    let bad = |why: &str| {
+        NpyError(format!(
+            "{} is not a float64 NPY array ({why})",
+            path.display()
+        ))
+    };
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err(bad("no NPY magic"));
     }
