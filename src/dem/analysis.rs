@@ -349,7 +349,10 @@ pub fn analyse_frames(
             let from = if peaks_from == wanted {
                 format!("peaks from the {}", peaks_from.name())
             } else {
-                "peaks from the camera: the run kept no grains/".to_string()
+                match strobes {
+                    None => "peaks from the camera: the run kept no grains/".to_string(),
+                    Some(_) => "peaks from the camera: the grains of some strobes are neither in grains/ nor measured in trajectory/ on this image lattice".to_string(),
+                }
             };
             let block =
                 incommensurate.map_or(String::new(), |why| format!(", an open block: {why}"));

@@ -231,18 +231,15 @@ pub fn grain_trajectory(
     // of its origin (a longer record's tracker averages over more frames): another
     // tracker, or another reference frame, may label the sites differently. The shift
     // moves every displacement by the same Δf = L⁻¹ (o_now − o_then) (lattice units).
-    let shift = match earlier {
-        None => [0.0, 0.0],
-        Some(e) => {
-            if !strobes.covers(samples) || e.size != camera.size || e.sites != camera.sites {
-                return None;
-            }
-            origin_shift(lattice_record(e), lattice_record(camera))?
-        }
-    };
-    if !strobes.covers(samples) {
+    if !strobes.covers(samples)
+        || earlier.is_some_and(|e| e.size != camera.size || e.sites != camera.sites)
+    {
         return None;
     }
+    let shift = match earlier {
+        None => [0.0, 0.0],
+        Some(e) => origin_shift(lattice_record(e), lattice_record(camera))?,
+    };
     let mut disp = Vec::with_capacity(samples * 2 * nsites);
     let mut last: Vec<Option<[f64; 2]>> = vec![None; nsites];
     let mut missing = vec![0; samples];
