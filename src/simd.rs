@@ -60,6 +60,11 @@ impl Level {
         }
     }
 
+    /// This level, or the widest the CPU has if that is narrower: what may run.
+    pub fn supported(self) -> Level {
+        self.min(detected())
+    }
+
     /// The level a `#[target_feature(enable = F)]` build needs (at compile time in
     /// `kernel!`: an unknown feature does not compile).
     pub const fn of_feature(feature: &str) -> Level {
@@ -124,7 +129,7 @@ pub fn requested() -> Result<Option<Level>, UnknownLevel> {
 pub fn level() -> Level {
     static LEVEL: OnceLock<Level> = OnceLock::new();
     *LEVEL.get_or_init(|| match requested() {
-        Ok(Some(cap)) => cap.min(detected()),
+        Ok(Some(cap)) => cap.supported(),
         Ok(None) => detected(),
         Err(_) => Level::Portable,
     })
@@ -154,7 +159,7 @@ macro_rules! kernel {
     ) => {
         $(#[$attr])*
         $vis fn $name<$($gp)*>($lv: $crate::simd::Level $(, $arg: $ty)*) $(-> $ret)? {
-            let $lv = $lv.min($crate::simd::detected());
+            let $lv = $lv.supported();
             $crate::simd::kernel!(
                 @wide $lv [$($feat)+] [$($gp)*] [$($arg: $ty),*] [$($ret)?] $body [$($ga)*]
             );

@@ -27,6 +27,11 @@ use std::f64::consts::PI;
 /// Phase bins of the centre of mass's profile ([`BulkSummary::com_profile_d`]): 10° each.
 pub const PROFILE_BINS: usize = 36;
 
+/// The phase (degrees) of the profile's bin `b`: 360° (b + ½)/[`PROFILE_BINS`].
+pub fn profile_phase_deg(b: usize) -> f64 {
+    360.0 * (b as f64 + 0.5) / PROFILE_BINS as f64
+}
+
 /// A mean over drive periods and its standard error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Mean {
@@ -36,22 +41,29 @@ pub struct Mean {
     pub stderr: f64,
 }
 
+/// The finite values' count, mean and sample variance (0 with one value); None without
+/// any.
+pub fn moments(values: impl IntoIterator<Item = f64>) -> Option<(usize, f64, f64)> {
+    let v: Vec<f64> = values.into_iter().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 {
+        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    Some((v.len(), mean, var))
+}
+
 impl Mean {
     fn of(values: &[f64]) -> Option<Mean> {
-        let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-        if v.is_empty() {
-            return None;
-        }
-        let n = v.len() as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        let var = if v.len() > 1 {
-            v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
-        } else {
-            0.0
-        };
+        let (n, mean, var) = moments(values.iter().copied())?;
         Some(Mean {
             mean,
-            stderr: (var / n).sqrt(),
+            stderr: (var / n as f64).sqrt(),
         })
     }
 }
@@ -97,6 +109,25 @@ mod nan_as_null {
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
         let v: Vec<Option<f64>> = Vec::deserialize(d)?;
         Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+    }
+}
+
+impl BulkSummary {
+    /// The observable summary.json names `key` (`horizontal_ke`, `vertical_ke`,
+    /// `rotational_ke`, `takeoff_deg`, `landing_deg`, `com_apex_d`, `max_overlap_d`,
+    /// `max_plate_overlap_d`); None for another key or an observable not measured.
+    pub fn get(&self, key: &str) -> Option<Mean> {
+        match key {
+            "horizontal_ke" => self.horizontal_ke,
+            "vertical_ke" => self.vertical_ke,
+            "rotational_ke" => self.rotational_ke,
+            "takeoff_deg" => self.takeoff_deg,
+            "landing_deg" => self.landing_deg,
+            "com_apex_d" => self.com_apex_d,
+            "max_overlap_d" => self.max_overlap_d,
+            "max_plate_overlap_d" => self.max_plate_overlap_d,
+            _ => None,
+        }
     }
 }
 
@@ -181,8 +212,7 @@ pub fn summarize(trace: &[TraceRow], omega: f64, skip: usize) -> Option<BulkSumm
         per.apex
             .push(own.iter().map(|&i| span[i].com_z).fold(f64::MIN, f64::max));
         for (b, slot) in per.profile.iter_mut().enumerate() {
-            let at = 360.0 * (b as f64 + 0.5) / PROFILE_BINS as f64;
-            if let Some(z) = between(&rows, omega, k, at) {
+            if let Some(z) = between(&rows, omega, k, profile_phase_deg(b)) {
                 slot.0 += z;
                 slot.1 += 1;
             }
@@ -259,6 +289,27 @@ mod tests {
     use super::*;
     use crate::dem::Agitation;
 
+    /// A trace sample at `time` with the centre of mass at `com_z`, the plate's `load`
+    /// and the largest grain overlap `max_overlap`; energies ¼, ½, ⅛ and a plate overlap
+    /// of 0.02.
+    fn row(time: f64, com_z: f64, load: f64, max_overlap: f64) -> TraceRow {
+        TraceRow {
+            time,
+            plate_z: 0.0,
+            com_z,
+            kinetic_per_grain: 0.0,
+            drive_omega: None,
+            agitation: Some(Agitation {
+                horizontal: 0.25,
+                vertical: 0.5,
+                rotational: 0.125,
+                plate_load: load,
+                max_overlap,
+                max_plate_overlap: 0.02,
+            }),
+        }
+    }
+
     /// A synthetic trace: the load a square wave (on the plate from `land` to `off` + 360
     /// degrees) with a rattle (a two-sample lift-off at 5°), known energies; the summary
     /// returns the flight's ends to the sampling's linear interpolation (the rounding of
@@ -274,21 +325,8 @@ mod tests {
                 let t = (s as f64 + 0.5) / per as f64;
                 let phi = (360.0 * t) % 360.0;
                 let on = !(off..land).contains(&phi) && !(5.0..7.0).contains(&phi);
-                TraceRow {
-                    time: t,
-                    plate_z: 0.0,
-                    com_z: 2.0 + (phi * PI / 180.0).sin(),
-                    kinetic_per_grain: 0.0,
-                    drive_omega: None,
-                    agitation: Some(Agitation {
-                        horizontal: 0.25,
-                        vertical: 0.5,
-                        rotational: 0.125,
-                        plate_load: if on { 1.0 } else { 0.0 },
-                        max_overlap: 0.01,
-                        max_plate_overlap: 0.02,
-                    }),
-                }
+                let load = if on { 1.0 } else { 0.0 };
+                row(t, 2.0 + (phi * PI / 180.0).sin(), load, 0.01)
             })
             .collect();
         let b = summarize(&trace, omega, 1).unwrap();
@@ -318,21 +356,7 @@ mod tests {
     fn an_untraced_quantity_has_no_mean() {
         let omega = 2.0 * PI;
         let trace: Vec<TraceRow> = (0..360 * 3)
-            .map(|s| TraceRow {
-                time: (s as f64 + 0.5) / 360.0,
-                plate_z: 0.0,
-                com_z: 1.0,
-                kinetic_per_grain: 0.0,
-                drive_omega: None,
-                agitation: Some(Agitation {
-                    horizontal: 0.25,
-                    vertical: 0.5,
-                    rotational: 0.125,
-                    plate_load: 1.0,
-                    max_overlap: f64::NAN,
-                    max_plate_overlap: 0.02,
-                }),
-            })
+            .map(|s| row((s as f64 + 0.5) / 360.0, 1.0, 1.0, f64::NAN))
             .collect();
         let b = summarize(&trace, omega, 0).unwrap();
         assert_eq!(b.max_overlap_d, None);
@@ -350,21 +374,7 @@ mod tests {
             (0..(per_period * 12.0) as usize)
                 .map(|s| {
                     let t = (s as f64 + offset) / per_period;
-                    TraceRow {
-                        time: t,
-                        plate_z: 0.0,
-                        com_z: 2.0 + (omega * t).sin(),
-                        kinetic_per_grain: 0.0,
-                        drive_omega: None,
-                        agitation: Some(Agitation {
-                            horizontal: 0.0,
-                            vertical: 0.0,
-                            rotational: 0.0,
-                            plate_load: 1.0,
-                            max_overlap: 0.0,
-                            max_plate_overlap: 0.0,
-                        }),
-                    }
+                    row(t, 2.0 + (omega * t).sin(), 1.0, 0.0)
                 })
                 .collect()
         };

@@ -205,7 +205,7 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
             "{style} {:.17e} {:.17e} {:.17e} {:.17e}",
             pl.kn, pl.kt, pl.gamma_n, pl.gamma_t
         );
-        region_drive(&mut inp, scene, p, m, &coeffs, settle, total);
+        region_drive(&mut inp, scene, p, m, &coeffs, [per, settle, total]);
         return Deck {
             input: inp,
             data,
@@ -275,8 +275,7 @@ fn region_drive(
     p: &super::Params,
     m: super::Modulation,
     coeffs: &str,
-    settle: u64,
-    total: u64,
+    [per, settle, total]: [u64; 3],
 ) {
     let d = &scene.dem;
     let quarter = 0.5 * PI / p.omega;
@@ -304,7 +303,6 @@ fn region_drive(
     );
     let wall = |mu: f64| format!("fix plate all wall/gran/region {coeffs} {mu} 1 region plate");
     let _ = writeln!(inp, "{}", wall(d.plate.friction));
-    let per = (2.0 * PI / p.omega / p.dt).round().max(1.0) as u64;
     trace(inp, scene, p, per);
     // Steps (counted from the start of the settling) of granlat's drive time t.
     let step = |t: f64| settle + ((t + quarter) / p.dt).round().max(0.0) as u64;

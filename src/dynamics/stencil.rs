@@ -492,10 +492,7 @@ fn rows_at(
     out: &mut [[f64; 2]],
 ) {
     #[cfg(target_arch = "x86_64")]
-    if let (Law::Square(k1, c), true) = (
-        *law,
-        level.min(crate::simd::detected()) >= crate::simd::Level::Avx,
-    ) {
+    if let (Law::Square(k1, c), true) = (*law, level.supported() >= crate::simd::Level::Avx) {
         let kcs = [k1, c, scale.factor, scale.diag];
         // SAFETY: the CPU has AVX (checked just above).
         return unsafe {

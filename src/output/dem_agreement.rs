@@ -15,7 +15,7 @@
 use super::dem::DemSummary;
 use super::dem_tables::{dem_scene_files, lammps_dir};
 use super::OutputError;
-use crate::dem::bulk::{BulkSummary, Mean, PROFILE_BINS};
+use crate::dem::bulk::{moments, profile_phase_deg, BulkSummary, PROFILE_BINS};
 use crate::dem::scene::DemScene;
 use crate::io::{self, num, Csv};
 use crate::plot::agreement::Profile;
@@ -60,18 +60,6 @@ const OBSERVABLES: [(&str, &str, &str, f64, bool); 6] = [
 /// The COM profile's tolerance: this fraction of the layer's depth, in every bin.
 const PROFILE_TOLERANCE: f64 = 0.02;
 
-fn get(b: &BulkSummary, key: &str) -> Option<Mean> {
-    match key {
-        "horizontal_ke" => b.horizontal_ke,
-        "vertical_ke" => b.vertical_ke,
-        "rotational_ke" => b.rotational_ke,
-        "takeoff_deg" => b.takeoff_deg,
-        "landing_deg" => b.landing_deg,
-        "com_apex_d" => b.com_apex_d,
-        _ => None,
-    }
-}
-
 /// The mean over seeds, the seeds' spread (sample standard deviation; 0 with one seed)
 /// and the seeds counted, of the finite values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,21 +75,11 @@ pub struct OverSeeds {
 impl OverSeeds {
     /// Of `values` (non-finite ones left out); None without any.
     pub fn of(values: impl IntoIterator<Item = f64>) -> Option<OverSeeds> {
-        let v: Vec<f64> = values.into_iter().filter(|x| x.is_finite()).collect();
-        if v.is_empty() {
-            return None;
-        }
-        let n = v.len() as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        let spread = if v.len() > 1 {
-            (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-        } else {
-            0.0
-        };
+        let (seeds, mean, var) = moments(values)?;
         Some(OverSeeds {
             mean,
-            spread,
-            seeds: v.len(),
+            spread: var.sqrt(),
+            seeds,
         })
     }
 
@@ -159,18 +137,25 @@ pub fn agreement_table(models: &Path, results: &Path) -> Result<(), OutputError>
     let out = results.join(DIR);
     io::ensure_dir(&out)?;
     write_csv(&out, &native, &lammps)?;
-    let md = report(&native, &lammps, &missing, depth);
+    let (pn, pl) = (profile(&native), profile(&lammps));
+    // Per phase, (Δ, chaos) where both engines have the phase.
+    let gaps: Vec<Option<(f64, f64)>> = pn
+        .iter()
+        .zip(&pl)
+        .map(|(a, l)| Some(difference((*a)?, (*l)?)))
+        .collect();
+    let md = report(&native, &lammps, &gaps, &missing, depth);
     io::write_atomic(&out.join("agreement.md"), md.as_bytes())?;
-    let profiles: Vec<Profile> = [("granlat", &native), ("LAMMPS", &lammps)]
+    let profiles: Vec<Profile> = [("granlat", &native, &pn), ("LAMMPS", &lammps, &pl)]
         .into_iter()
-        .filter(|(_, runs)| !runs.is_empty())
-        .map(|(engine, runs)| Profile {
+        .filter(|(_, runs, _)| !runs.is_empty())
+        .map(|(engine, runs, over_seeds)| Profile {
             label: format!("{engine} ({} seeds; band ± the seeds' spread)", runs.len()),
-            points: profile(runs)
+            points: over_seeds
                 .iter()
                 .enumerate()
                 .map(|(b, s)| {
-                    let phase = (b as f64 + 0.5) * 360.0 / PROFILE_BINS as f64;
+                    let phase = profile_phase_deg(b);
                     s.map_or((phase, f64::NAN, 0.0), |s| (phase, s.mean, s.spread))
                 })
                 .collect(),
@@ -178,19 +163,12 @@ pub fn agreement_table(models: &Path, results: &Path) -> Result<(), OutputError>
         .collect();
     let difference = crate::plot::agreement::Difference {
         label: "LAMMPS − granlat (mean over seeds)".into(),
-        points: profile(&native)
+        points: gaps
             .iter()
-            .zip(&profile(&lammps))
             .enumerate()
-            .map(|(b, (a, l))| {
-                let phase = (b as f64 + 0.5) * 360.0 / PROFILE_BINS as f64;
-                match (a, l) {
-                    (Some(a), Some(l)) => {
-                        let (d, chaos) = difference(*a, *l);
-                        (phase, d, chaos)
-                    }
-                    _ => (phase, f64::NAN, 0.0),
-                }
+            .map(|(b, g)| {
+                let (d, chaos) = g.unwrap_or((f64::NAN, 0.0));
+                (profile_phase_deg(b), d, chaos)
             })
             .collect(),
         tolerance: PROFILE_TOLERANCE * depth,
@@ -228,7 +206,7 @@ fn write_csv(out: &Path, native: &Runs, lammps: &Runs) -> Result<(), OutputError
         for (scene, b) in runs {
             let mut cells = vec![scene.clone(), engine.to_string()];
             for o in OBSERVABLES {
-                let m = get(b, o.0);
+                let m = b.get(o.0);
                 cells.push(num(m.map_or(f64::NAN, |m| m.mean)));
                 cells.push(num(m.map_or(f64::NAN, |m| m.stderr)));
             }
@@ -242,7 +220,13 @@ fn write_csv(out: &Path, native: &Runs, lammps: &Runs) -> Result<(), OutputError
 }
 
 /// agreement.md's text (module docs).
-fn report(native: &Runs, lammps: &Runs, missing: &[String], depth: f64) -> String {
+fn report(
+    native: &Runs,
+    lammps: &Runs,
+    gaps: &[Option<(f64, f64)>],
+    missing: &[String],
+    depth: f64,
+) -> String {
     let mut md = String::from(
         "# The bundled DEM against LAMMPS on one driven layer\n\n\
          Written by `granlat reproduce --tables` from the `dem_lammps_agreement_*` runs \
@@ -263,8 +247,8 @@ fn report(native: &Runs, lammps: &Runs, missing: &[String], depth: f64) -> Strin
     md += "| observable | granlat | LAMMPS | Δ | tolerance | within tolerance | chaos (2σ) | within chaos |\n\
            |---|---|---|---|---|---|---|---|\n";
     for (key, heading, unit, tol, relative) in OBSERVABLES {
-        let a = OverSeeds::of(native.iter().filter_map(|r| get(&r.1, key)).map(|m| m.mean));
-        let b = OverSeeds::of(lammps.iter().filter_map(|r| get(&r.1, key)).map(|m| m.mean));
+        let a = OverSeeds::of(native.iter().filter_map(|r| r.1.get(key)).map(|m| m.mean));
+        let b = OverSeeds::of(lammps.iter().filter_map(|r| r.1.get(key)).map(|m| m.mean));
         let (Some(a), Some(b)) = (a, b) else {
             md += &format!("| {heading} ({unit}) | — | — | — | — | — | — | — |\n");
             continue;
@@ -300,20 +284,15 @@ fn report(native: &Runs, lammps: &Runs, missing: &[String], depth: f64) -> Strin
             if d.abs() <= chaos { "yes" } else { "**no**" }
         );
     }
-    let (pa, pb) = (profile(native), profile(lammps));
-    let bins: Vec<(usize, f64, f64)> = pa
+    let bins: Vec<(usize, f64, f64)> = gaps
         .iter()
-        .zip(&pb)
         .enumerate()
-        .filter_map(|(k, (a, b))| {
-            let (d, chaos) = difference((*a)?, (*b)?);
-            Some((k, d, chaos))
-        })
+        .filter_map(|(k, g)| g.map(|(d, chaos)| (k, d, chaos)))
         .collect();
     if let Some(&(k, d, chaos)) = bins.iter().max_by(|x, y| x.1.abs().total_cmp(&y.1.abs())) {
         let tol = PROFILE_TOLERANCE * depth;
         let beyond = bins.iter().filter(|b| b.1.abs() > b.2).count();
-        let phase = (k as f64 + 0.5) * 360.0 / PROFILE_BINS as f64;
+        let phase = profile_phase_deg(k);
         md +=
             &format!(
             "\nCentre of mass against the drive phase (at {PROFILE_BINS} phases {}° apart, each \

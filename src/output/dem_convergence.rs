@@ -63,19 +63,6 @@ const OBSERVABLES: [(&str, &str, &str, bool); 7] = [
     ("max_overlap_d", "largest overlap", "d", false),
 ];
 
-fn get(b: &BulkSummary, key: &str) -> Option<Mean> {
-    match key {
-        "horizontal_ke" => b.horizontal_ke,
-        "vertical_ke" => b.vertical_ke,
-        "rotational_ke" => b.rotational_ke,
-        "takeoff_deg" => b.takeoff_deg,
-        "landing_deg" => b.landing_deg,
-        "com_apex_d" => b.com_apex_d,
-        "max_overlap_d" => b.max_overlap_d,
-        _ => None,
-    }
-}
-
 const NAN: Mean = Mean {
     mean: f64::NAN,
     stderr: f64::NAN,
@@ -184,11 +171,11 @@ pub fn convergence_table(models: &Path, results: &Path) -> Result<(), OutputErro
         );
         let is_reference = reference.is_some_and(|r| std::ptr::eq(run, r));
         for (key, _, _, relative) in OBSERVABLES {
-            let m = get(&run.bulk, key).unwrap_or(NAN);
+            let m = run.bulk.get(key).unwrap_or(NAN);
             cells.push(num(m.mean));
             cells.push(num(m.stderr));
             md += &format!(" {:.4} ± {:.4}", m.mean, m.stderr);
-            match reference.and_then(|r| get(&r.bulk, key)) {
+            match reference.and_then(|r| r.bulk.get(key)) {
                 Some(r) if !is_reference => {
                     let d = departure(m, r, relative);
                     md += &if relative {
@@ -208,16 +195,18 @@ pub fn convergence_table(models: &Path, results: &Path) -> Result<(), OutputErro
             cells.iter().map(|c| c as &dyn std::fmt::Display).collect();
         csv.row(&cells_ref);
         if let Some(r) = reference {
-            let ratio = |key: &str| match (get(&run.bulk, key), get(&r.bulk, key)) {
+            let ratio = |key: &str| match (run.bulk.get(key), r.bulk.get(key)) {
                 (Some(m), Some(r)) => (m.mean / r.mean, m.stderr / r.mean),
                 _ => (f64::NAN, f64::NAN),
             };
             let pair = |key: &str| {
-                get(&run.bulk, key).map_or((f64::NAN, f64::NAN), |m| (m.mean, m.stderr))
+                run.bulk
+                    .get(key)
+                    .map_or((f64::NAN, f64::NAN), |m| (m.mean, m.stderr))
             };
             let shifted = |key: &str| {
                 let (m, e) = pair(key);
-                (m - get(&r.bulk, key).map_or(f64::NAN, |r| r.mean), e)
+                (m - r.bulk.get(key).map_or(f64::NAN, |r| r.mean), e)
             };
             points.push(Point {
                 kind: run.kind(),
@@ -240,7 +229,7 @@ pub fn convergence_table(models: &Path, results: &Path) -> Result<(), OutputErro
     io::write_atomic(&out.join("convergence.md"), md.as_bytes())?;
     let reference_phases = ["takeoff_deg", "landing_deg"].map(|key| {
         reference
-            .and_then(|r| get(&r.bulk, key))
+            .and_then(|r| r.bulk.get(key))
             .map_or(f64::NAN, |m| m.mean)
     });
     let title = "DEM bulk against k_n (● Bizon t_c/8, □ constant e, × finer step; ± 1 s.e.)";

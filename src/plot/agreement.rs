@@ -95,11 +95,7 @@ fn draw_profiles<DB: DrawingBackend>(
             .copied()
             .filter(|q| q.1.is_finite())
             .collect();
-        let band: Vec<(f64, f64)> = finite
-            .iter()
-            .map(|q| (q.0, q.1 + q.2))
-            .chain(finite.iter().rev().map(|q| (q.0, q.1 - q.2)))
-            .collect();
+        let band = band(&finite, |q| (q.1 + q.2, q.1 - q.2));
         chart
             .draw_series(std::iter::once(Polygon::new(
                 band,
@@ -116,6 +112,19 @@ fn draw_profiles<DB: DrawingBackend>(
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
     }
     super::legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+/// The outline of a band over `points` (φ first): out along the upper edge, back along
+/// the lower, `edges(q)` = (upper, lower).
+fn band(
+    points: &[(f64, f64, f64)],
+    edges: impl Fn(&(f64, f64, f64)) -> (f64, f64),
+) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .map(|q| (q.0, edges(q).0))
+        .chain(points.iter().rev().map(|q| (q.0, edges(q).1)))
+        .collect()
 }
 
 fn draw_difference<DB: DrawingBackend>(
@@ -147,11 +156,7 @@ fn draw_difference<DB: DrawingBackend>(
         .axis_desc_style(super::font(20))
         .draw()
         .map_err(text)?;
-    let band: Vec<(f64, f64)> = finite
-        .iter()
-        .map(|q| (q.0, q.2))
-        .chain(finite.iter().rev().map(|q| (q.0, -q.2)))
-        .collect();
+    let band = band(&finite, |q| (q.2, -q.2));
     chart
         .draw_series(std::iter::once(Polygon::new(
             band,

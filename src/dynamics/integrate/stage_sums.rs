@@ -241,7 +241,7 @@ fn error_sums_at(
         return error_sums_lanes::<1>(c, y, w, e, f);
     }
     #[cfg(target_arch = "x86_64")]
-    if level.min(crate::simd::detected()) >= crate::simd::Level::Avx {
+    if level.supported() >= crate::simd::Level::Avx {
         // SAFETY: the CPU has AVX (checked just above).
         return unsafe { error_sums_avx(c, y, w, e, f) };
     }
