@@ -68,6 +68,7 @@ pub mod output;
 pub mod plan;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod remedy;
 pub mod rng;
 pub mod roundtrip;
 pub mod scene;

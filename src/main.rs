@@ -77,12 +77,12 @@ fn signal_guard() {
 }
 
 /// The tests' fault injection, from the environment: `GRANLAT_TEST_WRITE_PAUSE_MS` holds
-/// every atomic write that long before its rename (the signal tests interrupt one),
-/// `GRANLAT_TEST_DEM_FAIL_AT_STEP` makes a DEM run fail as unstable at that step.
+/// every atomic write that long before its rename (the signal tests interrupt one);
+/// `GRANLAT_TEST_DEM_FAIL_AT_STEP` (read by `granlat dem`, cli/dem.rs) makes a DEM run
+/// fail as unstable at that step.
 fn fault_injection() {
     let number = |key: &str| std::env::var(key).ok().and_then(|v| v.parse::<u64>().ok());
     if let Some(ms) = number("GRANLAT_TEST_WRITE_PAUSE_MS") {
         granlat::io::set_write_pause(ms);
     }
-    granlat::output::dem::fail_at_step(number("GRANLAT_TEST_DEM_FAIL_AT_STEP"));
 }

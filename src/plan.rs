@@ -433,7 +433,7 @@ impl fmt::Display for DemPlan {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "dem: {} — {} grains, {} steps of {} √(d/g) = t_c/{} ({} s), {} drive periods (estimated {} at {} ns per grain-step on two threads; `granlat dem` runs it, LAMMPS through --export-lammps)",
+            "dem: {} — {} grains, {} steps of {} √(d/g) = t_c/{} ({} s), {} drive periods (estimated {} at {} ns per grain-step on two threads; `granlat dem` runs it, LAMMPS through `granlat dem --export-lammps`)",
             Tier::Dem,
             self.grains,
             self.steps,

@@ -276,3 +276,50 @@ fn the_core_names_no_file_schema() {
     }
     assert!(checked >= 40, "only {checked} core files found");
 }
+
+/// Law: the library speaks no front end's words. No string in src/ outside the command
+/// line (cli/, main.rs) and the benchmarks names a command-line flag (`--out`) unless it
+/// spells out the command the flag belongs to (`granlat dem SCENE --export-lammps DIR`):
+/// a library error names an option as the library spells it (`depth_max`) and its fix
+/// as a remedy (granlat::remedy), and each front end says them in its own words
+/// (`--depth-max`, `--overwrite`; Python's `depth_max`, `overwrite=True`).
+#[test]
+fn the_library_speaks_no_flags() {
+    // A flag: `--` then a letter, at the start of the text or after a space, `(` or `` ` ``.
+    let flags = |lit: &str| -> Vec<usize> {
+        lit.match_indices("--")
+            .map(|(i, _)| i)
+            .filter(|&i| {
+                let after = lit[i + 2..].chars().next();
+                let before = lit[..i].chars().last();
+                after.is_some_and(|c| c.is_ascii_lowercase())
+                    && before.is_none_or(|c| " (`".contains(c))
+            })
+            .collect()
+    };
+    let mut found = Vec::new();
+    let mut strings = 0;
+    for (m, code) in modules() {
+        let top = m.split("::").next().unwrap_or("");
+        if top == "cli" || top == "bench" {
+            continue;
+        }
+        for line in code.lines() {
+            // The odd pieces between double quotes: the line's string literals.
+            for lit in line.split('"').skip(1).step_by(2) {
+                strings += 1;
+                for i in flags(lit) {
+                    if !lit[..i].contains("granlat ") {
+                        found.push(format!("{m}: \"{lit}\""));
+                    }
+                }
+            }
+        }
+    }
+    assert!(strings > 1000, "only {strings} strings read");
+    assert!(
+        found.is_empty(),
+        "flags in library strings:\n{}",
+        found.join("\n")
+    );
+}

@@ -46,6 +46,45 @@ pub fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A library error with its remedy and options in Python's words ([`WORDS`]) as a
+/// ValueError.
+pub fn remedied(e: impl granlat::remedy::Remedied) -> PyErr {
+    PyValueError::new_err(e.said(&WORDS))
+}
+
+/// The Python package's words for the library's remedies and options: its keywords
+/// (an option is its keyword as the library names it).
+pub const WORDS: granlat::remedy::Words = granlat::remedy::Words {
+    remedy: remedy_words,
+    option: str::to_string,
+};
+
+/// A library remedy ([`granlat::remedy`]) in the Python package's words: its keywords.
+fn remedy_words(r: &granlat::remedy::Remedy) -> String {
+    use granlat::remedy::Remedy;
+    match r {
+        Remedy::NewOutputOrOverwrite => {
+            "give out= a new folder, or overwrite=True to replace it".into()
+        }
+        Remedy::OwnOutput => "give out= a folder of its own".into(),
+        Remedy::OutputFolder => "give out= a folder".into(),
+        Remedy::ContinueEndOrRestart => {
+            "give resume=True to continue it, or overwrite=True to start again".into()
+        }
+        Remedy::Continue => "resume=True continues it from its last checkpoint".into(),
+        Remedy::StartAfresh => {
+            "there is no interrupted run here to continue: call without resume=True to start".into()
+        }
+        Remedy::DeleteAndStartAfresh => "delete it and call without resume=True".into(),
+        Remedy::FreeBoundary => {
+            "track these frames with boundary=\"free\" (the largest block of sites the frames show)"
+                .into()
+        }
+        Remedy::MapColumn(role) => format!("map the column by columns={{\"{role}\": NAME}}"),
+        Remedy::RadiusColumn => "name the dump's radius column: radius_column=NAME".into(),
+    }
+}
+
 /// A serializable record (a summary.json, fit.json) as Python values: objects to dicts,
 /// arrays to lists, numbers to int or float.
 pub fn record<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {

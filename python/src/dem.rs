@@ -51,20 +51,8 @@ pub fn dem_run<'py>(
         ));
     }
     let start = Start::asked(&s, extend, false, resume, start_from);
-    if start.discards_checkpoint(&out) && !overwrite {
-        return Err(value_error(format!(
-            "{}: an interrupted run of this folder can be continued: give resume=True to continue it, or overwrite=True to start again",
-            out.join(granlat::output::dem::CHECKPOINT).display()
-        )));
-    }
-    granlat::io::claim::claim(
-        &out,
-        &granlat::output::dem::files(),
-        "dem",
-        &scene,
-        overwrite,
-    )
-    .map_err(value_error)?;
+    granlat::output::dem::claim_run(&scene, &out, &start, overwrite)
+        .map_err(|e| value_error(e.message(&scene, &crate::convert::WORDS)))?;
     let done = detached(py, |stop| {
         let mut bed = granlat::output::dem::pour(&s)?;
         let (mut last, mut seen) = (0u64, 0u64);
@@ -85,7 +73,8 @@ pub fn dem_run<'py>(
             }
             ControlFlow::Continue(())
         };
-        let run = granlat::output::dem::run_scene(&s, &text, &out, &mut bed, &start, &mut show);
+        let run =
+            granlat::output::dem::run_scene(&s, &text, &out, &mut bed, &start, &mut show, None);
         // The total is an estimate until the end: the last call says the run is done.
         if let (Ok(_), Some(cb)) = (&run, &progress) {
             let _ = Python::attach(|py| cb.call1(py, (seen, seen)).map(drop));
@@ -98,7 +87,7 @@ pub fn dem_run<'py>(
             "{}: the DEM run was stopped at step {step}; resume=True continues it from its last checkpoint (none is written before the first checkpoint period)",
             path.display()
         ))),
-        Err(e) => Err(value_error(e.message(&scene))),
+        Err(e) => Err(value_error(e.message(&scene, &crate::convert::WORDS))),
     }
 }
 

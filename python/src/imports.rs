@@ -125,8 +125,13 @@ pub fn import_lammps<'py>(
     existing(&dump)?;
     let text = std::fs::read_to_string(&dump)
         .map_err(|e| value_error(format!("{}: {e}", dump.display())))?;
-    let imp = detached(py, |_| atoms::from_dump(&text, &map, rate, b))?
-        .map_err(|e| value_error(format!("{}: {e}", dump.display())))?;
+    let imp = detached(py, |_| atoms::from_dump(&text, &map, rate, b))?.map_err(|e| {
+        value_error(format!(
+            "{}: {}",
+            dump.display(),
+            granlat::remedy::Remedied::said(&e, &crate::convert::WORDS)
+        ))
+    })?;
     let (stride, by, side) = (imp.stride, imp.unwrapped_by, imp.box_side);
     let d = report(py, imp.import)?;
     d.set_item("stride", stride)?;

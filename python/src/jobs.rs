@@ -21,7 +21,7 @@ use std::sync::{Arc, Mutex};
 
 /// The error of a job as Python's `ValueError` (its input, named, with the fix).
 fn job_error(e: jobs::JobError) -> PyErr {
-    value_error(e)
+    crate::convert::remedied(e)
 }
 
 /// Normal modes and the dispersion of a scene's lattice (`granlat dispersion`).
@@ -542,6 +542,6 @@ pub fn lammps_frames<'py>(
             radius_column,
         )
     })?
-    .map_err(value_error)?;
+    .map_err(crate::convert::remedied)?;
     stack(py, frames)
 }

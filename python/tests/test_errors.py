@@ -116,7 +116,7 @@ def test_job_arguments_are_checked(tmp_path):
 def test_a_chart_request_is_checked(tmp_path):
     forced = BATH.replace("[bath]", "[forcing]\nrate_hz = 3.6\ndepth = 0.3\n[bath]")
     s = granlat.Scene.from_toml(forced)
-    with pytest.raises(ValueError, match="depth-max"):
+    with pytest.raises(ValueError, match="depth_max"):
         granlat.excite(s, chart=dict(depth_max=2.0, rate_steps=4, depth_steps=4))
     with pytest.raises(ValueError, match="unknown key"):
         granlat.excite(s, chart=dict(depths=4))

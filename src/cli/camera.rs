@@ -48,7 +48,7 @@ pub struct TrackArgs {
     #[arg(long, value_name = "FILE")]
     pub lammps_dump: Option<PathBuf>,
     /// Height-map pixels per grain diameter (with --lammps-dump).
-    #[arg(long, default_value_t = 2.0, value_parser = super::positive)]
+    #[arg(long, default_value_t = 2.0, value_parser = super::pixels_per_diameter)]
     pub pixels_per_diameter: f64,
     /// Height of full scale above the lowest grain, in diameters (with --lammps-dump).
     #[arg(long, default_value_t = 12.0, value_parser = super::positive)]
@@ -153,7 +153,7 @@ pub fn track(args: &TrackArgs) -> Result<(), String> {
         ..granlat::jobs::TrackOptions::new(sample_hz)
     };
     let job = granlat::jobs::track(&frames, &options)
-        .map_err(|e| format!("{}: {e}", frames_path.display()))?;
+        .map_err(|e| format!("{}: {}", frames_path.display(), super::said(&e)))?;
     granlat::output::track::write(&job, &out).map_err(|e| e.to_string())?;
     let tracked = &job.tracked;
     let l = tracked.lattice;
@@ -205,7 +205,7 @@ fn frames_from_lammps(
         args.height,
         &args.radius_column,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| super::said(&e))?;
     granlat::output::frames::write_height_maps(&frames, dir).map_err(|e| e.to_string())?;
     println!(
         "{} LAMMPS dump frames -> height maps in {}",

@@ -67,7 +67,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         });
         super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
         let s = granlat::output::dem::from_lammps(&scene, deck, &out)
-            .map_err(|e| e.message(&args.scene))?;
+            .map_err(|e| e.message(&args.scene, &super::WORDS))?;
         println!(
             "{}: LAMMPS run of {} read back ({} strobes, {} ranks, {} s) -> {}: {}",
             scene.name,
@@ -82,7 +82,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     if args.reanalyse {
         super::claim(&out, &granlat::output::dem::files(), "dem", &args.scene)?;
-        let fail = |e: DemRunError| e.message(&args.scene);
+        let fail = |e: DemRunError| e.message(&args.scene, &super::WORDS);
         return match granlat::output::dem::reanalyse(&scene, &out).map_err(fail)? {
             Some(s) => {
                 println!("{}: {}", scene.name, s.analysis.note);
@@ -98,7 +98,8 @@ pub fn run(args: &Args) -> Result<(), String> {
     // bed).
     if let Some(dir) = &args.export_lammps {
         super::claim(dir, granlat::output::dem::LAMMPS_FILES, "dem", &args.scene)?;
-        let sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
+        let sys = granlat::output::dem::pour(&scene)
+            .map_err(|e| e.message(&args.scene, &super::WORDS))?;
         let deck = lammps::deck(&scene, &sys);
         for n in &deck.notes {
             eprintln!("warning: {n}");
@@ -119,22 +120,18 @@ pub fn run(args: &Args) -> Result<(), String> {
         args.start_from.clone(),
     );
     check_start(&args.scene, &out, &start)?;
-    let mut sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene))?;
+    let mut sys =
+        granlat::output::dem::pour(&scene).map_err(|e| e.message(&args.scene, &super::WORDS))?;
     let line = run_scene(&scene, &args.scene, &out, &mut sys, &start, !args.quiet)?;
     println!("{line}");
     Ok(())
 }
 
-/// The start rules of a run of the scene file `file` into `out`: an interrupted
-/// run's checkpoint is not discarded without `--overwrite`, and the outputs are claimed.
+/// The start rules of a run of the scene file `file` into `out`
+/// ([`granlat::output::dem::claim_run`]), in the command line's words.
 fn check_start(file: &Path, out: &Path, start: &Start) -> Result<(), String> {
-    if start.discards_checkpoint(out) && !super::overwrite() {
-        return Err(format!(
-            "{}: an interrupted run of this folder can be continued: give --resume to continue it, --finish to end it there, or --overwrite to start again",
-            out.join(granlat::output::dem::CHECKPOINT).display()
-        ));
-    }
-    super::claim(out, &granlat::output::dem::files(), "dem", file)
+    granlat::output::dem::claim_run(file, out, start, super::overwrite())
+        .map_err(|e| e.message(file, &super::WORDS))
 }
 
 /// Run a DEM scene file into `out` with a progress bar (unless `progress` is false);
@@ -166,8 +163,13 @@ pub fn run_scene(
         bar.set_position(steps);
         std::ops::ControlFlow::Continue(())
     };
-    let summary = granlat::output::dem::run_scene(scene, &text, out, sys, start, &mut show)
-        .map_err(|e| e.message(file))?;
+    // The tests' fault injection: a run that fails as unstable at this step.
+    let fail_at = std::env::var("GRANLAT_TEST_DEM_FAIL_AT_STEP")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok());
+    let summary =
+        granlat::output::dem::run_scene(scene, &text, out, sys, start, &mut show, fail_at)
+            .map_err(|e| e.message(file, &super::WORDS))?;
     bar.finish_and_clear();
     Ok(summary.line())
 }

@@ -32,7 +32,7 @@ pub fn run(args: &Args) -> Result<PathBuf, String> {
 /// variant into `out/SLUG/`), write every file into `out` and print one line per lattice.
 pub fn write(scene: &Scene, file: &Path, out: &Path, points: usize) -> Result<(), String> {
     let claim = granlat::output::run::claim(scene, Job::Dispersion, file, out, super::overwrite());
-    claim.map_err(|e| e.to_string())?;
+    claim.map_err(|e| super::said(&e))?;
     let runs = jobs::dispersion(scene, points).map_err(|e| e.to_string())?;
     let said = granlat::output::run::write(scene, out, &JobOutcome::Dispersion(runs), false);
     super::say(&said.map_err(|e| e.to_string())?);

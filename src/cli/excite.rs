@@ -56,7 +56,7 @@ pub(crate) fn write_all(scene: &Scene, out: &Path, args: &Args) -> Result<(), St
         depth_max: args.depth_max,
         depth_steps: args.depth_steps as usize,
     });
-    let runs = jobs::excite(scene, request.as_ref()).map_err(|e| e.to_string())?;
+    let runs = jobs::excite(scene, request.as_ref()).map_err(|e| super::said(&e))?;
     for ((e, dir), run) in jobs::each(scene).iter().zip(&dirs).zip(&runs) {
         let said = granlat::output::excite::write(&e.scene.name, run, dir);
         super::say(&said.map_err(|e| e.to_string())?);

@@ -145,7 +145,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             };
             let (text, out) = start(&a.dump, &a.out, "a LAMMPS text dump of the lattice's atoms")?;
             let imp = atoms::from_dump(&text, &columns, rate, a.boundary)
-                .map_err(|e| format!("{}: {e}", a.dump.display()))?;
+                .map_err(|e| format!("{}: {}", a.dump.display(), super::said(&e)))?;
             finish(
                 &imp.import,
                 &out,

@@ -15,6 +15,7 @@ pub mod simulate;
 pub mod spectrum;
 
 use clap::{Parser, Subcommand};
+use granlat::remedy::{Remedied, Remedy, Words};
 use granlat::scene::Scene;
 pub use granlat::schema::numbers::*;
 use std::path::{Path, PathBuf};
@@ -165,7 +166,39 @@ static OVERWRITE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool:
 /// `--overwrite` was given (see [`granlat::io::claim`]).
 pub(crate) fn claim(dir: &Path, outputs: &[&str], job: &str, input: &Path) -> Result<(), String> {
     let overwrite = OVERWRITE.load(std::sync::atomic::Ordering::Relaxed);
-    granlat::io::claim::claim(dir, outputs, job, input, overwrite).map_err(|e| e.to_string())
+    granlat::io::claim::claim(dir, outputs, job, input, overwrite).map_err(|e| said(&e))
+}
+
+/// An error with its remedy and options in the command line's words ([`WORDS`]).
+pub(crate) fn said(e: &impl Remedied) -> String {
+    e.said(&WORDS)
+}
+
+/// The command line's words for the library's remedies and options: flags.
+pub(crate) const WORDS: Words = Words {
+    remedy: remedy_words,
+    option: option_words,
+};
+
+/// An option as the command line spells it: `pixels_per_diameter` → `--pixels-per-diameter`.
+fn option_words(option: &str) -> String {
+    format!("--{}", option.replace('_', "-"))
+}
+
+/// A library remedy ([`granlat::remedy`]) in the command line's words: its flags.
+fn remedy_words(r: &Remedy) -> String {
+    match r {
+        Remedy::NewOutputOrOverwrite => "give --out a new folder, or --overwrite to replace it".into(),
+        Remedy::OwnOutput => "give --out a folder of its own".into(),
+        Remedy::OutputFolder => "give --out a folder".into(),
+        Remedy::ContinueEndOrRestart => "give --resume to continue it, --finish to end it there, or --overwrite to start again".into(),
+        Remedy::Continue => "continue it from its last checkpoint with --resume".into(),
+        Remedy::StartAfresh => "there is no interrupted run here to continue or end (--resume, --finish): run without them to start".into(),
+        Remedy::DeleteAndStartAfresh => "delete it and run without --resume".into(),
+        Remedy::FreeBoundary => "track these frames with --boundary free (the largest block of sites the frames show)".into(),
+        Remedy::MapColumn(role) => format!("map the column by --column {role}=NAME"),
+        Remedy::RadiusColumn => "name the dump's radius column: --radius-column NAME".into(),
+    }
 }
 
 /// Whether `--overwrite` was given.

@@ -67,9 +67,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         lindemann: args.lindemann,
     };
     let scene = match &args.dem_scene {
-        Some(p) => {
-            Some(predict::checking_scene(p, &drive, args.start_period).map_err(|e| e.to_string())?)
-        }
+        Some(p) => Some(
+            predict::checking_scene(p, &drive, args.start_period).map_err(|e| super::said(&e))?,
+        ),
         None => None,
     };
     let out = args

@@ -96,7 +96,11 @@ pub fn run(args: &Args) -> Result<(), String> {
             } else {
                 lattice_scene(file, &args.results, budget)
             };
-            let o = SceneOutcome::new(file, name, result, start.elapsed().as_secs_f64());
+            let seconds = start.elapsed().as_secs_f64();
+            let o = match result {
+                Ok((ran, jobs)) => SceneOutcome::ran(file, name, ran, jobs, seconds),
+                Err(e) => SceneOutcome::failed(file, name, e, seconds),
+            };
             if let Some(e) = &o.error {
                 eprintln!("granlat: error: {e}");
             }
@@ -181,7 +185,8 @@ fn dem_scene(file: &std::path::Path, results: &std::path::Path, budget: Option<f
         return (name, Ok((skipped, Vec::new())));
     }
     let run = || -> Result<String, String> {
-        let mut sys = granlat::output::dem::pour(&scene).map_err(|e| e.message(file))?;
+        let mut sys =
+            granlat::output::dem::pour(&scene).map_err(|e| e.message(file, &super::WORDS))?;
         let start = match &scene.dem.run.start_from {
             Some(f) => granlat::output::dem::Start::From(f.into()),
             None => granlat::output::dem::Start::Poured,

@@ -86,7 +86,7 @@ pub fn run_scene(
     let plans = jobs::plan(scene, opts.tier).map_err(|e| tag(e.to_string()))?;
     for p in &plans {
         granlat::output::run::claim(scene, p.job, file, out, super::overwrite())
-            .map_err(|e| tag(e.to_string()))?;
+            .map_err(|e| tag(super::said(&e)))?;
     }
     let options = jobs::RunOptions {
         simulate_tier: opts.tier,
@@ -110,6 +110,6 @@ struct Failed(String);
 
 impl From<jobs::JobError> for Failed {
     fn from(e: jobs::JobError) -> Failed {
-        Failed(e.to_string())
+        Failed(super::said(&e))
     }
 }

@@ -55,7 +55,7 @@ pub fn simulate_scene(
 ) -> Result<(), String> {
     let job = granlat::jobs::Job::Simulate;
     granlat::output::run::claim(scene, job, file, out, super::overwrite())
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| super::said(&e))?;
     granlat::output::simulate::simulate_scene(
         scene,
         out,

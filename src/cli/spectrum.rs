@@ -94,7 +94,7 @@ fn write(
     out: &Path,
 ) -> Result<(), String> {
     let written = granlat::output::spectrum::write(traj, frames, a_px, freqs, taper, out)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| super::said(&e))?;
     println!(
         "spectrum: kf_power.csv, kf_power.png, {} -> {}",
         written.join(", "),

@@ -507,10 +507,7 @@ pub fn parse_dump(text: &str, radius: &str) -> Result<Vec<DumpFrame>, crate::imp
         |s: &crate::import::lammps::Snapshot| -> Result<DumpFrame, crate::import::ImportError> {
             let [ci, cx, cy, cz] = ["id", "x", "y", "z"].map(|c| s.column(c, &fix));
             let (ci, cx, cy, cz) = (ci?, cx?, cy?, cz?);
-            let cr = s.column(
-                radius,
-                &format!("{fix} (or name the dump's radius column: --radius-column NAME)"),
-            )?;
+            let cr = s.column_or(radius, &fix, Some(crate::remedy::Remedy::RadiusColumn))?;
             let n = s.atoms();
             let mut f = DumpFrame {
                 timestep: s.timestep,

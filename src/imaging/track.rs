@@ -114,10 +114,14 @@ pub enum TrackError {
     )]
     TooSmall(usize),
     /// Periodic frames whose lattice is not an n x n block tiling a square frame.
-    #[error(
-        "{0}: track these frames with --boundary free (the largest block of sites the frames show)"
-    )]
+    #[error("{0}")]
     Incommensurate(String),
+}
+
+impl crate::remedy::Remedied for TrackError {
+    fn remedy(&self) -> Option<crate::remedy::Remedy> {
+        matches!(self, TrackError::Incommensurate(_)).then_some(crate::remedy::Remedy::FreeBoundary)
+    }
 }
 
 /// Reciprocal vectors (cycles/px) of the two strongest perpendicular Fourier peaks.

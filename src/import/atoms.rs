@@ -22,6 +22,7 @@ use super::lammps::{parse, Snapshot};
 use super::particles::{from_rows, ParticleImport, ParticleRow};
 use super::ImportError;
 use crate::lattice::Boundary;
+use crate::remedy::Remedy;
 
 /// The dump columns that hold each quantity, where they are not LAMMPS's own names
 /// (e.g. `x=v_ux` for a position computed by a variable). `None`: found by name.
@@ -111,13 +112,13 @@ fn axis(
     image: &Option<String>,
     velocity: &Option<String>,
 ) -> Result<(Axis, bool), ImportError> {
-    let fix =
-        format!("dump {name}u (or {name} with i{name}), or map the column by --column {name}=NAME");
+    let fix = format!("dump {name}u (or {name} with i{name})");
+    let remedy = Some(Remedy::MapColumn(name.to_string()));
     let unwrapped = format!("{name}u");
     let (position, by_name) = match given {
-        Some(g) => (s.column(g, &fix)?, false),
-        None if s.has(&unwrapped) => (s.column(&unwrapped, &fix)?, false),
-        None => (s.column(name, &fix)?, true),
+        Some(g) => (s.column_or(g, &fix, remedy)?, false),
+        None if s.has(&unwrapped) => (s.column_or(&unwrapped, &fix, remedy)?, false),
+        None => (s.column_or(name, &fix, remedy)?, true),
     };
     let flag = format!("i{name}");
     let image = match image {
@@ -164,9 +165,10 @@ pub fn from_dump(
             ));
         }
     }
-    let id = s0.column(
+    let id = s0.column_or(
         columns.id.as_deref().unwrap_or("id"),
-        "dump the atom ids (id), or map them by --column id=NAME",
+        "dump the atom ids (id)",
+        Some(Remedy::MapColumn("id".into())),
     )?;
     let (ax, wrapped_x) = axis(s0, "x", &columns.x, &columns.ix, &columns.vx)?;
     let (ay, wrapped_y) = axis(s0, "y", &columns.y, &columns.iy, &columns.vy)?;

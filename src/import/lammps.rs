@@ -41,15 +41,26 @@ impl Snapshot {
     /// The index of column `name`, or an error naming the line, the columns there are
     /// and `fix` (what to change).
     pub fn column(&self, name: &str, fix: &str) -> Result<usize, ImportError> {
+        self.column_or(name, fix, None)
+    }
+
+    /// [`Self::column`], whose error also names `remedy`: what to change in the column
+    /// mapping instead of the dump.
+    pub fn column_or(
+        &self,
+        name: &str,
+        fix: &str,
+        remedy: Option<crate::remedy::Remedy>,
+    ) -> Result<usize, ImportError> {
         self.columns
             .iter()
             .position(|c| c == name)
-            .ok_or_else(|| ImportError::Table {
+            .ok_or_else(|| ImportError::NoColumn {
                 line: self.line + 8,
-                reason: format!(
-                    "the dump has no `{name}` column (columns: {}); {fix}",
-                    self.columns.join(" ")
-                ),
+                name: name.to_string(),
+                columns: self.columns.join(" "),
+                fix: fix.to_string(),
+                remedy,
             })
     }
 

@@ -24,4 +24,35 @@ pub enum ImportError {
     /// A column mapping (role = name) that names no role or no column.
     #[error("{0}")]
     Mapping(String),
+    /// A table without a column it needs.
+    #[error("line {line}: the dump has no `{name}` column (columns: {columns}); {fix}")]
+    NoColumn {
+        /// 1-based line of the table's header.
+        line: usize,
+        /// The column looked for.
+        name: String,
+        /// The columns there are, space-separated.
+        columns: String,
+        /// What to change in the table.
+        fix: String,
+        /// What to change in the mapping instead, if anything ([`crate::remedy`]).
+        remedy: Option<crate::remedy::Remedy>,
+    },
+}
+
+impl crate::remedy::Remedied for ImportError {
+    fn remedy(&self) -> Option<crate::remedy::Remedy> {
+        match self {
+            ImportError::NoColumn { remedy, .. } => remedy.clone(),
+            _ => None,
+        }
+    }
+
+    /// A missing column's remedy is the alternative to its fix: `"{fix}, or {remedy}"`.
+    fn said(&self, words: &crate::remedy::Words) -> String {
+        match self.remedy() {
+            Some(r) => format!("{self}, or {}", (words.remedy)(&r)),
+            None => crate::remedy::plainly(self, words),
+        }
+    }
 }

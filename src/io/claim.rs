@@ -51,7 +51,7 @@ struct Record {
 #[derive(Debug, thiserror::Error)]
 pub enum ClaimError {
     /// The entry exists and was written by someone else.
-    #[error("{path} exists and {by}: give --out a new folder, or --overwrite to replace it")]
+    #[error("{path} exists and {by}")]
     Foreign {
         /// The existing entry.
         path: PathBuf,
@@ -59,7 +59,7 @@ pub enum ClaimError {
         by: String,
     },
     /// The output folder lies inside an output of another job.
-    #[error("{} {}, an output of {by}: give --out a folder of its own", if dir == entry { "--out is".to_string() } else { format!("{} lies inside", dir.display()) }, entry.display())]
+    #[error("{} {}, an output of {by}", if dir == entry { "the output folder is".to_string() } else { format!("{} lies inside", dir.display()) }, entry.display())]
     Inside {
         /// The folder asked for.
         dir: PathBuf,
@@ -69,11 +69,23 @@ pub enum ClaimError {
         by: String,
     },
     /// The output folder is a file (or a device, a socket…).
-    #[error("{0} exists and is not a folder: give --out a folder")]
+    #[error("{0} exists and is not a folder")]
     NotAFolder(PathBuf),
     /// The folder could not be read or the record written.
     #[error(transparent)]
     Write(#[from] WriteError),
+}
+
+impl crate::remedy::Remedied for ClaimError {
+    fn remedy(&self) -> Option<crate::remedy::Remedy> {
+        use crate::remedy::Remedy;
+        match self {
+            ClaimError::Foreign { .. } => Some(Remedy::NewOutputOrOverwrite),
+            ClaimError::Inside { .. } => Some(Remedy::OwnOutput),
+            ClaimError::NotAFolder(_) => Some(Remedy::OutputFolder),
+            ClaimError::Write(_) => None,
+        }
+    }
 }
 
 /// The outputs `job` will write into `dir` from `input`: checked against what is there

@@ -283,7 +283,7 @@ pub fn analyse(scene: &Scene) -> Result<SceneAnalysis, JobError> {
 /// assert_eq!(chart.points.len(), 20 * 10);
 /// // A chart range that cannot be: refused before any work, naming the option.
 /// let bad = ChartRequest { rate_min: Some(5.0), rate_max: Some(1.0), ..small };
-/// assert!(jobs::excite(&scene, Some(&bad)).unwrap_err().to_string().contains("--rate-min"));
+/// assert!(jobs::excite(&scene, Some(&bad)).unwrap_err().to_string().contains("rate_min"));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn excite(scene: &Scene, chart: Option<&ChartRequest>) -> Result<Vec<ExciteRun>, JobError> {

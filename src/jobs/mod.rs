@@ -112,7 +112,7 @@ pub enum JobError {
         f_max_hz: f64,
     },
     /// A chart whose rates do not span a range.
-    #[error("--rate-min {} and --rate-max {} must satisfy 0 < min < max", num(*lo), num(*hi))]
+    #[error("rate_min {} and rate_max {} must satisfy 0 < min < max", num(*lo), num(*hi))]
     ChartRates {
         /// Lowest f_mr asked for (Hz).
         lo: f64,
@@ -120,7 +120,7 @@ pub enum JobError {
         hi: f64,
     },
     /// A chart whose slowest modulation would make it run for hours.
-    #[error("--rate-min {} Hz is too slow: the highest mode ({f_max_hz:.4} Hz) would be more than {} times faster (the chart's cost grows with that ratio): give --rate-min above {:.3e} Hz", num(*lo), MAX_PERIOD_RATIO, f_max_hz / MAX_PERIOD_RATIO)]
+    #[error("rate_min {} Hz is too slow: the highest mode ({f_max_hz:.4} Hz) would be more than {} times faster (the chart's cost grows with that ratio): give rate_min above {:.3e} Hz", num(*lo), MAX_PERIOD_RATIO, f_max_hz / MAX_PERIOD_RATIO)]
     ChartTooSlow {
         /// Lowest f_mr asked for (Hz).
         lo: f64,
@@ -128,7 +128,7 @@ pub enum JobError {
         f_max_hz: f64,
     },
     /// A chart's largest depth outside (0, 1].
-    #[error("--depth-max {} must be in (0, 1]", num(*.0))]
+    #[error("depth_max {} must be in (0, 1]", num(*.0))]
     ChartDepth(f64),
     /// A chart of fewer than 2 x 2 points.
     #[error("a chart of {rates} x {depths} points: give at least 2 rates and 2 depths")]
@@ -167,6 +167,24 @@ pub enum JobError {
     /// A strobe rate that is not a positive number.
     #[error("a strobe rate of {} Hz: give the frames' rate in Hz, > 0 (e.g. f_d/2)", num(*.0))]
     StrobeRate(f64),
+}
+
+impl crate::remedy::Remedied for JobError {
+    fn remedy(&self) -> Option<crate::remedy::Remedy> {
+        match self {
+            JobError::Track(e) => e.remedy(),
+            _ => None,
+        }
+    }
+
+    fn options(&self) -> Vec<&'static str> {
+        match self {
+            JobError::ChartRates { .. } => vec!["rate_min", "rate_max"],
+            JobError::ChartTooSlow { .. } => vec!["rate_min"],
+            JobError::ChartDepth(_) => vec!["depth_max"],
+            _ => Vec::new(),
+        }
+    }
 }
 
 /// One lattice of a scene: the scene itself, or one variant of its `[sweep]`.

@@ -470,7 +470,7 @@ pub fn predict(
         )),
     }
     if options.lindemann.is_none() {
-        assumptions.push("no fluctuation level given (--lindemann): no melting time".into());
+        assumptions.push("no fluctuation level γ_M given: no melting time".into());
     }
     let record = Prediction {
         assumptions,

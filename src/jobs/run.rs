@@ -118,7 +118,7 @@ pub fn run<E: From<JobError>>(
         let outcome = match p.job {
             Job::Excite if chart_asked => continue,
             Job::Camera | Job::Simulate if over_budget.is_some() => JobOutcome::Skipped(format!(
-                "{} skipped (estimated {:.0} s > budget {:.0} s; use --all)",
+                "{} skipped (estimated {:.0} s > budget {:.0} s; `granlat reproduce --all` runs it)",
                 if p.job == Job::Camera {
                     "camera"
                 } else {

@@ -4,7 +4,7 @@
 
 use super::OutputError;
 use crate::imaging::{self, render::Camera, CameraMeta, Frame, CAMERA_FILE};
-use crate::io;
+use crate::io::{self, num};
 use crate::trajectory::Trajectory;
 use std::path::Path;
 
@@ -66,8 +66,8 @@ pub fn write_height_maps(frames: &[Frame], dir: &Path) -> Result<(), OutputError
     Ok(())
 }
 
-/// The height maps of a LAMMPS text dump's frames (`pixels_per_diameter` 0.5 to 16
-/// px per grain diameter, `full_scale` > 0 diameters above the lowest grain, the radii in
+/// The height maps of a LAMMPS text dump's frames (`pixels_per_diameter` in
+/// [`crate::schema::ranges::PIXELS_PER_DIAMETER`], `full_scale` > 0 diameters above the lowest grain, the radii in
 /// the dump column named `radius`; see [`crate::dem::lammps::height_maps`]).
 pub fn read_lammps_dump(
     dump: &Path,
@@ -77,15 +77,22 @@ pub fn read_lammps_dump(
     radius: &str,
 ) -> Result<Vec<Frame>, OutputError> {
     let ppd = pixels_per_diameter;
-    if !(ppd.is_finite() && (0.5..=16.0).contains(&ppd)) {
-        return Err(OutputError::Input(format!(
-            "--pixels-per-diameter {ppd} must be 0.5 to 16"
-        )));
+    let range = crate::schema::ranges::PIXELS_PER_DIAMETER;
+    if !range.contains(ppd) {
+        return Err(OutputError::Options {
+            message: format!(
+                "pixels_per_diameter {} must be {}",
+                num(ppd),
+                range.allowed()
+            ),
+            options: vec!["pixels_per_diameter"],
+        });
     }
     if !(full_scale.is_finite() && full_scale > 0.0) {
-        return Err(OutputError::Input(format!(
-            "--full-scale {full_scale} must be > 0"
-        )));
+        return Err(OutputError::Options {
+            message: format!("full_scale {} must be a finite number > 0", num(full_scale)),
+            options: vec!["full_scale"],
+        });
     }
     let text = std::fs::read_to_string(dump).map_err(|e| {
         OutputError::Input(format!(
@@ -93,6 +100,10 @@ pub fn read_lammps_dump(
             dump.display()
         ))
     })?;
-    crate::dem::lammps::height_maps(&text, ppd, full_scale, height, radius)
-        .map_err(|e| OutputError::Input(format!("LAMMPS dump {}: {e}", dump.display())))
+    crate::dem::lammps::height_maps(&text, ppd, full_scale, height, radius).map_err(|source| {
+        OutputError::Table {
+            what: format!("LAMMPS dump {}", dump.display()),
+            source: Box::new(source),
+        }
+    })
 }

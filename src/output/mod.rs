@@ -57,6 +57,40 @@ pub enum OutputError {
     /// An input (a scene, a folder) could not be read.
     #[error("{0}")]
     Input(String),
+    /// An option refused (a number outside its range, a missing one), the message
+    /// naming `options` as the library spells them (`pixels_per_diameter`; each front
+    /// end respells them, [`crate::remedy::Words`]).
+    #[error("{message}")]
+    Options {
+        /// The one-line message.
+        message: String,
+        /// The options it names.
+        options: Vec<&'static str>,
+    },
+    /// A table (a dump) that cannot be read as asked, and which.
+    #[error("{what}: {source}")]
+    Table {
+        /// The table, in words ("LAMMPS dump run/dump.strobe").
+        what: String,
+        /// Why (boxed: the error stays small).
+        source: Box<crate::import::ImportError>,
+    },
+}
+
+impl crate::remedy::Remedied for OutputError {
+    fn options(&self) -> Vec<&'static str> {
+        match self {
+            OutputError::Options { options, .. } => options.clone(),
+            _ => Vec::new(),
+        }
+    }
+
+    fn said(&self, words: &crate::remedy::Words) -> String {
+        match self {
+            OutputError::Table { what, source } => format!("{what}: {}", source.said(words)),
+            _ => crate::remedy::plainly(self, words),
+        }
+    }
 }
 
 /// What a written job tells its user, in the order the command line prints it: warnings

@@ -117,9 +117,12 @@ pub fn checking_scene(
     let base = std::fs::read_to_string(base_file)
         .map_err(|e| OutputError::Input(format!("{}: {e}", base_file.display())))?;
     let Depth::Span { span_hz, .. } = drive.depth else {
-        return Err(OutputError::Input(
-            "a DEM scene needs the drive's span f_ms: give --span-hz and --sensitivity, not --depth".into(),
-        ));
+        return Err(OutputError::Options {
+            message:
+                "a DEM scene needs the drive's span f_ms: give span_hz and sensitivity, not depth"
+                    .into(),
+            options: vec!["span_hz", "sensitivity", "depth"],
+        });
     };
     let mut table: toml::Table = toml::from_str(&base).map_err(|e| {
         OutputError::Input(format!("the DEM scene does not parse: {}", e.message()))

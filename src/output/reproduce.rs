@@ -26,25 +26,31 @@ pub struct SceneOutcome {
 }
 
 impl SceneOutcome {
-    /// The outcome of scene file `file` named `name`: what ran and the jobs' reports, or
-    /// why it failed, in `seconds`.
-    pub fn new(
+    /// The outcome of scene file `file` named `name` that ran: what ran and the jobs'
+    /// reports, in `seconds`.
+    pub fn ran(
         file: &Path,
         name: String,
-        result: Result<(String, Vec<JobReport>), String>,
+        ran: String,
+        jobs: Vec<JobReport>,
         seconds: f64,
     ) -> SceneOutcome {
-        let (ran, jobs, error) = match result {
-            Ok((ran, jobs)) => (ran, jobs, None),
-            Err(e) => (String::new(), Vec::new(), Some(e)),
-        };
         SceneOutcome {
             file: file.display().to_string(),
             name,
             ran,
             seconds,
-            error,
+            error: None,
             jobs,
+        }
+    }
+
+    /// The outcome of scene file `file` named `name` that failed after `seconds`, with
+    /// the front end's one-line `error`.
+    pub fn failed(file: &Path, name: String, error: String, seconds: f64) -> SceneOutcome {
+        SceneOutcome {
+            error: Some(error),
+            ..SceneOutcome::ran(file, name, String::new(), Vec::new(), seconds)
         }
     }
 }
@@ -58,7 +64,7 @@ pub fn dem_skipped(scene: &DemScene, file: &Path, budget: Option<f64>) -> Option
     let estimate = dem_estimate_seconds(scene);
     let b = budget.filter(|&b| estimate > b)?;
     Some(format!(
-        "{DEM_SKIPPED}: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `reproduce --all`; results/{}/ keeps the last run)",
+        "{DEM_SKIPPED}: estimated {estimate:.0} s > budget {b:.0} s (`granlat dem {}` or `granlat reproduce --all`; results/{}/ keeps the last run)",
         file.display(),
         scene.name
     ))
@@ -94,7 +100,7 @@ pub fn scene_files(models: &Path) -> Result<Vec<PathBuf>, OutputError> {
     files.sort_by_key(|f| continues(f));
     if files.is_empty() {
         return Err(input(format!(
-            "no scene files (*.toml) in {}: give --models DIR",
+            "no scene files (*.toml) in {}: give the folder of the scene files",
             models.display()
         )));
     }

@@ -27,12 +27,15 @@ pub fn write(
 ) -> Result<Vec<String>, OutputError> {
     let (fs, n, t) = (traj.sample_hz, traj.size, traj.samples());
     if let Some(f) = freqs.iter().find(|f| !(0.0..=0.5 * fs).contains(*f)) {
-        return Err(OutputError::Input(format!(
-            "--frequencies {} Hz is outside 0 ..= {} Hz, the Nyquist frequency of {} Hz sampling: give power-map frequencies in that range",
-            num(*f),
-            num(0.5 * fs),
-            num(fs)
-        )));
+        return Err(OutputError::Options {
+            message: format!(
+                "frequencies {} Hz is outside 0 ..= {} Hz, the Nyquist frequency of {} Hz sampling: give power-map frequencies in that range",
+                num(*f),
+                num(0.5 * fs),
+                num(fs)
+            ),
+            options: vec!["frequencies"],
+        });
     }
     let kf = kf_power_11t(traj, taper).map_err(|e| OutputError::Input(e.to_string()))?;
     if kf.power.iter().flatten().all(|p| *p == 0.0) {

@@ -137,18 +137,8 @@ impl Scene {
                 (16..=4096).contains(&c.pixels),
                 "an integer 16 <= px <= 4096",
             );
-            v.check(
-                "camera.blob",
-                &num(c.blob),
-                c.blob > 0.0 && c.blob < 1.0,
-                "a number 0 < blob < 1 (lattice constants)",
-            );
-            v.check(
-                "camera.noise",
-                &num(c.noise),
-                (0.0..0.5).contains(&c.noise),
-                "a number 0 <= noise < 0.5",
-            );
+            v.within("camera.blob", c.blob, &crate::schema::ranges::BLOB);
+            v.within("camera.noise", c.noise, &crate::schema::ranges::NOISE);
             if let Some(&r) = c.records.iter().find(|&&r| r < 16) {
                 v.check(
                     "camera.records",
@@ -190,7 +180,11 @@ impl Scene {
         // floats, and frequencies the figures' axes and the sampling grids can hold.
         v.range("lattice.spacing", l.spacing, 1e-100, 1e100);
         v.range("lattice.mass", l.mass, 1e-100, 1e100);
-        v.range("coupling.f_bz_hz", c.f_bz_hz, 1e-6, 1e6);
+        v.within(
+            "coupling.f_bz_hz",
+            c.f_bz_hz,
+            &crate::schema::ranges::RATE_HZ,
+        );
         v.range(
             "coupling.next_nearest_ratio",
             c.next_nearest_ratio,
@@ -209,7 +203,11 @@ impl Scene {
             "small enough that the highest mode, about f_BZ √(1 + 2 k2/k1), stays below 1e6 Hz",
         );
         if let Some(f) = &self.forcing {
-            v.range("forcing.rate_hz", f.rate_hz, 1e-6, 1e6);
+            v.within(
+                "forcing.rate_hz",
+                f.rate_hz,
+                &crate::schema::ranges::RATE_HZ,
+            );
         }
         let (k1, _) = self.spring_constants();
         let sites = (l.size * l.size) as f64;

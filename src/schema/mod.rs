@@ -4,6 +4,7 @@
 //! command line's numbers ([`numbers`]).
 
 pub mod numbers;
+pub mod ranges;
 mod toml_text;
 pub use toml_text::GENERATED;
 mod validator;

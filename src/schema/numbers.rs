@@ -1,6 +1,8 @@
 //! The numbers a command line takes, checked the way a scene's keys are: each parser
 //! returns the number, or why it is refused ("it must be …"), for the option's one-line
-//! error. The ranges are the scenes' own.
+//! error. The ranges are the scenes' own ([`super::ranges`]).
+
+use super::ranges::{Range, BLOB, DEPTH, FONT_SCALE, NOISE, PIXELS_PER_DIAMETER, RATE_HZ};
 
 /// A command-line number that must be finite and positive (a rate, a scale, a width).
 pub fn positive(text: &str) -> Result<f64, String> {
@@ -12,37 +14,39 @@ pub fn non_negative(text: &str) -> Result<f64, String> {
     checked(text, |x| x >= 0.0, "a number >= 0")
 }
 
-/// A strobe rate in Hz, 1e-6 ..= 1e6 (the range of the scene's rates).
+/// A strobe rate in Hz ([`RATE_HZ`], the scenes' rates).
 pub fn strobe_hz(text: &str) -> Result<f64, String> {
-    checked(
-        text,
-        |x| (1e-6..=1e6).contains(&x),
-        "a rate in 1e-6 ..= 1e6 Hz",
-    )
+    within(text, &RATE_HZ)
 }
 
-/// A figure's type scale, 0.25 ..= 8.
+/// A figure's type scale ([`FONT_SCALE`]).
 pub fn font_scale(text: &str) -> Result<f64, String> {
-    checked(text, |x| (0.25..=8.0).contains(&x), "a scale in 0.25 ..= 8")
+    within(text, &FONT_SCALE)
 }
 
-/// A modulation depth h in (0, 1].
+/// A modulation depth h asked for ([`DEPTH`]).
 pub fn depth(text: &str) -> Result<f64, String> {
-    checked(text, |x| x > 0.0 && x <= 1.0, "a depth in (0, 1]")
+    within(text, &DEPTH)
 }
 
-/// A camera blob width σ in lattice constants, 0 < σ < 2.
+/// A camera blob width σ in lattice constants ([`BLOB`], `camera.blob`'s).
 pub fn blob(text: &str) -> Result<f64, String> {
-    checked(
-        text,
-        |x| x > 0.0 && x < 2.0,
-        "a width in (0, 2) lattice constants",
-    )
+    within(text, &BLOB)
 }
 
-/// A read-noise level, a fraction of full scale in [0, 0.5).
+/// A read-noise level, a fraction of full scale ([`NOISE`], `camera.noise`'s).
 pub fn noise(text: &str) -> Result<f64, String> {
-    checked(text, |x| (0.0..0.5).contains(&x), "a fraction in [0, 0.5)")
+    within(text, &NOISE)
+}
+
+/// A DEM camera's resolution ([`PIXELS_PER_DIAMETER`], `dem.camera.pixels_per_diameter`'s).
+pub fn pixels_per_diameter(text: &str) -> Result<f64, String> {
+    within(text, &PIXELS_PER_DIAMETER)
+}
+
+/// `text` as a number inside `range`, else why not.
+pub fn within(text: &str, range: &Range) -> Result<f64, String> {
+    checked(text, |x| range.contains(x), &range.allowed())
 }
 
 /// `text` as a finite number for which `ok` holds, else why not ("it must be `must`").

@@ -71,6 +71,10 @@ impl Validator<'_> {
             "a finite number >= 0",
         );
     }
+    /// A number inside a range of the shared table ([`super::ranges`]).
+    pub(crate) fn within(&mut self, key: &str, x: f64, range: &super::ranges::Range) {
+        self.check(key, &num(x), range.contains(x), &range.allowed());
+    }
     pub(crate) fn range(&mut self, key: &str, x: f64, lo: f64, hi: f64) {
         self.check(
             key,

@@ -576,7 +576,11 @@ fn a_rotated_lattice_is_not_tracked_as_periodic() {
     match track(&frames, None, Boundary::Periodic, 16.0) {
         Err(e @ TrackError::Incommensurate(_)) => {
             let m = e.to_string();
-            assert!(m.contains("--boundary free") && !m.contains('\n'), "{m}");
+            assert!(m.contains("Bragg peaks") && !m.contains('\n'), "{m}");
+            assert_eq!(
+                granlat::remedy::Remedied::remedy(&e),
+                Some(granlat::remedy::Remedy::FreeBoundary)
+            );
         }
         other => panic!("a rotated lattice tracked as periodic: {other:?}"),
     }

@@ -201,9 +201,13 @@ fn a_malformed_dump_names_its_line() {
     let traj = thermal("periodic");
     let good = dump(&traj, Style::Unwrapped, "pp pp pp", true);
     let e = |text: &str, columns: &Columns| {
-        from_dump(text, columns, Rate::SampleHz(16.0), None)
-            .unwrap_err()
-            .to_string()
+        // In the command line's words (the remedy of a missing column is its mapping).
+        let words = granlat::remedy::Words {
+            remedy: |r| format!("{r:?}"),
+            option: str::to_string,
+        };
+        let err = from_dump(text, columns, Rate::SampleHz(16.0), None).unwrap_err();
+        granlat::remedy::Remedied::said(&err, &words)
     };
     let plain = Columns::default();
     let m = e(&good.replace("\n1020\n", "\n1023\n"), &plain);
@@ -213,7 +217,7 @@ fn a_malformed_dump_names_its_line() {
     );
     let m = e(&good.replace(" xu ", " q "), &plain);
     assert!(
-        m.contains("--column x=NAME") && m.starts_with("line 9:"),
+        m.contains("dump xu (or x with ix), or MapColumn(\"x\")") && m.starts_with("line 9:"),
         "{m}"
     );
     let m = e(&good.replacen("\n0 7.5\n", "\n0 7.6\n", 2), &plain);

@@ -643,8 +643,15 @@ fn a_run_stopped_by_its_caller_resumes_as_an_uninterrupted_one() {
             ControlFlow::Continue(())
         }
     };
-    let stopped =
-        granlat::output::dem::run_scene(&scene, TINY, &out, &mut bed, &Start::Poured, &mut stop);
+    let stopped = granlat::output::dem::run_scene(
+        &scene,
+        TINY,
+        &out,
+        &mut bed,
+        &Start::Poured,
+        &mut stop,
+        None,
+    );
     assert!(
         matches!(stopped, Err(DemRunError::Stopped { .. })),
         "{stopped:?}"

@@ -85,10 +85,14 @@ fn corrupt_dumps_are_refused_with_the_line() {
         lammps::parse_dump(&renamed, "v_rad").unwrap()[0].radius,
         [0.5, 0.5]
     );
-    let e = lammps::parse_dump(&renamed, "radius")
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("--radius-column"), "{e}");
+    // The fix names the missing column; the remedy (naming the column instead) is each
+    // front end's to word.
+    let e = lammps::parse_dump(&renamed, "radius").unwrap_err();
+    assert_eq!(
+        granlat::remedy::Remedied::remedy(&e),
+        Some(granlat::remedy::Remedy::RadiusColumn)
+    );
+    assert!(e.to_string().contains("no `radius` column"), "{e}");
     let cases = [
         ("", "no snapshots"),
         ("hello\n", "line 1"),

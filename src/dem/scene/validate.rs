@@ -114,12 +114,10 @@ impl DemScene {
             (1..=10_000).contains(&d.run.trace_per_period),
             "an integer 1..=10000",
         );
-        v.check(
+        v.within(
             "dem.camera.pixels_per_diameter",
-            &num(d.camera.pixels_per_diameter),
-            d.camera.pixels_per_diameter.is_finite()
-                && (0.5..=16.0).contains(&d.camera.pixels_per_diameter),
-            "a number 0.5 <= p <= 16",
+            d.camera.pixels_per_diameter,
+            &crate::schema::ranges::PIXELS_PER_DIAMETER,
         );
         if let Some(f) = d.camera.full_scale {
             v.positive("dem.camera.full_scale", f);

@@ -20,26 +20,29 @@
 //! // The progress callback goes on (`Continue`) or stops the run (`Break`).
 //! let mut go_on = |_, _| std::ops::ControlFlow::Continue(());
 //! let summary = run_scene(&scene, &std::fs::read_to_string(file).unwrap(), out, &mut sys,
-//!                         &Start::Poured, &mut go_on).unwrap();
+//!                         &Start::Poured, &mut go_on, None).unwrap(); // None: no fault injected
 //! println!("{} ns per grain-step", summary.ns_per_particle_step);
 //! ```
 
 use super::OutputError;
 use crate::dem::analysis::DemAnalysis;
-use crate::dem::driver::{Driver, Event};
+use crate::dem::driver::Driver;
 use crate::dem::scene::DemScene;
 use crate::dem::{camera, checkpoint, grain_peaks, Bed};
 use crate::imaging::{self, CameraMeta, CAMERA_FILE};
 use crate::io::{self, num, Csv};
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use crate::jobs::dem::Ended;
+use std::path::Path;
 
 mod analysis;
 mod from_lammps;
+mod start;
 
 pub use analysis::{analyse, reanalyse};
 use analysis::{grains_kept, strobe_grains_name};
 pub use from_lammps::from_lammps;
+pub use start::{claim_run, DemRunError, Start};
+use start::{fingerprint, start_driver};
 
 /// Name of the final state a finished run leaves (another run may start from it).
 pub const STATE: &str = "state.bin";
@@ -77,160 +80,6 @@ pub fn files() -> Vec<&'static str> {
     f.extend(super::simulate::FIGURES);
     f.extend(super::fit::FILES);
     f
-}
-
-/// Where a run starts.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Start {
-    /// From the scene's poured bed (settling first).
-    Poured,
-    /// From the output directory's checkpoint.
-    Resume,
-    /// From the output directory's checkpoint, ending there: the outputs of a finished
-    /// run that stopped at the checkpoint (its summary records the periods run). For a
-    /// run that would not finish in time: what it strobed so far is analysed as a whole.
-    Finish,
-    /// From another run's saved state, with this scene's schedule after it.
-    From(PathBuf),
-    /// From the output directory's finished run (its state.bin), that many drive periods
-    /// more: the record grows as if the run had been that much longer.
-    Extend(f64),
-}
-
-impl Start {
-    /// The start a run asks for — `extend` N periods, `finish` or `resume` the folder's
-    /// checkpoint, `start_from` another run's state (callers give at most one) — or else
-    /// the scene's `dem.run.start_from`, or else its poured bed.
-    pub fn asked(
-        scene: &DemScene,
-        extend: Option<f64>,
-        finish: bool,
-        resume: bool,
-        start_from: Option<PathBuf>,
-    ) -> Start {
-        if let Some(n) = extend {
-            Start::Extend(n)
-        } else if finish {
-            Start::Finish
-        } else if resume {
-            Start::Resume
-        } else if let Some(f) =
-            start_from.or_else(|| scene.dem.run.start_from.clone().map(PathBuf::from))
-        {
-            Start::From(f)
-        } else {
-            Start::Poured
-        }
-    }
-
-    /// Whether this start would run over the interrupted run whose checkpoint is in `out`
-    /// (it neither resumes nor finishes it).
-    pub fn discards_checkpoint(&self, out: &Path) -> bool {
-        out.join(CHECKPOINT).exists()
-            && matches!(self, Start::Poured | Start::From(_) | Start::Extend(_))
-    }
-}
-
-/// Why a DEM run could not start or finish.
-#[derive(Debug, thiserror::Error)]
-pub enum DemRunError {
-    /// There is no finished run to extend.
-    #[error("{}: no finished run of this scene here to extend ({source}): run the scene first, or check out the results that hold its state.bin", path.display())]
-    NoState {
-        /// The state's path.
-        path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
-    },
-    /// There is no checkpoint to resume from.
-    #[error("{}: {source}", path.display())]
-    NoCheckpoint {
-        /// The checkpoint's path.
-        path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
-    },
-    /// The checkpoint belongs to another scene or is damaged.
-    #[error("{}: {reason}", path.display())]
-    BadCheckpoint {
-        /// The checkpoint's path.
-        path: PathBuf,
-        /// What is wrong with it.
-        reason: String,
-    },
-    /// The checkpoint's own data is fine but the run's schedule in it cannot be read.
-    #[error("{}: damaged runner state ({reason})", path.display())]
-    DamagedRunner {
-        /// The checkpoint's (or state's) path.
-        path: PathBuf,
-        /// The decoder's reason.
-        reason: String,
-    },
-    /// The state to start from cannot be read.
-    #[error("start from {}: {source}: run the source scene first (a finished run leaves {STATE}) or point at a checkpoint.bin", path.display())]
-    NoSource {
-        /// The state's path.
-        path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
-    },
-    /// The state to start from is of another box, grain set or contact law, or damaged.
-    #[error("start from {}: {reason}: start from a run of the same box, grains and contact laws", path.display())]
-    Mismatch {
-        /// The state's path.
-        path: PathBuf,
-        /// What does not match.
-        reason: String,
-    },
-    /// The scene's imprint names a run without a measured wavelength.
-    #[error("{0}")]
-    Imprint(String),
-    /// A reanalysis would lose the grain path: the run's grains/ are not here.
-    #[error("{}: not in this folder and the run's grain-path trajectory/ does not cover the strobes missing there (each strobe's grains are git-ignored), so a new analysis would replace the grain-path trajectory/ with the camera's: restore trajectory/ from the repository, rerun the scene, or reanalyse or extend it where it ran", path.display())]
-    NoGrains {
-        /// The missing folder.
-        path: PathBuf,
-    },
-    /// The caller stopped the run (its progress callback said so): the outputs of a
-    /// finished run are not written; the last periodic checkpoint, if any, continues it.
-    #[error("{}: the run was stopped at step {step}; continue it from its last checkpoint with --resume (none is written before the first checkpoint period)", path.display())]
-    Stopped {
-        /// The run's checkpoint path.
-        path: PathBuf,
-        /// The step at which it stopped.
-        step: u64,
-    },
-    /// The integration failed (a blow-up).
-    #[error("{0}")]
-    Step(#[from] crate::dem::DemError),
-    /// An output could not be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-}
-
-impl DemRunError {
-    /// The one-line message of a failed run of scene file `file`, with the command line's
-    /// hint.
-    pub fn message(&self, file: &Path) -> String {
-        match self {
-            DemRunError::NoCheckpoint { .. } => format!(
-                "{self}: there is no interrupted run here to continue or end (--resume, --finish): run without them to start"
-            ),
-            DemRunError::BadCheckpoint { .. } => {
-                format!("{self}: delete it and run without --resume")
-            }
-            DemRunError::Imprint(_) | DemRunError::Step(_) => {
-                format!("{}: {self}", file.display())
-            }
-            _ => self.to_string(),
-        }
-    }
-}
-
-impl From<io::WriteError> for DemRunError {
-    fn from(e: io::WriteError) -> Self {
-        DemRunError::Output(e.into())
-    }
 }
 
 /// What [`write_lammps`] writes into its folder.
@@ -364,89 +213,6 @@ pub fn pour(scene: &DemScene) -> Result<Bed, DemRunError> {
         .map_err(|e| DemRunError::Imprint(e.to_string()))
 }
 
-/// What a checkpoint is tied to: the version and the scene's text.
-fn fingerprint(scene_text: &str) -> String {
-    format!("{}:{}", env!("CARGO_PKG_VERSION"), scene_text)
-}
-
-/// The driver for `start`, with `sys` restored from the checkpoint or the state it
-/// names; nothing is written.
-fn start_driver(
-    scene: &DemScene,
-    sys: &mut Bed,
-    start: &Start,
-    fp: &str,
-    ckpt: &Path,
-) -> Result<Driver, DemRunError> {
-    match start {
-        Start::Poured => Ok(Driver::new(scene, sys.params.dt)),
-        Start::Extend(periods) => {
-            let path = ckpt.with_file_name(STATE);
-            let bytes = std::fs::read(&path).map_err(|source| DemRunError::NoState {
-                path: path.clone(),
-                source,
-            })?;
-            let mut d = restored(sys, &bytes, fp, &path)?;
-            d.extend(*periods);
-            Ok(d)
-        }
-        Start::Resume | Start::Finish => {
-            let bytes = std::fs::read(ckpt).map_err(|source| DemRunError::NoCheckpoint {
-                path: ckpt.into(),
-                source,
-            })?;
-            let mut d = restored(sys, &bytes, fp, ckpt)?;
-            if *start == Start::Finish {
-                // Half a step on: the strobe count is then robust to rounding when a
-                // strobe falls on the checkpoint (taken already).
-                d.end = d.end.min(sys.time + 0.5 * sys.params.dt);
-            }
-            Ok(d)
-        }
-        Start::From(src) => {
-            let bytes = std::fs::read(src).map_err(|source| DemRunError::NoSource {
-                path: src.clone(),
-                source,
-            })?;
-            checkpoint::continue_from(sys, &bytes).map_err(|e| DemRunError::Mismatch {
-                path: src.clone(),
-                reason: e.to_string(),
-            })?;
-            let mut d = Driver::continued(scene, sys.params.dt, sys.time);
-            d.steps_before = sys.steps;
-            Ok(d)
-        }
-    }
-}
-
-/// The step count at which every DEM run fails as unstable (0: never); see
-/// [`fail_at_step`].
-static FAIL_AT_STEP: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-
-/// Make every DEM run of [`run_scene`] fail as unstable once its bed has taken `step`
-/// steps (None: never) — fault injection for the command line's tests of what a failed
-/// run leaves behind (the binary sets it from `GRANLAT_TEST_DEM_FAIL_AT_STEP`).
-pub fn fail_at_step(step: Option<u64>) {
-    FAIL_AT_STEP.store(step.unwrap_or(0), std::sync::atomic::Ordering::Relaxed);
-}
-
-fn test_failure_step() -> Option<u64> {
-    Some(FAIL_AT_STEP.load(std::sync::atomic::Ordering::Relaxed)).filter(|&s| s > 0)
-}
-
-/// The bed and the schedule of a saved state or checkpoint (`bytes`, read from `path`)
-/// of the scene whose fingerprint is `fp`, restored into `sys`.
-fn restored(sys: &mut Bed, bytes: &[u8], fp: &str, path: &Path) -> Result<Driver, DemRunError> {
-    let state = checkpoint::restore(sys, bytes, fp).map_err(|e| DemRunError::BadCheckpoint {
-        path: path.into(),
-        reason: e.to_string(),
-    })?;
-    serde_json::from_slice(&state).map_err(|e| DemRunError::DamagedRunner {
-        path: path.into(),
-        reason: e.to_string(),
-    })
-}
-
 /// Strobe `k` of the run in `out`: its height map `frame` into frames/ and the grains
 /// above the bed (`elevated`, for the grain path of the analysis) into grains/.
 fn write_strobe(
@@ -490,9 +256,11 @@ fn camera_meta(scene: &DemScene, source: &str) -> CameraMeta {
 /// Run DEM scene `scene` (whose file text is `scene_text`, which checkpoints are tied
 /// to) on the poured bed `sys` into `out`, starting as `start` says; `progress(steps,
 /// total)` is called after every event, and a `Break` from it stops the run
-/// ([`DemRunError::Stopped`]; the checkpoint written last stays for `--resume`).
-/// Nothing is written before the start is known to be good; the checkpoint is removed
-/// once the run's outputs are all written.
+/// ([`DemRunError::Stopped`]; the checkpoint written last stays to resume from);
+/// `fail_at_step` (tests of what a failed run leaves; None otherwise) makes the run fail
+/// as unstable at that step. The loop is [`crate::jobs::dem::run`]'s; this is its
+/// observer, writing the folder. Nothing is written before the start is known to be
+/// good; the checkpoint is removed once the run's outputs are all written.
 pub fn run_scene(
     scene: &DemScene,
     scene_text: &str,
@@ -500,6 +268,7 @@ pub fn run_scene(
     sys: &mut Bed,
     start: &Start,
     progress: &mut dyn FnMut(u64, u64) -> std::ops::ControlFlow<()>,
+    fail_at_step: Option<u64>,
 ) -> Result<DemSummary, DemRunError> {
     let fp = fingerprint(scene_text);
     let frames_dir = out.join("frames");
@@ -531,51 +300,19 @@ pub fn run_scene(
         &frames_dir.join(CAMERA_FILE),
         &camera_meta(scene, "granlat dem"),
     )?;
-    let total = sys.steps + driver.steps_left(sys.params.dt, sys.time);
-    let clock = Instant::now();
-    let fail_at = test_failure_step();
-    loop {
-        let advanced = match fail_at {
-            Some(n) if sys.steps >= n => {
-                Err(crate::dem::DemError::Unstable(sys.time, f64::INFINITY))
-            }
-            _ => driver.advance(sys),
-        };
-        let ev = match advanced {
-            Ok(ev) => ev,
-            Err(e) => {
-                // The integration is deterministic: resuming the checkpoint would fail
-                // the same way. It is kept for inspection, under a name --resume does
-                // not read.
-                let _ = std::fs::rename(&ckpt, out.join(FAILED_CHECKPOINT));
-                return Err(e.into());
-            }
-        };
-        let go_on = progress(sys.steps, total);
-        match ev {
-            Event::Strobe(k) => write_strobe(
-                out,
-                k,
-                &camera::map(sys, scene.dem.camera.height, ppd, full),
-                &grain_peaks::elevated(sys),
-            )?,
-            Event::Checkpoint | Event::DriveStarts => {
-                let mut d = driver.clone();
-                d.wall_before += clock.elapsed().as_secs_f64();
-                let state = serde_json::to_vec(&d).unwrap_or_default();
-                io::write_atomic(&ckpt, &checkpoint::to_bytes(sys, &fp, &state))?;
-            }
-            Event::Done => break,
-            Event::Trace | Event::Switch(_) | Event::Settling => {}
-        }
-        if go_on.is_break() {
-            return Err(DemRunError::Stopped {
-                path: ckpt,
-                step: sys.steps,
-            });
-        }
-    }
-    let wall = driver.wall_before + clock.elapsed().as_secs_f64();
+    let mut folder = Folder {
+        scene,
+        out,
+        ckpt: &ckpt,
+        fp: &fp,
+        frame: (ppd, full),
+        progress,
+        fail_at_step,
+    };
+    let wall = match crate::jobs::dem::run(sys, &mut driver, &mut folder)? {
+        Ended::Done { wall_s } => wall_s,
+        Ended::Stopped { step } => return Err(DemRunError::Stopped { path: ckpt, step }),
+    };
     write_trace(out, &driver.trace, &sys.params, scene)?;
     let origin_s = driver.origin * tu;
     let imprinted = scene.imprint_wavelength(measured_wavelength(scene)?);
@@ -625,15 +362,56 @@ pub fn run_scene(
     };
     // The final state, for runs that continue this one (`dem.run.start_from`) and for
     // extending this one (`--extend`), with the wall time of the whole record.
-    let mut done = driver.clone();
-    done.wall_before = wall;
-    let state = serde_json::to_vec(&done).unwrap_or_default();
+    let state = serde_json::to_vec(&driver).unwrap_or_default();
     io::write_atomic(&out.join(STATE), &checkpoint::to_bytes(sys, &fp, &state))?;
     io::write_json_record(&out.join("summary.json"), &summary, TIMINGS)?;
     // The run is complete and its outputs are written: the checkpoint has nothing left
     // to resume (state.bin holds the end).
     let _ = std::fs::remove_file(&ckpt);
     Ok(summary)
+}
+
+/// The observer of a run into its folder ([`run_scene`]): strobes into frames/ and
+/// grains/, checkpoints into checkpoint.bin, a failure's checkpoint kept aside.
+struct Folder<'a> {
+    scene: &'a DemScene,
+    out: &'a Path,
+    ckpt: &'a Path,
+    fp: &'a str,
+    /// The camera's pixels per diameter and full scale.
+    frame: (f64, f64),
+    progress: &'a mut dyn FnMut(u64, u64) -> std::ops::ControlFlow<()>,
+    fail_at_step: Option<u64>,
+}
+
+impl crate::jobs::dem::Observer for Folder<'_> {
+    type Error = DemRunError;
+
+    fn strobe(&mut self, k: usize, bed: &Bed) -> Result<(), DemRunError> {
+        let (ppd, full) = self.frame;
+        let map = camera::map(bed, self.scene.dem.camera.height, ppd, full);
+        write_strobe(self.out, k, &map, &grain_peaks::elevated(bed))
+    }
+
+    fn checkpoint(&mut self, bed: &Bed, driver: &Driver) -> Result<(), DemRunError> {
+        let state = serde_json::to_vec(driver).unwrap_or_default();
+        io::write_atomic(self.ckpt, &checkpoint::to_bytes(bed, self.fp, &state))?;
+        Ok(())
+    }
+
+    fn progress(&mut self, steps: u64, total: u64) -> std::ops::ControlFlow<()> {
+        (self.progress)(steps, total)
+    }
+
+    fn failed(&mut self) {
+        // The integration is deterministic: resuming the checkpoint would fail the same
+        // way. It is kept for inspection, under a name a resumed run does not read.
+        let _ = std::fs::rename(self.ckpt, self.out.join(FAILED_CHECKPOINT));
+    }
+
+    fn fail_at_step(&self) -> Option<u64> {
+        self.fail_at_step
+    }
 }
 
 /// trace.csv of `trace` (module docs; [`UNITS`]): times in s, heights in mm, the drive's

@@ -1,11 +1,13 @@
 //! results/dem_lammps_agreement/: the bundled DEM against LAMMPS on one driven layer
-//! (issue 45 item 3a), over the `dem_lammps_agreement_*` scenes — one seed each, run by
-//! both engines (results/NAME/ natively, results/NAME_lammps/ read back from LAMMPS with
-//! `granlat dem NAME --from-lammps DIR`). Written by `granlat reproduce --tables`:
+//! (issue 45 item 3a; the 4 x 4 lattice of item 3b in [`lattice`]), over the
+//! `dem_lammps_agreement_*` scenes — one seed each, run by both engines (results/NAME/
+//! natively, results/NAME_lammps/ read back from LAMMPS with `granlat dem NAME
+//! --from-lammps DIR`). Written by `granlat reproduce --tables`:
 //! agreement.csv (every run's bulk means), agreement.md (per engine the mean over its
 //! seeds and their spread, the difference against the tolerance and against the seeds'
-//! combined error) and com_profile.png/.svg ([`crate::plot::agreement`]). The plan with
-//! what was expected before the runs is plan.md there.
+//! combined error; then the lattice's section), lattice.csv and com_profile.png/.svg
+//! ([`crate::plot::agreement`]). The plan with what was expected before the runs is
+//! plan.md there.
 //!
 //! Per observable x and engine e with seeds s = 1..n: the engine's mean x̄_e, the seeds'
 //! spread σ_e (sample standard deviation), the mean's error σ_e/√n; the difference
@@ -21,6 +23,8 @@ use crate::io::{self, num, Csv};
 use crate::plot::agreement::Profile;
 use std::path::Path;
 
+pub mod lattice;
+
 /// The folder under the results folder.
 pub const DIR: &str = "dem_lammps_agreement";
 
@@ -30,6 +34,7 @@ pub const FILES: &[&str] = &[
     "agreement.md",
     "com_profile.png",
     "com_profile.svg",
+    "lattice.csv",
 ];
 
 /// The scenes of the study.
@@ -120,7 +125,7 @@ pub fn agreement_table(models: &Path, results: &Path) -> Result<(), OutputError>
             (
                 lammps_dir(results, &scene.name),
                 &mut lammps,
-                "--from-lammps",
+                "granlat dem --from-lammps",
             ),
         ] {
             match DemSummary::read(&dir).and_then(|s| s.bulk) {
@@ -131,12 +136,18 @@ pub fn agreement_table(models: &Path, results: &Path) -> Result<(), OutputError>
             }
         }
     }
-    if native.is_empty() && lammps.is_empty() && missing.is_empty() {
+    let lattice_runs = lattice::runs(models, results)?;
+    if native.is_empty()
+        && lammps.is_empty()
+        && missing.is_empty()
+        && lattice_runs.missing.is_empty()
+    {
         return Ok(());
     }
     let out = results.join(DIR);
     io::ensure_dir(&out)?;
     write_csv(&out, &native, &lammps)?;
+    lattice::write_csv(&out, &lattice_runs)?;
     let (pn, pl) = (profile(&native), profile(&lammps));
     // Per phase, (Δ, chaos) where both engines have the phase.
     let gaps: Vec<Option<(f64, f64)>> = pn
@@ -144,7 +155,7 @@ pub fn agreement_table(models: &Path, results: &Path) -> Result<(), OutputError>
         .zip(&pl)
         .map(|(a, l)| Some(difference((*a)?, (*l)?)))
         .collect();
-    let md = report(&native, &lammps, &gaps, &missing, depth);
+    let md = report(&native, &lammps, &gaps, &missing, depth) + &lattice::section(&lattice_runs);
     io::write_atomic(&out.join("agreement.md"), md.as_bytes())?;
     let profiles: Vec<Profile> = [("granlat", &native, &pn), ("LAMMPS", &lammps, &pl)]
         .into_iter()
