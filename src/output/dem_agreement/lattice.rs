@@ -21,11 +21,11 @@ const PREFIX: &str = "dem_lammps_lattice_";
 /// The lattice observables are averaged over the strobes from this drive period on.
 pub const FROM_PERIOD: f64 = 30.0;
 
-/// The observables: (heading, unit, column of [`Lattice::values`]).
+/// The observables, in the order of [`Lattice::values`]: (heading, unit as shown).
 const OBSERVABLES: [(&str, &str); 3] = [
-    ("wavelength λ", "d"),
-    ("Ψ₄ (mean from period 30)", "1"),
-    ("γ_M (mean from period 30)", "1"),
+    ("wavelength λ", " (d)"),
+    ("Ψ₄ (mean from period 30)", ""),
+    ("γ_M (mean from period 30)", ""),
 ];
 
 /// One run's lattice numbers.
@@ -159,18 +159,26 @@ pub fn section(runs: &Runs) -> String {
     for (k, (heading, unit)) in OBSERVABLES.iter().enumerate() {
         let over = |runs: &[Lattice]| OverSeeds::of(runs.iter().map(|r| r.values[k]));
         let (Some(a), Some(b)) = (over(native), over(lammps)) else {
-            md += &format!("| {heading} ({unit}) | — | — | — | — | — | — |\n");
+            md += &format!("| {heading}{unit} | — | — | — | — | — | — |\n");
             continue;
         };
         let (d, chaos) = difference(a, b);
+        // The seeds' spread needs two seeds per engine.
+        let (chaos, within) = if a.seeds < 2 || b.seeds < 2 {
+            ("—".to_string(), "— (one seed)")
+        } else {
+            (
+                format!("{chaos:.5}"),
+                if d.abs() <= chaos { "yes" } else { "**no**" },
+            )
+        };
         md += &format!(
-            "| {heading} ({unit}) | {:.5} ± {:.5} | {:.5} ± {:.5} | {d:+.5} | {:+.1} % | {chaos:.5} | {} |\n",
+            "| {heading}{unit} | {:.5} ± {:.5} | {:.5} ± {:.5} | {d:+.5} | {:+.1} % | {chaos} | {within} |\n",
             a.mean,
             a.spread,
             b.mean,
             b.spread,
             100.0 * d / a.mean,
-            if d.abs() <= chaos { "yes" } else { "**no**" }
         );
     }
     for m in missing {
