@@ -397,7 +397,7 @@ pub struct DemPlan {
 /// Plan a DEM scene ([`DemPlan`]).
 pub fn dem_plan(scene: &crate::dem::scene::DemScene) -> DemPlan {
     let dt = scene.step();
-    let d = crate::dem::driver::Driver::new(scene, dt);
+    let d = crate::dem::driver::Driver::new(&scene.timetable(dt));
     let steps = match &scene.dem.run.start_from {
         Some(_) => d.total_steps(dt, 0, 0.0),
         None => d.steps_left(dt, 0.0),

@@ -244,6 +244,9 @@ fn the_core_names_no_file_schema() {
         "dem::checkpoint",
         "dem::camera",
         "dem::grain_peaks",
+        "dem::driver",
+        "dem::engine",
+        "dem::verdict",
     ];
     let schemas = ["scene", "schema", "dem::scene"];
     let g = graph();

@@ -22,7 +22,7 @@
 //! 120 bytes per grain for a bed at rest on its plate. The file I/O (write new, then
 //! rename) is the caller's.
 
-use super::contact::{History, Law, Restitution};
+use super::contact::{ContactModel, History, Law, Restitution};
 use super::Bed;
 use super::Sides;
 use serde::{Deserialize, Serialize};
@@ -53,8 +53,8 @@ pub struct Physics {
     pub box_d: [f64; 2],
     /// "periodic" or "walls".
     pub sides: String,
-    /// "hooke" or "hertz".
-    pub contact: String,
+    /// The normal contact model (stored as "hooke" or "hertz").
+    pub contact: ContactModel,
     /// Grain–grain law: k_n, k_t, γ_n, γ_t, μ, and Bizon's slope (0: constant e).
     pub grain_law: [f64; 6],
     /// Grain–plate law: k_n, k_t, γ_n, γ_t, and Bizon's slope (0: constant e).
@@ -83,7 +83,7 @@ impl Physics {
                 Sides::Walls => "walls",
             }
             .into(),
-            contact: if p.hertz { "hertz" } else { "hooke" }.into(),
+            contact: p.contact,
             grain_law: [g.kn, g.kt, g.gamma_n, g.gamma_t, g.mu, slope(g)],
             plate_law: [pl.kn, pl.kt, pl.gamma_n, pl.gamma_t, slope(pl)],
             omega: p.omega,

@@ -25,6 +25,41 @@
 
 use std::f64::consts::PI;
 
+/// The normal contact model, shared by the grain–grain and grain–plate laws: the scene's
+/// `dem.grains.contact`, the run's [`super::Params::contact`], a checkpoint's record and
+/// the LAMMPS pair style all read this one value.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactModel {
+    /// Linear spring-dashpot (LAMMPS `gran/hooke/history`).
+    #[default]
+    Hooke,
+    /// Hertzian: spring and dashpot scaled by √(δ/d) (LAMMPS `gran/hertz/history`).
+    Hertz,
+}
+
+impl std::fmt::Display for ContactModel {
+    /// The scene's and the checkpoint's name: "hooke" or "hertz".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ContactModel::Hooke => "hooke",
+            ContactModel::Hertz => "hertz",
+        })
+    }
+}
+
+impl ContactModel {
+    /// The factor on spring and dashpot of a contact whose overlap times effective
+    /// radius is `delta_r` = δ r_eff (d²): √(δ r_eff) for Hertz, 1 for Hooke.
+    #[inline(always)]
+    pub fn scale(self, delta_r: f64) -> f64 {
+        match self {
+            ContactModel::Hooke => 1.0,
+            ContactModel::Hertz => delta_r.sqrt(),
+        }
+    }
+}
+
 /// A contact's memory: the tangential spring's stretch ξ (components 0..3) and, under
 /// Bizon's law, the normal damping rate γ_n fixed when the contact closed (component 3;
 /// 0 while the grains do not touch, > 0 once they do). All zero for a new pair.

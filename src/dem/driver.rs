@@ -3,10 +3,9 @@
 //! switch the plate friction, checkpoint. [`Driver::advance`] steps the system to the
 //! next event and returns it; the caller does the I/O, so the run itself does none.
 
-use super::scene::DemScene;
-use super::{Bed, DemError};
+use super::engine::Engine;
+use super::DemError;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 /// What happened.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +57,27 @@ pub struct FrictionSwitch {
     pub done: bool,
 }
 
+/// A run's timetable as plain numbers, all a [`Driver`] needs (a scene file builds it:
+/// `DemScene::timetable`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timetable {
+    /// The drive's period T (√(d/g)).
+    pub period: f64,
+    /// Settling steps before the drive starts.
+    pub settle_steps: u64,
+    /// Driven periods.
+    pub periods: f64,
+    /// Trace samples per period.
+    pub trace_per_period: usize,
+    /// The first strobe's time over T: its period plus the strobe phase as a fraction of
+    /// a period.
+    pub first_strobe: f64,
+    /// Drive periods between checkpoints.
+    pub checkpoint_periods: f64,
+    /// The plate-friction switch, if any: (its drive period, the friction after).
+    pub switch: Option<(f64, f64)>,
+}
+
 /// The run's schedule state (serialized into checkpoints).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Driver {
@@ -101,24 +121,22 @@ pub struct Driver {
 }
 
 impl Driver {
-    /// The schedule of `scene` for a system with step `dt`.
-    pub fn new(scene: &DemScene, dt: f64) -> Driver {
-        let r = &scene.dem.run;
-        let period = 2.0 * PI / scene.params().omega;
-        let phase = (r.strobe_phase_deg / 360.0).rem_euclid(1.0);
+    /// The schedule of timetable `t`.
+    pub fn new(t: &Timetable) -> Driver {
+        let period = t.period;
         Driver {
-            settle_left: scene.settle_steps(dt),
+            settle_left: t.settle_steps,
             period,
-            end: r.periods * period,
+            end: t.periods * period,
             next_trace: 0,
-            trace_dt: period / r.trace_per_period as f64,
+            trace_dt: period / t.trace_per_period as f64,
             next_strobe: 0,
-            strobe0: (r.strobe_start + phase) * period,
+            strobe0: t.first_strobe * period,
             next_checkpoint: 1,
-            checkpoint_dt: r.checkpoint_periods * period,
-            switch: scene.dem.schedule.as_ref().map(|s| FrictionSwitch {
-                time: s.switch_period * period,
-                friction_after: s.plate_friction_after,
+            checkpoint_dt: t.checkpoint_periods * period,
+            switch: t.switch.map(|(at, after)| FrictionSwitch {
+                time: at * period,
+                friction_after: after,
                 done: false,
             }),
             trace: Vec::new(),
@@ -137,12 +155,12 @@ impl Driver {
         self.extended_periods += periods;
     }
 
-    /// The schedule of `scene` continuing a state at drive time `time` (another run's
-    /// end or checkpoint): no settling, and every time of the schedule counted from the
-    /// first whole drive period at or after `time` (within half a step), so the strobe
-    /// phase and the plate's phase stay those of the scene.
-    pub fn continued(scene: &DemScene, dt: f64, time: f64) -> Driver {
-        let mut d = Driver::new(scene, dt);
+    /// The schedule of timetable `t` continuing a state at drive time `time` (another
+    /// run's end or checkpoint) of a bed stepping by `dt`: no settling, and every time of
+    /// the schedule counted from the first whole drive period at or after `time` (within
+    /// half a step), so the strobe phase and the plate's phase stay the timetable's.
+    pub fn continued(t: &Timetable, dt: f64, time: f64) -> Driver {
+        let mut d = Driver::new(t);
         // Whole periods: a state saved at the end of a period starts there, not one
         // period later — a run ends within half a step of its end time, either side.
         d.origin = d.period * ((time - 0.5 * dt) / d.period - 1e-9).ceil();
@@ -220,18 +238,18 @@ impl Driver {
 
     /// Step until the next event. The stepping runs on a worker of rayon's pool, so its
     /// parallel sweeps do not pay a cross-thread hand-off each.
-    pub fn advance(&mut self, sys: &mut Bed) -> Result<Event, DemError> {
+    pub fn advance<E: Engine>(&mut self, sys: &mut E) -> Result<Event, DemError> {
         rayon::scope(|_| self.advance_here(sys))
     }
 
-    fn advance_here(&mut self, sys: &mut Bed) -> Result<Event, DemError> {
+    fn advance_here<E: Engine>(&mut self, sys: &mut E) -> Result<Event, DemError> {
         if self.settle_left > 0 {
-            if sys.driven {
+            if sys.driven() {
                 sys.stop_drive();
             }
             let k = self.settle_left.min(1000);
             let mut taken = 0;
-            sys.run(|_| {
+            sys.run(&mut |_| {
                 taken += 1;
                 taken < k
             })?;
@@ -242,9 +260,9 @@ impl Driver {
             sys.start_drive();
             return Ok(Event::DriveStarts);
         }
-        let half = 0.5 * sys.params.dt;
+        let half = 0.5 * sys.params().dt;
         loop {
-            let t = sys.time;
+            let t = sys.time();
             if let Some(sw) = &mut self.switch {
                 if !sw.done && t + half >= sw.time {
                     sys.set_plate_friction(sw.friction_after);
@@ -258,15 +276,18 @@ impl Driver {
                     time: t,
                     plate_z: sys.plate_z(),
                     com_z: tot.com_z,
-                    kinetic_per_grain: tot.kinetic / sys.len().max(1) as f64,
-                    drive_omega: sys.params.modulation.map(|_| sys.params.plate_phase(t).1),
+                    kinetic_per_grain: tot.kinetic / sys.grains().max(1) as f64,
+                    drive_omega: sys
+                        .params()
+                        .modulation
+                        .map(|_| sys.params().plate_phase(t).1),
                     agitation: Some(sys.agitation()),
                 });
                 self.next_trace += 1;
                 return Ok(Event::Trace);
             }
             if self.next_strobe < self.strobe_count()
-                && t + half >= self.strobe_at(self.next_strobe, &sys.params)
+                && t + half >= self.strobe_at(self.next_strobe, sys.params())
             {
                 self.next_strobe += 1;
                 return Ok(Event::Strobe(self.next_strobe - 1));
@@ -281,8 +302,8 @@ impl Driver {
                 return Ok(Event::Done);
             }
             // No event is due: step until the earliest one is.
-            let next = self.next_event(&sys.params);
-            sys.run(|t| t + half < next)?;
+            let next = self.next_event(sys.params());
+            sys.run(&mut |t| t + half < next)?;
         }
     }
 

@@ -285,11 +285,7 @@ fn pair_force(
         delta,
         vrel,
         meff: mi * mj / (mi + mj),
-        scale: if p.hertz {
-            (delta * (ri * rj) / rs).sqrt()
-        } else {
-            1.0
-        },
+        scale: p.contact.scale(delta * (ri * rj) / rs),
     };
     let (f, ft) = contact::force(&p.grain, &touch, h, p.dt);
     let t = cross(n, ft);
@@ -330,7 +326,7 @@ fn wall_force(
         delta,
         vrel,
         meff: m,
-        scale: if p.hertz { (delta * r).sqrt() } else { 1.0 },
+        scale: p.contact.scale(delta * r),
     };
     let (f, ft) = contact::force(law, &touch, h, p.dt);
     let t = cross(normal, ft);

@@ -107,7 +107,7 @@ pub fn deck(scene: &DemScene, sys: &Bed) -> Deck {
             w[2]
         );
     }
-    let style = match d.grains.contact {
+    let style = match p.contact {
         ContactModel::Hooke => "hooke/history",
         ContactModel::Hertz => "hertz/history",
     };
@@ -307,7 +307,7 @@ fn region_drive(
     // Steps (counted from the start of the settling) of granlat's drive time t.
     let step = |t: f64| settle + ((t + quarter) / p.dt).round().max(0.0) as u64;
     let end = settle + total;
-    let driver = super::driver::Driver::new(scene, p.dt);
+    let driver = super::driver::Driver::new(&scene.timetable(p.dt));
     let mut events: Vec<(u64, Option<f64>)> = (0..driver.strobe_count())
         .map(|k| (step(driver.strobe_at(k, p)), None))
         .filter(|e| e.0 <= end)

@@ -44,6 +44,7 @@ pub mod checkpoint;
 pub mod contact;
 mod diagnostics;
 pub mod driver;
+pub mod engine;
 mod forces;
 pub mod grain_peaks;
 pub mod lammps;
@@ -96,8 +97,8 @@ pub struct Params {
     pub grain: Law,
     /// Grain–plate law (γ_n set at m_eff = 1); side walls use it with the grain μ.
     pub plate: Law,
-    /// Hertzian scaling of the contact laws.
-    pub hertz: bool,
+    /// The normal contact model of both laws (Hertz scales them by √(δ r_eff)).
+    pub contact: contact::ContactModel,
     /// Plate amplitude A (d).
     pub amplitude: f64,
     /// Plate angular frequency ω (1/√(d/g)).

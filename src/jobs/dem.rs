@@ -18,7 +18,7 @@
 //!     "tiny.toml",
 //! )?;
 //! let mut bed = scene.pour()?;
-//! let mut driver = Driver::new(&scene, bed.params.dt);
+//! let mut driver = Driver::new(&scene.timetable(bed.params.dt));
 //! let mut strobes = 0;
 //! loop {
 //!     match driver.advance(&mut bed)? {
@@ -36,6 +36,7 @@
 
 pub use crate::dem::analysis::{analyse_frames, DemAnalysis, FrameAnalysis};
 pub use crate::dem::driver::{Driver, Event, TraceRow};
+pub use crate::dem::engine::Engine;
 pub use crate::dem::scene::DemScene;
 pub use crate::dem::verdict::{judge, Series, Status};
 pub use crate::dem::{Bed, DemError};
@@ -44,16 +45,16 @@ use std::time::Instant;
 
 /// What a DEM run ([`run`]) tells its caller as it goes. The folder writer of `granlat
 /// dem` is one; an error it returns ends the run with that error.
-pub trait Observer {
+pub trait Observer<E: Engine = Bed> {
     /// Its error: a write that failed, or the integration's ([`DemError`]).
     type Error: From<DemError>;
 
     /// Strobe `k` fires: `bed` is the state the camera sees.
-    fn strobe(&mut self, k: usize, bed: &Bed) -> Result<(), Self::Error>;
+    fn strobe(&mut self, k: usize, bed: &E) -> Result<(), Self::Error>;
 
     /// A checkpoint is due: `bed` and the schedule `driver` (whose `wall_before` holds
     /// the wall time of the whole record so far) continue the run.
-    fn checkpoint(&mut self, bed: &Bed, driver: &Driver) -> Result<(), Self::Error>;
+    fn checkpoint(&mut self, bed: &E, driver: &Driver) -> Result<(), Self::Error>;
 
     /// After each event: the steps the bed has taken and the run's total;
     /// `ControlFlow::Break` stops the run ([`Ended::Stopped`]).
@@ -87,20 +88,20 @@ pub enum Ended {
     },
 }
 
-/// Drive `bed` by `driver` to the schedule's end, telling `observer` every strobe and
+/// Drive `bed` (any [`Engine`]) by `driver` to the schedule's end, telling `observer` every strobe and
 /// checkpoint (the drive's start is checkpointed too) and the progress after each event.
 /// Does no I/O itself: what is kept is the observer's.
-pub fn run<O: Observer>(
-    bed: &mut Bed,
+pub fn run<E: Engine, O: Observer<E>>(
+    bed: &mut E,
     driver: &mut Driver,
     observer: &mut O,
 ) -> Result<Ended, O::Error> {
-    let total = bed.steps + driver.steps_left(bed.params.dt, bed.time);
+    let total = bed.steps() + driver.steps_left(bed.params().dt, bed.time());
     let clock = Instant::now();
     let fail_at = observer.fail_at_step();
     loop {
         let advanced = match fail_at {
-            Some(n) if bed.steps >= n => Err(DemError::Unstable(bed.time, f64::INFINITY)),
+            Some(n) if bed.steps() >= n => Err(DemError::Unstable(bed.time(), f64::INFINITY)),
             _ => driver.advance(bed),
         };
         let ev = match advanced {
@@ -110,7 +111,7 @@ pub fn run<O: Observer>(
                 return Err(e.into());
             }
         };
-        let go_on = observer.progress(bed.steps, total);
+        let go_on = observer.progress(bed.steps(), total);
         match ev {
             Event::Strobe(k) => observer.strobe(k, bed)?,
             Event::Checkpoint | Event::DriveStarts => {
@@ -122,7 +123,7 @@ pub fn run<O: Observer>(
             Event::Trace | Event::Switch(_) | Event::Settling => {}
         }
         if go_on.is_break() {
-            return Ok(Ended::Stopped { step: bed.steps });
+            return Ok(Ended::Stopped { step: bed.steps() });
         }
     }
     driver.wall_before += clock.elapsed().as_secs_f64();

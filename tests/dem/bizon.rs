@@ -31,7 +31,7 @@ fn params(grain: Law, plate: Law) -> Params {
         sides: Sides::Periodic,
         grain,
         plate,
-        hertz: false,
+        contact: granlat::dem::contact::ContactModel::Hooke,
         amplitude: 0.0,
         omega: 1.0,
         gravity: 0.0,

@@ -60,7 +60,7 @@ fn exported_deck_runs_in_lammps_and_reads_back() {
         3,
         "strobes at t = 0, 2T and 4T of a drive to t = 4T (from −T/4, as granlat's)"
     );
-    let driver = granlat::dem::driver::Driver::new(&scene, params.dt);
+    let driver = granlat::dem::driver::Driver::new(&scene.timetable(params.dt));
     assert_eq!(frames.len(), driver.strobe_count(), "granlat's strobes");
     let maps = granlat::dem::lammps::height_maps(
         &text,
@@ -194,7 +194,7 @@ fn a_modulated_plate_moves_in_lammps_as_in_granlat() {
         "radius",
     )
     .unwrap();
-    let driver = granlat::dem::driver::Driver::new(&scene, p.dt);
+    let driver = granlat::dem::driver::Driver::new(&scene.timetable(p.dt));
     assert_eq!(strobes.len(), driver.strobe_count());
     let settle = scene.settle_steps(p.dt);
     let quarter = 0.5 * std::f64::consts::PI / p.omega;

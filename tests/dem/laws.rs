@@ -23,7 +23,7 @@ fn params(kn: f64, e: f64, mu: f64, gravity: f64, frac: f64) -> Params {
         sides: Sides::Periodic,
         grain,
         plate,
-        hertz: false,
+        contact: granlat::dem::contact::ContactModel::Hooke,
         amplitude: 0.0,
         omega: 1.0,
         gravity,
@@ -134,7 +134,7 @@ fn hertz_elastic_collision_keeps_its_speed() {
     // Hertz with γ = 0 is conservative: the rebound speed equals the approach speed up
     // to the first-order onset error, below Δt/t_c.
     let mut p = params(1e4, 1.0, 0.0, 0.0, 1.0 / 100.0);
-    p.hertz = true;
+    p.contact = granlat::dem::contact::ContactModel::Hertz;
     let x = vec![[3.0, 5.0, 5.0], [4.2, 5.0, 5.0]];
     let v = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]];
     let mut s = Bed::new(p, x, v, vec![0.5, 0.5]).unwrap();

@@ -234,7 +234,7 @@ fn the_camera_fires_at_the_plates_phase() {
         "m.toml",
     )
     .unwrap();
-    let mut d = Driver::new(&scene, 1e-3);
+    let mut d = Driver::new(&scene.timetable(1e-3));
     d.period = 1.0;
     d.strobe0 = 0.25;
     let (p, plain) = (modulated(false), base());

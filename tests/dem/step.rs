@@ -33,7 +33,7 @@ fn params(grain: Law, plate: Law, dt: f64) -> Params {
         sides: Sides::Periodic,
         grain,
         plate,
-        hertz: false,
+        contact: granlat::dem::contact::ContactModel::Hooke,
         amplitude: 0.0,
         omega: 1.0,
         gravity: 0.0,

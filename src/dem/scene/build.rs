@@ -79,6 +79,24 @@ impl DemScene {
         (self.dem.run.settle / dt).round() as u64
     }
 
+    /// The run's timetable for a bed stepping by `dt` ([`crate::dem::driver::Driver::new`]).
+    pub fn timetable(&self, dt: f64) -> crate::dem::driver::Timetable {
+        let r = &self.dem.run;
+        crate::dem::driver::Timetable {
+            period: 2.0 * PI / self.params().omega,
+            settle_steps: self.settle_steps(dt),
+            periods: r.periods,
+            trace_per_period: r.trace_per_period,
+            first_strobe: r.strobe_start + (r.strobe_phase_deg / 360.0).rem_euclid(1.0),
+            checkpoint_periods: r.checkpoint_periods,
+            switch: self
+                .dem
+                .schedule
+                .as_ref()
+                .map(|s| (s.switch_period, s.plate_friction_after)),
+        }
+    }
+
     /// Height of the camera's full grey scale above the plate, in d: the scene's
     /// `dem.camera.full_scale`, else three times the depth.
     pub fn full_scale(&self) -> f64 {
@@ -143,7 +161,7 @@ impl DemScene {
             sides: d.layer.sides,
             grain,
             plate,
-            hertz: d.grains.contact == ContactModel::Hertz,
+            contact: d.grains.contact,
             amplitude: d.plate.acceleration / (omega * omega),
             omega,
             gravity: 1.0,

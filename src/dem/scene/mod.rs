@@ -169,16 +169,7 @@ pub struct Grains {
     pub contact: ContactModel,
 }
 
-/// Normal contact law.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ContactModel {
-    /// Linear spring-dashpot (LAMMPS `gran/hooke/history`).
-    #[default]
-    Hooke,
-    /// Hertzian: spring and dashpot scaled by √(δ/d) (LAMMPS `gran/hertz/history`).
-    Hertz,
-}
+pub use crate::dem::contact::ContactModel;
 
 /// How the normal restitution of a contact is set.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]

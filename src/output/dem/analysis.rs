@@ -88,7 +88,7 @@ pub fn reanalyse(scene: &DemScene, out: &Path) -> Result<Option<DemSummary>, Dem
             summary.steps_before = Some(source.steps);
         }
     }
-    let d = Driver::new(scene, scene.step());
+    let d = Driver::new(&scene.timetable(scene.step()));
     let origin_s = summary.origin_s;
     summary.analysis = analyse(
         scene,

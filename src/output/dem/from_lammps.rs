@@ -35,7 +35,7 @@ pub fn from_lammps(scene: &DemScene, deck: &Path, out: &Path) -> Result<DemSumma
     let grains = scene.grain_count();
     let quarter = 0.5 * std::f64::consts::PI / p.omega;
     let settle = scene.settle_steps(p.dt);
-    let driver = Driver::new(scene, p.dt);
+    let driver = Driver::new(&scene.timetable(p.dt));
     if strobes.len() > driver.strobe_count() {
         return Err(input(format!(
             "{}: {} strobes, more than the scene's {}: the dump of another scene's deck",

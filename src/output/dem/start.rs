@@ -230,7 +230,7 @@ pub(super) fn start_driver(
     ckpt: &Path,
 ) -> Result<Driver, DemRunError> {
     match start {
-        Start::Poured => Ok(Driver::new(scene, sys.params.dt)),
+        Start::Poured => Ok(Driver::new(&scene.timetable(sys.params.dt))),
         Start::Extend(periods) => {
             let path = ckpt.with_file_name(STATE);
             let bytes = std::fs::read(&path).map_err(|source| DemRunError::NoState {
@@ -263,7 +263,7 @@ pub(super) fn start_driver(
                 path: src.clone(),
                 reason: e.to_string(),
             })?;
-            let mut d = Driver::continued(scene, sys.params.dt, sys.time);
+            let mut d = Driver::continued(&scene.timetable(sys.params.dt), sys.params.dt, sys.time);
             d.steps_before = sys.steps;
             Ok(d)
         }
