@@ -14,7 +14,8 @@ command line for the same input — with numpy arrays in and out and no files ne
 Units: lengths in lattice constants a, wavevectors in 1/a, time in s, frequencies in
 Hz, rates in 1/s. A scene's keys, units and ranges: ``granlat template`` (the command
 line) or the scene template in the repository. Bad input raises ``ValueError`` with the
-command line's one-line message (a wrong array type ``TypeError``).
+command line's one-line message in Python's words — the keywords for its flags
+(``depth_max``, ``overwrite=True``) — and a wrong array type ``TypeError``.
 
 Every call releases the GIL while it works (other Python threads run). Ctrl-C stops
 ``simulate`` and ``dem_run`` at their next sample or event with ``KeyboardInterrupt``;
@@ -49,6 +50,7 @@ __all__ = [
     "import_lammps",
     "dem_run",
     "dem_read",
+    "dem_tables",
     "__version__",
 ]
 
@@ -352,3 +354,21 @@ def dem_read(out: Union[str, os.PathLike]) -> dict:
     s), ``melting`` (γ_M, ξ in a, Ψ₄ per strobe), ``trajectory`` (the tracked lattice) and
     ``frames`` (the strobes' folder: :func:`read_frames`)."""
     return _granlat.dem_read(os.fspath(out))
+
+
+def dem_tables(
+    models: Union[str, os.PathLike, None] = None,
+    results: Union[str, os.PathLike, None] = None,
+    *,
+    overwrite: bool = False,
+) -> None:
+    """Rewrite the tables and figures over the DEM runs in ``results`` (default
+    ``results``) from the scenes of ``models`` (default ``models``), as ``granlat
+    reproduce --tables`` does: dem_status.md, dem_wavelength.*, the convergence and
+    LAMMPS-agreement studies, the Fig. 5 and imprint groups (runs not made yet are listed
+    as such). ``overwrite`` replaces tables another command wrote."""
+    _granlat.dem_tables(
+        None if models is None else os.fspath(models),
+        None if results is None else os.fspath(results),
+        overwrite=overwrite,
+    )

@@ -155,3 +155,11 @@ def dem_run(
 
 def dem_read(out: PathLike) -> dict[str, Any]:
     """A finished DEM run: summary, trace, melting, trajectory, frames."""
+
+def dem_tables(
+    models: Optional[PathLike] = None,
+    results: Optional[PathLike] = None,
+    *,
+    overwrite: bool = False,
+) -> None:
+    """The tables and figures over the DEM runs in results (`granlat reproduce --tables`)."""

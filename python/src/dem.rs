@@ -129,3 +129,24 @@ pub fn dem_read<'py>(py: Python<'py>, out: PathBuf) -> PyResult<Bound<'py, PyDic
     d.set_item("frames", out.join("frames"))?;
     Ok(d)
 }
+
+/// Rewrite the tables and figures over the DEM runs in ``results`` from the scenes of
+/// ``models``, as ``granlat reproduce --tables`` does (dem_status.md, dem_wavelength.*,
+/// the convergence and LAMMPS-agreement studies, the Fig. 5 and imprint groups; runs not
+/// made yet are listed as such). ``overwrite`` replaces tables another command wrote.
+#[pyfunction]
+#[pyo3(signature = (models = None, results = None, *, overwrite = false))]
+pub fn dem_tables(
+    py: Python<'_>,
+    models: Option<PathBuf>,
+    results: Option<PathBuf>,
+    overwrite: bool,
+) -> PyResult<()> {
+    let models = models.unwrap_or_else(|| PathBuf::from("models"));
+    let results = results.unwrap_or_else(|| PathBuf::from("results"));
+    crate::convert::existing(&models)?;
+    granlat::output::reproduce::claim_tables(&models, &results, overwrite)
+        .map_err(crate::convert::remedied)?;
+    py.detach(|| granlat::output::reproduce::dem_tables(&models, &results))
+        .map_err(crate::convert::remedied)
+}

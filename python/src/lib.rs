@@ -35,5 +35,6 @@ fn _granlat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(imports::import_lammps, m)?)?;
     m.add_function(wrap_pyfunction!(dem::dem_run, m)?)?;
     m.add_function(wrap_pyfunction!(dem::dem_read, m)?)?;
+    m.add_function(wrap_pyfunction!(dem::dem_tables, m)?)?;
     Ok(())
 }

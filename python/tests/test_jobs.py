@@ -217,6 +217,27 @@ def test_the_dem_run_matches_the_cli(cli, tmp_path):
     granlat.dem_run(scene_file, tmp_path / "py")
 
 
+def test_the_dem_tables_are_the_clis(cli, tmp_path):
+    # One finished wavelength run in a results folder: the tables over it, by both.
+    models, results = tmp_path / "models", tmp_path / "results"
+    models.mkdir()
+    scene = TINY_DEM.replace('name = "tiny"', 'name = "dem_wavelength_tiny"')
+    scene_file = write(models / "dem_wavelength_tiny.toml", scene)
+    cli("dem", scene_file, "--out", results / "dem_wavelength_tiny", "--quiet")
+    cli("reproduce", "--tables", "--models", models, "--results", results)
+    tables = ("dem_status.md", "dem_wavelength.csv", "dem_wavelength.md")
+    want = {t: (results / t).read_text() for t in tables}
+    for t in tables:
+        (results / t).unlink()
+    granlat.dem_tables(models, results)
+    assert {t: (results / t).read_text() for t in tables} == want
+    # A table another command wrote is refused in Python's words.
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "dem_status.md").write_text("my notes")
+    with pytest.raises(ValueError, match="overwrite=True"):
+        granlat.dem_tables(models, tmp_path / "mine")
+
+
 def test_lammps_dump_frames_are_the_clis_height_maps(cli, tmp_path):
     lines = []
     for step in (0, 100):

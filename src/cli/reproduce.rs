@@ -27,43 +27,15 @@ pub struct Args {
     pub tables: bool,
 }
 
-/// The summary of a reproduce run, in the results folder.
-const REPRODUCE_MD: &str = "reproduce.md";
-
 /// The tables and figures over the DEM runs in the results folder.
 fn dem_tables(args: &Args) -> Result<(), String> {
-    use granlat::output::{dem_agreement, dem_convergence, dem_groups, dem_tables};
-    let e = |e: granlat::output::OutputError| e.to_string();
-    dem_tables::wavelength_table(&args.models, &args.results).map_err(e)?;
-    dem_convergence::convergence_table(&args.models, &args.results).map_err(e)?;
-    dem_agreement::agreement_table(&args.models, &args.results).map_err(e)?;
-    let checked = dem_groups::group_figures(&args.models, &args.results).map_err(e)?;
-    dem_tables::status_table(&args.models, &args.results, &checked).map_err(e)
+    reproduce::dem_tables(&args.models, &args.results).map_err(|e| super::said(&e))
 }
 
 /// Claim the tables and figures reproduce writes over the results folder.
 fn claim_tables(args: &Args) -> Result<(), String> {
-    use granlat::output::{dem_agreement, dem_convergence, dem_groups};
-    let mut tables = dem_groups::TABLES.to_vec();
-    tables.push(REPRODUCE_MD);
-    super::claim(&args.results, &tables, "reproduce", &args.models)?;
-    super::claim(
-        &args.results.join(dem_convergence::DIR),
-        dem_convergence::FILES,
-        "reproduce",
-        &args.models,
-    )?;
-    super::claim(
-        &args.results.join(dem_agreement::DIR),
-        dem_agreement::FILES,
-        "reproduce",
-        &args.models,
-    )?;
-    for (dir, files) in dem_groups::group_files() {
-        let files: Vec<&str> = files.iter().map(String::as_str).collect();
-        super::claim(&args.results.join(dir), &files, "reproduce", &args.models)?;
-    }
-    Ok(())
+    reproduce::claim_tables(&args.models, &args.results, super::overwrite())
+        .map_err(|e| super::said(&e))
 }
 
 /// Run every scene; a failing scene is reported and the others still run.
@@ -109,7 +81,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         .collect();
     let md = reproduce::reproduce_md(&outcomes);
     dem_tables(args)?;
-    io::write_atomic(&args.results.join(REPRODUCE_MD), md.as_bytes()).map_err(|e| e.to_string())?;
+    io::write_atomic(&args.results.join(reproduce::REPRODUCE_MD), md.as_bytes())
+        .map_err(|e| e.to_string())?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     if failed > 0 {
         return Err(format!(

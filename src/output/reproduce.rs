@@ -5,6 +5,7 @@
 
 use super::OutputError;
 use crate::dem::scene::DemScene;
+use crate::io::claim::ClaimError;
 use crate::jobs::JobReport;
 use std::path::{Path, PathBuf};
 
@@ -186,4 +187,39 @@ fn plan_table(outcomes: &[SceneOutcome]) -> String {
     }
     md += &format!("\n{within} of {total} jobs within {PLAN_FACTOR}x.\n");
     md
+}
+
+/// reproduce.md, in the results folder.
+pub const REPRODUCE_MD: &str = "reproduce.md";
+
+/// Claim what `granlat reproduce` writes over the results folder `results` from the
+/// scenes of `models` (reproduce.md and the tables of [`dem_tables`]; `overwrite`
+/// replaces what another command or input wrote).
+pub fn claim_tables(models: &Path, results: &Path, overwrite: bool) -> Result<(), ClaimError> {
+    use super::{dem_agreement, dem_convergence, dem_groups};
+    let take = |dir: &Path, files: &[&str]| {
+        crate::io::claim::claim(dir, files, "reproduce", models, overwrite)
+    };
+    let mut tables = dem_groups::TABLES.to_vec();
+    tables.push(REPRODUCE_MD);
+    take(results, &tables)?;
+    take(&results.join(dem_convergence::DIR), dem_convergence::FILES)?;
+    take(&results.join(dem_agreement::DIR), dem_agreement::FILES)?;
+    for (dir, files) in dem_groups::group_files() {
+        let files: Vec<&str> = files.iter().map(String::as_str).collect();
+        take(&results.join(dir), &files)?;
+    }
+    Ok(())
+}
+
+/// Rewrite the tables and figures over the DEM runs in `results` from the scenes of
+/// `models` (dem_status.md, dem_wavelength.*, the convergence and LAMMPS-agreement
+/// studies, the Fig. 5 and imprint groups), after [`claim_tables`].
+pub fn dem_tables(models: &Path, results: &Path) -> Result<(), OutputError> {
+    use super::{dem_agreement, dem_convergence, dem_groups, dem_tables};
+    dem_tables::wavelength_table(models, results)?;
+    dem_convergence::convergence_table(models, results)?;
+    dem_agreement::agreement_table(models, results)?;
+    let checked = dem_groups::group_figures(models, results)?;
+    dem_tables::status_table(models, results, &checked)
 }
