@@ -2,6 +2,7 @@
 
 use granlat::io;
 use granlat::output::reproduce::{self, SceneOutcome};
+use granlat::remedy::{Remedied, Remedy, Words};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -32,10 +33,24 @@ fn dem_tables(args: &Args) -> Result<(), String> {
     reproduce::dem_tables(&args.models, &args.results).map_err(|e| super::said(&e))
 }
 
-/// Claim the tables and figures reproduce writes over the results folder.
+/// Claim the tables and figures reproduce writes over the results folder (whose flag is
+/// --results, not --out).
 fn claim_tables(args: &Args) -> Result<(), String> {
+    fn words(r: &Remedy) -> String {
+        match r {
+            Remedy::NewOutputOrOverwrite => {
+                "give --results a new folder, or --overwrite to replace it".into()
+            }
+            Remedy::OwnOutput => "give --results a folder of its own".into(),
+            other => (super::WORDS.remedy)(other),
+        }
+    }
+    let reproduce_words = Words {
+        remedy: words,
+        ..super::WORDS
+    };
     reproduce::claim_tables(&args.models, &args.results, super::overwrite())
-        .map_err(|e| super::said(&e))
+        .map_err(|e| e.said(&reproduce_words))
 }
 
 /// Run every scene; a failing scene is reported and the others still run.

@@ -90,6 +90,32 @@ fn two_scenes_of_one_name_are_refused_by_reproduce() {
     assert!(!dir.path().join("res").exists());
 }
 
+/// A table of the user's where reproduce writes its own is refused in one line naming
+/// reproduce's own flag for the folder (--results), not another command's (--out).
+#[test]
+fn reproduce_refuses_a_foreign_table_naming_its_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("models")).unwrap();
+    std::fs::write(dir.path().join("models/a.toml"), GOOD_SCENE).unwrap();
+    std::fs::create_dir_all(dir.path().join("res")).unwrap();
+    std::fs::write(dir.path().join("res/dem_status.md"), "my notes").unwrap();
+    let args = [
+        "reproduce",
+        "--tables",
+        "--models",
+        "models",
+        "--results",
+        "res",
+    ];
+    let e = one_line(&granlat(dir.path(), &args));
+    assert!(
+        e.contains("res/dem_status.md exists") && e.contains("give --results a new folder"),
+        "{e}"
+    );
+    let notes = std::fs::read_to_string(dir.path().join("res/dem_status.md")).unwrap();
+    assert_eq!(notes, "my notes");
+}
+
 #[test]
 fn a_sweep_of_an_integer_key_takes_whole_values() {
     let scene = format!("{GOOD_SCENE}\n[sweep]\nkey = \"lattice.size\"\nvalues = [4.0, 6]\n");
