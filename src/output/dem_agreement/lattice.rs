@@ -8,10 +8,9 @@
 
 use super::{difference, OverSeeds};
 use crate::dem::bulk::moments;
-use crate::dem::scene::DemScene;
 use crate::io::{num, Csv};
 use crate::output::dem::DemSummary;
-use crate::output::dem_tables::{dem_scene_files, lammps_dir, read_series};
+use crate::output::dem_tables::read_series;
 use crate::output::OutputError;
 use std::path::Path;
 
@@ -72,26 +71,10 @@ pub struct Runs {
 
 /// The runs of the `dem_lammps_lattice_*` scenes under `results`.
 pub fn runs(models: &Path, results: &Path) -> Result<Runs, OutputError> {
-    let Runs {
-        mut native,
-        mut lammps,
-        mut missing,
-    } = Runs::default();
-    for f in dem_scene_files(models)? {
-        let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
-        if !stem.starts_with(PREFIX) {
-            continue;
-        }
-        let scene = DemScene::load(&f).map_err(|e| OutputError::Input(e.to_string()))?;
+    let mut out = Runs::default();
+    for (scene, [native_dir, lammps_dir]) in super::study_scenes(models, results, PREFIX)? {
         let from_s = FROM_PERIOD / scene.dem.plate.drive_hz;
-        for (dir, runs, how) in [
-            (results.join(&scene.name), &mut native, "granlat dem"),
-            (
-                lammps_dir(results, &scene.name),
-                &mut lammps,
-                "granlat dem --from-lammps",
-            ),
-        ] {
+        for ((dir, how), runs) in [(native_dir, &mut out.native), (lammps_dir, &mut out.lammps)] {
             let series = read_series(&dir.join("melting.csv"));
             let cols = ["time_s", "psi4", "lindemann"].map(|c| series.values(c));
             match (DemSummary::read(&dir), cols) {
@@ -103,15 +86,11 @@ pub fn runs(models: &Path, results: &Path) -> Result<Runs, OutputError> {
                         strobes,
                     });
                 }
-                _ => missing.push(format!("{} ({how})", dir.display())),
+                _ => out.missing.push(format!("{} ({how})", dir.display())),
             }
         }
     }
-    Ok(Runs {
-        native,
-        lammps,
-        missing,
-    })
+    Ok(out)
 }
 
 /// lattice.csv: one row per run.

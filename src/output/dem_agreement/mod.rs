@@ -100,6 +100,36 @@ pub fn difference(a: OverSeeds, b: OverSeeds) -> (f64, f64) {
     (b.mean - a.mean, 2.0 * a.error().hypot(b.error()))
 }
 
+/// A result folder of a study's scene and the command that makes it.
+pub(crate) type RunDir = (std::path::PathBuf, &'static str);
+
+/// The scenes of `models` whose file names start with `prefix`, each with its two
+/// result folders: granlat's (results/NAME/) and the LAMMPS read-back's
+/// (results/NAME_lammps/), and the command that makes each.
+pub(crate) fn study_scenes(
+    models: &Path,
+    results: &Path,
+    prefix: &str,
+) -> Result<Vec<(DemScene, [RunDir; 2])>, OutputError> {
+    let mut scenes = Vec::new();
+    for f in dem_scene_files(models)? {
+        let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        if !stem.starts_with(prefix) {
+            continue;
+        }
+        let scene = DemScene::load(&f).map_err(|e| OutputError::Input(e.to_string()))?;
+        let dirs = [
+            (results.join(&scene.name), "granlat dem"),
+            (
+                lammps_dir(results, &scene.name),
+                "granlat dem --from-lammps",
+            ),
+        ];
+        scenes.push((scene, dirs));
+    }
+    Ok(scenes)
+}
+
 /// One engine's runs of the study: (scene, bulk).
 type Runs = Vec<(String, BulkSummary)>;
 
@@ -109,25 +139,13 @@ pub fn agreement_table(models: &Path, results: &Path) -> Result<(), OutputError>
     let (mut native, mut lammps, mut missing): (Runs, Runs, Vec<String>) = Default::default();
     let mut depth = f64::NAN;
     let mut plate = Vec::new();
-    for f in dem_scene_files(models)? {
-        let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
-        if !stem.starts_with(PREFIX) {
-            continue;
-        }
-        let scene = DemScene::load(&f).map_err(|e| OutputError::Input(e.to_string()))?;
+    for (scene, [native_dir, lammps_dir]) in study_scenes(models, results, PREFIX)? {
         depth = scene.dem.layer.thickness;
         let p = scene.params();
         plate = (0..=360)
             .map(|deg| (deg as f64, p.amplitude * (deg as f64).to_radians().sin()))
             .collect();
-        for (dir, runs, how) in [
-            (results.join(&scene.name), &mut native, "granlat dem"),
-            (
-                lammps_dir(results, &scene.name),
-                &mut lammps,
-                "granlat dem --from-lammps",
-            ),
-        ] {
+        for ((dir, how), runs) in [(native_dir, &mut native), (lammps_dir, &mut lammps)] {
             match DemSummary::read(&dir).and_then(|s| s.bulk) {
                 Some(b) if b.com_profile_d.len() == PROFILE_BINS => {
                     runs.push((scene.name.clone(), b))
